@@ -1,0 +1,86 @@
+//! The error type of the CAS.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `poincare-cas`. User mistakes are values, never panics.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CasError {
+    /// The parser met something it cannot read.
+    #[error("parse error at column {column}: {message}")]
+    Parse {
+        /// 1-based column of the offending character.
+        column: usize,
+        /// What was wrong.
+        message: String,
+    },
+    /// A call to a function that is neither registered nor declared undefined.
+    #[error("unknown function `{name}` (known: {known})")]
+    UnknownFunction {
+        /// The name used.
+        name: String,
+        /// Sorted list of registered names.
+        known: String,
+    },
+    /// Two plugins registered the same function name.
+    #[error("function `{name}` is registered twice")]
+    DuplicateFunction {
+        /// The name registered twice.
+        name: String,
+    },
+    /// A function called with the wrong number of arguments.
+    #[error("function `{name}` takes {expected} argument(s), got {got}")]
+    Arity {
+        /// Function name.
+        name: String,
+        /// Declared arity.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// An exact division by zero (`1/0`, `0^-1`).
+    #[error("division by zero{}", column.map(|c| format!(" at column {c}")).unwrap_or_default())]
+    DivisionByZero {
+        /// Column in the parsed text, when known.
+        column: Option<usize>,
+    },
+    /// Evaluation met a symbol with no value.
+    #[error("symbol `{name}` has no value")]
+    UnboundSymbol {
+        /// The symbol.
+        name: String,
+    },
+    /// Evaluation met an undefined function, which has no numeric value.
+    #[error("undefined function `{name}` cannot be evaluated numerically")]
+    UndefinedFunction {
+        /// The function.
+        name: String,
+    },
+    /// Two sizes that must agree do not.
+    #[error("dimension mismatch in {op}: {detail}")]
+    Dimension {
+        /// The operation.
+        op: &'static str,
+        /// Which sizes.
+        detail: String,
+    },
+    /// A matrix that must be invertible is singular.
+    #[error("matrix is singular in {op}")]
+    Singular {
+        /// The operation.
+        op: &'static str,
+    },
+    /// An expression that must be a symbol is not.
+    #[error("`{expr}` is not a symbol")]
+    NotASymbol {
+        /// The expression, printed.
+        expr: String,
+    },
+    /// An operation refused because its result would be too large.
+    #[error("{op}: {detail}")]
+    TooLarge {
+        /// The operation.
+        op: &'static str,
+        /// Why.
+        detail: String,
+    },
+}

@@ -1,0 +1,163 @@
+//! Registered functions: the plugin mechanism for elementary (and user-added) functions.
+//!
+//! Every function known to the engine is one [`Function`] value submitted with
+//! [`inventory::submit!`]. A crate outside this workspace can add its own:
+//!
+//! ```
+//! use poincare_cas::{Expr, Function, inventory};
+//!
+//! fn sq_deriv(args: &[Expr], _i: usize) -> Expr { 2 * args[0] }
+//! inventory::submit! {
+//!     Function::new("mysq", 1, |a| a[0] * a[0], sq_deriv).c_name("mysq").matlab_name("mysq")
+//! }
+//!
+//! let x = Expr::symbol("x");
+//! let e = Expr::call("mysq", &[x.sin()]).unwrap();
+//! assert_eq!(e.diff(x), 2 * x.sin() * x.cos());
+//! ```
+//!
+//! A plugin crate must be referenced from the final binary (`use my_functions as _;`), or the
+//! linker may drop its registrations.
+
+use std::sync::LazyLock;
+
+use rustc_hash::FxHashMap;
+
+use crate::error::CasError;
+use crate::store::Expr;
+
+/// Description of a function: name, arity, derivative, numeric value and spellings.
+pub struct Function {
+    /// Name used by the parser and the plain printer.
+    pub name: &'static str,
+    /// Number of arguments.
+    pub arity: usize,
+    /// `f64` evaluation.
+    pub eval: fn(&[f64]) -> f64,
+    /// Partial derivative with respect to argument `i`, at `args`.
+    pub derivative: fn(&[Expr], usize) -> Expr,
+    /// Exact folding on construction (`sin(0) = 0`, `sin(-x) = -sin(x)`); `None` keeps the call.
+    pub fold: fn(&[Expr]) -> Option<Expr>,
+    /// Spelling in C (`<math.h>`).
+    pub c_name: &'static str,
+    /// Spelling in MATLAB/Octave.
+    pub matlab_name: &'static str,
+    /// Spelling in LaTeX (`\sin`).
+    pub latex_name: &'static str,
+}
+
+fn no_fold(_: &[Expr]) -> Option<Expr> {
+    None
+}
+
+impl Function {
+    /// A function with the same spelling everywhere and no folding rule.
+    pub const fn new(
+        name: &'static str,
+        arity: usize,
+        eval: fn(&[f64]) -> f64,
+        derivative: fn(&[Expr], usize) -> Expr,
+    ) -> Self {
+        Function {
+            name,
+            arity,
+            eval,
+            derivative,
+            fold: no_fold,
+            c_name: name,
+            matlab_name: name,
+            latex_name: name,
+        }
+    }
+
+    /// Sets the C spelling.
+    #[must_use]
+    pub const fn c_name(mut self, s: &'static str) -> Self {
+        self.c_name = s;
+        self
+    }
+
+    /// Sets the MATLAB spelling.
+    #[must_use]
+    pub const fn matlab_name(mut self, s: &'static str) -> Self {
+        self.matlab_name = s;
+        self
+    }
+
+    /// Sets the LaTeX spelling.
+    #[must_use]
+    pub const fn latex_name(mut self, s: &'static str) -> Self {
+        self.latex_name = s;
+        self
+    }
+
+    /// Sets the folding rule.
+    #[must_use]
+    pub const fn fold(mut self, f: fn(&[Expr]) -> Option<Expr>) -> Self {
+        self.fold = f;
+        self
+    }
+}
+
+inventory::collect!(Function);
+
+/// Index of a registered function (stable within a process).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FuncId(pub(crate) u16);
+
+struct Registry {
+    funcs: Vec<&'static Function>,
+    by_name: FxHashMap<&'static str, FuncId>,
+    duplicates: Vec<&'static str>,
+}
+
+static REGISTRY: LazyLock<Registry> = LazyLock::new(|| {
+    let mut funcs: Vec<&'static Function> = inventory::iter::<Function>.into_iter().collect();
+    funcs.sort_by_key(|f| f.name);
+    let mut by_name = FxHashMap::default();
+    let mut duplicates = Vec::new();
+    for (i, f) in funcs.iter().enumerate() {
+        if by_name.insert(f.name, FuncId(i as u16)).is_some() {
+            duplicates.push(f.name);
+        }
+    }
+    Registry { funcs, by_name, duplicates }
+});
+
+impl FuncId {
+    /// Looks a function up by name.
+    ///
+    /// # Errors
+    /// [`CasError::UnknownFunction`] (with the sorted list of known names), or
+    /// [`CasError::DuplicateFunction`] when two plugins registered the same name.
+    pub fn lookup(name: &str) -> Result<FuncId, CasError> {
+        let reg = &*REGISTRY;
+        if reg.duplicates.contains(&name) {
+            return Err(CasError::DuplicateFunction { name: name.to_string() });
+        }
+        reg.by_name.get(name).copied().ok_or_else(|| CasError::UnknownFunction {
+            name: name.to_string(),
+            known: known_functions().join(", "),
+        })
+    }
+
+    /// The function's description.
+    pub fn get(self) -> &'static Function {
+        REGISTRY.funcs[self.0 as usize]
+    }
+
+    /// The function's name.
+    pub fn name(self) -> &'static str {
+        self.get().name
+    }
+}
+
+/// Names of all registered functions, sorted.
+pub fn known_functions() -> Vec<&'static str> {
+    REGISTRY.funcs.iter().map(|f| f.name).collect()
+}
+
+/// Looks up a builtin that is known to exist (used internally by the elementary helpers).
+pub(crate) fn builtin(name: &'static str) -> FuncId {
+    REGISTRY.by_name[name]
+}

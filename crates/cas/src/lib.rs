@@ -1,0 +1,46 @@
+//! # poincare-cas
+//!
+//! The symbolic core of poincare: hash-consed expressions with exact rationals, canonical
+//! construction, memoized calculus, simplification, matrices of expressions, a parser and
+//! printers, and numeric tapes.
+//!
+//! ```
+//! use poincare_cas::Expr;
+//!
+//! let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
+//! let e = x * y.sin() + 2;
+//! assert_eq!(e.diff(y), x * y.cos());
+//! assert_eq!(e.to_string(), "x*sin(y) + 2");
+//! ```
+//!
+//! An [`Expr`] is a `Copy` handle into one process-wide interning store (see the `store`
+//! module docs for how it is shared between threads): equal expressions are the same handle.
+
+mod build;
+mod diff;
+mod elementary;
+mod error;
+mod eval;
+mod function;
+mod number;
+mod ops;
+mod print;
+mod store;
+mod subs;
+
+pub use diff::{Differentiator, diff_all};
+pub use error::CasError;
+pub use eval::{eval_all, pow_f64};
+pub use function::{FuncId, Function, known_functions};
+pub use number::Number;
+pub use print::to_plain;
+pub use store::{Constant, Expr, Node};
+pub use subs::{free_symbols_all, subs_all};
+
+#[doc(hidden)]
+pub use inventory;
+
+/// The names most programs need.
+pub mod prelude {
+    pub use crate::{CasError, Expr, Number};
+}
