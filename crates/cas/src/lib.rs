@@ -17,16 +17,23 @@
 //! module docs for how it is shared between threads): equal expressions are the same handle.
 
 mod build;
+mod coeff;
 mod diff;
 mod elementary;
 mod error;
 mod eval;
+mod expand;
 mod function;
+mod matrix;
 mod number;
 mod ops;
+mod parse;
 mod print;
+mod series;
+mod simplify;
 mod store;
 mod subs;
+mod tape;
 
 pub use diff::{Differentiator, diff_all};
 pub use error::CasError;
@@ -36,6 +43,10 @@ pub use number::Number;
 pub use print::to_plain;
 pub use store::{Constant, Expr, Node};
 pub use subs::{free_symbols_all, subs_all};
+// parse-exports
+// algebra-exports (expand, coeff, series, simplify)
+// matrix-exports
+// tape-exports
 
 #[doc(hidden)]
 pub use inventory;
