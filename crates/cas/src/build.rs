@@ -131,11 +131,6 @@ impl Expr {
         self.pow(Self::int(k))
     }
 
-    /// `self / other`; exact division by zero gives NaN (see [`Expr::try_div`]).
-    pub fn div(self, other: Expr) -> Expr {
-        self * other.powi(-1)
-    }
-
     /// `self / other`.
     ///
     /// # Errors
@@ -149,7 +144,7 @@ impl Expr {
     /// # Errors
     /// Unknown name or wrong number of arguments.
     pub fn call(name: &str, args: &[Expr]) -> Result<Expr, CasError> {
-        Ok(Self::apply(FuncId::lookup(name)?, args)?)
+        Self::apply(FuncId::lookup(name)?, args)
     }
 
     /// Applies a registered function.
@@ -166,11 +161,11 @@ impl Expr {
         }
         // Calls on inexact numbers evaluate at once.
         let nums: Option<Vec<&Number>> = args.iter().map(|a| a.as_number()).collect();
-        if let Some(nums) = nums {
-            if nums.iter().any(|n| !n.is_exact()) {
-                let vals: Vec<f64> = nums.iter().map(|n| n.to_f64()).collect();
-                return Ok(Self::float((def.eval)(&vals)));
-            }
+        if let Some(nums) = nums
+            && nums.iter().any(|n| !n.is_exact())
+        {
+            let vals: Vec<f64> = nums.iter().map(|n| n.to_f64()).collect();
+            return Ok(Self::float((def.eval)(&vals)));
         }
         Ok(intern(Node::Func(f, args.into())))
     }
@@ -389,10 +384,10 @@ fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
             // Exact rational power p/q of a positive rational: fold when the root is exact.
             if let (Some((p, q)), false) = (en.numer_denom(), bn.is_negative()) {
                 use num_traits::ToPrimitive;
-                if let (Some(p), Some(q)) = (p.to_i64(), q.to_u32()) {
-                    if let Some(r) = bn.exact_root(q) {
-                        return r.powi(p).map(Expr::num).ok_or(CasError::DivisionByZero { column: None });
-                    }
+                if let (Some(p), Some(q)) = (p.to_i64(), q.to_u32())
+                    && let Some(r) = bn.exact_root(q)
+                {
+                    return r.powi(p).map(Expr::num).ok_or(CasError::DivisionByZero { column: None });
                 }
             }
         }
@@ -414,12 +409,12 @@ fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
             return Ok(Expr::mul_all(parts));
         }
         (Node::Func(id, args), Node::Num(en)) if id.name() == "sqrt" => {
-            if let Some(k) = en.as_i64() {
-                if k.abs() >= 2 {
-                    let (half, rest) = (k.div_euclid(2), k.rem_euclid(2));
-                    let base = make_pow(args[0], Expr::int(half))?;
-                    return Ok(if rest == 0 { base } else { base * b });
-                }
+            if let Some(k) = en.as_i64()
+                && k.abs() >= 2
+            {
+                let (half, rest) = (k.div_euclid(2), k.rem_euclid(2));
+                let base = make_pow(args[0], Expr::int(half))?;
+                return Ok(if rest == 0 { base } else { base * b });
             }
         }
         _ => {}

@@ -67,7 +67,9 @@ impl Differentiator {
         }
         match e.node() {
             Node::Num(_) | Node::Const(_) | Node::Sym(_) => Expr::zero(),
-            Node::Add(_, terms) => Expr::linear_combination(terms.iter().map(|(k, t)| (k.clone(), self.d(*t)))),
+            Node::Add(_, terms) => {
+                Expr::linear_combination(terms.iter().map(|(k, t)| (k.clone(), self.d(*t))))
+            }
             Node::Mul(c, fs) => {
                 let mut parts = Vec::new();
                 for (i, f) in fs.iter().enumerate() {

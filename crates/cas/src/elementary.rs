@@ -158,9 +158,13 @@ fn fold_abs(a: &[Expr]) -> Option<Expr> {
 }
 fn fold_sign(a: &[Expr]) -> Option<Expr> {
     match a[0].node() {
-        Node::Num(n) if n.is_exact() => {
-            Some(Expr::int(if n.is_zero() { 0 } else if n.is_negative() { -1 } else { 1 }))
-        }
+        Node::Num(n) if n.is_exact() => Some(Expr::int(if n.is_zero() {
+            0
+        } else if n.is_negative() {
+            -1
+        } else {
+            1
+        })),
         _ => neg_arg(a[0]).map(|m| -m.sign()),
     }
 }

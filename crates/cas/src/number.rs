@@ -137,19 +137,20 @@ impl Number {
     pub fn add(&self, other: &Number) -> Number {
         match (self, other) {
             (Number::Small(a, b), Number::Small(c, d)) => {
-                if *b == 1 && *d == 1 {
-                    if let Some(s) = a.checked_add(*c) {
-                        return Number::Small(s, 1);
-                    }
+                if *b == 1
+                    && *d == 1
+                    && let Some(s) = a.checked_add(*c)
+                {
+                    return Number::Small(s, 1);
                 }
                 let g = b.gcd(d);
                 let l = (b / g).checked_mul(*d);
                 let n1 = l.and_then(|l| a.checked_mul(l / b));
                 let n2 = l.and_then(|l| c.checked_mul(l / d));
-                if let (Some(l), Some(n1), Some(n2)) = (l, n1, n2) {
-                    if let Some(n) = n1.checked_add(n2) {
-                        return Self::small_normalized(n, l);
-                    }
+                if let (Some(l), Some(n1), Some(n2)) = (l, n1, n2)
+                    && let Some(n) = n1.checked_add(n2)
+                {
+                    return Self::small_normalized(n, l);
                 }
                 self.big_op(other, |x, y| x + y)
             }
@@ -246,11 +247,7 @@ impl Number {
         }
         let rn = n.nth_root(k);
         let rd = d.nth_root(k);
-        if rn.pow(k) == n && rd.pow(k) == d {
-            Some(Self::from_big(BigRational::new(rn, rd)))
-        } else {
-            None
-        }
+        if rn.pow(k) == n && rd.pow(k) == d { Some(Self::from_big(BigRational::new(rn, rd))) } else { None }
     }
 
     /// Total order used for comparison of values (floats compared numerically, NaN last).

@@ -29,7 +29,7 @@ impl Mul for Expr {
 impl Div for Expr {
     type Output = Expr;
     fn div(self, rhs: Expr) -> Expr {
-        Expr::div(self, rhs)
+        self * rhs.powi(-1)
     }
 }
 

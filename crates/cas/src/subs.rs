@@ -37,9 +37,12 @@ impl Expr {
         Ok(match self.node() {
             Node::Num(_) | Node::Const(_) | Node::Sym(_) => self,
             Node::Add(c, terms) => Expr::linear_combination(
-                std::iter::once((c.clone(), Expr::one())).chain(terms.iter().map(|(k, t)| (k.clone(), f(*t)))),
+                std::iter::once((c.clone(), Expr::one()))
+                    .chain(terms.iter().map(|(k, t)| (k.clone(), f(*t)))),
             ),
-            Node::Mul(c, fs) => Expr::mul_all(std::iter::once(Expr::num(c.clone())).chain(fs.iter().map(|x| f(*x)))),
+            Node::Mul(c, fs) => {
+                Expr::mul_all(std::iter::once(Expr::num(c.clone())).chain(fs.iter().map(|x| f(*x))))
+            }
             Node::Pow(b, e) => {
                 let (b, e) = (f(*b), f(*e));
                 b.try_pow(e)?
@@ -107,7 +110,8 @@ pub fn subs_all(exprs: &[Expr], pairs: &[(Expr, Expr)]) -> Vec<Expr> {
 
 /// Symbols of several expressions, sorted by name.
 pub fn free_symbols_all(exprs: &[Expr]) -> Vec<Expr> {
-    let mut syms: Vec<Expr> = Expr::postorder(exprs).into_iter().filter(|n| n.as_symbol().is_some()).collect();
+    let mut syms: Vec<Expr> =
+        Expr::postorder(exprs).into_iter().filter(|n| n.as_symbol().is_some()).collect();
     syms.sort_by(|a, b| a.as_symbol().cmp(&b.as_symbol()));
     syms
 }
