@@ -83,4 +83,39 @@ pub enum CasError {
         /// Why.
         detail: String,
     },
+    /// A registered function the numeric tape cannot call (tapes call functions of one or two
+    /// arguments).
+    #[error("function `{name}` of {arity} argument(s) cannot be compiled to a tape")]
+    NotCompilable {
+        /// The function.
+        name: String,
+        /// Its number of arguments.
+        arity: usize,
+    },
+    /// An expression that a printer's target language cannot express (an undefined function,
+    /// a derivative node, a name that is not an identifier there).
+    #[error("cannot print {what} as {target}")]
+    Unprintable {
+        /// The target language.
+        target: &'static str,
+        /// What could not be printed, e.g. "undefined function `u`".
+        what: String,
+    },
+    /// Evaluation at random points (generic rank, generic zero test) found no point where every
+    /// entry is defined and finite.
+    #[error("{op}: no point in the domain of every entry found in {attempts} random attempts")]
+    NoGenericPoint {
+        /// The operation.
+        op: &'static str,
+        /// How many random points were tried.
+        attempts: usize,
+    },
+    /// An expression that must be affine in some variables is not.
+    #[error("not affine in `{var}`: term `{term}`")]
+    NotAffine {
+        /// The variable, printed.
+        var: String,
+        /// The offending term, printed.
+        term: String,
+    },
 }

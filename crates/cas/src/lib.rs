@@ -43,10 +43,12 @@ pub use number::Number;
 pub use print::to_plain;
 pub use store::{Constant, Expr, Node};
 pub use subs::{free_symbols_all, subs_all};
-// parse-exports
-// algebra-exports (expand, coeff, series, simplify)
-// matrix-exports
-// tape-exports
+pub use parse::{ParseOptions, parse, parse_with};
+pub use print::{C_PRELUDE, to_c, to_latex, to_matlab};
+mod serde_impl;
+// Expansion, coefficients, series and simplification are methods of `Expr`.
+pub use matrix::{Matrix, NUMERIC_RANK_TOL, RankMethod, RankReport};
+pub use tape::{Instr, Tape, TapeEvaluator, powi_f64};
 
 #[doc(hidden)]
 pub use inventory;

@@ -1,6 +1,38 @@
 //! # poincare-codegen-c
 //!
-//! Will hold C99 code generation (right-hand sides, an adaptive Runge–Kutta driver, FMUs) and
-//! the compile-run-read-back loop.
+//! Native code for [`poincare_jit::OdeModel`]s outside Rust: a self-contained C99 file
+//! (right-hand side, Numerical Recipes wrapper, adaptive Dormand–Prince driver writing CSV),
+//! the compile-run-read-back loop, a MATLAB MEX gateway, Fortran 90, and FMI 2.0 Model
+//! Exchange FMUs.
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout.
+//! Every expression is printed from the common-subexpression-eliminated tape of
+//! `poincare-cas` (one statement per operation, integer powers as products, large tapes
+//! split into several functions), so generated code computes exactly what the tape
+//! interpreter computes.
+//!
+//! ```
+//! use poincare_cas::Expr;
+//! use poincare_codegen_c::{CodegenOptions, simulate_c};
+//! use poincare_jit::OdeModel;
+//!
+//! let (t, q, p) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"));
+//! let model = OdeModel::builder(t).name("oscillator").state(q, p).state(p, -q).build().unwrap();
+//! let tr = simulate_c(&model, &[1.0, 0.0], &[], 1.0, &CodegenOptions::new()).unwrap();
+//! assert!((tr.x.last().unwrap()[0] - 1f64.cos()).abs() < 1e-7);
+//! ```
+#![allow(non_snake_case)]
+
+mod c_source;
+mod c_tape;
+mod error;
+mod lower;
+mod options;
+mod prepare;
+mod run;
+mod simulate;
+
+pub use c_source::{CSource, emit_c};
+pub use error::CodegenError;
+pub use options::CodegenOptions;
+pub use run::Trajectory;
+pub use simulate::simulate_c;

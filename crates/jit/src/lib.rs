@@ -1,6 +1,13 @@
 //! # poincare-jit
 //!
-//! Will hold the Cranelift JIT of `poincare-cas` tapes, numeric pseudoinverse solves and ODE
-//! simulation.
+//! Native code for `poincare-cas` expressions and the numeric runtime around it.
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout.
+//! - [`OdeModel`]: an ODE `x' = f(t, x, u, θ)` (optionally with a mass-matrix block) in
+//!   symbolic form, validated once.
+#![allow(non_snake_case)]
+
+mod error;
+mod model;
+
+pub use error::JitError;
+pub use model::{MassBlock, OdeModel, OdeModelBuilder};

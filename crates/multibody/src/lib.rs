@@ -1,7 +1,75 @@
 //! # poincare-multibody
 //!
-//! Will hold joints (simple and compound, registered as `JointKind` plugins), rigid and flexible
-//! bodies, trees of chains, kinematics, and the Poincaré equations
-//! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q` with generalized forces and constraints.
+//! Explicit symbolic equations of motion for multibody systems of rigid and flexible bodies
+//! joined by simple and compound joints, in Poincaré's form
+//! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`, re-creating the seed's *Dynamics* package:
+//! joints `{r, H, q, p}` ([`Joint`], kinds as [`JointKind`] plugins), bodies ([`Body`]), trees
+//! of chains ([`MultibodySystem`]), the joint kinematics X, H, V ([`joints`]), system
+//! kinematics ([`SystemKinematics`]), the equations ([`create_model_sim`], [`create_model`]),
+//! generalized forces ([`Force`]), constraints ([`reduce_constraints`]) and TOML model files
+//! ([`load_model`]).
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout.
+//! ```
+//! use poincare_cas::Expr;
+//! use poincare_multibody::{Body, Joint, MultibodySystem, create_model_sim};
+//!
+//! // A pendulum swinging in the x-y plane under gravity -g·y.
+//! let (m, l, g) = (Expr::symbol("m"), Expr::symbol("l"), Expr::symbol("g"));
+//! let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+//! let body = Body::rigid(1).mass(m).com([l, 0.into(), 0.into()]).build().unwrap();
+//! let sys = MultibodySystem::builder()
+//!     .joint(joint)
+//!     .body(body)
+//!     .chain(&[(1, 1)])
+//!     .gravity([0.into(), -g, 0.into()])
+//!     .build()
+//!     .unwrap();
+//! let eq = create_model_sim(&sys).unwrap();
+//! assert_eq!(eq.m[(0, 0)], m * l.powi(2));
+//! ```
+//!
+//! Joint kinds from other crates register themselves with `inventory::submit!`; such a crate
+//! must be referenced from the final binary (`use my_joints as _;`) or the linker may drop it.
+
+#![allow(non_snake_case)]
+
+mod body;
+mod builtin_joints;
+mod constraints;
+mod equations;
+mod error;
+mod joint;
+mod joint_kind;
+mod joint_kinematics;
+mod linalg;
+mod model_file;
+pub mod models;
+mod report;
+mod se3;
+mod simplify;
+mod system;
+mod system_kinematics;
+
+pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
+pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
+pub use equations::{Equations, Model, create_model, create_model_sim};
+pub use error::MultibodyError;
+pub use joint::{Joint, JointBuilder};
+pub use joint_kind::{JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds};
+pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
+pub use model_file::{load_model, parse_model};
+pub use report::{EquationsReport, Emit};
+pub use simplify::simplify;
+pub use system::{Constraint, Force, MultibodySystem, SystemBuilder};
+pub use system_kinematics::SystemKinematics;
+
+#[doc(hidden)]
+pub use inventory;
+
+/// The names most programs need.
+pub mod prelude {
+    pub use crate::{
+        Body, Force, Joint, MultibodyError, MultibodySystem, SystemKinematics, create_model, create_model_sim,
+        load_model, parse_model,
+    };
+}

@@ -1,7 +1,70 @@
 //! # poincare-nlcontrol
 //!
-//! Will hold the `System` type for `x' = f(x;θ) + g(x;θ) u`, `y = h(x)`, geometric tools (Lie
-//! derivatives and brackets, distributions, relative degrees), inversion and adaptive designs,
-//! and linear tools.
+//! Nonlinear control analysis and design on control-affine systems
+//! `x' = f(x; θ) + g(x; θ) u`, `y = h(x)` (the seed's *Controls* package):
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout.
+//! - [`System`], made by [`make_system`], with stored results ([`System::get_results`]);
+//! - geometric tools: [`lie_derivative`], [`lie_bracket`], [`ad`], distributions,
+//!   [`controllable`], [`involutive`], [`feedback_linearizable`], relative degrees and the
+//!   decoupling matrix, with a pluggable [`ZeroTest`] ([`Exact`], [`Generic`]);
+//! - designs as [`Design`] plugins found by name ([`design_names`], [`design_by_name`]):
+//!   input–output linearization, normal coordinates, (local) zero dynamics, exact state
+//!   linearization, Hirschorn's and Singh's inversion, dynamic extension;
+//! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
+//!   [`characteristic_polynomial`], [`place`], [`lqr`];
+//! - model files ([`SystemFile`]) and worked models ([`models`]).
+//!
+//! ```
+//! use poincare_cas::Expr;
+//! use poincare_nlcontrol::{Generic, make_system};
+//!
+//! let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
+//! let sys = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2, -x1.sin() + u]).h(&[x1]).build().unwrap();
+//! let rd = sys.vector_relative_degree(&Generic::default());
+//! assert_eq!(rd.degrees, vec![Some(2)]);
+//! ```
+#![allow(non_snake_case)]
+
+mod analysis;
+mod design;
+mod error;
+mod geometry;
+mod linear;
+mod model_file;
+pub mod models;
+mod relative_degree;
+mod series;
+mod symbolic;
+mod system;
+mod zero_test;
+
+pub use analysis::Analysis;
+pub use design::{
+    Design, DesignOptions, DesignRegistration, DynamicExtension, InversionResults, IoLinearization,
+    LocalZeroDynamics, NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics,
+    apply_design, design_by_name, design_names, dynamic_extension, hirschorn, io_linearize, local_zero_dynamics,
+    normal_coordinates, singh, state_linearize, zero_dynamics,
+};
+pub use error::NlError;
+pub use geometry::{
+    ad, controllability_distribution, controllable, feedback_linearizable, gradient, involutive, jacobian_of,
+    lie_bracket, lie_derivative, lie_derivatives, observability_codistribution, observable,
+};
+pub use linear::{
+    LinearModel, Lqr, NumericLinearModel, ackermann, care_residual, characteristic_polynomial,
+    controllability_matrix, eigenvalues, linearize, lqr, observability_matrix, place, rank,
+};
+pub use model_file::{AnalysisReport, SystemFile, analyze};
+pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};
+pub use series::taylor;
+pub use symbolic::{eval_rows, inverse, point_map};
+pub use system::{System, SystemBuilder, make_system};
+pub use zero_test::{Exact, Generic, ZeroTest, numeric_rank};
+
+#[doc(hidden)]
+pub use inventory;
+
+/// The names most programs need.
+pub mod prelude {
+    pub use crate::{Analysis, Generic, NlError, System, ZeroTest, make_system};
+}

@@ -6,4 +6,6 @@ mod matlab;
 mod plain;
 
 pub use plain::to_plain;
-// printers-exports
+pub use c::{C_PRELUDE, to_c};
+pub use latex::to_latex;
+pub use matlab::to_matlab;

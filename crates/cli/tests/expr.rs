@@ -1,0 +1,78 @@
+//! `poincare expr …` end to end: outputs and the one-line, exit-code-2 error contract.
+
+use std::process::Command;
+
+fn poincare(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).trim().to_string(),
+        String::from_utf8_lossy(&out.stderr).trim().to_string(),
+    )
+}
+
+#[test]
+fn diff_prints_the_derivative() {
+    let (code, out, _) = poincare(&["expr", "diff", "x^3*sin(y)", "x", "y"]);
+    assert_eq!(code, 0);
+    assert_eq!(out, "3*x^2*cos(y)");
+}
+
+#[test]
+fn eval_takes_expressions_as_values() {
+    let (code, out, _) = poincare(&["expr", "eval", "x^2 + sin(y)", "--at", "x=1.5, y=pi/2"]);
+    assert_eq!(code, 0);
+    assert_eq!(out.parse::<f64>().unwrap(), 3.25);
+}
+
+#[test]
+fn simplify_uses_the_pythagorean_identity() {
+    let (code, out, _) = poincare(&["expr", "simplify", "a*sin(t)^2 + a*cos(t)^2 + b"]);
+    assert_eq!(code, 0);
+    assert_eq!(out, "a + b");
+}
+
+#[test]
+fn expand_and_series() {
+    let (_, out, _) = poincare(&["expr", "expand", "(x + 1)^2"]);
+    let (code, out, _) = poincare(&["expr", "eval", &out, "--at", "x=3"]);
+    assert_eq!((code, out.as_str()), (0, "16.0"));
+    let (code, out, _) = poincare(&["expr", "series", "exp(x)", "--at", "x=0", "--order", "2"]);
+    assert_eq!(code, 0);
+    let (_, v, _) = poincare(&["expr", "eval", &out, "--at", "x=2"]);
+    assert_eq!(v, "5.0", "1 + x + x^2/2 at 2, from `{out}`");
+}
+
+#[test]
+fn print_in_other_syntaxes() {
+    let (code, out, _) = poincare(&["expr", "print", "--to", "c", "x^3"]);
+    assert_eq!((code, out.as_str()), (0, "x*x*x"));
+    let (code, out, _) = poincare(&["expr", "print", "--to", "latex", "sin(alpha)/x1"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("\\alpha") && out.contains("x_{1}"), "{out}");
+    let (code, out, _) = poincare(&["expr", "print", "--to", "matlab", "abs(x)"]);
+    assert_eq!((code, out.as_str()), (0, "abs(x)"));
+}
+
+#[test]
+fn user_mistakes_print_one_line_and_exit_2() {
+    for args in [
+        &["expr", "simplify", "sin(x"][..],
+        &["expr", "simplify", "foo(x)"],
+        &["expr", "eval", "x + y", "--at", "x=1"],
+        &["expr", "eval", "1/0"],
+        &["expr", "diff", "x^2", "2*x"],
+        &["expr", "series", "x", "--at", "x"],
+        &["expr", "frobnicate", "x"],
+        &["expr", "print", "--to", "fortran", "x"],
+    ] {
+        let (code, out, err) = poincare(args);
+        assert_eq!(code, 2, "{args:?}: {out} {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: one line expected, got {err:?}");
+        assert!(err.starts_with("error: "), "{err}");
+    }
+    let (_, _, err) = poincare(&["expr", "eval", "x + y", "--at", "x=1"]);
+    assert!(err.contains("`y`"), "names the unbound symbol: {err}");
+    let (_, _, err) = poincare(&["expr", "simplify", "sin(x"]);
+    assert!(err.contains("column"), "gives the column: {err}");
+}

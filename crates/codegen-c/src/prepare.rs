@@ -1,0 +1,136 @@
+//! What every generator needs from an [`OdeModel`]: names, one compiled tape of the
+//! right-hand sides (and mass matrix), and its lowering into chunks.
+
+use poincare_cas::{Expr, Tape};
+use poincare_jit::OdeModel;
+
+use crate::error::CodegenError;
+use crate::lower::{Lowered, lower};
+use crate::options::CodegenOptions;
+
+/// The mass block `M x'[start..start+size] = rhs[start..start+size]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct MassShape {
+    pub start: usize,
+    pub size: usize,
+}
+
+/// A model ready for printing in any language.
+///
+/// The tape's inputs are [`OdeModel::input_layout`] (`[t, x..., u..., θ...]`); its outputs
+/// are the `n` right-hand sides followed by the mass matrix entries, row-major.
+pub(crate) struct Prepared<'m> {
+    pub model: &'m OdeModel,
+    /// A C identifier derived from the model name (file names, FMU model identifier).
+    pub ident: String,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub params: Vec<String>,
+    pub tape: Tape,
+    pub lowered: Lowered,
+    pub mass: Option<MassShape>,
+}
+
+impl<'m> Prepared<'m> {
+    pub fn new(model: &'m OdeModel, opts: &CodegenOptions) -> Result<Self, CodegenError> {
+        opts.validate()?;
+        let mut outputs: Vec<Expr> = model.rhs().to_vec();
+        let mass = model.mass().map(|b| {
+            outputs.extend_from_slice(b.matrix().as_slice());
+            MassShape { start: b.start(), size: b.size() }
+        });
+        let tape = Tape::compile(&outputs, &model.input_layout())?;
+        let lowered = lower(&tape, opts.max_ops_per_function);
+        Ok(Prepared {
+            model,
+            ident: c_identifier(model.name()),
+            states: names(model.states()),
+            inputs: names(model.inputs()),
+            params: names(model.parameters()),
+            tape,
+            lowered,
+            mass,
+        })
+    }
+
+    pub fn nx(&self) -> usize {
+        self.states.len()
+    }
+
+    pub fn nu(&self) -> usize {
+        self.inputs.len()
+    }
+
+    pub fn np(&self) -> usize {
+        self.params.len()
+    }
+
+    /// Which vector tape input `i` comes from, and its position there.
+    pub fn input_source(&self, i: u32) -> InputSource {
+        let i = i as usize;
+        let (nx, nu) = (self.nx(), self.nu());
+        if i == 0 {
+            InputSource::Time
+        } else if i <= nx {
+            InputSource::State(i - 1)
+        } else if i <= nx + nu {
+            InputSource::Input(i - 1 - nx)
+        } else {
+            InputSource::Param(i - 1 - nx - nu)
+        }
+    }
+}
+
+/// Where a tape input lives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum InputSource {
+    Time,
+    State(usize),
+    Input(usize),
+    Param(usize),
+}
+
+fn names(symbols: &[Expr]) -> Vec<String> {
+    symbols.iter().map(|s| s.as_symbol().map_or_else(|| s.to_string(), str::to_string)).collect()
+}
+
+/// `name` with every character outside `[A-Za-z0-9_]` replaced by `_`, and a leading `_`
+/// when it would start with a digit (or be empty).
+pub(crate) fn c_identifier(name: &str) -> String {
+    let mut s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, '_');
+    }
+    s
+}
+
+/// `s` as the body of a C string literal (also valid in XML attributes after XML escaping,
+/// which is done separately).
+pub(crate) fn c_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\{:03o}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identifiers_are_valid_c() {
+        assert_eq!(c_identifier("double pendulum"), "double_pendulum");
+        assert_eq!(c_identifier("2link"), "_2link");
+        assert_eq!(c_identifier(""), "_");
+        assert_eq!(c_string("a\"b\\"), "\"a\\\"b\\\\\"");
+    }
+}

@@ -1,0 +1,121 @@
+//! The error type of `poincare-jit`.
+
+use poincare_cas::CasError;
+use thiserror::Error;
+
+/// Everything that can go wrong in `poincare-jit`: model validation, compilation, evaluation,
+/// numeric solves and simulation. User mistakes are values, never panics.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum JitError {
+    /// An error of the symbolic core (parsing, tape compilation, …).
+    #[error(transparent)]
+    Cas(#[from] CasError),
+    /// A model expression contains a symbol that is not time, a state, an input or a parameter.
+    #[error("symbol `{name}` in {context} is not the time, a state, an input or a parameter")]
+    UnknownSymbol {
+        /// The symbol.
+        name: String,
+        /// Where it occurs (for example `rhs of x2`).
+        context: String,
+    },
+    /// A model expression calls an undefined function (such as `f(t)`), which has no value.
+    #[error("undefined function `{name}` in {context} has no numeric value")]
+    UndefinedFunction {
+        /// The function name.
+        name: String,
+        /// Where it occurs.
+        context: String,
+    },
+    /// A symbol plays two roles in a model (or appears twice in one role).
+    #[error("symbol `{name}` is declared twice (as {first} and as {second})")]
+    DuplicateSymbol {
+        /// The symbol.
+        name: String,
+        /// Its first role.
+        first: &'static str,
+        /// Its second role.
+        second: &'static str,
+    },
+    /// A model variable is not a plain symbol.
+    #[error("{role} `{expr}` is not a symbol")]
+    NotASymbol {
+        /// The role (`state`, `input`, `parameter`, `time`).
+        role: &'static str,
+        /// The expression, printed.
+        expr: String,
+    },
+    /// A value is given for a name the model does not declare.
+    #[error("`{name}` is not a {role} of the model")]
+    NotDeclared {
+        /// The name.
+        name: String,
+        /// The role it was given for.
+        role: &'static str,
+    },
+    /// Two sizes that must agree do not.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    Dimension {
+        /// What was measured.
+        what: String,
+        /// The size required.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A parameter or initial value is needed but none was given.
+    #[error("no value for {role} `{name}`")]
+    MissingValue {
+        /// The name.
+        name: String,
+        /// `parameter`, `initial state`, `input`.
+        role: &'static str,
+    },
+    /// Cranelift refused the generated code (a bug of this crate, reported with its message).
+    #[error("code generation failed: {message}")]
+    Codegen {
+        /// Cranelift's message.
+        message: String,
+    },
+    /// The host CPU is not supported by Cranelift.
+    #[error("native target unavailable: {message}")]
+    Target {
+        /// Why.
+        message: String,
+    },
+    /// A numeric matrix lost rank where full rank is required.
+    #[error("{op}: matrix has numerical rank {rank} < {required} (singular values {singular_values:?})")]
+    RankDeficient {
+        /// The operation.
+        op: &'static str,
+        /// Numerical rank found.
+        rank: usize,
+        /// Rank required.
+        required: usize,
+        /// All singular values, descending.
+        singular_values: Vec<f64>,
+    },
+    /// A square matrix that must be invertible is numerically singular.
+    #[error("{op}: matrix is singular at t = {time}")]
+    Singular {
+        /// The operation.
+        op: &'static str,
+        /// Simulation time (NaN outside simulation).
+        time: f64,
+    },
+    /// Invalid solver settings.
+    #[error("invalid solver option {name}: {detail}")]
+    InvalidOption {
+        /// The option.
+        name: &'static str,
+        /// What is wrong.
+        detail: String,
+    },
+    /// Writing output failed.
+    #[error("cannot write {what}: {message}")]
+    Output {
+        /// What was being written.
+        what: String,
+        /// The underlying error.
+        message: String,
+    },
+}

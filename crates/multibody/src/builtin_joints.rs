@@ -1,0 +1,232 @@
+//! The built-in joint kinds: `revolute`, `prismatic`, `cylindrical`, `universal`, `planar`,
+//! `spherical`, `free` and `custom` (the seed's raw `{r, H, q, p}`).
+//!
+//! Column order of `H` is the order of `q` and `p`. Axes are 3-vectors in the joint's inboard
+//! frame at q = 0; a symbolic axis whose norm is identically one (such as the seed's
+//! `(−s, 0, 1)/√(1+s²)`) gives plain `sin`/`cos` rotations.
+
+use poincare_cas::{Expr, Matrix};
+
+use crate::error::MultibodyError;
+use crate::joint::{Joint, JointBuilder};
+use crate::joint_kind::{JointKind, JointKindRegistration, JointParams};
+
+fn unit(i: usize) -> Vec<Expr> {
+    (0..3).map(|k| if k == i { Expr::one() } else { Expr::zero() }).collect()
+}
+
+/// A rotation column `(axis; 0)`.
+fn rot(axis: &[Expr]) -> Vec<Expr> {
+    axis.iter().copied().chain(std::iter::repeat_n(Expr::zero(), 3)).collect()
+}
+
+/// A translation column `(0; axis)`.
+fn trans(axis: &[Expr]) -> Vec<Expr> {
+    std::iter::repeat_n(Expr::zero(), 3).chain(axis.iter().copied()).collect()
+}
+
+fn columns(cols: &[Vec<Expr>]) -> Matrix {
+    Matrix::from_fn(6, cols.len(), |i, j| cols[j][i])
+}
+
+fn builder(p: &JointParams, kind: &str) -> JointBuilder {
+    JointBuilder::new(p.number).kind(kind).q(p.q.clone()).p(p.p.clone())
+}
+
+/// Rotation about `axis` (default z).
+struct Revolute;
+impl JointKind for Revolute {
+    fn name(&self) -> &'static str {
+        "revolute"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["axis"])?;
+        let axis = p.vector_or(self.name(), "axis", &unit(2))?;
+        builder(p, self.name()).simple(columns(&[rot(&axis)])).build()
+    }
+}
+
+/// Translation along `axis` (default x).
+struct Prismatic;
+impl JointKind for Prismatic {
+    fn name(&self) -> &'static str {
+        "prismatic"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["axis"])?;
+        let axis = p.vector_or(self.name(), "axis", &unit(0))?;
+        builder(p, self.name()).simple(columns(&[trans(&axis)])).build()
+    }
+}
+
+/// Rotation about and translation along one `axis` (default z); q = (angle, displacement).
+struct Cylindrical;
+impl JointKind for Cylindrical {
+    fn name(&self) -> &'static str {
+        "cylindrical"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["axis"])?;
+        let axis = p.vector_or(self.name(), "axis", &unit(2))?;
+        builder(p, self.name()).simple(columns(&[rot(&axis), trans(&axis)])).build()
+    }
+}
+
+/// Two revolutes in series, about `axis1` (default x) then `axis2` (default y): a compound
+/// joint, since the second axis turns with the first.
+struct Universal;
+impl JointKind for Universal {
+    fn name(&self) -> &'static str {
+        "universal"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["axis1", "axis2"])?;
+        let a1 = p.vector_or(self.name(), "axis1", &unit(0))?;
+        let a2 = p.vector_or(self.name(), "axis2", &unit(1))?;
+        builder(p, self.name()).simple(columns(&[rot(&a1)])).simple(columns(&[rot(&a2)])).build()
+    }
+}
+
+/// Rotation about `normal` (default z) and translations along `u`, `w` (default x, y): the
+/// seed's vehicle joint, q = (angle, u, w), p = (ω, v_u, v_w) with v in the outboard frame.
+struct Planar;
+impl JointKind for Planar {
+    fn name(&self) -> &'static str {
+        "planar"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["normal", "u", "w"])?;
+        let n = p.vector_or(self.name(), "normal", &unit(2))?;
+        let u = p.vector_or(self.name(), "u", &unit(0))?;
+        let w = p.vector_or(self.name(), "w", &unit(1))?;
+        builder(p, self.name()).simple(columns(&[rot(&n), trans(&u), trans(&w)])).build()
+    }
+}
+
+/// The three body axes of an Euler `sequence` word such as `"zyx"`.
+fn euler_axes(p: &JointParams, kind: &str) -> Result<Vec<Vec<Expr>>, MultibodyError> {
+    let seq = p.word_or(kind, "sequence", "xyz")?;
+    let axes: Option<Vec<usize>> = seq.chars().map(|c| "xyz".find(c.to_ascii_lowercase())).collect();
+    match axes {
+        Some(a) if a.len() == 3 && a[0] != a[1] && a[1] != a[2] => Ok(a.into_iter().map(unit).collect()),
+        _ => Err(p.error(kind, "sequence", format!("`{seq}` is not an Euler sequence of x, y, z (such as xyz or zxz)"))),
+    }
+}
+
+/// Euler angles (body-fixed `sequence`, default `xyz`) as q; the body angular velocity
+/// components along the sequence's axes as p, so V(q) is the inverse Euler-rate matrix.
+struct Spherical;
+impl JointKind for Spherical {
+    fn name(&self) -> &'static str {
+        "spherical"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["sequence"])?;
+        let cols: Vec<Vec<Expr>> = euler_axes(p, self.name())?.iter().map(|a| rot(a)).collect();
+        builder(p, self.name()).simple(columns(&cols)).build()
+    }
+}
+
+/// Six degrees of freedom: q = (three Euler angles of `sequence`, x, y, z in the inboard
+/// frame), p = (body angular velocity, body linear velocity).
+struct Free;
+impl JointKind for Free {
+    fn name(&self) -> &'static str {
+        "free"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["sequence"])?;
+        let mut cols: Vec<Vec<Expr>> = euler_axes(p, self.name())?.iter().map(|a| rot(a)).collect();
+        cols.extend((0..3).map(|i| trans(&unit(i))));
+        builder(p, self.name()).simple(columns(&cols)).build()
+    }
+}
+
+/// The seed's raw data: `r` (list of simple-joint sizes) and `H` (6 rows).
+struct Custom;
+impl JointKind for Custom {
+    fn name(&self) -> &'static str {
+        "custom"
+    }
+    fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
+        p.only(self.name(), &["r", "H"])?;
+        let rows = p.matrix(self.name(), "H")?;
+        let h = Matrix::from_rows(rows).map_err(|e| p.error(self.name(), "H", e.to_string()))?;
+        let r = match p.values.get("r") {
+            Some(_) => p
+                .vector(self.name(), "r", vector_len(p, "r"))?
+                .iter()
+                .map(|e| e.as_number().and_then(|n| n.as_i64()).and_then(|k| usize::try_from(k).ok()))
+                .collect::<Option<Vec<usize>>>()
+                .ok_or_else(|| p.error(self.name(), "r", "expected a list of positive integers"))?,
+            None => vec![h.cols()],
+        };
+        builder(p, self.name()).r(r).h(h).build()
+    }
+}
+
+fn vector_len(p: &JointParams, name: &str) -> usize {
+    match p.values.get(name) {
+        Some(crate::joint_kind::ParamValue::Vector(v)) => v.len(),
+        _ => 0,
+    }
+}
+
+inventory::submit! { JointKindRegistration { kind: &Revolute } }
+inventory::submit! { JointKindRegistration { kind: &Prismatic } }
+inventory::submit! { JointKindRegistration { kind: &Cylindrical } }
+inventory::submit! { JointKindRegistration { kind: &Universal } }
+inventory::submit! { JointKindRegistration { kind: &Planar } }
+inventory::submit! { JointKindRegistration { kind: &Spherical } }
+inventory::submit! { JointKindRegistration { kind: &Free } }
+inventory::submit! { JointKindRegistration { kind: &Custom } }
+
+/// Convenience constructors for the built-in kinds, for Rust users.
+impl Joint {
+    /// A revolute joint about `axis`.
+    ///
+    /// # Errors
+    /// Bad names or a zero axis.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_multibody::Joint;
+    /// let j = Joint::revolute(2, [0, 0, 1].map(Expr::int), "delta", "wdel").unwrap();
+    /// assert_eq!(j.kind(), "revolute");
+    /// ```
+    pub fn revolute(number: u32, axis: [Expr; 3], q: &str, p: &str) -> Result<Joint, MultibodyError> {
+        Revolute.build(&JointParams::new(number, &[q], &[p]).with_vector("axis", &axis))
+    }
+
+    /// A prismatic joint along `axis`.
+    ///
+    /// # Errors
+    /// Bad names or a zero axis.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_multibody::Joint;
+    /// let j = Joint::prismatic(1, [0, 0, 1].map(Expr::int), "z", "vz").unwrap();
+    /// assert_eq!(j.dof(), 1);
+    /// ```
+    pub fn prismatic(number: u32, axis: [Expr; 3], q: &str, p: &str) -> Result<Joint, MultibodyError> {
+        Prismatic.build(&JointParams::new(number, &[q], &[p]).with_vector("axis", &axis))
+    }
+
+    /// A spherical joint with Euler angles of `sequence` (such as `"xyz"`).
+    ///
+    /// # Errors
+    /// Bad names or sequence.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_multibody::Joint;
+    /// let j = Joint::spherical(1, "zyx", ["psi", "th", "phi"], ["wz", "wy", "wx"]).unwrap();
+    /// assert_eq!(j.dof(), 3);
+    /// ```
+    pub fn spherical(number: u32, sequence: &str, q: [&str; 3], p: [&str; 3]) -> Result<Joint, MultibodyError> {
+        Spherical.build(&JointParams::new(number, &q, &p).with_word("sequence", sequence))
+    }
+}

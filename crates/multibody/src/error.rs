@@ -1,0 +1,227 @@
+//! The error type of the multibody crate: every user mistake in joints, bodies, trees and model
+//! files is one of these values, naming the joint or body (and, from a file, the line).
+
+use thiserror::Error;
+
+/// Everything that can go wrong while building or deriving a multibody model.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MultibodyError {
+    /// An error of the expression engine.
+    #[error(transparent)]
+    Cas(#[from] poincare_cas::CasError),
+    /// The lengths of `r`, `q`, `p` and the columns of `H` of a joint disagree.
+    #[error("joint {joint}: {detail}")]
+    JointDimensions {
+        /// Joint number.
+        joint: u32,
+        /// Which lengths disagree.
+        detail: String,
+    },
+    /// A joint map matrix with the wrong number of rows.
+    #[error("joint {joint}: H must have 6 rows (omega; v), it has {rows}")]
+    JointMapRows {
+        /// Joint number.
+        joint: u32,
+        /// Rows given.
+        rows: usize,
+    },
+    /// A block of `H` whose columns are not independent.
+    #[error("joint {joint}: simple joint {simple} has H of rank {rank}, expected {expected}")]
+    JointMapRank {
+        /// Joint number.
+        joint: u32,
+        /// 1-based index of the simple joint inside the compound joint.
+        simple: usize,
+        /// Generic rank found (by evaluation at random points).
+        rank: usize,
+        /// Number of columns of the block.
+        expected: usize,
+    },
+    /// A simple joint whose body twist leaves the span of its constant `H`, so it is not a
+    /// simple joint: it must be written as a compound joint.
+    #[error("joint {joint}: simple joint {simple} moves outside the span of its H; write it as a compound joint")]
+    NotSimple {
+        /// Joint number.
+        joint: u32,
+        /// 1-based index of the simple joint.
+        simple: usize,
+    },
+    /// The velocity transformation of a joint is singular everywhere.
+    #[error("joint {joint}: the velocity transformation W = H⁺J is singular")]
+    SingularJoint {
+        /// Joint number.
+        joint: u32,
+    },
+    /// A coordinate or velocity name that is not a plain symbol, or used twice.
+    #[error("{owner}: bad name `{name}`: {why}")]
+    BadName {
+        /// Which joint or body.
+        owner: String,
+        /// The name.
+        name: String,
+        /// Why it is refused.
+        why: String,
+    },
+    /// A model file names a joint kind that is not registered.
+    #[error("joint {joint}: unknown joint kind `{kind}` (known: {known})")]
+    UnknownJointKind {
+        /// Joint number.
+        joint: u32,
+        /// The kind asked for.
+        kind: String,
+        /// Sorted list of registered kinds.
+        known: String,
+    },
+    /// Two plugins registered the same joint kind name.
+    #[error("joint kind `{name}` is registered twice")]
+    DuplicateJointKind {
+        /// The name.
+        name: String,
+    },
+    /// A joint kind's parameter is missing or malformed.
+    #[error("joint {joint} ({kind}): parameter `{param}`: {why}")]
+    JointParameter {
+        /// Joint number.
+        joint: u32,
+        /// The joint kind.
+        kind: String,
+        /// The parameter.
+        param: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// A body's data is malformed (shape of com, inertia, C matrices, …).
+    #[error("body {body}: {detail}")]
+    BodyData {
+        /// Body number.
+        body: u32,
+        /// What is wrong.
+        detail: String,
+    },
+    /// An inertia (or stiffness, damping, mass) matrix that should be symmetric is not.
+    #[error("body {body}: {what} is not symmetric (entry ({i}, {j}) differs from ({j}, {i}))")]
+    NotSymmetric {
+        /// Body number.
+        body: u32,
+        /// Which matrix.
+        what: &'static str,
+        /// Row.
+        i: usize,
+        /// Column.
+        j: usize,
+    },
+    /// The tree names a body that is not defined (or body 0, the base, inside a chain).
+    #[error("tree: unknown body {body}")]
+    UnknownBody {
+        /// Body number.
+        body: u32,
+    },
+    /// The tree (or a force) names a joint that is not defined.
+    #[error("tree: unknown joint {joint}")]
+    UnknownJoint {
+        /// Joint number.
+        joint: u32,
+    },
+    /// Two chains disagree about how a body is attached, or a body or joint repeats.
+    #[error("tree: body {body}: {detail}")]
+    TreeConflict {
+        /// Body number.
+        body: u32,
+        /// The conflict.
+        detail: String,
+    },
+    /// The chains close a loop (a body is its own ancestor).
+    #[error("tree: cycle through body {body}")]
+    Cycle {
+        /// A body on the cycle.
+        body: u32,
+    },
+    /// A defined body that no chain reaches from the base.
+    #[error("tree: body {body} is not connected to the base")]
+    Disconnected {
+        /// Body number.
+        body: u32,
+    },
+    /// A joint used in the tree is not among the outboard joints of its inboard body.
+    #[error("tree: joint {joint} is not an outboard joint of body {body}")]
+    JointNotOnBody {
+        /// Joint number.
+        joint: u32,
+        /// The inboard body.
+        body: u32,
+    },
+    /// A terminal node (an outboard entry no body hangs from) that is not defined.
+    #[error("unknown node {node} (not an outboard entry of any body)")]
+    UnknownNode {
+        /// Node number.
+        node: u32,
+    },
+    /// A force or potential is malformed.
+    #[error("force {index}: {detail}")]
+    Force {
+        /// 1-based index of the force.
+        index: usize,
+        /// What is wrong.
+        detail: String,
+    },
+    /// A constraint is malformed or redundant.
+    #[error("constraint: {detail}")]
+    Constraint {
+        /// What is wrong.
+        detail: String,
+    },
+    /// A model file could not be read as TOML or does not match the schema.
+    #[error("line {line}: {message}")]
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// An expression in a model file does not parse.
+    #[error("line {line}: `{text}`: {source}")]
+    Expression {
+        /// 1-based line.
+        line: usize,
+        /// The text.
+        text: String,
+        /// The parser's error.
+        source: poincare_cas::CasError,
+    },
+    /// Any other error, located at a line of a model file.
+    #[error("line {line}: {source}")]
+    At {
+        /// 1-based line.
+        line: usize,
+        /// The error.
+        source: Box<MultibodyError>,
+    },
+    /// A model file could not be read.
+    #[error("cannot read {path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+}
+
+impl MultibodyError {
+    /// The error without its file location, for matching in code.
+    pub fn innermost(&self) -> &MultibodyError {
+        match self {
+            MultibodyError::At { source, .. } => source.innermost(),
+            e => e,
+        }
+    }
+
+    /// The 1-based line of the model file, when the error came from one.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            MultibodyError::At { line, .. }
+            | MultibodyError::Syntax { line, .. }
+            | MultibodyError::Expression { line, .. } => Some(*line),
+            _ => None,
+        }
+    }
+}

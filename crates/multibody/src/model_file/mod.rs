@@ -1,0 +1,337 @@
+//! TOML model files (documented in `docs/model-format.md`): joints, bodies, the tree, gravity,
+//! potentials, forces, constraints and parameter symbols; expressions are strings in the CAS
+//! syntax. Every error names the joint or body and the line of the file.
+
+mod values;
+
+use std::collections::BTreeMap;
+
+use poincare_cas::{Expr, Matrix};
+use toml::de::DeTable;
+
+use crate::body::Body;
+use crate::error::MultibodyError;
+use crate::joint_kind::{JointParams, joint_kind};
+use crate::joint_kinematics::joint_kinematics;
+use crate::system::{Constraint, Force, MultibodySystem, SystemBuilder};
+use values::{Source, Value, param_value};
+
+/// A model read from a file: the system and the declared parameter symbols.
+pub type LoadedModel = (MultibodySystem, Vec<Expr>);
+
+/// Reads and validates a model file.
+///
+/// # Errors
+/// [`MultibodyError::Io`], or any error of [`parse_model`].
+pub fn load_model(path: &std::path::Path) -> Result<LoadedModel, MultibodyError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| MultibodyError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    parse_model(&text)
+}
+
+/// Parses and validates model text; returns the system and the `parameters` list.
+///
+/// # Errors
+/// Syntax and schema errors, bad expressions, and every validation error of the builders, each
+/// located at a line ([`MultibodyError::line`]).
+///
+/// # Example
+/// ```
+/// let text = r#"
+/// gravity = [0, "-g", 0]
+/// [[joints]]
+/// number = 1
+/// kind = "revolute"
+/// q = ["a"]
+/// p = ["w"]
+/// [[bodies]]
+/// number = 1
+/// mass = "m"
+/// com = ["l", 0, 0]
+/// [tree]
+/// chains = [[[1, 1]]]
+/// "#;
+/// let (sys, _) = poincare_multibody::parse_model(text).unwrap();
+/// assert_eq!(sys.q().len(), 1);
+/// ```
+pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
+    let src = Source { text };
+    let doc = DeTable::parse(text).map_err(|e| MultibodyError::Syntax {
+        line: e.span().map_or(1, |s| src.line(s.start)),
+        message: e.message().to_string(),
+    })?;
+    let top = src.entries(
+        doc.get_ref(),
+        "the model",
+        Some(&["name", "description", "parameters", "gravity", "potential", "base", "joints", "bodies", "tree", "forces", "constraints"]),
+    )?;
+    let mut lines = Lines::default();
+    let mut b = MultibodySystem::builder();
+    let params = match top.get("parameters") {
+        Some(v) => src.symbols(v, "parameters")?,
+        None => Vec::new(),
+    };
+    if let Some(v) = top.get("gravity") {
+        b = b.gravity(src.expr3(v, "gravity")?);
+    }
+    if let Some(v) = top.get("potential") {
+        b = match v.get_ref() {
+            toml::de::DeValue::Array(_) => src.expr_list(v, "potential", None)?.into_iter().fold(b, SystemBuilder::potential),
+            _ => b.potential(src.expr(v, "potential")?),
+        };
+    }
+    if let Some(v) = top.get("base") {
+        let t = src.table(v, "[base]", Some(&["outboard"]))?;
+        if let Some(o) = t.get("outboard") {
+            for e in src.array(o, "base outboard")? {
+                let t = src.table(e, "a base outboard entry", Some(&["joint", "location", "orientation"]))?;
+                let joint = src.uint(need(&src, &t, e, "joint")?, "joint")?;
+                let loc = src.expr3(need(&src, &t, e, "location")?, "location")?;
+                let ori = t.get("orientation").map(|o| src.matrix3(o, "orientation")).transpose()?;
+                b = b.base_joint_location(joint, loc, ori);
+            }
+        }
+    }
+    for v in list(&src, &top, "joints")? {
+        b = b.joint(read_joint(&src, v, &mut lines)?);
+    }
+    for v in list(&src, &top, "bodies")? {
+        b = b.body(read_body(&src, v, &mut lines)?);
+    }
+    let tree = top.get("tree").ok_or(MultibodyError::Syntax { line: 1, message: "missing [tree]".into() })?;
+    lines.tree = src.line_of(tree);
+    let t = src.table(tree, "[tree]", Some(&["chains"]))?;
+    let chains = need(&src, &t, tree, "chains")?;
+    for chain in src.array(chains, "tree chains")? {
+        let pairs = src
+            .array(chain, "a chain")?
+            .iter()
+            .map(|pair| {
+                let pr = src.array(pair, "a chain entry")?;
+                if pr.len() != 2 {
+                    return Err(src.err(pair, "a chain entry is [inboard joint, body]"));
+                }
+                Ok((src.uint(&pr[0], "joint")?, src.uint(&pr[1], "body")?))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        b = b.chain(&pairs);
+    }
+    for (i, v) in list(&src, &top, "forces")?.iter().enumerate() {
+        lines.forces.insert(i + 1, src.line_of(v));
+        b = b.force(read_force(&src, v)?);
+    }
+    for v in list(&src, &top, "constraints")? {
+        let t = src.table(v, "a constraint", Some(&["holonomic", "pfaffian"]))?;
+        let c = match (t.get("holonomic"), t.get("pfaffian")) {
+            (Some(h), None) => Constraint::Holonomic(src.expr_list(h, "holonomic", None)?),
+            (None, Some(a)) => Constraint::Pfaffian(src.matrix(a, "pfaffian")?),
+            _ => return Err(src.err(v, "a constraint has exactly one of `holonomic` or `pfaffian`")),
+        };
+        b = b.constraint(c);
+    }
+    let sys = b.build().map_err(|e| lines.locate(e))?;
+    // Joint kinematics errors (not a simple joint, singular W) belong to the joint's line too.
+    for j in sys.joints.values() {
+        joint_kinematics(j).map_err(|e| lines.locate(e))?;
+    }
+    Ok((sys, params))
+}
+
+/// Lines of the numbered items, to locate validation errors.
+#[derive(Default)]
+struct Lines {
+    joints: BTreeMap<u32, usize>,
+    bodies: BTreeMap<u32, usize>,
+    forces: BTreeMap<usize, usize>,
+    tree: usize,
+}
+
+impl Lines {
+    fn locate(&self, e: MultibodyError) -> MultibodyError {
+        use MultibodyError as E;
+        let line = match &e {
+            E::JointDimensions { joint, .. }
+            | E::JointMapRows { joint, .. }
+            | E::JointMapRank { joint, .. }
+            | E::NotSimple { joint, .. }
+            | E::SingularJoint { joint }
+            | E::UnknownJointKind { joint, .. }
+            | E::JointParameter { joint, .. } => self.joints.get(joint).copied(),
+            E::BodyData { body, .. } | E::NotSymmetric { body, .. } | E::Disconnected { body } => {
+                self.bodies.get(body).copied()
+            }
+            E::Force { index, .. } => self.forces.get(index).copied(),
+            E::UnknownBody { .. }
+            | E::UnknownJoint { .. }
+            | E::TreeConflict { .. }
+            | E::Cycle { .. }
+            | E::JointNotOnBody { .. } => Some(self.tree),
+            E::BadName { owner, .. } => owner
+                .strip_prefix("joint ")
+                .and_then(|n| n.parse().ok())
+                .and_then(|n| self.joints.get(&n).copied())
+                .or_else(|| owner.strip_prefix("body ").and_then(|n| n.parse().ok()).and_then(|n| self.bodies.get(&n).copied()))
+                .or(Some(self.tree)),
+            _ => None,
+        };
+        match line {
+            Some(line) if e.line().is_none() => E::At { line, source: Box::new(e) },
+            _ => e,
+        }
+    }
+}
+
+fn need<'v, 'i>(
+    src: &Source<'_>,
+    t: &BTreeMap<String, &'v Value<'i>>,
+    at: &Value<'_>,
+    key: &str,
+) -> Result<&'v Value<'i>, MultibodyError> {
+    t.get(key).copied().ok_or_else(|| src.err(at, format!("missing `{key}`")))
+}
+
+fn list<'v, 'i>(
+    src: &Source<'_>,
+    top: &BTreeMap<String, &'v Value<'i>>,
+    key: &str,
+) -> Result<&'v [Value<'i>], MultibodyError> {
+    match top.get(key) {
+        Some(v) => src.array(v, key),
+        None => Ok(&[]),
+    }
+}
+
+fn read_joint(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<crate::Joint, MultibodyError> {
+    let t = src.table(v, "a joint", None)?;
+    let number = src.uint(need(src, &t, v, "number")?, "number")?;
+    if lines.joints.insert(number, src.line_of(v)).is_some() {
+        return Err(src.err(v, format!("joint {number} is defined twice")));
+    }
+    let kind = t.get("kind").map(|k| src.string(k, "kind")).transpose()?.unwrap_or_else(|| "custom".into());
+    let q = src.symbols(need(src, &t, v, "q")?, "q")?;
+    let p = src.symbols(need(src, &t, v, "p")?, "p")?;
+    let mut values = BTreeMap::new();
+    for (k, val) in &t {
+        if !matches!(k.as_str(), "number" | "kind" | "q" | "p") {
+            values.insert(k.clone(), param_value(src, val, k)?);
+        }
+    }
+    let params = JointParams { number, q, p, values };
+    let at = |e: MultibodyError| MultibodyError::At { line: src.line_of(v), source: Box::new(e) };
+    joint_kind(&kind, number).map_err(at)?.build(&params).map_err(at)
+}
+
+fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body, MultibodyError> {
+    let t = src.table(v, "a body", None)?;
+    let number = src.uint(need(src, &t, v, "number")?, "number")?;
+    if lines.bodies.insert(number, src.line_of(v)).is_some() {
+        return Err(src.err(v, format!("body {number} is defined twice")));
+    }
+    let kind = t.get("type").map(|k| src.string(k, "type")).transpose()?.unwrap_or_else(|| "rigid".into());
+    let at = |e: MultibodyError| MultibodyError::At { line: src.line_of(v), source: Box::new(e) };
+    let mass = t.get("mass").map(|m| src.expr(m, "mass")).transpose()?.unwrap_or_else(Expr::zero);
+    let outboard = match t.get("outboard") {
+        Some(o) => src.array(o, "outboard")?,
+        None => &[],
+    };
+    let matrix = |key: &str| -> Result<Option<Matrix>, MultibodyError> {
+        t.get(key)
+            .map(|m| {
+                let rows = src.matrix(m, key)?;
+                Matrix::from_rows(rows).map_err(|e| src.err(m, e.to_string()))
+            })
+            .transpose()
+    };
+    match kind.as_str() {
+        "rigid" => {
+            src.entries_check(&t, v, &["number", "type", "mass", "com", "inertia", "outboard"])?;
+            let mut b = Body::rigid(number).mass(mass);
+            if let Some(c) = t.get("com") {
+                b = b.com(src.expr3(c, "com")?);
+            }
+            if let Some(i) = t.get("inertia") {
+                b = match i.get_ref() {
+                    toml::de::DeValue::Array(a) if a.iter().all(|x| !matches!(x.get_ref(), toml::de::DeValue::Array(_))) => {
+                        b.inertia_diag(src.expr3(i, "inertia (diagonal)")?)
+                    }
+                    _ => b.inertia(src.matrix3(i, "inertia")?),
+                };
+            }
+            for o in outboard {
+                let ot = src.table(o, "an outboard entry", Some(&["joint", "location", "orientation"]))?;
+                let j = src.uint(need(src, &ot, o, "joint")?, "joint")?;
+                let loc = match ot.get("location") {
+                    Some(l) => src.expr3(l, "location")?,
+                    None => [Expr::zero(); 3],
+                };
+                let ori = ot.get("orientation").map(|x| src.matrix3(x, "orientation")).transpose()?;
+                b = b.outboard_oriented(j, loc, ori);
+            }
+            b.build().map_err(at)
+        }
+        "flexible" => {
+            src.entries_check(&t, v, &["number", "type", "mass", "x", "v", "Ccom", "M", "B", "K", "outboard"])?;
+            let x = src.symbols(need(src, &t, v, "x")?, "x")?;
+            let vv = src.symbols(need(src, &t, v, "v")?, "v")?;
+            let (xs, vs): (Vec<String>, Vec<String>) = (x.iter().map(|e| e.to_string()).collect(), vv.iter().map(|e| e.to_string()).collect());
+            let xr: Vec<&str> = xs.iter().map(String::as_str).collect();
+            let vr: Vec<&str> = vs.iter().map(String::as_str).collect();
+            let mut b = Body::flexible(number, &xr, &vr).mass(mass);
+            if let Some(m) = matrix("Ccom")? {
+                b = b.c_com(m);
+            }
+            if let Some(m) = matrix("M")? {
+                b = b.mass_matrix(m);
+            }
+            if let Some(m) = matrix("B")? {
+                b = b.damping(m);
+            }
+            if let Some(m) = matrix("K")? {
+                b = b.stiffness(m);
+            }
+            for o in outboard {
+                let ot = src.table(o, "an outboard entry", Some(&["joint", "C", "orientation"]))?;
+                let j = src.uint(need(src, &ot, o, "joint")?, "joint")?;
+                let cv = need(src, &ot, o, "C")?;
+                let c = Matrix::from_rows(src.matrix(cv, "C")?).map_err(|e| src.err(cv, e.to_string()))?;
+                let ori = ot.get("orientation").map(|x| src.matrix3(x, "orientation")).transpose()?;
+                b = b.outboard_oriented(j, c, ori);
+            }
+            b.build().map_err(at)
+        }
+        other => Err(src.err(v, format!("body {number}: unknown body type `{other}` (known: flexible, rigid)"))),
+    }
+}
+
+fn read_force(src: &Source<'_>, v: &Value<'_>) -> Result<Force, MultibodyError> {
+    let t = src.table(v, "a force", Some(&["node", "wrench", "velocity_names", "joint", "values"]))?;
+    match (t.get("node"), t.get("joint")) {
+        (Some(n), None) => {
+            let node = src.uint(n, "node")?;
+            let w = src.expr_list(need(src, &t, v, "wrench")?, "wrench", Some(6))?;
+            let names = t
+                .get("velocity_names")
+                .map(|x| {
+                    let s = src.symbols(x, "velocity_names")?;
+                    if s.len() == 6 { Ok([s[0], s[1], s[2], s[3], s[4], s[5]]) } else { Err(src.err(x, "velocity_names must have 6 names")) }
+                })
+                .transpose()?;
+            Ok(Force::Wrench { node, wrench: [w[0], w[1], w[2], w[3], w[4], w[5]], velocity_names: names })
+        }
+        (None, Some(j)) => Ok(Force::Joint {
+            joint: src.uint(j, "joint")?,
+            values: src.expr_list(need(src, &t, v, "values")?, "values", None)?,
+        }),
+        _ => Err(src.err(v, "a force has exactly one of `node` (a wrench) or `joint` (actuator values)")),
+    }
+}
+
+impl Source<'_> {
+    /// Refuses keys outside `allowed` in an already split table.
+    fn entries_check(&self, t: &BTreeMap<String, &Value<'_>>, at: &Value<'_>, allowed: &[&str]) -> Result<(), MultibodyError> {
+        match t.keys().find(|k| !allowed.contains(&k.as_str())) {
+            Some(k) => Err(self.err(t.get(k).copied().unwrap_or(at), format!("unknown key `{k}` (allowed: {})", allowed.join(", ")))),
+            None => Ok(()),
+        }
+    }
+}

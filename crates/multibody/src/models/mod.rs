@@ -1,0 +1,12 @@
+//! Worked example systems: the seed's steering vehicle, the 13-DOF tracked vehicle of the
+//! benchmark, an n-link spatial pendulum chain (for scaling) and a two-mode flexible beam.
+
+mod flexible_beam;
+mod pendulum_chain;
+mod steering_vehicle;
+mod tracked_vehicle;
+
+pub use flexible_beam::flexible_beam;
+pub use pendulum_chain::pendulum_chain;
+pub use steering_vehicle::steering_vehicle;
+pub use tracked_vehicle::{TRACKED_VEHICLE_VALUES, tracked_vehicle};

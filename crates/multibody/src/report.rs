@@ -1,0 +1,143 @@
+//! The equations as a document: JSON (plain-syntax strings), text, or LaTeX.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use poincare_cas::{Expr, Matrix};
+use serde::Serialize;
+
+use crate::equations::Equations;
+
+/// Output formats of [`EquationsReport::render`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Emit {
+    /// JSON with every expression as a plain-syntax string.
+    Json,
+    /// Readable text.
+    Text,
+    /// LaTeX `bmatrix` environments.
+    Latex,
+}
+
+/// The equations and their ingredients, with expressions in plain syntax (matrices as rows).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[allow(non_snake_case)]
+pub struct EquationsReport {
+    /// Declared parameter symbols.
+    pub parameters: Vec<String>,
+    /// Coordinates.
+    pub q: Vec<String>,
+    /// Quasi-velocities.
+    pub p: Vec<String>,
+    /// q' = V p.
+    pub V: Vec<Vec<String>>,
+    /// V per simple joint (and per flexible body).
+    pub V_blocks: Vec<Vec<Vec<String>>>,
+    /// X(q) per joint number.
+    pub X: BTreeMap<u32, Vec<Vec<String>>>,
+    /// H(q) per joint number.
+    pub H: BTreeMap<u32, Vec<Vec<String>>>,
+    /// Inertia matrix.
+    pub M: Vec<Vec<String>>,
+    /// C(q, p).
+    pub C: Vec<Vec<String>>,
+    /// C(q, p) p.
+    pub Cp: Vec<String>,
+    /// F(q, p).
+    pub F: Vec<String>,
+    /// Generalized forces.
+    pub Q: Vec<String>,
+}
+
+fn rows(m: &Matrix) -> Vec<Vec<String>> {
+    (0..m.rows()).map(|i| (0..m.cols()).map(|j| m[(i, j)].to_string()).collect()).collect()
+}
+
+fn strings(v: &[Expr]) -> Vec<String> {
+    v.iter().map(Expr::to_string).collect()
+}
+
+impl EquationsReport {
+    /// The report of `eq`, listing `parameters`.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_multibody::{EquationsReport, Emit, create_model_sim, models};
+    /// let eq = create_model_sim(&models::pendulum_chain(1).unwrap()).unwrap();
+    /// let r = EquationsReport::new(&eq, &[]);
+    /// assert!(r.render(Emit::Json).contains("\"M\""));
+    /// ```
+    pub fn new(eq: &Equations, parameters: &[Expr]) -> EquationsReport {
+        EquationsReport {
+            parameters: strings(parameters),
+            q: strings(&eq.q),
+            p: strings(&eq.p),
+            V: rows(&eq.v),
+            V_blocks: eq.v_blocks.iter().map(rows).collect(),
+            X: eq.x.iter().map(|(k, m)| (*k, rows(m))).collect(),
+            H: eq.h.iter().map(|(k, m)| (*k, rows(m))).collect(),
+            M: rows(&eq.m),
+            C: rows(&eq.c),
+            Cp: strings(&eq.cp),
+            F: strings(&eq.f),
+            Q: strings(&eq.q_forces),
+        }
+    }
+
+    /// The document in format `emit`.
+    pub fn render(&self, emit: Emit) -> String {
+        match emit {
+            Emit::Json => serde_json::to_string_pretty(self).unwrap_or_default(),
+            Emit::Text => self.text(),
+            Emit::Latex => self.latex(),
+        }
+    }
+
+    fn text(&self) -> String {
+        let mut s = String::new();
+        let mat = |s: &mut String, name: &str, m: &[Vec<String>]| {
+            let _ = writeln!(s, "{name} =");
+            for r in m {
+                let _ = writeln!(s, "  [{}]", r.join(", "));
+            }
+        };
+        let _ = writeln!(s, "q = [{}]", self.q.join(", "));
+        let _ = writeln!(s, "p = [{}]", self.p.join(", "));
+        mat(&mut s, "V", &self.V);
+        mat(&mut s, "M", &self.M);
+        let _ = writeln!(s, "C p = [{}]", self.Cp.join(", "));
+        let _ = writeln!(s, "F = [{}]", self.F.join(", "));
+        let _ = write!(s, "Q = [{}]", self.Q.join(", "));
+        s
+    }
+
+    fn latex(&self) -> String {
+        let tex = |e: &str| -> String {
+            e.parse::<Expr>().map(|x| crate::report::latex_of(x)).unwrap_or_else(|_| e.to_string())
+        };
+        let mat = |m: &[Vec<String>]| -> String {
+            let body: Vec<String> = m.iter().map(|r| r.iter().map(|e| tex(e)).collect::<Vec<_>>().join(" & ")).collect();
+            format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "))
+        };
+        let col = |v: &[String]| mat(&v.iter().map(|e| vec![e.clone()]).collect::<Vec<_>>());
+        let mut s = String::new();
+        let _ = writeln!(s, "\\dot{{{}}} = {} {}", col(&self.q), mat(&self.V), col(&self.p));
+        let pdot: Vec<String> = self.p.iter().map(|p| format!("{p}'")).collect();
+        let _ = write!(
+            s,
+            "{} {} + {} + {} = {}",
+            mat(&self.M),
+            col(&pdot).replace('\'', "'"),
+            col(&self.Cp),
+            col(&self.F),
+            col(&self.Q)
+        );
+        s
+    }
+}
+
+/// LaTeX of an expression (the plain syntax with `*` as a thin space, where the CAS offers no
+/// LaTeX printer).
+pub(crate) fn latex_of(e: Expr) -> String {
+    e.to_string().replace('*', " \\, ")
+}

@@ -1,0 +1,120 @@
+//! Rigid motions as `(R, d)` pairs of expressions, twist exponentials and adjoint maps.
+//!
+//! Twists are `(ω; v)` 6-vectors in the frame that moves (body twists, `X⁻¹Ẋ`).
+
+use poincare_cas::{Expr, Matrix};
+
+use crate::linalg::{
+    M3, Mat, V3, add3, cross, dot, m3_add, m3_identity, m3_mul, m3_scale, m3_t, m3_vec, scale3, skew, v3_zero,
+};
+use crate::simplify::{is_identically_zero, simplify};
+
+/// A rigid motion `x ↦ R x + d`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct Transform {
+    pub r: M3,
+    pub d: V3,
+}
+
+impl Transform {
+    pub fn identity() -> Transform {
+        Transform { r: m3_identity(), d: v3_zero() }
+    }
+
+    pub fn translation(d: V3) -> Transform {
+        Transform { r: m3_identity(), d }
+    }
+
+    /// `self · o`.
+    pub fn compose(&self, o: &Transform) -> Transform {
+        Transform { r: m3_mul(&self.r, &o.r), d: add3(&m3_vec(&self.r, &o.d), &self.d) }
+    }
+
+    pub fn map_entries(&self, f: impl Fn(Expr) -> Expr) -> Transform {
+        Transform { r: self.r.map(|row| row.map(&f)), d: self.d.map(&f) }
+    }
+
+    pub fn simplified(&self) -> Transform {
+        self.map_entries(simplify)
+    }
+
+    /// The point `R x + d`.
+    pub fn apply(&self, x: &V3) -> V3 {
+        add3(&m3_vec(&self.r, x), &self.d)
+    }
+
+    /// `Ad_{self⁻¹}`: a twist of the parent frame seen in this (child) frame,
+    /// `(ω, v) ↦ (Rᵀω, Rᵀ(v + ω × d))`.
+    pub fn ad_inv(&self, tw: &[Expr]) -> [Expr; 6] {
+        let rt = m3_t(&self.r);
+        let w = [tw[0], tw[1], tw[2]];
+        let v = [tw[3], tw[4], tw[5]];
+        let wc = m3_vec(&rt, &w);
+        let vc = m3_vec(&rt, &add3(&v, &cross(&w, &self.d)));
+        [wc[0], wc[1], wc[2], vc[0], vc[1], vc[2]]
+    }
+
+    /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix.
+    pub fn ad_inv_mat(&self, m: &Mat) -> Mat {
+        let mut out = Mat::zeros(6, m.cols);
+        for j in 0..m.cols {
+            let c = self.ad_inv(&m.col(j));
+            for (i, e) in c.iter().enumerate() {
+                out.set(i, j, *e);
+            }
+        }
+        out
+    }
+
+    /// The 4×4 homogeneous matrix `[R d; 0 1]`.
+    pub fn homogeneous(&self) -> Matrix {
+        Matrix::from_fn(4, 4, |i, j| match (i, j) {
+            (3, 3) => Expr::one(),
+            (3, _) => Expr::zero(),
+            (_, 3) => self.d[i],
+            _ => self.r[i][j],
+        })
+    }
+}
+
+/// `exp(ω̂ θ)` for an axis `ω` whose norm is identically one (Rodrigues' formula).
+pub(crate) fn rotation_unit(w: &V3, theta: Expr) -> M3 {
+    let k = skew(w);
+    let k2 = m3_mul(&k, &k);
+    m3_add(&m3_add(&m3_identity(), &m3_scale(&k, theta.sin())), &m3_scale(&k2, 1 - theta.cos()))
+}
+
+/// The norm of `w`, exactly one when it is identically one (so that normalized symbolic axes
+/// such as `(−s, 0, 1)/√(1+s²)` give plain `sin`/`cos` rotations).
+fn norm(w: &V3) -> Expr {
+    let n2 = simplify(dot(w, w));
+    if n2.is_one() || is_identically_zero(n2 - 1) { Expr::one() } else { n2.sqrt() }
+}
+
+/// `exp(ξ̂ q)` for a twist `ξ = (ω; v)` with `ω ≠ 0` (a rotation or screw).
+pub(crate) fn twist_exp(xi: &[Expr], q: Expr) -> Transform {
+    let w = [xi[0], xi[1], xi[2]];
+    let v = [xi[3], xi[4], xi[5]];
+    let n = norm(&w);
+    let (wu, vu, th) = if n.is_one() {
+        (w, v, q)
+    } else {
+        let inv = 1 / n;
+        (scale3(&w, inv), scale3(&v, inv), q * n)
+    };
+    let r = rotation_unit(&wu, th);
+    // d = (I − R)(ω × v) + ω ωᵀv θ  (unit ω).
+    let wxv = cross(&wu, &vu);
+    let d = if vu.iter().all(|e| e.is_zero()) {
+        v3_zero()
+    } else {
+        let i_minus_r = m3_add(&m3_identity(), &m3_scale(&r, Expr::int(-1)));
+        add3(&m3_vec(&i_minus_r, &wxv), &scale3(&wu, dot(&wu, &vu) * th))
+    };
+    Transform { r, d }
+}
+
+/// Whether the rotation part of a twist is exactly zero (a pure translation).
+pub(crate) fn is_translation(xi: &[Expr]) -> bool {
+    xi[..3].iter().all(|e| e.is_zero())
+}

@@ -1,0 +1,112 @@
+//! The cheap simplification the derivations need, and probabilistic identity tests.
+//!
+//! [`simplify`] brings an expression to a normal form of polynomials in `sin`/`cos`: expand,
+//! rewrite `sin(a)^k` (k ≥ 2) as `sin(a)^(k mod 2)·(1 − cos(a)²)^(k div 2)`, expand again. For
+//! polynomials in the sines and cosines of independent angles this is the remainder modulo the
+//! Gröbner basis `{sin(aᵢ)² + cos(aᵢ)² − 1}`, hence unique: `cos²θ + sin²θ` becomes `1` and
+//! rotation products collapse to the entries one writes by hand. It is skipped on large
+//! expressions (where expansion could swell) and never returns something much larger than
+//! its input.
+
+use poincare_cas::{Expr, Node};
+use rand::{Rng, SeedableRng};
+use rustc_hash::FxHashMap;
+
+/// Above this many DAG nodes an expression is left as it is.
+const SIZE_LIMIT: usize = 400;
+
+/// Trigonometric normal form of `e` (see the module docs); `e` itself when that is not cheap.
+pub fn simplify(e: Expr) -> Expr {
+    if matches!(e.node(), Node::Num(_) | Node::Sym(_) | Node::Const(_)) {
+        return e;
+    }
+    let size = e.dag_size();
+    if size > SIZE_LIMIT {
+        return e;
+    }
+    let x = e.expand();
+    let y = reduce_sin_squares(x);
+    let r = if y == x { x } else { y.expand() };
+    if r.dag_size() > 2 * size + 16 { e } else { r }
+}
+
+/// Rewrites every `sin(a)^k`, `k ≥ 2`, through `sin² = 1 − cos²`.
+fn reduce_sin_squares(e: Expr) -> Expr {
+    let mut memo: FxHashMap<Expr, Expr> = FxHashMap::default();
+    for n in Expr::postorder(&[e]) {
+        let rebuilt = n.map_children(|c| memo.get(&c).copied().unwrap_or(c)).unwrap_or(n);
+        let out = match rebuilt.node() {
+            Node::Pow(b, k) => match (sin_arg(*b), k.as_number().and_then(|k| k.as_i64())) {
+                (Some(a), Some(k)) if k >= 2 => {
+                    (1 - a.cos().powi(2)).powi(k / 2) * if k % 2 == 1 { *b } else { Expr::one() }
+                }
+                _ => rebuilt,
+            },
+            _ => rebuilt,
+        };
+        memo.insert(n, out);
+    }
+    memo.get(&e).copied().unwrap_or(e)
+}
+
+fn sin_arg(e: Expr) -> Option<Expr> {
+    match e.node() {
+        Node::Func(id, args) if id.name() == "sin" && args.len() == 1 => Some(args[0]),
+        _ => None,
+    }
+}
+
+/// Random points for the identity tests: every free symbol of `exprs` gets a value in
+/// `[0.3, 1.3)` (away from the usual singular points 0 and ±π/2), fixed seed so that results
+/// are reproducible.
+pub(crate) fn random_points(exprs: &[Expr], count: usize) -> Vec<FxHashMap<Expr, f64>> {
+    let syms = poincare_cas::free_symbols_all(exprs);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_0f_d1ce);
+    (0..count).map(|_| syms.iter().map(|s| (*s, rng.random_range(0.3..1.3))).collect()).collect()
+}
+
+/// Whether `e` vanishes identically, judged by evaluation at three random points (a nonzero
+/// analytic expression vanishing at all three has probability zero). Expressions that fail to
+/// evaluate count as nonzero.
+pub(crate) fn is_identically_zero(e: Expr) -> bool {
+    if e.is_zero() {
+        return true;
+    }
+    random_points(&[e], 3).iter().all(|pt| {
+        poincare_cas::eval_all(&[e], pt).is_ok_and(|v| v[0].abs() <= 1e-10 * (1.0 + scale_of(e, pt)))
+    })
+}
+
+/// A magnitude against which to judge a numeric zero: the sum of absolute term values.
+fn scale_of(e: Expr, pt: &FxHashMap<Expr, f64>) -> f64 {
+    match e.node() {
+        Node::Add(_, terms) => terms
+            .iter()
+            .map(|(k, t)| poincare_cas::eval_all(&[*t], pt).map_or(0.0, |v| (k.to_f64() * v[0]).abs()))
+            .sum(),
+        _ => 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pythagoras_and_rotation_products() {
+        let t = Expr::symbol("t");
+        assert_eq!(simplify(t.sin().powi(2) + t.cos().powi(2)), Expr::one());
+        let (c, s) = (t.cos(), t.sin());
+        // The (0,0) entry of Rz(t)ᵀ Rz(t).
+        assert_eq!(simplify(c * c + s * s), Expr::one());
+        assert_eq!(simplify(c * (c * 3) + 3 * s.powi(2) - 3), Expr::zero());
+    }
+
+    #[test]
+    fn identity_test_tells_zero_from_nonzero() {
+        let s = Expr::symbol("s");
+        let n2 = s.powi(2) / (1 + s.powi(2)) + 1 / (1 + s.powi(2));
+        assert!(is_identically_zero(n2 - 1));
+        assert!(!is_identically_zero(n2 - 2));
+    }
+}

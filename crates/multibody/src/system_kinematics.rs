@@ -1,0 +1,246 @@
+//! Kinematics of the whole tree: body and node configurations in the base frame, body twists
+//! and their Jacobians with respect to the quasi-velocities p, and q' = V(q) p for the system.
+
+use std::collections::BTreeMap;
+
+use poincare_cas::{Expr, Matrix};
+
+use crate::body::{Body, Outboard};
+use crate::error::MultibodyError;
+use crate::joint_kinematics::{JointKinematics, joint_kinematics};
+use crate::linalg::{Mat, V3, add3, cross, m3_add, m3_identity, m3_mul, m3_t, m3_vec, skew};
+use crate::se3::Transform;
+use crate::simplify::simplify;
+use crate::system::MultibodySystem;
+
+/// Kinematics of a [`MultibodySystem`].
+#[derive(Clone, Debug)]
+pub struct SystemKinematics {
+    pub(crate) q: Vec<Expr>,
+    pub(crate) p: Vec<Expr>,
+    pub(crate) joints: BTreeMap<u32, JointKinematics>,
+    /// Body frame in the base frame.
+    pub(crate) frames: BTreeMap<u32, Transform>,
+    /// Body twist (body frame, at its origin) = jac · p.
+    pub(crate) jac: BTreeMap<u32, Mat>,
+    /// First index in p of each joint's quasi-velocities.
+    pub(crate) joint_offset: BTreeMap<u32, usize>,
+    /// First index in p of each body's deformation rates.
+    pub(crate) body_offset: BTreeMap<u32, usize>,
+    /// V blocks in the order of q (joints, and identities for deformation coordinates).
+    pub(crate) v_blocks: Vec<Mat>,
+}
+
+impl SystemKinematics {
+    /// Derives the kinematics of every joint and body.
+    ///
+    /// # Errors
+    /// Joint errors ([`MultibodyError::NotSimple`], [`MultibodyError::SingularJoint`]).
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_multibody::{Body, Joint, MultibodySystem, SystemKinematics};
+    /// let j = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let b = Body::rigid(1).mass(Expr::symbol("m")).outboard(9, [Expr::symbol("l"), 0.into(), 0.into()]).build().unwrap();
+    /// let sys = MultibodySystem::builder().joint(j).body(b).chain(&[(1, 1)]).build().unwrap();
+    /// let kin = SystemKinematics::new(&sys).unwrap();
+    /// let tip = kin.node_position(&sys, 9).unwrap();
+    /// assert_eq!(tip[1], Expr::symbol("l") * Expr::symbol("a").sin());
+    /// ```
+    pub fn new(sys: &MultibodySystem) -> Result<SystemKinematics, MultibodyError> {
+        let (q, p) = (sys.q(), sys.p());
+        let np = p.len();
+        let mut joints = BTreeMap::new();
+        let (mut joint_offset, mut body_offset) = (BTreeMap::new(), BTreeMap::new());
+        let mut v_blocks = Vec::new();
+        let mut at = 0;
+        for b in &sys.order {
+            let (j, _) = sys.parent[b];
+            let jk = joint_kinematics(&sys.joints[&j])?;
+            joint_offset.insert(j, at);
+            at += sys.joints[&j].dof();
+            v_blocks.extend(jk.v.iter().cloned());
+            joints.insert(j, jk);
+            body_offset.insert(*b, at);
+            let n = sys.bodies[b].deformation_dof();
+            if n > 0 {
+                v_blocks.push(Mat::identity(n));
+            }
+            at += n;
+        }
+        let mut kin = SystemKinematics {
+            q,
+            p,
+            joints,
+            frames: BTreeMap::new(),
+            jac: BTreeMap::new(),
+            joint_offset,
+            body_offset,
+            v_blocks,
+        };
+        for b in &sys.order {
+            let (j, parent) = sys.parent[b];
+            let jk = &kin.joints[&j];
+            let (g_parent, j_parent, place) = if parent == 0 {
+                let place = sys.base_outboard.iter().find(|o| o.number == j);
+                let l = place.map_or_else(Transform::identity, |o| placement(o, &[Expr::one()]));
+                (Transform::identity(), Mat::zeros(6, np), (l, Mat::zeros(6, np)))
+            } else {
+                let pb = &sys.bodies[&parent];
+                let o = pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
+                (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np))
+            };
+            let (l, l_rate) = place;
+            let lx = l.compose(&jk.x);
+            let frame = g_parent.compose(&lx).simplified();
+            // Twist: parent's through L·X, L's own rate through X, then the joint's H(q) p.
+            let mut jac = lx.ad_inv_mat(&j_parent).add(&jk.x.ad_inv_mat(&l_rate));
+            let off = kin.joint_offset[&j];
+            for c in 0..jk.h.cols {
+                for r in 0..6 {
+                    jac.set(r, off + c, jac.at(r, off + c) + jk.h.at(r, c));
+                }
+            }
+            kin.frames.insert(*b, frame);
+            kin.jac.insert(*b, jac.map(|e| simplify(*e)));
+        }
+        Ok(kin)
+    }
+
+    /// The frame of outboard entry `o` of body `b` in the body frame, and the Jacobian of its
+    /// own motion relative to the body (from deformation rates), in its frame.
+    fn placement_with_rate(&self, b: &Body, o: &Outboard, np: usize) -> (Transform, Mat) {
+        let arg = b.affine_arg();
+        let l = placement(o, &arg);
+        let mut rate = Mat::zeros(6, np);
+        let n = b.deformation_dof();
+        if n > 0 {
+            let off = self.body_offset[&b.number];
+            let rt = m3_t(&l.r);
+            let r0 = o.orientation.unwrap_or_else(m3_identity);
+            for i in 0..n {
+                let th: V3 = [o.rot.at(0, 1 + i), o.rot.at(1, 1 + i), o.rot.at(2, 1 + i)];
+                let dl: V3 = [o.loc.at(0, 1 + i), o.loc.at(1, 1 + i), o.loc.at(2, 1 + i)];
+                let w = m3_vec(&rt, &m3_vec(&r0, &th));
+                let v = m3_vec(&rt, &dl);
+                for k in 0..3 {
+                    rate.set(k, off + i, w[k]);
+                    rate.set(3 + k, off + i, v[k]);
+                }
+            }
+        }
+        (l, rate)
+    }
+
+    /// Coordinates q.
+    pub fn q(&self) -> &[Expr] {
+        &self.q
+    }
+
+    /// Quasi-velocities p.
+    pub fn p(&self) -> &[Expr] {
+        &self.p
+    }
+
+    /// The kinematics of joint `number` (if it is in the tree).
+    pub fn joint(&self, number: u32) -> Option<&JointKinematics> {
+        self.joints.get(&number)
+    }
+
+    /// V(q) of the whole system (block diagonal, q' = V p).
+    pub fn v(&self) -> Matrix {
+        self.v_mat().to_matrix()
+    }
+
+    pub(crate) fn v_mat(&self) -> Mat {
+        Mat::block_diag(&self.v_blocks)
+    }
+
+    /// The V blocks, one per simple joint and one identity per flexible body.
+    pub fn v_blocks(&self) -> Vec<Matrix> {
+        self.v_blocks.iter().map(Mat::to_matrix).collect()
+    }
+
+    /// Configuration of body `body` in the base frame, 4×4.
+    pub fn body_configuration(&self, body: u32) -> Option<Matrix> {
+        self.frames.get(&body).map(Transform::homogeneous)
+    }
+
+    /// The 6×n Jacobian of body `body`'s twist (body frame, at the body origin) in p.
+    pub fn body_jacobian(&self, body: u32) -> Option<Matrix> {
+        self.jac.get(&body).map(Mat::to_matrix)
+    }
+
+    /// Position in the base frame of the point `point` (body coordinates) of `body`.
+    pub fn point_position(&self, body: u32, point: [Expr; 3]) -> Option<[Expr; 3]> {
+        self.frames.get(&body).map(|g| g.apply(&point).map(simplify))
+    }
+
+    /// Velocity in the base frame of the point `point` (body coordinates) of `body`.
+    pub fn point_velocity(&self, body: u32, point: [Expr; 3]) -> Option<[Expr; 3]> {
+        let g = self.frames.get(&body)?;
+        let tw = self.jac[&body].mul_vec(&self.p);
+        let (w, v) = ([tw[0], tw[1], tw[2]], [tw[3], tw[4], tw[5]]);
+        Some(m3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify))
+    }
+
+    /// The frame of terminal node (or outboard joint) `node` in the base frame and the 6×n
+    /// Jacobian of its twist (node frame) in p.
+    pub(crate) fn node_frame(&self, sys: &MultibodySystem, node: u32) -> Result<(Transform, Mat), MultibodyError> {
+        let (body, o) = sys.find_node(node)?;
+        let np = self.p.len();
+        let Some(b) = body else {
+            return Ok((placement(o, &[Expr::one()]), Mat::zeros(6, np)));
+        };
+        let bd = &sys.bodies[&b];
+        let (l, rate) = self.placement_with_rate(bd, o, np);
+        let g = self.frames[&b].compose(&l).simplified();
+        let jac = l.ad_inv_mat(&self.jac[&b]).add(&rate).map(|e| simplify(*e));
+        Ok((g, jac))
+    }
+
+    /// Position of node `node` in the base frame (end effectors, contact points).
+    ///
+    /// # Errors
+    /// [`MultibodyError::UnknownNode`].
+    pub fn node_position(&self, sys: &MultibodySystem, node: u32) -> Result<[Expr; 3], MultibodyError> {
+        Ok(self.node_frame(sys, node)?.0.d)
+    }
+
+    /// Configuration of node `node` in the base frame, 4×4.
+    ///
+    /// # Errors
+    /// [`MultibodyError::UnknownNode`].
+    pub fn node_configuration(&self, sys: &MultibodySystem, node: u32) -> Result<Matrix, MultibodyError> {
+        Ok(self.node_frame(sys, node)?.0.homogeneous())
+    }
+
+    /// The 6×n Jacobian of node `node`'s twist (in the node frame) in p.
+    ///
+    /// # Errors
+    /// [`MultibodyError::UnknownNode`].
+    pub fn node_jacobian(&self, sys: &MultibodySystem, node: u32) -> Result<Matrix, MultibodyError> {
+        Ok(self.node_frame(sys, node)?.1.to_matrix())
+    }
+
+    /// The twist `(ω; v)` of node `node` in its own frame, as expressions in q and p.
+    ///
+    /// # Errors
+    /// [`MultibodyError::UnknownNode`].
+    pub fn node_twist(&self, sys: &MultibodySystem, node: u32) -> Result<Vec<Expr>, MultibodyError> {
+        Ok(self.node_frame(sys, node)?.1.mul_vec(&self.p).into_iter().map(simplify).collect())
+    }
+}
+
+/// `L(x) = (R₀ (I + θ̂(x)), d(x))` for an outboard entry, at the affine argument `[1; x]`.
+pub(crate) fn placement(o: &Outboard, arg: &[Expr]) -> Transform {
+    let d = o.loc.mul_vec(arg);
+    let th = o.rot.mul_vec(arg);
+    let small = m3_add(&m3_identity(), &skew(&[th[0], th[1], th[2]]));
+    let r = match &o.orientation {
+        Some(r0) => m3_mul(r0, &small),
+        None => small,
+    };
+    Transform { r, d: [d[0], d[1], d[2]] }
+}

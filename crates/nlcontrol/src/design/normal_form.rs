@@ -1,0 +1,116 @@
+//! Normal coordinates (the seed's `NormalCoordinates`): the output derivatives
+//! `ξ = (h_i, L_f h_i, …, L_f^{r_i−1} h_i)` completed by coordinates `η` so that `x ↦ (ξ, η)`
+//! is a local diffeomorphism, checked by the rank of its Jacobian at the operating point.
+
+use poincare_cas::Expr;
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::Analysis;
+use crate::design::{Design, DesignOptions, DesignRegistration};
+use crate::error::NlError;
+use crate::geometry::lie_derivatives;
+use crate::symbolic::jacobian;
+use crate::system::System;
+use crate::zero_test::{Generic, ZeroTest};
+
+/// The coordinate change `x ↦ (ξ, η)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NormalCoordinates {
+    /// Vector relative degree.
+    pub r: Vec<usize>,
+    /// Output coordinates, grouped by output.
+    pub xi: Vec<Expr>,
+    /// Complementary coordinates.
+    pub eta: Vec<Expr>,
+    /// Operating point at which the Jacobian rank was checked (states not listed: 0).
+    pub point: Vec<(Expr, Expr)>,
+    /// Rank of `∂(ξ, η)/∂x` there (generic in the remaining symbols).
+    pub jacobian_rank: usize,
+    /// Whether the rank is `n`.
+    pub local_diffeomorphism: bool,
+}
+
+/// The state at the operating point: listed states take their value, the others 0.
+pub(crate) fn point_subs(sys: &System, point: &[(Expr, Expr)]) -> Vec<(Expr, Expr)> {
+    sys.x()
+        .iter()
+        .map(|&s| (s, point.iter().find(|(k, _)| *k == s).map_or(Expr::zero(), |(_, v)| *v)))
+        .collect()
+}
+
+/// Rank of `∂map/∂x` at the operating point; symbols left (parameters) are sampled.
+fn rank_at(map: &[Expr], sys: &System, at: &[(Expr, Expr)]) -> usize {
+    let j = jacobian(map, sys.x());
+    let j: Vec<Vec<Expr>> = j.iter().map(|r| r.iter().map(|e| e.subs(at)).collect()).collect();
+    Generic::default().rank(&j)
+}
+
+/// Normal coordinates with `η` from `opts.eta` or, when empty, the first state coordinates
+/// (in order) that keep the Jacobian at the operating point of full rank.
+///
+/// # Errors
+/// [`NlError::NoRelativeDegree`]; [`NlError::NotApplicable`] when `Σ r_i > n`, when the given
+/// `η` has the wrong size, or when no completion of full rank exists.
+pub fn normal_coordinates(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<NormalCoordinates, NlError> {
+    let rd = sys.vector_relative_degree(zt);
+    let mut r = Vec::new();
+    let mut xi = Vec::new();
+    for (i, d) in rd.degrees.iter().enumerate() {
+        let ri = d.ok_or_else(|| NlError::NoRelativeDegree { output: sys.y()[i].clone(), bound: sys.n() })?;
+        xi.extend(lie_derivatives(sys.f(), sys.h()[i], sys.x(), ri - 1));
+        r.push(ri);
+    }
+    let n = sys.n();
+    let na = |reason: String| NlError::NotApplicable { method: "normal_coordinates".into(), reason };
+    if xi.len() > n {
+        return Err(na(format!("the relative degrees add up to {} > n = {n}", xi.len())));
+    }
+    let at = point_subs(sys, &opts.point);
+    let eta = if opts.eta.is_empty() {
+        let mut chosen: Vec<Expr> = Vec::new();
+        let mut map = xi.clone();
+        for &s in sys.x() {
+            if chosen.len() == n - xi.len() {
+                break;
+            }
+            map.push(s);
+            if rank_at(&map, sys, &at) == map.len() {
+                chosen.push(s);
+            } else {
+                map.pop();
+            }
+        }
+        chosen
+    } else {
+        opts.eta.clone()
+    };
+    if eta.len() != n - xi.len() {
+        return Err(na(format!("{} complementary coordinates for n - Σr = {}", eta.len(), n - xi.len())));
+    }
+    let map: Vec<Expr> = xi.iter().chain(&eta).copied().collect();
+    let jacobian_rank = rank_at(&map, sys, &at);
+    Ok(NormalCoordinates {
+        r,
+        xi,
+        eta,
+        point: at,
+        jacobian_rank,
+        local_diffeomorphism: jacobian_rank == n,
+    })
+}
+
+struct Normal;
+
+impl Design for Normal {
+    fn name(&self) -> &'static str {
+        "normal_coordinates"
+    }
+    fn description(&self) -> &'static str {
+        "normal coordinates: output derivatives plus complementary state coordinates (local diffeomorphism checked)"
+    }
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        normal_coordinates(sys, opts, zt).map(Analysis::NormalCoordinates)
+    }
+}
+
+inventory::submit! { DesignRegistration { name: "normal_coordinates", constructor: || Box::new(Normal) } }

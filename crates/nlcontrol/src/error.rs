@@ -1,0 +1,133 @@
+//! The error type of the crate.
+
+use poincare_cas::CasError;
+use thiserror::Error;
+
+/// Everything that can go wrong in `poincare-nlcontrol`. User mistakes are values, never panics.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NlError {
+    /// An error of the expression engine.
+    #[error(transparent)]
+    Cas(#[from] CasError),
+    /// Two sizes that must agree do not.
+    #[error("dimension mismatch: {what} has {got} entries, expected {expected}")]
+    Dimension {
+        /// Which object.
+        what: String,
+        /// The size required.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A symbol that is neither a state, an input, a parameter nor a declared constant.
+    #[error("unknown symbol `{symbol}` in {location} (not a state, input, parameter or declared constant)")]
+    UnknownSymbol {
+        /// The symbol.
+        symbol: String,
+        /// Where it was found, e.g. `f[2]`.
+        location: String,
+    },
+    /// A name declared twice (a state that is also an input, a repeated parameter, …).
+    #[error("symbol `{symbol}` is declared twice ({first} and {second})")]
+    DuplicateSymbol {
+        /// The symbol.
+        symbol: String,
+        /// Its first role.
+        first: String,
+        /// Its second role.
+        second: String,
+    },
+    /// A state, input or parameter entry that is not a plain symbol.
+    #[error("`{expr}` in {role} is not a symbol")]
+    NotASymbol {
+        /// The entry as printed.
+        expr: String,
+        /// Which list.
+        role: String,
+    },
+    /// The full right-hand side is not affine in an input.
+    #[error("f(x, u) is not affine in input `{input}` (row {row}: term `{term}`)")]
+    NotAffine {
+        /// The input.
+        input: String,
+        /// 0-based row of f.
+        row: usize,
+        /// The offending part, printed.
+        term: String,
+    },
+    /// A system description lacks something it needs.
+    #[error("incomplete system: {what}")]
+    Incomplete {
+        /// What is missing.
+        what: String,
+    },
+    /// The decoupling matrix is singular, so the chosen design does not apply.
+    #[error(
+        "decoupling matrix is singular (rank {rank} < {outputs} outputs); dependent rows belong to outputs {involved:?}; \
+         try the `singh` design or `dynamic_extension`"
+    )]
+    SingularDecoupling {
+        /// Generic rank found.
+        rank: usize,
+        /// Number of outputs.
+        outputs: usize,
+        /// Names of the outputs whose rows are linearly dependent on the others.
+        involved: Vec<String>,
+    },
+    /// An output whose relative degree is not finite (no input reaches it within `n` derivatives).
+    #[error("output `{output}` has no finite relative degree (L_g L_f^k h vanishes for k < {bound})")]
+    NoRelativeDegree {
+        /// The output.
+        output: String,
+        /// The search bound (the state dimension).
+        bound: usize,
+    },
+    /// A result asked for by name was never stored.
+    #[error("no results named `{name}` (stored: {stored})")]
+    NotFound {
+        /// The name asked for.
+        name: String,
+        /// Comma-separated stored names, sorted.
+        stored: String,
+    },
+    /// A design plugin name that is not registered.
+    #[error("unknown design method `{name}` (known: {known})")]
+    UnknownDesign {
+        /// The name used.
+        name: String,
+        /// Sorted list of registered names.
+        known: String,
+    },
+    /// Two design plugins registered under one name.
+    #[error("design method `{name}` is registered twice ({first} and {second})")]
+    DuplicateDesign {
+        /// The name.
+        name: String,
+        /// Description of the first registration.
+        first: String,
+        /// Description of the second registration.
+        second: String,
+    },
+    /// A design that does not apply to this system, with the reason.
+    #[error("{method} does not apply: {reason}")]
+    NotApplicable {
+        /// The design method.
+        method: String,
+        /// Why.
+        reason: String,
+    },
+    /// A numerical computation failed (singular matrix, no convergence, non-finite values).
+    #[error("numerical failure in {op}: {detail}")]
+    Numeric {
+        /// The operation.
+        op: String,
+        /// What happened.
+        detail: String,
+    },
+    /// A model file that cannot be read.
+    #[error("model file: {detail}")]
+    ModelFile {
+        /// What is wrong, with the key or line.
+        detail: String,
+    },
+}

@@ -1,0 +1,98 @@
+//! Linear tools: Jacobian linearization at an operating point (symbolic or numeric),
+//! controllability and observability matrices, eigenvalues and characteristic polynomials, pole
+//! placement and the continuous-time LQR.
+
+mod lqr;
+mod matrices;
+mod poles;
+
+use nalgebra::DMatrix;
+use poincare_cas::{Expr, Matrix};
+use serde::{Deserialize, Serialize};
+
+use crate::error::NlError;
+use crate::symbolic::{eval_rows, jacobian, matrix_of, point_map, rows_of};
+use crate::system::System;
+
+pub use lqr::{Lqr, care_residual, lqr};
+pub use matrices::{controllability_matrix, eigenvalues, observability_matrix, rank};
+pub use poles::{ackermann, characteristic_polynomial, place};
+
+/// `x' = A x + B u`, `y = C x + D u` (deviations from the operating point), symbolic.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct LinearModel {
+    /// `∂(f + g u)/∂x`.
+    pub A: Matrix,
+    /// `∂(f + g u)/∂u`.
+    pub B: Matrix,
+    /// `∂h/∂x`.
+    pub C: Matrix,
+    /// `∂h/∂u` (zero for `y = h(x)`).
+    pub D: Matrix,
+    /// The operating point `(symbol, value)` for states and inputs.
+    pub point: Vec<(Expr, Expr)>,
+}
+
+/// The numeric `A, B, C, D`.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(non_snake_case)]
+pub struct NumericLinearModel {
+    /// State matrix.
+    pub A: DMatrix<f64>,
+    /// Input matrix.
+    pub B: DMatrix<f64>,
+    /// Output matrix.
+    pub C: DMatrix<f64>,
+    /// Feedthrough.
+    pub D: DMatrix<f64>,
+}
+
+/// Linearizes at `point` (states and inputs not listed are 0), symbolically.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_nlcontrol::{linearize, make_system};
+/// let [x, u] = ["x", "u"].map(Expr::symbol);
+/// let sys = make_system().states(&[x]).inputs(&[u]).full_f(&[x.sin() + u]).h(&[x]).build().unwrap();
+/// let lin = linearize(&sys, &[]);
+/// assert_eq!(lin.A[(0, 0)], Expr::one());
+/// ```
+pub fn linearize(sys: &System, point: &[(Expr, Expr)]) -> LinearModel {
+    let at: Vec<(Expr, Expr)> = sys
+        .x()
+        .iter()
+        .chain(sys.u())
+        .map(|&s| (s, point.iter().find(|(k, _)| *k == s).map_or(Expr::zero(), |(_, v)| *v)))
+        .collect();
+    let rhs = sys.rhs();
+    let sub = |rows: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
+        rows.iter().map(|r| r.iter().map(|e| e.subs(&at).expand()).collect()).collect()
+    };
+    let (n, m, p) = (sys.n(), sys.m(), sys.h().len());
+    LinearModel {
+        A: matrix_of(&sub(jacobian(&rhs, sys.x())), n),
+        B: matrix_of(&sub(jacobian(&rhs, sys.u())), m),
+        C: matrix_of(&sub(jacobian(sys.h(), sys.x())), n),
+        D: Matrix::zeros(p, m),
+        point: at,
+    }
+}
+
+impl LinearModel {
+    /// The numeric matrices with every remaining symbol given a value.
+    ///
+    /// # Errors
+    /// [`NlError::Cas`] naming an unbound symbol.
+    pub fn numeric(&self, values: &[(Expr, f64)]) -> Result<NumericLinearModel, NlError> {
+        let map = point_map(values);
+        let ev = |m: &Matrix| -> Result<DMatrix<f64>, NlError> {
+            if m.rows() == 0 || m.cols() == 0 {
+                return Ok(DMatrix::zeros(m.rows(), m.cols()));
+            }
+            eval_rows(&rows_of(m), &map)
+        };
+        Ok(NumericLinearModel { A: ev(&self.A)?, B: ev(&self.B)?, C: ev(&self.C)?, D: ev(&self.D)? })
+    }
+}

@@ -1,0 +1,174 @@
+//! System model files (TOML, described in `docs/system-format.md`) and the one-call analysis
+//! report behind `poincare control analyze`.
+
+use std::collections::BTreeMap;
+
+use poincare_cas::{Expr, Matrix, parse};
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::Analysis;
+use crate::design::{DesignOptions, ZeroDynamics, zero_dynamics};
+use crate::error::NlError;
+use crate::relative_degree::{RelativeDegrees, Structure};
+use crate::system::{System, make_system};
+use crate::zero_test::ZeroTest;
+
+/// The contents of a system file: names and CAS-syntax strings.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemFile {
+    /// State names.
+    pub states: Vec<String>,
+    /// Input names.
+    #[serde(default)]
+    pub inputs: Vec<String>,
+    /// Output labels (default `y1, y2, …`).
+    #[serde(default)]
+    pub outputs: Vec<String>,
+    /// Uncertain parameters.
+    #[serde(default)]
+    pub parameters: Vec<String>,
+    /// Known constants.
+    #[serde(default)]
+    pub constants: Vec<String>,
+    /// Drift `f(x)` (with `g`), one string per state.
+    #[serde(default)]
+    pub f: Option<Vec<String>>,
+    /// Full right-hand side `f(x, u)`, affine in the inputs.
+    #[serde(default)]
+    pub full_f: Option<Vec<String>>,
+    /// Input matrix, one row (list of `m` strings) per state.
+    #[serde(default)]
+    pub g: Option<Vec<Vec<String>>>,
+    /// Outputs `h(x)`.
+    pub h: Vec<String>,
+    /// Operating point: state name → value (CAS syntax); unlisted states are 0.
+    #[serde(default)]
+    pub point: BTreeMap<String, String>,
+    /// Complementary normal-form coordinates (state names); chosen automatically when absent.
+    #[serde(default)]
+    pub eta: Vec<String>,
+}
+
+fn parse_at(src: &str, key: &str) -> Result<Expr, NlError> {
+    parse(src).map_err(|e| NlError::ModelFile { detail: format!("{key}: {e}") })
+}
+
+fn parse_list(list: &[String], key: &str) -> Result<Vec<Expr>, NlError> {
+    list.iter().enumerate().map(|(i, s)| parse_at(s, &format!("{key}[{i}]"))).collect()
+}
+
+impl SystemFile {
+    /// Reads the TOML text.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] with the TOML parser's message.
+    ///
+    /// # Example
+    /// ```
+    /// let file = poincare_nlcontrol::SystemFile::from_toml(
+    ///     "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-x + u\"]\nh = [\"x\"]",
+    /// ).unwrap();
+    /// assert_eq!(file.system().unwrap().n(), 1);
+    /// ```
+    pub fn from_toml(text: &str) -> Result<SystemFile, NlError> {
+        toml::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string().trim().replace('\n', " ") })
+    }
+
+    /// Builds and validates the system.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] for an unreadable expression, and every error of
+    /// [`crate::SystemBuilder::build`].
+    pub fn system(&self) -> Result<System, NlError> {
+        let syms = |v: &[String], key: &str| parse_list(v, key);
+        let x = syms(&self.states, "states")?;
+        let u = syms(&self.inputs, "inputs")?;
+        let mut b = make_system()
+            .states(&x)
+            .inputs(&u)
+            .parameters(&syms(&self.parameters, "parameters")?)
+            .constants(&syms(&self.constants, "constants")?)
+            .h(&parse_list(&self.h, "h")?);
+        if !self.outputs.is_empty() {
+            b = b.output_names(&self.outputs.iter().map(String::as_str).collect::<Vec<_>>());
+        }
+        if let Some(f) = &self.f {
+            b = b.f(&parse_list(f, "f")?);
+        }
+        if let Some(f) = &self.full_f {
+            b = b.full_f(&parse_list(f, "full_f")?);
+        }
+        if let Some(g) = &self.g {
+            let rows = g
+                .iter()
+                .enumerate()
+                .map(|(i, r)| parse_list(r, &format!("g[{i}]")))
+                .collect::<Result<Vec<_>, _>>()?;
+            b = b.g(Matrix::from_rows(rows)?);
+        }
+        b.build()
+    }
+
+    /// The operating point and complementary coordinates as design options.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] for an unreadable value, [`NlError::UnknownSymbol`] for a point
+    /// entry that is not a state.
+    pub fn design_options(&self, order: Option<usize>) -> Result<DesignOptions, NlError> {
+        let mut point = Vec::new();
+        for (k, v) in &self.point {
+            if !self.states.contains(k) {
+                return Err(NlError::UnknownSymbol { symbol: k.clone(), location: "point (not a state)".into() });
+            }
+            point.push((Expr::symbol(k), parse_at(v, &format!("point.{k}"))?));
+        }
+        for e in &self.eta {
+            if !self.states.contains(e) {
+                return Err(NlError::UnknownSymbol { symbol: e.clone(), location: "eta (not a state)".into() });
+            }
+        }
+        Ok(DesignOptions { order, point, eta: self.eta.iter().map(|s| Expr::symbol(s)).collect() })
+    }
+}
+
+/// What `poincare control analyze` reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AnalysisReport {
+    /// Relative degree of every output.
+    pub relative_degrees: RelativeDegrees,
+    /// Generic rank of the decoupling matrix (absent when a relative degree is infinite).
+    pub decoupling_rank: Option<usize>,
+    /// Controllability, observability, involutivity, feedback linearizability.
+    pub structure: Structure,
+    /// The zero dynamics, when the decoupling matrix allows them.
+    pub zero_dynamics: Option<ZeroDynamics>,
+    /// Why the zero dynamics are absent.
+    pub zero_dynamics_error: Option<String>,
+}
+
+/// Runs the standard analyses, stores them on `sys` and returns the report.
+pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> AnalysisReport {
+    let relative_degrees = sys.vector_relative_degree(zt);
+    let dec = sys.decoupling(zt).ok();
+    let structure = sys.structure(zt);
+    let (zero_dynamics, zero_dynamics_error) = match zero_dynamics(sys, opts, zt) {
+        Ok(z) => (Some(z), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    sys.store("vector_relative_degree", Analysis::VectorRelativeDegree(relative_degrees.clone()));
+    sys.store("structure", Analysis::Structure(structure.clone()));
+    if let Some(d) = &dec {
+        sys.store("decoupling", Analysis::Decoupling(d.clone()));
+    }
+    if let Some(z) = &zero_dynamics {
+        sys.store("zero_dynamics", Analysis::ZeroDynamics(z.clone()));
+    }
+    AnalysisReport {
+        relative_degrees,
+        decoupling_rank: dec.map(|d| d.rank),
+        structure,
+        zero_dynamics,
+        zero_dynamics_error,
+    }
+}

@@ -1,0 +1,5 @@
+//! Worked models of the seed, reusable by tests, examples and benchmarks.
+
+pub mod magbear;
+pub mod vanderpol;
+pub mod vehicle;

@@ -1,0 +1,137 @@
+//! The steering vehicle of the seed ("Example: Steering Vehicle"), written from the seed's
+//! reduced equations with tire mass `m2 = 0` and axis slope `s = 0`:
+//! `q' = V(q) p`, `M p' + C p = Q`, `q = (θ, x, y, δ)`, `p = (ωθ, vx, vy, ωδ)`, with
+//! `M = [[Izz+Jzz, 0, 0, Izz], [0, m1, 0, 0], [0, 0, m1, 0], [Izz, 0, 0, Izz]]`,
+//! `C p = (0, m1 vy ωθ, −m1 vx ωθ, 0)` and generalized forces from the lateral tire forces
+//! `−κ atan(v_y/v_x)` at the front contact (in the wheel frame, steered by `δ`, at distance
+//! `a` ahead of the centre of mass) and the rear contact (distance `b` behind), the rear drive
+//! force `F` and the steering torque `T`.
+//!
+//! The heading and position `(θ, x, y)` enter neither the velocity equations nor the outputs,
+//! so [`system`] leaves them out (five states); [`full_system`] keeps them (eight states).
+
+use poincare_cas::Expr;
+
+use crate::error::NlError;
+use crate::system::{System, make_system};
+
+/// The symbols: states, inputs and constants of the reduced model.
+struct Symbols {
+    delta: Expr,
+    wth: Expr,
+    vx: Expr,
+    vy: Expr,
+    wdel: Expr,
+    t: Expr,
+    f: Expr,
+    a: Expr,
+    b: Expr,
+    m1: Expr,
+    izz: Expr,
+    jzz: Expr,
+    kappa: Expr,
+    vd: Expr,
+}
+
+fn symbols() -> Symbols {
+    let s = Expr::symbol;
+    Symbols {
+        delta: s("delta"),
+        wth: s("wth"),
+        vx: s("vx"),
+        vy: s("vy"),
+        wdel: s("wdel"),
+        t: s("T"),
+        f: s("F"),
+        a: s("a"),
+        b: s("b"),
+        m1: s("m1"),
+        izz: s("Izz"),
+        jzz: s("Jzz"),
+        kappa: s("kappa"),
+        vd: s("Vd"),
+    }
+}
+
+/// `(δ', ωθ', vx', vy', ωδ')` as a full right-hand side in the inputs `(T, F)`.
+fn velocity_rhs(s: &Symbols) -> Vec<Expr> {
+    let (cd, sd) = (s.delta.cos(), s.delta.sin());
+    let front_v = s.vy + s.a * s.wth;
+    let v4x = cd * s.vx + sd * front_v;
+    let v4y = -sd * s.vx + cd * front_v;
+    let ff = -s.kappa * (v4y / v4x).atan();
+    let fr = -s.kappa * ((s.vy - s.b * s.wth) / s.vx).atan();
+    let q_th = s.a * cd * ff - s.b * fr;
+    let q_vx = -sd * ff + s.f;
+    let q_vy = cd * ff + fr;
+    let q_del = s.t;
+    vec![
+        s.wdel,
+        (q_th - q_del) / s.jzz,
+        (q_vx - s.m1 * s.vy * s.wth) / s.m1,
+        (q_vy + s.m1 * s.vx * s.wth) / s.m1,
+        (q_del - q_th) / s.jzz + q_del / s.izz,
+    ]
+}
+
+fn outputs(s: &Symbols, wd: Option<Expr>) -> Vec<Expr> {
+    let y2 = match wd {
+        Some(w) => s.wth - w,
+        None => s.wth,
+    };
+    vec![s.vx.powi(2) + s.vy.powi(2) - s.vd.powi(2), y2]
+}
+
+/// The reduced model, states `(delta, wth, vx, vy, wdel)`, inputs `(T, F)`, outputs
+/// `y1 = vx² + vy² − Vd²`, `y2 = wth − wd` (`straight`: `wd = 0`, the seed's straight path).
+///
+/// # Errors
+/// Never for this fixed model; the `Result` comes from the validating builder.
+///
+/// # Example
+/// ```
+/// let sys = poincare_nlcontrol::models::vehicle::system(true).unwrap();
+/// assert_eq!((sys.n(), sys.m(), sys.h().len()), (5, 2, 2));
+/// ```
+pub fn system(straight: bool) -> Result<System, NlError> {
+    let s = symbols();
+    let wd = Expr::symbol("wd");
+    let mut constants = vec![s.a, s.b, s.m1, s.izz, s.jzz, s.kappa, s.vd];
+    if !straight {
+        constants.push(wd);
+    }
+    make_system()
+        .states(&[s.delta, s.wth, s.vx, s.vy, s.wdel])
+        .inputs(&[s.t, s.f])
+        .constants(&constants)
+        .full_f(&velocity_rhs(&s))
+        .h(&outputs(&s, (!straight).then_some(wd)))
+        .build()
+}
+
+/// The model with the configuration `(theta, x, y)` as well (eight states).
+///
+/// # Errors
+/// Never for this fixed model.
+///
+/// # Example
+/// ```
+/// assert_eq!(poincare_nlcontrol::models::vehicle::full_system().unwrap().n(), 8);
+/// ```
+pub fn full_system() -> Result<System, NlError> {
+    let s = symbols();
+    let [theta, x, y] = ["theta", "x", "y"].map(Expr::symbol);
+    let mut rhs = vec![
+        s.wth,
+        theta.cos() * s.vx - theta.sin() * s.vy,
+        theta.sin() * s.vx + theta.cos() * s.vy,
+    ];
+    rhs.extend(velocity_rhs(&s));
+    make_system()
+        .states(&[theta, x, y, s.delta, s.wth, s.vx, s.vy, s.wdel])
+        .inputs(&[s.t, s.f])
+        .constants(&[s.a, s.b, s.m1, s.izz, s.jzz, s.kappa, s.vd])
+        .full_f(&rhs)
+        .h(&outputs(&s, None))
+        .build()
+}

@@ -1,0 +1,150 @@
+//! Relative degrees, the decoupling matrix and the structural tests, as methods of [`System`].
+
+use poincare_cas::{Expr, Matrix};
+use serde::{Deserialize, Serialize};
+
+use crate::error::NlError;
+use crate::geometry::{self, gradient};
+use crate::symbolic::{dot, matrix_of};
+use crate::system::System;
+use crate::zero_test::ZeroTest;
+
+/// Relative degree of every output (`None`: no input reaches that output within `n`
+/// derivatives, so it has no finite relative degree).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RelativeDegrees {
+    /// Output labels.
+    pub outputs: Vec<String>,
+    /// `r_i`, or `None` when infinite.
+    pub degrees: Vec<Option<usize>>,
+    /// The zero test that decided.
+    pub zero_test: String,
+}
+
+/// The decoupling matrix `D_ij = L_{g_j} L_f^{r_i - 1} h_i` and the drift terms
+/// `c_i = L_f^{r_i} h_i`, so that `y_i^{(r_i)} = c_i + D_i u`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct Decoupling {
+    /// The vector relative degree.
+    pub r: Vec<usize>,
+    /// `D`, `p × m`.
+    pub D: Matrix,
+    /// `c`, length `p`.
+    pub c: Vec<Expr>,
+    /// Generic rank of `D`.
+    pub rank: usize,
+    /// The zero test that decided.
+    pub zero_test: String,
+}
+
+/// The structural tests of the seed (`Controllable`, `Observable`, `Involutive`,
+/// `FeedbackLinearizable`) with the ranks behind them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Structure {
+    /// Rank of the controllability distribution.
+    pub controllability_rank: usize,
+    /// Whether it equals `n`.
+    pub controllable: bool,
+    /// Rank of the observability codistribution.
+    pub observability_rank: usize,
+    /// Whether it equals `n`.
+    pub observable: bool,
+    /// Whether `span{g_1..g_m}` is involutive.
+    pub input_distribution_involutive: bool,
+    /// Hunt–Su–Meyer conditions.
+    pub feedback_linearizable: bool,
+    /// The zero test that decided.
+    pub zero_test: String,
+}
+
+impl System {
+    /// `L_f^k h` along the drift.
+    pub fn lie_derivative(&self, h: Expr, k: usize) -> Expr {
+        geometry::lie_derivative(self.f(), h, self.x(), k)
+    }
+
+    /// The row `L_g φ = (L_{g_1} φ, …, L_{g_m} φ)`.
+    pub fn lg_row(&self, phi: Expr) -> Vec<Expr> {
+        let d = gradient(phi, self.x());
+        self.g_columns().iter().map(|gj| dot(&d, gj)).collect()
+    }
+
+    /// Relative degree of the output `i` (0-based): the least `r ≤ n` with
+    /// `L_g L_f^{r-1} h_i ≢ 0`, or `None`.
+    ///
+    /// # Errors
+    /// [`NlError::Dimension`] when `i` is not an output index.
+    pub fn relative_degree(&self, i: usize, zt: &dyn ZeroTest) -> Result<Option<usize>, NlError> {
+        let &h = self.h().get(i).ok_or(NlError::Dimension {
+            what: "output index".into(),
+            expected: self.h().len(),
+            got: i,
+        })?;
+        let mut phi = h;
+        for k in 0..self.n() {
+            if self.lg_row(phi).iter().any(|&e| !zt.is_zero(e)) {
+                return Ok(Some(k + 1));
+            }
+            phi = self.lie_derivative(phi, 1);
+        }
+        Ok(None)
+    }
+
+    /// The vector relative degree (the seed's `VectorRelativeDegree`), search bounded by `n`.
+    pub fn vector_relative_degree(&self, zt: &dyn ZeroTest) -> RelativeDegrees {
+        let degrees = (0..self.h().len()).map(|i| self.relative_degree(i, zt).ok().flatten()).collect();
+        RelativeDegrees { outputs: self.y().to_vec(), degrees, zero_test: zt.name().into() }
+    }
+
+    /// `D`, `c` and the rank of `D`.
+    ///
+    /// # Errors
+    /// [`NlError::NoRelativeDegree`] naming the first output without a finite relative degree.
+    #[allow(non_snake_case)]
+    pub fn decoupling(&self, zt: &dyn ZeroTest) -> Result<Decoupling, NlError> {
+        let rd = self.vector_relative_degree(zt);
+        let mut r = Vec::new();
+        let mut rows = Vec::new();
+        let mut c = Vec::new();
+        for (i, d) in rd.degrees.iter().enumerate() {
+            let ri = d.ok_or_else(|| NlError::NoRelativeDegree { output: self.y()[i].clone(), bound: self.n() })?;
+            let phi = self.lie_derivative(self.h()[i], ri - 1);
+            rows.push(self.lg_row(phi));
+            c.push(self.lie_derivative(phi, 1));
+            r.push(ri);
+        }
+        let rank = zt.rank(&rows);
+        Ok(Decoupling { r, D: matrix_of(&rows, self.m()), c, rank, zero_test: zt.name().into() })
+    }
+
+    /// The controllability/observability/involutivity report.
+    pub fn structure(&self, zt: &dyn ZeroTest) -> Structure {
+        let (f, x, g) = (self.f(), self.x(), self.g_columns());
+        let controllability_rank = zt.rank(&geometry::controllability_distribution(f, &g, x));
+        let observability_rank = zt.rank(&geometry::observability_codistribution(f, self.h(), x));
+        Structure {
+            controllability_rank,
+            controllable: controllability_rank == self.n(),
+            observability_rank,
+            observable: observability_rank == self.n(),
+            input_distribution_involutive: geometry::involutive(&g, x, zt),
+            feedback_linearizable: geometry::feedback_linearizable(f, &g, x, zt),
+            zero_test: zt.name().into(),
+        }
+    }
+}
+
+/// The outputs whose decoupling rows take part in a linear dependency: removing such a row
+/// leaves the rank unchanged.
+pub fn dependent_outputs(sys: &System, d: &Decoupling, zt: &dyn ZeroTest) -> Vec<String> {
+    let rows = crate::symbolic::rows_of(&d.D);
+    (0..rows.len())
+        .filter(|&i| {
+            let rest: Vec<Vec<Expr>> =
+                rows.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
+            zt.rank(&rest) == d.rank
+        })
+        .map(|i| sys.y()[i].clone())
+        .collect()
+}

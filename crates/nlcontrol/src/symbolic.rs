@@ -1,0 +1,100 @@
+//! Small symbolic linear algebra on row lists (`Vec<Vec<Expr>>`), used where the CAS matrix
+//! module offers construction only: products, Jacobians, a Gauss–Jordan inverse for small
+//! matrices, and numeric evaluation into `nalgebra`.
+
+use nalgebra::DMatrix;
+use poincare_cas::{Expr, Matrix, diff_all};
+use rustc_hash::FxHashMap;
+
+use crate::error::NlError;
+use crate::zero_test::ZeroTest;
+
+/// Row lists of a CAS matrix.
+pub fn rows_of(m: &Matrix) -> Vec<Vec<Expr>> {
+    (0..m.rows()).map(|i| m.row_vec(i).map(<[Expr]>::to_vec).unwrap_or_default()).collect()
+}
+
+/// A CAS matrix from rows of equal length (`cols` gives the width of an empty list).
+pub fn matrix_of(rows: &[Vec<Expr>], cols: usize) -> Matrix {
+    let r = rows.len();
+    Matrix::from_fn(r, cols, |i, j| rows[i][j])
+}
+
+/// The Jacobian `∂exprs/∂vars`, one row per expression.
+pub fn jacobian(exprs: &[Expr], vars: &[Expr]) -> Vec<Vec<Expr>> {
+    let cols: Vec<Vec<Expr>> = vars.iter().map(|&v| diff_all(exprs, v)).collect();
+    (0..exprs.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect()
+}
+
+/// `Σ a[i] b[i]`.
+pub fn dot(a: &[Expr], b: &[Expr]) -> Expr {
+    Expr::add_all(a.iter().zip(b).map(|(&x, &y)| x * y))
+}
+
+/// Matrix times vector.
+pub fn mat_vec(m: &[Vec<Expr>], v: &[Expr]) -> Vec<Expr> {
+    m.iter().map(|row| dot(row, v)).collect()
+}
+
+/// Matrix product `a b` (`a` is `r × k`, `b` is `k × c`).
+pub fn mat_mul(a: &[Vec<Expr>], b: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
+    let c = b.first().map_or(0, Vec::len);
+    a.iter().map(|row| (0..c).map(|j| Expr::add_all(row.iter().zip(b).map(|(&x, br)| x * br[j]))).collect()).collect()
+}
+
+/// The transpose of an `r × c` row list.
+pub fn transpose(m: &[Vec<Expr>], cols: usize) -> Vec<Vec<Expr>> {
+    (0..cols).map(|j| m.iter().map(|r| r[j]).collect()).collect()
+}
+
+/// The inverse of a square matrix by Gauss–Jordan elimination, pivots chosen by `zt`; entries
+/// are expanded after each step to keep them in canonical form. Meant for small matrices: the
+/// entries grow quickly with the size.
+///
+/// # Errors
+/// [`NlError::Numeric`] when the matrix is singular for `zt`.
+pub fn inverse(m: &[Vec<Expr>], zt: &dyn ZeroTest) -> Result<Vec<Vec<Expr>>, NlError> {
+    let n = m.len();
+    let mut a: Vec<Vec<Expr>> = m
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut row = r.clone();
+            row.extend((0..n).map(|j| if i == j { Expr::one() } else { Expr::zero() }));
+            row
+        })
+        .collect();
+    for c in 0..n {
+        let p = (c..n)
+            .find(|&i| !zt.is_zero(a[i][c]))
+            .ok_or_else(|| NlError::Numeric { op: "symbolic inverse".into(), detail: "matrix is singular".into() })?;
+        a.swap(c, p);
+        let inv = Expr::one().try_div(a[c][c])?;
+        a[c] = a[c].iter().map(|&e| e * inv).collect();
+        for i in 0..n {
+            if i == c || a[i][c].is_zero() {
+                continue;
+            }
+            let k = a[i][c];
+            let pivot_row = a[c].clone();
+            a[i] = a[i].iter().zip(&pivot_row).map(|(&x, &y)| x - k * y).collect();
+        }
+    }
+    Ok(a.into_iter().map(|r| r[n..].to_vec()).collect())
+}
+
+/// The numeric value of a row list at a point (every symbol must have a value).
+///
+/// # Errors
+/// [`NlError::Cas`] for an unbound symbol.
+pub fn eval_rows(m: &[Vec<Expr>], point: &FxHashMap<Expr, f64>) -> Result<DMatrix<f64>, NlError> {
+    let cols = m.first().map_or(0, Vec::len);
+    let flat: Vec<Expr> = m.iter().flatten().copied().collect();
+    let vals = poincare_cas::eval_all(&flat, point)?;
+    Ok(DMatrix::from_row_slice(m.len(), cols, &vals))
+}
+
+/// A point map from `(symbol, value)` pairs.
+pub fn point_map(pairs: &[(Expr, f64)]) -> FxHashMap<Expr, f64> {
+    pairs.iter().copied().collect()
+}

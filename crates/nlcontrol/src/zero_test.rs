@@ -1,0 +1,203 @@
+//! Pluggable zero tests: deciding whether an expression vanishes identically, and the rank of a
+//! matrix of expressions, either exactly (canonical form) or generically (random evaluation).
+//!
+//! Exact tests are conclusive when they say "zero" but can miss identities the canonical form
+//! does not see (`sin(x)^2 + cos(x)^2 - 1`); generic tests see every identity of analytic
+//! functions but are probabilistic. Every result that depends on the choice records its name.
+
+use nalgebra::DMatrix;
+use poincare_cas::{Expr, Node, free_symbols_all};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rustc_hash::FxHashMap;
+
+/// A way of deciding whether expressions vanish identically.
+pub trait ZeroTest: Send + Sync + std::fmt::Debug {
+    /// The name recorded in results (`"exact"`, `"generic"`).
+    fn name(&self) -> &'static str;
+    /// Whether `e` is identically zero.
+    fn is_zero(&self, e: Expr) -> bool;
+    /// The rank of the matrix with these rows (all rows the same length).
+    fn rank(&self, rows: &[Vec<Expr>]) -> usize;
+}
+
+/// Exact test: expand to the canonical sum, then compare with zero.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_nlcontrol::{Exact, ZeroTest};
+/// let x = Expr::symbol("x");
+/// assert!(Exact.is_zero((x + 1).powi(2) - x.powi(2) - 2 * x - 1));
+/// ```
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Exact;
+
+impl ZeroTest for Exact {
+    fn name(&self) -> &'static str {
+        "exact"
+    }
+
+    fn is_zero(&self, e: Expr) -> bool {
+        e.is_zero() || e.expand().is_zero()
+    }
+
+    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
+        exact_rank(self, rows)
+    }
+}
+
+/// Fraction-free Gaussian elimination with the exact test deciding pivots.
+fn exact_rank(zt: &Exact, rows: &[Vec<Expr>]) -> usize {
+    let mut m: Vec<Vec<Expr>> = rows.iter().map(|r| r.iter().map(|e| e.expand()).collect()).collect();
+    let cols = m.first().map_or(0, Vec::len);
+    let mut rank = 0;
+    for c in 0..cols {
+        let Some(p) = (rank..m.len()).find(|&i| !zt.is_zero(m[i][c])) else { continue };
+        m.swap(rank, p);
+        let pivot = m[rank][c];
+        for i in rank + 1..m.len() {
+            let k = m[i][c];
+            if zt.is_zero(k) {
+                continue;
+            }
+            for j in c..cols {
+                m[i][j] = (pivot * m[i][j] - k * m[rank][j]).expand();
+            }
+        }
+        rank += 1;
+    }
+    rank
+}
+
+/// Generic test: evaluation at pseudo-random points of the box `[0.4, 1.6]^k` (positive, so
+/// that square roots and logarithms of parameters stay real). An analytic function vanishing at
+/// several random points of an open set is taken to vanish identically.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_nlcontrol::{Generic, ZeroTest};
+/// let x = Expr::symbol("x");
+/// assert!(Generic::default().is_zero(x.sin().powi(2) + x.cos().powi(2) - 1));
+/// assert!(!Generic::default().is_zero(x.sin() - x));
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Generic {
+    /// Number of random points.
+    pub points: usize,
+    /// Seed of the point generator (results are reproducible).
+    pub seed: u64,
+    /// Relative tolerance.
+    pub tol: f64,
+}
+
+impl Default for Generic {
+    fn default() -> Self {
+        Generic { points: 4, seed: 0x5eed_c0de, tol: 1e-9 }
+    }
+}
+
+/// A pseudo-random point giving every symbol of `exprs` a value.
+pub(crate) fn random_point(exprs: &[Expr], rng: &mut StdRng) -> FxHashMap<Expr, f64> {
+    free_symbols_all(exprs).into_iter().map(|s| (s, rng.random_range(0.4..1.6))).collect()
+}
+
+/// `e` at `point`, with a magnitude scale: the sum of the absolute values of the top-level terms,
+/// so that cancellation to round-off counts as zero.
+fn value_and_scale(e: Expr, point: &FxHashMap<Expr, f64>) -> Option<(f64, f64)> {
+    let v = poincare_cas::eval_all(&[e], point).ok()?[0];
+    let scale = match e.node() {
+        Node::Add(c, terms) => {
+            let ts: Vec<Expr> = terms.iter().map(|(_, t)| *t).collect();
+            let vals = poincare_cas::eval_all(&ts, point).ok()?;
+            c.to_f64().abs() + terms.iter().zip(vals).map(|((k, _), x)| (k.to_f64() * x).abs()).sum::<f64>()
+        }
+        _ => v.abs(),
+    };
+    Some((v, scale))
+}
+
+impl Generic {
+    /// The numeric matrix at one random point, or `None` if it is not finite there.
+    fn sample(rows: &[Vec<Expr>], rng: &mut StdRng) -> Option<DMatrix<f64>> {
+        let flat: Vec<Expr> = rows.iter().flatten().copied().collect();
+        let point = random_point(&flat, rng);
+        let vals = poincare_cas::eval_all(&flat, &point).ok()?;
+        if vals.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let cols = rows.first().map_or(0, Vec::len);
+        Some(DMatrix::from_row_slice(rows.len(), cols, &vals))
+    }
+}
+
+impl ZeroTest for Generic {
+    fn name(&self) -> &'static str {
+        "generic"
+    }
+
+    fn is_zero(&self, e: Expr) -> bool {
+        if e.is_zero() {
+            return true;
+        }
+        if e.is_number() {
+            return false;
+        }
+        let mut rng = StdRng::seed_from_u64(self.seed);
+        let mut seen = 0;
+        for _ in 0..self.points * 4 {
+            let point = random_point(&[e], &mut rng);
+            let Some((v, scale)) = value_and_scale(e, &point) else { continue };
+            if !v.is_finite() {
+                continue;
+            }
+            if v.abs() > self.tol * scale.max(f64::MIN_POSITIVE) && v != 0.0 {
+                return false;
+            }
+            seen += 1;
+            if seen == self.points {
+                return true;
+            }
+        }
+        // Never finite at the sampled points: not decidable here, so treat as nonzero.
+        false
+    }
+
+    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
+        let mut rng = StdRng::seed_from_u64(self.seed);
+        let mut best = 0;
+        let mut seen = 0;
+        for _ in 0..self.points * 4 {
+            let Some(m) = Self::sample(rows, &mut rng) else { continue };
+            best = best.max(numeric_rank(&m, self.tol));
+            seen += 1;
+            if seen == self.points {
+                break;
+            }
+        }
+        best
+    }
+}
+
+/// Numeric rank by singular values, after scaling every row to unit maximum so that rows of very
+/// different physical units do not hide each other.
+pub fn numeric_rank(m: &DMatrix<f64>, tol: f64) -> usize {
+    if m.nrows() == 0 || m.ncols() == 0 {
+        return 0;
+    }
+    let mut s = m.clone();
+    for mut row in s.row_iter_mut() {
+        let mx = row.amax();
+        if mx > 0.0 {
+            row /= mx;
+        }
+    }
+    let sv = s.singular_values();
+    let smax = sv.max();
+    if smax == 0.0 {
+        return 0;
+    }
+    let cutoff = tol.max(f64::EPSILON * 10.0) * smax * m.nrows().max(m.ncols()) as f64;
+    sv.iter().filter(|&&x| x > cutoff).count()
+}
