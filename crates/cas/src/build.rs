@@ -9,7 +9,11 @@ use crate::store::{Constant, Expr, Node, intern};
 impl Expr {
     /// A number.
     pub fn num(n: Number) -> Expr {
-        intern(Node::Num(n))
+        // One NaN: every NaN bit pattern prints as `nan` and must read back as the same node.
+        match n {
+            Number::Float(x) if x.is_nan() => intern(Node::Num(Number::Float(f64::NAN))),
+            n => intern(Node::Num(n)),
+        }
     }
 
     /// An integer.
@@ -252,6 +256,7 @@ fn push_term(e: Expr, k: &Number, c: &mut Number, terms: &mut Vec<(Number, Expr)
         return;
     }
     match e.node() {
+        Node::Num(n) if n.is_exact() && n.is_zero() => {}
         Node::Num(n) => *c = c.add(&n.mul(k)),
         Node::Add(c2, ts) => {
             *c = c.add(&c2.mul(k));
@@ -358,6 +363,10 @@ fn make_mul(c: Number, mut factors: Vec<(Expr, Expr)>) -> Expr {
     }
 }
 
+/// Exact integer powers whose result would exceed this many bits stay unevaluated (`2^(10^9)`),
+/// so that no construction can hang or exhaust memory.
+const MAX_EXACT_POWER_BITS: u64 = 1 << 20;
+
 fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
     if let Some(en) = e.as_number() {
         if en.is_exact() && en.is_zero() {
@@ -372,7 +381,9 @@ fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
     }
     match (b.node(), e.node()) {
         (Node::Num(bn), Node::Num(en)) => {
-            if let Some(k) = en.as_i64() {
+            if let Some(k) = en.as_i64()
+                && (!bn.is_exact() || bn.bits() <= 1 || bn.bits().saturating_mul(k.unsigned_abs()) <= MAX_EXACT_POWER_BITS)
+            {
                 return bn.powi(k).map(Expr::num).ok_or(CasError::DivisionByZero { column: None });
             }
             if !bn.is_exact() || !en.is_exact() {

@@ -48,11 +48,9 @@ impl Differentiator {
         if let Some(d) = self.memo.get(&e) {
             return *d;
         }
-        for n in Expr::postorder(&[e]) {
-            if !self.memo.contains_key(&n) {
-                let d = self.node_rule(n);
-                self.memo.insert(n, d);
-            }
+        for n in Expr::postorder_unknown(&[e], |c| self.memo.contains_key(&c)) {
+            let d = self.node_rule(n);
+            self.memo.insert(n, d);
         }
         self.memo[&e]
     }

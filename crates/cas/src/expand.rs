@@ -160,11 +160,70 @@ impl Poly {
     /// `self^k` by repeated multiplication (cheaper than squaring for sparse sums), or `None`
     /// past `limit` terms.
     pub(crate) fn pow(&self, k: u64, limit: usize) -> Option<Poly> {
+        if let Some(p) = self.pow_packed(k, limit) {
+            return p;
+        }
         let mut acc = Poly::constant(Number::ONE);
         for _ in 0..k {
             acc = acc.mul(self, limit)?;
         }
         Some(acc)
+    }
+
+    /// [`Poly::pow`] with monomials packed into one `u128` (8 bits per atom), when the base has
+    /// at most 16 atoms with nonnegative exponents and the result's exponents fit; `None` when
+    /// that packing does not apply.
+    fn pow_packed(&self, k: u64, limit: usize) -> Option<Option<Poly>> {
+        let mut atoms: Vec<u32> = self.terms.keys().flat_map(|m| m.iter().map(|(a, _)| *a)).collect();
+        atoms.sort_unstable();
+        atoms.dedup();
+        let max_exp = self.terms.keys().flat_map(|m| m.iter().map(|(_, e)| *e)).max().unwrap_or(0);
+        let min_exp = self.terms.keys().flat_map(|m| m.iter().map(|(_, e)| *e)).min().unwrap_or(0);
+        if atoms.len() > 16 || min_exp < 0 || (max_exp as u64).checked_mul(k)? > 255 {
+            return None;
+        }
+        let slot = |a: u32| atoms.binary_search(&a).unwrap_or(0) as u32 * 8;
+        let base: Vec<(u128, Number)> = self
+            .terms
+            .iter()
+            .map(|(m, c)| (m.iter().map(|(a, e)| (*e as u128) << slot(*a)).sum(), c.clone()))
+            .collect();
+        let mut acc: FxHashMap<u128, Number> = FxHashMap::default();
+        acc.insert(0, Number::ONE);
+        for _ in 0..k {
+            let mut next: FxHashMap<u128, Number> = FxHashMap::default();
+            next.reserve(acc.len().saturating_mul(2));
+            for (ma, ka) in &acc {
+                for (mb, kb) in &base {
+                    let prod = ka.mul(kb);
+                    match next.entry(ma + mb) {
+                        std::collections::hash_map::Entry::Occupied(mut o) => {
+                            let s = o.get().add(&prod);
+                            *o.get_mut() = s;
+                        }
+                        std::collections::hash_map::Entry::Vacant(v) => {
+                            v.insert(prod);
+                        }
+                    }
+                }
+                if next.len() > limit {
+                    return Some(None);
+                }
+            }
+            next.retain(|_, c| !(c.is_exact() && c.is_zero()));
+            acc = next;
+        }
+        let unpack = |key: u128| -> Mono {
+            atoms
+                .iter()
+                .enumerate()
+                .filter_map(|(i, a)| {
+                    let e = ((key >> (8 * i)) & 0xff) as i64;
+                    (e != 0).then_some((*a, e))
+                })
+                .collect()
+        };
+        Some(Some(Poly { terms: acc.into_iter().map(|(m, c)| (unpack(m), c)).collect() }))
     }
 
     /// `self + k·other`.

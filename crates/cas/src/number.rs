@@ -69,6 +69,15 @@ impl Number {
         }
     }
 
+    /// Bits of the larger of numerator and denominator (0 for floats).
+    pub fn bits(&self) -> u64 {
+        match self {
+            Number::Small(n, d) => u64::from(64 - n.unsigned_abs().max(d.unsigned_abs()).leading_zeros()),
+            Number::Big(r) => r.numer().bits().max(r.denom().bits()),
+            Number::Float(_) => 0,
+        }
+    }
+
     /// Whether the number is exact.
     pub fn is_exact(&self) -> bool {
         !matches!(self, Number::Float(_))
@@ -158,8 +167,11 @@ impl Number {
         }
     }
 
-    /// `self * other`.
+    /// `self * other`. An exact zero times anything (a float included) is the exact zero.
     pub fn mul(&self, other: &Number) -> Number {
+        if (self.is_exact() && self.is_zero()) || (other.is_exact() && other.is_zero()) {
+            return Number::ZERO;
+        }
         match (self, other) {
             (Number::Small(a, b), Number::Small(c, d)) => {
                 let g1 = a.gcd(d).max(1);

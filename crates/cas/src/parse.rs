@@ -536,12 +536,14 @@ fn check_power_size(base: Expr, exp: Expr, col: usize) -> Result<(), CasError> {
     let Some(k) = exp.as_number().filter(|n| n.is_exact() && n.is_integer()) else {
         return Ok(());
     };
-    let coefficient = match base.node() {
-        Node::Pow(b, _) => b.as_number().cloned(),
-        Node::Num(n) => Some(n.clone()),
-        _ => Some(base.as_coeff_term().0),
+    // Integer powers of `b^e`, `sqrt(b)` and `c·Π fᵢ` fold into powers of the number in `b`
+    // or of `c`.
+    let inner = match base.node() {
+        Node::Pow(b, _) => *b,
+        Node::Func(id, args) if id.name() == "sqrt" => args.first().copied().unwrap_or(base),
+        _ => base,
     };
-    let Some((num, den)) = coefficient.and_then(|c| c.numer_denom()) else {
+    let Some((num, den)) = inner.as_coeff_term().0.numer_denom() else {
         return Ok(());
     };
     if num.magnitude() <= &1u32.into() && den == 1.into() {

@@ -86,7 +86,8 @@ impl Expr {
         let shifted: Vec<(Expr, Expr)> =
             vars.iter().zip(point).zip(&hs).map(|((x, a), h)| (*x, *a + t * *h)).collect();
         let g = self.subs(&shifted);
-        let back: Vec<(Expr, Expr)> = vars.iter().zip(point).zip(&hs).map(|((x, a), h)| (*h, *x - *a)).collect();
+        let back: Vec<(Expr, Expr)> =
+            vars.iter().zip(point).zip(&hs).map(|((x, a), h)| (*h, *x - *a)).collect();
         let mut d = Differentiator::new(t);
         let mut cur = g;
         let mut fact = Number::ONE;

@@ -239,6 +239,26 @@ impl Expr {
         out
     }
 
+    /// Like [`Expr::postorder`], but does not enter nodes for which `known` holds (a pass's
+    /// memo), so repeated passes over a shared DAG cost only the new nodes.
+    pub fn postorder_unknown(roots: &[Expr], known: impl Fn(Expr) -> bool) -> Vec<Expr> {
+        let mut seen = FxHashSet::default();
+        let mut stack: Vec<Expr> = roots.iter().copied().filter(|r| !known(*r)).collect();
+        let mut out = Vec::new();
+        while let Some(e) = stack.pop() {
+            if seen.insert(e) {
+                out.push(e);
+                e.node().for_each_child(|c| {
+                    if !seen.contains(&c) && !known(c) {
+                        stack.push(c)
+                    }
+                });
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
     /// Number of unique nodes in the DAG of this expression.
     pub fn dag_size(self) -> usize {
         Self::postorder(&[self]).len()

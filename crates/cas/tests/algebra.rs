@@ -107,11 +107,15 @@ fn small_expr() -> impl Strategy<Value = Expr> {
 
 /// Whether every number in `e` is exact (the generator can fold `1/0` into NaN).
 fn is_exact(e: Expr) -> bool {
-    Expr::postorder(&[e]).iter().all(|n| n.as_number().is_none_or(|k| k.is_exact()))
+    Expr::postorder(&[e]).iter().all(|n| match n.node() {
+        Node::Num(k) | Node::Mul(k, _) => k.is_exact(),
+        Node::Add(c, terms) => c.is_exact() && terms.iter().all(|(k, _)| k.is_exact()),
+        _ => true,
+    })
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     #[test]
     fn expand_preserves_value(e in small_expr(), p in point()) {
@@ -172,6 +176,8 @@ proptest! {
         let ax = Expr::rational((a[0] * 8.0).round() as i64, 8).unwrap_or_default();
         let ay = Expr::rational((a[1] * 8.0).round() as i64, 8).unwrap_or_default();
         let e = e.subs(&[(z, Expr::rational(1, 3).unwrap_or_default())]);
+        // abs and sign are not smooth where their argument vanishes.
+        prop_assume!(!e.functions().iter().any(|f| f == "abs" || f == "sign"));
         let Ok(s) = e.series(&[x, y], &[ax, ay], order) else { return Ok(()) };
         let (px, py) = (ax.eval(&[]).unwrap_or(0.0), ay.eval(&[]).unwrap_or(0.0));
         let err = |h: f64| {
@@ -204,6 +210,8 @@ fn series_coefficients_match_finite_differences() {
     approx::assert_abs_diff_eq!(c[2].eval(&[]).unwrap(), d2 / 2.0, epsilon = 1e-4);
     let s = f.series(&[x], &[Expr::rational(1, 4).unwrap()], 2).unwrap();
     let t = 0.3;
-    let direct = c[0].eval(&[]).unwrap() + c[1].eval(&[]).unwrap() * (t - a) + c[2].eval(&[]).unwrap() * (t - a).powi(2);
+    let direct = c[0].eval(&[]).unwrap()
+        + c[1].eval(&[]).unwrap() * (t - a)
+        + c[2].eval(&[]).unwrap() * (t - a).powi(2);
     approx::assert_abs_diff_eq!(s.eval(&[(x, t)]).unwrap(), direct, epsilon = 1e-12);
 }

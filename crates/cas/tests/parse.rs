@@ -153,12 +153,30 @@ fn exact_division_by_zero() {
 fn deep_nesting_is_an_error_not_a_crash() {
     let deep = format!("{}x{}", "(".repeat(100_000), ")".repeat(100_000));
     assert!(matches!(parse(&deep), Err(CasError::Parse { .. })));
-    let minus = format!("{}x", "-".repeat(100_000));
+    // Leading signs of a term are read in a loop, signs after an operator recursively.
+    assert_eq!(parse(&format!("{}x", "-".repeat(100_000))), Ok(x()));
+    let minus = format!("y*{}x", "-".repeat(100_000));
     assert!(matches!(parse(&minus), Err(CasError::Parse { .. })));
     let tower = vec!["x"; 100_000].join("^");
     assert!(matches!(parse(&tower), Err(CasError::Parse { .. })));
     let ok = format!("{}x{}", "(".repeat(150), ")".repeat(150));
     assert_eq!(p(&ok), x());
+    let calls = format!("{}x{}", "exp(-".repeat(95), ")".repeat(95));
+    assert!(parse(&calls).is_ok());
+}
+
+#[test]
+fn huge_exact_powers_are_refused() {
+    let too_large = |s: &str| matches!(parse(s), Err(CasError::TooLarge { .. }));
+    assert!(too_large("2^99999999999"));
+    assert!(too_large("(3*x)^1000000000"));
+    assert!(too_large("(2^(1/2))^100000000"));
+    assert!(too_large("sqrt(6*x)^100000000"));
+    assert!(too_large("(2/3)^-100000000000000000000000"));
+    assert_eq!(parse("x^1000000000"), Ok(x().powi(1_000_000_000)));
+    assert_eq!(parse("1^99999999999999999999"), Ok(Expr::one()));
+    assert_eq!(parse("(-1)^99999999999"), Ok(Expr::int(-1)));
+    assert!(parse("2^1000").is_ok_and(|e| e.is_number()));
 }
 
 #[test]
@@ -214,7 +232,11 @@ proptest! {
     }
 
     #[test]
-    fn parsing_arbitrary_text_never_panics(s in "[-+*/^(),.0-9a-zE_ ]{0,40}") {
-        let _ = parse(&s);
+    fn whatever_parses_prints_back_to_itself(s in "[-+*/^(),.0-9xyzEeinpst_ ]{0,40}") {
+        if let Ok(e) = parse(&s) {
+            prop_assume!(!has_noncanonical_nan(e));
+            let printed = e.to_string();
+            prop_assert_eq!(parse(&printed), Ok(e), "{:?} printed as {}", s, printed);
+        }
     }
 }

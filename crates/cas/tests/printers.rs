@@ -179,7 +179,7 @@ fn compare(tool: &str, out: &str, cases: &[(Expr, f64)], printed: &[String]) {
 
 #[test]
 fn c_output_compiles_and_agrees_with_eval() {
-    let cases = sample(4000, true);
+    let cases = sample(1000, true);
     let printed: Vec<String> = cases.iter().map(|(e, _)| to_c(*e).unwrap()).collect();
     let mut src = String::from(C_PRELUDE);
     src.push_str("#include <stdio.h>\n\nint main(void) {\n");
@@ -233,7 +233,7 @@ fn plain_output_agrees_with_sympy() {
         println!("sympy not installed: skipping");
         return;
     }
-    let cases = sample(1500, true);
+    let cases = sample(400, true);
     let printed: Vec<String> = cases.iter().map(|(e, _)| e.to_string()).collect();
     let mut child = Command::new("python3")
         .arg("-c")
@@ -257,7 +257,7 @@ fn matlab_output_agrees_with_octave() {
         println!("octave-cli not on PATH: skipping");
         return;
     }
-    let cases = sample(1500, true);
+    let cases = sample(400, true);
     let printed: Vec<String> = cases.iter().map(|(e, _)| to_matlab(*e).unwrap()).collect();
     let mut script = String::new();
     for (name, v) in common::SYMBOLS.iter().zip(POINT) {

@@ -25,7 +25,11 @@
 mod c_source;
 mod c_tape;
 mod error;
+mod f90_source;
+mod f90_tape;
+mod fmu;
 mod lower;
+mod mex;
 mod options;
 mod prepare;
 mod run;
@@ -33,6 +37,9 @@ mod simulate;
 
 pub use c_source::{CSource, emit_c};
 pub use error::CodegenError;
+pub use f90_source::{FortranSource, emit_fortran, fortran_available, simulate_fortran};
+pub use fmu::{FmuSources, build_fmu, emit_fmu_sources};
+pub use mex::emit_mex;
 pub use options::CodegenOptions;
 pub use run::Trajectory;
 pub use simulate::simulate_c;

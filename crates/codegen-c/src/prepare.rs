@@ -26,7 +26,6 @@ pub(crate) struct Prepared<'m> {
     pub states: Vec<String>,
     pub inputs: Vec<String>,
     pub params: Vec<String>,
-    pub tape: Tape,
     pub lowered: Lowered,
     pub mass: Option<MassShape>,
 }
@@ -47,7 +46,6 @@ impl<'m> Prepared<'m> {
             states: names(model.states()),
             inputs: names(model.inputs()),
             params: names(model.parameters()),
-            tape,
             lowered,
             mass,
         })

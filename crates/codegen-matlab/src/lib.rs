@@ -1,6 +1,32 @@
 //! # poincare-codegen-matlab
 //!
-//! Will hold MATLAB/Octave functions for `ode45`, runtime-pinv controllers and Simulink
-//! S-functions.
+//! MATLAB/Octave output for models and controlled systems: a function `xdot = name(t, x, params)`
+//! for `ode45`/`ode15s`, written from the CSE'd tape (numbered temporaries, split into
+//! sub-functions and files when large, never one giant line), and a driver script that simulates
+//! and plots.
 //!
-//! Nothing is implemented yet: this crate is a placeholder in the workspace layout.
+//! ```
+//! use poincare_cas::Expr;
+//! use poincare_codegen_matlab::{MatlabOptions, ode_function};
+//! use poincare_jit::OdeModel;
+//!
+//! let (t, q, p, g) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"), Expr::symbol("g"));
+//! let model = OdeModel::builder(t).name("pendulum").state(q, p).state(p, -g * q.sin())
+//!     .parameter(g, Some(9.81)).build().unwrap();
+//! let files = ode_function(&model, &MatlabOptions::default()).unwrap();
+//! assert_eq!(files.files()[0].name, "pendulum.m");
+//! assert!(files.files()[0].contents.contains("function xdot = pendulum(t, x, params)"));
+//! ```
+
+mod driver;
+mod error;
+mod files;
+mod names;
+mod ode_function;
+mod statements;
+
+pub use driver::driver_script;
+pub use error::MatlabError;
+pub use files::{MatlabFile, MatlabFiles};
+pub use names::NameMap;
+pub use ode_function::{MatlabOptions, ParameterMode, ode_function};

@@ -3,6 +3,8 @@
 use poincare_cas::CasError;
 use thiserror::Error;
 
+use crate::trajectory::Trajectory;
+
 /// Everything that can go wrong in `poincare-jit`: model validation, compilation, evaluation,
 /// numeric solves and simulation. User mistakes are values, never panics.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -117,5 +119,49 @@ pub enum JitError {
         what: String,
         /// The underlying error.
         message: String,
+    },
+    /// Integration met a NaN or infinity that shrinking the step does not cure.
+    #[error("non-finite value in the derivative of `{state}` at t = {time}")]
+    NonFinite {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The state whose derivative (or trial value) is not finite.
+        state: String,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+    /// A state exceeded the blow-up bound.
+    #[error("state `{state}` = {value:e} exceeds the blow-up bound at t = {time}")]
+    BlowUp {
+        /// Time of the step.
+        time: f64,
+        /// The state.
+        state: String,
+        /// Its value.
+        value: f64,
+        /// The trajectory up to and including the offending step.
+        partial: Box<Trajectory>,
+    },
+    /// The step size fell below the floor the arithmetic allows.
+    #[error("step size {step:e} too small at t = {time} (largest error in `{state}`)")]
+    StepSizeTooSmall {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The rejected step size.
+        step: f64,
+        /// The state with the largest scaled error in the last rejected step.
+        state: String,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+    /// The step budget is exhausted.
+    #[error("{steps} steps taken without reaching the end time (at t = {time})")]
+    TooManySteps {
+        /// Time reached.
+        time: f64,
+        /// Steps taken.
+        steps: usize,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
     },
 }

@@ -27,6 +27,21 @@ impl Outboard {
     pub fn number(&self) -> u32 {
         self.number
     }
+
+    /// `C_loc`, 3 × (1+n): location = `C_loc · [1; x]` (a 3×1 column on rigid bodies).
+    pub fn location(&self) -> Matrix {
+        self.loc.to_matrix()
+    }
+
+    /// `C_rot`, 3 × (1+n): small rotation θ = `C_rot · [1; x]` (zero on rigid bodies).
+    pub fn small_rotation(&self) -> Matrix {
+        self.rot.to_matrix()
+    }
+
+    /// The constant orientation `R₀`, if given.
+    pub fn orientation(&self) -> Option<[[Expr; 3]; 3]> {
+        self.orientation
+    }
 }
 
 /// What differs between rigid and flexible bodies.
@@ -99,6 +114,22 @@ impl Body {
     /// The mass.
     pub fn mass(&self) -> Expr {
         self.mass
+    }
+
+    /// Centre of mass and inertia about it, for a rigid body.
+    pub fn rigid_data(&self) -> Option<([Expr; 3], [[Expr; 3]; 3])> {
+        match &self.kind {
+            BodyKind::Rigid { com, inertia } => Some((*com, *inertia)),
+            BodyKind::Flexible { .. } => None,
+        }
+    }
+
+    /// `(Ccom, M(x), B, K)` for a flexible body.
+    pub fn flexible_data(&self) -> Option<(Matrix, Matrix, Matrix, Matrix)> {
+        match &self.kind {
+            BodyKind::Rigid { .. } => None,
+            BodyKind::Flexible { c_com, m, b, k, .. } => Some((c_com.to_matrix(), m.to_matrix(), b.to_matrix(), k.to_matrix())),
+        }
     }
 
     /// Outboard joints and terminal nodes.

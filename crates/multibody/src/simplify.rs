@@ -6,7 +6,7 @@
 //! Gröbner basis `{sin(aᵢ)² + cos(aᵢ)² − 1}`, hence unique: `cos²θ + sin²θ` becomes `1` and
 //! rotation products collapse to the entries one writes by hand. It is skipped on large
 //! expressions (where expansion could swell) and never returns something much larger than
-//! its input.
+//! its input (then the input is kept).
 
 use poincare_cas::{Expr, Node};
 use rand::{Rng, SeedableRng};
@@ -27,7 +27,8 @@ pub fn simplify(e: Expr) -> Expr {
     let x = e.expand();
     let y = reduce_sin_squares(x);
     let r = if y == x { x } else { y.expand() };
-    if r.dag_size() > 2 * size + 16 { e } else { r }
+    // Keep the normal form only when it is no larger: it is then both canonical and cheaper.
+    if r.dag_size() > size { e } else { r }
 }
 
 /// Rewrites every `sin(a)^k`, `k ≥ 2`, through `sin² = 1 − cos²`.

@@ -98,6 +98,16 @@ impl MultibodySystem {
         self.parent.get(&body).copied()
     }
 
+    /// Placements of joints on the base (empty: all at the base origin).
+    pub fn base_outboard(&self) -> &[Outboard] {
+        &self.base_outboard
+    }
+
+    /// The chains as given.
+    pub fn chains(&self) -> &[Vec<(u32, u32)>] {
+        &self.chains
+    }
+
     /// Gravity vector in the base frame.
     pub fn gravity(&self) -> [Expr; 3] {
         self.gravity

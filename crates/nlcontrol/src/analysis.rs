@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::NlError;
 use crate::design::{
     DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
     StateLinearization, ZeroDynamics,
@@ -35,4 +36,30 @@ pub enum Analysis {
     DynamicExtension(DynamicExtension),
     /// Jacobian linearization at an operating point.
     Linearization(LinearModel),
+}
+
+/// What `poincare control design` writes: the method name and its result.
+#[derive(Serialize)]
+struct DesignReport<'a> {
+    method: &'a str,
+    result: &'a Analysis,
+}
+
+impl Analysis {
+    /// Pretty JSON of the result (expressions in plain syntax).
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] if serialization fails.
+    pub fn to_json(&self) -> Result<String, NlError> {
+        serde_json::to_string_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+    }
+
+    /// Pretty JSON `{ "method": …, "result": … }`.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] if serialization fails.
+    pub fn to_design_json(&self, method: &str) -> Result<String, NlError> {
+        serde_json::to_string_pretty(&DesignReport { method, result: self })
+            .map_err(|e| NlError::ModelFile { detail: e.to_string() })
+    }
 }

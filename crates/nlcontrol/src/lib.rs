@@ -57,7 +57,7 @@ pub use linear::{
 pub use model_file::{AnalysisReport, SystemFile, analyze};
 pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};
 pub use series::taylor;
-pub use symbolic::{eval_rows, inverse, point_map};
+pub use symbolic::{eval_rows, inverse, matrix_of, point_map, rows_of};
 pub use system::{System, SystemBuilder, make_system};
 pub use zero_test::{Exact, Generic, ZeroTest, numeric_rank};
 

@@ -172,3 +172,49 @@ pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Ana
         zero_dynamics_error,
     }
 }
+
+impl AnalysisReport {
+    /// Pretty JSON of the report.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] if serialization fails.
+    pub fn to_json(&self) -> Result<String, NlError> {
+        serde_json::to_string_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+    }
+
+    /// A readable summary, one fact per line.
+    pub fn summary(&self) -> String {
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let rd = &self.relative_degrees;
+        let degrees: Vec<String> = rd
+            .outputs
+            .iter()
+            .zip(&rd.degrees)
+            .map(|(y, d)| format!("{y} = {}", d.map_or("none (infinite)".to_string(), |r| r.to_string())))
+            .collect();
+        let s = &self.structure;
+        let mut lines = vec![
+            format!("relative degrees: {} (zero test: {})", degrees.join(", "), rd.zero_test),
+            match self.decoupling_rank {
+                Some(r) => format!("decoupling matrix: rank {r} for {} outputs", rd.outputs.len()),
+                None => "decoupling matrix: undefined (an output has no finite relative degree)".into(),
+            },
+            format!("controllable: {} (distribution rank {})", yes(s.controllable), s.controllability_rank),
+            format!("observable: {} (codistribution rank {})", yes(s.observable), s.observability_rank),
+            format!("input distribution involutive: {}", yes(s.input_distribution_involutive)),
+            format!("feedback linearizable: {}", yes(s.feedback_linearizable)),
+        ];
+        match (&self.zero_dynamics, &self.zero_dynamics_error) {
+            (Some(z), _) => {
+                let eta: Vec<String> = z.eta.iter().map(Expr::to_string).collect();
+                lines.push(format!("zero dynamics: {} states (eta = {})", z.eta.len(), eta.join(", ")));
+                for (e, d) in z.eta.iter().zip(&z.eta_dot) {
+                    lines.push(format!("  {e}' = {d}"));
+                }
+            }
+            (None, Some(err)) => lines.push(format!("zero dynamics: not computed ({err})")),
+            (None, None) => lines.push("zero dynamics: not computed".into()),
+        }
+        lines.join("\n")
+    }
+}

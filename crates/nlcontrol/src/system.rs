@@ -235,28 +235,32 @@ fn check_free(exprs: &[Expr], what: &str, known: &[Expr]) -> Result<(), NlError>
     Ok(())
 }
 
-/// Splits `F(x, u) = f(x) + g(x) u`: `g_ij = ∂F_i/∂u_j`, which must be free of every input, and
-/// `f = F(x, 0)`. The non-affine term named in the error is the first summand of `F_i` whose
-/// derivative still contains an input.
+/// Splits `F(x, u) = f(x) + g(x) u` row by row with the CAS's `linear_coefficients`
+/// (`g_ij = ∂F_i/∂u_j` free of every input, `f = F(x, 0)`). On failure the error names the
+/// input and the first summand of `F_i` whose derivative still contains an input.
 fn split_affine(full: &[Expr], u: &[Expr]) -> Result<(Vec<Expr>, Matrix), NlError> {
     let n = full.len();
     let m = u.len();
     let mut g = vec![Expr::zero(); n * m];
+    let mut f = Vec::with_capacity(n);
     for (i, &fi) in full.iter().enumerate() {
-        for (j, &uj) in u.iter().enumerate() {
-            let d = fi.diff(uj);
-            if d.depends_on_any(u) {
-                let term = summands(fi)
-                    .into_iter()
-                    .find(|t| t.diff(uj).depends_on_any(u))
-                    .unwrap_or(fi);
+        match fi.linear_coefficients(u) {
+            Ok((gi, f0)) => {
+                g[i * m..(i + 1) * m].copy_from_slice(&gi);
+                f.push(f0);
+            }
+            Err(poincare_cas::CasError::NotAffine { .. }) => {
+                let (uj, term) = u
+                    .iter()
+                    .find_map(|&uj| {
+                        summands(fi).into_iter().find(|t| t.diff(uj).depends_on_any(u)).map(|t| (uj, t))
+                    })
+                    .unwrap_or((u[0], fi));
                 return Err(NlError::NotAffine { input: uj.to_string(), row: i, term: term.to_string() });
             }
-            g[i * m + j] = d;
+            Err(e) => return Err(e.into()),
         }
     }
-    let zero: Vec<(Expr, Expr)> = u.iter().map(|&s| (s, Expr::zero())).collect();
-    let f = full.iter().map(|e| e.try_subs(&zero)).collect::<Result<Vec<_>, _>>()?;
     Ok((f, Matrix::new(n, m, g)?))
 }
 

@@ -21,7 +21,8 @@ pub trait ZeroTest: Send + Sync + std::fmt::Debug {
     fn rank(&self, rows: &[Vec<Expr>]) -> usize;
 }
 
-/// Exact test: expand to the canonical sum, then compare with zero.
+/// Exact test: simplify (rational and trigonometric normalization of the CAS), then compare
+/// with zero; pivots of the rank computation are decided the same way.
 ///
 /// # Example
 /// ```
@@ -39,7 +40,7 @@ impl ZeroTest for Exact {
     }
 
     fn is_zero(&self, e: Expr) -> bool {
-        e.is_zero() || e.expand().is_zero()
+        e.is_zero() || e.simplify().is_zero()
     }
 
     fn rank(&self, rows: &[Vec<Expr>]) -> usize {
@@ -70,9 +71,11 @@ fn exact_rank(zt: &Exact, rows: &[Vec<Expr>]) -> usize {
     rank
 }
 
-/// Generic test: evaluation at pseudo-random points of the box `[0.4, 1.6]^k` (positive, so
-/// that square roots and logarithms of parameters stay real). An analytic function vanishing at
-/// several random points of an open set is taken to vanish identically.
+/// Generic test: the CAS's `is_zero_generic` and `rank_generic` (exact evaluation at random
+/// rational points where the expressions allow it, floating point otherwise), driven by a
+/// seeded generator so results are reproducible. When the CAS finds no point in the domain of
+/// a matrix, the rank falls back to sampling the box `[0.4, 1.6]^k` here (positive values keep
+/// square roots and logarithms of parameters real), with rows scaled before the SVD.
 ///
 /// # Example
 /// ```
@@ -144,6 +147,25 @@ impl ZeroTest for Generic {
         if e.is_number() {
             return false;
         }
+        e.is_zero_generic_with(&mut StdRng::seed_from_u64(self.seed))
+    }
+
+    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
+        let cols = rows.first().map_or(0, Vec::len);
+        let m = crate::symbolic::matrix_of(rows, cols);
+        match m.rank_generic_with(&mut StdRng::seed_from_u64(self.seed)) {
+            Ok(report) => report.rank,
+            Err(_) => self.sampled_rank(rows),
+        }
+    }
+}
+
+impl Generic {
+    /// Whether `e` vanishes at the sampled points of the box (the fallback sampler).
+    pub fn is_zero_sampled(&self, e: Expr) -> bool {
+        if e.is_zero() {
+            return true;
+        }
         let mut rng = StdRng::seed_from_u64(self.seed);
         let mut seen = 0;
         for _ in 0..self.points * 4 {
@@ -164,7 +186,8 @@ impl ZeroTest for Generic {
         false
     }
 
-    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
+    /// The maximum numeric rank over the sampled points of the box (the fallback sampler).
+    pub fn sampled_rank(&self, rows: &[Vec<Expr>]) -> usize {
         let mut rng = StdRng::seed_from_u64(self.seed);
         let mut best = 0;
         let mut seen = 0;

@@ -1,5 +1,6 @@
 //! Jacobians, gradients and Hessians. One [`Differentiator`] per variable is shared by all
-//! rows, so a sub-expression common to several rows is differentiated once per variable.
+//! rows, so a sub-expression common to several rows is differentiated once per variable, and
+//! rows that do not contain the variable are not visited.
 
 use crate::diff::Differentiator;
 use crate::matrix::Matrix;
@@ -17,11 +18,16 @@ impl Matrix {
     /// ```
     pub fn jacobian(fs: &[Expr], xs: &[Expr]) -> Matrix {
         let (rows, cols) = (fs.len(), xs.len());
+        // The nodes of each row, sorted by id: a row whose DAG does not contain x has a zero
+        // derivative, which skips the (sparse) majority of entries of a typical model Jacobian.
+        let nodes: Vec<Vec<Expr>> = fs.iter().map(|f| Expr::postorder(&[*f])).collect();
         let mut data = vec![Expr::zero(); rows * cols];
         for (j, x) in xs.iter().enumerate() {
             let mut d = Differentiator::new(*x);
             for (i, f) in fs.iter().enumerate() {
-                data[i * cols + j] = d.diff(*f);
+                if nodes[i].binary_search(x).is_ok() {
+                    data[i * cols + j] = d.diff(*f);
+                }
             }
         }
         Matrix { rows, cols, data }

@@ -65,7 +65,7 @@ impl Minors<'_> {
     fn cofactor(&mut self, i: usize, j: usize) -> Expr {
         let full = self.full();
         let m = self.minor(full & !(1 << i), full & !(1 << j));
-        if (i + j) % 2 == 0 { m } else { -m }
+        if (i + j).is_multiple_of(2) { m } else { -m }
     }
 }
 

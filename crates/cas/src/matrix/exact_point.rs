@@ -214,7 +214,7 @@ impl<'a, R: Rng> Sampler<'a, R> {
         }
         let values: Vec<Value> =
             roots.iter().map(|r| memo.get(r).cloned().unwrap_or(Err(Miss::NotExact))).collect();
-        if values.iter().any(|v| *v == Err(Miss::NotExact)) {
+        if values.contains(&Err(Miss::NotExact)) {
             return Err(Miss::NotExact);
         }
         values.into_iter().collect()

@@ -1,9 +1,10 @@
 //! Floating-point evaluation at a random point, for expressions outside the exact class.
 //!
-//! Besides each value it tracks a magnitude, the value the expression would have if no
-//! cancellation happened (sums of absolute values of the terms), so that "zero up to rounding"
+//! Besides each value it tracks a magnitude: a first-order bound on the rounding error of the
+//! value in units of the machine epsilon (sums of absolute values of the terms, products of
+//! magnitudes, slopes times argument magnitudes for functions), so that "zero up to rounding"
 //! can be told apart from "small": `sin(x)² + cos(x)² − 1` evaluates to about `1e-16` with
-//! magnitude 3, so its relative size is at rounding level.
+//! magnitude about 3, so it is at rounding level.
 
 use rand::Rng;
 use rustc_hash::FxHashMap;
@@ -40,7 +41,7 @@ pub(crate) const RANGES: [(f64, f64); 16] = [
 pub(crate) struct Sample {
     /// The value.
     pub value: f64,
-    /// An upper estimate of the size of the terms that were combined into it.
+    /// A first-order bound on its rounding error, in units of the machine epsilon.
     pub magnitude: f64,
 }
 
@@ -76,20 +77,26 @@ pub(crate) fn sample_float(roots: &[Expr], range: (f64, f64), rng: &mut impl Rng
                 Sample { value: acc.value * f.value, magnitude: acc.magnitude * f.magnitude }
             }),
             Node::Pow(b, e) => {
+                let literal_exponent = e.is_number();
                 let (b, e) = (get(b), get(e));
                 let value = pow_f64(b.value, e.value);
-                // With a negative exponent the magnitude of the base would shrink the estimate.
-                let magnitude =
-                    if e.value >= 0.0 { pow_f64(b.magnitude, e.value).max(value.abs()) } else { value.abs() };
-                Sample { value, magnitude }
+                // First order: ∂/∂b = e·v/b, ∂/∂e = v·ln|b| (a literal exponent carries no error).
+                let from_base =
+                    if b.value == 0.0 { 0.0 } else { (e.value * value / b.value).abs() * b.magnitude };
+                let from_exp =
+                    if literal_exponent { 0.0 } else { (value * b.value.abs().ln()).abs() * e.magnitude };
+                Sample { value, magnitude: value.abs() + from_base + from_exp }
             }
             Node::Func(id, args) => {
                 let a: Vec<Sample> = args.iter().map(get).collect();
                 let vals: Vec<f64> = a.iter().map(|s| s.value).collect();
-                let value = (id.get().eval)(&vals);
-                // Rounding in an argument carries over scaled by the function's slope; the larger
-                // of the result and the arguments' magnitudes is a serviceable estimate.
-                let magnitude = a.iter().map(|s| s.magnitude).fold(value.abs(), f64::max);
+                let f = id.get().eval;
+                let value = f(&vals);
+                // Rounding in an argument carries over scaled by the function's slope.
+                let magnitude = a
+                    .iter()
+                    .enumerate()
+                    .fold(value.abs(), |acc, (i, s)| acc + slope(f, &vals, i).unwrap_or(1.0) * s.magnitude);
                 Sample { value, magnitude }
             }
             Node::Undef(name, args) | Node::Deriv(name, args, _) => {
@@ -109,6 +116,18 @@ pub(crate) fn sample_float(roots: &[Expr], range: (f64, f64), rng: &mut impl Rng
         memo.insert(n, s);
     }
     roots.iter().map(|r| memo[r]).collect()
+}
+
+/// `|∂f/∂aᵢ|` by a difference quotient (central, or one-sided at the edge of the domain).
+fn slope(f: fn(&[f64]) -> f64, args: &[f64], i: usize) -> Option<f64> {
+    let h = 1e-7 * (1.0 + args[i].abs());
+    let at = |d: f64| {
+        let mut a = args.to_vec();
+        a[i] += d;
+        f(&a)
+    };
+    let (lo, mid, hi) = (at(-h), at(0.0), at(h));
+    [(hi - lo) / (2.0 * h), (hi - mid) / h, (mid - lo) / h].into_iter().find(|s| s.is_finite()).map(f64::abs)
 }
 
 fn exact(v: f64) -> Sample {
@@ -133,5 +152,8 @@ mod tests {
         assert!(!one(x.exp() - 1).is_negligible());
         assert!(!one(x - 1.000001 * x).is_negligible());
         assert!(!one((-x).sqrt()).is_finite());
+        // A large argument of a flat function does not make its value look like rounding.
+        assert!(!one(Expr::int(152_587_890_625).atan2(x) - 1).is_negligible());
+        assert!(one(x.exp().log() - x).is_negligible());
     }
 }

@@ -125,13 +125,18 @@ impl Matrix {
 
     /// The `rows × cols` zero matrix.
     ///
+    /// # Panics
+    /// When `rows * cols` overflows `usize` (as `vec!` does for an impossible allocation).
+    ///
     /// # Example
     /// ```
     /// # use poincare_cas::Matrix;
     /// assert!(Matrix::zeros(2, 3).as_slice().iter().all(|e| e.is_zero()));
     /// ```
     pub fn zeros(rows: usize, cols: usize) -> Matrix {
-        Matrix { rows, cols, data: vec![Expr::zero(); rows * cols] }
+        let len =
+            rows.checked_mul(cols).unwrap_or_else(|| panic!("capacity overflow: {}", shape(rows, cols)));
+        Matrix { rows, cols, data: vec![Expr::zero(); len] }
     }
 
     /// The `n × n` identity.

@@ -157,7 +157,8 @@ impl Matrix {
         if self.rows != other.rows {
             return Err(mismatch("Matrix::hstack", self, other));
         }
-        let cols = self.cols + other.cols;
+        let cols =
+            self.cols.checked_add(other.cols).ok_or_else(|| mismatch("Matrix::hstack", self, other))?;
         Ok(Matrix::from_fn(self.rows, cols, |i, j| {
             if j < self.cols { self.at(i, j) } else { other.at(i, j - self.cols) }
         }))
@@ -179,7 +180,9 @@ impl Matrix {
             return Err(mismatch("Matrix::vstack", self, other));
         }
         let data = self.data.iter().chain(&other.data).copied().collect();
-        Ok(Matrix { rows: self.rows + other.rows, cols: self.cols, data })
+        let rows =
+            self.rows.checked_add(other.rows).ok_or_else(|| mismatch("Matrix::vstack", self, other))?;
+        Ok(Matrix { rows, cols: self.cols, data })
     }
 
     /// Simultaneous substitution into every entry, with one memo shared by all entries.
@@ -209,6 +212,19 @@ impl Matrix {
     /// Every entry expanded ([`Expr::expand`]).
     pub fn expand(&self) -> Matrix {
         self.map(Expr::expand)
+    }
+
+    /// Every entry simplified ([`Expr::simplify`]).
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let x = Expr::symbol("x");
+    /// let m = Matrix::row(&[x.sin().powi(2) + x.cos().powi(2), (x.powi(2) - 1) / (x - 1)]);
+    /// assert_eq!(m.simplify(), Matrix::row(&[Expr::one(), x + 1]));
+    /// ```
+    pub fn simplify(&self) -> Matrix {
+        self.map(Expr::simplify)
     }
 }
 

@@ -224,7 +224,12 @@ impl Expr {
     /// assert!(!(x.sin() - x).is_zero_generic());
     /// ```
     pub fn is_zero_generic(self) -> bool {
-        self.is_zero() || Matrix::column(&[self]).is_zero_generic()
+        self.is_zero_generic_with(&mut rand::rng())
+    }
+
+    /// [`Expr::is_zero_generic`] with a given random number generator (for reproducible runs).
+    pub fn is_zero_generic_with(self, rng: &mut impl Rng) -> bool {
+        self.is_zero() || Matrix::column(&[self]).is_zero_generic_with(rng)
     }
 }
 

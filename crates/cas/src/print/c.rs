@@ -213,6 +213,9 @@ impl Dialect for C {
     }
 
     fn power(&self, b: Expr, p: Expr) -> Result<Printed, CasError> {
+        if *b.node() == Node::Const(Constant::E) {
+            return call(self, "exp", &[p]);
+        }
         let exp = p.as_number();
         if let Some(k) = exp.and_then(Number::as_i64).filter(|k| k.abs() <= MAX_UNROLLED_POWER) {
             let factor = infix(self, b)?.at_least(Prec::Atom);
@@ -222,9 +225,6 @@ impl Dialect for C {
                 (true, false) => Printed::new(format!("1.0/{chain}"), Prec::Product),
                 (true, true) => Printed::new(format!("1.0/({chain})"), Prec::Product),
             });
-        }
-        if *b.node() == Node::Const(Constant::E) {
-            return call(self, "exp", &[p]);
         }
         let half = Number::rational(1, 2);
         if exp.is_some_and(|n| Some(n) == half.as_ref()) {

@@ -10,15 +10,19 @@ mod rational;
 mod trig;
 
 use crate::expand::expand_limited;
-use crate::store::Expr;
+use crate::store::{Expr, Node};
 use rational::{TERM_LIMIT, cancel_parts, together_parts};
 
 impl Expr {
-    /// Simplifies: combines into one fraction, applies [`Expr::trigsimp`] to numerator and
-    /// denominator, cancels common factors, and returns the smallest (by DAG size) of the
-    /// result, its expansion and the input. An expression that is identically zero as a
-    /// polynomial in sines, cosines and other atoms (over a nonzero denominator) becomes the
-    /// exact zero.
+    /// Simplifies: writes `tan(u)` as `sin(u)/cos(u)`, combines into one fraction, applies
+    /// [`Expr::trigsimp`] to numerator and denominator, cancels common factors
+    /// ([`Expr::cancel`]), and returns the smallest (by DAG size) of the result, its expansion
+    /// and the input, so the result is never larger than the input. An expression that is
+    /// identically zero as a polynomial in sines, cosines and other atoms (over a nonzero
+    /// denominator) becomes the exact zero.
+    ///
+    /// Size guard: inputs above 4000 DAG nodes are returned unchanged, and a pass whose
+    /// expansion would exceed 2000 terms is skipped.
     ///
     /// # Example
     /// ```
@@ -33,7 +37,7 @@ impl Expr {
         if self.dag_size() > rational::DAG_LIMIT {
             return self;
         }
-        let (n, d) = together_parts(self);
+        let (n, d) = together_parts(tan_as_quotient(self));
         let (n, d) = (n.trigsimp(), d.trigsimp());
         if d.is_zero() {
             return self;
@@ -64,6 +68,21 @@ impl Expr {
     }
 }
 
+/// Rewrites `tan(u)` as `sin(u)/cos(u)` so that tangents take part in the trigonometric and
+/// rational passes (the smaller form is kept in the end).
+fn tan_as_quotient(e: Expr) -> Expr {
+    let pairs: Vec<(Expr, Expr)> = Expr::postorder(&[e])
+        .into_iter()
+        .filter_map(|n| match n.node() {
+            Node::Func(id, args) if id.name() == "tan" && args.len() == 1 => {
+                Some((n, args[0].sin() / args[0].cos()))
+            }
+            _ => None,
+        })
+        .collect();
+    e.subs(&pairs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,6 +95,8 @@ mod tests {
         assert_eq!((x / x).simplify(), Expr::one());
         let e = (t.sin().powi(2) + t.cos().powi(2)) / (x + 1) - (x + 1).powi(-1);
         assert!(e.simplify().is_zero());
+        assert!((t.tan() * t.cos() - t.sin()).simplify().is_zero());
+        assert_eq!(t.tan().simplify(), t.tan());
     }
 
     #[test]

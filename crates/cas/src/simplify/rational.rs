@@ -98,6 +98,12 @@ fn cancel_polys(n: Expr, d: Expr) -> Option<Expr> {
             }
         }
     }
+    if let Some(g) = univariate_gcd(&num, &den)
+        && let (Some(qn), Some(qd)) = (divide(&num, &g), divide(&den, &g))
+    {
+        num = qn;
+        den = qd;
+    }
     let lead = leading(&den).map(|(_, k)| k.clone())?;
     let inv = lead.recip()?;
     let scale = |p: &Poly| {
@@ -109,6 +115,70 @@ fn cancel_polys(n: Expr, d: Expr) -> Option<Expr> {
     Some(num.to_expr(&atoms) / den.to_expr(&atoms))
 }
 
+/// Degrees above this are not given to the univariate Euclidean algorithm.
+const MAX_UNIVARIATE_DEGREE: usize = 200;
+
+/// The monic GCD of two polynomials in the same single atom (Euclid over the rationals), when
+/// it has positive degree; `None` otherwise or for several atoms.
+fn univariate_gcd(a: &Poly, b: &Poly) -> Option<Poly> {
+    let mut atom = None;
+    for m in a.terms.keys().chain(b.terms.keys()) {
+        match m.as_slice() {
+            [] => {}
+            [(x, _)] if atom.is_none_or(|y| y == *x) => atom = Some(*x),
+            _ => return None,
+        }
+    }
+    let atom = atom?;
+    let dense = |p: &Poly| -> Option<Vec<Number>> {
+        let deg = p.terms.keys().map(|m| m.first().map_or(0, |(_, e)| *e)).max()?;
+        let deg = usize::try_from(deg).ok().filter(|d| *d <= MAX_UNIVARIATE_DEGREE)?;
+        let mut v = vec![Number::ZERO; deg + 1];
+        for (m, k) in &p.terms {
+            let e = m.first().map_or(0, |(_, e)| *e) as usize;
+            v[e] = k.clone();
+        }
+        Some(v)
+    };
+    let (mut x, mut y) = (dense(a)?, dense(b)?);
+    while !y.is_empty() {
+        let r = dense_rem(&x, &y)?;
+        x = y;
+        y = r;
+    }
+    if x.len() < 2 {
+        return None;
+    }
+    let lead = x.last()?.recip()?;
+    let mut g = Poly::default();
+    for (e, k) in x.iter().enumerate() {
+        if !k.is_zero() {
+            let m = if e == 0 { Vec::new() } else { vec![(atom, e as i64)] };
+            g.terms.insert(m, k.mul(&lead));
+        }
+    }
+    Some(g)
+}
+
+/// The remainder of dense polynomials (coefficient of `x^i` at index `i`, no trailing zeros).
+fn dense_rem(a: &[Number], b: &[Number]) -> Option<Vec<Number>> {
+    let mut r = a.to_vec();
+    let lb = b.last()?;
+    while r.len() >= b.len() {
+        let Some(lr) = r.last() else { break };
+        let q = lr.div(lb)?;
+        let shift = r.len() - b.len();
+        for (i, bk) in b.iter().enumerate() {
+            r[shift + i] = r[shift + i].sub(&q.mul(bk));
+        }
+        r.pop();
+        while r.last().is_some_and(Number::is_zero) {
+            r.pop();
+        }
+    }
+    Some(r)
+}
+
 /// How many times one factor is tried.
 const MAX_MULTIPLICITY: usize = 16;
 
@@ -116,7 +186,9 @@ const MAX_MULTIPLICITY: usize = 16;
 fn sum_factors(e: Expr, out: &mut Vec<Expr>) {
     let mut push = |f: Expr| {
         let (b, p) = f.as_base_exp();
-        if matches!(b.node(), Node::Add(..)) && p.as_number().is_some_and(Number::is_integer) && !out.contains(&b)
+        if matches!(b.node(), Node::Add(..))
+            && p.as_number().is_some_and(Number::is_integer)
+            && !out.contains(&b)
         {
             out.push(b);
         }
@@ -301,7 +373,9 @@ fn together_node(n: Expr, memo: &FxHashMap<Expr, (Expr, Expr)>) -> (Expr, Expr) 
                 _ => ((bn / bd).pow(whole(*p)), Expr::one()),
             }
         }
-        Node::Func(..) | Node::Undef(..) | Node::Deriv(..) => (n.map_children(whole).unwrap_or(n), Expr::one()),
+        Node::Func(..) | Node::Undef(..) | Node::Deriv(..) => {
+            (n.map_children(whole).unwrap_or(n), Expr::one())
+        }
     }
 }
 
@@ -315,6 +389,9 @@ mod tests {
         assert_eq!(((x.powi(2) - 1) / (x - 1)).cancel(), x + 1);
         assert_eq!(((a * b + a * c) / (a * d)).cancel(), (b + c) / d);
         assert_eq!(((x + 1) / (x.powi(2) - 1)).cancel(), (x - 1).powi(-1));
+        let e = (x.powi(2) - 1) / (x.powi(2) + 2 * x + 1);
+        assert_eq!(e.cancel(), (x - 1) / (x + 1));
+        assert_eq!(((x.powi(4) - 1) / (x.powi(3) + x.powi(2) + x + 1)).cancel(), x - 1);
         let t = Expr::symbol("t");
         assert_eq!(((t.sin() * a + t.sin() * b) / t.sin()).cancel(), a + b);
     }

@@ -45,7 +45,9 @@ fn simplify_arguments(e: Expr) -> Expr {
         let m = |c: Expr| memo.get(&c).copied().unwrap_or(c);
         let new = match n.node() {
             Node::Num(_) | Node::Const(_) | Node::Sym(_) => n,
-            Node::Func(..) | Node::Undef(..) | Node::Deriv(..) => n.map_children(|c| reduce(m(c))).unwrap_or(n),
+            Node::Func(..) | Node::Undef(..) | Node::Deriv(..) => {
+                n.map_children(|c| reduce(m(c))).unwrap_or(n)
+            }
             _ => n.map_children(m).unwrap_or(n),
         };
         memo.insert(n, new);
@@ -109,7 +111,9 @@ fn trig_pairs(p: &Poly, atoms: &Atoms) -> Vec<(u32, u32)> {
 /// `("sin" | "cos", argument)` for a sine or cosine call.
 fn trig_call(e: Expr) -> Option<(&'static str, Expr)> {
     match e.node() {
-        Node::Func(id, args) if args.len() == 1 && matches!(id.name(), "sin" | "cos") => Some((id.name(), args[0])),
+        Node::Func(id, args) if args.len() == 1 && matches!(id.name(), "sin" | "cos") => {
+            Some((id.name(), args[0]))
+        }
         _ => None,
     }
 }
@@ -130,7 +134,10 @@ fn rewrite_squares(p: &Poly, pairs: &[(u32, u32)], which: Square) -> Option<Poly
         for (m, k) in &cur.terms {
             let e = exponent(m, from);
             if e < 2 {
-                next.add_scaled(&Poly { terms: [(m.clone(), k.clone())].into_iter().collect() }, &Number::ONE);
+                next.add_scaled(
+                    &Poly { terms: [(m.clone(), k.clone())].into_iter().collect() },
+                    &Number::ONE,
+                );
                 continue;
             }
             // from^e = from^(e mod 2) · (1 − to²)^(e div 2).
@@ -160,8 +167,11 @@ fn contract(mut p: Poly, atoms: &mut Atoms) -> Expr {
     keys.sort_unstable();
     for m in keys {
         let Some(k) = p.terms.get(&m).cloned() else { continue };
-        let trig: Vec<(u32, &'static str, Expr)> =
-            m.iter().filter(|(_, e)| *e > 0).filter_map(|(a, _)| trig_call(atoms.get(*a)).map(|(n, u)| (*a, n, u))).collect();
+        let trig: Vec<(u32, &'static str, Expr)> = m
+            .iter()
+            .filter(|(_, e)| *e > 0)
+            .filter_map(|(a, _)| trig_call(atoms.get(*a)).map(|(n, u)| (*a, n, u)))
+            .collect();
         'search: for (i, &(a1, n1, u1)) in trig.iter().enumerate() {
             for &(a2, n2, u2) in trig.iter().skip(i + 1) {
                 if u1 == u2 {

@@ -344,8 +344,12 @@ impl Lowering<'_> {
     }
 }
 
-/// Drops dead values and assigns slots: a value's slot is released after its last use and
-/// reused (most recently released first); outputs keep theirs to the end.
+/// Instructions reordered together by [`group_by_kind`]: a bound on the extra live values.
+const WINDOW: usize = 1024;
+
+/// Drops dead values, reorders within windows (see [`group_by_kind`]) and assigns slots: a
+/// value's slot is released after its last use and reused (most recently released first);
+/// outputs keep theirs to the end.
 fn allocate(ops: &[Instr], outputs: &[Val], inputs: Vec<Expr>) -> Tape {
     let n = ops.len();
     let mut live = vec![false; n];
@@ -355,21 +359,25 @@ fn allocate(ops: &[Instr], outputs: &[Val], inputs: Vec<Expr>) -> Tape {
             ops[i].operands().for_each(|a| live[a as usize] = true);
         }
     }
+    let mut order: Vec<usize> = (0..n).filter(|&i| live[i]).collect();
+    group_by_kind(ops, &mut order);
+
     const FOREVER: usize = usize::MAX;
     let mut last_use = vec![0usize; n];
-    for (i, op) in ops.iter().enumerate().filter(|(i, _)| live[*i]) {
-        op.operands().for_each(|a| last_use[a as usize] = i);
+    for (pos, &i) in order.iter().enumerate() {
+        ops[i].operands().for_each(|a| last_use[a as usize] = pos);
     }
     outputs.iter().for_each(|&o| last_use[o as usize] = FOREVER);
 
     let mut slot = vec![u32::MAX; n];
     let mut free: Vec<u32> = Vec::new();
     let mut n_slots = 0u32;
-    let mut instrs = Vec::with_capacity(n);
-    for (i, op) in ops.iter().enumerate().filter(|(i, _)| live[*i]) {
+    let mut instrs = Vec::with_capacity(order.len());
+    for (pos, &i) in order.iter().enumerate() {
+        let op = ops[i];
         let mut released = [u32::MAX; 2];
         for (j, a) in op.operands().enumerate() {
-            if last_use[a as usize] == i && !released.contains(&a) {
+            if last_use[a as usize] == pos && !released.contains(&a) {
                 released[j] = a;
                 free.push(slot[a as usize]);
             }
@@ -384,4 +392,58 @@ fn allocate(ops: &[Instr], outputs: &[Val], inputs: Vec<Expr>) -> Tape {
     let op_count = instrs.iter().filter(|op| op.is_op()).count();
     let outputs = outputs.iter().map(|&o| slot[o as usize]).collect();
     Tape { inputs, instrs, outputs, n_slots, op_count }
+}
+
+/// Within each window of [`WINDOW`] consecutive instructions, reorders them so that
+/// instructions of the same kind run back to back: a list scheduler that keeps taking ready
+/// instructions of the current kind and otherwise switches to the kind with the most ready
+/// ones. Long runs of one kind make an interpreter's dispatch predictable (about twice as fast
+/// on the bearing benchmark); the order stays topological, and at most a window's worth of
+/// extra values is live at once, so scratch stays small on huge tapes.
+fn group_by_kind(ops: &[Instr], order: &mut [usize]) {
+    const KINDS: usize = 13;
+    let mut pos_of: FxHashMap<usize, usize> = FxHashMap::default();
+    for window in order.chunks_mut(WINDOW) {
+        pos_of.clear();
+        pos_of.extend(window.iter().enumerate().map(|(p, &i)| (i, p)));
+        let mut waiting = vec![0u32; window.len()];
+        let mut users: Vec<Vec<usize>> = vec![Vec::new(); window.len()];
+        for (p, &i) in window.iter().enumerate() {
+            let mut seen = [usize::MAX; 2];
+            for (j, a) in ops[i].operands().enumerate() {
+                if let Some(&q) = pos_of.get(&(a as usize))
+                    && !seen.contains(&q)
+                {
+                    seen[j] = q;
+                    waiting[p] += 1;
+                    users[q].push(p);
+                }
+            }
+        }
+        let kind = |p: usize| usize::from(key(&ops[window[p]]).0);
+        let mut ready: [Vec<usize>; KINDS] = Default::default();
+        // Pushed in reverse so that popping keeps the original order among equals.
+        for p in (0..window.len()).rev().filter(|&p| waiting[p] == 0) {
+            ready[kind(p)].push(p);
+        }
+        let mut scheduled = Vec::with_capacity(window.len());
+        let mut current = 0;
+        while scheduled.len() < window.len() {
+            if ready[current].is_empty() {
+                match (0..KINDS).max_by_key(|&k| (ready[k].len(), std::cmp::Reverse(k))) {
+                    Some(k) if !ready[k].is_empty() => current = k,
+                    _ => break,
+                }
+            }
+            let Some(p) = ready[current].pop() else { break };
+            scheduled.push(window[p]);
+            for &u in users[p].iter().rev() {
+                waiting[u] -= 1;
+                if waiting[u] == 0 {
+                    ready[kind(u)].push(u);
+                }
+            }
+        }
+        window.copy_from_slice(&scheduled);
+    }
 }

@@ -56,13 +56,32 @@ pub(super) fn value(op: &Instr, slot: impl Fn(u32) -> f64, inputs: &[f64]) -> f6
     }
 }
 
-/// Runs the instructions over `scratch`. Slots out of range read as NaN and are not written;
-/// a compiled tape with checked lengths never has any.
-pub(super) fn run(instrs: &[Instr], inputs: &[f64], scratch: &mut [f64]) {
+/// Runs the instructions over `scratch` with one dispatch per instruction.
+///
+/// The tape invariants (every slot below `scratch_len`, every input index below `n_inputs`)
+/// are established by `build`; the caller checks the slice lengths. Out-of-range accesses,
+/// which these make impossible, would panic rather than read stray memory.
+pub(super) fn run(instrs: &[Instr], inputs: &[f64], s: &mut [f64]) {
     for op in instrs {
-        let v = value(op, |s| scratch.get(s as usize).copied().unwrap_or(f64::NAN), inputs);
-        if let Some(d) = scratch.get_mut(op.dst() as usize) {
-            *d = v;
+        match *op {
+            Instr::Const { dst, value } => s[dst as usize] = value,
+            Instr::Input { dst, index } => s[dst as usize] = inputs[index as usize],
+            Instr::Add { dst, a, b } => s[dst as usize] = s[a as usize] + s[b as usize],
+            Instr::Sub { dst, a, b } => s[dst as usize] = s[a as usize] - s[b as usize],
+            Instr::Mul { dst, a, b } => s[dst as usize] = s[a as usize] * s[b as usize],
+            Instr::Div { dst, a, b } => s[dst as usize] = s[a as usize] / s[b as usize],
+            Instr::Neg { dst, a } => s[dst as usize] = -s[a as usize],
+            Instr::Square { dst, a } => {
+                let x = s[a as usize];
+                s[dst as usize] = x * x;
+            }
+            Instr::Powi { dst, a, n } => s[dst as usize] = powi_f64(s[a as usize], n),
+            Instr::Pow { dst, a, b } => s[dst as usize] = pow_f64(s[a as usize], s[b as usize]),
+            Instr::Sqrt { dst, a } => s[dst as usize] = s[a as usize].sqrt(),
+            Instr::Call1 { dst, f, a } => s[dst as usize] = (f.get().eval)(&[s[a as usize]]),
+            Instr::Call2 { dst, f, a, b } => {
+                s[dst as usize] = (f.get().eval)(&[s[a as usize], s[b as usize]]);
+            }
         }
     }
 }

@@ -124,7 +124,8 @@ pub fn ackermann(A: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Complex<f64>]) -> 
         .lu()
         .solve(&en)
         .ok_or_else(|| NlError::Numeric { op: "ackermann".into(), detail: "singular controllability matrix".into() })?;
-    Ok(z.transpose() * pa)
+    let k = z.transpose() * pa;
+    Ok(DMatrix::from_row_slice(1, n, k.as_slice()))
 }
 
 /// Pole placement: `K` with `eig(A − B K) = poles`, Ackermann for one input, the checked cyclic

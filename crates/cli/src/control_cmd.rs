@@ -1,0 +1,104 @@
+//! `poincare control …`: nonlinear analysis and design on a system file (TOML, see
+//! `docs/system-format.md`).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Subcommand, ValueEnum};
+use poincare_nlcontrol::{Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names};
+
+use crate::error::CliError;
+
+/// Analyses and designs on a control-affine system.
+#[derive(Subcommand)]
+pub enum ControlCommand {
+    /// Relative degrees, decoupling rank, controllability, observability, involutivity and zero dynamics.
+    Analyze {
+        /// The system file (TOML).
+        file: PathBuf,
+        /// How vanishing coefficients are decided.
+        #[arg(long, value_enum, default_value_t = ZeroTestKind::Generic)]
+        zero_test: ZeroTestKind,
+        /// Print the report as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Apply a design method and print its result as JSON (expressions in plain syntax).
+    Design {
+        /// The system file (TOML).
+        file: PathBuf,
+        /// Design method (see `poincare control methods`).
+        #[arg(long)]
+        method: String,
+        /// Series order for local methods.
+        #[arg(long)]
+        order: Option<usize>,
+        /// How vanishing coefficients are decided.
+        #[arg(long, value_enum, default_value_t = ZeroTestKind::Generic)]
+        zero_test: ZeroTestKind,
+    },
+    /// List the design methods.
+    Methods,
+}
+
+/// The zero tests selectable from the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ZeroTestKind {
+    /// Evaluation at random points.
+    Generic,
+    /// Simplification to zero.
+    Exact,
+}
+
+fn zero_test(kind: ZeroTestKind) -> Box<dyn ZeroTest> {
+    match kind {
+        ZeroTestKind::Generic => Box::new(Generic::default()),
+        ZeroTestKind::Exact => Box::new(Exact),
+    }
+}
+
+fn control_error(what: &Path) -> impl Fn(NlError) -> CliError + '_ {
+    move |e| CliError::BadArgument { arg: what.display().to_string(), why: e.to_string() }
+}
+
+fn read_system_file(path: &Path) -> Result<SystemFile, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() })?;
+    SystemFile::from_toml(&text).map_err(control_error(path))
+}
+
+/// Runs one `control` subcommand and returns what to print.
+///
+/// # Errors
+/// An unreadable file, a malformed system or a design that does not apply, as
+/// [`CliError::BadArgument`] naming the file.
+pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
+    match cmd {
+        ControlCommand::Methods => {
+            let names = design_names().map_err(control_error(Path::new("methods")))?;
+            let lines: Vec<String> = names
+                .iter()
+                .map(|n| {
+                    let d = design_by_name(n).map(|d| d.description()).unwrap_or_default();
+                    format!("{n:<22} {d}")
+                })
+                .collect();
+            Ok(lines.join("\n"))
+        }
+        ControlCommand::Analyze { file, zero_test: zt, json } => {
+            let sf = read_system_file(&file)?;
+            let mut sys = sf.system().map_err(control_error(&file))?;
+            let opts = sf.design_options(None).map_err(control_error(&file))?;
+            let report = analyze(&mut sys, &opts, zero_test(zt).as_ref());
+            if json { report.to_json().map_err(control_error(&file)) } else { Ok(report.summary()) }
+        }
+        ControlCommand::Design { file, method, order, zero_test: zt } => {
+            let sf = read_system_file(&file)?;
+            let sys = sf.system().map_err(control_error(&file))?;
+            let opts = sf.design_options(order).map_err(control_error(&file))?;
+            let design = design_by_name(&method)
+                .map_err(|e| CliError::BadArgument { arg: method.clone(), why: e.to_string() })?;
+            let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(control_error(&file))?;
+            result.to_design_json(&method).map_err(control_error(&file))
+        }
+    }
+}

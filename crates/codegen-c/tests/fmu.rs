@@ -1,0 +1,134 @@
+//! FMI 2.0 Model Exchange FMUs: archive layout, and validation and simulation by FMPy when
+//! it is importable.
+
+mod common;
+
+use std::process::Command;
+
+use poincare_cas::Expr;
+use poincare_codegen_c::{CodegenOptions, build_fmu, emit_fmu_sources, simulate_c};
+use poincare_jit::OdeModel;
+
+fn fmpy_available() -> bool {
+    let ok = Command::new("python3").args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
+    if !ok {
+        println!("SKIPPED: FMPy is not importable (pip install fmpy)");
+    }
+    ok
+}
+
+/// Validates the FMU with FMPy, simulates it with CVode and returns rows `t, <outputs>`.
+fn fmpy_simulate(fmu: &std::path::Path, start: &str, outputs: &[&str], tf: f64, dt: f64) -> Vec<Vec<f64>> {
+    let script = format!(
+        r#"
+import sys
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+problems = validate_fmu(r"{fmu}")
+if problems:
+    print("\n".join(problems), file=sys.stderr)
+    sys.exit(1)
+res = simulate_fmu(r"{fmu}", start_values={{{start}}}, stop_time={tf}, output_interval={dt},
+                   relative_tolerance=1e-10, output={outputs:?})
+for row in res:
+    print(" ".join(repr(float(v)) for v in row))
+"#,
+        fmu = fmu.display(),
+    );
+    let out = Command::new("python3").args(["-c", &script]).output().unwrap();
+    assert!(out.status.success(), "FMPy failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The pendulum integrated independently: classic RK4 with a fixed small step.
+fn rk4_pendulum(q0: f64, w2: f64, t: f64) -> f64 {
+    let n = (t / 1e-3).ceil() as usize;
+    let h = t / n as f64;
+    let f = |q: f64, p: f64| (p, -w2 * q.sin());
+    let (mut q, mut p) = (q0, 0.0);
+    for _ in 0..n {
+        let k1 = f(q, p);
+        let k2 = f(q + 0.5 * h * k1.0, p + 0.5 * h * k1.1);
+        let k3 = f(q + 0.5 * h * k2.0, p + 0.5 * h * k2.1);
+        let k4 = f(q + h * k3.0, p + h * k3.1);
+        q += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        p += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+    }
+    q
+}
+
+#[test]
+fn fmu_archive_has_the_standard_layout() {
+    let model = common::pendulum();
+    let dir = tempfile::tempdir().unwrap();
+    let path = build_fmu(&model, &CodegenOptions::new(), dir.path()).unwrap();
+    let out = Command::new("unzip").arg("-l").arg(&path).output();
+    let Ok(out) = out else {
+        println!("SKIPPED: unzip is not installed");
+        return;
+    };
+    let listing = String::from_utf8_lossy(&out.stdout);
+    for entry in ["modelDescription.xml", "sources/pendulum.c", "binaries/linux64/pendulum.so"] {
+        assert!(listing.contains(entry), "{entry} missing from\n{listing}");
+    }
+    let src = emit_fmu_sources(&model, &CodegenOptions::new()).unwrap();
+    assert!(src.model_description.contains(&format!("guid=\"{}\"", src.guid)));
+    assert!(src.source.code.contains(&src.guid));
+}
+
+#[test]
+fn fmpy_validates_and_simulates_the_pendulum_fmu() {
+    if !fmpy_available() {
+        return;
+    }
+    let model = common::pendulum();
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(&model, &CodegenOptions::new(), dir.path()).unwrap();
+    let (q0, g, l) = (0.8, 9.81, 1.5);
+    let rows = fmpy_simulate(&fmu, &format!("'q': {q0}, 'g': {g}, 'l': {l}"), &["q", "p"], 3.0, 0.1);
+    assert!(rows.len() >= 31, "{} rows", rows.len());
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let c = simulate_c(
+        &model,
+        &[q0, 0.0],
+        &[g, l],
+        3.0,
+        &CodegenOptions::new().rtol(1e-11).atol(1e-13).output_times(times.clone()),
+    )
+    .unwrap();
+    for (row, xc) in rows.iter().zip(&c.x) {
+        // CVode at rtol 1e-10 against Dormand-Prince at 1e-11 and an independent RK4.
+        assert!((row[1] - xc[0]).abs() < 1e-6, "t={}: FMPy {} vs C {}", row[0], row[1], xc[0]);
+        assert!((row[2] - xc[1]).abs() < 1e-6, "t={}: FMPy {} vs C {}", row[0], row[2], xc[1]);
+        assert!((row[1] - rk4_pendulum(q0, g / l, row[0])).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn fmpy_drives_inputs_of_an_fmu() {
+    if !fmpy_available() {
+        return;
+    }
+    // x' = -k x + u with constant u: x(t) = u/k + (x0 - u/k) e^{-k t}.
+    let [t, x, u, k] = ["t", "x", "u", "k"].map(Expr::symbol);
+    let model = OdeModel::builder(t)
+        .name("first order")
+        .state(x, -k * x + u)
+        .input(u)
+        .parameter(k, Some(2.0))
+        .initial(x, 1.0)
+        .build()
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(&model, &CodegenOptions::new(), dir.path()).unwrap();
+    assert!(fmu.ends_with("first_order.fmu"));
+    let rows = fmpy_simulate(&fmu, "'u': 3.0, 'k': 0.5", &["x"], 2.0, 0.25);
+    for r in &rows {
+        let exact = 6.0 + (1.0 - 6.0) * (-0.5 * r[0]).exp();
+        assert!((r[1] - exact).abs() < 1e-6, "t={}: {} vs {exact}", r[0], r[1]);
+    }
+}

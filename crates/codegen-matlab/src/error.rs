@@ -1,0 +1,31 @@
+//! Errors of the MATLAB back end.
+
+use thiserror::Error;
+
+/// What can go wrong when writing MATLAB code.
+#[derive(Debug, Error)]
+pub enum MatlabError {
+    /// The expression engine refused (an unbound symbol or an undefined function, named).
+    #[error(transparent)]
+    Cas(#[from] poincare_cas::CasError),
+    /// A fixed parameter value was requested for a parameter with no value.
+    #[error("parameter `{name}` has no value to fix")]
+    MissingParameter {
+        /// The parameter.
+        name: String,
+    },
+    /// An initial value is missing for the driver script.
+    #[error("state `{name}` has no initial value")]
+    MissingInitial {
+        /// The state.
+        name: String,
+    },
+    /// Writing the files failed.
+    #[error("cannot write `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's error.
+        source: std::io::Error,
+    },
+}

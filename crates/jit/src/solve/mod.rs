@@ -1,0 +1,183 @@
+//! ODE solvers: Dormand–Prince 5(4) with dense output (as `ode45`) and the stiff
+//! Rosenbrock 2(3) method of `ode23s`, sharing options, output handling and failure checks.
+//!
+//! A run stops with an error on a NaN or infinity that step reduction does not cure, on a
+//! state beyond [`SolverOptions::max_abs`], on a collapsed step size or an exhausted step
+//! budget; the error carries the time, the offending state and the trajectory so far.
+
+mod dopri5;
+mod record;
+mod rosenbrock;
+
+use crate::error::JitError;
+use crate::system::OdeSystem;
+use crate::trajectory::Trajectory;
+
+/// The integration method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Dormand–Prince 5(4), explicit, with 4th-order dense output.
+    #[default]
+    Dopri5,
+    /// The linearly implicit Rosenbrock 2(3) pair of `ode23s` (L-stable), for stiff systems;
+    /// uses the system's Jacobian or finite differences.
+    Rosenbrock23,
+}
+
+/// Where the trajectory is recorded.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum OutputTimes {
+    /// At the initial time and after every accepted step.
+    #[default]
+    Steps,
+    /// At these increasing times (by dense output); times outside `[t0, tf]` are skipped.
+    Grid(Vec<f64>),
+}
+
+impl OutputTimes {
+    /// `n + 1` equally spaced times from `t0` to `tf`.
+    pub fn linspace(t0: f64, tf: f64, n: usize) -> OutputTimes {
+        let n = n.max(1);
+        OutputTimes::Grid((0..=n).map(|k| t0 + (tf - t0) * k as f64 / n as f64).collect())
+    }
+}
+
+/// Solver settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// First step (chosen automatically when `None`).
+    pub h0: Option<f64>,
+    /// Largest step.
+    pub h_max: f64,
+    /// Step budget.
+    pub max_steps: usize,
+    /// Blow-up bound on `|x_i|`.
+    pub max_abs: f64,
+    /// Output times.
+    pub output: OutputTimes,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            rtol: 1e-6,
+            atol: 1e-9,
+            h0: None,
+            h_max: f64::INFINITY,
+            max_steps: 10_000_000,
+            max_abs: 1e15,
+            output: OutputTimes::Steps,
+        }
+    }
+}
+
+impl SolverOptions {
+    fn check(&self, t0: f64, tf: f64) -> Result<(), JitError> {
+        let bad = |name, detail: String| Err(JitError::InvalidOption { name, detail });
+        if !(self.rtol > 0.0) || !(self.atol >= 0.0) {
+            return bad("tolerance", format!("rtol = {}, atol = {} (need rtol > 0, atol ≥ 0)", self.rtol, self.atol));
+        }
+        if !(tf > t0) || !t0.is_finite() || !tf.is_finite() {
+            return bad("time span", format!("[{t0}, {tf}] (need finite t0 < tf)"));
+        }
+        if !(self.h_max > 0.0) || self.h0.is_some_and(|h| !(h > 0.0)) {
+            return bad("step", "h0 and h_max must be positive".into());
+        }
+        Ok(())
+    }
+}
+
+/// A progress callback: called with the current time after accepted steps.
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// Integrates `sys` from `(t0, x0)` to `tf`.
+///
+/// # Errors
+/// [`JitError::InvalidOption`], [`JitError::Dimension`] for a wrong `x0`, and the failures of
+/// the module docs (each carrying the partial trajectory), plus evaluation errors of `sys`.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_jit::{CompiledModel, Method, OdeModel, SolverOptions, simulate};
+/// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
+/// let model = OdeModel::builder(t).state(x, -x).build().unwrap();
+/// let mut sys = CompiledModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
+/// let opts = SolverOptions { rtol: 1e-9, atol: 1e-12, ..SolverOptions::default() };
+/// let tr = simulate(&mut sys, Method::Dopri5, 0.0, &[1.0], 1.0, &opts, None).unwrap();
+/// let (tf, xf) = tr.last().unwrap();
+/// assert_eq!(tf, 1.0);
+/// assert!((xf[0] - (-1f64).exp()).abs() < 1e-9);
+/// ```
+pub fn simulate(
+    sys: &mut dyn OdeSystem,
+    method: Method,
+    t0: f64,
+    x0: &[f64],
+    tf: f64,
+    opts: &SolverOptions,
+    progress: Option<Progress>,
+) -> Result<Trajectory, JitError> {
+    opts.check(t0, tf)?;
+    if x0.len() != sys.dim() {
+        return Err(JitError::Dimension { what: "initial state".into(), expected: sys.dim(), got: x0.len() });
+    }
+    match method {
+        Method::Dopri5 => dopri5::run(sys, t0, x0, tf, opts, progress),
+        Method::Rosenbrock23 => rosenbrock::run(sys, t0, x0, tf, opts, progress),
+    }
+}
+
+/// The scaled RMS norm of an error vector.
+fn error_norm(err: &[f64], y: &[f64], ynew: &[f64], opts: &SolverOptions) -> (f64, usize) {
+    let mut sum = 0.0;
+    let (mut worst, mut worst_i) = (-1.0, 0);
+    for i in 0..err.len() {
+        let sc = opts.atol + opts.rtol * y[i].abs().max(ynew[i].abs());
+        let r = err[i] / sc;
+        let r2 = if r.is_nan() { f64::INFINITY } else { r * r };
+        if r2 > worst {
+            (worst, worst_i) = (r2, i);
+        }
+        sum += r2;
+    }
+    ((sum / err.len().max(1) as f64).sqrt(), worst_i)
+}
+
+/// Hairer's starting step for a method of order `order`.
+fn initial_step(
+    sys: &mut dyn OdeSystem,
+    t0: f64,
+    y0: &[f64],
+    f0: &[f64],
+    tf: f64,
+    order: i32,
+    opts: &SolverOptions,
+) -> Result<f64, JitError> {
+    if let Some(h) = opts.h0 {
+        return Ok(h.min(tf - t0).min(opts.h_max));
+    }
+    let n = y0.len();
+    let sc: Vec<f64> = y0.iter().map(|y| opts.atol + opts.rtol * y.abs()).collect();
+    let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n.max(1) as f64).sqrt();
+    let d0 = rms(&mut y0.iter().zip(&sc).map(|(y, s)| y / s));
+    let d1 = rms(&mut f0.iter().zip(&sc).map(|(f, s)| f / s));
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    let h0 = h0.min(tf - t0);
+    let y1: Vec<f64> = y0.iter().zip(f0).map(|(y, f)| y + h0 * f).collect();
+    let mut f1 = vec![0.0; n];
+    sys.rhs(t0 + h0, &y1, &mut f1)?;
+    let d2 = rms(&mut f1.iter().zip(f0).zip(&sc).map(|((a, b), s)| (a - b) / s)) / h0;
+    let dm = d1.max(d2);
+    let h1 = if !(dm > 1e-15) { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(1.0 / f64::from(order + 1)) };
+    Ok((100.0 * h0).min(h1).min(tf - t0).min(opts.h_max))
+}
+
+/// The smallest step the arithmetic resolves at time `t`.
+fn h_floor(t: f64) -> f64 {
+    16.0 * f64::EPSILON * t.abs().max(1.0)
+}

@@ -1,0 +1,104 @@
+//! Recording output (every step, or a grid by dense output) and building the failure errors
+//! that carry the trajectory so far.
+
+use super::{OutputTimes, SolverOptions};
+use crate::error::JitError;
+use crate::trajectory::Trajectory;
+
+/// Collects the trajectory while a solver runs.
+pub(super) struct Recorder {
+    traj: Trajectory,
+    grid: Option<Vec<f64>>,
+    next: usize,
+    buf: Vec<f64>,
+    max_abs: f64,
+}
+
+impl Recorder {
+    pub(super) fn new(names: Vec<String>, t0: f64, x0: &[f64], opts: &SolverOptions) -> Recorder {
+        let mut traj = Trajectory::new(names);
+        let grid = match &opts.output {
+            OutputTimes::Steps => {
+                traj.push(t0, x0);
+                None
+            }
+            OutputTimes::Grid(g) => Some(g.clone()),
+        };
+        let mut rec = Recorder { traj, grid, next: 0, buf: vec![0.0; x0.len()], max_abs: opts.max_abs };
+        if let Some(g) = &rec.grid {
+            while rec.next < g.len() && g[rec.next] <= t0 {
+                if g[rec.next] == t0 {
+                    rec.traj.push(t0, x0);
+                }
+                rec.next += 1;
+            }
+        }
+        rec
+    }
+
+    /// Records the accepted step from `t_old` to `t_new` (state `y_new`); `interp(θ, out)`
+    /// gives the state at `t_old + θ (t_new − t_old)`.
+    pub(super) fn step(&mut self, t_old: f64, t_new: f64, y_new: &[f64], interp: &mut dyn FnMut(f64, &mut [f64])) {
+        match &self.grid {
+            None => self.traj.push(t_new, y_new),
+            Some(g) => {
+                while self.next < g.len() && g[self.next] <= t_new {
+                    let tg = g[self.next];
+                    if tg == t_new {
+                        self.traj.push(tg, y_new);
+                    } else {
+                        interp((tg - t_old) / (t_new - t_old), &mut self.buf);
+                        self.traj.push(tg, &self.buf);
+                    }
+                    self.next += 1;
+                }
+            }
+        }
+    }
+
+    pub(super) fn stats(&mut self) -> &mut crate::trajectory::SolverStats {
+        &mut self.traj.stats
+    }
+
+    pub(super) fn finish(self) -> Trajectory {
+        self.traj
+    }
+
+    fn name(&self, i: usize) -> String {
+        self.traj.names().get(i).cloned().unwrap_or_else(|| format!("x{i}"))
+    }
+
+    /// The blow-up error, if a state of `y` (at `t`) exceeds the bound; the step is recorded
+    /// first (with every-step output it already is).
+    pub(super) fn check_blow_up(&mut self, t: f64, y: &[f64]) -> Result<(), JitError> {
+        let Some(i) = y.iter().position(|v| !(v.abs() <= self.max_abs)) else { return Ok(()) };
+        if self.grid.is_some() {
+            self.traj.push(t, y);
+        }
+        let value = y[i];
+        let state = self.name(i);
+        Err(JitError::BlowUp { time: t, state, value, partial: Box::new(self.take()) })
+    }
+
+    pub(super) fn non_finite(&mut self, t: f64, i: usize) -> JitError {
+        JitError::NonFinite { time: t, state: self.name(i), partial: Box::new(self.take()) }
+    }
+
+    pub(super) fn too_small(&mut self, t: f64, h: f64, i: usize) -> JitError {
+        JitError::StepSizeTooSmall { time: t, step: h, state: self.name(i), partial: Box::new(self.take()) }
+    }
+
+    pub(super) fn too_many(&mut self, t: f64) -> JitError {
+        let steps = self.traj.stats.steps;
+        JitError::TooManySteps { time: t, steps, partial: Box::new(self.take()) }
+    }
+
+    fn take(&mut self) -> Trajectory {
+        std::mem::replace(&mut self.traj, Trajectory::new(Vec::new()))
+    }
+}
+
+/// The first non-finite entry.
+pub(super) fn first_non_finite(v: &[f64]) -> Option<usize> {
+    v.iter().position(|x| !x.is_finite())
+}

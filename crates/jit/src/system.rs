@@ -1,0 +1,197 @@
+//! [`OdeSystem`]: what the solvers integrate, and [`ModelSystem`], an [`OdeModel`] compiled
+//! to native code with its parameter and input values bound.
+
+use poincare_cas::{Expr, Matrix};
+
+use crate::error::JitError;
+use crate::jit::{JitEvaluator, JitFunction};
+use crate::model::OdeModel;
+use crate::numeric::Lu;
+
+/// An explicit ODE `x' = f(t, x)` as the solvers see it.
+pub trait OdeSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+
+    /// Writes `f(t, x)` into `dx`.
+    ///
+    /// # Errors
+    /// Whatever the evaluation reports (a singular mass matrix, a rank-deficient law, …).
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError>;
+
+    /// Writes `∂f/∂x` (row-major, `dim²`) and `∂f/∂t` (`dim`) and returns `true`, or returns
+    /// `false` when no analytic Jacobian is available (the stiff solver then uses finite
+    /// differences).
+    ///
+    /// # Errors
+    /// As [`OdeSystem::rhs`].
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+        let _ = (t, x, dfdx, dfdt);
+        Ok(false)
+    }
+
+    /// Names of the states, for messages and output files.
+    fn state_names(&self) -> Vec<String> {
+        (0..self.dim()).map(|i| format!("x{i}")).collect()
+    }
+}
+
+/// An [`OdeModel`] compiled once: right-hand side, mass matrix and (on request) the Jacobian,
+/// all taking the model's [`OdeModel::input_layout`]. Cheap to clone (code is shared).
+#[derive(Clone, Debug)]
+pub struct CompiledModel {
+    model: OdeModel,
+    rhs: JitFunction,
+    mass: Option<JitFunction>,
+    jacobian: Option<JitFunction>,
+}
+
+impl CompiledModel {
+    /// Compiles the right-hand side and the mass matrix; with `jacobian`, also `∂rhs/∂x` and
+    /// `∂rhs/∂t` (used by the stiff solver for models without a mass block).
+    ///
+    /// # Errors
+    /// Compilation errors ([`JitError::Cas`], [`JitError::Codegen`], [`JitError::Target`]).
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_jit::{CompiledModel, OdeModel};
+    /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
+    /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, Some(2.0)).build().unwrap();
+    /// let compiled = CompiledModel::new(&model, true).unwrap();
+    /// let mut sys = compiled.bind(&[], &[2.0]).unwrap();
+    /// let mut dx = [0.0];
+    /// poincare_jit::OdeSystem::rhs(&mut sys, 0.0, &[3.0], &mut dx).unwrap();
+    /// assert_eq!(dx[0], -6.0);
+    /// ```
+    pub fn new(model: &OdeModel, jacobian: bool) -> Result<CompiledModel, JitError> {
+        let layout = model.input_layout();
+        let rhs = JitFunction::from_exprs(model.rhs(), &layout)?;
+        let mass = match model.mass() {
+            Some(b) => Some(JitFunction::from_exprs(b.matrix().as_slice(), &layout)?),
+            None => None,
+        };
+        let jacobian = if jacobian && model.mass().is_none() {
+            let jx = Matrix::jacobian(model.rhs(), model.states());
+            let jt: Vec<Expr> = model.rhs().iter().map(|f| f.diff(model.time())).collect();
+            let mut all = jx.into_vec();
+            all.extend(jt);
+            Some(JitFunction::from_exprs(&all, &layout)?)
+        } else {
+            None
+        };
+        Ok(CompiledModel { model: model.clone(), rhs, mass, jacobian })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &OdeModel {
+        &self.model
+    }
+
+    /// The compiled right-hand side.
+    pub fn rhs_function(&self) -> &JitFunction {
+        &self.rhs
+    }
+
+    /// Binds input and parameter values (in the model's order) into an [`OdeSystem`].
+    ///
+    /// # Errors
+    /// [`JitError::Dimension`] when a slice has the wrong length.
+    pub fn bind(&self, inputs: &[f64], parameters: &[f64]) -> Result<ModelSystem, JitError> {
+        let m = &self.model;
+        let dim = |what: &str, expected, got| JitError::Dimension { what: what.into(), expected, got };
+        if inputs.len() != m.n_inputs() {
+            return Err(dim("input values", m.n_inputs(), inputs.len()));
+        }
+        if parameters.len() != m.n_parameters() {
+            return Err(dim("parameter values", m.n_parameters(), parameters.len()));
+        }
+        let n = m.n_states();
+        let mut args = vec![0.0; 1 + n];
+        args.extend_from_slice(inputs);
+        args.extend_from_slice(parameters);
+        let block = m.mass().map(|b| (b.range(), Lu::new(b.size()), vec![0.0; b.size() * b.size()]));
+        Ok(ModelSystem {
+            names: m.states().iter().map(|s| s.to_string()).collect(),
+            rhs: JitEvaluator::new(self.rhs.clone()),
+            mass: self.mass.clone().map(JitEvaluator::new),
+            jacobian: self.jacobian.clone().map(JitEvaluator::new),
+            jac_buf: vec![0.0; if self.jacobian.is_some() { n * n + n } else { 0 }],
+            block,
+            args,
+            n,
+            n_u: m.n_inputs(),
+        })
+    }
+}
+
+/// A [`CompiledModel`] with values for its inputs and parameters: an [`OdeSystem`].
+/// The mass block, if any, is solved by LU at every call (allocation-free).
+#[derive(Clone, Debug)]
+pub struct ModelSystem {
+    names: Vec<String>,
+    rhs: JitEvaluator,
+    mass: Option<JitEvaluator>,
+    jacobian: Option<JitEvaluator>,
+    jac_buf: Vec<f64>,
+    block: Option<(std::ops::Range<usize>, Lu, Vec<f64>)>,
+    args: Vec<f64>,
+    n: usize,
+    n_u: usize,
+}
+
+impl ModelSystem {
+    /// Changes the input values (in the model's order), for example between simulation runs.
+    ///
+    /// # Errors
+    /// [`JitError::Dimension`] when `u` has the wrong length.
+    pub fn set_inputs(&mut self, u: &[f64]) -> Result<(), JitError> {
+        if u.len() != self.n_u {
+            return Err(JitError::Dimension { what: "input values".into(), expected: self.n_u, got: u.len() });
+        }
+        self.args[1 + self.n..1 + self.n + self.n_u].copy_from_slice(u);
+        Ok(())
+    }
+
+    fn load(&mut self, t: f64, x: &[f64]) -> Result<(), JitError> {
+        if x.len() != self.n {
+            return Err(JitError::Dimension { what: "state vector".into(), expected: self.n, got: x.len() });
+        }
+        self.args[0] = t;
+        self.args[1..1 + self.n].copy_from_slice(x);
+        Ok(())
+    }
+}
+
+impl OdeSystem for ModelSystem {
+    fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+        self.load(t, x)?;
+        self.rhs.eval(&self.args, dx)?;
+        if let (Some(mass), Some((range, lu, m))) = (&mut self.mass, &mut self.block) {
+            mass.eval(&self.args, m)?;
+            lu.factor(m, "mass matrix", t)?;
+            lu.solve(&mut dx[range.clone()]);
+        }
+        Ok(())
+    }
+
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+        let Some(jac) = &mut self.jacobian else { return Ok(false) };
+        self.args[0] = t;
+        self.args[1..1 + self.n].copy_from_slice(x);
+        jac.eval(&self.args, &mut self.jac_buf)?;
+        let nn = self.n * self.n;
+        dfdx.copy_from_slice(&self.jac_buf[..nn]);
+        dfdt.copy_from_slice(&self.jac_buf[nn..]);
+        Ok(true)
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+}

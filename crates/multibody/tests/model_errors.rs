@@ -1,0 +1,176 @@
+//! Bad model input: every mistake is a typed error naming the joint or body and the line.
+
+use poincare_multibody::{MultibodyError, known_joint_kinds, parse_model};
+
+/// A valid two-body chain; the tests break one thing at a time.
+const GOOD: &str = r#"gravity = [0, 0, "-g"]
+
+[[joints]]
+number = 1
+kind = "revolute"
+q = ["a"]
+p = ["wa"]
+
+[[joints]]
+number = 2
+kind = "custom"
+H = [[0], [1], [0], [0], [0], [0]]
+q = ["b"]
+p = ["wb"]
+
+[[bodies]]
+number = 1
+mass = "m1"
+com = [0, 0, "-l/2"]
+inertia = ["I1", "I1", "J1"]
+outboard = [{ joint = 2, location = [0, 0, "-l"] }]
+
+[[bodies]]
+number = 2
+mass = "m2"
+com = [0, 0, "-l/2"]
+
+[tree]
+chains = [[[1, 1], [2, 2]]]
+"#;
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).map(|i| i + 1).unwrap_or_else(|| panic!("`{needle}` not in text"))
+}
+
+fn err(text: &str) -> MultibodyError {
+    match parse_model(text) {
+        Ok(_) => panic!("model accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn the_base_model_is_valid() {
+    let (sys, _) = parse_model(GOOD).unwrap();
+    assert_eq!(sys.q().len(), 2);
+}
+
+#[test]
+fn unknown_body_in_tree() {
+    let text = GOOD.replace("[[1, 1], [2, 2]]", "[[1, 1], [2, 9]]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::UnknownBody { body: 9 });
+    assert_eq!(e.line(), Some(line_of(&text, "[tree]")));
+    assert!(e.to_string().contains("unknown body 9"), "{e}");
+}
+
+#[test]
+fn unknown_joint_in_tree() {
+    let e = err(&GOOD.replace("[[1, 1], [2, 2]]", "[[1, 1], [7, 2]]"));
+    assert_eq!(e.innermost(), &MultibodyError::UnknownJoint { joint: 7 });
+}
+
+#[test]
+fn a_cycle_is_refused() {
+    let text = GOOD.replace("chains = [[[1, 1], [2, 2]]]", "chains = [[[1, 1], [2, 2], [1, 1]]]");
+    assert_eq!(err(&text).innermost(), &MultibodyError::Cycle { body: 1 });
+    // Two chains that attach a body in conflicting ways.
+    let text = GOOD.replace("chains = [[[1, 1], [2, 2]]]", "chains = [[[1, 1], [2, 2]], [[2, 2], [1, 1]]]");
+    assert!(matches!(err(&text).innermost(), MultibodyError::TreeConflict { body: 2, .. }));
+}
+
+#[test]
+fn a_disconnected_body_names_its_line() {
+    let text = GOOD.replace("[tree]", "[[bodies]]\nnumber = 3\nmass = \"m3\"\n\n[tree]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::Disconnected { body: 3 });
+    assert_eq!(e.line(), Some(line_of(&text, "number = 3") - 1));
+}
+
+#[test]
+fn h_of_the_wrong_shape_or_rank() {
+    let text = GOOD.replace("H = [[0], [1], [0], [0], [0], [0]]", "H = [[0], [1], [0], [0], [0]]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::JointMapRows { joint: 2, rows: 5 });
+    assert_eq!(e.line(), Some(line_of(&text, "number = 2") - 1));
+    let text = GOOD
+        .replace("H = [[0], [1], [0], [0], [0], [0]]", "H = [[0, 0], [1, \"2*k/k\"], [0, 0], [0, 0], [0, 0], [0, 0]]")
+        .replace("q = [\"b\"]", "q = [\"b\", \"c\"]")
+        .replace("p = [\"wb\"]", "p = [\"wb\", \"wc\"]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::JointMapRank { joint: 2, simple: 1, rank: 1, expected: 2 });
+}
+
+#[test]
+fn r_q_p_lengths_that_disagree() {
+    let text = GOOD.replace("q = [\"b\"]", "q = [\"b\", \"c\"]");
+    let e = err(&text);
+    assert!(matches!(e.innermost(), MultibodyError::JointDimensions { joint: 2, .. }), "{e}");
+    assert!(e.to_string().contains("q has 2 names"), "{e}");
+    let text = GOOD.replace("kind = \"custom\"", "kind = \"custom\"\nr = [2]");
+    assert!(matches!(err(&text).innermost(), MultibodyError::JointDimensions { joint: 2, .. }));
+}
+
+#[test]
+fn non_symmetric_inertia() {
+    let text = GOOD.replace("inertia = [\"I1\", \"I1\", \"J1\"]", "inertia = [[\"I1\", \"c\", 0], [0, \"I1\", 0], [0, 0, \"J1\"]]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::NotSymmetric { body: 1, what: "inertia", i: 0, j: 1 });
+    assert_eq!(e.line(), Some(line_of(&text, "mass = \"m1\"") - 2));
+}
+
+#[test]
+fn unknown_joint_kind_lists_the_known_ones() {
+    let text = GOOD.replace("kind = \"revolute\"", "kind = \"revolut\"");
+    let e = err(&text);
+    let MultibodyError::UnknownJointKind { joint, kind, known } = e.innermost() else { panic!("{e}") };
+    assert_eq!((*joint, kind.as_str()), (1, "revolut"));
+    let list: Vec<&str> = known.split(", ").collect();
+    let mut sorted = list.clone();
+    sorted.sort_unstable();
+    assert_eq!(list, sorted);
+    for k in ["custom", "cylindrical", "free", "planar", "prismatic", "revolute", "spherical", "universal"] {
+        assert!(list.contains(&k) && known_joint_kinds().contains(&k), "{k} missing from {known}");
+    }
+    assert_eq!(e.line(), Some(line_of(&text, "number = 1") - 1));
+}
+
+#[test]
+fn bad_expressions_keys_and_syntax_name_the_line() {
+    let text = GOOD.replace("mass = \"m2\"", "mass = \"m2 +* 3\"");
+    let e = err(&text);
+    assert!(matches!(e, MultibodyError::Expression { .. }), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "m2 +* 3")));
+    let text = GOOD.replace("mass = \"m2\"", "mas = \"m2\"");
+    let e = err(&text);
+    assert_eq!(e.line(), Some(line_of(&text, "mas =")));
+    assert!(e.to_string().contains("unknown key `mas`"), "{e}");
+    let text = GOOD.replace("[tree]", "[tree");
+    let e = err(&text);
+    assert!(matches!(e, MultibodyError::Syntax { .. }), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "[tree")));
+}
+
+#[test]
+fn a_joint_parameter_typo_is_refused() {
+    let text = GOOD.replace("kind = \"revolute\"", "kind = \"revolute\"\naxes = [0, 0, 1]");
+    assert!(matches!(err(&text).innermost(), MultibodyError::JointParameter { joint: 1, .. }));
+}
+
+#[test]
+fn a_joint_that_is_not_simple_must_be_compound() {
+    // Rotations about x and y as one simple joint: the body twist leaves the span of H.
+    let text = GOOD
+        .replace("H = [[0], [1], [0], [0], [0], [0]]", "H = [[1, 0], [0, 1], [0, 0], [0, 0], [0, 0], [0, 0]]")
+        .replace("q = [\"b\"]", "q = [\"b\", \"c\"]")
+        .replace("p = [\"wb\"]", "p = [\"wb\", \"wc\"]");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::NotSimple { joint: 2, simple: 1 });
+    assert_eq!(e.line(), Some(line_of(&text, "number = 2") - 1));
+}
+
+#[test]
+fn repeated_names_and_bad_forces() {
+    let e = err(&GOOD.replace("q = [\"b\"]", "q = [\"a\"]"));
+    assert!(matches!(e.innermost(), MultibodyError::BadName { .. }), "{e}");
+    let e = err(&format!("{GOOD}\n[[forces]]\nnode = 42\nwrench = [0, 0, 0, 0, 0, 1]\n"));
+    assert_eq!(e.innermost(), &MultibodyError::UnknownNode { node: 42 });
+    let e = err(&format!("{GOOD}\n[[forces]]\njoint = 2\nvalues = [\"u1\", \"u2\"]\n"));
+    assert!(matches!(e.innermost(), MultibodyError::Force { index: 1, .. }), "{e}");
+}
