@@ -66,7 +66,7 @@ pub(crate) fn mono_mul(a: &[(u32, i64)], b: &[(u32, i64)]) -> Mono {
                 j += 1;
             }
             std::cmp::Ordering::Equal => {
-                let e = x.1 + y.1;
+                let e = x.1.saturating_add(y.1);
                 if e != 0 {
                     out.push((x.0, e));
                 }
@@ -128,7 +128,22 @@ impl Poly {
 
     /// The canonical expression.
     pub(crate) fn to_expr(&self, atoms: &Atoms) -> Expr {
-        Expr::linear_combination(self.terms.iter().map(|(m, k)| (k.clone(), mono_expr(m, atoms))))
+        // Atom powers recur across terms; build each once.
+        let mut powers: FxHashMap<(u32, i64), Expr> = FxHashMap::default();
+        let mut power = |a: u32, e: i64| *powers.entry((a, e)).or_insert_with(|| atoms.get(a).powi(e));
+        let terms: Vec<(Number, Expr)> = self
+            .terms
+            .iter()
+            .map(|(m, k)| {
+                let t = match m.as_slice() {
+                    [] => Expr::one(),
+                    [(a, e)] => power(*a, *e),
+                    _ => Expr::mul_all(m.iter().map(|(a, e)| power(*a, *e)).collect::<Vec<_>>()),
+                };
+                (k.clone(), t)
+            })
+            .collect();
+        Expr::linear_combination(terms)
     }
 
     /// Whether every coefficient is exact.
@@ -262,15 +277,6 @@ fn term_mono(t: Expr, atoms: &mut Atoms) -> (Number, Mono) {
     }
     merged.retain(|(_, e)| *e != 0);
     (k, merged)
-}
-
-/// The product of atom powers of a monomial.
-pub(crate) fn mono_expr(m: &[(u32, i64)], atoms: &Atoms) -> Expr {
-    match m {
-        [] => Expr::one(),
-        [(a, 1)] => atoms.get(*a),
-        _ => Expr::mul_all(m.iter().map(|(a, e)| atoms.get(*a).powi(*e))),
-    }
 }
 
 impl Expr {

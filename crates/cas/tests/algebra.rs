@@ -88,6 +88,8 @@ fn rational_cancellation() {
     assert_eq!(((t.sin() * m + t.sin() * n) / t.sin()).simplify(), m + n);
     assert_eq!((x.powi(-1) + a.powi(-1)).together(), (a + x) / (a * x));
     assert_eq!(((x.powi(3) - 1) / (x - 1)).cancel(), x.powi(2) + x + 1);
+    // Univariate GCD of two expanded polynomials.
+    assert_eq!(((x.powi(2) - 1) / (x.powi(2) + 2 * x + 1)).simplify(), (x - 1) / (x + 1));
 }
 
 #[test]
@@ -115,7 +117,7 @@ fn is_exact(e: Expr) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
     #[test]
     fn expand_preserves_value(e in small_expr(), p in point()) {

@@ -105,7 +105,11 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
     let _ = writeln!(
         s,
         "/* The model's tape: out[0..{nx}] = right-hand sides{}. */",
-        if prep.mass.is_some() { format!(", out[{}..] = mass matrix (row-major)", prep.nx()) } else { String::new() },
+        if prep.mass.is_some() {
+            format!(", out[{}..] = mass matrix (row-major)", prep.nx())
+        } else {
+            String::new()
+        },
         nx = prep.nx()
     );
     s.push_str(&print_function(&prep.lowered, &shape));
@@ -157,19 +161,53 @@ fn c_tables(prep: &Prepared<'_>, opts: &CodegenOptions) -> String {
     let mut s = String::new();
     let list = |items: Vec<String>| if items.is_empty() { "0".to_string() } else { items.join(", ") };
     let strings = |names: &[String]| {
-        if names.is_empty() { "\"\"".to_string() } else { names.iter().map(|n| c_string(n)).collect::<Vec<_>>().join(", ") }
+        if names.is_empty() {
+            "\"\"".to_string()
+        } else {
+            names.iter().map(|n| c_string(n)).collect::<Vec<_>>().join(", ")
+        }
     };
     let values = |v: &[Option<f64>]| list(v.iter().map(|x| c_literal(x.unwrap_or(0.0))).collect());
-    let given = |v: &[Option<f64>]| list(v.iter().map(|x| if x.is_some() { "1" } else { "0" }.to_string()).collect());
+    let given =
+        |v: &[Option<f64>]| list(v.iter().map(|x| if x.is_some() { "1" } else { "0" }.to_string()).collect());
     let model = prep.model;
-    let _ = writeln!(s, "static const char *const poincare_state_names[POINCARE_NX_ALLOC] = {{{}}};", strings(&prep.states));
-    let _ = writeln!(s, "static const char *const poincare_input_names[POINCARE_NU_ALLOC] = {{{}}};", strings(&prep.inputs));
-    let _ = writeln!(s, "static const char *const poincare_param_names[POINCARE_NP_ALLOC] = {{{}}};", strings(&prep.params));
-    let _ = writeln!(s, "static const double poincare_x0_default[POINCARE_NX_ALLOC] = {{{}}};", values(model.initial_values()));
-    let _ = writeln!(s, "static const int poincare_x0_given[POINCARE_NX_ALLOC] = {{{}}};", given(model.initial_values()));
-    let _ = writeln!(s, "static const double poincare_p_default[POINCARE_NP_ALLOC] = {{{}}};", values(model.parameter_defaults()));
-    let _ = writeln!(s, "static const int poincare_p_given[POINCARE_NP_ALLOC] = {{{}}};", given(model.parameter_defaults()));
-    let header: String = std::iter::once("t").chain(prep.states.iter().map(String::as_str)).collect::<Vec<_>>().join(",");
+    let _ = writeln!(
+        s,
+        "static const char *const poincare_state_names[POINCARE_NX_ALLOC] = {{{}}};",
+        strings(&prep.states)
+    );
+    let _ = writeln!(
+        s,
+        "static const char *const poincare_input_names[POINCARE_NU_ALLOC] = {{{}}};",
+        strings(&prep.inputs)
+    );
+    let _ = writeln!(
+        s,
+        "static const char *const poincare_param_names[POINCARE_NP_ALLOC] = {{{}}};",
+        strings(&prep.params)
+    );
+    let _ = writeln!(
+        s,
+        "static const double poincare_x0_default[POINCARE_NX_ALLOC] = {{{}}};",
+        values(model.initial_values())
+    );
+    let _ = writeln!(
+        s,
+        "static const int poincare_x0_given[POINCARE_NX_ALLOC] = {{{}}};",
+        given(model.initial_values())
+    );
+    let _ = writeln!(
+        s,
+        "static const double poincare_p_default[POINCARE_NP_ALLOC] = {{{}}};",
+        values(model.parameter_defaults())
+    );
+    let _ = writeln!(
+        s,
+        "static const int poincare_p_given[POINCARE_NP_ALLOC] = {{{}}};",
+        given(model.parameter_defaults())
+    );
+    let header: String =
+        std::iter::once("t").chain(prep.states.iter().map(String::as_str)).collect::<Vec<_>>().join(",");
     let _ = writeln!(s, "#define POINCARE_CSV_HEADER {}", c_string(&header));
     let _ = writeln!(s, "#define POINCARE_DEFAULT_TF {}", c_literal(opts.tf));
     let _ = writeln!(s, "#define POINCARE_DEFAULT_RTOL {}", c_literal(opts.rtol));

@@ -41,7 +41,8 @@ pub(crate) fn print_function(lowered: &Lowered, shape: &CFunctionShape<'_>) -> S
         return s;
     }
     for (k, chunk) in lowered.chunks.iter().enumerate() {
-        let _ = writeln!(s, "static void {}_part{k}({}, double *w, double *out)\n{{", shape.name, shape.params);
+        let _ =
+            writeln!(s, "static void {}_part{k}({}, double *w, double *out)\n{{", shape.name, shape.params);
         print_chunk(&mut s, chunk, shape);
         s.push_str("}\n\n");
     }

@@ -24,8 +24,8 @@ pub(crate) fn f90_literal(v: f64) -> String {
 fn f90_function(f: FuncId) -> Result<&'static str, CodegenError> {
     let name = f.name();
     Ok(match name {
-        "sin" | "cos" | "tan" | "asin" | "acos" | "atan" | "atan2" | "exp" | "log" | "sqrt" | "abs" | "sinh"
-        | "cosh" | "tanh" => name,
+        "sin" | "cos" | "tan" | "asin" | "acos" | "atan" | "atan2" | "exp" | "log" | "sqrt" | "abs"
+        | "sinh" | "cosh" | "tanh" => name,
         "sign" => "poincare_sign",
         _ => return Err(CodegenError::UnsupportedFunction { name: name.to_string(), language: "Fortran" }),
     })

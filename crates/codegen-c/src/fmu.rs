@@ -70,9 +70,17 @@ pub fn emit_fmu_sources(model: &OdeModel, opts: &CodegenOptions) -> Result<FmuSo
     code.push_str(&core);
     code.push('\n');
     let _ = writeln!(code, "#define POINCARE_FMU_GUID {}", c_string(&guid));
-    let list = |v: &[f64]| if v.is_empty() { "0".to_string() } else { v.iter().map(|&x| c_literal(x)).collect::<Vec<_>>().join(", ") };
-    let _ = writeln!(code, "static const double poincare_fmu_x_start[POINCARE_NX_ALLOC] = {{{}}};", list(&x0));
-    let _ = writeln!(code, "static const double poincare_fmu_p_start[POINCARE_NP_ALLOC] = {{{}}};\n", list(&p0));
+    let list = |v: &[f64]| {
+        if v.is_empty() {
+            "0".to_string()
+        } else {
+            v.iter().map(|&x| c_literal(x)).collect::<Vec<_>>().join(", ")
+        }
+    };
+    let _ =
+        writeln!(code, "static const double poincare_fmu_x_start[POINCARE_NX_ALLOC] = {{{}}};", list(&x0));
+    let _ =
+        writeln!(code, "static const double poincare_fmu_p_start[POINCARE_NP_ALLOC] = {{{}}};\n", list(&p0));
     code.push_str(FMI2_IMPL);
     Ok(FmuSources {
         model_identifier: ident.clone(),
@@ -133,7 +141,8 @@ pub fn build_fmu(model: &OdeModel, opts: &CodegenOptions, out_dir: &Path) -> Res
 
     std::fs::create_dir_all(out_dir).map_err(CodegenError::io("create directory", out_dir))?;
     let fmu_path = out_dir.join(format!("{id}.fmu"));
-    let lib = std::fs::read(stage.path().join(&lib_rel)).map_err(CodegenError::io("read", &stage.path().join(&lib_rel)))?;
+    let lib = std::fs::read(stage.path().join(&lib_rel))
+        .map_err(CodegenError::io("read", &stage.path().join(&lib_rel)))?;
     let entries: [(&str, &[u8]); 3] = [
         ("modelDescription.xml", sources.model_description.as_bytes()),
         (&src_rel, sources.source.code.as_bytes()),
@@ -144,7 +153,10 @@ pub fn build_fmu(model: &OdeModel, opts: &CodegenOptions, out_dir: &Path) -> Res
 }
 
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) -> Result<(), CodegenError> {
-    let archive = |e: &dyn std::fmt::Display| CodegenError::Archive { path: path.to_path_buf(), message: e.to_string() };
+    let archive = |e: &dyn std::fmt::Display| CodegenError::Archive {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let file = std::fs::File::create(path).map_err(CodegenError::io("create", path))?;
     let mut zip = zip::ZipWriter::new(file);
     let options =
@@ -181,13 +193,23 @@ fn guid_of(core: &str, prep: &Prepared<'_>) -> String {
 }
 
 fn xml(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&apos;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
 }
 
 /// `modelDescription.xml`: variables in value-reference order (states, derivatives,
 /// parameters, inputs), so that the 1-based variable index of state `i` is `i + 1` and of its
 /// derivative `nx + i + 1`.
-fn model_description(prep: &Prepared<'_>, guid: &str, x0: &[f64], p0: &[f64], opts: &CodegenOptions) -> String {
+fn model_description(
+    prep: &Prepared<'_>,
+    guid: &str,
+    x0: &[f64],
+    p0: &[f64],
+    opts: &CodegenOptions,
+) -> String {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let nx = prep.nx();
     let _ = writeln!(
@@ -220,20 +242,36 @@ fn model_description(prep: &Prepared<'_>, guid: &str, x0: &[f64], p0: &[f64], op
         vr += 1;
     };
     for (name, v) in prep.states.iter().zip(x0) {
-        var(&mut s, name, "causality=\"local\" variability=\"continuous\" initial=\"exact\"", format!("start=\"{v:e}\""));
+        var(
+            &mut s,
+            name,
+            "causality=\"local\" variability=\"continuous\" initial=\"exact\"",
+            format!("start=\"{v:e}\""),
+        );
     }
     for (i, name) in prep.states.iter().enumerate() {
-        var(&mut s, &format!("der({name})"), "causality=\"local\" variability=\"continuous\" initial=\"calculated\"", format!("derivative=\"{}\"", i + 1));
+        var(
+            &mut s,
+            &format!("der({name})"),
+            "causality=\"local\" variability=\"continuous\" initial=\"calculated\"",
+            format!("derivative=\"{}\"", i + 1),
+        );
     }
     for (name, v) in prep.params.iter().zip(p0) {
-        var(&mut s, name, "causality=\"parameter\" variability=\"fixed\" initial=\"exact\"", format!("start=\"{v:e}\""));
+        var(
+            &mut s,
+            name,
+            "causality=\"parameter\" variability=\"fixed\" initial=\"exact\"",
+            format!("start=\"{v:e}\""),
+        );
     }
     for name in &prep.inputs {
         var(&mut s, name, "causality=\"input\" variability=\"continuous\"", "start=\"0\"".to_string());
     }
     s.push_str("  </ModelVariables>\n  <ModelStructure>\n");
     if nx > 0 {
-        let unknowns: String = (0..nx).map(|i| format!("      <Unknown index=\"{}\"/>\n", nx + i + 1)).collect();
+        let unknowns: String =
+            (0..nx).map(|i| format!("      <Unknown index=\"{}\"/>\n", nx + i + 1)).collect();
         let _ = write!(s, "    <Derivatives>\n{unknowns}    </Derivatives>\n");
         let _ = write!(s, "    <InitialUnknowns>\n{unknowns}    </InitialUnknowns>\n");
     }

@@ -95,7 +95,8 @@ fn names(symbols: &[Expr]) -> Vec<String> {
 /// `name` with every character outside `[A-Za-z0-9_]` replaced by `_`, and a leading `_`
 /// when it would start with a digit (or be empty).
 pub(crate) fn c_identifier(name: &str) -> String {
-    let mut s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    let mut s: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
     if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
         s.insert(0, '_');
     }

@@ -73,11 +73,9 @@ impl Trajectory {
 /// Runs `compiler args...` in `dir`; a nonzero exit becomes [`CodegenError::CompileFailed`]
 /// carrying the compiler's diagnostics.
 pub(crate) fn compile(compiler: &str, args: &[&str], dir: &Path) -> Result<(), CodegenError> {
-    let out = Command::new(compiler)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .map_err(|e| CodegenError::CompilerMissing { compiler: compiler.to_string(), message: e.to_string() })?;
+    let out = Command::new(compiler).args(args).current_dir(dir).output().map_err(|e| {
+        CodegenError::CompilerMissing { compiler: compiler.to_string(), message: e.to_string() }
+    })?;
     if out.status.success() {
         return Ok(());
     }

@@ -33,7 +33,10 @@ impl RunValues {
         let inputs = if opts.inputs.is_empty() { vec![0.0; model.n_inputs()] } else { opts.inputs.clone() };
         dim("inputs", model.n_inputs(), inputs.len())?;
         if !(tf.is_finite() && tf >= 0.0) {
-            return Err(CodegenError::InvalidOption { name: "tf", detail: format!("{tf} is not a finite time >= 0") });
+            return Err(CodegenError::InvalidOption {
+                name: "tf",
+                detail: format!("{tf} is not a finite time >= 0"),
+            });
         }
         let times = match &opts.output_times {
             Some(t) => t.clone(),
@@ -86,7 +89,11 @@ pub fn simulate_c(
     let dir = temp_dir()?;
     let c_file = src.write_to(dir.path())?;
     let c_name = c_file.file_name().and_then(|n| n.to_str()).unwrap_or("model.c").to_string();
-    compile(&opts.c_compiler, &["-O2", "-Wall", "-Werror", "-std=c99", &c_name, "-o", "model", "-lm"], dir.path())?;
+    compile(
+        &opts.c_compiler,
+        &["-O2", "-Wall", "-Werror", "-std=c99", &c_name, "-o", "model", "-lm"],
+        dir.path(),
+    )?;
     let mut input = String::from("# written by simulate_c\n");
     input.push_str(&format!("t0=0\ntf={:e}\nrtol={:e}\natol={:e}\n", values.tf, opts.rtol, opts.atol));
     if !values.x0.is_empty() {

@@ -243,7 +243,8 @@ fn driver_reads_the_command_line_and_input_files() {
         .unwrap();
     assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
     std::fs::write(dir.path().join("in.txt"), "# settings\ntf=2\nn=4\np.l=2.0\n").unwrap();
-    let run = |args: &[&str]| Command::new(dir.path().join("pendulum")).args(args).current_dir(dir.path()).output();
+    let run =
+        |args: &[&str]| Command::new(dir.path().join("pendulum")).args(args).current_dir(dir.path()).output();
     let out = run(&["file=in.txt", "x.q=0.002", "rtol=1e-10", "atol=1e-14"]).unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();

@@ -3,7 +3,9 @@
 mod common;
 
 use poincare_cas::{Expr, Function, Matrix};
-use poincare_codegen_c::{CodegenError, CodegenOptions, emit_fortran, fortran_available, simulate_c, simulate_fortran};
+use poincare_codegen_c::{
+    CodegenError, CodegenOptions, emit_fortran, fortran_available, simulate_c, simulate_fortran,
+};
 use poincare_jit::{MassBlock, OdeModel};
 
 fn gfortran() -> Option<CodegenOptions> {
@@ -68,5 +70,7 @@ fn functions_without_fortran_spelling_are_errors() {
     let [t, x] = ["t", "x"].map(Expr::symbol);
     let model = OdeModel::builder(t).state(x, Expr::call("fortranless", &[x]).unwrap()).build().unwrap();
     let err = emit_fortran(&model, &CodegenOptions::new()).unwrap_err();
-    assert!(matches!(err, CodegenError::UnsupportedFunction { ref name, language: "Fortran" } if name == "fortranless"));
+    assert!(
+        matches!(err, CodegenError::UnsupportedFunction { ref name, language: "Fortran" } if name == "fortranless")
+    );
 }

@@ -62,7 +62,18 @@ fn mex_gateway_compiles_against_a_standin_and_computes_the_rhs() {
     std::fs::write(dir.path().join("mex.h"), STANDIN_MEX_H).unwrap();
     std::fs::write(dir.path().join("caller.c"), CALLER).unwrap();
     let cc = Command::new("cc")
-        .args(["-O2", "-Wall", "-Werror", "-std=c99", "-I.", &src.file_name, "caller.c", "-o", "caller", "-lm"])
+        .args([
+            "-O2",
+            "-Wall",
+            "-Werror",
+            "-std=c99",
+            "-I.",
+            &src.file_name,
+            "caller.c",
+            "-o",
+            "caller",
+            "-lm",
+        ])
         .current_dir(dir.path())
         .output()
         .unwrap();

@@ -3,7 +3,8 @@
 //! MATLAB/Octave output for models and controlled systems: a function `xdot = name(t, x, params)`
 //! for `ode45`/`ode15s`, written from the CSE'd tape (numbered temporaries, split into
 //! sub-functions and files when large, never one giant line), and a driver script that simulates
-//! and plots.
+//! and plots; for laws too large to print (the seed's `MATLABSimulate`), a closed-loop function
+//! that evaluates `D` and `c` and calls `pinv` at run time.
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -23,6 +24,7 @@ mod error;
 mod files;
 mod names;
 mod ode_function;
+mod pinv_law;
 mod statements;
 
 pub use driver::driver_script;
@@ -30,3 +32,4 @@ pub use error::MatlabError;
 pub use files::{MatlabFile, MatlabFiles};
 pub use names::NameMap;
 pub use ode_function::{MatlabOptions, ParameterMode, ode_function};
+pub use pinv_law::{closed_loop_driver, closed_loop_function};

@@ -132,10 +132,16 @@ fn rosenbrock_crosses_van_der_pol_at_mu_1000() {
     let mut sys = bind(&model, true);
     let opts = SolverOptions { rtol: 1e-5, atol: 1e-8, ..SolverOptions::default() };
     let tr = simulate(&mut sys, Method::Rosenbrock23, 0.0, &[2.0, 0.0], 3000.0, &opts, None).unwrap();
-    // The relaxation oscillation has period ≈ (3 − 2 ln 2) μ ≈ 1614: x changes sign twice.
+    // The relaxation oscillation has period ≈ (3 − 2 ln 2) μ ≈ 1614: starting from x = 2, x
+    // changes sign after about half a period and then every half period.
     let xs = tr.column("x").unwrap();
-    let flips = xs.windows(2).filter(|w| w[0].signum() != w[1].signum()).count();
-    assert_eq!(flips, 2, "{:?}", tr.stats);
+    let flips: Vec<f64> =
+        xs.windows(2).zip(tr.times()).filter(|(w, _)| w[0].signum() != w[1].signum()).map(|(_, t)| *t).collect();
+    assert_eq!(flips.len(), 3, "{flips:?}");
+    let half = (3.0 - 2.0 * 2f64.ln()) * 1000.0 / 2.0;
+    for (k, t) in flips.iter().enumerate() {
+        assert!((t / (half * (k + 1) as f64) - 1.0).abs() < 0.03, "{flips:?}");
+    }
     assert!(tr.stats.steps < 20_000, "{:?}", tr.stats);
     assert!(xs.iter().all(|x| x.abs() < 2.1));
 }
@@ -146,7 +152,7 @@ fn blow_up_stops_with_the_partial_trajectory() {
     let model = OdeModel::builder(t).state(x, x * x).build().unwrap();
     for method in [Method::Dopri5, Method::Rosenbrock23] {
         let mut sys = bind(&model, true);
-        let opts = SolverOptions { max_abs: 1e6, ..SolverOptions::default() };
+        let opts = SolverOptions { max_abs: 1e6, rtol: 1e-8, atol: 1e-10, ..SolverOptions::default() };
         let err = simulate(&mut sys, method, 0.0, &[1.0], 2.0, &opts, None).unwrap_err();
         let JitError::BlowUp { time, state, value, partial } = err else { panic!("{err}") };
         assert_eq!(state, "x");
@@ -155,8 +161,11 @@ fn blow_up_stops_with_the_partial_trajectory() {
         let (tl, xl) = partial.last().unwrap();
         assert_eq!((tl, xl[0]), (time, value));
         // Up to the blow-up the trajectory is 1 / (1 − t).
-        let k = partial.len() / 2;
-        assert_abs_diff_eq!(partial.state(k).unwrap()[0], 1.0 / (1.0 - partial.times()[k]), epsilon = 1e-3);
+        for k in (0..partial.len()).filter(|&k| partial.times()[k] < 0.99) {
+            let exact = 1.0 / (1.0 - partial.times()[k]);
+            let rel = (partial.state(k).unwrap()[0] / exact - 1.0).abs();
+            assert!(rel < 1e-3, "{method:?} at t = {}: relative error {rel:e}", partial.times()[k]);
+        }
     }
 }
 

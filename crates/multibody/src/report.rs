@@ -113,31 +113,29 @@ impl EquationsReport {
 
     fn latex(&self) -> String {
         let tex = |e: &str| -> String {
-            e.parse::<Expr>().map(|x| crate::report::latex_of(x)).unwrap_or_else(|_| e.to_string())
+            poincare_cas::parse_with(e, &poincare_cas::ParseOptions { allow_undefined_functions: true })
+                .map(poincare_cas::to_latex)
+                .unwrap_or_else(|_| e.to_string())
         };
         let mat = |m: &[Vec<String>]| -> String {
             let body: Vec<String> = m.iter().map(|r| r.iter().map(|e| tex(e)).collect::<Vec<_>>().join(" & ")).collect();
             format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "))
         };
         let col = |v: &[String]| mat(&v.iter().map(|e| vec![e.clone()]).collect::<Vec<_>>());
-        let mut s = String::new();
-        let _ = writeln!(s, "\\dot{{{}}} = {} {}", col(&self.q), mat(&self.V), col(&self.p));
-        let pdot: Vec<String> = self.p.iter().map(|p| format!("{p}'")).collect();
-        let _ = write!(
-            s,
-            "{} {} + {} + {} = {}",
+        let dot = |v: &[String]| -> String {
+            let body: Vec<String> = v.iter().map(|e| format!("\\dot{{{}}}", tex(e))).collect();
+            format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "))
+        };
+        format!(
+            "{} = {} {}\n{} {} + {} + {} = {}",
+            dot(&self.q),
+            mat(&self.V),
+            col(&self.p),
             mat(&self.M),
-            col(&pdot).replace('\'', "'"),
+            dot(&self.p),
             col(&self.Cp),
             col(&self.F),
             col(&self.Q)
-        );
-        s
+        )
     }
-}
-
-/// LaTeX of an expression (the plain syntax with `*` as a thin space, where the CAS offers no
-/// LaTeX printer).
-pub(crate) fn latex_of(e: Expr) -> String {
-    e.to_string().replace('*', " \\, ")
 }

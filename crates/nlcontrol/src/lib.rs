@@ -68,3 +68,4 @@ pub use inventory;
 pub mod prelude {
     pub use crate::{Analysis, Generic, NlError, System, ZeroTest, make_system};
 }
+pub mod adaptive;

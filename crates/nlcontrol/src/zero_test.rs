@@ -19,6 +19,14 @@ pub trait ZeroTest: Send + Sync + std::fmt::Debug {
     fn is_zero(&self, e: Expr) -> bool;
     /// The rank of the matrix with these rows (all rows the same length).
     fn rank(&self, rows: &[Vec<Expr>]) -> usize;
+    /// A boxed copy (so that `Box<dyn ZeroTest>` is `Clone`).
+    fn clone_box(&self) -> Box<dyn ZeroTest>;
+}
+
+impl Clone for Box<dyn ZeroTest> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
 }
 
 /// Exact test: simplify (rational and trigonometric normalization of the CAS), then compare
@@ -45,6 +53,10 @@ impl ZeroTest for Exact {
 
     fn rank(&self, rows: &[Vec<Expr>]) -> usize {
         exact_rank(self, rows)
+    }
+
+    fn clone_box(&self) -> Box<dyn ZeroTest> {
+        Box::new(*self)
     }
 }
 
@@ -157,6 +169,10 @@ impl ZeroTest for Generic {
             Ok(report) => report.rank,
             Err(_) => self.sampled_rank(rows),
         }
+    }
+
+    fn clone_box(&self) -> Box<dyn ZeroTest> {
+        Box::new(*self)
     }
 }
 

@@ -5,8 +5,10 @@
 //! (symbols, function calls such as `sin(t)`, fractional powers): it removes the common
 //! monomial factor, then every sum that occurs as a factor of the unexpanded numerator or
 //! denominator and divides both exactly (exact multivariate division in lexicographic order),
-//! and finally normalizes the leading coefficient of the denominator to one. There is no full
-//! multivariate GCD, so common factors that appear in neither unexpanded form are kept.
+//! then, when numerator and denominator are polynomials in one and the same atom, their GCD
+//! (Euclid over the rationals), and finally normalizes the leading coefficient of the
+//! denominator to one. There is no multivariate GCD, so a common factor of several atoms that
+//! appears in neither unexpanded form is kept.
 
 use rustc_hash::FxHashMap;
 

@@ -26,9 +26,7 @@ pub fn kitchen_sink() -> OdeModel {
     let rhs = [
         s + x.cos() * y.powi(3) - z.powi(-2) + (a * t).exp(),
         y.atan2(x) + (x * x + 1).sqrt() + (z - 1).sign() * s,
-        (x.abs() + 2).pow(b) + (y * y + 1).log() / (z + 3)
-            + u.tanh() * x.powi(7)
-            + y.atan() * x.powi(-5) * s,
+        (x.abs() + 2).pow(b) + (y * y + 1).log() / (z + 3) + u.tanh() * x.powi(7) + y.atan() * x.powi(-5) * s,
     ];
     OdeModel::builder(t)
         .name("kitchen sink")
