@@ -77,7 +77,10 @@ fn run_harness(exe: &Path, points: &[Vec<f64>]) -> Vec<Vec<(f64, f64)>> {
         })
         .collect();
     let n = pairs.len() / points.len().max(1);
-    pairs.chunks(n.max(1)).map(<[_]>::to_vec).collect()
+    assert_eq!(n * points.len(), pairs.len(), "harness printed a partial result");
+    let per_point: Vec<Vec<(f64, f64)>> = pairs.chunks(n.max(1)).map(<[_]>::to_vec).collect();
+    assert_eq!(per_point.len(), points.len());
+    per_point
 }
 
 fn assert_close_bits(c: f64, r: f64) {
@@ -131,6 +134,7 @@ fn generated_rhs_matches_the_tape_interpreter_on_random_inputs() {
         assert_eq!(code.contains("_part1("), max_ops == 3);
         let exe = compile_harness(&model, &opts, dir.path());
         let got = run_harness(&exe, &points);
+        assert!(got.iter().all(|g| g.len() == model.n_states()));
         for (g, e) in got.iter().zip(&expected) {
             for (&(c, nr), &r) in g.iter().zip(e) {
                 assert_close_bits(c, r);
@@ -176,6 +180,7 @@ fn mass_block_is_solved_by_lu() {
         })
         .collect();
     let got = run_harness(&exe, &points);
+    assert!(got.iter().all(|g| g.len() == 3));
     for (p, g) in points.iter().zip(&got) {
         let (q, v, w, m1, m2) = (p[1], p[2], p[3], p[4], p[5]);
         // Cramer's rule on the 2x2 system.
@@ -258,4 +263,47 @@ fn driver_reads_the_command_line_and_input_files() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("x.nope"));
     let bad = run(&["x0=1,2,3"]).unwrap();
     assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn driver_integrates_a_mass_matrix_model() {
+    // m x'' = -k x written as x' = v, [m] v' = -k x: x(t) = x0 cos(sqrt(k/m) t).
+    let [t, x, v, m, k] = ["t", "x", "v", "m", "k"].map(Expr::symbol);
+    let model = OdeModel::builder(t)
+        .states(&[x, v], &[v, -k * x])
+        .parameter(m, Some(4.0))
+        .parameter(k, Some(1.0))
+        .mass_block(MassBlock::new(1, Matrix::diagonal(&[m])))
+        .build()
+        .unwrap();
+    let opts = CodegenOptions::new().rtol(1e-11).atol(1e-14).n_output(10);
+    let tr = simulate_c(&model, &[0.5, 0.0], &[4.0, 9.0], 3.0, &opts).unwrap();
+    for (t, row) in tr.t.iter().zip(&tr.x) {
+        assert!((row[0] - 0.5 * (1.5 * t).cos()).abs() < 1e-9, "t={t}");
+    }
+}
+
+#[test]
+fn large_tapes_are_split_into_functions_that_agree_with_the_whole() {
+    // A chain of 40 coupled nonlinear oscillators: a few thousand tape operations.
+    let t = Expr::symbol("t");
+    let n = 40;
+    let q: Vec<Expr> = (0..n).map(|i| Expr::symbol(&format!("q{i}"))).collect();
+    let p: Vec<Expr> = (0..n).map(|i| Expr::symbol(&format!("p{i}"))).collect();
+    let mut b = OdeModel::builder(t).name("chain");
+    for i in 0..n {
+        let left = if i > 0 { (q[i] - q[i - 1]).sin() } else { q[i].sin() };
+        let right = if i + 1 < n { (q[i + 1] - q[i]).sin() } else { Expr::int(0) };
+        b = b.state(q[i], p[i]).state(p[i], right - left - (q[i] * p[i]).cos().powi(3) * 0.01);
+    }
+    let model = b.build().unwrap();
+    let x0: Vec<f64> = (0..2 * n).map(|i| 0.01 * (i as f64).sin()).collect();
+    let opts = CodegenOptions::new().n_output(5);
+    let split = opts.clone().max_ops_per_function(50);
+    let code = emit_c(&model, &split).unwrap().code;
+    assert!(code.matches("static void poincare_model_eval_part").count() > 5);
+    let whole = simulate_c(&model, &x0, &[], 2.0, &opts).unwrap();
+    let parts = simulate_c(&model, &x0, &[], 2.0, &split).unwrap();
+    // Splitting changes no operation, so the trajectories agree to the last bit.
+    assert_eq!(whole, parts);
 }

@@ -20,7 +20,8 @@ pub fn driver_script(model: &OdeModel, tf: f64, rtol: f64, n_out: usize) -> Resu
     let fname = names.get(model.name());
     let x0 = model.initial_state(&[]).map_err(|e| MatlabError::MissingInitial { name: e.to_string() })?;
     let p = model.parameter_values(&[]).map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
-    let mut s = format!("% Simulates `{}` with ode45 and plots its states (written by poincare).\n", model.name());
+    let mut s =
+        format!("% Simulates `{}` with ode45 and plots its states (written by poincare).\n", model.name());
     s.push_str("params = struct();\n");
     for u in model.inputs() {
         let _ = writeln!(s, "params.{} = 0;  % input {u}, held at zero", names.get(&u.to_string()));
@@ -36,7 +37,12 @@ pub fn driver_script(model: &OdeModel, tf: f64, rtol: f64, n_out: usize) -> Resu
     let _ = writeln!(s, "dlmwrite('{}_traj.csv', [tt, xx], 'precision', '%.17g');", fname);
     let labels: Vec<String> = model.states().iter().map(|x| format!("'{x}'")).collect();
     let _ = writeln!(s, "if isempty(getenv('POINCARE_NO_PLOT'))");
-    let _ = writeln!(s, "  plot(tt, xx); xlabel('t'); legend({{{}}}); title('{}');", labels.join(", "), model.name());
+    let _ = writeln!(
+        s,
+        "  plot(tt, xx); xlabel('t'); legend({{{}}}); title('{}');",
+        labels.join(", "),
+        model.name()
+    );
     let _ = writeln!(s, "  print('-dpng', '{fname}_traj.png');");
     let _ = writeln!(s, "end");
     Ok(s)

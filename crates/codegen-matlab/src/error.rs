@@ -20,6 +20,9 @@ pub enum MatlabError {
         /// The state.
         name: String,
     },
+    /// The C back end refused (for the Simulink S-function).
+    #[error(transparent)]
+    Codegen(#[from] poincare_codegen_c::CodegenError),
     /// Writing the files failed.
     #[error("cannot write `{path}`: {source}")]
     Io {

@@ -4,7 +4,8 @@
 //! for `ode45`/`ode15s`, written from the CSE'd tape (numbered temporaries, split into
 //! sub-functions and files when large, never one giant line), and a driver script that simulates
 //! and plots; for laws too large to print (the seed's `MATLABSimulate`), a closed-loop function
-//! that evaluates `D` and `c` and calls `pinv` at run time.
+//! that evaluates `D` and `c` and calls `pinv` at run time; and a Simulink level-2 C S-function
+//! with a script that builds a model around it.
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -25,6 +26,7 @@ mod files;
 mod names;
 mod ode_function;
 mod pinv_law;
+mod simulink;
 mod statements;
 
 pub use driver::driver_script;
@@ -33,3 +35,4 @@ pub use files::{MatlabFile, MatlabFiles};
 pub use names::NameMap;
 pub use ode_function::{MatlabOptions, ParameterMode, ode_function};
 pub use pinv_law::{closed_loop_driver, closed_loop_function};
+pub use simulink::simulink_files;

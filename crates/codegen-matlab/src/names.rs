@@ -7,8 +7,26 @@ use std::collections::{BTreeMap, BTreeSet};
 const MAX_LEN: usize = 63;
 
 const KEYWORDS: &[&str] = &[
-    "break", "case", "catch", "classdef", "continue", "else", "elseif", "end", "for", "function", "global", "if",
-    "otherwise", "parfor", "persistent", "return", "spmd", "switch", "try", "while",
+    "break",
+    "case",
+    "catch",
+    "classdef",
+    "continue",
+    "else",
+    "elseif",
+    "end",
+    "for",
+    "function",
+    "global",
+    "if",
+    "otherwise",
+    "parfor",
+    "persistent",
+    "return",
+    "spmd",
+    "switch",
+    "try",
+    "while",
 ];
 
 /// A consistent mapping from names to valid, distinct MATLAB identifiers.
@@ -40,7 +58,8 @@ impl NameMap {
         if let Some(id) = self.map.get(name) {
             return id.clone();
         }
-        let mut base: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+        let mut base: String =
+            name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
         if !base.starts_with(|c: char| c.is_ascii_alphabetic()) || KEYWORDS.contains(&base.as_str()) {
             base = format!("v_{base}");
         }
@@ -58,12 +77,12 @@ impl NameMap {
 
     /// The names that had to change, as `% name -> identifier` comment lines.
     pub fn comment(&self) -> String {
-        let changed: Vec<String> = self
-            .map
-            .iter()
-            .filter(|(n, id)| n != id)
-            .map(|(n, id)| format!("%   {n} -> {id}\n"))
-            .collect();
-        if changed.is_empty() { String::new() } else { format!("% Renamed to valid MATLAB identifiers:\n{}", changed.concat()) }
+        let changed: Vec<String> =
+            self.map.iter().filter(|(n, id)| n != id).map(|(n, id)| format!("%   {n} -> {id}\n")).collect();
+        if changed.is_empty() {
+            String::new()
+        } else {
+            format!("% Renamed to valid MATLAB identifiers:\n{}", changed.concat())
+        }
     }
 }

@@ -61,7 +61,9 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
         }
         ParameterMode::Fixed(overrides) => {
             let ov: Vec<(&str, f64)> = overrides.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-            let values = model.parameter_values(&ov).map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
+            let values = model
+                .parameter_values(&ov)
+                .map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
             let pairs: Vec<(Expr, Expr)> =
                 model.parameters().iter().zip(&values).map(|(p, v)| (*p, Expr::float(*v))).collect();
             exprs = subs_all(&exprs, &pairs);
@@ -80,7 +82,10 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
     let tape = Tape::compile(&exprs, &inputs)?;
     let code = tape_code(&tape, &fname);
 
-    let mut f = format!("{signature}\n% Right-hand side of `{}`, written by poincare for ode45/ode15s.\n", model.name());
+    let mut f = format!(
+        "{signature}\n% Right-hand side of `{}`, written by poincare for ode45/ode15s.\n",
+        model.name()
+    );
     f.push_str(&header);
     let _ = writeln!(f, "% States:");
     for (i, s) in model.states().iter().enumerate() {

@@ -45,11 +45,16 @@ pub fn closed_loop_function(spec: &ClosedLoopSpec, name: &str) -> Result<MatlabF
     for (i, s) in spec.states.iter().chain(&spec.estimates).enumerate() {
         let _ = writeln!(f, "%   z({}) = {s}", i + 1);
     }
-    let param_fields: Vec<String> = params.iter().map(|p| format!("params.{}", names.get(&p.to_string()))).collect();
+    let param_fields: Vec<String> =
+        params.iter().map(|p| format!("params.{}", names.get(&p.to_string()))).collect();
     f.push_str(&names.comment());
     let zs: Vec<String> = (1..=n_x + n_th).map(|i| format!("z({i})")).collect();
     let t = vec!["t".to_string()];
-    let _ = writeln!(f, "law = {fname}_law(t, [{}]);", [t.clone(), zs.clone(), param_fields.clone()].concat().join("; "));
+    let _ = writeln!(
+        f,
+        "law = {fname}_law(t, [{}]);",
+        [t.clone(), zs.clone(), param_fields.clone()].concat().join("; ")
+    );
     let _ = writeln!(f, "D = reshape(law(1:{}), {n_u}, {m}).';", m * n_u);
     let _ = writeln!(f, "c = law({}:{});", m * n_u + 1, m * n_u + m);
     let _ = writeln!(f, "v = law({}:{});", m * n_u + m + 1, m * n_u + 2 * m);
@@ -96,9 +101,13 @@ pub fn closed_loop_driver(
     let fname = names.get(name);
     let n = spec.states.len() + spec.estimates.len();
     if z0.len() != n {
-        return Err(MatlabError::MissingInitial { name: format!("z0 has {} values for {n} states", z0.len()) });
+        return Err(MatlabError::MissingInitial {
+            name: format!("z0 has {} values for {n} states", z0.len()),
+        });
     }
-    let mut s = format!("% Simulates the closed loop `{name}` with ode45 (written by poincare).\nparams = struct();\n");
+    let mut s = format!(
+        "% Simulates the closed loop `{name}` with ode45 (written by poincare).\nparams = struct();\n"
+    );
     for (p, v) in &spec.parameters {
         let _ = writeln!(s, "params.{} = {v:?};", names.get(&p.to_string()));
     }

@@ -65,8 +65,12 @@ pub(crate) fn tape_code(tape: &Tape, fname: &str) -> TapeCode {
     for (k, chunk) in instrs.chunks(CHUNK).enumerate() {
         let part = format!("{fname}_part{}", k + 1);
         let _ = writeln!(body, "s = {part}(s, in);");
-        let mut f = format!("function s = {part}(s, in)\n% Part {} of {fname}: tape instructions {}..{}.\n", k + 1,
-            k * CHUNK + 1, k * CHUNK + chunk.len());
+        let mut f = format!(
+            "function s = {part}(s, in)\n% Part {} of {fname}: tape instructions {}..{}.\n",
+            k + 1,
+            k * CHUNK + 1,
+            k * CHUNK + chunk.len()
+        );
         chunk.iter().for_each(|i| f.push_str(&statement(i)));
         f.push_str("end\n");
         if k < LOCAL_PARTS {

@@ -9,8 +9,8 @@ use poincare_codegen_matlab::{
     MatlabOptions, ParameterMode, closed_loop_driver, closed_loop_function, driver_script, ode_function,
 };
 use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, CompiledModel, MassBlock, Method, OdeModel, OdeSystem, OutputTimes, SolverOptions,
-    simulate,
+    ClosedLoop, ClosedLoopSpec, CompiledModel, MassBlock, Method, OdeModel, OdeSystem, OutputTimes,
+    SolverOptions, simulate,
 };
 
 fn octave_available() -> bool {
@@ -36,13 +36,23 @@ fn run_octave(dir: &Path, script: &str, csv: &str) -> Vec<Vec<f64>> {
         .env("POINCARE_NO_PLOT", "1")
         .output()
         .expect("run octave-cli");
-    assert!(out.status.success(), "octave failed:\n{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "octave failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = std::fs::read_to_string(dir.join(csv)).expect("trajectory written");
     text.lines().map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect()).collect()
 }
 
 fn tight(n: usize, tf: f64) -> SolverOptions {
-    SolverOptions { rtol: 1e-10, atol: 1e-12, output: OutputTimes::linspace(0.0, tf, n - 1), ..Default::default() }
+    SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        output: OutputTimes::linspace(0.0, tf, n - 1),
+        ..Default::default()
+    }
 }
 
 fn compare(octave: &[Vec<f64>], ours: &poincare_jit::Trajectory, tol: f64) {
@@ -51,7 +61,12 @@ fn compare(octave: &[Vec<f64>], ours: &poincare_jit::Trajectory, tol: f64) {
         approx::assert_relative_eq!(row[0], ours.times()[k], epsilon = 1e-12);
         let state = ours.state(k).unwrap();
         for (i, v) in row[1..].iter().enumerate() {
-            assert!((v - state[i]).abs() <= tol * (1.0 + state[i].abs()), "t = {}, state {i}: octave {v}, poincare {}", row[0], state[i]);
+            assert!(
+                (v - state[i]).abs() <= tol * (1.0 + state[i].abs()),
+                "t = {}, state {i}: octave {v}, poincare {}",
+                row[0],
+                state[i]
+            );
         }
     }
 }
@@ -130,7 +145,8 @@ fn mass_matrix_pendulum_with_fixed_parameters() {
 /// x' = θ x + u with θ unknown: u = pinv(1)·(v − θ̂ x), v = −k x, θ̂' = γ x².
 fn adaptive_scalar() -> ClosedLoopSpec {
     let s = Expr::symbol;
-    let (t, x, th_hat, u, theta, k, gamma) = (s("t"), s("x"), s("th_hat"), s("u"), s("theta"), s("k"), s("gamma"));
+    let (t, x, th_hat, u, theta, k, gamma) =
+        (s("t"), s("x"), s("th_hat"), s("u"), s("theta"), s("k"), s("gamma"));
     ClosedLoopSpec {
         time: t,
         states: vec![x],
@@ -153,8 +169,11 @@ fn runtime_pinv_closed_loop_in_octave_matches_poincare() {
     let spec = adaptive_scalar();
     let dir = temp_dir("adaptive");
     closed_loop_function(&spec, "adaptive").unwrap().write_to(&dir).unwrap();
-    std::fs::write(dir.join("adaptive_run.m"), closed_loop_driver(&spec, "adaptive", &[1.0, 0.0], 4.0, 1e-9, 41).unwrap())
-        .unwrap();
+    std::fs::write(
+        dir.join("adaptive_run.m"),
+        closed_loop_driver(&spec, "adaptive", &[1.0, 0.0], 4.0, 1e-9, 41).unwrap(),
+    )
+    .unwrap();
     let octave = run_octave(&dir, "adaptive_run", "adaptive_traj.csv");
 
     let mut cl = ClosedLoop::new(&spec).unwrap();

@@ -2,14 +2,16 @@
 //! `spherical`, `free` and `custom` (the seed's raw `{r, H, q, p}`).
 //!
 //! Column order of `H` is the order of `q` and `p`. Axes are 3-vectors in the joint's inboard
-//! frame at q = 0; a symbolic axis whose norm is identically one (such as the seed's
-//! `(−s, 0, 1)/√(1+s²)`) gives plain `sin`/`cos` rotations.
+//! frame at q = 0, normalized (so q is an angle or a length); a symbolic axis whose norm is
+//! identically one (such as the seed's `(−s, 0, 1)/√(1+s²)`) is kept as given and gives plain
+//! `sin`/`cos` rotations.
 
 use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
 use crate::joint::{Joint, JointBuilder};
 use crate::joint_kind::{JointKind, JointKindRegistration, JointParams};
+use crate::simplify::{is_identically_zero, simplify};
 
 fn unit(i: usize) -> Vec<Expr> {
     (0..3).map(|k| if k == i { Expr::one() } else { Expr::zero() }).collect()
@@ -23,6 +25,19 @@ fn rot(axis: &[Expr]) -> Vec<Expr> {
 /// A translation column `(0; axis)`.
 fn trans(axis: &[Expr]) -> Vec<Expr> {
     std::iter::repeat_n(Expr::zero(), 3).chain(axis.iter().copied()).collect()
+}
+
+/// `axis / |axis|` (unchanged when its norm is identically one); a zero axis is an error.
+fn normalized(p: &JointParams, kind: &str, name: &str, axis: Vec<Expr>) -> Result<Vec<Expr>, MultibodyError> {
+    let n2 = simplify(Expr::add_all(axis.iter().map(|a| a.powi(2))));
+    if is_identically_zero(n2) {
+        return Err(p.error(kind, name, "the axis is zero"));
+    }
+    if n2.is_one() || is_identically_zero(n2 - 1) {
+        return Ok(axis);
+    }
+    let n = n2.sqrt();
+    Ok(axis.iter().map(|a| *a / n).collect())
 }
 
 fn columns(cols: &[Vec<Expr>]) -> Matrix {
@@ -41,7 +56,7 @@ impl JointKind for Revolute {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
-        let axis = p.vector_or(self.name(), "axis", &unit(2))?;
+        let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(2))?)?;
         builder(p, self.name()).simple(columns(&[rot(&axis)])).build()
     }
 }
@@ -54,7 +69,7 @@ impl JointKind for Prismatic {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
-        let axis = p.vector_or(self.name(), "axis", &unit(0))?;
+        let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(0))?)?;
         builder(p, self.name()).simple(columns(&[trans(&axis)])).build()
     }
 }
@@ -67,7 +82,7 @@ impl JointKind for Cylindrical {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
-        let axis = p.vector_or(self.name(), "axis", &unit(2))?;
+        let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(2))?)?;
         builder(p, self.name()).simple(columns(&[rot(&axis), trans(&axis)])).build()
     }
 }
@@ -81,8 +96,8 @@ impl JointKind for Universal {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis1", "axis2"])?;
-        let a1 = p.vector_or(self.name(), "axis1", &unit(0))?;
-        let a2 = p.vector_or(self.name(), "axis2", &unit(1))?;
+        let a1 = normalized(p, self.name(), "axis1", p.vector_or(self.name(), "axis1", &unit(0))?)?;
+        let a2 = normalized(p, self.name(), "axis2", p.vector_or(self.name(), "axis2", &unit(1))?)?;
         builder(p, self.name()).simple(columns(&[rot(&a1)])).simple(columns(&[rot(&a2)])).build()
     }
 }
@@ -96,9 +111,9 @@ impl JointKind for Planar {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["normal", "u", "w"])?;
-        let n = p.vector_or(self.name(), "normal", &unit(2))?;
-        let u = p.vector_or(self.name(), "u", &unit(0))?;
-        let w = p.vector_or(self.name(), "w", &unit(1))?;
+        let n = normalized(p, self.name(), "normal", p.vector_or(self.name(), "normal", &unit(2))?)?;
+        let u = normalized(p, self.name(), "u", p.vector_or(self.name(), "u", &unit(0))?)?;
+        let w = normalized(p, self.name(), "w", p.vector_or(self.name(), "w", &unit(1))?)?;
         builder(p, self.name()).simple(columns(&[rot(&n), trans(&u), trans(&w)])).build()
     }
 }

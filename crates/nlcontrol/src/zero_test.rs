@@ -74,8 +74,9 @@ fn exact_rank(zt: &Exact, rows: &[Vec<Expr>]) -> usize {
             if zt.is_zero(k) {
                 continue;
             }
-            for j in c..cols {
-                m[i][j] = (pivot * m[i][j] - k * m[rank][j]).expand();
+            let pivot_row = m[rank].clone();
+            for (e, &pj) in m[i].iter_mut().zip(&pivot_row).skip(c) {
+                *e = (pivot * *e - k * pj).expand();
             }
         }
         rank += 1;

@@ -14,6 +14,8 @@
 //!   and `sqrt(b)` are `Sqrt`; every other power is `Pow`, as in [`crate::pow_f64`];
 //! - operations on constants are folded with the same `f64` arithmetic the tape would use.
 
+use std::collections::VecDeque;
+
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::interp::value;
@@ -345,7 +347,7 @@ impl Lowering<'_> {
 }
 
 /// Instructions reordered together by [`group_by_kind`]: a bound on the extra live values.
-const WINDOW: usize = 1024;
+const WINDOW: usize = 256;
 
 /// Drops dead values, reorders within windows (see [`group_by_kind`]) and assigns slots: a
 /// value's slot is released after its last use and reused (most recently released first);
@@ -394,26 +396,56 @@ fn allocate(ops: &[Instr], outputs: &[Val], inputs: Vec<Expr>) -> Tape {
     Tape { inputs, instrs, outputs, n_slots, op_count }
 }
 
-/// Within each window of [`WINDOW`] consecutive instructions, orders them by dependency level
-/// inside the window, then by kind. Runs of equal kinds make an interpreter's dispatch
-/// predictable and independent operations sit side by side (about twice as fast on the
-/// bearing benchmark than depth-first order); the order stays topological (an operand inside
-/// the window has a smaller level), and at most a window's worth of extra values is live at
-/// once, so scratch stays small on huge tapes.
+/// Within each window of [`WINDOW`] consecutive instructions, reorders them so that
+/// instructions of the same kind run back to back: a list scheduler that keeps taking ready
+/// instructions of the current kind and otherwise switches to the kind with the most ready
+/// ones. Long runs of one kind make an interpreter's dispatch predictable (about twice as fast
+/// on the bearing benchmark); the order stays topological, and at most a window's worth of
+/// extra values is live at once, so scratch stays small on huge tapes.
 fn group_by_kind(ops: &[Instr], order: &mut [usize]) {
-    let mut level: FxHashMap<usize, u32> = FxHashMap::default();
+    const KINDS: usize = 13;
+    let mut pos_of: FxHashMap<usize, usize> = FxHashMap::default();
     for window in order.chunks_mut(WINDOW) {
-        level.clear();
-        let mut keyed: Vec<(u32, u8, usize)> = Vec::with_capacity(window.len());
-        for &i in window.iter() {
-            let mut l = 0;
-            ops[i].operands().for_each(|a| l = l.max(level.get(&(a as usize)).map_or(0, |x| x + 1)));
-            level.insert(i, l);
-            keyed.push((l, key(&ops[i]).0, i));
+        pos_of.clear();
+        pos_of.extend(window.iter().enumerate().map(|(p, &i)| (i, p)));
+        let mut waiting = vec![0u32; window.len()];
+        let mut users: Vec<Vec<usize>> = vec![Vec::new(); window.len()];
+        for (p, &i) in window.iter().enumerate() {
+            let mut seen = [usize::MAX; 2];
+            for (j, a) in ops[i].operands().enumerate() {
+                if let Some(&q) = pos_of.get(&(a as usize))
+                    && !seen.contains(&q)
+                {
+                    seen[j] = q;
+                    waiting[p] += 1;
+                    users[q].push(p);
+                }
+            }
         }
-        keyed.sort_unstable();
-        for (slot, (_, _, i)) in window.iter_mut().zip(keyed) {
-            *slot = i;
+        let kind = |p: usize| usize::from(key(&ops[window[p]]).0);
+        // First in, first out: a value's users tend to run a while after it, not right after.
+        let mut ready: [VecDeque<usize>; KINDS] = Default::default();
+        for p in (0..window.len()).filter(|&p| waiting[p] == 0) {
+            ready[kind(p)].push_back(p);
         }
+        let mut scheduled = Vec::with_capacity(window.len());
+        let mut current = 0;
+        while scheduled.len() < window.len() {
+            if ready[current].is_empty() {
+                match (0..KINDS).max_by_key(|&k| (ready[k].len(), std::cmp::Reverse(k))) {
+                    Some(k) if !ready[k].is_empty() => current = k,
+                    _ => break,
+                }
+            }
+            let Some(p) = ready[current].pop_front() else { break };
+            scheduled.push(window[p]);
+            for &u in &users[p] {
+                waiting[u] -= 1;
+                if waiting[u] == 0 {
+                    ready[kind(u)].push_back(u);
+                }
+            }
+        }
+        window.copy_from_slice(&scheduled);
     }
 }

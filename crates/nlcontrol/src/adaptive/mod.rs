@@ -57,10 +57,10 @@
 //! controllers for feedback linearizable systems", IEEE TAC 36(11), 1991: for the parametric
 //! strict-feedback form `x_i' = x_{i+1} + f_i(x_1..x_i) + φ_i(x_1..x_i)ᵀ θ` (`i < n`),
 //! `x_n' = f_n(x) + φ_n(x)ᵀ θ + β(x) u`, `y = x_1`, with one estimate vector per step
-//! (overparametrization). See [`backstepping`] for the recursion.
+//! (overparametrization); the recursion is given in the docs of [`adaptive_backstepping`].
 
 mod approximate;
-pub mod backstepping;
+mod backstepping;
 mod error_dynamics;
 mod parameters;
 mod tracking;

@@ -1,0 +1,34 @@
+//! The error type of the example.
+
+use thiserror::Error;
+
+/// Everything that can fail in the bearing example.
+#[derive(Debug, Error)]
+pub enum MagbearError {
+    /// The design.
+    #[error(transparent)]
+    Design(#[from] poincare_nlcontrol::NlError),
+    /// Compilation or simulation.
+    #[error(transparent)]
+    Jit(#[from] poincare_jit::JitError),
+    /// The expression engine.
+    #[error(transparent)]
+    Cas(#[from] poincare_cas::CasError),
+    /// C code generation.
+    #[error(transparent)]
+    Codegen(#[from] poincare_codegen_c::CodegenError),
+    /// Writing results.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A structural result differs from the benchmark's expectation.
+    #[error("unexpected structure: {what}")]
+    Structure {
+        /// What differs.
+        what: String,
+    },
+}

@@ -1,0 +1,16 @@
+//! The conical magnetic bearing of `shared/benchmarks/magbear.md` under the adaptive tracking
+//! law of [`poincare_nlcontrol::adaptive`]: the design (poles all −1000, adaptation gain 1e4,
+//! `θ = (p, p²)`), the closed-loop run of the benchmark, its assessment, the figures (gap
+//! deviations; parameter estimate) and the sweep of the spin `p`.
+#![allow(non_snake_case)]
+
+mod design;
+mod error;
+mod run;
+
+pub use design::{ADAPTATION_GAIN, POLE, Design, design, law_outputs};
+pub use error::MagbearError;
+pub use run::{
+    CONVERGED_AFTER, OUTPUT_BOUND, RunOptions, SWEEP, Verdict, assess, closed_loop, closed_loop_spec, initial_state,
+    simulate_bearing, sweep, write_figures,
+};
