@@ -29,7 +29,7 @@ def lie(hs, v, xs, diff, add):
     return [add(*[diff(h, x) * vk for x, vk in zip(xs, v) if vk != 0]) for h in hs]
 
 
-def workloads(lib, cfg, parse, symbol, diff, add, jacobian, expand, zero, lambdify, before=None):
+def workloads(lib, cfg, parse, symbol, diff, add, jacobian, expand, zero, before=None):
     names = cfg["symbols"]
     syms = {n: symbol(n) for n in names}
     rhs = [parse(s, syms) for s in cfg["rhs"]]
@@ -44,11 +44,19 @@ def workloads(lib, cfg, parse, symbol, diff, add, jacobian, expand, zero, lambdi
     def values(exprs, args, vals):
         if hasattr(exprs, "tolist"):
             exprs = [e for row in exprs.tolist() for e in row]
-        f = lambdify(args, exprs)
-        return [float(v) for v in f(vals)]
+        return lib["values"](args, exprs, vals)
 
-    t, jac = median_time(reps, lambda: jacobian(rhs, states), before)
-    out["W1"] = {"median_s": t, "reps": reps, "values": values(jac, point_syms, point)}
+    def guarded(name, fn):
+        try:
+            out[name] = fn()
+        except Exception as e:  # one failing workload must not hide the others
+            out[name] = {"error": f"{type(e).__name__}: {e}"}
+
+    def w1():
+        t, jac = median_time(reps, lambda: jacobian(rhs, states), before)
+        return {"median_s": t, "reps": reps, "values": values(jac, point_syms, point)}
+
+    guarded("W1", w1)
 
     def w2():
         f = [e.xreplace({u: zero for u in inputs}) for e in rhs]
@@ -58,8 +66,14 @@ def workloads(lib, cfg, parse, symbol, diff, add, jacobian, expand, zero, lambdi
         lg = [lie(lf2, [diff(e, u) for e in rhs], states, diff, add) for u in inputs]
         return lf1 + lf2 + lf3 + [lg[i][j] for j in range(len(outputs)) for i in range(len(inputs))]
 
-    t, lie_results = median_time(reps, w2, before)
-    out["W2"] = {"median_s": t, "reps": reps, "values": values(lie_results, point_syms, point)}
+    lie_results = []
+
+    def w2_timed():
+        t, results = median_time(reps, w2, before)
+        lie_results.extend(results)
+        return {"median_s": t, "reps": reps, "values": values(results, point_syms, point)}
+
+    guarded("W2", w2_timed)
 
     base = parse(cfg["w3_base"], syms)
     x = syms[cfg["w3_var"]]
@@ -69,22 +83,30 @@ def workloads(lib, cfg, parse, symbol, diff, add, jacobian, expand, zero, lambdi
         e = expand(base ** power)
         return [e, diff(e, x)]
 
-    t, w3_results = median_time(reps, w3, before)
-    w3_syms = [syms[n] for n in cfg["w3_point_names"]]
-    out["W3"] = {"median_s": t, "reps": reps, "values": values(w3_results, w3_syms, cfg["w3_point_values"])}
+    def w3_timed():
+        t, w3_results = median_time(reps, w3, before)
+        w3_syms = [syms[n] for n in cfg["w3_point_names"]]
+        return {"median_s": t, "reps": reps, "values": values(w3_results, w3_syms, cfg["w3_point_values"])}
 
-    tape_syms = [syms[n] for n in cfg["tape_inputs"]]
-    f, backend = lib["fast_lambdify"](tape_syms, lie_results)
-    vals = lib["pack"](cfg["tape_values"])
-    calls = cfg["w4_calls"]
-    per_call = [timeit.timeit(lambda: f(vals), number=calls) / calls for _ in range(reps)]
-    out["W4"] = {
-        "median_s": statistics.median(per_call),
-        "reps": reps,
-        "calls": calls,
-        "backend": backend,
-        "values": [float(v) for v in lib["unpack"](f(vals))],
-    }
+    guarded("W3", w3_timed)
+
+    def w4():
+        if not lie_results:
+            raise RuntimeError("W2 failed")
+        tape_syms = [syms[n] for n in cfg["tape_inputs"]]
+        f, backend = lib["fast_lambdify"](tape_syms, lie_results)
+        vals = lib["pack"](cfg["tape_values"])
+        calls = cfg["w4_calls"]
+        per_call = [timeit.timeit(lambda: f(vals), number=calls) / calls for _ in range(reps)]
+        return {
+            "median_s": statistics.median(per_call),
+            "reps": reps,
+            "calls": calls,
+            "backend": backend,
+            "values": [float(v) for v in lib["unpack"](f(vals))],
+        }
+
+    guarded("W4", w4)
     return out
 
 
@@ -100,15 +122,17 @@ def run_sympy(cfg):
     def parse(s, syms):
         return parse_expr(s, local_dict=dict(syms), transformations=transformations)
 
-    def lambdify(args, exprs):
-        f = sympy.lambdify(args, exprs, modules="math")
-        return lambda vals: f(*vals)
+    def values(args, exprs, vals):
+        # Substitution, not lambdify: the code lambdify writes for a 3876-term sum is too deep
+        # for Python's compiler.
+        point = {a: sympy.Float(v, 17) for a, v in zip(args, vals)}
+        return [float(e.xreplace(point)) for e in exprs]
 
     def fast_lambdify(args, exprs):
         f = sympy.lambdify(args, exprs, modules="math", cse=True)
         return (lambda vals: f(*vals)), "lambdify(cse=True, modules='math')"
 
-    lib = {"fast_lambdify": fast_lambdify, "pack": list, "unpack": list}
+    lib = {"fast_lambdify": fast_lambdify, "pack": list, "unpack": list, "values": values}
     out = workloads(
         lib,
         cfg,
@@ -119,7 +143,6 @@ def run_sympy(cfg):
         lambda fs, xs: sympy.Matrix(fs).jacobian(xs),
         sympy.expand,
         sympy.Integer(0),
-        lambdify,
         before=clear_cache,
     )
     out["version"] = sympy.__version__
@@ -136,9 +159,9 @@ def run_symengine(cfg):
     def parse(s, syms):
         return symengine.sympify(s).xreplace({symengine.Symbol(n): v for n, v in syms.items()})
 
-    def lambdify(args, exprs):
+    def values(args, exprs, vals):
         f = symengine.Lambdify(args, list(exprs))
-        return lambda vals: f(numpy.array(vals, dtype=float)).ravel()
+        return [float(v) for v in numpy.asarray(f(numpy.array(vals, dtype=float))).ravel()]
 
     def fast_lambdify(args, exprs):
         for backend in ("llvm", "lambda"):
@@ -154,6 +177,7 @@ def run_symengine(cfg):
         "fast_lambdify": fast_lambdify,
         "pack": lambda v: numpy.array(v, dtype=float),
         "unpack": lambda r: numpy.asarray(r).ravel(),
+        "values": values,
     }
     out = workloads(
         lib,
@@ -165,7 +189,6 @@ def run_symengine(cfg):
         lambda fs, xs: symengine.Matrix(fs).jacobian(symengine.Matrix(xs)),
         symengine.expand,
         symengine.Integer(0),
-        lambdify,
     )
     out["version"] = symengine.__version__
     return out

@@ -135,36 +135,6 @@ pub fn run() -> Result<(), String> {
     let tape = lie_tape(&m, &w2).map_err(|e| e.to_string())?;
     let compile = t.elapsed().as_secs_f64();
     let (ops, slots) = (tape.op_count(), tape.scratch_len());
-    if std::env::var_os("TAPE_STATS").is_some() {
-        let mut kinds: std::collections::BTreeMap<String, usize> = Default::default();
-        for i in tape.instrs() {
-            let k = format!("{i:?}");
-            *kinds.entry(k.split_whitespace().next().unwrap_or("").to_string()).or_default() += 1;
-        }
-        eprintln!("{kinds:?}");
-        let mut depth = vec![0usize; tape.scratch_len()];
-        let mut longest = 0;
-        for i in tape.instrs() {
-            let d = i.operands().map(|a| depth[a as usize]).max().unwrap_or(0) + 1;
-            depth[i.dst() as usize] = d;
-            longest = longest.max(d);
-        }
-        eprintln!("critical path {longest} instrs, slots {}", tape.scratch_len());
-        let mut ev = TapeEvaluator::new(tape.clone());
-        let mut out = vec![0.0; w2.len()];
-        let inputs = &point[..tape.n_inputs()];
-        for _ in 0..5 {
-            let t = Instant::now();
-            for _ in 0..W4_CALLS {
-                let _ = ev.eval(black_box(inputs), black_box(&mut out));
-            }
-            eprintln!("{:.1} ns/call", t.elapsed().as_secs_f64() / W4_CALLS as f64 * 1e9);
-        }
-        for i in tape.instrs().iter().filter(|i| matches!(i, poincare_cas::Instr::Pow { .. } | poincare_cas::Instr::Call1 { .. })) {
-            eprintln!("{i:?}");
-        }
-        return Ok(());
-    }
     let n_in = tape.n_inputs();
     let mut ev = TapeEvaluator::new(tape);
     let mut out = vec![0.0; w2.len()];

@@ -110,30 +110,33 @@ pub fn equilibrium() -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     #[test]
     fn equilibrium_is_an_equilibrium() {
-        let m = model();
+        let m = super::model();
         assert_eq!((m.rhs.len(), m.states.len(), m.inputs.len(), m.params.len()), (18, 18, 8, 25));
-        let mut values: Vec<(Expr, f64)> = m.states.iter().copied().zip(equilibrium()).collect();
-        values.extend(m.params.iter().copied().zip(nominal_values()));
+        let mut values: Vec<(poincare_cas::Expr, f64)> =
+            m.states.iter().copied().zip(super::equilibrium()).collect();
+        values.extend(m.params.iter().copied().zip(super::nominal_values()));
         values.extend(m.inputs.iter().map(|u| (*u, 0.0)));
         for (i, f) in m.rhs.iter().enumerate() {
             let v = f.eval(&values).unwrap();
             assert!(v.abs() < 2e-9, "x{}' = {v} at the equilibrium", i + 1);
         }
-        assert!((nominal_values()[7] - 29.6398).abs() < 1e-3);
-        assert!((nominal_values()[9] - 5.27829).abs() < 1e-4);
+        assert!((super::nominal_values()[7] - 29.6398).abs() < 1e-3);
+        assert!((super::nominal_values()[9] - 5.27829).abs() < 1e-4);
     }
 
     #[test]
     fn rhs_is_affine_in_the_inputs() {
-        let m = model();
+        let m = super::model();
         for (i, u) in m.inputs.iter().enumerate() {
-            let g: Vec<Expr> = m.rhs.iter().map(|f| f.diff(*u)).collect();
+            let g: Vec<poincare_cas::Expr> = m.rhs.iter().map(|f| f.diff(*u)).collect();
             for (j, gj) in g.iter().enumerate() {
-                let want = if j == 10 + i { Expr::symbol("N").powi(-1) } else { Expr::zero() };
+                let want = if j == 10 + i {
+                    poincare_cas::Expr::symbol("N").powi(-1)
+                } else {
+                    poincare_cas::Expr::zero()
+                };
                 assert_eq!(*gj, want);
             }
         }

@@ -68,6 +68,9 @@ pub fn outcome(answer: &Result<Value, String>, peer: &str, name: &str) -> PeerOu
         return PeerOutcome::Unavailable(format!("peer failed: {err}"));
     }
     let w = &p[name];
+    if let Some(err) = w.get("error").and_then(Value::as_str) {
+        return PeerOutcome::Unavailable(format!("peer failed: {err}"));
+    }
     match w.get("median_s").and_then(Value::as_f64) {
         Some(median_s) => PeerOutcome::Measured {
             median_s,

@@ -35,9 +35,7 @@ fn workloads(c: &mut Criterion) {
     inputs.extend(magbear::nominal_values());
     let mut ev = TapeEvaluator::new(tape);
     let mut out = vec![0.0; w2.len()];
-    c.bench_function("W4 eval W2 tape", |b| {
-        b.iter(|| ev.eval(black_box(&inputs), black_box(&mut out)))
-    });
+    c.bench_function("W4 eval W2 tape", |b| b.iter(|| ev.eval(black_box(&inputs), black_box(&mut out))));
 }
 
 criterion_group!(benches, workloads);

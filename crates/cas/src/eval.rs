@@ -56,12 +56,11 @@ fn eval_node(n: Expr, memo: &FxHashMap<Expr, f64>) -> Result<f64, CasError> {
     })
 }
 
-/// `b^e` with integer exponents done by repeated multiplication (as the tape and C code do),
-/// so all back ends agree.
+/// `b^e` as every back end computes it: integer exponents up to 64 in magnitude by binary
+/// powering ([`crate::powi_f64`], the tape's `Powi`), `1/2` by `sqrt`, others by `powf`.
 pub fn pow_f64(b: f64, e: f64) -> f64 {
     if e == e.trunc() && e.abs() <= 64.0 {
-        let k = e as i32;
-        return b.powi(k);
+        return crate::powi_f64(b, e as i32);
     }
     if e == 0.5 {
         return b.sqrt();

@@ -159,7 +159,9 @@ fn long_chains_reuse_few_slots() {
     }
     let tape = Tape::compile(&[e], &[x]).unwrap();
     assert!(tape.instrs().len() > 60_000, "{}", tape.instrs().len());
-    assert!(tape.scratch_len() <= 4, "scratch {}", tape.scratch_len());
+    // Depth-first order needs 4 slots; reordering for dispatch adds at most a window (1024).
+    assert!(tape.scratch_len() <= 4 + 1024, "scratch {}", tape.scratch_len());
+    assert!(tape.scratch_len() * 50 < tape.instrs().len());
     let mut out = [0.0];
     TapeEvaluator::new(tape).eval(&[0.3], &mut out).unwrap();
     let mut v = 0.3f64;
@@ -198,7 +200,12 @@ fn powers_use_square_powi_and_sqrt() {
     let outs =
         [x.powi(2), x.powi(5), x.powi(-3), x.sqrt(), x.pow(Expr::rational(1, 3).unwrap()), x.powi(100)];
     let tape = Tape::compile(&outs, &[x]).unwrap();
-    let ops: Vec<Instr> = tape.instrs().iter().copied().filter(Instr::is_op).collect();
+    // The instruction defining each output: the last one writing its slot.
+    let ops: Vec<Instr> = tape
+        .output_slots()
+        .iter()
+        .map(|s| *tape.instrs().iter().rev().find(|i| i.dst() == *s).unwrap())
+        .collect();
     assert!(matches!(ops[0], Instr::Square { .. }));
     assert!(matches!(ops[1], Instr::Powi { n: 5, .. }));
     assert!(matches!(ops[2], Instr::Powi { n: -3, .. }));

@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
-use poincare_nlcontrol::{Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names};
+use poincare_nlcontrol::{
+    Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names,
+};
 
 use crate::error::CliError;
 

@@ -195,7 +195,11 @@ fn pairs(v: &[(String, f64)]) -> Vec<(&str, f64)> {
     v.iter().map(|(n, x)| (n.as_str(), *x)).collect()
 }
 
-fn write_outputs(tr: &Trajectory, args: &SimulateArgs, plot_vars: &[String]) -> Result<Vec<String>, CliError> {
+fn write_outputs(
+    tr: &Trajectory,
+    args: &SimulateArgs,
+    plot_vars: &[String],
+) -> Result<Vec<String>, CliError> {
     let mut notes = Vec::new();
     if let Some(out) = &args.out {
         tr.write(out).map_err(|e| bad(out.display().to_string(), e))?;

@@ -15,7 +15,8 @@ fn poincare(args: &[&str]) -> (i32, String, String) {
 }
 
 fn system_file(name: &str) -> String {
-    let p: PathBuf = [env!("CARGO_MANIFEST_DIR"), "..", "nlcontrol", "examples", "systems", name].iter().collect();
+    let p: PathBuf =
+        [env!("CARGO_MANIFEST_DIR"), "..", "nlcontrol", "examples", "systems", name].iter().collect();
     p.display().to_string()
 }
 
@@ -50,17 +51,25 @@ fn analyze_vehicle_has_three_dimensional_zero_dynamics() {
 
 #[test]
 fn design_writes_json_with_plain_expressions() {
-    let (code, out, err) = poincare(&["control", "design", &system_file("vanderpol.toml"), "--method", "io_linearize"]);
+    let (code, out, err) =
+        poincare(&["control", "design", &system_file("vanderpol.toml"), "--method", "io_linearize"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("\"method\": \"io_linearize\""), "{out}");
     assert!(out.contains("\"kind\": \"io_linearization\""), "{out}");
     assert!(out.contains("\"v\": [\n      \"v1\"\n    ]"), "{out}");
     let (code, out, err) = poincare(&[
-        "control", "design", &system_file("vehicle.toml"), "--method", "local_zero_dynamics", "--order", "2",
+        "control",
+        "design",
+        &system_file("vehicle.toml"),
+        "--method",
+        "local_zero_dynamics",
+        "--order",
+        "2",
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("\"order\": 2"), "{out}");
-    let (code, out, err) = poincare(&["control", "design", &system_file("singular.toml"), "--method", "singh"]);
+    let (code, out, err) =
+        poincare(&["control", "design", &system_file("singular.toml"), "--method", "singh"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("\"y2_d2 - y1_d2\"") || out.contains("\"-y1_d2 + y2_d2\""), "{out}");
 }
@@ -69,25 +78,35 @@ fn design_writes_json_with_plain_expressions() {
 fn methods_lists_the_design_plugins() {
     let (code, out, _) = poincare(&["control", "methods"]);
     assert_eq!(code, 0);
-    for m in ["io_linearize", "singh", "hirschorn", "local_zero_dynamics", "state_linearize", "dynamic_extension"] {
+    for m in
+        ["io_linearize", "singh", "hirschorn", "local_zero_dynamics", "state_linearize", "dynamic_extension"]
+    {
         assert!(out.lines().any(|l| l.starts_with(m)), "{m} missing:\n{out}");
     }
 }
 
 #[test]
 fn bad_input_is_one_line_with_exit_code_2() {
-    let (code, _, err) = poincare(&["control", "design", &system_file("singular.toml"), "--method", "io_linearize"]);
+    let (code, _, err) =
+        poincare(&["control", "design", &system_file("singular.toml"), "--method", "io_linearize"]);
     assert_eq!(code, 2);
     assert!(err.contains("decoupling matrix is singular") && err.contains("singh"), "{err}");
     assert_eq!(err.lines().count(), 1);
     let (code, _, err) = poincare(&["control", "design", &system_file("vanderpol.toml"), "--method", "nope"]);
     assert_eq!(code, 2);
     assert!(err.contains("unknown design method `nope` (known: dynamic_extension"), "{err}");
-    let f = temp_file("unknown.toml", "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-k*x + u\"]\nh = [\"x\"]\n");
+    let f = temp_file(
+        "unknown.toml",
+        "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-k*x + u\"]\nh = [\"x\"]\n",
+    );
     let (code, _, err) = poincare(&["control", "analyze", &f]);
     assert_eq!(code, 2);
-    assert!(err.contains("unknown symbol `k` in full_f[0]") || err.contains("unknown symbol `k` in f[0]"), "{err}");
-    let f = temp_file("affine.toml", "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"x*u^2\"]\nh = [\"x\"]\n");
+    assert!(
+        err.contains("unknown symbol `k` in full_f[0]") || err.contains("unknown symbol `k` in f[0]"),
+        "{err}"
+    );
+    let f =
+        temp_file("affine.toml", "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"x*u^2\"]\nh = [\"x\"]\n");
     let (code, _, err) = poincare(&["control", "analyze", &f]);
     assert_eq!(code, 2);
     assert!(err.contains("not affine in input `u`"), "{err}");

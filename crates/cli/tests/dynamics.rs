@@ -31,7 +31,9 @@ fn json_holds_the_equations_as_plain_strings() {
     // Every string is an expression the CAS parser reads back.
     let strings: Vec<&str> = out.split('"').skip(1).step_by(2).collect();
     let opts = poincare_cas::ParseOptions { allow_undefined_functions: true };
-    for s in strings.iter().filter(|s| !["q", "p", "V", "V_blocks", "X", "H", "M", "C", "Cp", "F", "Q", "parameters", "1", "2"].contains(s)) {
+    for s in strings.iter().filter(|s| {
+        !["q", "p", "V", "V_blocks", "X", "H", "M", "C", "Cp", "F", "Q", "parameters", "1", "2"].contains(s)
+    }) {
         poincare_cas::parse_with(s, &opts).unwrap_or_else(|e| panic!("`{s}`: {e}"));
     }
 }

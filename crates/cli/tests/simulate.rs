@@ -97,8 +97,23 @@ fn overrides_outputs_and_plots() {
     let (csv, png, svg) = (dir.path("t.csv"), dir.path("t.png"), dir.path("t.svg"));
     let m = model.to_str().unwrap();
     let summary = run(args(&[
-        m, "--tf", "1", "--set", "L=4", "--set", "theta=0.002", "--out", csv.to_str().unwrap(), "--plot",
-        png.to_str().unwrap(), "--vars", "theta", "--method", "rosenbrock", "--rtol", "1e-8",
+        m,
+        "--tf",
+        "1",
+        "--set",
+        "L=4",
+        "--set",
+        "theta=0.002",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+        "--vars",
+        "theta",
+        "--method",
+        "rosenbrock",
+        "--rtol",
+        "1e-8",
     ]))
     .unwrap();
     assert!(summary.starts_with("pendulum: Rosenbrock23 to t = 1"), "{summary}");
@@ -139,17 +154,16 @@ fn model_mistakes_are_reported_by_name() {
 #[test]
 fn a_blow_up_writes_the_partial_trajectory() {
     let dir = Dir::new("blow");
-    let model = dir.file(
-        "b.toml",
-        "[[state]]\nname = \"x\"\ninitial = 1.0\nrhs = \"x^2\"\n[simulate]\ntf = 3\n",
-    );
+    let model =
+        dir.file("b.toml", "[[state]]\nname = \"x\"\ninitial = 1.0\nrhs = \"x^2\"\n[simulate]\ntf = 3\n");
     let csv = dir.path("b.csv");
     let err = run(args(&[model.to_str().unwrap(), "--out", csv.to_str().unwrap()])).unwrap_err().to_string();
     assert!(err.contains("simulation failed") && err.contains("`x`") && err.contains("partial"), "{err}");
     let rows = read_csv(&csv);
     assert!(rows.len() > 5);
     let last = rows.last().unwrap();
-    assert!(last[0] <= 1.0 && last[1] > 1e12, "{last:?}");
+    // The exact solution 1 / (1 − t) blows up at t = 1; the numerical one a little later.
+    assert!((last[0] - 1.0).abs() < 1e-3 && last[1] > 1e12, "{last:?}");
 }
 
 #[test]

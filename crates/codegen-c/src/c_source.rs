@@ -171,41 +171,21 @@ fn c_tables(prep: &Prepared<'_>, opts: &CodegenOptions) -> String {
     let given =
         |v: &[Option<f64>]| list(v.iter().map(|x| if x.is_some() { "1" } else { "0" }.to_string()).collect());
     let model = prep.model;
-    let _ = writeln!(
-        s,
-        "static const char *const poincare_state_names[POINCARE_NX_ALLOC] = {{{}}};",
-        strings(&prep.states)
-    );
-    let _ = writeln!(
-        s,
-        "static const char *const poincare_input_names[POINCARE_NU_ALLOC] = {{{}}};",
-        strings(&prep.inputs)
-    );
-    let _ = writeln!(
-        s,
-        "static const char *const poincare_param_names[POINCARE_NP_ALLOC] = {{{}}};",
-        strings(&prep.params)
-    );
-    let _ = writeln!(
-        s,
-        "static const double poincare_x0_default[POINCARE_NX_ALLOC] = {{{}}};",
-        values(model.initial_values())
-    );
-    let _ = writeln!(
-        s,
-        "static const int poincare_x0_given[POINCARE_NX_ALLOC] = {{{}}};",
-        given(model.initial_values())
-    );
-    let _ = writeln!(
-        s,
-        "static const double poincare_p_default[POINCARE_NP_ALLOC] = {{{}}};",
-        values(model.parameter_defaults())
-    );
-    let _ = writeln!(
-        s,
-        "static const int poincare_p_given[POINCARE_NP_ALLOC] = {{{}}};",
-        given(model.parameter_defaults())
-    );
+    let u0: Vec<Option<f64>> =
+        (0..prep.nu()).map(|i| Some(opts.inputs.get(i).copied().unwrap_or(0.0))).collect();
+    let tables = [
+        ("const char *const", "poincare_state_names[POINCARE_NX_ALLOC]", strings(&prep.states)),
+        ("const char *const", "poincare_input_names[POINCARE_NU_ALLOC]", strings(&prep.inputs)),
+        ("const char *const", "poincare_param_names[POINCARE_NP_ALLOC]", strings(&prep.params)),
+        ("const double", "poincare_x0_default[POINCARE_NX_ALLOC]", values(model.initial_values())),
+        ("const int", "poincare_x0_given[POINCARE_NX_ALLOC]", given(model.initial_values())),
+        ("const double", "poincare_p_default[POINCARE_NP_ALLOC]", values(model.parameter_defaults())),
+        ("const int", "poincare_p_given[POINCARE_NP_ALLOC]", given(model.parameter_defaults())),
+        ("const double", "poincare_u_default[POINCARE_NU_ALLOC]", values(&u0)),
+    ];
+    for (ty, name, init) in tables {
+        let _ = writeln!(s, "static {ty} {name} = {{{init}}};");
+    }
     let header: String =
         std::iter::once("t").chain(prep.states.iter().map(String::as_str)).collect::<Vec<_>>().join(",");
     let _ = writeln!(s, "#define POINCARE_CSV_HEADER {}", c_string(&header));

@@ -33,6 +33,13 @@ pub(crate) struct Prepared<'m> {
 impl<'m> Prepared<'m> {
     pub fn new(model: &'m OdeModel, opts: &CodegenOptions) -> Result<Self, CodegenError> {
         opts.validate()?;
+        if !opts.inputs.is_empty() && opts.inputs.len() != model.n_inputs() {
+            return Err(CodegenError::Dimension {
+                what: "inputs",
+                expected: model.n_inputs(),
+                got: opts.inputs.len(),
+            });
+        }
         let mut outputs: Vec<Expr> = model.rhs().to_vec();
         let mass = model.mass().map(|b| {
             outputs.extend_from_slice(b.matrix().as_slice());

@@ -78,14 +78,18 @@ impl ClosedLoop {
     /// let mut cl = ClosedLoop::new(&spec).unwrap();
     /// let mut dx = [0.0];
     /// cl.rhs(0.0, &[2.0], &mut dx).unwrap();
-    /// assert_eq!(dx[0], -2.0);
-    /// assert_eq!(cl.last_input(), &[-1.0, -1.0]);
+    /// assert!((dx[0] + 2.0).abs() < 1e-15);
+    /// assert!(cl.last_input().iter().all(|u| (u + 1.0).abs() < 1e-15));
     /// ```
     pub fn new(spec: &ClosedLoopSpec) -> Result<ClosedLoop, JitError> {
         let (n_x, n_th, n_u) = (spec.states.len(), spec.estimates.len(), spec.inputs.len());
         let m = spec.decoupling.rows();
         let dim = |what: &str, expected, got| {
-            if expected == got { Ok(()) } else { Err(JitError::Dimension { what: what.into(), expected, got }) }
+            if expected == got {
+                Ok(())
+            } else {
+                Err(JitError::Dimension { what: what.into(), expected, got })
+            }
         };
         dim("plant right-hand sides", n_x, spec.plant.len())?;
         dim("decoupling matrix columns (inputs)", n_u, spec.decoupling.cols())?;
@@ -135,7 +139,11 @@ impl ClosedLoop {
     pub fn control(&mut self, t: f64, z: &[f64], u: &mut [f64]) -> Result<(), JitError> {
         self.compute_input(t, z)?;
         if u.len() != self.n_u {
-            return Err(JitError::Dimension { what: "control vector".into(), expected: self.n_u, got: u.len() });
+            return Err(JitError::Dimension {
+                what: "control vector".into(),
+                expected: self.n_u,
+                got: u.len(),
+            });
         }
         u.copy_from_slice(&self.u);
         Ok(())
@@ -168,7 +176,11 @@ impl OdeSystem for ClosedLoop {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
         self.compute_input(t, x)?;
         if dx.len() != self.dim() {
-            return Err(JitError::Dimension { what: "derivative vector".into(), expected: self.dim(), got: dx.len() });
+            return Err(JitError::Dimension {
+                what: "derivative vector".into(),
+                expected: self.dim(),
+                got: dx.len(),
+            });
         }
         let (dxp, dth) = dx.split_at_mut(self.n_x);
         self.plant.eval(&self.args, dxp)?;

@@ -36,8 +36,12 @@ impl Trajectory {
     /// The trajectory as JSON: `{"names": [...], "t": [...], "states": {name: [...]},
     /// "stats": {...}}` (non-finite values become `null`).
     pub fn to_json(&self) -> String {
-        let states: serde_json::Map<String, serde_json::Value> =
-            self.names().iter().enumerate().map(|(i, n)| (n.clone(), serde_json::json!(self.column_at(i)))).collect();
+        let states: serde_json::Map<String, serde_json::Value> = self
+            .names()
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), serde_json::json!(self.column_at(i))))
+            .collect();
         let v = serde_json::json!({
             "names": self.names(),
             "t": self.times(),
@@ -69,7 +73,8 @@ impl Trajectory {
     pub fn plot(&self, vars: &[&str], path: &Path, size: (u32, u32)) -> Result<(), JitError> {
         let mut series = Vec::with_capacity(vars.len());
         for v in vars {
-            let col = self.column(v).ok_or_else(|| JitError::NotDeclared { name: v.to_string(), role: "state" })?;
+            let col =
+                self.column(v).ok_or_else(|| JitError::NotDeclared { name: v.to_string(), role: "state" })?;
             series.push(col);
         }
         if self.is_empty() {
@@ -78,7 +83,9 @@ impl Trajectory {
         match path.extension().and_then(|e| e.to_str()) {
             Some("png") => draw(BitMapBackend::new(path, size).into_drawing_area(), self.times(), &series),
             Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), self.times(), &series),
-            _ => Err(JitError::Output { what: path.display().to_string(), message: "use .png or .svg".into() }),
+            _ => {
+                Err(JitError::Output { what: path.display().to_string(), message: "use .png or .svg".into() })
+            }
         }
         .map_err(|m| output_error(path, m))
     }
@@ -88,7 +95,11 @@ fn output_error(path: &Path, e: impl std::fmt::Display) -> JitError {
     JitError::Output { what: path.display().to_string(), message: e.to_string() }
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, t: &[f64], series: &[Vec<f64>]) -> Result<(), JitError>
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    t: &[f64],
+    series: &[Vec<f64>],
+) -> Result<(), JitError>
 where
     DB::ErrorType: 'static,
 {

@@ -148,7 +148,11 @@ impl ModelSystem {
     /// [`JitError::Dimension`] when `u` has the wrong length.
     pub fn set_inputs(&mut self, u: &[f64]) -> Result<(), JitError> {
         if u.len() != self.n_u {
-            return Err(JitError::Dimension { what: "input values".into(), expected: self.n_u, got: u.len() });
+            return Err(JitError::Dimension {
+                what: "input values".into(),
+                expected: self.n_u,
+                got: u.len(),
+            });
         }
         self.args[1 + self.n..1 + self.n + self.n_u].copy_from_slice(u);
         Ok(())

@@ -14,7 +14,9 @@ fn unknown_symbols_are_named_with_their_place() {
     assert_eq!(err, JitError::UnknownSymbol { name: "zeta".into(), context: "rhs of y".into() });
     let mass = MassBlock::new(0, Matrix::diagonal(&[z]));
     let err = OdeModel::builder(t).state(x, x).mass_block(mass).build().unwrap_err();
-    assert!(matches!(err, JitError::UnknownSymbol { ref name, ref context } if name == "zeta" && context.contains("mass")));
+    assert!(
+        matches!(err, JitError::UnknownSymbol { ref name, ref context } if name == "zeta" && context.contains("mass"))
+    );
 }
 
 #[test]
@@ -36,7 +38,11 @@ fn dimensions_are_checked() {
     let err = OdeModel::builder(t).states(&[x, y], &[y]).build().unwrap_err();
     assert_eq!(err, JitError::Dimension { what: "right-hand sides per state".into(), expected: 2, got: 1 });
     let rect = Matrix::new(1, 2, vec![x, y]).unwrap();
-    let err = OdeModel::builder(t).states(&[x, y], &[y, x]).mass_block(MassBlock::new(0, rect)).build().unwrap_err();
+    let err = OdeModel::builder(t)
+        .states(&[x, y], &[y, x])
+        .mass_block(MassBlock::new(0, rect))
+        .build()
+        .unwrap_err();
     assert!(matches!(err, JitError::Dimension { expected: 1, got: 2, .. }));
     let err = OdeModel::builder(t)
         .states(&[x, y], &[y, x])
@@ -65,7 +71,10 @@ fn values_resolve_with_overrides() {
         .build()
         .unwrap();
     assert_eq!(m.initial_state(&[("x", 1.0)]).unwrap(), vec![1.0, 2.0]);
-    assert_eq!(m.initial_state(&[]).unwrap_err(), JitError::MissingValue { name: "x".into(), role: "initial state" });
+    assert_eq!(
+        m.initial_state(&[]).unwrap_err(),
+        JitError::MissingValue { name: "x".into(), role: "initial state" }
+    );
     assert_eq!(m.parameter_values(&[("b", 3.0)]).unwrap(), vec![1.5, 3.0]);
     assert!(matches!(m.parameter_values(&[("c", 3.0)]), Err(JitError::NotDeclared { .. })));
     assert_eq!(m.input_layout(), vec![t, x, y, a, b]);

@@ -4,7 +4,9 @@
 use approx::assert_abs_diff_eq;
 use nalgebra::{DMatrix, DVector};
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, JitError, LeastNorm, Lu, Method, OdeSystem, SolverOptions, simulate};
+use poincare_jit::{
+    ClosedLoop, ClosedLoopSpec, JitError, LeastNorm, Lu, Method, OdeSystem, SolverOptions, simulate,
+};
 use proptest::prelude::*;
 
 fn matrix(m: usize, p: usize) -> impl Strategy<Value = Vec<f64>> {
@@ -80,8 +82,18 @@ fn sym(s: &str) -> Expr {
 fn adaptive_closed_loop_matches_a_hand_written_law() {
     // Plant x1' = x2, x2' = a·x1² + u1 + 2 u2 with unknown a; estimate â.
     // Law: D = [1, 2], c = â x1², v = −k1 x1 − k2 x2; update â' = γ x1² (x2 + x1).
-    let (t, x1, x2, ah, u1, u2, a, k1, k2, g) =
-        (sym("t"), sym("x1"), sym("x2"), sym("ah"), sym("u1"), sym("u2"), sym("a"), sym("k1"), sym("k2"), sym("gamma"));
+    let (t, x1, x2, ah, u1, u2, a, k1, k2, g) = (
+        sym("t"),
+        sym("x1"),
+        sym("x2"),
+        sym("ah"),
+        sym("u1"),
+        sym("u2"),
+        sym("a"),
+        sym("k1"),
+        sym("k2"),
+        sym("gamma"),
+    );
     let spec = ClosedLoopSpec {
         time: t,
         states: vec![x1, x2],

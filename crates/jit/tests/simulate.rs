@@ -61,9 +61,8 @@ fn dopri5_on_a_linear_system_matches_the_matrix_exponential() {
     let a = Matrix3::new(-0.5, 2.0, 0.0, -2.0, -0.5, 0.3, 0.1, 0.0, -1.0);
     let t = sym("t");
     let xs = Expr::symbols("x", 3);
-    let rows: Vec<Expr> = (0..3)
-        .map(|i| Expr::add_all((0..3).map(|j| Expr::float(a[(i, j)]) * xs[j])))
-        .collect();
+    let rows: Vec<Expr> =
+        (0..3).map(|i| Expr::add_all((0..3).map(|j| Expr::float(a[(i, j)]) * xs[j]))).collect();
     let model = OdeModel::builder(t).states(&xs, &rows).build().unwrap();
     let x0 = nalgebra::Vector3::new(1.0, -0.5, 2.0);
     for method in [Method::Dopri5, Method::Rosenbrock23] {
@@ -102,12 +101,14 @@ fn rosenbrock_solves_robertson_like_a_tight_dopri5_reference() {
     let grid = OutputTimes::Grid(vec![0.0, 0.4, 4.0, 40.0]);
     let reference = {
         let mut sys = bind(&model, false);
-        let opts = SolverOptions { rtol: 1e-10, atol: 1e-14, output: grid.clone(), ..SolverOptions::default() };
+        let opts =
+            SolverOptions { rtol: 1e-10, atol: 1e-14, output: grid.clone(), ..SolverOptions::default() };
         simulate(&mut sys, Method::Dopri5, 0.0, &[1.0, 0.0, 0.0], 40.0, &opts, None).unwrap()
     };
     for analytic in [true, false] {
         let mut sys = bind(&model, analytic);
-        let opts = SolverOptions { rtol: 1e-6, atol: 1e-10, output: grid.clone(), ..SolverOptions::default() };
+        let opts =
+            SolverOptions { rtol: 1e-6, atol: 1e-10, output: grid.clone(), ..SolverOptions::default() };
         let tr = simulate(&mut sys, Method::Rosenbrock23, 0.0, &[1.0, 0.0, 0.0], 40.0, &opts, None).unwrap();
         // A stiff solver needs a tiny fraction of the explicit solver's steps.
         assert!(tr.stats.steps * 20 < reference.stats.steps, "{:?} vs {:?}", tr.stats, reference.stats);
@@ -135,8 +136,12 @@ fn rosenbrock_crosses_van_der_pol_at_mu_1000() {
     // The relaxation oscillation has period ≈ (3 − 2 ln 2) μ ≈ 1614: starting from x = 2, x
     // changes sign after about half a period and then every half period.
     let xs = tr.column("x").unwrap();
-    let flips: Vec<f64> =
-        xs.windows(2).zip(tr.times()).filter(|(w, _)| w[0].signum() != w[1].signum()).map(|(_, t)| *t).collect();
+    let flips: Vec<f64> = xs
+        .windows(2)
+        .zip(tr.times())
+        .filter(|(w, _)| w[0].signum() != w[1].signum())
+        .map(|(_, t)| *t)
+        .collect();
     assert_eq!(flips.len(), 3, "{flips:?}");
     let half = (3.0 - 2.0 * 2f64.ln()) * 1000.0 / 2.0;
     for (k, t) in flips.iter().enumerate() {
@@ -217,7 +222,8 @@ fn mass_block_model_equals_its_explicit_form() {
         }
     }
     // The stiff solver on the mass form uses finite-difference Jacobians.
-    let c = simulate(&mut bind(&implicit, true), Method::Rosenbrock23, 0.0, &[1.0, 0.0], 4.0, &opts, None).unwrap();
+    let c = simulate(&mut bind(&implicit, true), Method::Rosenbrock23, 0.0, &[1.0, 0.0], 4.0, &opts, None)
+        .unwrap();
     assert_abs_diff_eq!(c.state(16).unwrap()[0], b.state(16).unwrap()[0], epsilon = 1e-4);
 }
 
@@ -226,8 +232,16 @@ fn singular_mass_matrix_is_a_typed_error() {
     let (t, q, p) = (sym("t"), sym("q"), sym("p"));
     let mass = MassBlock::new(1, Matrix::diagonal(&[q]));
     let model = OdeModel::builder(t).state(q, p).state(p, -q).mass_block(mass).build().unwrap();
-    let err = simulate(&mut bind(&model, false), Method::Dopri5, 0.0, &[0.0, 1.0], 1.0, &SolverOptions::default(), None)
-        .unwrap_err();
+    let err = simulate(
+        &mut bind(&model, false),
+        Method::Dopri5,
+        0.0,
+        &[0.0, 1.0],
+        1.0,
+        &SolverOptions::default(),
+        None,
+    )
+    .unwrap_err();
     assert!(matches!(err, JitError::Singular { time, .. } if time == 0.0), "{err}");
 }
 
@@ -236,7 +250,8 @@ fn progress_is_reported_up_to_the_end_time() {
     let mut sys = bind(&pendulum(), false);
     let mut seen = Vec::new();
     let mut cb = |t: f64| seen.push(t);
-    simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 3.0, &SolverOptions::default(), Some(&mut cb)).unwrap();
+    simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 3.0, &SolverOptions::default(), Some(&mut cb))
+        .unwrap();
     assert!(seen.windows(2).all(|w| w[0] < w[1]));
     assert_eq!(seen.last(), Some(&3.0));
 }
@@ -247,8 +262,10 @@ fn bad_options_and_sizes_are_errors() {
     let bad = SolverOptions { rtol: 0.0, ..SolverOptions::default() };
     let err = simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 1.0, &bad, None).unwrap_err();
     assert!(matches!(err, JitError::InvalidOption { .. }));
-    let err = simulate(&mut sys, Method::Dopri5, 1.0, &[0.5, 0.0], 1.0, &SolverOptions::default(), None).unwrap_err();
+    let err = simulate(&mut sys, Method::Dopri5, 1.0, &[0.5, 0.0], 1.0, &SolverOptions::default(), None)
+        .unwrap_err();
     assert!(matches!(err, JitError::InvalidOption { .. }));
-    let err = simulate(&mut sys, Method::Dopri5, 0.0, &[0.5], 1.0, &SolverOptions::default(), None).unwrap_err();
+    let err =
+        simulate(&mut sys, Method::Dopri5, 0.0, &[0.5], 1.0, &SolverOptions::default(), None).unwrap_err();
     assert!(matches!(err, JitError::Dimension { expected: 2, got: 1, .. }));
 }

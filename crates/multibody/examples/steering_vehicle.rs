@@ -11,7 +11,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let eq = create_model_sim(&sys)?;
     println!("{}", EquationsReport::new(&eq, &[]).render(Emit::Text));
     let pairs = [(Expr::symbol("m2"), Expr::zero()), (Expr::symbol("s"), Expr::zero())];
-    let small = |v: &[Expr]| -> Vec<String> { subs_all(v, &pairs).into_iter().map(|e| simplify(e).to_string()).collect() };
+    let small = |v: &[Expr]| -> Vec<String> {
+        subs_all(v, &pairs).into_iter().map(|e| simplify(e).to_string()).collect()
+    };
     println!("\nwith m2 = 0, s = 0:");
     for i in 0..eq.v.rows() {
         let row: Vec<Expr> = (0..eq.v.cols()).map(|j| eq.v[(i, j)]).collect();

@@ -19,7 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     all.extend(&eq.q_forces);
     all.extend(eq.v.as_slice());
     let bytes: usize = all.iter().map(|e| e.to_string().len()).sum();
-    println!("tracked vehicle: {} coordinates: {:?}", eq.q.len(), eq.q.iter().map(|e| e.to_string()).collect::<Vec<_>>());
+    println!(
+        "tracked vehicle: {} coordinates: {:?}",
+        eq.q.len(),
+        eq.q.iter().map(|e| e.to_string()).collect::<Vec<_>>()
+    );
     println!("derivation time: {:.3} s", dt.as_secs_f64());
     println!("model size (V, M, C p, F, Q): {} DAG nodes, {} printed bytes", Expr::dag_size_all(&all), bytes);
     println!("M[0][0] = {}", eq.m[(0, 0)]);

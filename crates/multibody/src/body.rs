@@ -128,7 +128,9 @@ impl Body {
     pub fn flexible_data(&self) -> Option<(Matrix, Matrix, Matrix, Matrix)> {
         match &self.kind {
             BodyKind::Rigid { .. } => None,
-            BodyKind::Flexible { c_com, m, b, k, .. } => Some((c_com.to_matrix(), m.to_matrix(), b.to_matrix(), k.to_matrix())),
+            BodyKind::Flexible { c_com, m, b, k, .. } => {
+                Some((c_com.to_matrix(), m.to_matrix(), b.to_matrix(), k.to_matrix()))
+            }
         }
     }
 
@@ -201,7 +203,10 @@ fn check_shape(body: u32, what: &str, m: &Matrix, rows: usize, cols: usize) -> R
 fn check_unique_outboard(body: u32, out: &[Outboard]) -> Result<(), MultibodyError> {
     let mut seen = std::collections::BTreeSet::new();
     match out.iter().find(|o| !seen.insert(o.number)) {
-        Some(o) => Err(MultibodyError::BodyData { body, detail: format!("outboard entry {} is listed twice", o.number) }),
+        Some(o) => Err(MultibodyError::BodyData {
+            body,
+            detail: format!("outboard entry {} is listed twice", o.number),
+        }),
         None => Ok(()),
     }
 }
@@ -249,8 +254,18 @@ impl RigidBodyBuilder {
 
     /// An outboard joint (or terminal node) at `location` with rotation `orientation`
     /// (columns are the joint frame's axes in body coordinates).
-    pub fn outboard_oriented(mut self, number: u32, location: [Expr; 3], orientation: Option<[[Expr; 3]; 3]>) -> Self {
-        self.outboard.push(Outboard { number, loc: Mat::column(&location), rot: Mat::zeros(3, 1), orientation });
+    pub fn outboard_oriented(
+        mut self,
+        number: u32,
+        location: [Expr; 3],
+        orientation: Option<[[Expr; 3]; 3]>,
+    ) -> Self {
+        self.outboard.push(Outboard {
+            number,
+            loc: Mat::column(&location),
+            rot: Mat::zeros(3, 1),
+            orientation,
+        });
         self
     }
 

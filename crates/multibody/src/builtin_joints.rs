@@ -124,7 +124,11 @@ fn euler_axes(p: &JointParams, kind: &str) -> Result<Vec<Vec<Expr>>, MultibodyEr
     let axes: Option<Vec<usize>> = seq.chars().map(|c| "xyz".find(c.to_ascii_lowercase())).collect();
     match axes {
         Some(a) if a.len() == 3 && a[0] != a[1] && a[1] != a[2] => Ok(a.into_iter().map(unit).collect()),
-        _ => Err(p.error(kind, "sequence", format!("`{seq}` is not an Euler sequence of x, y, z (such as xyz or zxz)"))),
+        _ => Err(p.error(
+            kind,
+            "sequence",
+            format!("`{seq}` is not an Euler sequence of x, y, z (such as xyz or zxz)"),
+        )),
     }
 }
 
@@ -241,7 +245,12 @@ impl Joint {
     /// let j = Joint::spherical(1, "zyx", ["psi", "th", "phi"], ["wz", "wy", "wx"]).unwrap();
     /// assert_eq!(j.dof(), 3);
     /// ```
-    pub fn spherical(number: u32, sequence: &str, q: [&str; 3], p: [&str; 3]) -> Result<Joint, MultibodyError> {
+    pub fn spherical(
+        number: u32,
+        sequence: &str,
+        q: [&str; 3],
+        p: [&str; 3],
+    ) -> Result<Joint, MultibodyError> {
         Spherical.build(&JointParams::new(number, &q, &p).with_word("sequence", sequence))
     }
 }

@@ -55,7 +55,10 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, Multi
                 for row in a {
                     if row.len() != np {
                         return Err(MultibodyError::Constraint {
-                            detail: format!("a Pfaffian row has {} entries, the system has {np} quasi-velocities", row.len()),
+                            detail: format!(
+                                "a Pfaffian row has {} entries, the system has {np} quasi-velocities",
+                                row.len()
+                            ),
                         });
                     }
                     rows.push(row.clone());
@@ -74,7 +77,9 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, Multi
     }
     let a = Mat::from_fn(rows.len(), np, |i, j| rows[i][j]);
     if generic_rank(&a) < a.rows {
-        return Err(MultibodyError::Constraint { detail: format!("the {} constraints are not independent", a.rows) });
+        return Err(MultibodyError::Constraint {
+            detail: format!("the {} constraints are not independent", a.rows),
+        });
     }
     Ok(a)
 }
@@ -91,7 +96,8 @@ fn dependent_columns(a: &Mat) -> Option<Vec<usize>> {
         if row == m {
             break;
         }
-        let (piv, val) = (row..m).map(|i| (i, num[(i, j)].abs())).fold((row, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        let (piv, val) =
+            (row..m).map(|i| (i, num[(i, j)].abs())).fold((row, 0.0), |b, x| if x.1 > b.1 { x } else { b });
         if val < 1e-9 {
             continue;
         }
@@ -139,7 +145,8 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
     let p_ind: Vec<Expr> = ind.iter().map(|&j| eq.p[j]).collect();
     let p_dep: Vec<Expr> = dep.iter().map(|&j| eq.p[j]).collect();
     let p_of_ind = s.mul_vec(&p_ind);
-    let pairs: Vec<(Expr, Expr)> = p_dep.iter().map(|&pd| (pd, p_of_ind[eq.p.iter().position(|x| *x == pd).unwrap_or(0)])).collect();
+    let pairs: Vec<(Expr, Expr)> =
+        p_dep.iter().map(|&pd| (pd, p_of_ind[eq.p.iter().position(|x| *x == pd).unwrap_or(0)])).collect();
     let v = Mat::from_matrix(&eq.v);
     let vs = v.mul(&s).map(|e| simplify(*e));
     let qdot = vs.mul_vec(&p_ind);

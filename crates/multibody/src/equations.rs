@@ -121,8 +121,8 @@ fn body_inertia(sys: &MultibodySystem, kin: &SystemKinematics, b: u32) -> BodyIn
             for col in 0..np {
                 let w: V3 = [jac.at(0, col), jac.at(1, col), jac.at(2, col)];
                 let wc = cross(&w, com);
-                for k in 0..3 {
-                    jhat.set(3 + k, col, simplify(jac.at(3 + k, col) + wc[k]));
+                for (k, wck) in wc.iter().enumerate() {
+                    jhat.set(3 + k, col, simplify(jac.at(3 + k, col) + *wck));
                 }
             }
             let m = body.mass;
@@ -143,7 +143,10 @@ fn body_inertia(sys: &MultibodySystem, kin: &SystemKinematics, b: u32) -> BodyIn
     }
 }
 
-pub(crate) fn equations_from(sys: &MultibodySystem, kin: &SystemKinematics) -> Result<Equations, MultibodyError> {
+pub(crate) fn equations_from(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+) -> Result<Equations, MultibodyError> {
     let (q, p) = (kin.q.clone(), kin.p.clone());
     let np = p.len();
     let vmat = kin.v_mat();
@@ -200,8 +203,13 @@ pub(crate) fn equations_from(sys: &MultibodySystem, kin: &SystemKinematics) -> R
     let pot = simplify(Expr::add_all(u_grav.into_iter().chain([sys.potential]).chain(strain)));
     let dissipation = Expr::add_all(diss);
     let grad: Vec<Expr> = q.iter().map(|qi| pot.diff(*qi)).collect();
-    let f: Vec<Expr> =
-        vmat.transpose().mul_vec(&grad).iter().zip(&p).map(|(g, pi)| simplify(*g + dissipation.diff(*pi))).collect();
+    let f: Vec<Expr> = vmat
+        .transpose()
+        .mul_vec(&grad)
+        .iter()
+        .zip(&p)
+        .map(|(g, pi)| simplify(*g + dissipation.diff(*pi)))
+        .collect();
     let q_forces = generalized_forces(sys, kin)?;
     let kinetic_energy = simplify(Expr::add_all(ke));
     Ok(Equations {
@@ -231,31 +239,59 @@ pub(crate) fn time_derivative(e: Expr, q: &[Expr], qdot: &[Expr]) -> Expr {
     Expr::add_all(q.iter().zip(qdot).map(|(qi, di)| e.diff(*qi) * *di))
 }
 
-fn generalized_forces(sys: &MultibodySystem, kin: &SystemKinematics) -> Result<Vec<Expr>, MultibodyError> {
+/// The seed's `GeneralizedForce`: one force as generalized forces in p coordinates
+/// (`Jₙᵀ · wrench` for a wrench at a node, with its velocity names replaced by the node's
+/// twist; the values themselves for joint actuator forces).
+///
+/// # Errors
+/// [`MultibodyError::UnknownNode`] or [`MultibodyError::UnknownJoint`].
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_multibody::{Force, SystemKinematics, generalized_force, models};
+/// let sys = models::steering_vehicle().unwrap();
+/// let kin = SystemKinematics::new(&sys).unwrap();
+/// let q = generalized_force(&sys, &kin, &Force::Joint { joint: 2, values: vec![Expr::symbol("T")] }).unwrap();
+/// assert_eq!(q[3], Expr::symbol("T"));
+/// ```
+pub fn generalized_force(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+    force: &Force,
+) -> Result<Vec<Expr>, MultibodyError> {
     let np = kin.p.len();
     let mut out = vec![Expr::zero(); np];
+    match force {
+        Force::Wrench { node, wrench, velocity_names } => {
+            let (_, jac) = kin.node_frame(sys, *node)?;
+            let tw: Vec<Expr> = jac.mul_vec(&kin.p).into_iter().map(simplify).collect();
+            let w: Vec<Expr> = match velocity_names {
+                Some(names) => {
+                    let pairs: Vec<(Expr, Expr)> = names.iter().copied().zip(tw.iter().copied()).collect();
+                    subs_all(wrench, &pairs)
+                }
+                None => wrench.to_vec(),
+            };
+            for (o, e) in out.iter_mut().zip(jac.transpose().mul_vec(&w)) {
+                *o = *o + e;
+            }
+        }
+        Force::Joint { joint, values } => {
+            let off = *kin.joint_offset.get(joint).ok_or(MultibodyError::UnknownJoint { joint: *joint })?;
+            for (i, v) in values.iter().enumerate().take(np.saturating_sub(off)) {
+                out[off + i] = out[off + i] + *v;
+            }
+        }
+    }
+    Ok(out.into_iter().map(simplify).collect())
+}
+
+fn generalized_forces(sys: &MultibodySystem, kin: &SystemKinematics) -> Result<Vec<Expr>, MultibodyError> {
+    let mut out = vec![Expr::zero(); kin.p.len()];
     for f in &sys.forces {
-        match f {
-            Force::Wrench { node, wrench, velocity_names } => {
-                let (_, jac) = kin.node_frame(sys, *node)?;
-                let tw: Vec<Expr> = jac.mul_vec(&kin.p).into_iter().map(simplify).collect();
-                let w: Vec<Expr> = match velocity_names {
-                    Some(names) => {
-                        let pairs: Vec<(Expr, Expr)> = names.iter().copied().zip(tw.iter().copied()).collect();
-                        subs_all(wrench, &pairs)
-                    }
-                    None => wrench.to_vec(),
-                };
-                for (o, e) in out.iter_mut().zip(jac.transpose().mul_vec(&w)) {
-                    *o = *o + e;
-                }
-            }
-            Force::Joint { joint, values } => {
-                let off = kin.joint_offset[joint];
-                for (i, v) in values.iter().enumerate() {
-                    out[off + i] = out[off + i] + *v;
-                }
-            }
+        for (o, e) in out.iter_mut().zip(generalized_force(sys, kin, f)?) {
+            *o = *o + e;
         }
     }
     Ok(out.into_iter().map(simplify).collect())

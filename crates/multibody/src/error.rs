@@ -39,7 +39,9 @@ pub enum MultibodyError {
     },
     /// A simple joint whose body twist leaves the span of its constant `H`, so it is not a
     /// simple joint: it must be written as a compound joint.
-    #[error("joint {joint}: simple joint {simple} moves outside the span of its H; write it as a compound joint")]
+    #[error(
+        "joint {joint}: simple joint {simple} moves outside the span of its H; write it as a compound joint"
+    )]
     NotSimple {
         /// Joint number.
         joint: u32,

@@ -34,7 +34,13 @@ impl Joint {
     /// let j = Joint::new(2, vec![1], h, vec![Expr::symbol("delta")], vec![Expr::symbol("wdel")]).unwrap();
     /// assert_eq!(j.dof(), 1);
     /// ```
-    pub fn new(number: u32, r: Vec<usize>, h: Matrix, q: Vec<Expr>, p: Vec<Expr>) -> Result<Joint, MultibodyError> {
+    pub fn new(
+        number: u32,
+        r: Vec<usize>,
+        h: Matrix,
+        q: Vec<Expr>,
+        p: Vec<Expr>,
+    ) -> Result<Joint, MultibodyError> {
         JointBuilder::new(number).r(r).h(h).q(q).p(p).build()
     }
 
@@ -123,7 +129,15 @@ impl JointBuilder {
     /// assert_eq!(j.kind(), "custom");
     /// ```
     pub fn new(number: u32) -> JointBuilder {
-        JointBuilder { number, kind: "custom".into(), r: None, blocks: Vec::new(), h: None, q: Vec::new(), p: Vec::new() }
+        JointBuilder {
+            number,
+            kind: "custom".into(),
+            r: None,
+            blocks: Vec::new(),
+            h: None,
+            q: Vec::new(),
+            p: Vec::new(),
+        }
     }
 
     /// The kind name recorded on the joint.
@@ -209,10 +223,16 @@ impl JointBuilder {
             return Err(dims(format!("r sums to {n} but H has {} columns", h.cols)));
         }
         if self.q.len() != n {
-            return Err(dims(format!("q has {} names but the joint has {n} degrees of freedom", self.q.len())));
+            return Err(dims(format!(
+                "q has {} names but the joint has {n} degrees of freedom",
+                self.q.len()
+            )));
         }
         if self.p.len() != n {
-            return Err(dims(format!("p has {} names but the joint has {n} degrees of freedom", self.p.len())));
+            return Err(dims(format!(
+                "p has {} names but the joint has {n} degrees of freedom",
+                self.p.len()
+            )));
         }
         check_names(&format!("joint {joint}"), &[&self.q, &self.p])?;
         let jt = Joint { number: joint, kind: self.kind, r, h, q: self.q, p: self.p };
@@ -221,7 +241,12 @@ impl JointBuilder {
             let block = jt.h.columns(w[0], w[1] - w[0]);
             let rank = generic_rank(&block);
             if rank != block.cols {
-                return Err(MultibodyError::JointMapRank { joint, simple: k + 1, rank, expected: block.cols });
+                return Err(MultibodyError::JointMapRank {
+                    joint,
+                    simple: k + 1,
+                    rank,
+                    expected: block.cols,
+                });
             }
         }
         Ok(jt)
@@ -232,7 +257,8 @@ impl JointBuilder {
 pub(crate) fn check_names(owner: &str, lists: &[&[Expr]]) -> Result<(), MultibodyError> {
     let mut seen = std::collections::BTreeSet::new();
     for e in lists.iter().flat_map(|l| l.iter()) {
-        let bad = |why: &str| MultibodyError::BadName { owner: owner.into(), name: e.to_string(), why: why.into() };
+        let bad =
+            |why: &str| MultibodyError::BadName { owner: owner.into(), name: e.to_string(), why: why.into() };
         let Some(name) = e.as_symbol() else { return Err(bad("not a plain symbol")) };
         if !seen.insert(name) {
             return Err(bad("used twice"));

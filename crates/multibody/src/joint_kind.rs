@@ -107,7 +107,12 @@ impl JointParams {
 
     /// The error for parameter `param` of kind `kind`.
     pub fn error(&self, kind: &str, param: &str, why: impl Into<String>) -> MultibodyError {
-        MultibodyError::JointParameter { joint: self.number, kind: kind.into(), param: param.into(), why: why.into() }
+        MultibodyError::JointParameter {
+            joint: self.number,
+            kind: kind.into(),
+            param: param.into(),
+            why: why.into(),
+        }
     }
 
     /// A vector parameter of length `len`.
@@ -127,7 +132,11 @@ impl JointParams {
     /// # Errors
     /// As [`JointParams::vector`] when present but malformed.
     pub fn vector_or(&self, kind: &str, name: &str, default: &[Expr]) -> Result<Vec<Expr>, MultibodyError> {
-        if self.values.contains_key(name) { self.vector(kind, name, default.len()) } else { Ok(default.to_vec()) }
+        if self.values.contains_key(name) {
+            self.vector(kind, name, default.len())
+        } else {
+            Ok(default.to_vec())
+        }
     }
 
     /// A scalar parameter.
@@ -174,7 +183,11 @@ impl JointParams {
     /// [`MultibodyError::JointParameter`] naming the first unexpected parameter.
     pub fn only(&self, kind: &str, allowed: &[&str]) -> Result<(), MultibodyError> {
         match self.values.keys().find(|k| !allowed.contains(&k.as_str())) {
-            Some(k) => Err(self.error(kind, k, format!("not a parameter of this kind (allowed: {})", allowed.join(", ")))),
+            Some(k) => Err(self.error(
+                kind,
+                k,
+                format!("not a parameter of this kind (allowed: {})", allowed.join(", ")),
+            )),
             None => Ok(()),
         }
     }

@@ -83,7 +83,11 @@ pub fn joint_kinematics(joint: &Joint) -> Result<JointKinematics, MultibodyError
     let mut h = Mat::zeros(6, 0);
     for (j, b) in blocks.iter().enumerate() {
         let after = xs[j + 1..].iter().fold(Transform::identity(), |acc, x| acc.compose(x));
-        let seen = if j + 1 == xs.len() { b.clone() } else { after.simplified().ad_inv_mat(b).map(|e| simplify(*e)) };
+        let seen = if j + 1 == xs.len() {
+            b.clone()
+        } else {
+            after.simplified().ad_inv_mat(b).map(|e| simplify(*e))
+        };
         h = h.hstack(&seen);
     }
     let x = xs.iter().fold(Transform::identity(), |acc, x| acc.compose(x)).simplified();
@@ -103,15 +107,16 @@ fn simple_joint(joint: u32, simple: usize, b: &Mat, q: &[Expr]) -> Result<(Trans
         }
     }
     let exps: Vec<Transform> = rot_idx.iter().map(|&j| twist_exp(&cols[j], q[j]).simplified()).collect();
-    let tail = |from: usize| exps[from..].iter().fold(Transform::identity(), |acc, e| acc.compose(e)).simplified();
+    let tail =
+        |from: usize| exps[from..].iter().fold(Transform::identity(), |acc, e| acc.compose(e)).simplified();
     let erot = tail(0);
     let x = Transform::translation(d).compose(&erot).simplified();
     // J(q): body twist columns.
     let mut jac = Mat::zeros(6, r);
-    for j in 0..r {
+    for (j, col) in cols.iter().enumerate() {
         let c: [Expr; 6] = match rot_idx.iter().position(|&k| k == j) {
-            Some(pos) => tail(pos + 1).ad_inv(&cols[j]),
-            None => erot.ad_inv(&cols[j]),
+            Some(pos) => tail(pos + 1).ad_inv(col),
+            None => erot.ad_inv(col),
         };
         for (i, e) in c.iter().enumerate() {
             jac.set(i, j, simplify(*e));

@@ -52,13 +52,15 @@ mod system_kinematics;
 
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
-pub use equations::{Equations, Model, create_model, create_model_sim};
+pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
 pub use joint::{Joint, JointBuilder};
-pub use joint_kind::{JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds};
+pub use joint_kind::{
+    JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds,
+};
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
-pub use model_file::{load_model, parse_model};
-pub use report::{EquationsReport, Emit};
+pub use model_file::{LoadedModel, load_model, parse_model};
+pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;
 pub use system::{Constraint, Force, MultibodySystem, SystemBuilder};
 pub use system_kinematics::SystemKinematics;
@@ -69,7 +71,7 @@ pub use inventory;
 /// The names most programs need.
 pub mod prelude {
     pub use crate::{
-        Body, Force, Joint, MultibodyError, MultibodySystem, SystemKinematics, create_model, create_model_sim,
-        load_model, parse_model,
+        Body, Force, Joint, MultibodyError, MultibodySystem, SystemKinematics, create_model,
+        create_model_sim, load_model, parse_model,
     };
 }

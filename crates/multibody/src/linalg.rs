@@ -71,7 +71,9 @@ impl Mat {
 
     pub fn mul(&self, o: &Mat) -> Mat {
         assert_eq!(self.cols, o.rows, "internal shape mismatch in Mat::mul");
-        Mat::from_fn(self.rows, o.cols, |i, j| Expr::add_all((0..self.cols).map(|k| self.at(i, k) * o.at(k, j))))
+        Mat::from_fn(self.rows, o.cols, |i, j| {
+            Expr::add_all((0..self.cols).map(|k| self.at(i, k) * o.at(k, j)))
+        })
     }
 
     pub fn mul_vec(&self, v: &[Expr]) -> Vec<Expr> {
@@ -81,7 +83,11 @@ impl Mat {
 
     pub fn add(&self, o: &Mat) -> Mat {
         assert_eq!((self.rows, self.cols), (o.rows, o.cols), "internal shape mismatch in Mat::add");
-        Mat { rows: self.rows, cols: self.cols, data: self.data.iter().zip(&o.data).map(|(a, b)| *a + *b).collect() }
+        Mat {
+            rows: self.rows,
+            cols: self.cols,
+            data: self.data.iter().zip(&o.data).map(|(a, b)| *a + *b).collect(),
+        }
     }
 
     pub fn map(&self, f: impl FnMut(&Expr) -> Expr) -> Mat {
@@ -96,7 +102,9 @@ impl Mat {
     /// `[self, o]`.
     pub fn hstack(&self, o: &Mat) -> Mat {
         assert_eq!(self.rows, o.rows, "internal shape mismatch in Mat::hstack");
-        Mat::from_fn(self.rows, self.cols + o.cols, |i, j| if j < self.cols { self.at(i, j) } else { o.at(i, j - self.cols) })
+        Mat::from_fn(self.rows, self.cols + o.cols, |i, j| {
+            if j < self.cols { self.at(i, j) } else { o.at(i, j - self.cols) }
+        })
     }
 
     /// Block diagonal of square or rectangular blocks.
@@ -119,7 +127,9 @@ impl Mat {
     /// Numeric value at a point, `None` when some entry does not evaluate to a finite number.
     pub fn eval(&self, point: &rustc_hash::FxHashMap<Expr, f64>) -> Option<nalgebra::DMatrix<f64>> {
         let vals = poincare_cas::eval_all(&self.data, point).ok()?;
-        vals.iter().all(|v| v.is_finite()).then(|| nalgebra::DMatrix::from_row_slice(self.rows, self.cols, &vals))
+        vals.iter()
+            .all(|v| v.is_finite())
+            .then(|| nalgebra::DMatrix::from_row_slice(self.rows, self.cols, &vals))
     }
 
     /// The inverse of a square matrix whose determinant does not vanish identically, computed
@@ -158,13 +168,13 @@ impl Mat {
             let mut k = 0;
             while k < rows.len() {
                 let i = rows[k];
-                for j in 0..n {
-                    if !col_seen[j] && !self.at(i, j).is_zero() {
-                        col_seen[j] = true;
+                for (j, cs) in col_seen.iter_mut().enumerate() {
+                    if !*cs && !self.at(i, j).is_zero() {
+                        *cs = true;
                         cols.push(j);
-                        for i2 in 0..n {
-                            if !row_seen[i2] && !self.at(i2, j).is_zero() {
-                                row_seen[i2] = true;
+                        for (i2, rs) in row_seen.iter_mut().enumerate() {
+                            if !*rs && !self.at(i2, j).is_zero() {
+                                *rs = true;
                                 rows.push(i2);
                             }
                         }
@@ -205,7 +215,9 @@ impl Mat {
 
     fn minor(&self, r: usize, c: usize) -> Mat {
         let n = self.rows;
-        Mat::from_fn(n - 1, n - 1, |i, j| self.at(if i < r { i } else { i + 1 }, if j < c { j } else { j + 1 }))
+        Mat::from_fn(n - 1, n - 1, |i, j| {
+            self.at(if i < r { i } else { i + 1 }, if j < c { j } else { j + 1 })
+        })
     }
 
     /// Determinant by cofactor expansion along the sparsest row (joint blocks have n ≤ 6).
@@ -216,7 +228,8 @@ impl Mat {
             1 => self.at(0, 0),
             2 => self.at(0, 0) * self.at(1, 1) - self.at(0, 1) * self.at(1, 0),
             _ => {
-                let row = (0..n).max_by_key(|&i| (0..n).filter(|&j| self.at(i, j).is_zero()).count()).unwrap_or(0);
+                let row =
+                    (0..n).max_by_key(|&i| (0..n).filter(|&j| self.at(i, j).is_zero()).count()).unwrap_or(0);
                 Expr::add_all((0..n).filter(|&j| !self.at(row, j).is_zero()).map(|j| {
                     let t = self.at(row, j) * self.minor(row, j).det();
                     if (row + j) % 2 == 0 { t } else { -t }
@@ -257,7 +270,9 @@ pub(crate) fn skew(w: &V3) -> M3 {
 }
 
 pub(crate) fn m3_mul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j]))
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
+    })
 }
 
 pub(crate) fn m3_vec(a: &M3, v: &V3) -> V3 {

@@ -118,7 +118,8 @@ impl EquationsReport {
                 .unwrap_or_else(|_| e.to_string())
         };
         let mat = |m: &[Vec<String>]| -> String {
-            let body: Vec<String> = m.iter().map(|r| r.iter().map(|e| tex(e)).collect::<Vec<_>>().join(" & ")).collect();
+            let body: Vec<String> =
+                m.iter().map(|r| r.iter().map(|e| tex(e)).collect::<Vec<_>>().join(" & ")).collect();
             format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "))
         };
         let col = |v: &[String]| mat(&v.iter().map(|e| vec![e.clone()]).collect::<Vec<_>>());

@@ -62,7 +62,7 @@ fn sin_arg(e: Expr) -> Option<Expr> {
 /// are reproducible.
 pub(crate) fn random_points(exprs: &[Expr], count: usize) -> Vec<FxHashMap<Expr, f64>> {
     let syms = poincare_cas::free_symbols_all(exprs);
-    let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_0f_d1ce);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0x5eed_d1ce);
     (0..count).map(|_| syms.iter().map(|s| (*s, rng.random_range(0.3..1.3))).collect()).collect()
 }
 

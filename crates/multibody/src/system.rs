@@ -8,8 +8,8 @@ use poincare_cas::Expr;
 
 use crate::body::{Body, Outboard};
 use crate::error::MultibodyError;
-use crate::joint::check_names;
 use crate::joint::Joint;
+use crate::joint::check_names;
 use crate::linalg::{M3, Mat};
 
 /// A generalized force.
@@ -139,7 +139,11 @@ impl MultibodySystem {
         self.coordinates(|j| j.p(), |b| b.deformation().1)
     }
 
-    fn coordinates<'a>(&'a self, fj: impl Fn(&'a Joint) -> &'a [Expr], fb: impl Fn(&'a Body) -> &'a [Expr]) -> Vec<Expr> {
+    fn coordinates<'a>(
+        &'a self,
+        fj: impl Fn(&'a Joint) -> &'a [Expr],
+        fb: impl Fn(&'a Body) -> &'a [Expr],
+    ) -> Vec<Expr> {
         let mut out = Vec::new();
         for b in &self.order {
             let (j, _) = self.parent[b];
@@ -210,7 +214,12 @@ impl SystemBuilder {
 
     /// Places a joint on the base at `location` (default: at the base origin, base axes).
     pub fn base_joint_location(mut self, joint: u32, location: [Expr; 3], orientation: Option<M3>) -> Self {
-        self.base_outboard.push(Outboard { number: joint, loc: Mat::column(&location), rot: Mat::zeros(3, 1), orientation });
+        self.base_outboard.push(Outboard {
+            number: joint,
+            loc: Mat::column(&location),
+            rot: Mat::zeros(3, 1),
+            orientation,
+        });
         self
     }
 
@@ -248,14 +257,20 @@ impl SystemBuilder {
         for j in self.joints {
             let n = j.number;
             if joints.insert(n, j).is_some() {
-                return Err(MultibodyError::JointDimensions { joint: n, detail: "joint number defined twice".into() });
+                return Err(MultibodyError::JointDimensions {
+                    joint: n,
+                    detail: "joint number defined twice".into(),
+                });
             }
         }
         let mut bodies = BTreeMap::new();
         for b in self.bodies {
             let n = b.number;
             if n == 0 {
-                return Err(MultibodyError::BodyData { body: 0, detail: "body 0 is the base and cannot be defined".into() });
+                return Err(MultibodyError::BodyData {
+                    body: 0,
+                    detail: "body 0 is the base and cannot be defined".into(),
+                });
             }
             if bodies.insert(n, b).is_some() {
                 return Err(MultibodyError::BodyData { body: n, detail: "body number defined twice".into() });
@@ -362,7 +377,10 @@ fn check_forces(sys: &MultibodySystem) -> Result<(), MultibodyError> {
             Force::Wrench { node, velocity_names, .. } => {
                 let (body, _) = sys.find_node(*node)?;
                 if body.is_none() {
-                    return Err(MultibodyError::Force { index, detail: format!("node {node} is on the base, which does not move") });
+                    return Err(MultibodyError::Force {
+                        index,
+                        detail: format!("node {node} is on the base, which does not move"),
+                    });
                 }
                 if let Some(names) = velocity_names {
                     check_names(&format!("force {index}"), &[names])?;
@@ -371,12 +389,19 @@ fn check_forces(sys: &MultibodySystem) -> Result<(), MultibodyError> {
             Force::Joint { joint, values } => {
                 let j = sys.joints.get(joint).ok_or(MultibodyError::UnknownJoint { joint: *joint })?;
                 if !sys.parent.values().any(|(jj, _)| jj == joint) {
-                    return Err(MultibodyError::Force { index, detail: format!("joint {joint} is not in the tree") });
+                    return Err(MultibodyError::Force {
+                        index,
+                        detail: format!("joint {joint} is not in the tree"),
+                    });
                 }
                 if values.len() != j.dof() {
                     return Err(MultibodyError::Force {
                         index,
-                        detail: format!("joint {joint} has {} quasi-velocities but {} forces are given", j.dof(), values.len()),
+                        detail: format!(
+                            "joint {joint} has {} quasi-velocities but {} forces are given",
+                            j.dof(),
+                            values.len()
+                        ),
                     });
                 }
             }

@@ -88,7 +88,8 @@ impl SystemKinematics {
                 (Transform::identity(), Mat::zeros(6, np), (l, Mat::zeros(6, np)))
             } else {
                 let pb = &sys.bodies[&parent];
-                let o = pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
+                let o =
+                    pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
                 (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np))
             };
             let (l, l_rate) = place;
@@ -185,9 +186,28 @@ impl SystemKinematics {
         Some(m3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify))
     }
 
+    /// The 3×n Jacobian in p of the base-frame velocity of the point `point` (body
+    /// coordinates) of `body`: velocity = J p.
+    pub fn point_jacobian(&self, body: u32, point: [Expr; 3]) -> Option<Matrix> {
+        let g = self.frames.get(&body)?;
+        let jac = &self.jac[&body];
+        let cols: Vec<[Expr; 3]> = (0..jac.cols)
+            .map(|c| {
+                let (w, v) =
+                    ([jac.at(0, c), jac.at(1, c), jac.at(2, c)], [jac.at(3, c), jac.at(4, c), jac.at(5, c)]);
+                m3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify)
+            })
+            .collect();
+        Some(Matrix::from_fn(3, jac.cols, |r, c| cols[c][r]))
+    }
+
     /// The frame of terminal node (or outboard joint) `node` in the base frame and the 6×n
     /// Jacobian of its twist (node frame) in p.
-    pub(crate) fn node_frame(&self, sys: &MultibodySystem, node: u32) -> Result<(Transform, Mat), MultibodyError> {
+    pub(crate) fn node_frame(
+        &self,
+        sys: &MultibodySystem,
+        node: u32,
+    ) -> Result<(Transform, Mat), MultibodyError> {
         let (body, o) = sys.find_node(node)?;
         let np = self.p.len();
         let Some(b) = body else {

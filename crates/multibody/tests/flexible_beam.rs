@@ -74,10 +74,15 @@ impl Beam {
         std::array::from_fn(|i| {
             let inertia: f64 = (0..3).map(|j| m[i][j] * qdd[j]).sum();
             let mdot: f64 = (0..3).map(|j| (0..3).map(|k| dm[k][i][j] * qd[k]).sum::<f64>() * qd[j]).sum();
-            let quad: f64 = (0..3).map(|j| (0..3).map(|l| dm[i][j][l] * qd[j] * qd[l]).sum::<f64>()).sum::<f64>() / 2.0;
+            let quad: f64 =
+                (0..3).map(|j| (0..3).map(|l| dm[i][j][l] * qd[j] * qd[l]).sum::<f64>()).sum::<f64>() / 2.0;
             // U = ∫ρ g y ds (gravity −g along the base y axis).
             let grav = self.integrate(|s| rho * self.g * self.r_and_jac(q, s).1[1][i]);
-            let elastic = if i == 0 { 0.0 } else { (0..2).map(|j| k[i - 1][j] * (q[1 + j] + self.beta * qd[1 + j])).sum() };
+            let elastic = if i == 0 {
+                0.0
+            } else {
+                (0..2).map(|j| k[i - 1][j] * (q[1 + j] + self.beta * qd[1 + j])).sum()
+            };
             inertia + mdot - quad + grav + elastic
         })
     }
@@ -89,10 +94,16 @@ fn beam_equations_match_lagrange() {
     let eq = create_model_sim(&sys).unwrap();
     assert_eq!(eq.q.len(), 3);
     let beam = Beam { l: 1.3, m: 2.1, ei: 40.0, beta: 0.05, g: 9.81 };
-    let states = [([0.3, 0.02, -0.01], [0.7, -0.3, 0.5], [0.2, 1.1, -0.4]), ([-1.1, -0.05, 0.03], [-0.4, 0.9, 0.1], [0.5, -0.2, 0.8])];
+    let states = [
+        ([0.3, 0.02, -0.01], [0.7, -0.3, 0.5], [0.2, 1.1, -0.4]),
+        ([-1.1, -0.05, 0.03], [-0.4, 0.9, 0.1], [0.5, -0.2, 0.8]),
+    ];
     for (q, qd, qdd) in states {
         let mut pt: FxHashMap<Expr, f64> =
-            [("L", beam.l), ("m", beam.m), ("EI", beam.ei), ("beta", beam.beta), ("g", beam.g)].iter().map(|(n, v)| (Expr::symbol(n), *v)).collect();
+            [("L", beam.l), ("m", beam.m), ("EI", beam.ei), ("beta", beam.beta), ("g", beam.g)]
+                .iter()
+                .map(|(n, v)| (Expr::symbol(n), *v))
+                .collect();
         for (i, n) in ["th", "x1", "x2"].iter().enumerate() {
             pt.insert(Expr::symbol(n), q[i]);
         }
@@ -124,7 +135,10 @@ fn beam_tip_position_is_affine_in_the_modes() {
     let sys = models::flexible_beam().unwrap();
     let kin = poincare_multibody::SystemKinematics::new(&sys).unwrap();
     let tip = kin.node_position(&sys, 2).unwrap();
-    let pt: FxHashMap<Expr, f64> = [("L", 1.5), ("th", 0.4), ("x1", 0.1), ("x2", -0.03)].iter().map(|(n, v)| (Expr::symbol(n), *v)).collect();
+    let pt: FxHashMap<Expr, f64> = [("L", 1.5), ("th", 0.4), ("x1", 0.1), ("x2", -0.03)]
+        .iter()
+        .map(|(n, v)| (Expr::symbol(n), *v))
+        .collect();
     let got = eval_all(&tip, &pt).unwrap();
     let (c, s, w) = (0.4f64.cos(), 0.4f64.sin(), 0.1 - 0.03);
     approx::assert_relative_eq!(got[0], c * 1.5 - s * w, max_relative = 1e-12);

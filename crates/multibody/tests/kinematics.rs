@@ -2,7 +2,9 @@
 //! against finite differences of velocities.
 
 use poincare_cas::{Expr, eval_all};
-use poincare_multibody::{Joint, JointParams, SystemKinematics, joint_kind, joint_kinematics, models, simplify};
+use poincare_multibody::{
+    Joint, JointParams, SystemKinematics, joint_kind, joint_kinematics, models, simplify,
+};
 use rustc_hash::FxHashMap;
 
 fn sym(s: &str) -> Expr {
@@ -15,7 +17,8 @@ fn point(vals: &[(&str, f64)]) -> FxHashMap<Expr, f64> {
 
 #[test]
 fn universal_joint_h_follows_the_compound_formula() {
-    let j = joint_kind("universal", 1).unwrap().build(&JointParams::new(1, &["a", "b"], &["wa", "wb"])).unwrap();
+    let j =
+        joint_kind("universal", 1).unwrap().build(&JointParams::new(1, &["a", "b"], &["wa", "wb"])).unwrap();
     let k = joint_kinematics(&j).unwrap();
     let h = k.h();
     let b = sym("b");
@@ -48,10 +51,21 @@ fn spherical_v_is_the_inverse_euler_rate_matrix() {
 
 #[test]
 fn planar_joint_reproduces_the_vehicle_v() {
-    let j = joint_kind("planar", 1).unwrap().build(&JointParams::new(1, &["theta", "x", "y"], &["wth", "vx", "vy"])).unwrap();
+    let j = joint_kind("planar", 1)
+        .unwrap()
+        .build(&JointParams::new(1, &["theta", "x", "y"], &["wth", "vx", "vy"]))
+        .unwrap();
     let v = joint_kinematics(&j).unwrap().v();
     let (z, o, th) = (Expr::zero(), Expr::one(), sym("theta"));
-    assert_eq!(v, poincare_cas::Matrix::from_rows(vec![vec![o, z, z], vec![z, th.cos(), -th.sin()], vec![z, th.sin(), th.cos()]]).unwrap());
+    assert_eq!(
+        v,
+        poincare_cas::Matrix::from_rows(vec![
+            vec![o, z, z],
+            vec![z, th.cos(), -th.sin()],
+            vec![z, th.sin(), th.cos()]
+        ])
+        .unwrap()
+    );
 }
 
 #[test]
@@ -67,6 +81,13 @@ fn tip_velocity_is_the_derivative_of_the_tip_position() {
         pt.insert(sym(&format!("w{}", i + 1)), *r);
     }
     let v = eval_all(&vel, &pt).unwrap();
+    // The point Jacobian times p is the same velocity.
+    let jac = kin.point_jacobian(3, [Expr::zero(), Expr::zero(), -l3]).unwrap();
+    let jv = eval_all(jac.as_slice(), &pt).unwrap();
+    for k in 0..3 {
+        let s: f64 = (0..3).map(|c| jv[3 * k + c] * rates[c]).sum();
+        approx::assert_relative_eq!(s, v[k], max_relative = 1e-12, epsilon = 1e-14);
+    }
     let h = 1e-6;
     let shifted = |sign: f64| {
         let mut p2 = pt.clone();

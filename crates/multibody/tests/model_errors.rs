@@ -35,7 +35,10 @@ chains = [[[1, 1], [2, 2]]]
 "#;
 
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).map(|i| i + 1).unwrap_or_else(|| panic!("`{needle}` not in text"))
+    text.lines()
+        .position(|l| l.contains(needle))
+        .map(|i| i + 1)
+        .unwrap_or_else(|| panic!("`{needle}` not in text"))
 }
 
 fn err(text: &str) -> MultibodyError {
@@ -90,7 +93,10 @@ fn h_of_the_wrong_shape_or_rank() {
     assert_eq!(e.innermost(), &MultibodyError::JointMapRows { joint: 2, rows: 5 });
     assert_eq!(e.line(), Some(line_of(&text, "number = 2") - 1));
     let text = GOOD
-        .replace("H = [[0], [1], [0], [0], [0], [0]]", "H = [[0, 0], [1, \"2*k/k\"], [0, 0], [0, 0], [0, 0], [0, 0]]")
+        .replace(
+            "H = [[0], [1], [0], [0], [0], [0]]",
+            "H = [[0, 0], [1, \"2*k/k\"], [0, 0], [0, 0], [0, 0], [0, 0]]",
+        )
         .replace("q = [\"b\"]", "q = [\"b\", \"c\"]")
         .replace("p = [\"wb\"]", "p = [\"wb\", \"wc\"]");
     let e = err(&text);
@@ -109,7 +115,10 @@ fn r_q_p_lengths_that_disagree() {
 
 #[test]
 fn non_symmetric_inertia() {
-    let text = GOOD.replace("inertia = [\"I1\", \"I1\", \"J1\"]", "inertia = [[\"I1\", \"c\", 0], [0, \"I1\", 0], [0, 0, \"J1\"]]");
+    let text = GOOD.replace(
+        "inertia = [\"I1\", \"I1\", \"J1\"]",
+        "inertia = [[\"I1\", \"c\", 0], [0, \"I1\", 0], [0, 0, \"J1\"]]",
+    );
     let e = err(&text);
     assert_eq!(e.innermost(), &MultibodyError::NotSymmetric { body: 1, what: "inertia", i: 0, j: 1 });
     assert_eq!(e.line(), Some(line_of(&text, "mass = \"m1\"") - 2));

@@ -7,7 +7,9 @@ mod common;
 use common::{NumSystem, ev_m, ev_v, random_state};
 use nalgebra::DVector;
 use poincare_cas::Expr;
-use poincare_multibody::{Body, Equations, Joint, JointParams, MultibodySystem, create_model_sim, joint_kind, models};
+use poincare_multibody::{
+    Body, Equations, Joint, JointParams, MultibodySystem, create_model_sim, joint_kind, models,
+};
 
 /// Every expression whose symbols need values: the equations and the raw body and joint data.
 fn all_exprs(sys: &MultibodySystem, eq: &Equations) -> Vec<Expr> {
@@ -44,8 +46,11 @@ fn check(sys: &MultibodySystem, seeds: u64) {
         // The user potential (torsion bars) is not part of Newton–Euler: its force is
         // Vᵀ ∇U with V from the numeric side (q' = V p is linear in p).
         let n = q.len();
-        let grad = DVector::from_iterator(n, sys.q().iter().map(|qi| common::ev(sys.potential().diff(*qi), &pt)));
-        let v_num = nalgebra::DMatrix::from_fn(n, n, |i, k| num.qdot(&q, &DVector::from_fn(n, |r, _| if r == k { 1.0 } else { 0.0 }))[i]);
+        let grad =
+            DVector::from_iterator(n, sys.q().iter().map(|qi| common::ev(sys.potential().diff(*qi), &pt)));
+        let v_num = nalgebra::DMatrix::from_fn(n, n, |i, k| {
+            num.qdot(&q, &DVector::from_fn(n, |r, _| if r == k { 1.0 } else { 0.0 }))[i]
+        });
         let f_user = v_num.transpose() * grad;
         let m = ev_m(&eq.m, &pt);
         let m_ref = num.crba(&q);
@@ -85,14 +90,29 @@ fn e(s: &str) -> Expr {
 /// A tree exercising every built-in kind with offsets, orientations and full inertias.
 fn zoo() -> MultibodySystem {
     let build = |kind: &str, p: JointParams| joint_kind(kind, p.number).unwrap().build(&p).unwrap();
-    let free = build("free", JointParams::new(1, &["a1", "a2", "a3", "x", "y", "z"], &["w1", "w2", "w3", "u1", "u2", "u3"]).with_word("sequence", "zyx"));
+    let free = build(
+        "free",
+        JointParams::new(1, &["a1", "a2", "a3", "x", "y", "z"], &["w1", "w2", "w3", "u1", "u2", "u3"])
+            .with_word("sequence", "zyx"),
+    );
     let sph = build("spherical", JointParams::new(2, &["b1", "b2", "b3"], &["o1", "o2", "o3"]));
     let cyl = build(
         "cylindrical",
-        JointParams::new(3, &["c1", "c2"], &["r1", "r2"]).with_vector("axis", &[e("1/sqrt(2)"), e("1/sqrt(2)"), e("0")]),
+        JointParams::new(3, &["c1", "c2"], &["r1", "r2"])
+            .with_vector("axis", &[e("1/sqrt(2)"), e("1/sqrt(2)"), e("0")]),
     );
-    let screw = Joint::new(4, vec![1], poincare_cas::Matrix::column(&[e("0"), e("0"), e("1"), e("0"), e("0"), e("h")]), vec![e("d1")], vec![e("s1")]).unwrap();
-    let uni = build("universal", JointParams::new(5, &["e1", "e2"], &["t1", "t2"]).with_vector("axis1", &[e("0"), e("0"), e("1")]));
+    let screw = Joint::new(
+        4,
+        vec![1],
+        poincare_cas::Matrix::column(&[e("0"), e("0"), e("1"), e("0"), e("0"), e("h")]),
+        vec![e("d1")],
+        vec![e("s1")],
+    )
+    .unwrap();
+    let uni = build(
+        "universal",
+        JointParams::new(5, &["e1", "e2"], &["t1", "t2"]).with_vector("axis1", &[e("0"), e("0"), e("1")]),
+    );
     let inertia = |k: u32| -> [[Expr; 3]; 3] {
         let s = |n: &str| Expr::symbol(&format!("{n}{k}"));
         [[s("A"), s("D"), Expr::zero()], [s("D"), s("B"), s("F")], [Expr::zero(), s("F"), s("C")]]
@@ -107,8 +127,20 @@ fn zoo() -> MultibodySystem {
         .outboard(3, [e("-0.4"), e("0.1"), e("0.2")])
         .build()
         .unwrap();
-    let b2 = Body::rigid(2).mass(e("m2")).com(com(2)).inertia(inertia(2)).outboard(5, [e("0"), e("0"), e("-l2")]).build().unwrap();
-    let b3 = Body::rigid(3).mass(e("m3")).com(com(3)).inertia(inertia(3)).outboard(4, [e("0.2"), e("0"), e("0")]).build().unwrap();
+    let b2 = Body::rigid(2)
+        .mass(e("m2"))
+        .com(com(2))
+        .inertia(inertia(2))
+        .outboard(5, [e("0"), e("0"), e("-l2")])
+        .build()
+        .unwrap();
+    let b3 = Body::rigid(3)
+        .mass(e("m3"))
+        .com(com(3))
+        .inertia(inertia(3))
+        .outboard(4, [e("0.2"), e("0"), e("0")])
+        .build()
+        .unwrap();
     let b4 = Body::rigid(4).mass(e("m4")).com(com(4)).inertia(inertia(4)).build().unwrap();
     let b5 = Body::rigid(5).mass(e("m5")).com(com(5)).inertia(inertia(5)).build().unwrap();
     MultibodySystem::builder()

@@ -11,7 +11,10 @@ fn sym(s: &str) -> Expr {
     Expr::symbol(s)
 }
 
-fn reduced(eq: &Equations) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>, Vec<Expr>, Vec<Expr>) {
+/// V, M (as rows), C p and F with m2 = 0, s = 0, simplified.
+type Reduced = (Vec<Vec<Expr>>, Vec<Vec<Expr>>, Vec<Expr>, Vec<Expr>);
+
+fn reduced(eq: &Equations) -> Reduced {
     let pairs = [(sym("m2"), Expr::zero()), (sym("s"), Expr::zero())];
     let mat = |m: &poincare_cas::Matrix| -> Vec<Vec<Expr>> {
         (0..m.rows()).map(|i| (0..m.cols()).map(|j| simplify(m[(i, j)].subs(&pairs))).collect()).collect()
@@ -27,9 +30,20 @@ fn seed_matrices_exactly() {
     assert_eq!(eq.p, vec![sym("wth"), sym("vx"), sym("vy"), sym("wdel")]);
     let (v, m, cp, f) = reduced(&eq);
     let (z, o, th) = (Expr::zero(), Expr::one(), sym("theta"));
-    assert_eq!(v, vec![vec![o, z, z, z], vec![z, th.cos(), -th.sin(), z], vec![z, th.sin(), th.cos(), z], vec![z, z, z, o]]);
+    assert_eq!(
+        v,
+        vec![
+            vec![o, z, z, z],
+            vec![z, th.cos(), -th.sin(), z],
+            vec![z, th.sin(), th.cos(), z],
+            vec![z, z, z, o]
+        ]
+    );
     let (izz, jzz, m1) = (sym("Izz"), sym("Jzz"), sym("m1"));
-    assert_eq!(m, vec![vec![izz + jzz, z, z, izz], vec![z, m1, z, z], vec![z, z, m1, z], vec![izz, z, z, izz]]);
+    assert_eq!(
+        m,
+        vec![vec![izz + jzz, z, z, izz], vec![z, m1, z, z], vec![z, z, m1, z], vec![izz, z, z, izz]]
+    );
     // V is already exact in general (V does not depend on s or m2).
     assert_eq!(eq.v_blocks.len(), 2);
     assert_eq!(eq.v_blocks[1][(0, 0)], o);

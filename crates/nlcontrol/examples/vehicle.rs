@@ -6,7 +6,9 @@
 
 use poincare_cas::Expr;
 use poincare_nlcontrol::models::vehicle;
-use poincare_nlcontrol::{DesignOptions, Generic, NlError, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of};
+use poincare_nlcontrol::{
+    DesignOptions, Generic, NlError, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of,
+};
 
 fn main() -> Result<(), NlError> {
     let sys = vehicle::system(true)?;
@@ -25,7 +27,15 @@ fn main() -> Result<(), NlError> {
     }
     println!("linearization:\n{}", lz.linear);
     let (a, k, m1, izz, vd) = (1.3, 4.0e4, 1200.0, 0.8, 20.0);
-    let vals = [(s("a"), a), (s("b"), a), (s("m1"), m1), (s("Izz"), izz), (s("Jzz"), 1500.0), (s("kappa"), k), (s("Vd"), vd)];
+    let vals = [
+        (s("a"), a),
+        (s("b"), a),
+        (s("m1"), m1),
+        (s("Izz"), izz),
+        (s("Jzz"), 1500.0),
+        (s("kappa"), k),
+        (s("Vd"), vd),
+    ];
     let lin = eval_rows(&rows_of(&lz.linear), &point_map(&vals))?;
     println!("eigenvalues for a = b = {a}: {:?}", eigenvalues(&lin));
     println!("expected: {}, ±{}", -2.0 * k / (m1 * vd), (a * k / izz).sqrt());

@@ -2,11 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::NlError;
 use crate::design::{
     DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
     StateLinearization, ZeroDynamics,
 };
+use crate::error::NlError;
 use crate::linear::LinearModel;
 use crate::relative_degree::{Decoupling, RelativeDegrees, Structure};
 

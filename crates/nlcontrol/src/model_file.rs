@@ -72,7 +72,8 @@ impl SystemFile {
     /// assert_eq!(file.system().unwrap().n(), 1);
     /// ```
     pub fn from_toml(text: &str) -> Result<SystemFile, NlError> {
-        toml::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string().trim().replace('\n', " ") })
+        toml::from_str(text)
+            .map_err(|e| NlError::ModelFile { detail: e.to_string().trim().replace('\n', " ") })
     }
 
     /// Builds and validates the system.
@@ -119,13 +120,19 @@ impl SystemFile {
         let mut point = Vec::new();
         for (k, v) in &self.point {
             if !self.states.contains(k) {
-                return Err(NlError::UnknownSymbol { symbol: k.clone(), location: "point (not a state)".into() });
+                return Err(NlError::UnknownSymbol {
+                    symbol: k.clone(),
+                    location: "point (not a state)".into(),
+                });
             }
             point.push((Expr::symbol(k), parse_at(v, &format!("point.{k}"))?));
         }
         for e in &self.eta {
             if !self.states.contains(e) {
-                return Err(NlError::UnknownSymbol { symbol: e.clone(), location: "eta (not a state)".into() });
+                return Err(NlError::UnknownSymbol {
+                    symbol: e.clone(),
+                    location: "eta (not a state)".into(),
+                });
             }
         }
         Ok(DesignOptions { order, point, eta: self.eta.iter().map(|s| Expr::symbol(s)).collect() })

@@ -108,7 +108,8 @@ impl System {
         let mut rows = Vec::new();
         let mut c = Vec::new();
         for (i, d) in rd.degrees.iter().enumerate() {
-            let ri = d.ok_or_else(|| NlError::NoRelativeDegree { output: self.y()[i].clone(), bound: self.n() })?;
+            let ri =
+                d.ok_or_else(|| NlError::NoRelativeDegree { output: self.y()[i].clone(), bound: self.n() })?;
             let phi = self.lie_derivative(self.h()[i], ri - 1);
             rows.push(self.lg_row(phi));
             c.push(self.lie_derivative(phi, 1));

@@ -39,7 +39,9 @@ pub fn mat_vec(m: &[Vec<Expr>], v: &[Expr]) -> Vec<Expr> {
 /// Matrix product `a b` (`a` is `r × k`, `b` is `k × c`).
 pub fn mat_mul(a: &[Vec<Expr>], b: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
     let c = b.first().map_or(0, Vec::len);
-    a.iter().map(|row| (0..c).map(|j| Expr::add_all(row.iter().zip(b).map(|(&x, br)| x * br[j]))).collect()).collect()
+    a.iter()
+        .map(|row| (0..c).map(|j| Expr::add_all(row.iter().zip(b).map(|(&x, br)| x * br[j]))).collect())
+        .collect()
 }
 
 /// The transpose of an `r × c` row list.
@@ -65,9 +67,10 @@ pub fn inverse(m: &[Vec<Expr>], zt: &dyn ZeroTest) -> Result<Vec<Vec<Expr>>, NlE
         })
         .collect();
     for c in 0..n {
-        let p = (c..n)
-            .find(|&i| !zt.is_zero(a[i][c]))
-            .ok_or_else(|| NlError::Numeric { op: "symbolic inverse".into(), detail: "matrix is singular".into() })?;
+        let p = (c..n).find(|&i| !zt.is_zero(a[i][c])).ok_or_else(|| NlError::Numeric {
+            op: "symbolic inverse".into(),
+            detail: "matrix is singular".into(),
+        })?;
         a.swap(c, p);
         let inv = Expr::one().try_div(a[c][c])?;
         a[c] = a[c].iter().map(|&e| e * inv).collect();

@@ -159,7 +159,9 @@ impl SystemBuilder {
         }
         let (f, g) = match (self.f, self.full_f, self.g) {
             (Some(_), Some(_), _) => {
-                return Err(NlError::Incomplete { what: "give either f with g, or the full f(x, u), not both".into() });
+                return Err(NlError::Incomplete {
+                    what: "give either f with g, or the full f(x, u), not both".into(),
+                });
             }
             (None, Some(full), None) => {
                 dim("f(x, u)", n, full.len())?;

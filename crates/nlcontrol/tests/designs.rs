@@ -3,8 +3,9 @@
 
 use poincare_cas::{Expr, Matrix, eval_all};
 use poincare_nlcontrol::{
-    Analysis, DesignOptions, Generic, NlError, PseudoInverse, ZeroTest, apply_design, design_names, dynamic_extension,
-    hirschorn, io_linearize, make_system, normal_coordinates, rows_of, singh, state_linearize,
+    Analysis, DesignOptions, Generic, NlError, PseudoInverse, ZeroTest, apply_design, design_names,
+    dynamic_extension, hirschorn, io_linearize, make_system, normal_coordinates, rows_of, singh,
+    state_linearize,
 };
 use rustc_hash::FxHashMap;
 
@@ -29,7 +30,10 @@ fn singh_row_reduces_and_differentiates_further() {
     assert_eq!(res.z, vec![y1d1, y2d2 - y1d2]);
     assert_eq!(res.y_derivatives, vec![y1d1, y1d2, y2d2]);
     let k = rows_of(&res.K);
-    assert_eq!(k, vec![vec![Expr::one(), Expr::zero(), Expr::zero()], vec![Expr::zero(), -Expr::one(), Expr::one()]]);
+    assert_eq!(
+        k,
+        vec![vec![Expr::one(), Expr::zero(), Expr::zero()], vec![Expr::zero(), -Expr::one(), Expr::one()]]
+    );
     // The inverse: u1 = y1', u2 = y2'' − y1'' (checked numerically).
     let law = res.law.unwrap();
     let vals: FxHashMap<Expr, f64> = [(y1d1, 0.3), (y1d2, -1.1), (y2d2, 2.5)].into_iter().collect();
@@ -41,9 +45,14 @@ fn singh_row_reduces_and_differentiates_further() {
 fn hirschorn_and_io_linearization_refuse_the_singular_case_naming_outputs() {
     let sys = singular_system();
     let e = io_linearize(&sys, &Generic::default()).unwrap_err();
-    assert!(matches!(&e, NlError::SingularDecoupling { rank: 1, outputs: 2, involved } if involved == &["y1", "y2"]));
+    assert!(
+        matches!(&e, NlError::SingularDecoupling { rank: 1, outputs: 2, involved } if involved == &["y1", "y2"])
+    );
     let text = e.to_string();
-    assert!(text.contains("[\"y1\", \"y2\"]") && text.contains("singh") && text.contains("dynamic_extension"), "{text}");
+    assert!(
+        text.contains("[\"y1\", \"y2\"]") && text.contains("singh") && text.contains("dynamic_extension"),
+        "{text}"
+    );
     assert!(matches!(hirschorn(&sys, &Generic::default()), Err(NlError::SingularDecoupling { .. })));
 }
 
@@ -111,7 +120,16 @@ fn normal_coordinates_form_a_local_diffeomorphism() {
 #[test]
 fn plugins_are_listed_and_results_stored_by_name() {
     let names = design_names().unwrap();
-    for n in ["dynamic_extension", "hirschorn", "io_linearize", "local_zero_dynamics", "normal_coordinates", "singh", "state_linearize", "zero_dynamics"] {
+    for n in [
+        "dynamic_extension",
+        "hirschorn",
+        "io_linearize",
+        "local_zero_dynamics",
+        "normal_coordinates",
+        "singh",
+        "state_linearize",
+        "zero_dynamics",
+    ] {
         assert!(names.contains(&n), "{n} missing from {names:?}");
     }
     let mut sys = singular_system();

@@ -6,7 +6,13 @@ use poincare_nlcontrol::{Generic, NlError, SystemFile, make_system};
 #[test]
 fn non_affine_input_names_input_and_term() {
     let [x, u, v] = ["x", "u", "v"].map(Expr::symbol);
-    let e = make_system().states(&[x]).inputs(&[u, v]).full_f(&[x.sin() + v + x * u.powi(2)]).h(&[x]).build().unwrap_err();
+    let e = make_system()
+        .states(&[x])
+        .inputs(&[u, v])
+        .full_f(&[x.sin() + v + x * u.powi(2)])
+        .h(&[x])
+        .build()
+        .unwrap_err();
     assert_eq!(e, NlError::NotAffine { input: "u".into(), row: 0, term: (x * u.powi(2)).to_string() });
     assert!(e.to_string().contains("not affine in input `u`"));
 }
@@ -14,9 +20,16 @@ fn non_affine_input_names_input_and_term() {
 #[test]
 fn unknown_symbol_is_named_with_its_place() {
     let [x1, x2, u, k] = ["x1", "x2", "u", "k"].map(Expr::symbol);
-    let e = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2, -k * x1 + u]).h(&[x1]).build().unwrap_err();
+    let e =
+        make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2, -k * x1 + u]).h(&[x1]).build().unwrap_err();
     assert_eq!(e, NlError::UnknownSymbol { symbol: "k".into(), location: "f[1]".into() });
-    let ok = make_system().states(&[x1, x2]).inputs(&[u]).constants(&[k]).full_f(&[x2, -k * x1 + u]).h(&[x1]).build();
+    let ok = make_system()
+        .states(&[x1, x2])
+        .inputs(&[u])
+        .constants(&[k])
+        .full_f(&[x2, -k * x1 + u])
+        .h(&[x1])
+        .build();
     assert!(ok.is_ok());
     // An input in h is not allowed either (y = h(x)).
     let e = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2, u]).h(&[x1 + u]).build().unwrap_err();
@@ -37,7 +50,14 @@ fn dimension_mismatches_are_named() {
         .build()
         .unwrap_err();
     assert_eq!(e, NlError::Dimension { what: "rows of g".into(), expected: 2, got: 1 });
-    let e = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2, u]).h(&[x1]).output_names(&["a", "b"]).build().unwrap_err();
+    let e = make_system()
+        .states(&[x1, x2])
+        .inputs(&[u])
+        .full_f(&[x2, u])
+        .h(&[x1])
+        .output_names(&["a", "b"])
+        .build()
+        .unwrap_err();
     assert_eq!(e, NlError::Dimension { what: "output names".into(), expected: 1, got: 2 });
 }
 
@@ -45,7 +65,10 @@ fn dimension_mismatches_are_named() {
 fn duplicate_and_non_symbol_declarations() {
     let [x, u] = ["x", "u"].map(Expr::symbol);
     let e = make_system().states(&[x]).inputs(&[x]).f(&[u]).h(&[x]).build().unwrap_err();
-    assert_eq!(e, NlError::DuplicateSymbol { symbol: "x".into(), first: "state".into(), second: "input".into() });
+    assert_eq!(
+        e,
+        NlError::DuplicateSymbol { symbol: "x".into(), first: "state".into(), second: "input".into() }
+    );
     let e = make_system().states(&[x + 1]).build().unwrap_err();
     assert!(matches!(e, NlError::NotASymbol { .. }));
 }
@@ -55,7 +78,8 @@ fn output_without_finite_relative_degree_is_reported() {
     // x2 is not reached by u: x1' = x1, x2' = -x2, x3' = u, y = x2.
     let x = Expr::symbols("x", 3);
     let u = Expr::symbol("u");
-    let sys = make_system().states(&x).inputs(&[u]).full_f(&[x[0], -x[1], u]).h(&[x[1], x[2]]).build().unwrap();
+    let sys =
+        make_system().states(&x).inputs(&[u]).full_f(&[x[0], -x[1], u]).h(&[x[1], x[2]]).build().unwrap();
     let rd = sys.vector_relative_degree(&Generic::default());
     assert_eq!(rd.degrees, vec![None, Some(1)]);
     let e = sys.decoupling(&Generic::default()).unwrap_err();
@@ -66,7 +90,9 @@ fn output_without_finite_relative_degree_is_reported() {
 fn model_file_errors_name_the_key() {
     let e = SystemFile::from_toml("states = [\"x\"]\nh = [\"x\"]\nbogus = 1").unwrap_err();
     assert!(e.to_string().contains("bogus"), "{e}");
-    let file = SystemFile::from_toml("states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"x +* u\"]\nh = [\"x\"]").unwrap();
+    let file =
+        SystemFile::from_toml("states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"x +* u\"]\nh = [\"x\"]")
+            .unwrap();
     let e = file.system().unwrap_err();
     assert!(e.to_string().starts_with("model file: full_f[0]: parse error"), "{e}");
 }

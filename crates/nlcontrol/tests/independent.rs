@@ -69,7 +69,11 @@ impl T {
 
 fn random_tree(rng: &mut StdRng, n: usize, depth: usize) -> T {
     if depth == 0 || rng.random_range(0..4) == 0 {
-        return if rng.random_bool(0.7) { T::X(rng.random_range(0..n)) } else { T::C(rng.random_range(-3..=3)) };
+        return if rng.random_bool(0.7) {
+            T::X(rng.random_range(0..n))
+        } else {
+            T::C(rng.random_range(-3..=3))
+        };
     }
     match rng.random_range(0..5) {
         0 | 1 => T::Add(Box::new(random_tree(rng, n, depth - 1)), Box::new(random_tree(rng, n, depth - 1))),

@@ -42,10 +42,12 @@ fn characteristic_polynomial_vanishes_at_the_eigenvalues() {
         let p = characteristic_polynomial(&rows, s).unwrap();
         for ev in eigenvalues(&a) {
             // Evaluate p at a complex point by Horner on the coefficients p(s) = Σ c_k s^k.
-            let coeffs: Vec<f64> = (0..=n).map(|k| {
-                let d = p.diff_n(s, k).subs(&[(s, Expr::zero())]);
-                d.eval(&[]).unwrap() / (1..=k).product::<usize>().max(1) as f64
-            }).collect();
+            let coeffs: Vec<f64> = (0..=n)
+                .map(|k| {
+                    let d = p.diff_n(s, k).subs(&[(s, Expr::zero())]);
+                    d.eval(&[]).unwrap() / (1..=k).product::<usize>().max(1) as f64
+                })
+                .collect();
             let val = coeffs.iter().rev().fold(Complex::new(0.0, 0.0), |acc, &c| acc * ev + c);
             assert!(val.norm() < 1e-9, "n = {n}: p({ev}) = {val}");
         }
@@ -55,8 +57,13 @@ fn characteristic_polynomial_vanishes_at_the_eigenvalues() {
 #[test]
 fn ackermann_and_mimo_placement_place_the_poles() {
     let mut rng = StdRng::seed_from_u64(7);
-    let poles: Vec<Complex<f64>> =
-        vec![Complex::new(-1.0, 0.0), Complex::new(-2.0, 1.0), Complex::new(-2.0, -1.0), Complex::new(-3.0, 0.0), Complex::new(-4.0, 0.0)];
+    let poles: Vec<Complex<f64>> = vec![
+        Complex::new(-1.0, 0.0),
+        Complex::new(-2.0, 1.0),
+        Complex::new(-2.0, -1.0),
+        Complex::new(-3.0, 0.0),
+        Complex::new(-4.0, 0.0),
+    ];
     for m in 1..=3 {
         let a = random(&mut rng, 5, 5);
         let b = random(&mut rng, 5, m);

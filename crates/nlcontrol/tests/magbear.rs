@@ -41,7 +41,9 @@ fn vector_relative_degree_and_decoupling_rank() {
             plus.insert(flux, eq[&flux] + h);
             let mut minus = eq.clone();
             minus.insert(flux, eq[&flux] - h);
-            let fd = (eval_all(&[acc], &plus).unwrap()[0] - eval_all(&[acc], &minus).unwrap()[0]) / (2.0 * h) / 200.0;
+            let fd = (eval_all(&[acc], &plus).unwrap()[0] - eval_all(&[acc], &minus).unwrap()[0])
+                / (2.0 * h)
+                / 200.0;
             let d = d_eq[(i, j)];
             assert!((fd - d).abs() <= 1e-5 * (1.0 + d.abs()), "D[{i},{j}] = {d}, fd {fd}");
         }

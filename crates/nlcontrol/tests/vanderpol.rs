@@ -25,7 +25,9 @@ fn linearizing_law_gives_y_double_dot_equal_v() {
     let v = io.v[0];
     // Independent check: y'' = x2' along the closed loop, written out by hand.
     for (i, &(a, b, w, z, m, vv)) in
-        [(0.3, -1.2, 2.0, 0.1, 0.7, 0.5), (-1.1, 0.4, 1.3, 0.9, 1.5, -2.0), (2.0, 2.0, 0.5, 0.3, 0.2, 3.0)].iter().enumerate()
+        [(0.3, -1.2, 2.0, 0.1, 0.7, 0.5), (-1.1, 0.4, 1.3, 0.9, 1.5, -2.0), (2.0, 2.0, 0.5, 0.3, 0.2, 3.0)]
+            .iter()
+            .enumerate()
     {
         let vals: FxHashMap<Expr, f64> =
             [(x1, a), (x2, b), (omega, w), (xi, z), (mu, m), (v, vv)].into_iter().collect();

@@ -8,7 +8,9 @@
 use approx::assert_relative_eq;
 use poincare_cas::{Expr, eval_all};
 use poincare_nlcontrol::models::vehicle;
-use poincare_nlcontrol::{DesignOptions, Generic, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of};
+use poincare_nlcontrol::{
+    DesignOptions, Generic, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of,
+};
 use rustc_hash::FxHashMap;
 
 fn sym(s: &str) -> Expr {
@@ -24,7 +26,15 @@ fn options(order: usize) -> DesignOptions {
 }
 
 fn params(a: f64, b: f64) -> Vec<(Expr, f64)> {
-    vec![(sym("a"), a), (sym("b"), b), (sym("m1"), 1200.0), (sym("Izz"), 0.8), (sym("Jzz"), 1500.0), (sym("kappa"), 4.0e4), (sym("Vd"), 20.0)]
+    vec![
+        (sym("a"), a),
+        (sym("b"), b),
+        (sym("m1"), 1200.0),
+        (sym("Izz"), 0.8),
+        (sym("Jzz"), 1500.0),
+        (sym("kappa"), 4.0e4),
+        (sym("Vd"), 20.0),
+    ]
 }
 
 #[test]
@@ -44,7 +54,11 @@ fn linearized_zero_dynamics_match_the_seed() {
         let vals = point_map(&params(a, b));
         let lin = eval_rows(&rows_of(&lz.linear), &vals).unwrap();
         let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
-        let seed = [[0.0, 1.0, 0.0], [k * a / izz, 0.0, k * (b - a) / (izz * vd)], [k / m1, 0.0, -2.0 * k / (m1 * vd)]];
+        let seed = [
+            [0.0, 1.0, 0.0],
+            [k * a / izz, 0.0, k * (b - a) / (izz * vd)],
+            [k / m1, 0.0, -2.0 * k / (m1 * vd)],
+        ];
         for i in 0..3 {
             for j in 0..3 {
                 assert_relative_eq!(lin[(i, j)], seed[i][j], epsilon = 1e-9, max_relative = 1e-9);
@@ -107,4 +121,37 @@ fn local_zero_dynamics_series_converges_at_the_right_order() {
     // Error O(eps^(order+1)): halving eps divides it by about 2^4 = 16.
     assert!(e2 < 1e-6, "error {e2}");
     assert!(e1 / e2 > 10.0, "ratio {}", e1 / e2);
+}
+
+/// The seed's third-order zero dynamics with s = 0 (its w1 = delta, w2 = wdel, w3 = vy).
+fn seed_series(w: [f64; 3], a: f64, b: f64) -> [f64; 3] {
+    let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
+    let [w1, w2, w3] = w;
+    let w2dot = k * 2.0 * a * w1 / (2.0 * izz) - k * a * w1.powi(3) / (2.0 * izz)
+        + k * (-2.0 * a + 2.0 * b) * w3 / (2.0 * izz * vd)
+        + k * (-2.0 * a + 2.0 * b) * w3.powi(3) / (12.0 * izz * vd.powi(3))
+        + w1 * w1 * k * a * w3 / (2.0 * izz * vd);
+    let w3dot = k * w1 / m1
+        - k * w1.powi(3) / (2.0 * m1)
+        - 2.0 * k * w3 / (m1 * vd)
+        - k * w3.powi(3) / (3.0 * m1 * vd.powi(3))
+        + w1 * w1 * k * w3 / (2.0 * m1 * vd);
+    [w2, w2dot, w3dot]
+}
+
+#[test]
+fn third_order_zero_dynamics_equal_the_seed_polynomial() {
+    let sys = vehicle::system(true).unwrap();
+    let lz = local_zero_dynamics(&sys, &options(3), &Generic::default()).unwrap();
+    let (a, b) = (1.2, 1.5);
+    for w in [[0.1, -0.3, 0.7], [-0.5, 0.2, 2.0], [0.05, 1.0, -1.5]] {
+        let mut vals: FxHashMap<Expr, f64> = point_map(&params(a, b));
+        for (s, v) in lz.w.iter().zip(w) {
+            vals.insert(*s, v);
+        }
+        let ours = eval_all(&lz.w_dot, &vals).unwrap();
+        for (o, s) in ours.iter().zip(seed_series(w, a, b)) {
+            assert_relative_eq!(*o, s, epsilon = 1e-8, max_relative = 1e-10);
+        }
+    }
 }

@@ -23,7 +23,9 @@
 //! ```
 
 use poincare_cas::{Expr, Matrix};
-use poincare_multibody::{Joint, JointBuilder, JointKind, JointKindRegistration, JointParams, MultibodyError};
+use poincare_multibody::{
+    Joint, JointBuilder, JointKind, JointKindRegistration, JointParams, MultibodyError,
+};
 
 /// Rotation about `axis` coupled with translation `pitch` per radian along it: the single
 /// H column is `(axis; pitch·axis)`.
@@ -39,7 +41,12 @@ impl JointKind for Helical {
         let axis = p.vector_or(self.name(), "axis", &[Expr::zero(), Expr::zero(), Expr::one()])?;
         let pitch = p.scalar(self.name(), "pitch")?;
         let col: Vec<Expr> = axis.iter().copied().chain(axis.iter().map(|a| *a * pitch)).collect();
-        JointBuilder::new(p.number).kind(self.name()).simple(Matrix::column(&col)).q(p.q.clone()).p(p.p.clone()).build()
+        JointBuilder::new(p.number)
+            .kind(self.name())
+            .simple(Matrix::column(&col))
+            .q(p.q.clone())
+            .p(p.p.clone())
+            .build()
     }
 }
 
@@ -57,5 +64,6 @@ poincare_multibody::inventory::submit! { JointKindRegistration { kind: &Helical 
 /// assert_eq!(j.kind(), "helical");
 /// ```
 pub fn helical(number: u32, axis: [Expr; 3], pitch: Expr, q: &str, p: &str) -> Result<Joint, MultibodyError> {
-    Helical.build(&JointParams::new(number, &[q], &[p]).with_vector("axis", &axis).with_scalar("pitch", pitch))
+    Helical
+        .build(&JointParams::new(number, &[q], &[p]).with_vector("axis", &axis).with_scalar("pitch", pitch))
 }

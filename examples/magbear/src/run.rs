@@ -159,14 +159,14 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
 }
 
 /// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
-/// `gaps.*` (x1..x5 over the first 0.1 s) and `estimate.*` (θ̂1, the estimate of `p`, over the
+/// `gaps.*` (x1..x5 over the first 0.03 s) and `estimate.*` (θ̂1, the estimate of `p`, over the
 /// run); plus the trajectory as `closed_loop.csv`.
 ///
 /// # Errors
 /// [`MagbearError::Io`] or plotting failures.
 pub fn write_figures(d: &Design, tr: &Trajectory, dir: &Path) -> Result<Vec<String>, MagbearError> {
     std::fs::create_dir_all(dir).map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
-    let early = window(tr, 0.1);
+    let early = window(tr, 0.03);
     let gaps = ["x1", "x2", "x3", "x4", "x5"];
     let est = d.law.estimates[0].to_string();
     let mut written = Vec::new();

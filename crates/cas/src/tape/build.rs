@@ -13,6 +13,9 @@
 //! - `b^n` for an integer `n` with `|n| <= 64` is `Square` (2), `1/b` (−1) or `Powi`; `b^(1/2)`
 //!   and `sqrt(b)` are `Sqrt`; every other power is `Pow`, as in [`crate::pow_f64`];
 //! - operations on constants are folded with the same `f64` arithmetic the tape would use.
+//!
+//! The code is then reordered within windows so that instructions of one kind run back to back
+//! (see `group_by_kind`), which changes no value.
 
 use std::collections::VecDeque;
 
@@ -347,7 +350,7 @@ impl Lowering<'_> {
 }
 
 /// Instructions reordered together by [`group_by_kind`]: a bound on the extra live values.
-const WINDOW: usize = 256;
+const WINDOW: usize = 1024;
 
 /// Drops dead values, reorders within windows (see [`group_by_kind`]) and assigns slots: a
 /// value's slot is released after its last use and reused (most recently released first);
@@ -399,8 +402,8 @@ fn allocate(ops: &[Instr], outputs: &[Val], inputs: Vec<Expr>) -> Tape {
 /// Within each window of [`WINDOW`] consecutive instructions, reorders them so that
 /// instructions of the same kind run back to back: a list scheduler that keeps taking ready
 /// instructions of the current kind and otherwise switches to the kind with the most ready
-/// ones. Long runs of one kind make an interpreter's dispatch predictable (about twice as fast
-/// on the bearing benchmark); the order stays topological, and at most a window's worth of
+/// ones. Long runs of one kind make an interpreter's dispatch predictable (1.5x faster than
+/// depth-first order on the bearing benchmark); the order stays topological, and at most a window's worth of
 /// extra values is live at once, so scratch stays small on huge tapes.
 fn group_by_kind(ops: &[Instr], order: &mut [usize]) {
     const KINDS: usize = 13;

@@ -8,7 +8,7 @@
  *   max_steps=           step budget
  *   x0=a,b,...           whole initial state; x.NAME= one state
  *   p=a,b,...            whole parameter vector; p.NAME= one parameter
- *   u=a,b,...            constant inputs; u.NAME= one input (inputs default to 0)
+ *   u=a,b,...            constant inputs; u.NAME= one input (defaults fixed at generation)
  *   out=PATH             CSV file (standard output when absent)
  * Exit status: 0 success, 2 bad arguments, 3 integration failure, 4 output error. */
 
@@ -324,6 +324,7 @@ int main(int argc, char **argv)
         c.p[i] = poincare_p_default[i];
         c.p_set[i] = poincare_p_given[i];
     }
+    for (i = 0; i < POINCARE_NU; ++i) c.u[i] = poincare_u_default[i];
     for (i = 1; i < argc; ++i) poincare_arg(&c, argv[i]);
     for (i = 0; i < POINCARE_NX; ++i)
         if (!c.x0_set[i]) poincare_fail(2, "no initial value for state", poincare_state_names[i]);

@@ -52,7 +52,7 @@ static void poincare_fmu_defaults(poincare_fmu *c)
     c->d.time = 0.0;
     for (i = 0; i < POINCARE_NX; ++i) c->d.x[i] = poincare_fmu_x_start[i];
     for (i = 0; i < POINCARE_NP; ++i) c->d.p[i] = poincare_fmu_p_start[i];
-    for (i = 0; i < POINCARE_NU; ++i) c->d.u[i] = 0.0;
+    for (i = 0; i < POINCARE_NU; ++i) c->d.u[i] = poincare_fmu_u_start[i];
     c->d.mode = POINCARE_INSTANTIATED;
     c->dirty = 1;
 }

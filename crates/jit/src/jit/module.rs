@@ -173,7 +173,9 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
     };
 
     let compile_one = |(id, ctx): &mut (FuncId, Context)| -> Result<Code, JitError> {
-        let code = ctx.compile(&*isa, &mut ControlPlane::default()).map_err(|e| codegen(format!("{:?}", e.inner)))?;
+        let code = ctx
+            .compile(&*isa, &mut ControlPlane::default())
+            .map_err(|e| codegen(format!("{:?}", e.inner)))?;
         let alignment = u64::from(code.buffer.alignment);
         let bytes = code.code_buffer().to_vec();
         let relocs = code.buffer.relocs().to_vec();

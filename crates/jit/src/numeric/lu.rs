@@ -40,7 +40,11 @@ impl Lu {
     pub fn factor(&mut self, m: &[f64], op: &'static str, time: f64) -> Result<(), JitError> {
         let n = self.n;
         if m.len() != n * n {
-            return Err(JitError::Dimension { what: format!("{op} matrix entries"), expected: n * n, got: m.len() });
+            return Err(JitError::Dimension {
+                what: format!("{op} matrix entries"),
+                expected: n * n,
+                got: m.len(),
+            });
         }
         self.a.copy_from_slice(m);
         let a = &mut self.a;

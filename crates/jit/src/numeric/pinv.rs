@@ -84,18 +84,17 @@ impl LeastNorm {
         }
         self.householder(r, c);
         let dmax = self.rdiag.iter().fold(0.0f64, |acc, d| acc.max(d.abs()));
-        let suspicious = self.rdiag.iter().any(|d| !(d.abs() > self.rcond * dmax)) || !(dmax > 0.0);
+        let tol = self.rcond * dmax;
+        let suspicious =
+            dmax.is_nan() || dmax == 0.0 || self.rdiag.iter().any(|d| d.is_nan() || d.abs() <= tol);
         if suspicious && c > 0 {
             return self.solve_svd(D, b, u);
         }
         if wide {
             // Dᵀ = QR, D u = b  ⇔  Rᵀ (Qᵀ u)[..m] = b; the least-norm u has (Qᵀ u)[m..] = 0.
-            for i in 0..c {
-                let mut s = b[i];
-                for k in 0..i {
-                    s -= self.r_entry(r, k, i) * self.y[k];
-                }
-                self.y[i] = s / self.rdiag[i];
+            for (i, bi) in b.iter().enumerate() {
+                let s: f64 = (0..i).map(|k| self.r_entry(r, k, i) * self.y[k]).sum();
+                self.y[i] = (bi - s) / self.rdiag[i];
             }
             self.y[c..r].fill(0.0);
             for k in (0..c).rev() {
@@ -109,11 +108,8 @@ impl LeastNorm {
                 self.apply_reflector(r, k);
             }
             for i in (0..c).rev() {
-                let mut s = self.y[i];
-                for k in i + 1..c {
-                    s -= self.r_entry(r, i, k) * u[k];
-                }
-                u[i] = s / self.rdiag[i];
+                let s: f64 = (i + 1..c).map(|k| self.r_entry(r, i, k) * u[k]).sum();
+                u[i] = (self.y[i] - s) / self.rdiag[i];
             }
         }
         Ok(())
@@ -175,7 +171,12 @@ impl LeastNorm {
         let rank = sv.iter().filter(|s| **s > self.rcond * smax).count();
         let required = m.min(p);
         if rank < required || !smax.is_finite() {
-            return Err(JitError::RankDeficient { op: "least-norm solve", rank, required, singular_values: sv });
+            return Err(JitError::RankDeficient {
+                op: "least-norm solve",
+                rank,
+                required,
+                singular_values: sv,
+            });
         }
         let bv = nalgebra::DVector::from_column_slice(b);
         let x = svd.solve(&bv, self.rcond * smax).map_err(|_| JitError::RankDeficient {

@@ -78,13 +78,17 @@ impl Default for SolverOptions {
 impl SolverOptions {
     fn check(&self, t0: f64, tf: f64) -> Result<(), JitError> {
         let bad = |name, detail: String| Err(JitError::InvalidOption { name, detail });
-        if !(self.rtol > 0.0) || !(self.atol >= 0.0) {
-            return bad("tolerance", format!("rtol = {}, atol = {} (need rtol > 0, atol ≥ 0)", self.rtol, self.atol));
+        if self.rtol.is_nan() || self.rtol <= 0.0 || self.atol.is_nan() || self.atol < 0.0 {
+            return bad(
+                "tolerance",
+                format!("rtol = {}, atol = {} (need rtol > 0, atol ≥ 0)", self.rtol, self.atol),
+            );
         }
-        if !(tf > t0) || !t0.is_finite() || !tf.is_finite() {
+        if tf <= t0 || !t0.is_finite() || !tf.is_finite() {
             return bad("time span", format!("[{t0}, {tf}] (need finite t0 < tf)"));
         }
-        if !(self.h_max > 0.0) || self.h0.is_some_and(|h| !(h > 0.0)) {
+        let bad_step = |h: f64| h.is_nan() || h <= 0.0;
+        if bad_step(self.h_max) || self.h0.is_some_and(bad_step) {
             return bad("step", "h0 and h_max must be positive".into());
         }
         Ok(())
@@ -173,7 +177,11 @@ fn initial_step(
     sys.rhs(t0 + h0, &y1, &mut f1)?;
     let d2 = rms(&mut f1.iter().zip(f0).zip(&sc).map(|((a, b), s)| (a - b) / s)) / h0;
     let dm = d1.max(d2);
-    let h1 = if !(dm > 1e-15) { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(1.0 / f64::from(order + 1)) };
+    let h1 = if dm.is_nan() || dm <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / dm).powf(1.0 / f64::from(order + 1))
+    };
     Ok((100.0 * h0).min(h1).min(tf - t0).min(opts.h_max))
 }
 

@@ -38,7 +38,13 @@ impl Recorder {
 
     /// Records the accepted step from `t_old` to `t_new` (state `y_new`); `interp(θ, out)`
     /// gives the state at `t_old + θ (t_new − t_old)`.
-    pub(super) fn step(&mut self, t_old: f64, t_new: f64, y_new: &[f64], interp: &mut dyn FnMut(f64, &mut [f64])) {
+    pub(super) fn step(
+        &mut self,
+        t_old: f64,
+        t_new: f64,
+        y_new: &[f64],
+        interp: &mut dyn FnMut(f64, &mut [f64]),
+    ) {
         match &self.grid {
             None => self.traj.push(t_new, y_new),
             Some(g) => {
@@ -71,7 +77,7 @@ impl Recorder {
     /// The blow-up error, if a state of `y` (at `t`) exceeds the bound; the step is recorded
     /// first (with every-step output it already is).
     pub(super) fn check_blow_up(&mut self, t: f64, y: &[f64]) -> Result<(), JitError> {
-        let Some(i) = y.iter().position(|v| !(v.abs() <= self.max_abs)) else { return Ok(()) };
+        let Some(i) = y.iter().position(|v| v.is_nan() || v.abs() > self.max_abs) else { return Ok(()) };
         if self.grid.is_some() {
             self.traj.push(t, y);
         }

@@ -63,7 +63,19 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
     let top = src.entries(
         doc.get_ref(),
         "the model",
-        Some(&["name", "description", "parameters", "gravity", "potential", "base", "joints", "bodies", "tree", "forces", "constraints"]),
+        Some(&[
+            "name",
+            "description",
+            "parameters",
+            "gravity",
+            "potential",
+            "base",
+            "joints",
+            "bodies",
+            "tree",
+            "forces",
+            "constraints",
+        ]),
     )?;
     let mut lines = Lines::default();
     let mut b = MultibodySystem::builder();
@@ -76,7 +88,9 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
     }
     if let Some(v) = top.get("potential") {
         b = match v.get_ref() {
-            toml::de::DeValue::Array(_) => src.expr_list(v, "potential", None)?.into_iter().fold(b, SystemBuilder::potential),
+            toml::de::DeValue::Array(_) => {
+                src.expr_list(v, "potential", None)?.into_iter().fold(b, SystemBuilder::potential)
+            }
             _ => b.potential(src.expr(v, "potential")?),
         };
     }
@@ -170,7 +184,12 @@ impl Lines {
                 .strip_prefix("joint ")
                 .and_then(|n| n.parse().ok())
                 .and_then(|n| self.joints.get(&n).copied())
-                .or_else(|| owner.strip_prefix("body ").and_then(|n| n.parse().ok()).and_then(|n| self.bodies.get(&n).copied()))
+                .or_else(|| {
+                    owner
+                        .strip_prefix("body ")
+                        .and_then(|n| n.parse().ok())
+                        .and_then(|n| self.bodies.get(&n).copied())
+                })
                 .or(Some(self.tree)),
             _ => None,
         };
@@ -251,7 +270,9 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
             }
             if let Some(i) = t.get("inertia") {
                 b = match i.get_ref() {
-                    toml::de::DeValue::Array(a) if a.iter().all(|x| !matches!(x.get_ref(), toml::de::DeValue::Array(_))) => {
+                    toml::de::DeValue::Array(a)
+                        if a.iter().all(|x| !matches!(x.get_ref(), toml::de::DeValue::Array(_))) =>
+                    {
                         b.inertia_diag(src.expr3(i, "inertia (diagonal)")?)
                     }
                     _ => b.inertia(src.matrix3(i, "inertia")?),
@@ -270,10 +291,15 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
             b.build().map_err(at)
         }
         "flexible" => {
-            src.entries_check(&t, v, &["number", "type", "mass", "x", "v", "Ccom", "M", "B", "K", "outboard"])?;
+            src.entries_check(
+                &t,
+                v,
+                &["number", "type", "mass", "x", "v", "Ccom", "M", "B", "K", "outboard"],
+            )?;
             let x = src.symbols(need(src, &t, v, "x")?, "x")?;
             let vv = src.symbols(need(src, &t, v, "v")?, "v")?;
-            let (xs, vs): (Vec<String>, Vec<String>) = (x.iter().map(|e| e.to_string()).collect(), vv.iter().map(|e| e.to_string()).collect());
+            let (xs, vs): (Vec<String>, Vec<String>) =
+                (x.iter().map(|e| e.to_string()).collect(), vv.iter().map(|e| e.to_string()).collect());
             let xr: Vec<&str> = xs.iter().map(String::as_str).collect();
             let vr: Vec<&str> = vs.iter().map(String::as_str).collect();
             let mut b = Body::flexible(number, &xr, &vr).mass(mass);
@@ -299,7 +325,9 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
             }
             b.build().map_err(at)
         }
-        other => Err(src.err(v, format!("body {number}: unknown body type `{other}` (known: flexible, rigid)"))),
+        other => {
+            Err(src.err(v, format!("body {number}: unknown body type `{other}` (known: flexible, rigid)")))
+        }
     }
 }
 
@@ -313,7 +341,11 @@ fn read_force(src: &Source<'_>, v: &Value<'_>) -> Result<Force, MultibodyError> 
                 .get("velocity_names")
                 .map(|x| {
                     let s = src.symbols(x, "velocity_names")?;
-                    if s.len() == 6 { Ok([s[0], s[1], s[2], s[3], s[4], s[5]]) } else { Err(src.err(x, "velocity_names must have 6 names")) }
+                    if s.len() == 6 {
+                        Ok([s[0], s[1], s[2], s[3], s[4], s[5]])
+                    } else {
+                        Err(src.err(x, "velocity_names must have 6 names"))
+                    }
                 })
                 .transpose()?;
             Ok(Force::Wrench { node, wrench: [w[0], w[1], w[2], w[3], w[4], w[5]], velocity_names: names })
@@ -328,9 +360,17 @@ fn read_force(src: &Source<'_>, v: &Value<'_>) -> Result<Force, MultibodyError> 
 
 impl Source<'_> {
     /// Refuses keys outside `allowed` in an already split table.
-    fn entries_check(&self, t: &BTreeMap<String, &Value<'_>>, at: &Value<'_>, allowed: &[&str]) -> Result<(), MultibodyError> {
+    fn entries_check(
+        &self,
+        t: &BTreeMap<String, &Value<'_>>,
+        at: &Value<'_>,
+        allowed: &[&str],
+    ) -> Result<(), MultibodyError> {
         match t.keys().find(|k| !allowed.contains(&k.as_str())) {
-            Some(k) => Err(self.err(t.get(k).copied().unwrap_or(at), format!("unknown key `{k}` (allowed: {})", allowed.join(", ")))),
+            Some(k) => Err(self.err(
+                t.get(k).copied().unwrap_or(at),
+                format!("unknown key `{k}` (allowed: {})", allowed.join(", ")),
+            )),
             None => Ok(()),
         }
     }

@@ -36,7 +36,9 @@ impl Source<'_> {
         what: &str,
         allowed: Option<&[&str]>,
     ) -> Result<BTreeMap<String, &'v Value<'i>>, MultibodyError> {
-        let DeValue::Table(t) = v.get_ref() else { return Err(self.err(v, format!("{what} must be a table"))) };
+        let DeValue::Table(t) = v.get_ref() else {
+            return Err(self.err(v, format!("{what} must be a table")));
+        };
         self.entries(t, what, allowed)
     }
 
@@ -87,9 +89,11 @@ impl Source<'_> {
     /// An expression: a string in the CAS syntax, or a TOML number.
     pub fn expr(&self, v: &Value<'_>, what: &str) -> Result<Expr, MultibodyError> {
         match v.get_ref() {
-            DeValue::String(s) => parse_with(s, &ParseOptions { allow_undefined_functions: true }).map_err(|source| {
-                MultibodyError::Expression { line: self.line_of(v), text: s.to_string(), source }
-            }),
+            DeValue::String(s) => {
+                parse_with(s, &ParseOptions { allow_undefined_functions: true }).map_err(|source| {
+                    MultibodyError::Expression { line: self.line_of(v), text: s.to_string(), source }
+                })
+            }
             DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
                 .map(Expr::int)
                 .map_err(|_| self.err(v, format!("{what}: integer out of range"))),
@@ -103,7 +107,12 @@ impl Source<'_> {
         }
     }
 
-    pub fn expr_list(&self, v: &Value<'_>, what: &str, len: Option<usize>) -> Result<Vec<Expr>, MultibodyError> {
+    pub fn expr_list(
+        &self,
+        v: &Value<'_>,
+        what: &str,
+        len: Option<usize>,
+    ) -> Result<Vec<Expr>, MultibodyError> {
         let items = self.array(v, what)?;
         if let Some(n) = len
             && items.len() != n
@@ -123,7 +132,9 @@ impl Source<'_> {
         let rows: Vec<Vec<Expr>> =
             self.array(v, what)?.iter().map(|r| self.expr_list(r, what, None)).collect::<Result<_, _>>()?;
         if let Some(r) = rows.iter().find(|r| r.len() != rows[0].len()) {
-            return Err(self.err(v, format!("{what}: rows of different lengths ({} and {})", rows[0].len(), r.len())));
+            return Err(
+                self.err(v, format!("{what}: rows of different lengths ({} and {})", rows[0].len(), r.len()))
+            );
         }
         Ok(rows)
     }
@@ -142,7 +153,11 @@ impl Source<'_> {
             .map(|x| {
                 let s = self.string(x, what)?;
                 let e = self.expr(x, what)?;
-                if e.as_symbol().is_some() { Ok(e) } else { Err(self.err(x, format!("{what}: `{s}` is not a plain name"))) }
+                if e.as_symbol().is_some() {
+                    Ok(e)
+                } else {
+                    Err(self.err(x, format!("{what}: `{s}` is not a plain name")))
+                }
             })
             .collect()
     }
@@ -150,7 +165,11 @@ impl Source<'_> {
 
 /// A joint kind's parameter from a TOML value: a list of lists is a matrix, a list a vector,
 /// anything else one expression.
-pub(super) fn param_value(src: &Source<'_>, v: &Value<'_>, what: &str) -> Result<crate::ParamValue, MultibodyError> {
+pub(super) fn param_value(
+    src: &Source<'_>,
+    v: &Value<'_>,
+    what: &str,
+) -> Result<crate::ParamValue, MultibodyError> {
     use crate::ParamValue;
     match v.get_ref() {
         DeValue::Array(a) if a.iter().any(|x| matches!(x.get_ref(), DeValue::Array(_))) => {

@@ -25,7 +25,9 @@ fn integrate_poly(e: Expr, s: Expr, l: Expr) -> Expr {
         Expr::mul_all(rest) * l.powi(power + 1) / (power + 1)
     };
     match e.expand().node() {
-        Node::Add(c, terms) => Expr::num(c.clone()) * l + Expr::add_all(terms.iter().map(|(k, t)| term(*t).scale(k))),
+        Node::Add(c, terms) => {
+            Expr::num(c.clone()) * l + Expr::add_all(terms.iter().map(|(k, t)| term(*t).scale(k)))
+        }
         _ => term(e.expand()),
     }
 }

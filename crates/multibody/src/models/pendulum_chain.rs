@@ -22,7 +22,10 @@ use crate::system::MultibodySystem;
 /// ```
 pub fn pendulum_chain(n: usize) -> Result<MultibodySystem, MultibodyError> {
     if n == 0 {
-        return Err(MultibodyError::BodyData { body: 1, detail: "a pendulum chain needs at least one link".into() });
+        return Err(MultibodyError::BodyData {
+            body: 1,
+            detail: "a pendulum chain needs at least one link".into(),
+        });
     }
     let z = Expr::zero();
     let mut b = MultibodySystem::builder().gravity([z, z, -Expr::symbol("g")]);

@@ -40,7 +40,13 @@ pub fn steering_vehicle() -> Result<MultibodySystem, MultibodyError> {
         vec![z, z, o],
         vec![z, z, z],
     ])?;
-    let j1 = Joint::new(1, vec![3], h1, vec![sym("theta"), sym("x"), sym("y")], vec![sym("wth"), sym("vx"), sym("vy")])?;
+    let j1 = Joint::new(
+        1,
+        vec![3],
+        h1,
+        vec![sym("theta"), sym("x"), sym("y")],
+        vec![sym("wth"), sym("vx"), sym("vy")],
+    )?;
     let s = sym("s");
     let n = (1 + s.powi(2)).sqrt();
     let j2 = Joint::revolute(2, [-s / n, z, 1 / n], "delta", "wdel")?;

@@ -87,7 +87,11 @@ pub fn tracked_vehicle() -> Result<MultibodySystem, MultibodyError> {
     for (i, (j, arm)) in wheels.into_iter().enumerate() {
         let k = i as u32 + 2;
         let a = sym(&format!("a{}", i + 1));
-        b = b.joint(j).body(arm).chain(&[(1, 1), (k, k)]).potential(sym("k_t") * (a - sym("a_0")).powi(2) / 2);
+        b = b
+            .joint(j)
+            .body(arm)
+            .chain(&[(1, 1), (k, k)])
+            .potential(sym("k_t") * (a - sym("a_0")).powi(2) / 2);
     }
     // The contact forces need the wheel centres' frames: derive the kinematics once.
     let plain = b.clone().build()?;
@@ -110,8 +114,10 @@ fn contact_forces(
         let jac = kin.node_jacobian(sys, node)?;
         let (xw, zw) = (x[(0, 3)], x[(2, 3)]);
         // Base-frame velocity of the wheel centre: R · (node-frame v).
-        let v_node: Vec<Expr> = (3..6).map(|r| Expr::add_all((0..p.len()).map(|c| jac[(r, c)] * p[c]))).collect();
-        let v_base: Vec<Expr> = (0..3).map(|r| Expr::add_all((0..3).map(|c| x[(r, c)] * v_node[c]))).collect();
+        let v_node: Vec<Expr> =
+            (3..6).map(|r| Expr::add_all((0..p.len()).map(|c| jac[(r, c)] * p[c]))).collect();
+        let v_base: Vec<Expr> =
+            (0..3).map(|r| Expr::add_all((0..3).map(|c| x[(r, c)] * v_node[c]))).collect();
         let arg = xw + u * t;
         let zeta = Expr::undefined_function("zeta", &[arg]);
         let d = zeta + sym("r_w") - zw;

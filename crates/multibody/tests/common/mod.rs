@@ -99,8 +99,13 @@ impl NumSystem {
     /// Reads the raw data of a rigid-body system at parameter values `pt`.
     pub fn new(sys: &MultibodySystem, pt: &Point) -> NumSystem {
         let q_all = sys.q();
-        let (mut parent, mut place, mut joints, mut inertia, mut com) =
-            (FxHashMap::default(), FxHashMap::default(), FxHashMap::default(), FxHashMap::default(), FxHashMap::default());
+        let (mut parent, mut place, mut joints, mut inertia, mut com) = (
+            FxHashMap::default(),
+            FxHashMap::default(),
+            FxHashMap::default(),
+            FxHashMap::default(),
+            FxHashMap::default(),
+        );
         for &b in sys.body_order() {
             let (j, pb) = sys.parent(b).unwrap();
             parent.insert(b, pb);
@@ -112,7 +117,11 @@ impl NumSystem {
             let mut l = Matrix4::identity();
             if let Some(o) = out {
                 let loc = o.location();
-                l.fixed_view_mut::<3, 1>(0, 3).copy_from(&Vector3::new(ev(loc[(0, 0)], pt), ev(loc[(1, 0)], pt), ev(loc[(2, 0)], pt)));
+                l.fixed_view_mut::<3, 1>(0, 3).copy_from(&Vector3::new(
+                    ev(loc[(0, 0)], pt),
+                    ev(loc[(1, 0)], pt),
+                    ev(loc[(2, 0)], pt),
+                ));
                 if let Some(r) = o.orientation() {
                     for i in 0..3 {
                         for k in 0..3 {
@@ -223,7 +232,8 @@ impl NumSystem {
                     qm[j.q_idx[c0 + c]] -= h;
                     let dx = (self.simple_xs(b, &qp)[k] - self.simple_xs(b, &qm)[k]) / (2.0 * h);
                     let tw = x0.try_inverse().unwrap() * dx;
-                    let col = Vector6::new(tw[(2, 1)], tw[(0, 2)], tw[(1, 0)], tw[(0, 3)], tw[(1, 3)], tw[(2, 3)]);
+                    let col =
+                        Vector6::new(tw[(2, 1)], tw[(0, 2)], tw[(1, 0)], tw[(0, 3)], tw[(1, 3)], tw[(2, 3)]);
                     jac.set_column(c, &col);
                 }
                 let w = hb.clone().pseudo_inverse(1e-12).unwrap() * jac;
@@ -341,7 +351,11 @@ impl NumSystem {
 }
 
 /// Random values in [0.5, 1.5) for every parameter of the equations, and a random state.
-pub fn random_state(sys: &MultibodySystem, exprs: &[Expr], seed: u64) -> (Point, DVector<f64>, DVector<f64>, DVector<f64>) {
+pub fn random_state(
+    sys: &MultibodySystem,
+    exprs: &[Expr],
+    seed: u64,
+) -> (Point, DVector<f64>, DVector<f64>, DVector<f64>) {
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     let (q, p) = (sys.q(), sys.p());
     let mut pt: Point = FxHashMap::default();
@@ -359,4 +373,3 @@ pub fn random_state(sys: &MultibodySystem, exprs: &[Expr], seed: u64) -> (Point,
     }
     (pt, qv, pv, pd)
 }
-

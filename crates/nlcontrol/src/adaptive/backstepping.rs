@@ -158,7 +158,8 @@ pub fn adaptive_backstepping(sys: &System, c: &[f64], gain: Gain) -> Result<Adap
                 drift.push(prev_alpha.diff(est[j][l]) * update[j][l]);
             }
         }
-        for k in 0..i {
+        // α_{i−1} depends on y_r^(0..i−1): with 0-based `i` that is `yr[0..=i]`.
+        for k in 0..=i {
             drift.push(prev_alpha.diff(yr[k]) * yr[k + 1]);
         }
         let z_prev = if i == 0 { Expr::zero() } else { z[i - 1] };

@@ -111,7 +111,12 @@ pub fn dynamic_extension(sys: &System, zt: &dyn ZeroTest) -> Result<DynamicExten
                     reason: "the decoupling matrix already has full row rank".into(),
                 });
             }
-            return Ok(DynamicExtension { added_states: added, delayed_inputs: delayed, extended: Box::new(current), r: d.r.clone() });
+            return Ok(DynamicExtension {
+                added_states: added,
+                delayed_inputs: delayed,
+                extended: Box::new(current),
+                r: d.r.clone(),
+            });
         }
         // Prefer placements after which the rank is full; otherwise the one raising it most.
         let m = current.m();
@@ -137,7 +142,8 @@ pub fn dynamic_extension(sys: &System, zt: &dyn ZeroTest) -> Result<DynamicExten
     }
     Err(NlError::NotApplicable {
         method: "dynamic_extension".into(),
-        reason: "no placement of integrators on the input channels gives a nonsingular decoupling matrix".into(),
+        reason: "no placement of integrators on the input channels gives a nonsingular decoupling matrix"
+            .into(),
     })
 }
 

@@ -67,14 +67,24 @@ struct YSymbols {
 
 impl YSymbols {
     fn new(sys: &System, depth: usize) -> YSymbols {
-        let taken: Vec<String> = sys.x().iter().chain(sys.u()).chain(sys.theta()).chain(sys.constants()).map(|e| e.to_string()).collect();
+        let taken: Vec<String> = sys
+            .x()
+            .iter()
+            .chain(sys.u())
+            .chain(sys.theta())
+            .chain(sys.constants())
+            .map(|e| e.to_string())
+            .collect();
         let mut names: Vec<String> = sys.y().to_vec();
         for nm in &mut names {
             while (0..=depth).any(|k| taken.contains(&format!("{nm}_d{k}"))) {
                 nm.push('_');
             }
         }
-        let table = names.iter().map(|nm| (0..=depth).map(|k| Expr::symbol(&format!("{nm}_d{k}"))).collect()).collect();
+        let table = names
+            .iter()
+            .map(|nm| (0..=depth).map(|k| Expr::symbol(&format!("{nm}_d{k}"))).collect())
+            .collect();
         YSymbols { table }
     }
 
@@ -147,7 +157,11 @@ fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<Inve
             if !allow_reduction {
                 let mut involved: Vec<String> = kept.iter().map(|r| sys.y()[r.output].clone()).collect();
                 involved.push(sys.y()[out].clone());
-                return Err(NlError::SingularDecoupling { rank: rows.len() - 1, outputs: sys.h().len(), involved });
+                return Err(NlError::SingularDecoupling {
+                    rank: rows.len() - 1,
+                    outputs: sys.h().len(),
+                    involved,
+                });
             }
             // Row-reduce: the dependent combination is input-free and is differentiated again.
             let sel: Vec<Vec<Expr>> = kept.iter().map(|r| r.d.clone()).collect();

@@ -84,7 +84,15 @@ pub fn io_linearize(sys: &System, zt: &dyn ZeroTest) -> Result<IoLinearization, 
         let pinv = mat_mul(&Dt, &inverse(&DDt, zt)?);
         (PseudoInverse::LeastNorm, Some(mat_vec(&pinv, &rhs)))
     };
-    Ok(IoLinearization { r: dec.r, D: dec.D, c: dec.c, v, inverse: inverse_kind, law, zero_test: zt.name().into() })
+    Ok(IoLinearization {
+        r: dec.r,
+        D: dec.D,
+        c: dec.c,
+        v,
+        inverse: inverse_kind,
+        law,
+        zero_test: zt.name().into(),
+    })
 }
 
 struct IoLinearize;

@@ -123,7 +123,8 @@ pub fn apply_design(sys: &mut System, name: &str, opts: &DesignOptions) -> Resul
 /// Names fresh symbols `prefix1, prefix2, …` that clash with no symbol of the system (an
 /// underscore is appended to the prefix until they are free).
 pub(crate) fn fresh_symbols(sys: &System, prefix: &str, count: usize) -> Vec<Expr> {
-    let used: Vec<Expr> = sys.x().iter().chain(sys.u()).chain(sys.theta()).chain(sys.constants()).copied().collect();
+    let used: Vec<Expr> =
+        sys.x().iter().chain(sys.u()).chain(sys.theta()).chain(sys.constants()).copied().collect();
     let mut p = prefix.to_string();
     loop {
         let cand: Vec<Expr> = (1..=count).map(|i| Expr::symbol(&format!("{p}{i}"))).collect();

@@ -51,7 +51,11 @@ fn rank_at(map: &[Expr], sys: &System, at: &[(Expr, Expr)]) -> usize {
 /// # Errors
 /// [`NlError::NoRelativeDegree`]; [`NlError::NotApplicable`] when `Σ r_i > n`, when the given
 /// `η` has the wrong size, or when no completion of full rank exists.
-pub fn normal_coordinates(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<NormalCoordinates, NlError> {
+pub fn normal_coordinates(
+    sys: &System,
+    opts: &DesignOptions,
+    zt: &dyn ZeroTest,
+) -> Result<NormalCoordinates, NlError> {
     let rd = sys.vector_relative_degree(zt);
     let mut r = Vec::new();
     let mut xi = Vec::new();
@@ -89,14 +93,7 @@ pub fn normal_coordinates(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest)
     }
     let map: Vec<Expr> = xi.iter().chain(&eta).copied().collect();
     let jacobian_rank = rank_at(&map, sys, &at);
-    Ok(NormalCoordinates {
-        r,
-        xi,
-        eta,
-        point: at,
-        jacobian_rank,
-        local_diffeomorphism: jacobian_rank == n,
-    })
+    Ok(NormalCoordinates { r, xi, eta, point: at, jacobian_rank, local_diffeomorphism: jacobian_rank == n })
 }
 
 struct Normal;

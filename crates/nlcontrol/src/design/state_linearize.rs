@@ -41,7 +41,8 @@ pub struct StateLinearization {
 /// [`NlError::NotApplicable`] for several inputs, when the Hunt–Su–Meyer conditions fail, or
 /// when no candidate output works.
 pub fn state_linearize(sys: &System, zt: &dyn ZeroTest) -> Result<StateLinearization, NlError> {
-    let na = |reason: &str| NlError::NotApplicable { method: "state_linearize".into(), reason: reason.into() };
+    let na =
+        |reason: &str| NlError::NotApplicable { method: "state_linearize".into(), reason: reason.into() };
     if sys.m() != 1 {
         return Err(na("exact state linearization is implemented for single-input systems"));
     }

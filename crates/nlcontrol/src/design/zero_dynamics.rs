@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::design::normal_form::point_subs;
-use crate::design::{Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates};
+use crate::design::{
+    Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates,
+};
 use crate::error::NlError;
 use crate::series::taylor;
 use crate::symbolic::{dot, inverse, jacobian, mat_vec, matrix_of};
@@ -56,12 +58,16 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
     let Some(law) = io.law else {
         return Err(NlError::NotApplicable {
             method: "zero_dynamics".into(),
-            reason: format!("the decoupling matrix has {} rows, too many for a symbolic inverse", io.D.rows()),
+            reason: format!(
+                "the decoupling matrix has {} rows, too many for a symbolic inverse",
+                io.D.rows()
+            ),
         });
     };
     let v0: Vec<(Expr, Expr)> = io.v.iter().map(|&v| (v, Expr::zero())).collect();
     let u_star: Vec<Expr> = law.iter().map(|e| e.subs(&v0)).collect();
-    let closed: Vec<Expr> = sys.f().iter().zip(sys.g_rows()).map(|(&fi, gi)| fi + dot(&gi, &u_star)).collect();
+    let closed: Vec<Expr> =
+        sys.f().iter().zip(sys.g_rows()).map(|(&fi, gi)| fi + dot(&gi, &u_star)).collect();
     let eta_dot = nc.eta.iter().map(|&e| dot(&jacobian(&[e], sys.x())[0], &closed)).collect();
     Ok(ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot })
 }
@@ -83,7 +89,9 @@ pub fn local_zero_dynamics(
     let at = point_subs(sys, &opts.point);
     for (i, c) in zd.constraints.iter().enumerate() {
         if !zt.is_zero(c.subs(&at)) {
-            return Err(na(format!("the operating point is not on the zero-output manifold (xi[{i}] = {c})")));
+            return Err(na(format!(
+                "the operating point is not on the zero-output manifold (xi[{i}] = {c})"
+            )));
         }
     }
     let eta_idx: Vec<usize> = zd
@@ -97,7 +105,8 @@ pub fn local_zero_dynamics(
     let x_rest: Vec<Expr> = rest.iter().map(|&i| sys.x()[i]).collect();
     let jac = jacobian(&zd.constraints, &x_rest);
     let jac0: Vec<Vec<Expr>> = jac.iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
-    let jinv = inverse(&jac0, zt).map_err(|_| na("d(xi)/d(x_rest) is singular at the operating point".into()))?;
+    let jinv =
+        inverse(&jac0, zt).map_err(|_| na("d(xi)/d(x_rest) is singular at the operating point".into()))?;
     // x(w): η-states shifted by w, the rest x0 + δ(w) with δ refined by Newton steps, each step
     // gaining one order.
     let mut delta = vec![Expr::zero(); rest.len()];
@@ -119,11 +128,19 @@ pub fn local_zero_dynamics(
     }
     let s = state_of(&delta);
     let x_of_w: Vec<Expr> = s.iter().map(|(_, v)| *v).collect();
-    let w_dot: Vec<Expr> = zd.eta_dot.iter().map(|e| taylor(e.subs(&s), &w, order)).collect::<Result<_, _>>()?;
+    let w_dot: Vec<Expr> =
+        zd.eta_dot.iter().map(|e| taylor(e.subs(&s), &w, order)).collect::<Result<_, _>>()?;
     let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
     let lin: Vec<Vec<Expr>> =
         jacobian(&w_dot, &w).iter().map(|r| r.iter().map(|e| e.subs(&zero).expand()).collect()).collect();
-    Ok(LocalZeroDynamics { order, w: w.clone(), eta: zd.eta, x_of_w, w_dot, linear: matrix_of(&lin, w.len()) })
+    Ok(LocalZeroDynamics {
+        order,
+        w: w.clone(),
+        eta: zd.eta,
+        x_of_w,
+        w_dot,
+        linear: matrix_of(&lin, w.len()),
+    })
 }
 
 struct Zero;

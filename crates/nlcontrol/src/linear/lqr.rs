@@ -20,8 +20,15 @@ pub struct Lqr {
 
 /// The Frobenius norm of the Riccati residual, relative to `1 + ‖P‖`.
 #[allow(non_snake_case)]
-pub fn care_residual(A: &DMatrix<f64>, B: &DMatrix<f64>, Q: &DMatrix<f64>, R: &DMatrix<f64>, P: &DMatrix<f64>) -> f64 {
-    let rinv = R.clone().try_inverse().unwrap_or_else(|| DMatrix::from_element(R.nrows(), R.ncols(), f64::NAN));
+pub fn care_residual(
+    A: &DMatrix<f64>,
+    B: &DMatrix<f64>,
+    Q: &DMatrix<f64>,
+    R: &DMatrix<f64>,
+    P: &DMatrix<f64>,
+) -> f64 {
+    let rinv =
+        R.clone().try_inverse().unwrap_or_else(|| DMatrix::from_element(R.nrows(), R.ncols(), f64::NAN));
     let res = A.transpose() * P + P * A - P * B * rinv * B.transpose() * P + Q;
     res.norm() / (1.0 + P.norm())
 }
@@ -69,7 +76,10 @@ pub fn lqr(A: &DMatrix<f64>, B: &DMatrix<f64>, Q: &DMatrix<f64>, R: &DMatrix<f64
     let mut Z = H;
     let mut converged = false;
     for _ in 0..100 {
-        let Zi = Z.clone().try_inverse().ok_or_else(|| num("Hamiltonian has eigenvalues on the imaginary axis"))?;
+        let Zi = Z
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| num("Hamiltonian has eigenvalues on the imaginary axis"))?;
         // Determinant scaling speeds up the early iterations.
         let det = Z.determinant().abs();
         let c = if det.is_finite() && det > 0.0 { det.powf(-1.0 / (2.0 * n as f64)) } else { 1.0 };

@@ -68,7 +68,8 @@ fn poly_from_roots(poles: &[Complex<f64>]) -> Vec<f64> {
 pub(crate) fn poles_match(ev: &[Complex<f64>], poles: &[Complex<f64>], tol: f64) -> bool {
     let mut left: Vec<Complex<f64>> = ev.to_vec();
     poles.iter().all(|p| {
-        let Some((i, d)) = left.iter().enumerate().map(|(i, e)| (i, (e - p).norm())).min_by(|a, b| a.1.total_cmp(&b.1))
+        let Some((i, d)) =
+            left.iter().enumerate().map(|(i, e)| (i, (e - p).norm())).min_by(|a, b| a.1.total_cmp(&b.1))
         else {
             return false;
         };
@@ -83,7 +84,10 @@ fn check_poles(a: &DMatrix<f64>, poles: &[Complex<f64>]) -> Result<(), NlError> 
     }
     for p in poles {
         if p.im != 0.0 && !poles.iter().any(|q| (q - p.conj()).norm() <= 1e-12 * (1.0 + p.norm())) {
-            return Err(NlError::Numeric { op: "pole placement".into(), detail: format!("pole {p} has no conjugate") });
+            return Err(NlError::Numeric {
+                op: "pole placement".into(),
+                detail: format!("pole {p} has no conjugate"),
+            });
         }
     }
     Ok(())
@@ -103,7 +107,11 @@ fn check_poles(a: &DMatrix<f64>, poles: &[Complex<f64>]) -> Result<(), NlError> 
 /// assert!((k[(0, 0)] - 2.0).abs() < 1e-12 && (k[(0, 1)] - 3.0).abs() < 1e-12);
 /// ```
 #[allow(non_snake_case)]
-pub fn ackermann(A: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Complex<f64>]) -> Result<DMatrix<f64>, NlError> {
+pub fn ackermann(
+    A: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poles: &[Complex<f64>],
+) -> Result<DMatrix<f64>, NlError> {
     check_poles(A, poles)?;
     let n = A.nrows();
     let ctrb = controllability_matrix(A, b);
@@ -119,11 +127,10 @@ pub fn ackermann(A: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Complex<f64>]) -> 
     let mut en = DVector::zeros(n);
     en[n - 1] = 1.0;
     // Row e_nᵀ 𝒞⁻¹ from the transposed solve 𝒞ᵀ z = e_n.
-    let z = ctrb
-        .transpose()
-        .lu()
-        .solve(&en)
-        .ok_or_else(|| NlError::Numeric { op: "ackermann".into(), detail: "singular controllability matrix".into() })?;
+    let z = ctrb.transpose().lu().solve(&en).ok_or_else(|| NlError::Numeric {
+        op: "ackermann".into(),
+        detail: "singular controllability matrix".into(),
+    })?;
     let k = z.transpose() * pa;
     Ok(DMatrix::from_row_slice(1, n, k.as_slice()))
 }
@@ -155,5 +162,8 @@ pub fn place(A: &DMatrix<f64>, B: &DMatrix<f64>, poles: &[Complex<f64>]) -> Resu
             return Ok(gain);
         }
     }
-    Err(NlError::Numeric { op: "place".into(), detail: "no draw of the cyclic design placed the poles to 1e-6".into() })
+    Err(NlError::Numeric {
+        op: "place".into(),
+        detail: "no draw of the cyclic design placed the poles to 1e-6".into(),
+    })
 }

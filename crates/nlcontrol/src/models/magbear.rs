@@ -8,10 +8,12 @@ use crate::error::NlError;
 use crate::system::{System, make_system};
 
 /// Bias voltages `V0_i`.
-pub const BIAS: [f64; 8] = [43.284433, 44.208506, 43.284433, 44.208506, 44.208506, 44.208506, 44.208506, 44.208506];
+pub const BIAS: [f64; 8] =
+    [43.284433, 44.208506, 43.284433, 44.208506, 44.208506, 44.208506, 44.208506, 44.208506];
 
 /// Equilibrium fluxes `x11..x18` [Wb].
-pub const FLUX_EQ: [f64; 8] = [0.002061, 0.002105, 0.002061, 0.002105, 0.002105, 0.002105, 0.002105, 0.002105];
+pub const FLUX_EQ: [f64; 8] =
+    [0.002061, 0.002105, 0.002061, 0.002105, 0.002105, 0.002105, 0.002105, 0.002105];
 
 /// The numeric constants of the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +55,10 @@ impl Default for Params {
         let (a, n, d0, h) = (1.0e-3, 200.0, 5.0e-4, 0.01);
         let sigma = std::f64::consts::PI / 12.0;
         let k = 1.0 / (mu0 * a);
-        let m = 2.0 * sigma.cos() * k * (1.0 + 2.0 * d0 / (std::f64::consts::PI * h))
+        let m = 2.0
+            * sigma.cos()
+            * k
+            * (1.0 + 2.0 * d0 / (std::f64::consts::PI * h))
             * (0.002105f64.powi(2) - 0.002061f64.powi(2))
             / 9.81;
         let r = 43.284433 / (d0 * 0.002061) * mu0 * a * n / 2.0;
@@ -107,8 +112,14 @@ pub fn rhs(par: &Params) -> Vec<Expr> {
     let gyro = c(par.jx / (2.0 * par.jy)) * p;
     let (f, h1, h2, cs, mg) = (&force, c(h1), c(h2), c(cs), c(mg));
     let mut out = vec![x[5], x[6], x[7], x[8], x[9]];
-    out.push(a2m * (x[0] + x[1]) - gyro * (x[7] - x[8]) - h1 * ((f[0] - f[1]) * cs - mg) + h2 * ((f[2] - f[3]) * cs - mg));
-    out.push(a2m * (x[0] + x[1]) + gyro * (x[7] - x[8]) - h1 * ((f[2] - f[3]) * cs - mg) + h2 * ((f[0] - f[1]) * cs - mg));
+    out.push(
+        a2m * (x[0] + x[1]) - gyro * (x[7] - x[8]) - h1 * ((f[0] - f[1]) * cs - mg)
+            + h2 * ((f[2] - f[3]) * cs - mg),
+    );
+    out.push(
+        a2m * (x[0] + x[1]) + gyro * (x[7] - x[8]) - h1 * ((f[2] - f[3]) * cs - mg)
+            + h2 * ((f[0] - f[1]) * cs - mg),
+    );
     out.push(a2m * (x[2] + x[3]) + gyro * (x[5] - x[6]) - h1 * (f[4] - f[5]) * cs + h2 * (f[6] - f[7]) * cs);
     out.push(a2m * (x[2] + x[3]) - gyro * (x[5] - x[6]) - h1 * (f[6] - f[7]) * cs + h2 * (f[4] - f[5]) * cs);
     out.push(

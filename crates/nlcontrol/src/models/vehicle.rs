@@ -121,11 +121,8 @@ pub fn system(straight: bool) -> Result<System, NlError> {
 pub fn full_system() -> Result<System, NlError> {
     let s = symbols();
     let [theta, x, y] = ["theta", "x", "y"].map(Expr::symbol);
-    let mut rhs = vec![
-        s.wth,
-        theta.cos() * s.vx - theta.sin() * s.vy,
-        theta.sin() * s.vx + theta.cos() * s.vy,
-    ];
+    let mut rhs =
+        vec![s.wth, theta.cos() * s.vx - theta.sin() * s.vy, theta.sin() * s.vx + theta.cos() * s.vy];
     rhs.extend(velocity_rhs(&s));
     make_system()
         .states(&[theta, x, y, s.delta, s.wth, s.vx, s.vy, s.wdel])
