@@ -1,20 +1,4 @@
-//! # poincare-cas
-//!
-//! The symbolic core of poincare: hash-consed expressions with exact rationals, canonical
-//! construction, memoized calculus, simplification, matrices of expressions, a parser and
-//! printers, and numeric tapes.
-//!
-//! ```
-//! use poincare_cas::Expr;
-//!
-//! let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
-//! let e = x * y.sin() + 2;
-//! assert_eq!(e.diff(y), x * y.cos());
-//! assert_eq!(e.to_string(), "x*sin(y) + 2");
-//! ```
-//!
-//! An [`Expr`] is a `Copy` handle into one process-wide interning store (see the `store`
-//! module docs for how it is shared between threads): equal expressions are the same handle.
+#![doc = include_str!("../README.md")]
 
 mod build;
 mod coeff;

@@ -2,8 +2,12 @@
 //!
 //! A user mistake prints one line on standard error and exits with code 2.
 
+mod codegen_cmd;
+mod control_cmd;
+mod dynamics_cmd;
 mod error;
 mod expr_cmd;
+mod simulate_cmd;
 
 use std::process::ExitCode;
 
@@ -24,11 +28,24 @@ enum Command {
     /// Try the expression engine: simplify, expand, differentiate, expand in series, evaluate, print.
     #[command(subcommand)]
     Expr(expr_cmd::ExprCommand),
+    /// Derive a multibody model's Poincaré equations from a model file.
+    Dynamics(dynamics_cmd::DynamicsArgs),
+    /// Analyze a control system or design a control law for it.
+    #[command(subcommand)]
+    Control(control_cmd::ControlCommand),
+    /// Simulate a model file and write the trajectory (CSV/JSON) and plots.
+    Simulate(simulate_cmd::SimulateArgs),
+    /// Generate code (C, FMU) for a model file.
+    Codegen(codegen_cmd::CodegenArgs),
 }
 
 fn run(cli: Cli) -> Result<String, CliError> {
     match cli.command {
         Command::Expr(cmd) => expr_cmd::run(cmd),
+        Command::Dynamics(args) => dynamics_cmd::run(args),
+        Command::Control(cmd) => control_cmd::run(cmd),
+        Command::Simulate(args) => simulate_cmd::run(args),
+        Command::Codegen(args) => codegen_cmd::run(args),
     }
 }
 

@@ -104,7 +104,7 @@ pub(crate) fn lower(tape: &Tape, max_ops: usize) -> Lowered {
                 }
                 in_chunk += 1;
                 chunk_of[k] = chunk;
-                raw.push((k32, RawOp::from_instr(ins, held)));
+                raw.extend(RawOp::from_instr(ins, held).map(|op| (k32, op)));
                 Held::Op(k32)
             }
         };
@@ -194,8 +194,9 @@ enum RawOp {
 }
 
 impl RawOp {
-    fn from_instr(ins: &Instr, held: impl Fn(u32) -> Held) -> RawOp {
-        match *ins {
+    /// The operation of `ins`; `None` for constants and inputs, which are not operations.
+    fn from_instr(ins: &Instr, held: impl Fn(u32) -> Held) -> Option<RawOp> {
+        Some(match *ins {
             Instr::Add { a, b, .. } => RawOp::Bin(Op::Add, held(a), held(b)),
             Instr::Sub { a, b, .. } => RawOp::Bin(Op::Sub, held(a), held(b)),
             Instr::Mul { a, b, .. } => RawOp::Bin(Op::Mul, held(a), held(b)),
@@ -207,9 +208,8 @@ impl RawOp {
             Instr::Powi { a, n, .. } => RawOp::Powi(held(a), n),
             Instr::Call1 { f, a, .. } => RawOp::Call1(f, held(a)),
             Instr::Call2 { f, a, b, .. } => RawOp::Call2(f, held(a), held(b)),
-            // Constants and inputs are filtered out by the caller; a NaN keeps this total.
-            Instr::Const { .. } | Instr::Input { .. } => RawOp::Un(Op::Neg, Held::Const(f64::NAN)),
-        }
+            Instr::Const { .. } | Instr::Input { .. } => return None,
+        })
     }
 
     fn for_each_held(&self, mut f: impl FnMut(Held)) {

@@ -144,3 +144,44 @@ fn beam_tip_position_is_affine_in_the_modes() {
     approx::assert_relative_eq!(got[0], c * 1.5 - s * w, max_relative = 1e-12);
     approx::assert_relative_eq!(got[1], s * 1.5 + c * w, max_relative = 1e-12);
 }
+
+#[test]
+fn a_body_on_the_beam_tip_moves_with_the_tip_frame() {
+    use poincare_multibody::{Body, Joint, MultibodySystem, SystemKinematics};
+    let beam = models::flexible_beam().unwrap();
+    let (z, c) = (Expr::zero(), Expr::symbol("c"));
+    let tip_mass = Body::rigid(2).mass(Expr::symbol("mt")).com([c, z, z]).build().unwrap();
+    let sys = MultibodySystem::builder()
+        .joint(beam.joint(1).unwrap().clone())
+        .joint(Joint::revolute(2, [z, z, Expr::one()], "d", "wd").unwrap())
+        .body(beam.body(1).unwrap().clone())
+        .body(tip_mass)
+        .chain(&[(1, 1), (2, 2)])
+        .build()
+        .unwrap();
+    let eq = create_model_sim(&sys).unwrap();
+    let kin = SystemKinematics::new(&sys).unwrap();
+    let com = kin.point_position(2, [c, z, z]).unwrap();
+    // At zero deformation (rates free) the tip frame is exactly the affine frame, so the
+    // kinetic energy of the tip mass is ½ mt |d/dt com|², with q' = p (V = I here).
+    let names = ["th", "x1", "x2", "d"];
+    let rates = [0.4, -0.7, 0.3, 1.2];
+    let q0 = [0.3, 0.0, 0.0, -0.5];
+    let base: Vec<(&str, f64)> =
+        vec![("L", 1.2), ("m", 0.0), ("EI", 1.0), ("beta", 0.0), ("mt", 0.9), ("c", 0.25)];
+    let at = |t: f64| -> FxHashMap<Expr, f64> {
+        let mut pt: FxHashMap<Expr, f64> = base.iter().map(|(n, v)| (Expr::symbol(n), *v)).collect();
+        for i in 0..4 {
+            pt.insert(Expr::symbol(names[i]), q0[i] + t * rates[i]);
+        }
+        for (n, r) in ["wth", "v1", "v2", "wd"].iter().zip(rates) {
+            pt.insert(Expr::symbol(n), r);
+        }
+        pt
+    };
+    let h = 1e-6;
+    let (a, b) = (eval_all(&com, &at(h)).unwrap(), eval_all(&com, &at(-h)).unwrap());
+    let speed2: f64 = (0..3).map(|k| ((a[k] - b[k]) / (2.0 * h)).powi(2)).sum();
+    let ke = eval_all(&[eq.kinetic_energy], &at(0.0)).unwrap()[0];
+    approx::assert_relative_eq!(ke, 0.5 * 0.9 * speed2, max_relative = 1e-7);
+}

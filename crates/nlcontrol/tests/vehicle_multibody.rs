@@ -21,7 +21,9 @@ fn hand_written_vehicle_matches_the_multibody_equations() {
     let n = eq.p.len();
     for _ in 0..5 {
         let mut vals: FxHashMap<Expr, f64> = fixed.iter().copied().collect();
-        for name in ["a", "b", "m1", "Izz", "Jzz", "kappa", "Vd", "R", "g", "Jxx", "Jyy", "Ixx", "Iyy", "T", "F"] {
+        for name in
+            ["a", "b", "m1", "Izz", "Jzz", "kappa", "Vd", "R", "g", "Jxx", "Jyy", "Ixx", "Iyy", "T", "F"]
+        {
             vals.insert(s(name), rng.random_range(0.5..2.0));
         }
         for name in ["theta", "x", "y", "delta", "wth", "vy", "wdel"] {

@@ -202,21 +202,7 @@ impl Ssa {
 impl Instr {
     /// The same instruction writing `v`.
     fn with_dst(mut self, v: u32) -> Instr {
-        match &mut self {
-            Instr::Const { dst, .. }
-            | Instr::Input { dst, .. }
-            | Instr::Add { dst, .. }
-            | Instr::Sub { dst, .. }
-            | Instr::Mul { dst, .. }
-            | Instr::Div { dst, .. }
-            | Instr::Neg { dst, .. }
-            | Instr::Square { dst, .. }
-            | Instr::Powi { dst, .. }
-            | Instr::Pow { dst, .. }
-            | Instr::Sqrt { dst, .. }
-            | Instr::Call1 { dst, .. }
-            | Instr::Call2 { dst, .. } => *dst = v,
-        }
+        *self.dst_mut() = v;
         self
     }
 }

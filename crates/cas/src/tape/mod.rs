@@ -160,7 +160,13 @@ pub enum Instr {
 impl Instr {
     /// The slot the instruction writes.
     pub fn dst(&self) -> u32 {
-        match *self {
+        let mut copy = *self;
+        *copy.dst_mut()
+    }
+
+    /// The destination slot, for rewriting.
+    pub(crate) fn dst_mut(&mut self) -> &mut u32 {
+        match self {
             Instr::Const { dst, .. }
             | Instr::Input { dst, .. }
             | Instr::Add { dst, .. }

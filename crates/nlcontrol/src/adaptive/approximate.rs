@@ -148,7 +148,11 @@ fn robust_chain(sys: &System, point: &[(Expr, f64)], zt: &dyn ZeroTest) -> Resul
     let at_point: Vec<(Expr, Expr)> = sys
         .x()
         .iter()
-        .map(|&x| (x, Expr::float(point.iter().find(|(s, _)| *s == x).map_or(0.0, |&(_, v)| v))))
+        .map(|&x| {
+            let v = point.iter().find(|(s, _)| *s == x).map_or(0.0, |&(_, v)| v);
+            // An exact zero lets products with it vanish structurally.
+            (x, if v == 0.0 { Expr::zero() } else { Expr::float(v) })
+        })
         .collect();
     let mut neglected = Vec::new();
     let (mut r, mut derivs, mut d_rows) = (Vec::new(), Vec::new(), Vec::new());

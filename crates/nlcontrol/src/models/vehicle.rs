@@ -2,10 +2,15 @@
 //! reduced equations with tire mass `m2 = 0` and axis slope `s = 0`:
 //! `q' = V(q) p`, `M p' + C p = Q`, `q = (θ, x, y, δ)`, `p = (ωθ, vx, vy, ωδ)`, with
 //! `M = [[Izz+Jzz, 0, 0, Izz], [0, m1, 0, 0], [0, 0, m1, 0], [Izz, 0, 0, Izz]]`,
-//! `C p = (0, m1 vy ωθ, −m1 vx ωθ, 0)` and generalized forces from the lateral tire forces
+//! `C p = (0, −m1 vy ωθ, m1 vx ωθ, 0)` and generalized forces from the lateral tire forces
 //! `−κ atan(v_y/v_x)` at the front contact (in the wheel frame, steered by `δ`, at distance
 //! `a` ahead of the centre of mass) and the rear contact (distance `b` behind), the rear drive
 //! force `F` and the steering torque `T`.
+//!
+//! The seed prints `C p` with the opposite sign; the sign here is the one of the body-frame
+//! Newton equations and of the multibody crate's derivation from the seed's joint and body data
+//! (checked in `tests/vehicle_multibody.rs`). On the zero dynamics `ωθ = 0`, so the seed's zero
+//! dynamics do not depend on it.
 //!
 //! The heading and position `(θ, x, y)` enter neither the velocity equations nor the outputs,
 //! so [`system`] leaves them out (five states); [`full_system`] keeps them (eight states).
@@ -68,8 +73,8 @@ fn velocity_rhs(s: &Symbols) -> Vec<Expr> {
     vec![
         s.wdel,
         (q_th - q_del) / s.jzz,
-        (q_vx - s.m1 * s.vy * s.wth) / s.m1,
-        (q_vy + s.m1 * s.vx * s.wth) / s.m1,
+        (q_vx + s.m1 * s.vy * s.wth) / s.m1,
+        (q_vy - s.m1 * s.vx * s.wth) / s.m1,
         (q_del - q_th) / s.jzz + q_del / s.izz,
     ]
 }
