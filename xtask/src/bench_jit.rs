@@ -215,7 +215,7 @@ fn c_table() -> Result<(), String> {
         "| model | tf | rtol | JIT compile | JIT run | JIT steps | C build + run | final state max diff |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    for (m, tf) in [(pendulum(), 100.0), (chain(10), 100.0), (magbear_plant(), 0.05)] {
+    for (m, tf) in [(pendulum(), 100.0), (chain(10), 100.0), (magbear_plant(), 1e-3)] {
         let x0 = m.initial_state(&[]).map_err(|e| e.to_string())?;
         let p = m.parameter_values(&[]).map_err(|e| e.to_string())?;
         let rtol = 1e-7;
@@ -231,8 +231,19 @@ fn c_table() -> Result<(), String> {
         };
         let mut sys = compiled.bind(&u, &p).map_err(|e| e.to_string())?;
         let t = Instant::now();
-        let tr = simulate(&mut sys, Method::Dopri5, 0.0, &x0, tf, &opts, None).map_err(|e| e.to_string())?;
+        let result = simulate(&mut sys, Method::Dopri5, 0.0, &x0, tf, &opts, None);
         let run = t.elapsed().as_secs_f64();
+        let tr = match result {
+            Ok(tr) => tr,
+            Err(e) => {
+                println!(
+                    "| {} | {tf} | {rtol:e} | {} | failed: {e} | - | - | - |",
+                    m.name(),
+                    fmt_secs(compile)
+                );
+                continue;
+            }
+        };
         let copts =
             poincare_codegen_c::CodegenOptions::new().rtol(rtol).atol(1e-7).n_output(100).inputs(u.clone());
         let t = Instant::now();
@@ -259,11 +270,32 @@ fn c_table() -> Result<(), String> {
     Ok(())
 }
 
+fn variants_table() -> Result<(), String> {
+    println!("## Compile options on one tape of about 1e5 instructions\n");
+    println!("| chunk size | optimizer | chunks | compile (parallel) | JIT ns per call |");
+    println!("|---|---|---|---|---|");
+    let vars = Expr::symbols("w", 8);
+    let inputs: Vec<f64> = (0..8).map(|i| (i as f64 * 0.37).sin()).collect();
+    let tape = Tape::compile(&random_dag(&vars, 90_000), &vars).map_err(|e| e.to_string())?;
+    for (chunk_size, optimize) in [(512, true), (1024, true), (4096, true), (16384, true), (4096, false)] {
+        let opts = JitOptions { chunk_size, optimize, parallel: true };
+        let mut f = None;
+        let secs = median_secs(3, || f = JitFunction::compile_with(&tape, &opts).ok());
+        let f = f.ok_or("JIT compile failed")?;
+        let (_, j) = both(&tape, &f, &inputs);
+        let opt = if optimize { "speed" } else { "none" };
+        println!("| {chunk_size} | {opt} | {} | {} | {} |", f.n_chunks(), fmt_secs(secs), fmt_secs(j * 1e-9));
+    }
+    println!();
+    Ok(())
+}
+
 /// Runs the benchmark and prints the tables.
 pub fn run() -> Result<(), String> {
     println!("# bench-jit ({} threads in the rayon pool)\n", rayon_threads());
     rhs_table()?;
     compile_table()?;
+    variants_table()?;
     c_table()
 }
 

@@ -4,6 +4,7 @@
 
 mod bench_cas;
 mod bench_jit;
+mod bench_magbear;
 mod cas_workloads;
 mod magbear;
 mod peers;
@@ -16,6 +17,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("bench-cas") => bench_cas::run(),
         Some("bench-jit") => bench_jit::run(),
+        Some("bench-magbear") => bench_magbear::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),
         _ => Err(format!("usage: cargo xtask <command>\ncommands:\n  bench-cas   {}", bench_cas::ABOUT)),
     };

@@ -123,3 +123,24 @@ pub(crate) fn read_text(path: &Path) -> Result<String, CodegenError> {
 pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), CodegenError> {
     std::fs::write(path, text).map_err(CodegenError::io("write", path))
 }
+
+/// The same trajectory as the numeric runtime's type (for its CSV/JSON writers and plots);
+/// solver statistics stay zero, the steps being taken in the compiled program.
+///
+/// # Example
+/// ```
+/// # use poincare_codegen_c::Trajectory;
+/// let tr = Trajectory { names: vec!["q".into()], t: vec![0.0, 1.0], x: vec![vec![2.0], vec![3.0]] };
+/// let jt: poincare_jit::Trajectory = tr.into();
+/// assert_eq!(jt.len(), 2);
+/// assert_eq!(jt.last(), Some((1.0, &[3.0][..])));
+/// ```
+impl From<Trajectory> for poincare_jit::Trajectory {
+    fn from(tr: Trajectory) -> Self {
+        let mut out = poincare_jit::Trajectory::new(tr.names);
+        for (t, x) in tr.t.iter().zip(&tr.x) {
+            out.push(*t, x);
+        }
+        out
+    }
+}

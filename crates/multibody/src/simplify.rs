@@ -66,27 +66,10 @@ pub(crate) fn random_points(exprs: &[Expr], count: usize) -> Vec<FxHashMap<Expr,
     (0..count).map(|_| syms.iter().map(|s| (*s, rng.random_range(0.3..1.3))).collect()).collect()
 }
 
-/// Whether `e` vanishes identically, judged by evaluation at three random points (a nonzero
-/// analytic expression vanishing at all three has probability zero). Expressions that fail to
-/// evaluate count as nonzero.
+/// Whether `e` vanishes identically: the CAS's generic zero test (exact evaluation at random
+/// points; see `Expr::is_zero_generic`).
 pub(crate) fn is_identically_zero(e: Expr) -> bool {
-    if e.is_zero() {
-        return true;
-    }
-    random_points(&[e], 3).iter().all(|pt| {
-        poincare_cas::eval_all(&[e], pt).is_ok_and(|v| v[0].abs() <= 1e-10 * (1.0 + scale_of(e, pt)))
-    })
-}
-
-/// A magnitude against which to judge a numeric zero: the sum of absolute term values.
-fn scale_of(e: Expr, pt: &FxHashMap<Expr, f64>) -> f64 {
-    match e.node() {
-        Node::Add(_, terms) => terms
-            .iter()
-            .map(|(k, t)| poincare_cas::eval_all(&[*t], pt).map_or(0.0, |v| (k.to_f64() * v[0]).abs()))
-            .sum(),
-        _ => 0.0,
-    }
+    e.is_zero() || e.is_zero_generic()
 }
 
 #[cfg(test)]

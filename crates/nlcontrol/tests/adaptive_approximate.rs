@@ -36,7 +36,8 @@ fn tracks_a_slow_sine_with_unknown_friction() {
     let (sys, x, th) = ball_and_beam();
     let poles = real_poles(&[vec![-2.0; 4]]);
     let observer = real_poles(&[vec![-6.0; 4]]);
-    let d = approximate_adaptive_tracking(&sys, &poles, &observer, 2.0.into(), ApproximateOptions::default()).unwrap();
+    let d = approximate_adaptive_tracking(&sys, &poles, &observer, 2.0.into(), ApproximateOptions::default())
+        .unwrap();
     assert_eq!(d.tracking.r, vec![4]);
     assert_eq!(d.neglected.len(), 1);
     assert_eq!(d.neglected[0].derivative, 3);
@@ -74,7 +75,8 @@ fn tracks_a_slow_sine_with_unknown_friction() {
         40.0,
         1e-3,
         |tt, z| {
-            biggest_estimate = biggest_estimate.max((z[4] - FRICTION).abs()).max((z[5] - FRICTION * FRICTION).abs());
+            biggest_estimate =
+                biggest_estimate.max((z[4] - FRICTION).abs()).max((z[5] - FRICTION * FRICTION).abs());
             if tt > 25.0 {
                 worst_late = worst_late.max((z[0] - amp * (w * tt).sin()).abs());
             }

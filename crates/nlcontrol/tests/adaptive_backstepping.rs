@@ -83,7 +83,8 @@ fn tracks_a_sine_with_unknown_theta() {
     }
     let u = sys.u()[0];
     let theta = 0.8;
-    let mut exprs: Vec<Expr> = sys.rhs().iter().map(|f| f.subs(&[(u, bs.control), (th, Expr::float(theta))])).collect();
+    let mut exprs: Vec<Expr> =
+        sys.rhs().iter().map(|f| f.subs(&[(u, bs.control), (th, Expr::float(theta))])).collect();
     exprs.extend(bs.update.iter().map(|w| w[0]));
     let exprs = poincare_cas::subs_all(&exprs, &rules);
     let mut layout = vec![t];

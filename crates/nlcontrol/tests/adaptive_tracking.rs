@@ -7,7 +7,9 @@ use adaptive_support::{Eval, rk4};
 use approx::assert_relative_eq;
 use nalgebra::{Complex, DMatrix, DVector};
 use poincare_cas::Expr;
-use poincare_nlcontrol::adaptive::{ReturnObject, TrackingOptions, TrackingOutput, adaptive_tracking, real_poles};
+use poincare_nlcontrol::adaptive::{
+    ReturnObject, TrackingOptions, TrackingOutput, adaptive_tracking, real_poles,
+};
 use poincare_nlcontrol::{NlError, System, make_system};
 
 const THETA: f64 = 1.5;
@@ -32,9 +34,10 @@ fn plant() -> (System, [Expr; 4]) {
 fn tracks_a_sine_as_the_closed_form_predicts() {
     let (sys, [x1, x2, u, th]) = plant();
     let poles = [-2.0, -3.0];
-    let at = adaptive_tracking(&sys, &real_poles(&[poles.to_vec()]), GAMMA.into(), TrackingOptions::default())
-        .unwrap()
-        .into_results();
+    let at =
+        adaptive_tracking(&sys, &real_poles(&[poles.to_vec()]), GAMMA.into(), TrackingOptions::default())
+            .unwrap()
+            .into_results();
     assert_eq!(at.r, vec![2]);
     assert_eq!(at.theta, vec![th]);
     assert_eq!(at.gains, vec![vec![6.0, 5.0]]);
@@ -43,8 +46,12 @@ fn tracks_a_sine_as_the_closed_form_predicts() {
     let th_hat = law.estimates[0];
     // The plant with the true θ; the law in the estimate.
     let layout = [t, x1, x2, th_hat, u];
-    let mut plant_rhs = Eval::new(&sys.rhs().iter().map(|e| e.subs(&[(th, Expr::float(THETA))])).collect::<Vec<_>>(), &layout);
-    let mut pieces = Eval::new(&[law.decoupling[(0, 0)], law.drift[0], law.reference[0], law.update[0]], &layout);
+    let mut plant_rhs = Eval::new(
+        &sys.rhs().iter().map(|e| e.subs(&[(th, Expr::float(THETA))])).collect::<Vec<_>>(),
+        &layout,
+    );
+    let mut pieces =
+        Eval::new(&[law.decoupling[(0, 0)], law.drift[0], law.reference[0], law.update[0]], &layout);
     let closed = |tt: f64, z: &[f64], dz: &mut [f64]| {
         let p = pieces.at(&[tt, z[0], z[1], z[2], 0.0]).to_vec();
         let uu = (p[2] - p[1]) / p[0];
@@ -90,12 +97,26 @@ fn update_law_is_gamma_regressor_times_the_lyapunov_row() {
         .h(&[x1])
         .build()
         .unwrap();
-    let at = adaptive_tracking(&sys, &real_poles(&[vec![-2.0, -3.0]]), vec![2.0, 7.0].into(), TrackingOptions::default())
-        .unwrap()
-        .into_results();
+    let at = adaptive_tracking(
+        &sys,
+        &real_poles(&[vec![-2.0, -3.0]]),
+        vec![2.0, 7.0].into(),
+        TrackingOptions::default(),
+    )
+    .unwrap()
+    .into_results();
     assert_eq!(at.theta, vec![a, b]);
     let yd = &at.y_desired[0];
-    let pt = [(x1, 0.3), (x2, -0.7), (yd[0], 0.1), (yd[1], 0.25), (yd[2], -0.4), (at.estimates[0], 1.2), (at.estimates[1], -2.0), (u, 0.9)];
+    let pt = [
+        (x1, 0.3),
+        (x2, -0.7),
+        (yd[0], 0.1),
+        (yd[1], 0.25),
+        (yd[2], -0.4),
+        (at.estimates[0], 1.2),
+        (at.estimates[1], -2.0),
+        (u, 0.9),
+    ];
     let (e, de) = (0.3 - 0.1, -0.7 - 0.25);
     let s = 1.0 / 12.0 * e + 7.0 / 60.0 * de;
     assert_relative_eq!(at.update[0].eval(&pt).unwrap(), 2.0 * 0.3 * s, max_relative = 1e-12);
@@ -119,9 +140,10 @@ fn parameters_in_lower_derivatives_and_products_become_unknowns() {
         .h(&[x1])
         .build()
         .unwrap();
-    let at = adaptive_tracking(&sys, &real_poles(&[vec![-1.0, -1.0]]), 1.0.into(), TrackingOptions::default())
-        .unwrap()
-        .into_results();
+    let at =
+        adaptive_tracking(&sys, &real_poles(&[vec![-1.0, -1.0]]), 1.0.into(), TrackingOptions::default())
+            .unwrap()
+            .into_results();
     assert_eq!(at.theta, vec![p, p.powi(2)]);
     // c(x, θ) with θ̂ = (p, p²) must equal L_f² h computed by hand: p x2 + p² x1 + sin x1.
     let pt = [(x1, 0.7), (x2, -1.1), (at.estimates[0], 0.6), (at.estimates[1], 0.36)];
@@ -136,10 +158,22 @@ fn reports_what_does_not_apply() {
     let (sys, [x1, x2, u, th]) = plant();
     let poles = real_poles(&[vec![-1.0, -2.0]]);
     let err = |r: Result<TrackingOutput, NlError>| r.unwrap_err().to_string();
-    assert!(err(adaptive_tracking(&sys, &real_poles(&[vec![-1.0, 0.5]]), 1.0.into(), TrackingOptions::default())).contains("non-negative real part"));
-    assert!(err(adaptive_tracking(&sys, &real_poles(&[vec![-1.0]]), 1.0.into(), TrackingOptions::default())).contains("relative degree"));
-    assert!(err(adaptive_tracking(&sys, &poles, vec![1.0, 2.0].into(), TrackingOptions::default())).contains("expected 1"));
-    assert!(err(adaptive_tracking(&sys, &poles, (-1.0).into(), TrackingOptions::default())).contains("not positive"));
+    assert!(
+        err(adaptive_tracking(&sys, &real_poles(&[vec![-1.0, 0.5]]), 1.0.into(), TrackingOptions::default()))
+            .contains("non-negative real part")
+    );
+    assert!(
+        err(adaptive_tracking(&sys, &real_poles(&[vec![-1.0]]), 1.0.into(), TrackingOptions::default()))
+            .contains("relative degree")
+    );
+    assert!(
+        err(adaptive_tracking(&sys, &poles, vec![1.0, 2.0].into(), TrackingOptions::default()))
+            .contains("expected 1")
+    );
+    assert!(
+        err(adaptive_tracking(&sys, &poles, (-1.0).into(), TrackingOptions::default()))
+            .contains("not positive")
+    );
     let bad = make_system()
         .states(&[x1, x2])
         .inputs(&[u])

@@ -3,7 +3,9 @@
 use std::time::{Duration, Instant};
 
 use poincare_cas::Expr;
-use poincare_nlcontrol::adaptive::{AdaptiveTracking, TrackingLaw, TrackingOptions, adaptive_tracking, real_poles};
+use poincare_nlcontrol::adaptive::{
+    AdaptiveTracking, TrackingLaw, TrackingOptions, adaptive_tracking, real_poles,
+};
 use poincare_nlcontrol::models::magbear;
 use poincare_nlcontrol::{Generic, System};
 
@@ -46,18 +48,23 @@ pub fn design() -> Result<Design, MagbearError> {
     let system = magbear::system()?;
     let start = Instant::now();
     let poles = real_poles(&vec![vec![POLE; 3]; 5]);
-    let opts = TrackingOptions { zero_test: Some(Box::new(Generic::default())), ..TrackingOptions::default() };
+    let opts =
+        TrackingOptions { zero_test: Some(Box::new(Generic::default())), ..TrackingOptions::default() };
     let tracking = adaptive_tracking(&system, &poles, ADAPTATION_GAIN.into(), opts)?.into_results();
     let time = Expr::symbol("t");
     let law = tracking.with_reference(&[Expr::zero(); 5], time)?;
     let derivation = start.elapsed();
     let rd = system.vector_relative_degree(&Generic::default());
     if rd.degrees != vec![Some(3); 5] || tracking.r != vec![3; 5] {
-        return Err(MagbearError::Structure { what: format!("relative degree {:?}, expected (3, 3, 3, 3, 3)", rd.degrees) });
+        return Err(MagbearError::Structure {
+            what: format!("relative degree {:?}, expected (3, 3, 3, 3, 3)", rd.degrees),
+        });
     }
     let p = Expr::symbol("p");
     if tracking.theta != vec![p, p.powi(2)] {
-        return Err(MagbearError::Structure { what: format!("unknowns {:?}, expected (p, p^2)", tracking.theta_names()) });
+        return Err(MagbearError::Structure {
+            what: format!("unknowns {:?}, expected (p, p^2)", tracking.theta_names()),
+        });
     }
     Ok(Design { system, tracking, law, time, derivation })
 }

@@ -8,9 +8,9 @@ mod design;
 mod error;
 mod run;
 
-pub use design::{ADAPTATION_GAIN, POLE, Design, design, law_outputs};
+pub use design::{ADAPTATION_GAIN, Design, POLE, design, law_outputs};
 pub use error::MagbearError;
 pub use run::{
-    CONVERGED_AFTER, OUTPUT_BOUND, RunOptions, SWEEP, Verdict, assess, closed_loop, closed_loop_spec, initial_state,
-    simulate_bearing, sweep, write_figures,
+    CONVERGED_AFTER, OUTPUT_BOUND, RunOptions, SWEEP, Verdict, assess, closed_loop, closed_loop_spec,
+    initial_state, simulate_bearing, sweep, write_figures,
 };

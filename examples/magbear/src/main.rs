@@ -27,7 +27,14 @@ fn run() -> Result<bool, magbear::MagbearError> {
     let tr = simulate_bearing(&d, &o)?;
     let wall = start.elapsed();
     let v = assess(&d, &tr, o.p)?;
-    println!("closed loop, t in [0, {}] s, rtol = atol = {:e}: {:.1} ms wall, {} steps, {} rhs calls", o.tf, o.tol, wall.as_secs_f64() * 1e3, tr.stats.steps, tr.stats.rhs_evals);
+    println!(
+        "closed loop, t in [0, {}] s, rtol = atol = {:e}: {:.1} ms wall, {} steps, {} rhs calls",
+        o.tf,
+        o.tol,
+        wall.as_secs_f64() * 1e3,
+        tr.stats.steps,
+        tr.stats.rhs_evals
+    );
     println!("{}", v.line());
     let dir = Path::new("target/magbear");
     for f in write_figures(&d, &tr, dir)? {

@@ -19,7 +19,8 @@ pub const OUTPUT_BOUND: f64 = 1.0e-6;
 pub const CONVERGED_AFTER: f64 = 0.05;
 
 /// The spins of the sweep [rad/s].
-pub const SWEEP: [f64; 9] = [10.0, 31.6227766, 100.0, 316.227766, 1.0e3, 3.16227766e3, 1.0e4, 3.16227766e4, 1.0e5];
+pub const SWEEP: [f64; 9] =
+    [10.0, 31.6227766, 100.0, 316.227766, 1.0e3, 3.16227766e3, 1.0e4, 3.16227766e4, 1.0e5];
 
 /// Settings of one closed-loop run (the benchmark's by default).
 #[derive(Clone, Debug, PartialEq)]
@@ -42,7 +43,15 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { p: 1.0e4, seed: 1, gap: 1.0e-4, estimate_factor: 1.1, tf: 1.0, tol: 1.0e-7, method: Method::Dopri5 }
+        RunOptions {
+            p: 1.0e4,
+            seed: 1,
+            gap: 1.0e-4,
+            estimate_factor: 1.1,
+            tf: 1.0,
+            tol: 1.0e-7,
+            method: Method::Dopri5,
+        }
     }
 }
 
@@ -155,7 +164,14 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
             est = est.max((z[18 + j] / th - 1.0).abs());
         }
     }
-    Ok(Verdict { p, max_output_after: after, max_output_initial: initial, max_estimate_error: est, min_flux: flux, steps: tr.stats.steps })
+    Ok(Verdict {
+        p,
+        max_output_after: after,
+        max_output_initial: initial,
+        max_estimate_error: est,
+        min_flux: flux,
+        steps: tr.stats.steps,
+    })
 }
 
 /// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
@@ -165,7 +181,8 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
 /// # Errors
 /// [`MagbearError::Io`] or plotting failures.
 pub fn write_figures(d: &Design, tr: &Trajectory, dir: &Path) -> Result<Vec<String>, MagbearError> {
-    std::fs::create_dir_all(dir).map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
     let early = window(tr, 0.03);
     let gaps = ["x1", "x2", "x3", "x4", "x5"];
     let est = d.law.estimates[0].to_string();

@@ -61,7 +61,11 @@ fn jit_tape_and_generated_c_agree_on_the_law() {
         let pt: Vec<(Expr, f64)> = layout.iter().copied().zip(a.iter().copied()).collect();
         for (k, e) in out.iter().enumerate() {
             let direct = e.eval(&pt).unwrap();
-            assert!((direct - o1[k]).abs() <= 1e-9 * (1.0 + direct.abs()), "output {k}: {direct} vs {}", o1[k]);
+            assert!(
+                (direct - o1[k]).abs() <= 1e-9 * (1.0 + direct.abs()),
+                "output {k}: {direct} vs {}",
+                o1[k]
+            );
         }
         tape_vals.push(o1);
     }
@@ -88,7 +92,10 @@ fn jit_tape_and_generated_c_agree_on_the_law() {
     let dir = std::env::temp_dir().join(format!("magbear_law_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let c_path = src.write_to(&dir).unwrap();
-    let mut harness = format!("#define POINCARE_NO_MAIN\n#include \"{}\"\n#include <stdio.h>\nint main(void) {{\n", c_path.display());
+    let mut harness = format!(
+        "#define POINCARE_NO_MAIN\n#include \"{}\"\n#include <stdio.h>\nint main(void) {{\n",
+        c_path.display()
+    );
     harness.push_str(&format!("  double x[{0}] = {{0}}, dx[{0}];\n", out.len()));
     for a in &points {
         let list = |v: &[f64]| v.iter().map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(", ");

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::adaptive::error_dynamics::ErrorDynamics;
 use crate::adaptive::tracking::{
-    AdaptiveTracking, Chain, Gain, TrackingLaw, build, fresh, last_row_times, output_dynamics, reference_rules, rows,
+    AdaptiveTracking, Chain, Gain, TrackingLaw, build, fresh, last_row_times, output_dynamics,
+    reference_rules, rows,
 };
 use crate::error::NlError;
 use crate::relative_degree::{Decoupling, dependent_outputs};
@@ -89,7 +90,10 @@ pub fn approximate_adaptive_tracking(
     let generic = Generic::default();
     let zt: &dyn ZeroTest = opts.zero_test.as_deref().unwrap_or(&generic);
     if sys.theta().is_empty() {
-        return Err(NlError::NotApplicable { method: METHOD.into(), reason: "the system declares no uncertain parameters".into() });
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: "the system declares no uncertain parameters".into(),
+        });
     }
     let (ch, neglected) = robust_chain(sys, &opts.point, zt)?;
     let dyns = output_dynamics(sys, &ch.r, poles, "poles")?;
@@ -98,21 +102,31 @@ pub fn approximate_adaptive_tracking(
     let r = tracking.r.clone();
     let flat = fresh(
         sys,
-        |p| r.iter().enumerate().flat_map(|(i, &ri)| (0..ri).map(move |j| format!("{p}{}_{j}", i + 1))).collect(),
+        |p| {
+            r.iter()
+                .enumerate()
+                .flat_map(|(i, &ri)| (0..ri).map(move |j| format!("{p}{}_{j}", i + 1)))
+                .collect()
+        },
         "ehat",
     );
     let mut it = flat.into_iter();
     let observer_states: Vec<Vec<Expr>> = r.iter().map(|&ri| it.by_ref().take(ri).collect()).collect();
-    let observer: Vec<Vec<Expr>> =
-        (0..r.len()).map(|i| observer_dynamics(&tracking.errors[i], &observer_states[i], &dyns[i], &obs[i])).collect();
+    let observer: Vec<Vec<Expr>> = (0..r.len())
+        .map(|i| observer_dynamics(&tracking.errors[i], &observer_states[i], &dyns[i], &obs[i]))
+        .collect();
     let s: Vec<Expr> = (0..r.len())
         .map(|i| {
-            let eps: Vec<Expr> = tracking.errors[i].iter().zip(&observer_states[i]).map(|(&e, &h)| e - h).collect();
+            let eps: Vec<Expr> =
+                tracking.errors[i].iter().zip(&observer_states[i]).map(|(&e, &h)| e - h).collect();
             last_row_times(&obs[i].p, &eps)
         })
         .collect();
     tracking.update = (0..tracking.theta.len())
-        .map(|k| Expr::float(tracking.gamma[k]) * Expr::add_all((0..r.len()).map(|i| tracking.regressor[(i, k)] * s[i])))
+        .map(|k| {
+            Expr::float(tracking.gamma[k])
+                * Expr::add_all((0..r.len()).map(|i| tracking.regressor[(i, k)] * s[i]))
+        })
         .collect();
     let out = ApproximateAdaptiveTracking {
         tracking,
@@ -132,18 +146,26 @@ pub fn approximate_adaptive_tracking(
 fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynamics) -> Vec<Expr> {
     let r = e.len();
     let mut out: Vec<Expr> = (0..r - 1).map(|j| eh[j + 1]).collect();
-    let last = Expr::add_all((0..r).map(|j| {
-        Expr::float(-d.gains[j]) * eh[j] + Expr::float(o.gains[j] - d.gains[j]) * (e[j] - eh[j])
-    }));
+    let last =
+        Expr::add_all((0..r).map(|j| {
+            Expr::float(-d.gains[j]) * eh[j] + Expr::float(o.gains[j] - d.gains[j]) * (e[j] - eh[j])
+        }));
     out.push(last);
     out
 }
 
 /// The robust relative degree: rows that vanish at the operating point are neglected.
-fn robust_chain(sys: &System, point: &[(Expr, f64)], zt: &dyn ZeroTest) -> Result<(Chain, Vec<NeglectedTerm>), NlError> {
+fn robust_chain(
+    sys: &System,
+    point: &[(Expr, f64)],
+    zt: &dyn ZeroTest,
+) -> Result<(Chain, Vec<NeglectedTerm>), NlError> {
     let (p, m) = (sys.h().len(), sys.m());
     if p > m {
-        return Err(NlError::NotApplicable { method: METHOD.into(), reason: format!("{p} outputs but only {m} inputs") });
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: format!("{p} outputs but only {m} inputs"),
+        });
     }
     let at_point: Vec<(Expr, Expr)> = sys
         .x()
@@ -175,7 +197,8 @@ fn robust_chain(sys: &System, point: &[(Expr, f64)], zt: &dyn ZeroTest) -> Resul
             found = Some((k + 1, row));
             break;
         }
-        let (ri, row) = found.ok_or_else(|| NlError::NoRelativeDegree { output: sys.y()[i].clone(), bound: sys.n() })?;
+        let (ri, row) =
+            found.ok_or_else(|| NlError::NoRelativeDegree { output: sys.y()[i].clone(), bound: sys.n() })?;
         r.push(ri);
         derivs.push(chain);
         d_rows.push(row);
@@ -189,7 +212,11 @@ fn robust_chain(sys: &System, point: &[(Expr, f64)], zt: &dyn ZeroTest) -> Resul
             rank,
             zero_test: zt.name().into(),
         };
-        return Err(NlError::SingularDecoupling { rank, outputs: p, involved: dependent_outputs(sys, &dec, zt) });
+        return Err(NlError::SingularDecoupling {
+            rank,
+            outputs: p,
+            involved: dependent_outputs(sys, &dec, zt),
+        });
     }
     Ok((Chain { r, derivs, d_rows }, neglected))
 }

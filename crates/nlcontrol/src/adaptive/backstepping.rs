@@ -64,7 +64,11 @@ fn strict_feedback(sys: &System, zt: &dyn ZeroTest) -> Result<(Vec<Row>, Expr), 
     let x = sys.x();
     let fail = |reason: String| NlError::NotApplicable { method: METHOD.into(), reason };
     if sys.m() != 1 || sys.h().len() != 1 {
-        return Err(fail(format!("needs one input and one output, the system has {} and {}", sys.m(), sys.h().len())));
+        return Err(fail(format!(
+            "needs one input and one output, the system has {} and {}",
+            sys.m(),
+            sys.h().len()
+        )));
     }
     if sys.h()[0] != x[0] {
         return Err(fail(format!("the output must be the first state `{}`, not `{}`", x[0], sys.h()[0])));
@@ -73,7 +77,10 @@ fn strict_feedback(sys: &System, zt: &dyn ZeroTest) -> Result<(Vec<Row>, Expr), 
     for i in 0..n {
         let gi = sys.g()[(i, 0)];
         if i + 1 < n && !zt.is_zero(gi) {
-            return Err(fail(format!("the input enters the equation of `{}` (coefficient `{gi}`), not only the last", x[i])));
+            return Err(fail(format!(
+                "the input enters the equation of `{}` (coefficient `{gi}`), not only the last",
+                x[i]
+            )));
         }
         let rest = if i + 1 < n { sys.f()[i] - x[i + 1] } else { sys.f()[i] };
         let beyond = &x[(i + 1).min(n)..];
@@ -124,24 +131,40 @@ pub fn adaptive_backstepping(sys: &System, c: &[f64], gain: Gain) -> Result<Adap
     let zt = Generic::default();
     let n = sys.n();
     if sys.theta().is_empty() {
-        return Err(NlError::NotApplicable { method: METHOD.into(), reason: "the system declares no uncertain parameters".into() });
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: "the system declares no uncertain parameters".into(),
+        });
     }
     if c.len() != n {
-        return Err(NlError::Dimension { what: "backstepping gains (one per state)".into(), expected: n, got: c.len() });
+        return Err(NlError::Dimension {
+            what: "backstepping gains (one per state)".into(),
+            expected: n,
+            got: c.len(),
+        });
     }
     if let Some(bad) = c.iter().find(|c| !(c.is_finite() && **c > 0.0)) {
-        return Err(NlError::NotApplicable { method: METHOD.into(), reason: format!("gain {bad} is not positive") });
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: format!("gain {bad} is not positive"),
+        });
     }
     let (rows, beta) = strict_feedback(sys, &zt)?;
     let monos = unknowns(rows.iter().map(|r| &r.phi));
     let q = monos.len();
     let gamma = gain.resolve(q)?;
     let x = sys.x();
-    let flat = fresh(sys, |p| (1..=n).flat_map(|i| (1..=q).map(move |k| format!("{p}{i}_{k}"))).collect(), "vartheta");
+    let flat = fresh(
+        sys,
+        |p| (1..=n).flat_map(|i| (1..=q).map(move |k| format!("{p}{i}_{k}"))).collect(),
+        "vartheta",
+    );
     let est: Vec<Vec<Expr>> = flat.chunks(q).map(<[Expr]>::to_vec).collect();
     let yr = fresh(sys, |p| (0..=n).map(|k| format!("{p}_d{k}")).collect(), "yr");
-    let phi: Vec<Vec<Expr>> =
-        rows.iter().map(|r| monos.iter().map(|a| r.phi.get(a).copied().unwrap_or(Expr::zero())).collect()).collect();
+    let phi: Vec<Vec<Expr>> = rows
+        .iter()
+        .map(|r| monos.iter().map(|a| r.phi.get(a).copied().unwrap_or(Expr::zero())).collect())
+        .collect();
     let (mut z, mut alpha, mut w, mut update) = (Vec::new(), Vec::new(), Vec::new(), Vec::<Vec<Expr>>::new());
     let mut prev_alpha = yr[0];
     for i in 0..n {
@@ -163,7 +186,9 @@ pub fn adaptive_backstepping(sys: &System, c: &[f64], gain: Gain) -> Result<Adap
             drift.push(prev_alpha.diff(yr[k]) * yr[k + 1]);
         }
         let z_prev = if i == 0 { Expr::zero() } else { z[i - 1] };
-        let ai = -z_prev - Expr::float(c[i]) * zi - rows[i].known
+        let ai = -z_prev
+            - Expr::float(c[i]) * zi
+            - rows[i].known
             - Expr::add_all(wi.iter().zip(&est[i]).map(|(&a, &b)| a * b))
             + Expr::add_all(drift);
         update.push((0..q).map(|l| Expr::float(gamma[l]) * wi[l] * zi).collect());

@@ -47,9 +47,18 @@ pub fn error_dynamics(poles: &[Complex<f64>], what: &str) -> Result<ErrorDynamic
             return Err(reject(format!("pole {p} of {what} has non-negative real part")));
         }
     }
-    let gains = monic_coefficients(poles).map_err(|c| reject(format!("poles of {what} are not closed under conjugation (coefficient {c})")))?;
+    let gains = monic_coefficients(poles)
+        .map_err(|c| reject(format!("poles of {what} are not closed under conjugation (coefficient {c})")))?;
     let r = gains.len();
-    let a = DMatrix::from_fn(r, r, |i, j| if i + 1 == r { -gains[j] } else if j == i + 1 { 1.0 } else { 0.0 });
+    let a = DMatrix::from_fn(r, r, |i, j| {
+        if i + 1 == r {
+            -gains[j]
+        } else if j == i + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let p = lyapunov(&a, poles)?;
     Ok(ErrorDynamics { gains, a, p })
 }
@@ -67,7 +76,9 @@ fn monic_coefficients(poles: &[Complex<f64>]) -> Result<Vec<f64>, Complex<f64>> 
         c = next;
     }
     c.pop();
-    c.iter().map(|z| if z.im.abs() <= CONJUGATE_TOL * z.norm().max(1.0) { Ok(z.re) } else { Err(*z) }).collect()
+    c.iter()
+        .map(|z| if z.im.abs() <= CONJUGATE_TOL * z.norm().max(1.0) { Ok(z.re) } else { Err(*z) })
+        .collect()
 }
 
 /// Solves `AᵀP + PA = −I` for the companion matrix `a`.
@@ -93,7 +104,10 @@ fn lyapunov(a: &DMatrix<f64>, poles: &[Complex<f64>]) -> Result<DMatrix<f64>, Nl
     p += DMatrix::from_fn(r, r, |i, j| s[i] * dt[(i, j)] * s[j]);
     let p = (&p + p.transpose()) * 0.5;
     if p.iter().any(|v| !v.is_finite()) {
-        return Err(NlError::Numeric { op: "Lyapunov equation".into(), detail: "non-finite solution".into() });
+        return Err(NlError::Numeric {
+            op: "Lyapunov equation".into(),
+            detail: "non-finite solution".into(),
+        });
     }
     Ok(p)
 }

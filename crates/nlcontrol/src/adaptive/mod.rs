@@ -65,7 +65,9 @@ mod error_dynamics;
 mod parameters;
 mod tracking;
 
-pub use approximate::{ApproximateAdaptiveTracking, ApproximateOptions, NeglectedTerm, approximate_adaptive_tracking};
+pub use approximate::{
+    ApproximateAdaptiveTracking, ApproximateOptions, NeglectedTerm, approximate_adaptive_tracking,
+};
 pub use backstepping::{AdaptiveBackstepping, adaptive_backstepping};
 pub use error_dynamics::{ErrorDynamics, error_dynamics, real_poles};
 pub use parameters::{MAX_PARAMETER_DEGREE, Monomial, Split, monomial_expr, monomial_name, split_monomials};

@@ -67,7 +67,11 @@ fn split_rec(
         } else {
             d
         };
-        let coeff = if deg > 1 { coeff.scale(&Number::rational(1, fact as i64).unwrap_or(Number::ONE)) } else { coeff };
+        let coeff = if deg > 1 {
+            coeff.scale(&Number::rational(1, fact as i64).unwrap_or(Number::ONE))
+        } else {
+            coeff
+        };
         exps[k] = deg as u32;
         split_rec(coeff, theta, k + 1, exps, out, method, location, whole)?;
         exps[k] = 0;

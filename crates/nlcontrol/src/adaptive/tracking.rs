@@ -51,11 +51,18 @@ impl Gain {
             Gain::Scalar(g) => vec![*g; q],
             Gain::Vector(v) if v.len() == q => v.clone(),
             Gain::Vector(v) => {
-                return Err(NlError::Dimension { what: "adaptation gains (one per unknown)".into(), expected: q, got: v.len() });
+                return Err(NlError::Dimension {
+                    what: "adaptation gains (one per unknown)".into(),
+                    expected: q,
+                    got: v.len(),
+                });
             }
         };
         if let Some(bad) = g.iter().find(|g| !(g.is_finite() && **g > 0.0)) {
-            return Err(NlError::NotApplicable { method: METHOD.into(), reason: format!("adaptation gain {bad} is not positive") });
+            return Err(NlError::NotApplicable {
+                method: METHOD.into(),
+                reason: format!("adaptation gain {bad} is not positive"),
+            });
         }
         Ok(g)
     }
@@ -96,7 +103,7 @@ pub struct AdaptiveSystem {
 #[derive(Clone, Debug, PartialEq)]
 pub enum TrackingOutput {
     /// The results only.
-    Results(AdaptiveTracking),
+    Results(Box<AdaptiveTracking>),
     /// The system with the results attached.
     System(Box<AdaptiveSystem>),
 }
@@ -112,7 +119,7 @@ impl TrackingOutput {
     /// The design results, by value.
     pub fn into_results(self) -> AdaptiveTracking {
         match self {
-            TrackingOutput::Results(r) => r,
+            TrackingOutput::Results(r) => *r,
             TrackingOutput::System(s) => s.results,
         }
     }
@@ -206,8 +213,10 @@ pub fn adaptive_tracking(
         println!("{}", results.summary());
     }
     Ok(match opts.return_object {
-        ReturnObject::Results => TrackingOutput::Results(results),
-        ReturnObject::System => TrackingOutput::System(Box::new(AdaptiveSystem { system: sys.clone(), results })),
+        ReturnObject::Results => TrackingOutput::Results(Box::new(results)),
+        ReturnObject::System => {
+            TrackingOutput::System(Box::new(AdaptiveSystem { system: sys.clone(), results }))
+        }
     })
 }
 
@@ -222,7 +231,10 @@ pub(crate) struct Chain {
 pub(crate) fn chain(sys: &System, zt: &dyn ZeroTest, method: &str) -> Result<Chain, NlError> {
     let (p, m) = (sys.h().len(), sys.m());
     if p > m {
-        return Err(NlError::NotApplicable { method: method.into(), reason: format!("{p} outputs but only {m} inputs") });
+        return Err(NlError::NotApplicable {
+            method: method.into(),
+            reason: format!("{p} outputs but only {m} inputs"),
+        });
     }
     let rd = sys.vector_relative_degree(zt);
     let mut r = Vec::with_capacity(p);
@@ -244,15 +256,28 @@ pub(crate) fn chain(sys: &System, zt: &dyn ZeroTest, method: &str) -> Result<Cha
             rank,
             zero_test: zt.name().into(),
         };
-        return Err(NlError::SingularDecoupling { rank, outputs: p, involved: dependent_outputs(sys, &dec, zt) });
+        return Err(NlError::SingularDecoupling {
+            rank,
+            outputs: p,
+            involved: dependent_outputs(sys, &dec, zt),
+        });
     }
     Ok(Chain { r, derivs, d_rows })
 }
 
 /// Checks `poles` against the relative degrees and builds each output's error dynamics.
-pub(crate) fn output_dynamics(sys: &System, r: &[usize], poles: &[Vec<Complex<f64>>], what: &str) -> Result<Vec<ErrorDynamics>, NlError> {
+pub(crate) fn output_dynamics(
+    sys: &System,
+    r: &[usize],
+    poles: &[Vec<Complex<f64>>],
+    what: &str,
+) -> Result<Vec<ErrorDynamics>, NlError> {
     if poles.len() != r.len() {
-        return Err(NlError::Dimension { what: format!("{what} lists (one per output)"), expected: r.len(), got: poles.len() });
+        return Err(NlError::Dimension {
+            what: format!("{what} lists (one per output)"),
+            expected: r.len(),
+            got: poles.len(),
+        });
     }
     r.iter()
         .zip(poles)
@@ -289,8 +314,14 @@ pub(crate) fn with_estimates(split: &Split, monos: &[Monomial], est: &[Expr]) ->
 
 /// Symbols `prefix1, …` (or `prefix<i>_d<j>`) free of every system symbol.
 pub(crate) fn fresh(sys: &System, names: impl Fn(&str) -> Vec<String>, prefix: &str) -> Vec<Expr> {
-    let used: Vec<String> =
-        sys.x().iter().chain(sys.u()).chain(sys.theta()).chain(sys.constants()).map(Expr::to_string).collect();
+    let used: Vec<String> = sys
+        .x()
+        .iter()
+        .chain(sys.u())
+        .chain(sys.theta())
+        .chain(sys.constants())
+        .map(Expr::to_string)
+        .collect();
     let mut p = prefix.to_string();
     loop {
         let cand = names(&p);
@@ -305,17 +336,30 @@ pub(crate) fn fresh(sys: &System, names: impl Fn(&str) -> Vec<String>, prefix: &
 pub(crate) fn desired_symbols(sys: &System, r: &[usize]) -> Vec<Vec<Expr>> {
     let flat = fresh(
         sys,
-        |p| r.iter().enumerate().flat_map(|(i, &ri)| (0..=ri).map(move |j| format!("{p}{}_d{j}", i + 1))).collect(),
+        |p| {
+            r.iter()
+                .enumerate()
+                .flat_map(|(i, &ri)| (0..=ri).map(move |j| format!("{p}{}_d{j}", i + 1)))
+                .collect()
+        },
         "yd",
     );
     let mut it = flat.into_iter();
     r.iter().map(|&ri| it.by_ref().take(ri + 1).collect()).collect()
 }
 
-fn design(sys: &System, poles: &[Vec<Complex<f64>>], gain: &Gain, zt: &dyn ZeroTest) -> Result<AdaptiveTracking, NlError> {
+fn design(
+    sys: &System,
+    poles: &[Vec<Complex<f64>>],
+    gain: &Gain,
+    zt: &dyn ZeroTest,
+) -> Result<AdaptiveTracking, NlError> {
     let th = sys.theta();
     if th.is_empty() {
-        return Err(NlError::NotApplicable { method: METHOD.into(), reason: "the system declares no uncertain parameters".into() });
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: "the system declares no uncertain parameters".into(),
+        });
     }
     let ch = chain(sys, zt, METHOD)?;
     let dyns = output_dynamics(sys, &ch.r, poles, "poles")?;
@@ -344,7 +388,12 @@ pub(crate) fn build(
             d_split.push(split_monomials(d, th, method, &format!("D[{i}][{j}]"))?);
         }
         for k in 0..ri {
-            y_split.push(split_monomials(ch.derivs[i][k], th, method, &format!("derivative {k} of output {name}"))?);
+            y_split.push(split_monomials(
+                ch.derivs[i][k],
+                th,
+                method,
+                &format!("derivative {k} of output {name}"),
+            )?);
         }
     }
     let monos = unknowns(c_split.iter().chain(&d_split).chain(&y_split));
@@ -355,22 +404,34 @@ pub(crate) fn build(
     let zero_mono = vec![0; th.len()];
     let c0: Vec<Expr> = c_split.iter().map(|s| coeff(s, &zero_mono)).collect();
     let W = Matrix::from_fn(p, q, |i, k| coeff(&c_split[i], &monos[k]));
-    let D_theta: Vec<Matrix> = monos.iter().map(|a| Matrix::from_fn(p, m, |i, j| coeff(&d_split[i * m + j], a))).collect();
+    let D_theta: Vec<Matrix> =
+        monos.iter().map(|a| Matrix::from_fn(p, m, |i, j| coeff(&d_split[i * m + j], a))).collect();
     let c: Vec<Expr> = c_split.iter().map(|s| with_estimates(s, &monos, &est)).collect();
-    let d_hat: Vec<Vec<Expr>> = (0..p).map(|i| (0..m).map(|j| with_estimates(&d_split[i * m + j], &monos, &est)).collect()).collect();
-    let regressor = Matrix::from_fn(p, q, |i, k| W[(i, k)] + dot(D_theta[k].row_vec(i).unwrap_or(&[]), sys.u()));
+    let d_hat: Vec<Vec<Expr>> =
+        (0..p).map(|i| (0..m).map(|j| with_estimates(&d_split[i * m + j], &monos, &est)).collect()).collect();
+    let regressor =
+        Matrix::from_fn(p, q, |i, k| W[(i, k)] + dot(D_theta[k].row_vec(i).unwrap_or(&[]), sys.u()));
     let yd = desired_symbols(sys, &ch.r);
     let mut it = y_split.iter();
     let y_derivatives: Vec<Vec<Expr>> =
-        ch.r.iter().map(|&ri| it.by_ref().take(ri).map(|s| with_estimates(s, &monos, &est)).collect()).collect();
-    let errors: Vec<Vec<Expr>> =
-        y_derivatives.iter().zip(&yd).map(|(ys, ds)| ys.iter().zip(ds).map(|(&y, &d)| y - d).collect()).collect();
+        ch.r.iter()
+            .map(|&ri| it.by_ref().take(ri).map(|s| with_estimates(s, &monos, &est)).collect())
+            .collect();
+    let errors: Vec<Vec<Expr>> = y_derivatives
+        .iter()
+        .zip(&yd)
+        .map(|(ys, ds)| ys.iter().zip(ds).map(|(&y, &d)| y - d).collect())
+        .collect();
     let v: Vec<Expr> = (0..p)
-        .map(|i| yd[i][ch.r[i]] - Expr::add_all(errors[i].iter().zip(&dyns[i].gains).map(|(&e, &k)| Expr::float(k) * e)))
+        .map(|i| {
+            yd[i][ch.r[i]]
+                - Expr::add_all(errors[i].iter().zip(&dyns[i].gains).map(|(&e, &k)| Expr::float(k) * e))
+        })
         .collect();
     let s: Vec<Expr> = (0..p).map(|i| last_row_times(&dyns[i].p, &errors[i])).collect();
-    let update: Vec<Expr> =
-        (0..q).map(|k| Expr::float(gamma[k]) * Expr::add_all((0..p).map(|i| regressor[(i, k)] * s[i]))).collect();
+    let update: Vec<Expr> = (0..q)
+        .map(|k| Expr::float(gamma[k]) * Expr::add_all((0..p).map(|i| regressor[(i, k)] * s[i])))
+        .collect();
     let (inverse_kind, law) = symbolic_law(&d_hat, &c, &v, zt)?;
     Ok(AdaptiveTracking {
         r: ch.r,
@@ -438,7 +499,11 @@ impl AdaptiveTracking {
     /// [`NlError::Dimension`] for a wrong number of values.
     pub fn theta_values(&self, values: &[f64]) -> Result<Vec<f64>, NlError> {
         if values.len() != self.parameters.len() {
-            return Err(NlError::Dimension { what: "parameter values".into(), expected: self.parameters.len(), got: values.len() });
+            return Err(NlError::Dimension {
+                what: "parameter values".into(),
+                expected: self.parameters.len(),
+                got: values.len(),
+            });
         }
         let point: Vec<(Expr, f64)> = self.parameters.iter().copied().zip(values.iter().copied()).collect();
         Ok(self.theta.iter().map(|t| t.eval(&point)).collect::<Result<Vec<f64>, _>>()?)
@@ -487,9 +552,17 @@ impl AdaptiveTracking {
 }
 
 /// `y_d,i^(j) ↦ d^j y_d,i(t)/dt^j`.
-pub(crate) fn reference_rules(symbols: &[Vec<Expr>], yd: &[Expr], t: Expr) -> Result<Vec<(Expr, Expr)>, NlError> {
+pub(crate) fn reference_rules(
+    symbols: &[Vec<Expr>],
+    yd: &[Expr],
+    t: Expr,
+) -> Result<Vec<(Expr, Expr)>, NlError> {
     if yd.len() != symbols.len() {
-        return Err(NlError::Dimension { what: "desired outputs".into(), expected: symbols.len(), got: yd.len() });
+        return Err(NlError::Dimension {
+            what: "desired outputs".into(),
+            expected: symbols.len(),
+            got: yd.len(),
+        });
     }
     let mut rules = Vec::new();
     for (syms, &y) in symbols.iter().zip(yd) {

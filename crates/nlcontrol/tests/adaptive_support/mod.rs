@@ -33,7 +33,8 @@ pub fn rk4(
 ) -> Vec<f64> {
     let n = x0.len();
     let mut x = x0.to_vec();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let steps = ((tf - t0) / dt).round() as usize;
     observe(t0, &x);
     for s in 0..steps {
