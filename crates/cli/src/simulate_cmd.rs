@@ -173,8 +173,11 @@ fn load(path: &Path) -> Result<Loaded, CliError> {
     Ok(Loaded { model, inputs, settings: file.simulate })
 }
 
+/// Values given by name.
+type Named = Vec<(String, f64)>;
+
 /// `name=value` overrides, split into parameters and initial states.
-fn overrides(model: &OdeModel, set: &[String]) -> Result<(Vec<(String, f64)>, Vec<(String, f64)>), CliError> {
+fn overrides(model: &OdeModel, set: &[String]) -> Result<(Named, Named), CliError> {
     let (mut params, mut states) = (Vec::new(), Vec::new());
     for item in set {
         let (name, value) = item.split_once('=').ok_or_else(|| bad(item, "expected name=value"))?;

@@ -187,11 +187,37 @@ k = 1.0
 first = "p"
 matrix = [["m"]]
 [simulate]
-tf = 3.14159
+tf = 3.0
 "#,
     );
     let out = run(args(&[model.to_str().unwrap(), "--rtol", "1e-10", "--atol", "1e-13"])).unwrap();
     let last: Vec<f64> = out.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     // q = cos(t/2) for m = 4, k = 1.
-    assert!((last[1] - (3.14159f64 / 2.0).cos()).abs() < 1e-8, "{last:?}");
+    assert!((last[1] - 1.5f64.cos()).abs() < 1e-8, "{last:?}");
+}
+
+#[test]
+fn the_binary_runs_simulate_end_to_end() {
+    let dir = Dir::new("bin");
+    let model = dir.file("p.toml", PENDULUM);
+    let run_bin = |extra: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_poincare"))
+            .arg("simulate")
+            .arg(&model)
+            .args(extra)
+            .output()
+            .expect("run poincare");
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, stdout, _) = run_bin(&["--tf", "1", "--points", "4"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(stdout.lines().count(), 6, "{stdout}");
+    let (code, _, stderr) = run_bin(&["--set", "nope=1"]);
+    assert_eq!(code, Some(2));
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("`nope`"), "{stderr}");
 }

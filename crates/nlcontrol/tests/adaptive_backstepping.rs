@@ -158,6 +158,6 @@ fn first_step_matches_the_hand_derivation() {
     let (sys, x, _) = chain3();
     let bs = adaptive_backstepping(&sys, &C, GAMMA.into()).unwrap();
     let pt = [(x[0], 0.4), (bs.estimates[0][0], 1.3), (bs.y_desired[0], 0.1), (bs.y_desired[1], -0.2)];
-    assert_relative_eq!(bs.alpha[0].eval(&pt).unwrap(), -1.0 * 0.3 - 1.3 * 0.16 - 0.2, max_relative = 1e-12);
+    assert_relative_eq!(bs.alpha[0].eval(&pt).unwrap(), -C[0] * 0.3 - 1.3 * 0.16 - 0.2, max_relative = 1e-12);
     assert_relative_eq!(bs.update[0][0].eval(&pt).unwrap(), GAMMA * 0.16 * 0.3, max_relative = 1e-12);
 }

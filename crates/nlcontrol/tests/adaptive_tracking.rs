@@ -5,7 +5,7 @@ mod adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use approx::assert_relative_eq;
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 use poincare_cas::Expr;
 use poincare_nlcontrol::adaptive::{
     ReturnObject, TrackingOptions, TrackingOutput, adaptive_tracking, real_poles,
@@ -184,7 +184,6 @@ fn reports_what_does_not_apply() {
         .unwrap();
     let msg = err(adaptive_tracking(&bad, &poles, 1.0.into(), TrackingOptions::default()));
     assert!(msg.contains("`th`") && msg.contains("sin(th*x1)"), "{msg}");
-    let _ = Complex::new(0.0, 0.0);
 }
 
 #[test]

@@ -71,7 +71,7 @@ pub struct ApproximateAdaptiveTracking {
 /// use poincare_cas::Expr;
 /// use poincare_nlcontrol::make_system;
 /// use poincare_nlcontrol::adaptive::{ApproximateOptions, approximate_adaptive_tracking, real_poles};
-/// // y = x1, y'' = x1 x2 u + th x1 + u2 ... : the x1 x2 u term vanishes at the origin.
+/// // y' = x2 + x1 x2 u: the input's coefficient x1 x2 vanishes at the origin and is neglected.
 /// let [x1, x2, u, th] = ["x1", "x2", "u", "th"].map(Expr::symbol);
 /// let sys = make_system().states(&[x1, x2]).inputs(&[u]).parameters(&[th])
 ///     .full_f(&[x2 + x1 * x2 * u, th * x1 + u]).h(&[x1]).build().unwrap();

@@ -147,7 +147,9 @@ mod tests {
         let ed = error_dynamics(&poles, "y").unwrap();
         assert_eq!(ed.gains, vec![1.0e9, 3.0e6, 3.0e3]);
         let res = ed.a.transpose() * &ed.p + &ed.p * &ed.a + DMatrix::<f64>::identity(3, 3);
-        assert!(res.abs().max() < 1e-9, "residual {res}");
+        // Backward error relative to the size of the terms AᵀP and PA.
+        let scale = ed.a.abs().max() * ed.p.abs().max();
+        assert!(res.abs().max() < 1e-14 * scale, "residual {res} against {scale}");
         assert!(ed.p.clone().cholesky().is_some());
     }
 
