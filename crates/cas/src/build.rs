@@ -382,7 +382,9 @@ fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
     match (b.node(), e.node()) {
         (Node::Num(bn), Node::Num(en)) => {
             if let Some(k) = en.as_i64()
-                && (!bn.is_exact() || bn.bits() <= 1 || bn.bits().saturating_mul(k.unsigned_abs()) <= MAX_EXACT_POWER_BITS)
+                && (!bn.is_exact()
+                    || bn.bits() <= 1
+                    || bn.bits().saturating_mul(k.unsigned_abs()) <= MAX_EXACT_POWER_BITS)
             {
                 return bn.powi(k).map(Expr::num).ok_or(CasError::DivisionByZero { column: None });
             }

@@ -24,11 +24,11 @@ pub use error::CasError;
 pub use eval::{eval_all, pow_f64};
 pub use function::{FuncId, Function, known_functions};
 pub use number::Number;
+pub use parse::{ParseOptions, parse, parse_with};
 pub use print::to_plain;
+pub use print::{C_PRELUDE, to_c, to_latex, to_matlab};
 pub use store::{Constant, Expr, Node};
 pub use subs::{free_symbols_all, subs_all};
-pub use parse::{ParseOptions, parse, parse_with};
-pub use print::{C_PRELUDE, to_c, to_latex, to_matlab};
 mod serde_impl;
 // Expansion, coefficients, series and simplification are methods of `Expr`.
 pub use matrix::{Matrix, NUMERIC_RANK_TOL, RankMethod, RankReport};

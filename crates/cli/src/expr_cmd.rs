@@ -82,7 +82,10 @@ fn bindings(text: &str) -> Result<Vec<(Expr, Expr)>, CliError> {
         })?;
         let var = parse_arg(&format!("variable `{}`", name.trim()), name.trim())?;
         if var.as_symbol().is_none() {
-            return Err(CliError::BadArgument { arg: part.to_string(), why: "left side is not a symbol".into() });
+            return Err(CliError::BadArgument {
+                arg: part.to_string(),
+                why: "left side is not a symbol".into(),
+            });
         }
         out.push((var, parse_arg(&format!("value of `{}`", name.trim()), value.trim())?));
     }

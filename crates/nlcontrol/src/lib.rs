@@ -41,9 +41,9 @@ mod zero_test;
 pub use analysis::Analysis;
 pub use design::{
     Design, DesignOptions, DesignRegistration, DynamicExtension, InversionResults, IoLinearization,
-    LocalZeroDynamics, NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics,
-    apply_design, design_by_name, design_names, dynamic_extension, hirschorn, io_linearize, local_zero_dynamics,
-    normal_coordinates, singh, state_linearize, zero_dynamics,
+    LocalZeroDynamics, NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization,
+    ZeroDynamics, apply_design, design_by_name, design_names, dynamic_extension, hirschorn, io_linearize,
+    local_zero_dynamics, normal_coordinates, singh, state_linearize, zero_dynamics,
 };
 pub use error::NlError;
 pub use geometry::{

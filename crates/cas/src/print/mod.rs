@@ -5,7 +5,7 @@ mod latex;
 mod matlab;
 mod plain;
 
-pub use plain::to_plain;
 pub use c::{C_PRELUDE, to_c};
 pub use latex::to_latex;
 pub use matlab::to_matlab;
+pub use plain::to_plain;
