@@ -95,13 +95,13 @@ struct MassEntry {
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-struct SimulateEntry {
+pub(crate) struct SimulateEntry {
     t0: Option<f64>,
-    tf: Option<f64>,
-    rtol: Option<f64>,
-    atol: Option<f64>,
+    pub(crate) tf: Option<f64>,
+    pub(crate) rtol: Option<f64>,
+    pub(crate) atol: Option<f64>,
     method: Option<MethodArg>,
-    points: Option<usize>,
+    pub(crate) points: Option<usize>,
     plot: Option<Vec<String>>,
 }
 
@@ -126,13 +126,15 @@ fn symbol(name: &str, what: &str) -> Result<Expr, CliError> {
 }
 
 /// The model, its input values and the file's simulation settings.
-struct Loaded {
-    model: OdeModel,
-    inputs: Vec<f64>,
-    settings: SimulateEntry,
+/// A model file read and validated: the model, its input values and `[simulate]` settings.
+pub(crate) struct Loaded {
+    pub(crate) model: OdeModel,
+    pub(crate) inputs: Vec<f64>,
+    pub(crate) settings: SimulateEntry,
 }
 
-fn load(path: &Path) -> Result<Loaded, CliError> {
+/// Reads an ODE model file (docs/simulate-format.md).
+pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| bad(&shown, e))?;
     let file: ModelFile = toml::from_str(&text).map_err(|e| bad(&shown, e.to_string().trim_end()))?;

@@ -118,3 +118,29 @@ fn codegen_reports_bad_model_files_and_targets() {
     let out = poincare(&["codegen", "java", "pendulum.toml", "-o", "gen"], dir.path());
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn codegen_matlab_writes_functions_that_octave_runs() {
+    let dir = setup("matlab");
+    let out = poincare(&["codegen", "matlab", "pendulum.toml", "-o", "m", "--simulink"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["pendulum.m", "pendulum_run.m", "pendulum_sfun.c", "pendulum_build_model.m", "pendulum.c"] {
+        assert!(dir.path().join("m").join(f).exists(), "{f} written");
+    }
+    if Command::new("octave-cli").arg("--version").output().is_err() {
+        eprintln!("octave-cli not installed: skipping the Octave run (apt-get install octave)");
+        return;
+    }
+    let run = Command::new("octave-cli")
+        .args(["--no-gui", "--quiet", "--no-window-system", "--eval", "pendulum_run"])
+        .current_dir(dir.path().join("m"))
+        .env("POINCARE_NO_PLOT", "1")
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("m/pendulum_traj.csv")).unwrap();
+    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    // Small-angle closed form: theta(t) = 0.001 cos(sqrt(g/L) t).
+    let exact = 0.001 * ((9.81f64 / 2.0).sqrt() * last[0]).cos();
+    assert!((last[1] - exact).abs() < 1e-8, "theta({}) = {} vs {exact}", last[0], last[1]);
+}

@@ -15,7 +15,7 @@ fn poincare(args: &[&str]) -> (i32, String, String) {
 fn diff_prints_the_derivative() {
     let (code, out, _) = poincare(&["expr", "diff", "x^3*sin(y)", "x", "y"]);
     assert_eq!(code, 0);
-    assert_eq!(out, "3*x^2*cos(y)");
+    assert_eq!(out, "3*cos(y)*x^2");
 }
 
 #[test]

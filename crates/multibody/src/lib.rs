@@ -38,6 +38,7 @@ mod builtin_joints;
 mod constraints;
 mod equations;
 mod error;
+mod first_order;
 mod joint;
 mod joint_kind;
 mod joint_kinematics;
@@ -54,6 +55,7 @@ pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
+pub use first_order::{FirstOrder, replace_function_all};
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
     JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds,

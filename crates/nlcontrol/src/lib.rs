@@ -12,6 +12,7 @@
 //!   linearization, Hirschorn's and Singh's inversion, dynamic extension;
 //! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
+//! - systems from multibody equations of motion ([`system_from_dynamics`]);
 //! - model files ([`SystemFile`]) and worked models ([`models`]).
 //!
 //! ```
@@ -28,6 +29,7 @@
 mod analysis;
 mod design;
 mod error;
+mod from_dynamics;
 mod geometry;
 mod linear;
 mod model_file;
@@ -46,6 +48,9 @@ pub use design::{
     local_zero_dynamics, normal_coordinates, singh, state_linearize, zero_dynamics,
 };
 pub use error::NlError;
+pub use from_dynamics::{
+    DYNAMICS_INVERSE_LIMIT, DynamicsSpec, system_from_dynamics, system_from_model_file, system_from_multibody,
+};
 pub use geometry::{
     ad, controllability_distribution, controllable, feedback_linearizable, gradient, involutive, jacobian_of,
     lie_bracket, lie_derivative, lie_derivatives, observability_codistribution, observable,

@@ -14,10 +14,14 @@
 //!
 //! The heading and position `(θ, x, y)` enter neither the velocity equations nor the outputs,
 //! so [`system`] leaves them out (five states); [`full_system`] keeps them (eight states).
+//!
+//! [`from_dynamics`] derives the same reduced model from the multibody crate's equations of the
+//! seed's joint and body data instead; the hand-written one stays as an independent check.
 
 use poincare_cas::Expr;
 
 use crate::error::NlError;
+use crate::from_dynamics::{DynamicsSpec, system_from_multibody};
 use crate::system::{System, make_system};
 
 /// The symbols: states, inputs and constants of the reduced model.
@@ -136,4 +140,38 @@ pub fn full_system() -> Result<System, NlError> {
         .full_f(&rhs)
         .h(&outputs(&s, None))
         .build()
+}
+
+/// The substitutions, inputs, outputs and ignored coordinates that turn the multibody
+/// steering vehicle into the reduced control model (`m2 = 0`, `s = 0`, inputs `(T, F)`,
+/// `y1 = vx² + vy² − Vd²`, `y2 = wth − wd`, heading and position left out).
+pub fn dynamics_spec(straight: bool) -> DynamicsSpec {
+    let s = symbols();
+    let wd = Expr::symbol("wd");
+    let zero = Expr::zero();
+    DynamicsSpec {
+        outputs: outputs(&s, (!straight).then_some(wd)),
+        output_names: Vec::new(),
+        inputs: vec![s.t, s.f],
+        parameters: Vec::new(),
+        substitutions: vec![(Expr::symbol("m2"), zero), (Expr::symbol("s"), zero)],
+        ignore: ["theta", "x", "y"].map(Expr::symbol).to_vec(),
+    }
+}
+
+/// The reduced model (states `(delta, wth, vx, vy, wdel)`) derived from the multibody
+/// equations of [`poincare_multibody::models::steering_vehicle`] with [`dynamics_spec`].
+///
+/// # Errors
+/// Never for this fixed model; the `Result` comes from the derivation and the builder.
+///
+/// # Example
+/// ```
+/// let sys = poincare_nlcontrol::models::vehicle::from_dynamics(true).unwrap();
+/// assert_eq!((sys.n(), sys.m(), sys.h().len()), (5, 2, 2));
+/// ```
+pub fn from_dynamics(straight: bool) -> Result<System, NlError> {
+    let mb = poincare_multibody::models::steering_vehicle()
+        .map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    system_from_multibody(&mb, &dynamics_spec(straight))
 }

@@ -1,0 +1,175 @@
+//! Control systems from multibody equations of motion: with `x = (q, p)`,
+//! `q' = V(q) p` and `p' = M⁻¹(Q − C p − F)`, the named inputs split off by coefficient and the
+//! outputs given as expressions in `q`, `p` and the model's symbols.
+//!
+//! The inverse of `M` is symbolic ([`poincare_cas::Matrix::inverse`], adjugate over determinant), which is
+//! only sensible for small inertia matrices: beyond [`DYNAMICS_INVERSE_LIMIT`] quasi-velocities
+//! the conversion refuses with [`NlError::NotApplicable`] instead of producing entries of
+//! unmanageable size.
+
+use std::path::Path;
+
+use poincare_cas::{Expr, subs_all};
+use poincare_multibody::{Equations, MultibodySystem, create_model_sim, load_model};
+
+use crate::error::NlError;
+use crate::system::{System, make_system};
+
+/// The largest inertia matrix (number of quasi-velocities) inverted symbolically.
+pub const DYNAMICS_INVERSE_LIMIT: usize = 4;
+
+const METHOD: &str = "system_from_dynamics";
+
+/// What to make of the equations of motion: outputs, inputs, uncertain parameters,
+/// substitutions and configuration coordinates to leave out.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DynamicsSpec {
+    /// Outputs `h(q, p)`.
+    pub outputs: Vec<Expr>,
+    /// Output labels (default `y1, y2, …`).
+    pub output_names: Vec<String>,
+    /// Input symbols among the model's symbols (forces and torques in `Q`); `f` must be affine
+    /// in them.
+    pub inputs: Vec<Expr>,
+    /// Uncertain parameters; every other free symbol becomes a known constant.
+    pub parameters: Vec<Expr>,
+    /// Substitutions applied to the equations before anything else, e.g. `m2 = 0`, `s = 0`.
+    pub substitutions: Vec<(Expr, Expr)>,
+    /// Configuration coordinates left out of the state (cyclic ones such as a heading or a
+    /// position); neither the remaining right-hand side nor the outputs may depend on them.
+    pub ignore: Vec<Expr>,
+}
+
+/// The control system of equations of motion `q' = V p`, `M p' + C p + F = Q`.
+///
+/// # Errors
+/// [`NlError::NotApplicable`] when `M` has more than [`DYNAMICS_INVERSE_LIMIT`] rows, when an
+/// ignored symbol is not a coordinate or is still needed; [`NlError::Cas`] when `M` is
+/// singular; [`NlError::NotAffine`] naming the term when the equations are not affine in an
+/// input; every error of [`crate::SystemBuilder::build`].
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// use poincare_multibody::{Body, Force, Joint, MultibodySystem, create_model_sim};
+/// use poincare_nlcontrol::{DynamicsSpec, system_from_dynamics};
+///
+/// let (m, l, g, tau) = ["m", "l", "g", "tau"].map(Expr::symbol);
+/// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+/// let body = Body::rigid(1).mass(m).com([l, 0.into(), 0.into()]).build().unwrap();
+/// let mb = MultibodySystem::builder()
+///     .joint(joint)
+///     .body(body)
+///     .chain(&[(1, 1)])
+///     .gravity([0.into(), -g, 0.into()])
+///     .force(Force::Joint { joint: 1, values: vec![tau] })
+///     .build()
+///     .unwrap();
+/// let spec = DynamicsSpec { outputs: vec![Expr::symbol("a")], inputs: vec![tau], ..Default::default() };
+/// let sys = system_from_dynamics(&create_model_sim(&mb).unwrap(), &spec).unwrap();
+/// assert_eq!((sys.n(), sys.m()), (2, 1));
+/// ```
+pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<System, NlError> {
+    let np = eq.p.len();
+    if np > DYNAMICS_INVERSE_LIMIT {
+        return Err(NlError::NotApplicable {
+            method: METHOD.into(),
+            reason: format!(
+                "the model is too large for a symbolic inverse: M is {np}×{np} \
+                 (at most {DYNAMICS_INVERSE_LIMIT}×{DYNAMICS_INVERSE_LIMIT})"
+            ),
+        });
+    }
+    let subs = &spec.substitutions;
+    let m = eq.m.subs(subs).simplify();
+    let v = eq.v.subs(subs).simplify();
+    let forces: Vec<Expr> = subs_all(&eq.q_forces, subs)
+        .into_iter()
+        .zip(subs_all(&eq.cp, subs))
+        .zip(subs_all(&eq.f, subs))
+        .map(|((q, c), f)| q - c - f)
+        .collect();
+    let pdot = m.inverse()?.mul_vec(&forces)?;
+    let qdot = v.mul_vec(&eq.p)?;
+    let mut states = Vec::new();
+    let mut rhs = Vec::new();
+    for (&s, &d) in eq.q.iter().chain(&eq.p).zip(qdot.iter().chain(&pdot)) {
+        if !spec.ignore.contains(&s) {
+            states.push(s);
+            rhs.push(d);
+        }
+    }
+    check_ignored(&eq.q, &spec.ignore, &rhs, &spec.outputs)?;
+    let constants = constants_of(&rhs, &spec.outputs, &states, spec);
+    let mut b = make_system()
+        .states(&states)
+        .inputs(&spec.inputs)
+        .parameters(&spec.parameters)
+        .constants(&constants)
+        .full_f(&rhs)
+        .h(&spec.outputs);
+    if !spec.output_names.is_empty() {
+        b = b.output_names(&spec.output_names.iter().map(String::as_str).collect::<Vec<_>>());
+    }
+    b.build()
+}
+
+/// [`system_from_dynamics`] of the equations derived from a multibody system.
+///
+/// # Errors
+/// [`NlError::ModelFile`] when the equations cannot be derived, and every error of
+/// [`system_from_dynamics`].
+pub fn system_from_multibody(mb: &MultibodySystem, spec: &DynamicsSpec) -> Result<System, NlError> {
+    let eq = create_model_sim(mb).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    system_from_dynamics(&eq, spec)
+}
+
+/// [`system_from_dynamics`] of the model in a multibody model file (`docs/model-format.md`).
+///
+/// # Errors
+/// [`NlError::ModelFile`] naming the file when it cannot be read or derived, and every error of
+/// [`system_from_dynamics`].
+pub fn system_from_model_file(path: &Path, spec: &DynamicsSpec) -> Result<System, NlError> {
+    let located = |e: poincare_multibody::MultibodyError| NlError::ModelFile {
+        detail: format!("dynamics model {}: {e}", path.display()),
+    };
+    let (mb, _) = load_model(path).map_err(located)?;
+    let eq = create_model_sim(&mb).map_err(located)?;
+    system_from_dynamics(&eq, spec)
+}
+
+/// Ignored symbols must be coordinates that nothing kept depends on.
+fn check_ignored(q: &[Expr], ignore: &[Expr], rhs: &[Expr], h: &[Expr]) -> Result<(), NlError> {
+    for &s in ignore {
+        if !q.contains(&s) {
+            return Err(NlError::NotApplicable {
+                method: METHOD.into(),
+                reason: format!("`{s}` is ignored but is not a configuration coordinate"),
+            });
+        }
+        let uses = |list: &[Expr], what: &str| {
+            list.iter().position(|e| e.depends_on(s)).map(|i| format!("{what}[{i}]"))
+        };
+        if let Some(place) = uses(rhs, "f").or_else(|| uses(h, "h")) {
+            return Err(NlError::NotApplicable {
+                method: METHOD.into(),
+                reason: format!("`{s}` is ignored but {place} depends on it"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Every free symbol that is not a state, input or parameter, sorted by name.
+fn constants_of(rhs: &[Expr], h: &[Expr], states: &[Expr], spec: &DynamicsSpec) -> Vec<Expr> {
+    let mut names: Vec<String> = rhs
+        .iter()
+        .chain(h)
+        .flat_map(|e| e.free_symbols())
+        .filter(|s| !states.contains(s) && !spec.inputs.contains(s) && !spec.parameters.contains(s))
+        .map(|s| s.to_string())
+        .collect();
+    names.sort();
+    names.dedup();
+    names.iter().map(|n| Expr::symbol(n)).collect()
+}
