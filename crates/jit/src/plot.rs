@@ -201,8 +201,10 @@ mod tests {
         tr.plot_with(&["x1", "theta_hat"], &png, (640, 400), title, Some("m")).unwrap();
         tr.plot_with(&["x1", "theta_hat"], &svg, (640, 400), title, Some("m")).unwrap();
         let text = std::fs::read_to_string(&svg).unwrap();
-        for needle in [">x1<", ">theta_hat<", ">Gap deviations, p = 1e4<", ">t<", ">m<"] {
-            assert!(text.contains(needle), "{needle} missing from the SVG");
+        // plotters writes each text element's content on a line of its own.
+        let lines: Vec<&str> = text.lines().map(str::trim).collect();
+        for needle in ["x1", "theta_hat", "Gap deviations, p = 1e4", "t", "m", "0.01"] {
+            assert!(lines.contains(&needle), "{needle} missing from the SVG");
         }
         assert!(text.matches("<text").count() >= 10, "tick labels missing");
         let bytes = std::fs::read(&png).unwrap();
@@ -229,6 +231,7 @@ mod tests {
         assert!(dark_pixels(&titled, w, 0..34) > 50);
         assert_eq!(dark_pixels(&plain, w, 0..12), 0);
         // The x label area holds the tick labels and "t" below the frame.
+        eprintln!("{} {}", dark_pixels(&plain, w, h - 57..h - 12), dark_pixels(&plain, w, h - 30..h - 12));
         assert!(dark_pixels(&plain, w, h - 40..h - 12) > 50);
     }
 }

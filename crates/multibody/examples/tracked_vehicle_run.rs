@@ -168,11 +168,9 @@ pub fn energy_drift(v: &Vehicle, x0: &[f64], tf: f64, rtol: f64) -> Result<f64, 
     Ok(worst / e0.abs())
 }
 
-/// The 4 s bump crossing from equilibrium with the front wheel 5 m before the bump.
-pub fn bump_run(
-    v: &Vehicle,
-    rtol: f64,
-) -> Result<(poincare_jit::Trajectory, f64), Box<dyn std::error::Error>> {
+/// The compiled system placing the front wheel 5 m before the bump, and the flat-ground
+/// equilibrium to start from.
+pub fn bump_setup(v: &Vehicle) -> Result<(ModelSystem, Vec<f64>), Box<dyn std::error::Error>> {
     let n = v.eq.q.len();
     let compiled = CompiledModel::new(&v.ode, false)?;
     let mut flat = compiled.bind(&[], &parameters(v, &[])?)?;
@@ -182,7 +180,17 @@ pub fn bump_run(
     let front = v.front_x.eval(&at)?;
     // At t = 0 the front wheel's terrain argument is x_w + X0 = BUMP.0 − 5.
     let shift = BUMP.0 - 5.0 - front;
-    let mut sys = compiled.bind(&[], &parameters(v, &[("X0", shift)])?)?;
+    let sys = compiled.bind(&[], &parameters(v, &[("X0", shift)])?)?;
+    Ok((sys, x0))
+}
+
+/// The 4 s bump crossing from equilibrium with the front wheel 5 m before the bump: the
+/// trajectory and the peak pitch rate |wth|.
+pub fn bump_run(
+    v: &Vehicle,
+    rtol: f64,
+) -> Result<(poincare_jit::Trajectory, f64), Box<dyn std::error::Error>> {
+    let (mut sys, x0) = bump_setup(v)?;
     let opts = SolverOptions { rtol, atol: rtol * 1e-3, ..SolverOptions::default() };
     let tr = simulate(&mut sys, Method::Dopri5, 0.0, &x0, 4.0, &opts, None)?;
     let wth = tr.column("wth").ok_or("no wth")?;

@@ -2,6 +2,7 @@
 //! report behind `poincare control analyze`.
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use poincare_cas::{Expr, Matrix, parse};
 use serde::{Deserialize, Serialize};
@@ -9,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::Analysis;
 use crate::design::{DesignOptions, ZeroDynamics, zero_dynamics};
 use crate::error::NlError;
+use crate::from_dynamics::{DynamicsSpec, system_from_model_file};
 use crate::relative_degree::{RelativeDegrees, Structure};
 use crate::system::{System, make_system};
 use crate::zero_test::ZeroTest;
@@ -17,8 +19,19 @@ use crate::zero_test::ZeroTest;
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SystemFile {
-    /// State names.
+    /// State names (absent when the system comes from a `dynamics` model).
+    #[serde(default)]
     pub states: Vec<String>,
+    /// A multibody model file (relative to this file) whose equations of motion give the states
+    /// `(q, p)` and `f`; then `states`, `f`, `full_f` and `g` are not given.
+    #[serde(default)]
+    pub dynamics: Option<String>,
+    /// Substitutions applied to the dynamics model first, e.g. `m2 = 0` (numbers or CAS syntax).
+    #[serde(default)]
+    pub substitutions: BTreeMap<String, toml::Value>,
+    /// Configuration coordinates of the dynamics model left out of the state.
+    #[serde(default)]
+    pub ignore: Vec<String>,
     /// Input names.
     #[serde(default)]
     pub inputs: Vec<String>,
@@ -48,6 +61,10 @@ pub struct SystemFile {
     /// Complementary normal-form coordinates (state names); chosen automatically when absent.
     #[serde(default)]
     pub eta: Vec<String>,
+    /// The directory `dynamics` is relative to (set by [`SystemFile::load`]; the working
+    /// directory otherwise).
+    #[serde(skip)]
+    pub base_dir: Option<PathBuf>,
 }
 
 fn parse_at(src: &str, key: &str) -> Result<Expr, NlError> {
@@ -76,12 +93,29 @@ impl SystemFile {
             .map_err(|e| NlError::ModelFile { detail: e.to_string().trim().replace('\n', " ") })
     }
 
+    /// Reads a system file; a `dynamics` path in it is then relative to the file's directory.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] naming the file when it cannot be read, and every error of
+    /// [`SystemFile::from_toml`].
+    pub fn load(path: &Path) -> Result<SystemFile, NlError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| NlError::ModelFile { detail: format!("{}: {e}", path.display()) })?;
+        let mut file = SystemFile::from_toml(&text)?;
+        file.base_dir = path.parent().map(Path::to_path_buf);
+        Ok(file)
+    }
+
     /// Builds and validates the system.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] for an unreadable expression, and every error of
-    /// [`crate::SystemBuilder::build`].
+    /// [`NlError::ModelFile`] for an unreadable expression or a `dynamics` file given together
+    /// with `states`, `f`, `full_f` or `g`, and every error of [`crate::SystemBuilder::build`]
+    /// and of [`crate::system_from_dynamics`].
     pub fn system(&self) -> Result<System, NlError> {
+        if let Some(model) = &self.dynamics {
+            return self.dynamics_system(model);
+        }
         let syms = |v: &[String], key: &str| parse_list(v, key);
         let x = syms(&self.states, "states")?;
         let u = syms(&self.inputs, "inputs")?;
@@ -109,6 +143,46 @@ impl SystemFile {
             b = b.g(Matrix::from_rows(rows)?);
         }
         b.build()
+    }
+
+    fn dynamics_system(&self, model: &str) -> Result<System, NlError> {
+        if !self.states.is_empty() || self.f.is_some() || self.full_f.is_some() || self.g.is_some() {
+            return Err(NlError::ModelFile {
+                detail: "with `dynamics` the states and f come from the model; drop states, f, full_f and g"
+                    .into(),
+            });
+        }
+        let mut substitutions = Vec::new();
+        for (k, v) in &self.substitutions {
+            let key = format!("substitutions.{k}");
+            let value = match v {
+                toml::Value::String(text) => parse_at(text, &key)?,
+                toml::Value::Integer(i) => Expr::int(*i),
+                toml::Value::Float(x) => Expr::float(*x),
+                other => {
+                    return Err(NlError::ModelFile {
+                        detail: format!(
+                            "{key}: expected a number or an expression, found {}",
+                            other.type_str()
+                        ),
+                    });
+                }
+            };
+            substitutions.push((Expr::symbol(k), value));
+        }
+        let spec = DynamicsSpec {
+            outputs: parse_list(&self.h, "h")?,
+            output_names: self.outputs.clone(),
+            inputs: parse_list(&self.inputs, "inputs")?,
+            parameters: parse_list(&self.parameters, "parameters")?,
+            substitutions,
+            ignore: parse_list(&self.ignore, "ignore")?,
+        };
+        let path = match &self.base_dir {
+            Some(dir) => dir.join(model),
+            None => PathBuf::from(model),
+        };
+        system_from_model_file(&path, &spec)
     }
 
     /// The operating point and complementary coordinates as design options.

@@ -119,13 +119,10 @@ fn derived_eigenvalues_for_equal_axle_distances() {
     let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
     let mut expected = [-(a * k / izz).sqrt(), -2.0 * k / (m1 * vd), (a * k / izz).sqrt()];
     expected.sort_by(f64::total_cmp);
-    let mut got: Vec<f64> = ev.iter().map(|z| z.re).collect();
-    got.sort_by(f64::total_cmp);
-    for (z, x) in ev.iter().zip([0.0; 3]) {
-        assert_relative_eq!(z.im, x, epsilon = 1e-9);
-    }
-    for (e, x) in got.iter().zip(expected) {
-        assert_relative_eq!(*e, x, max_relative = 1e-9);
+    // `eigenvalues` sorts by real part.
+    for (e, x) in ev.iter().zip(expected) {
+        assert_relative_eq!(e.re, x, max_relative = 1e-9);
+        assert!(e.im.abs() < 1e-9);
     }
 }
 
@@ -153,7 +150,9 @@ s = "0"
     assert_eq!(sys.x(), vehicle::system(true).unwrap().x());
     assert_eq!(sys.vector_relative_degree(&Generic::default()).degrees, vec![Some(1), Some(1)]);
     let missing = SystemFile::from_toml(&text.replace("vehicle.toml", "nowhere.toml")).unwrap();
-    assert!(matches!(missing.system(), Err(NlError::ModelFile { detail }) if detail.contains("nowhere.toml")));
+    assert!(
+        matches!(missing.system(), Err(NlError::ModelFile { detail }) if detail.contains("nowhere.toml"))
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -187,11 +186,23 @@ fn pendulum_matches_the_closed_form() {
             rng.random_range(1.0..10.0),
             rng.random_range(-1.0..1.0),
         );
-        let vals = point_map(&[(sym("a"), a), (sym("w"), w), (sym("m"), m), (sym("l"), l), (sym("g"), g), (sym("u"), u)]);
+        let vals = point_map(&[
+            (sym("a"), a),
+            (sym("w"), w),
+            (sym("m"), m),
+            (sym("l"), l),
+            (sym("g"), g),
+            (sym("u"), u),
+        ]);
         let rhs = eval_all(&sys.rhs(), &vals).unwrap();
         // m l² a'' = u − m g l cos a (gravity along −y, com along the rotating x axis).
         assert_relative_eq!(rhs[0], w, max_relative = 1e-12);
-        assert_relative_eq!(rhs[1], (u - m * g * l * a.cos()) / (m * l * l), epsilon = 1e-12, max_relative = 1e-12);
+        assert_relative_eq!(
+            rhs[1],
+            (u - m * g * l * a.cos()) / (m * l * l),
+            epsilon = 1e-12,
+            max_relative = 1e-12
+        );
     }
 }
 
@@ -219,21 +230,8 @@ fn errors_name_the_problem() {
 
 #[test]
 fn large_models_are_refused() {
-    let mut mb = MultibodySystem::builder();
-    let mut chain = Vec::new();
-    for k in 1..=5u32 {
-        let joint = Joint::revolute(k, [0, 0, 1].map(Expr::int), &format!("a{k}"), &format!("w{k}")).unwrap();
-        let body = Body::rigid(k)
-            .mass(sym(&format!("m{k}")))
-            .com([sym("l"), 0.into(), 0.into()])
-            .outboard(k + 1, [sym("l"), 0.into(), 0.into()])
-            .build()
-            .unwrap();
-        mb = mb.joint(joint).body(body);
-        chain.push((k, k));
-    }
-    let eq = create_model_sim(&mb.chain(&chain).build().unwrap()).unwrap();
-    let spec = DynamicsSpec { outputs: vec![sym("a1")], ..Default::default() };
+    let eq = create_model_sim(&poincare_multibody::models::pendulum_chain(5).unwrap()).unwrap();
+    let spec = DynamicsSpec { outputs: vec![sym("q1")], ..Default::default() };
     assert!(matches!(
         system_from_dynamics(&eq, &spec),
         Err(NlError::NotApplicable { reason, .. }) if reason.contains("too large for a symbolic inverse")
