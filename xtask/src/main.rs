@@ -3,6 +3,7 @@
 //! - `bench-cas`: the CAS benchmarks (W1–W4) against SymPy and SymEngine, as one table.
 
 mod bench_cas;
+mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
 mod cas_workloads;
@@ -16,6 +17,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("bench-cas") => bench_cas::run(),
+        Some("bench-dynamics") => bench_dynamics::run(),
         Some("bench-jit") => bench_jit::run(),
         Some("bench-magbear") => bench_magbear::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),

@@ -10,7 +10,9 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use poincare_cas::Expr;
-use poincare_jit::{CompiledModel, MassBlock, Method, ModelSystem, OdeModel, OdeSystem, SolverOptions, simulate};
+use poincare_jit::{
+    CompiledModel, MassBlock, Method, ModelSystem, OdeModel, OdeSystem, SolverOptions, simulate,
+};
 use poincare_multibody::models::{TRACKED_VEHICLE_VALUES, tracked_vehicle};
 use poincare_multibody::{Equations, FirstOrder, SystemKinematics, create_model_sim};
 

@@ -35,9 +35,7 @@ impl FirstOrder {
     /// ```
     pub fn new(eq: &Equations) -> FirstOrder {
         let n = eq.p.len();
-        let q_dot = (0..eq.q.len())
-            .map(|r| Expr::add_all((0..n).map(|c| eq.v[(r, c)] * eq.p[c])))
-            .collect();
+        let q_dot = (0..eq.q.len()).map(|r| Expr::add_all((0..n).map(|c| eq.v[(r, c)] * eq.p[c]))).collect();
         let rhs = (0..n).map(|i| eq.q_forces[i] - eq.cp[i] - eq.f[i]).collect();
         FirstOrder { q: eq.q.clone(), p: eq.p.clone(), q_dot, m: eq.m.clone(), rhs }
     }

@@ -54,7 +54,7 @@ pub struct DynamicsSpec {
 /// use poincare_multibody::{Body, Force, Joint, MultibodySystem, create_model_sim};
 /// use poincare_nlcontrol::{DynamicsSpec, system_from_dynamics};
 ///
-/// let (m, l, g, tau) = ["m", "l", "g", "tau"].map(Expr::symbol);
+/// let [m, l, g, tau] = ["m", "l", "g", "tau"].map(Expr::symbol);
 /// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
 /// let body = Body::rigid(1).mass(m).com([l, 0.into(), 0.into()]).build().unwrap();
 /// let mb = MultibodySystem::builder()

@@ -1,0 +1,198 @@
+//! `cargo xtask bench-dynamics`: symbolic multibody derivation in one table — derivation time,
+//! DAG nodes and printed bytes of the tracked vehicle of `shared/benchmarks/tracked-vehicle.md`
+//! and of n-link pendulum chains, the 4 s tracked-vehicle simulation, and SymPy mechanics
+//! (Kane's method) deriving the same chains (peer script `xtask/peers/dynamics_sympy.py`).
+
+use std::fmt::Write as _;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use poincare_cas::Expr;
+use poincare_jit::{Method, SolverOptions, simulate};
+use poincare_multibody::{Equations, MultibodyError, MultibodySystem, create_model_sim, models};
+use serde_json::Value;
+
+use crate::peers::peers_dir;
+use crate::timing::{fmt_secs, median};
+
+#[path = "../../crates/multibody/examples/tracked_vehicle_run.rs"]
+#[allow(dead_code, missing_docs)]
+mod tracked_run;
+
+const SYMPY_HINT: &str = "peer not installed (pip install sympy)";
+/// Time limit of one SymPy derivation.
+const PEER_LIMIT: Duration = Duration::from_secs(120);
+const CHAINS: [usize; 4] = [5, 10, 20, 40];
+const PEER_CHAINS: [usize; 3] = [5, 10, 20];
+
+struct Row {
+    name: String,
+    cold_s: f64,
+    warm_s: f64,
+    nodes: usize,
+    bytes: usize,
+    peer: Option<String>,
+    ratio: Option<f64>,
+}
+
+/// The size of (V, M, C p, F, Q): DAG nodes and printed bytes.
+fn size(eq: &Equations) -> (usize, usize) {
+    let mut all: Vec<Expr> = eq.m.as_slice().to_vec();
+    all.extend(&eq.cp);
+    all.extend(&eq.f);
+    all.extend(&eq.q_forces);
+    all.extend(eq.v.as_slice());
+    (Expr::dag_size_all(&all), all.iter().map(|e| e.to_string().len()).sum())
+}
+
+/// Cold (first, fresh store entries) and warm (median of three repeats, hash-consed nodes
+/// already present) derivation times including building the system.
+fn derive(
+    build: impl Fn() -> Result<MultibodySystem, MultibodyError>,
+) -> Result<(f64, f64, Equations), String> {
+    let e = |x: MultibodyError| x.to_string();
+    let t = Instant::now();
+    let eq = create_model_sim(&build().map_err(e)?).map_err(e)?;
+    let cold = t.elapsed().as_secs_f64();
+    let mut warm = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        create_model_sim(&build().map_err(e)?).map_err(e)?;
+        warm.push(t.elapsed().as_secs_f64());
+    }
+    Ok((cold, median(&mut warm), eq))
+}
+
+/// Runs the SymPy peer for an n-link chain under [`PEER_LIMIT`]: seconds or a table cell.
+fn sympy_chain(n: usize) -> Result<(f64, String), String> {
+    let script = peers_dir().join("dynamics_sympy.py");
+    let mut child = Command::new("python3")
+        .arg(&script)
+        .arg(n.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|_| SYMPY_HINT.to_string())?;
+    let start = Instant::now();
+    loop {
+        if child.try_wait().map_err(|e| e.to_string())?.is_some() {
+            break;
+        }
+        if start.elapsed() > PEER_LIMIT {
+            // Only the child started here is stopped.
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("> {} s (timed out)", PEER_LIMIT.as_secs()));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!("peer failed: {}", err.lines().last().unwrap_or("no message")));
+    }
+    let v: Value = serde_json::from_slice(&out.stdout).map_err(|e| format!("peer output unreadable: {e}"))?;
+    if v.get("missing").is_some() {
+        return Err(SYMPY_HINT.into());
+    }
+    let secs = v["seconds"].as_f64().ok_or("peer gave no time")?;
+    Ok((secs, v["version"].as_str().unwrap_or("?").to_string()))
+}
+
+/// Runs the benchmark and prints the table.
+///
+/// # Errors
+/// A message when a derivation, the equilibrium or the simulation fails.
+pub fn run() -> Result<(), String> {
+    let s = |x: Box<dyn std::error::Error>| x.to_string();
+    let mut rows = Vec::new();
+    let (cold, warm, eq) = derive(models::tracked_vehicle)?;
+    let (nodes, bytes) = size(&eq);
+    rows.push(Row {
+        name: "tracked vehicle (13 DOF)".into(),
+        cold_s: cold,
+        warm_s: warm,
+        nodes,
+        bytes,
+        peer: None,
+        ratio: None,
+    });
+    let mut version = None;
+    for n in CHAINS {
+        let (cold, warm, eq) = derive(|| models::pendulum_chain(n))?;
+        let (nodes, bytes) = size(&eq);
+        let (peer, ratio) = if PEER_CHAINS.contains(&n) {
+            match sympy_chain(n) {
+                Ok((secs, v)) => {
+                    version = Some(v);
+                    (Some(fmt_secs(secs)), Some(secs / cold))
+                }
+                Err(msg) => (Some(msg), None),
+            }
+        } else {
+            (Some("not run (n > 20)".into()), None)
+        };
+        rows.push(Row {
+            name: format!("{n}-link chain"),
+            cold_s: cold,
+            warm_s: warm,
+            nodes,
+            bytes,
+            peer,
+            ratio,
+        });
+    }
+    // The 4 s crossing: compile and equilibrium outside the timing, DOPRI5 at rtol 1e-6.
+    let v = tracked_run::vehicle().map_err(s)?;
+    let (sys, x0) = tracked_run::bump_setup(&v).map_err(s)?;
+    let opts = SolverOptions { rtol: 1e-6, atol: 1e-9, ..SolverOptions::default() };
+    let mut times = Vec::new();
+    let mut steps = 0;
+    for _ in 0..3 {
+        let mut run = sys.clone();
+        let t = Instant::now();
+        let tr = simulate(&mut run, Method::Dopri5, 0.0, &x0, 4.0, &opts, None).map_err(|e| e.to_string())?;
+        times.push(t.elapsed().as_secs_f64());
+        steps = tr.len();
+    }
+    let sim = median(&mut times);
+    print!("{}", table(&rows, version.as_deref()));
+    println!(
+        "\ntracked vehicle 4 s bump crossing (DOPRI5, rtol 1e-6, atol 1e-9): {} (median of 3, {steps} outputs; compile and equilibrium excluded)",
+        fmt_secs(sim)
+    );
+    Ok(())
+}
+
+fn table(rows: &[Row], version: Option<&str>) -> String {
+    let mut t = String::new();
+    let peer = version.map_or("SymPy Kane".to_string(), |v| format!("SymPy {v} Kane"));
+    let _ = writeln!(
+        t,
+        "| model | derivation (cold) | derivation (warm, median of 3) | DAG nodes | printed bytes | size growth | {peer} | SymPy / poincare |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+    let mut prev: Option<usize> = None;
+    for r in rows {
+        let growth = match (r.name.contains("chain"), prev) {
+            (true, Some(p)) => format!("×{:.2} bytes", r.bytes as f64 / p as f64),
+            _ => "-".into(),
+        };
+        if r.name.contains("chain") {
+            prev = Some(r.bytes);
+        }
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.name,
+            fmt_secs(r.cold_s),
+            fmt_secs(r.warm_s),
+            r.nodes,
+            r.bytes,
+            growth,
+            r.peer.as_deref().unwrap_or("-"),
+            r.ratio.map_or("-".into(), |x| format!("{x:.0}×")),
+        );
+    }
+    t
+}
