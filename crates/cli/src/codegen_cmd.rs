@@ -97,15 +97,21 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
             format!("wrote {}", path.display())
         }
         CodegenTarget::Matlab => {
-            let mut files = ode_function(model, &MatlabOptions::default()).map_err(|e| bad(&args.model, e))?;
-            let script = driver_script(model, opts.tf, opts.rtol, opts.n_output).map_err(|e| bad(&args.model, e))?;
+            let mut files =
+                ode_function(model, &MatlabOptions::default()).map_err(|e| bad(&args.model, e))?;
+            let script =
+                driver_script(model, opts.tf, opts.rtol, opts.n_output).map_err(|e| bad(&args.model, e))?;
             files.push(format!("{}_run.m", files.files()[0].name.trim_end_matches(".m")), script);
             if args.simulink {
                 files.extend(simulink_files(model, opts.tf, opts.rtol).map_err(|e| bad(&args.model, e))?);
             }
             files.write_to(&args.out).map_err(|e| bad(&args.model, e))?;
             let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
-            format!("wrote {} in {} (run the *_run.m script in MATLAB or Octave)", names.join(", "), args.out.display())
+            format!(
+                "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",
+                names.join(", "),
+                args.out.display()
+            )
         }
     };
     Ok(written)

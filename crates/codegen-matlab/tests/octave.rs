@@ -223,3 +223,47 @@ fn invalid_identifiers_are_mangled_and_large_models_split() {
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.1, 1.0, 0.0], 1.0, &tight(11, 1.0), None).unwrap();
     compare(&octave, &ours, 1e-6);
 }
+
+/// The seed's controlled Van der Pol oscillator under its linearizing law from
+/// `poincare-nlcontrol` (`u = D⁻¹(v − c)`, `v = −k₁ y − k₂ y'`), in the runtime-`pinv` form.
+#[test]
+fn controlled_van_der_pol_in_octave_matches_poincare() {
+    if !octave_available() {
+        return;
+    }
+    let sys = poincare_nlcontrol::models::vanderpol::system().unwrap();
+    let dec = sys.decoupling(&poincare_nlcontrol::Exact).unwrap();
+    assert_eq!(dec.r, vec![2]);
+    let s = Expr::symbol;
+    let (x1, x2) = (sys.x()[0], sys.x()[1]);
+    let y_dot = sys.lie_derivative(sys.h()[0], 1);
+    let values = [(s("omega"), 1.5), (s("xi"), 0.4), (s("mu"), 1.0), (s("k1"), 4.0), (s("k2"), 4.0)];
+    let spec = ClosedLoopSpec {
+        time: s("t"),
+        states: vec![x1, x2],
+        estimates: vec![],
+        inputs: sys.u().to_vec(),
+        parameters: values.to_vec(),
+        plant: sys.rhs(),
+        decoupling: dec.D.clone(),
+        drift: dec.c.clone(),
+        reference: vec![-s("k1") * sys.h()[0] - s("k2") * y_dot],
+        update: vec![],
+    };
+    let dir = temp_dir("vdp-controlled");
+    closed_loop_function(&spec, "vdp_loop").unwrap().write_to(&dir).unwrap();
+    std::fs::write(
+        dir.join("vdp_loop_run.m"),
+        closed_loop_driver(&spec, "vdp_loop", &[1.0, 0.5], 3.0, 1e-9, 31).unwrap(),
+    )
+    .unwrap();
+    let octave = run_octave(&dir, "vdp_loop_run", "vdp_loop_traj.csv");
+    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let ours = simulate(&mut cl, Method::Dopri5, 0.0, &[1.0, 0.5], 3.0, &tight(31, 3.0), None).unwrap();
+    compare(&octave, &ours, 1e-6);
+    // The linearized loop is y'' + 4y' + 4y = 0: y(t) = (1 + 2.5 t) e^{-2t} from y(0) = 1, y'(0) = 0.5.
+    for row in &octave {
+        let t = row[0];
+        assert!((row[1] - (1.0 + 2.5 * t) * (-2.0 * t).exp()).abs() < 1e-6, "t = {t}");
+    }
+}

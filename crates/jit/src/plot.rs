@@ -231,7 +231,6 @@ mod tests {
         assert!(dark_pixels(&titled, w, 0..34) > 50);
         assert_eq!(dark_pixels(&plain, w, 0..12), 0);
         // Below the frame and its tick marks: the tick labels, then the x label "t".
-        eprintln!("{} {}", dark_pixels(&plain, w, h - 50..h - 12), dark_pixels(&plain, w, h - 30..h - 12));
         assert!(dark_pixels(&plain, w, h - 50..h - 12) > 100);
         assert!(dark_pixels(&plain, w, h - 30..h - 12) > 5);
     }

@@ -37,7 +37,7 @@ fn run() -> Result<bool, magbear::MagbearError> {
     );
     println!("{}", v.line());
     let dir = Path::new("target/magbear");
-    for f in write_figures(&d, &tr, dir)? {
+    for f in write_figures(&d, &o, &tr, dir)? {
         println!("wrote {f}");
     }
     let start = Instant::now();

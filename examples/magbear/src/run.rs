@@ -175,23 +175,33 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
 }
 
 /// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
-/// `gaps.*` (x1..x5 over the first 0.03 s) and `estimate.*` (θ̂1, the estimate of `p`, over the
-/// run); plus the trajectory as `closed_loop.csv`.
+/// `gaps.*` (x1..x5 in m over the first 0.03 s) and `estimate.*` (θ̂1, the estimate of `p`, over
+/// the run), titled with the run's `p` and initial parameter error from `o`; plus the
+/// trajectory as `closed_loop.csv`.
 ///
 /// # Errors
 /// [`MagbearError::Io`] or plotting failures.
-pub fn write_figures(d: &Design, tr: &Trajectory, dir: &Path) -> Result<Vec<String>, MagbearError> {
+pub fn write_figures(
+    d: &Design,
+    o: &RunOptions,
+    tr: &Trajectory,
+    dir: &Path,
+) -> Result<Vec<String>, MagbearError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
     let early = window(tr, 0.03);
     let gaps = ["x1", "x2", "x3", "x4", "x5"];
     let est = d.law.estimates[0].to_string();
+    let run =
+        format!("p = {:e}, {}% initial parameter error", o.p, ((o.estimate_factor - 1.0) * 100.0).round());
+    let gaps_title = format!("Gap deviations, {run}");
+    let est_title = format!("Parameter estimate, {run}");
     let mut written = Vec::new();
     for ext in ["png", "svg"] {
         let g = dir.join(format!("gaps.{ext}"));
-        early.plot(&gaps, &g, (900, 600))?;
+        early.plot_with(&gaps, &g, (900, 600), Some(&gaps_title), Some("m"))?;
         let e = dir.join(format!("estimate.{ext}"));
-        tr.plot(&[est.as_str()], &e, (900, 600))?;
+        tr.plot_with(&[est.as_str()], &e, (900, 600), Some(&est_title), None)?;
         written.extend([g.display().to_string(), e.display().to_string()]);
     }
     let csv = dir.join("closed_loop.csv");

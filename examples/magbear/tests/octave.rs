@@ -23,7 +23,8 @@ fn runtime_pinv_bearing_law_in_octave_matches_poincare() {
     let dir = std::env::temp_dir().join(format!("poincare-magsim-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     files.write_to(&dir).unwrap();
-    std::fs::write(dir.join("magsim_run.m"), closed_loop_driver(&spec, "magsim", &z0, tf, 1e-10, n).unwrap()).unwrap();
+    std::fs::write(dir.join("magsim_run.m"), closed_loop_driver(&spec, "magsim", &z0, tf, 1e-10, n).unwrap())
+        .unwrap();
     let out = Command::new("octave-cli")
         .args(["--no-gui", "--quiet", "--no-window-system", "--eval", "magsim_run"])
         .current_dir(&dir)
@@ -36,15 +37,24 @@ fn runtime_pinv_bearing_law_in_octave_matches_poincare() {
         csv.lines().map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect()).collect();
 
     let mut cl = closed_loop(&d, 1.0e4).unwrap();
-    let opts =
-        SolverOptions { rtol: 1e-10, atol: 1e-12, output: OutputTimes::linspace(0.0, tf, n - 1), ..Default::default() };
+    let opts = SolverOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        output: OutputTimes::linspace(0.0, tf, n - 1),
+        ..Default::default()
+    };
     let ours = simulate(&mut cl, Method::Dopri5, 0.0, &z0, tf, &opts, None).unwrap();
     assert_eq!(octave.len(), ours.len());
     for (k, row) in octave.iter().enumerate() {
         let state = ours.state(k).unwrap();
         for (i, v) in row[1..].iter().enumerate() {
             // Gaps are ~1e-4 m and converge to ~1e-10: compare relatively with a 1e-11 floor.
-            assert!((v - state[i]).abs() <= 1e-5 * state[i].abs() + 1e-11, "t = {}, z{i}: {v} vs {}", row[0], state[i]);
+            assert!(
+                (v - state[i]).abs() <= 1e-5 * state[i].abs() + 1e-11,
+                "t = {}, z{i}: {v} vs {}",
+                row[0],
+                state[i]
+            );
         }
     }
     // The gaps shrink under the law in both.
