@@ -267,3 +267,67 @@ fn controlled_van_der_pol_in_octave_matches_poincare() {
         assert!((row[1] - (1.0 + 2.5 * t) * (-2.0 * t).exp()).abs() < 1e-6, "t = {t}");
     }
 }
+
+/// The seed's steering vehicle from `poincare-multibody` (q' = V p, M p' = Q − C p − F with the
+/// mass matrix solved at run time), in Octave against poincare.
+#[test]
+fn steering_vehicle_from_the_dynamics_crate_in_octave_matches_poincare() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../multibody/models/steering_vehicle.toml");
+    let (system, parameters) = poincare_multibody::load_model(path.as_ref()).unwrap();
+    let eqs = poincare_multibody::create_model_sim(&system).unwrap();
+    let (nq, v) = (eqs.q.len(), eqs.v.mul_vec(&eqs.p).unwrap());
+    let dyn_rhs: Vec<Expr> =
+        eqs.q_forces.iter().zip(eqs.cp.iter().zip(&eqs.f)).map(|(q, (cp, f))| *q - *cp - *f).collect();
+    let values = [
+        ("a", 1.2),
+        ("b", 1.4),
+        ("R", 0.3),
+        ("s", 0.05),
+        ("m1", 1200.0),
+        ("m2", 20.0),
+        ("Jxx", 400.0),
+        ("Jyy", 1500.0),
+        ("Jzz", 1800.0),
+        ("Ixx", 1.0),
+        ("Iyy", 1.5),
+        ("Izz", 2.0),
+        ("kappa", 4.0e4),
+        ("g", 9.81),
+        ("F", 300.0),
+        ("T", 5.0),
+    ];
+    let mut b = OdeModel::builder(Expr::symbol("t")).name("steering_vehicle");
+    for (i, q) in eqs.q.iter().enumerate() {
+        b = b.state(*q, v[i]);
+    }
+    for (i, p) in eqs.p.iter().enumerate() {
+        b = b.state(*p, dyn_rhs[i]);
+    }
+    for p in &parameters {
+        let value = values.iter().find(|(n, _)| p.as_symbol() == Some(*n)).map(|(_, v)| *v);
+        b = b.parameter(*p, value);
+    }
+    // Straight ahead at 10 m/s (the tire law needs v_x ≠ 0).
+    let x0: Vec<f64> = (0..2 * nq).map(|i| if i == nq + 1 { 10.0 } else { 0.0 }).collect();
+    for (x, v) in eqs.q.iter().chain(&eqs.p).zip(&x0) {
+        b = b.initial(*x, *v);
+    }
+    let model = b.mass_block(MassBlock::new(nq, eqs.m.clone())).build().unwrap();
+    let opts = MatlabOptions::default();
+    let files = ode_function(&model, &opts).unwrap();
+    if !octave_available() {
+        return;
+    }
+    let dir = temp_dir("vehicle");
+    files.write_to(&dir).unwrap();
+    std::fs::write(dir.join("steering_vehicle_run.m"), driver_script(&model, 2.0, 1e-9, 21).unwrap())
+        .unwrap();
+    let octave = run_octave(&dir, "steering_vehicle_run", "steering_vehicle_traj.csv");
+    let compiled = CompiledModel::new(&model, false).unwrap();
+    let mut sys = compiled.bind(&[], &model.parameter_values(&[]).unwrap()).unwrap();
+    let ours = simulate(&mut sys, Method::Dopri5, 0.0, &x0, 2.0, &tight(21, 2.0), None).unwrap();
+    compare(&octave, &ours, 1e-6);
+    // The drive force accelerates it and the steering torque turns it.
+    let last = octave.last().unwrap();
+    assert!(last[1 + nq + 1] > 10.0 && last[1].abs() > 1e-4, "{last:?}");
+}

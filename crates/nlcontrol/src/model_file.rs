@@ -189,11 +189,16 @@ impl SystemFile {
     ///
     /// # Errors
     /// [`NlError::ModelFile`] for an unreadable value, [`NlError::UnknownSymbol`] for a point
-    /// entry that is not a state.
+    /// entry that is not a state; with `dynamics`, every error of [`SystemFile::system`].
     pub fn design_options(&self, order: Option<usize>) -> Result<DesignOptions, NlError> {
+        // With `dynamics` the states are known only once the model is read.
+        let states: Vec<String> = match self.dynamics {
+            Some(_) => self.system()?.x().iter().map(Expr::to_string).collect(),
+            None => self.states.clone(),
+        };
         let mut point = Vec::new();
         for (k, v) in &self.point {
-            if !self.states.contains(k) {
+            if !states.contains(k) {
                 return Err(NlError::UnknownSymbol {
                     symbol: k.clone(),
                     location: "point (not a state)".into(),
@@ -202,7 +207,7 @@ impl SystemFile {
             point.push((Expr::symbol(k), parse_at(v, &format!("point.{k}"))?));
         }
         for e in &self.eta {
-            if !self.states.contains(e) {
+            if !states.contains(e) {
                 return Err(NlError::UnknownSymbol {
                     symbol: e.clone(),
                     location: "eta (not a state)".into(),

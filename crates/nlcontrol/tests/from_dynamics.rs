@@ -141,6 +141,8 @@ eta = ["delta", "wdel", "vy"]
 [substitutions]
 m2 = 0
 s = "0"
+[point]
+vx = "Vd"
 "#;
     let path = dir.join("system.toml");
     std::fs::write(&path, text).unwrap();
@@ -149,6 +151,9 @@ s = "0"
     assert_eq!(sys.y(), ["speed", "yaw"]);
     assert_eq!(sys.x(), vehicle::system(true).unwrap().x());
     assert_eq!(sys.vector_relative_degree(&Generic::default()).degrees, vec![Some(1), Some(1)]);
+    let opts = file.design_options(Some(1)).unwrap();
+    assert_eq!(opts.point, vec![(sym("vx"), sym("Vd"))]);
+    assert_eq!(opts.eta, [sym("delta"), sym("wdel"), sym("vy")]);
     let missing = SystemFile::from_toml(&text.replace("vehicle.toml", "nowhere.toml")).unwrap();
     assert!(
         matches!(missing.system(), Err(NlError::ModelFile { detail }) if detail.contains("nowhere.toml"))
