@@ -119,9 +119,12 @@ pub fn run() -> Result<(), String> {
     });
     let mut version = None;
     for n in CHAINS {
+        eprintln!("deriving the {n}-link chain");
         let (cold, warm, eq) = derive(|| models::pendulum_chain(n))?;
+        eprintln!("sizing the {n}-link chain");
         let (nodes, bytes) = size(&eq);
         let (peer, ratio) = if PEER_CHAINS.contains(&n) {
+            eprintln!("SymPy, {n}-link chain");
             match sympy_chain(n) {
                 Ok((secs, v)) => {
                     version = Some(v);

@@ -34,6 +34,7 @@ mod jit;
 mod model;
 mod numeric;
 mod output;
+mod plot;
 mod solve;
 mod sweep;
 mod system;

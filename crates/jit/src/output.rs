@@ -6,10 +6,6 @@ use std::path::Path;
 use crate::error::JitError;
 use crate::trajectory::Trajectory;
 
-// Kept beside the text formats: the module tree in lib.rs declares only `output`.
-#[path = "plot.rs"]
-mod plot;
-
 impl Trajectory {
     /// The trajectory as CSV: a header `t,<names>` and one line per recorded time
     /// (shortest round-trip formatting of each `f64`).

@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use super::output_error;
+use crate::output::output_error;
 use crate::error::JitError;
 use crate::trajectory::Trajectory;
 

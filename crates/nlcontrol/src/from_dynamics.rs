@@ -89,7 +89,8 @@ pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<Syste
         .zip(subs_all(&eq.f, subs))
         .map(|((q, c), f)| q - c - f)
         .collect();
-    let pdot = m.inverse()?.mul_vec(&forces)?;
+    // Cancelling the determinant in M⁻¹ keeps every later derivative small.
+    let pdot = m.inverse()?.simplify().mul_vec(&forces)?;
     let qdot = v.mul_vec(&eq.p)?;
     let mut states = Vec::new();
     let mut rhs = Vec::new();
