@@ -62,10 +62,9 @@ fn control_error(what: &Path) -> impl Fn(NlError) -> CliError + '_ {
     move |e| CliError::BadArgument { arg: what.display().to_string(), why: e.to_string() }
 }
 
+/// Reads a system file; a `dynamics = "…"` path in it is relative to the file.
 fn read_system_file(path: &Path) -> Result<SystemFile, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() })?;
-    SystemFile::from_toml(&text).map_err(control_error(path))
+    SystemFile::load(path).map_err(control_error(path))
 }
 
 /// Runs one `control` subcommand and returns what to print.
