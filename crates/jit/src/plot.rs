@@ -12,8 +12,8 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use crate::output::output_error;
 use crate::error::JitError;
+use crate::output::output_error;
 use crate::trajectory::Trajectory;
 
 /// The bundled font (Bitstream Vera licence with public-domain DejaVu changes).
