@@ -154,6 +154,20 @@ pub enum JitError {
         /// The trajectory up to `time`.
         partial: Box<Trajectory>,
     },
+    /// The system's right-hand side failed during integration (for instance the decoupling
+    /// matrix of a closed loop lost rank): the time and state of the last accepted step, the
+    /// cause, and the trajectory so far.
+    #[error("the right-hand side failed after t = {time}: {source}")]
+    RhsFailed {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The state there.
+        state: Vec<f64>,
+        /// What failed.
+        source: Box<JitError>,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
     /// The step budget is exhausted.
     #[error("{steps} steps taken without reaching the end time (at t = {time})")]
     TooManySteps {

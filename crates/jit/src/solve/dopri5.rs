@@ -57,7 +57,7 @@ pub(super) fn run(
     let [mut k1, mut k2, mut k3, mut k4, mut k5, mut k6, mut k7, mut yt, mut ynew, mut err] =
         std::array::from_fn(|_| vec![0.0; n]);
     let mut rcont: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; n]);
-    sys.rhs(t0, &y, &mut k1)?;
+    sys.rhs(t0, &y, &mut k1).map_err(|e| rec.rhs_failed(t0, &y, e))?;
     rec.stats().rhs_evals += 1;
     if let Some(i) = first_non_finite(&k1) {
         return Err(rec.non_finite(t0, i));
@@ -85,18 +85,18 @@ pub(super) fn run(
             }
         };
         stage(&mut yt, &y, &[(A21, &k1)]);
-        sys.rhs(t + C2 * h, &yt, &mut k2)?;
+        sys.rhs(t + C2 * h, &yt, &mut k2).map_err(|e| rec.rhs_failed(t, &y, e))?;
         stage(&mut yt, &y, &[(A31, &k1), (A32, &k2)]);
-        sys.rhs(t + C3 * h, &yt, &mut k3)?;
+        sys.rhs(t + C3 * h, &yt, &mut k3).map_err(|e| rec.rhs_failed(t, &y, e))?;
         stage(&mut yt, &y, &[(A41, &k1), (A42, &k2), (A43, &k3)]);
-        sys.rhs(t + C4 * h, &yt, &mut k4)?;
+        sys.rhs(t + C4 * h, &yt, &mut k4).map_err(|e| rec.rhs_failed(t, &y, e))?;
         stage(&mut yt, &y, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]);
-        sys.rhs(t + C5 * h, &yt, &mut k5)?;
+        sys.rhs(t + C5 * h, &yt, &mut k5).map_err(|e| rec.rhs_failed(t, &y, e))?;
         stage(&mut yt, &y, &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]);
         let t_new = t + h;
-        sys.rhs(t_new, &yt, &mut k6)?;
+        sys.rhs(t_new, &yt, &mut k6).map_err(|e| rec.rhs_failed(t, &y, e))?;
         stage(&mut ynew, &y, &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
-        sys.rhs(t_new, &ynew, &mut k7)?;
+        sys.rhs(t_new, &ynew, &mut k7).map_err(|e| rec.rhs_failed(t, &y, e))?;
         rec.stats().rhs_evals += 6;
         for i in 0..n {
             err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);

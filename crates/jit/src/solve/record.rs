@@ -94,6 +94,17 @@ impl Recorder {
         JitError::StepSizeTooSmall { time: t, step: h, state: self.name(i), partial: Box::new(self.take()) }
     }
 
+    /// A failure of the system itself (a singular mass matrix, a rank-deficient law) at the
+    /// last accepted step `(t, y)`.
+    pub(super) fn rhs_failed(&mut self, t: f64, y: &[f64], source: JitError) -> JitError {
+        JitError::RhsFailed {
+            time: t,
+            state: y.to_vec(),
+            source: Box::new(source),
+            partial: Box::new(self.take()),
+        }
+    }
+
     pub(super) fn too_many(&mut self, t: f64) -> JitError {
         let steps = self.traj.stats.steps;
         JitError::TooManySteps { time: t, steps, partial: Box::new(self.take()) }

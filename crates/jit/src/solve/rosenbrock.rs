@@ -26,8 +26,9 @@ fn fd_jacobian(
         let d = sq * yj.abs().max(1e-5);
         y[j] = yj + d;
         let d = y[j] - yj;
-        sys.rhs(t, y, tmp)?;
+        let evaluated = sys.rhs(t, y, tmp);
         y[j] = yj;
+        evaluated?;
         for i in 0..n {
             dfdx[i * n + j] = (tmp[i] - f0[i]) / d;
         }
@@ -58,7 +59,7 @@ pub(super) fn run(
     let mut dfdx = vec![0.0; n * n];
     let mut w = vec![0.0; n * n];
     let mut lu = Lu::new(n);
-    sys.rhs(t0, &y, &mut f0)?;
+    sys.rhs(t0, &y, &mut f0).map_err(|e| rec.rhs_failed(t0, &y, e))?;
     rec.stats().rhs_evals += 1;
     if let Some(i) = first_non_finite(&f0) {
         return Err(rec.non_finite(t0, i));
@@ -77,8 +78,9 @@ pub(super) fn run(
             h = tf - t;
         }
         if need_jac {
-            if !sys.jacobian(t, &y, &mut dfdx, &mut dfdt)? {
-                fd_jacobian(sys, t, &mut y, &f0, &mut tmp, &mut dfdx, &mut dfdt)?;
+            if !sys.jacobian(t, &y, &mut dfdx, &mut dfdt).map_err(|e| rec.rhs_failed(t, &y, e))? {
+                fd_jacobian(sys, t, &mut y, &f0, &mut tmp, &mut dfdx, &mut dfdt)
+                    .map_err(|e| rec.rhs_failed(t, &y, e))?;
                 rec.stats().rhs_evals += n + 1;
             }
             rec.stats().jacobian_evals += 1;
@@ -106,7 +108,7 @@ pub(super) fn run(
         for i in 0..n {
             tmp[i] = y[i] + 0.5 * h * k1[i];
         }
-        sys.rhs(t + 0.5 * h, &tmp, &mut f1)?;
+        sys.rhs(t + 0.5 * h, &tmp, &mut f1).map_err(|e| rec.rhs_failed(t, &y, e))?;
         for i in 0..n {
             k2[i] = f1[i] - k1[i];
         }
@@ -116,7 +118,7 @@ pub(super) fn run(
             ynew[i] = y[i] + h * k2[i];
         }
         let t_new = t + h;
-        sys.rhs(t_new, &ynew, &mut f2)?;
+        sys.rhs(t_new, &ynew, &mut f2).map_err(|e| rec.rhs_failed(t, &y, e))?;
         for i in 0..n {
             k3[i] = f2[i] - e32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i]) + hd * dfdt[i];
         }
