@@ -242,7 +242,15 @@ fn singular_mass_matrix_is_a_typed_error() {
         None,
     )
     .unwrap_err();
-    assert!(matches!(err, JitError::Singular { time, .. } if time == 0.0), "{err}");
+    // The solver reports where it stopped; the cause is the singular mass matrix.
+    match &err {
+        JitError::RhsFailed { time, source, partial, .. } => {
+            assert_eq!(*time, 0.0, "{err}");
+            assert!(matches!(**source, JitError::Singular { .. }), "{err}");
+            assert_eq!(partial.len(), 1, "the initial point is kept");
+        }
+        other => panic!("expected RhsFailed, got {other}"),
+    }
 }
 
 #[test]
