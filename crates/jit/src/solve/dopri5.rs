@@ -1,7 +1,7 @@
 //! Dormand–Prince 5(4) with the 4th-order dense output of Hairer's `DOPRI5` (`contd5`).
 
 use super::record::{Recorder, first_non_finite};
-use super::{Progress, SolverOptions, error_norm, h_floor, initial_step};
+use super::{Progress, SolverOptions, error_norm, h_floor};
 use crate::error::JitError;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
@@ -57,24 +57,12 @@ pub(super) fn run(
     let [mut k1, mut k2, mut k3, mut k4, mut k5, mut k6, mut k7, mut yt, mut ynew, mut err] =
         std::array::from_fn(|_| vec![0.0; n]);
     let mut rcont: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; n]);
-    sys.rhs(t0, &y, &mut k1).map_err(|e| rec.rhs_failed(t0, &y, e))?;
-    rec.stats().rhs_evals += 1;
-    if let Some(i) = first_non_finite(&k1) {
-        return Err(rec.non_finite(t0, i));
-    }
-    let mut h = initial_step(sys, t0, &y, &k1, tf, 5, opts)?;
-    rec.stats().rhs_evals += 1;
+    let mut h = super::start(sys, &mut rec, t0, &y, &mut k1, tf, 5, opts)?;
     let mut t = t0;
     let mut last_rejected = false;
     let mut nan_state: Option<usize> = None;
     while t < tf {
-        if rec.stats().steps >= opts.max_steps {
-            return Err(rec.too_many(t));
-        }
-        h = h.min(opts.h_max);
-        if t + 1.01 * h >= tf {
-            h = tf - t;
-        }
+        h = super::next_step(&mut rec, t, h, tf, opts)?;
         let stage = |yt: &mut [f64], y: &[f64], terms: &[(f64, &[f64])]| {
             for i in 0..y.len() {
                 let mut s = 0.0;

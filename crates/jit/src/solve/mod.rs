@@ -153,6 +153,43 @@ fn error_norm(err: &[f64], y: &[f64], ynew: &[f64], opts: &SolverOptions) -> (f6
 }
 
 /// Hairer's starting step for a method of order `order`.
+/// The first derivative evaluation (checked) and the initial step size of a run.
+#[allow(clippy::too_many_arguments)]
+fn start(
+    sys: &mut dyn OdeSystem,
+    rec: &mut record::Recorder,
+    t0: f64,
+    y: &[f64],
+    f0: &mut [f64],
+    tf: f64,
+    order: i32,
+    opts: &SolverOptions,
+) -> Result<f64, JitError> {
+    sys.rhs(t0, y, f0).map_err(|e| rec.rhs_failed(t0, y, e))?;
+    rec.stats().rhs_evals += 1;
+    if let Some(i) = record::first_non_finite(f0) {
+        return Err(rec.non_finite(t0, i));
+    }
+    let h = initial_step(sys, t0, y, f0, tf, order, opts).map_err(|e| rec.rhs_failed(t0, y, e))?;
+    rec.stats().rhs_evals += 1;
+    Ok(h)
+}
+
+/// The step to try from `t`: within the step budget and `h_max`, landing exactly on `tf`.
+fn next_step(
+    rec: &mut record::Recorder,
+    t: f64,
+    h: f64,
+    tf: f64,
+    opts: &SolverOptions,
+) -> Result<f64, JitError> {
+    if rec.stats().steps >= opts.max_steps {
+        return Err(rec.too_many(t));
+    }
+    let h = h.min(opts.h_max);
+    Ok(if t + 1.01 * h >= tf { tf - t } else { h })
+}
+
 fn initial_step(
     sys: &mut dyn OdeSystem,
     t0: f64,

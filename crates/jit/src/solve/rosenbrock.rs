@@ -3,7 +3,7 @@
 //! continuous extension for output between steps.
 
 use super::record::{Recorder, first_non_finite};
-use super::{Progress, SolverOptions, error_norm, h_floor, initial_step};
+use super::{Progress, SolverOptions, error_norm, h_floor};
 use crate::error::JitError;
 use crate::numeric::Lu;
 use crate::system::OdeSystem;
@@ -59,24 +59,12 @@ pub(super) fn run(
     let mut dfdx = vec![0.0; n * n];
     let mut w = vec![0.0; n * n];
     let mut lu = Lu::new(n);
-    sys.rhs(t0, &y, &mut f0).map_err(|e| rec.rhs_failed(t0, &y, e))?;
-    rec.stats().rhs_evals += 1;
-    if let Some(i) = first_non_finite(&f0) {
-        return Err(rec.non_finite(t0, i));
-    }
-    let mut h = initial_step(sys, t0, &y, &f0, tf, 2, opts)?;
-    rec.stats().rhs_evals += 1;
+    let mut h = super::start(sys, &mut rec, t0, &y, &mut f0, tf, 2, opts)?;
     let mut t = t0;
     let mut need_jac = true;
     let mut nan_state: Option<usize> = None;
     while t < tf {
-        if rec.stats().steps >= opts.max_steps {
-            return Err(rec.too_many(t));
-        }
-        h = h.min(opts.h_max);
-        if t + 1.01 * h >= tf {
-            h = tf - t;
-        }
+        h = super::next_step(&mut rec, t, h, tf, opts)?;
         if need_jac {
             if !sys.jacobian(t, &y, &mut dfdx, &mut dfdt).map_err(|e| rec.rhs_failed(t, &y, e))? {
                 fd_jacobian(sys, t, &mut y, &f0, &mut tmp, &mut dfdx, &mut dfdt)
