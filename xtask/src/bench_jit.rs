@@ -1,74 +1,27 @@
-//! `cargo xtask bench-jit`: the tape interpreter against the Cranelift JIT.
+//! `cargo xtask bench-jit`: the tape interpreter, the Cranelift JIT and the generated C.
 //!
-//! Three tables: nanoseconds per right-hand-side call (pendulum, a 10-mass chain, the
-//! magnetic-bearing plant), JIT compile time against tape size (1e3 … 1e6 instructions, which
-//! should grow linearly), and a whole simulation through the JIT against the generated C
-//! (`poincare-codegen-c`, compiled with `cc -O2`; its time includes the C compile).
+//! Five tables: nanoseconds per right-hand-side call (pendulum, a 10-mass spring chain, the
+//! steering vehicle, 5- and 10-link pendulum chains with their mass-matrix solve, the
+//! magnetic-bearing plant) by the interpreter, the JIT and `cc -O2` ([`rhs`]); the chains'
+//! forward dynamics against Pinocchio's `aba` ([`pinocchio`]); JIT compile time against tape
+//! size (1e3 … 1e6 instructions, which should grow linearly); compile options; and a whole
+//! simulation through the JIT against the generated C (build included) and SciPy `solve_ivp`
+//! on SymPy `lambdify` ([`sim`]).
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use poincare_cas::{Expr, Tape};
-use poincare_jit::{
-    CompiledModel, JitFunction, JitOptions, Method, OdeModel, OutputTimes, SolverOptions, simulate,
-};
-use poincare_nlcontrol::models::magbear;
+use poincare_jit::{JitFunction, JitOptions};
 
 use crate::timing::{fmt_secs, median, median_secs};
 
-fn pendulum() -> OdeModel {
-    let (t, th, w) = (Expr::symbol("t"), Expr::symbol("theta"), Expr::symbol("omega"));
-    let (g, l) = (Expr::symbol("g"), Expr::symbol("L"));
-    OdeModel::builder(t)
-        .name("pendulum")
-        .state(th, w)
-        .state(w, -(g / l) * th.sin())
-        .parameter(g, Some(9.81))
-        .parameter(l, Some(1.0))
-        .initial(th, 1.0)
-        .initial(w, 0.0)
-        .build()
-        .expect("pendulum model")
-}
+mod models;
+mod pinocchio;
+mod rhs;
+mod sim;
 
-/// `n` masses joined by springs with a sine nonlinearity and damping, ends fixed.
-fn chain(n: usize) -> OdeModel {
-    let t = Expr::symbol("t");
-    let q = Expr::symbols("q", n);
-    let v = Expr::symbols("v", n);
-    let (k, c) = (Expr::symbol("k"), Expr::symbol("c"));
-    let mut b = OdeModel::builder(t).name("chain");
-    for i in 0..n {
-        b = b.state(q[i], v[i]).initial(q[i], (i as f64 * 0.7).sin() * 0.3);
-    }
-    for i in 0..n {
-        let left = if i == 0 { q[i] } else { q[i] - q[i - 1] };
-        let right = if i + 1 == n { -q[i] } else { q[i + 1] - q[i] };
-        b = b.state(v[i], k * (right.sin() - left.sin()) - c * v[i]).initial(v[i], 0.0);
-    }
-    b.parameter(k, Some(4.0)).parameter(c, Some(0.1)).build().expect("chain model")
-}
-
-fn magbear_plant() -> OdeModel {
-    let t = Expr::symbol("t");
-    let x = magbear::states();
-    let rhs = magbear::rhs(&magbear::Params::default());
-    let mut b = OdeModel::builder(t).name("magbear").states(&x, &rhs);
-    for u in magbear::inputs() {
-        b = b.input(u);
-    }
-    for (i, s) in x.iter().enumerate() {
-        let v = if i >= 10 {
-            magbear::FLUX_EQ[i - 10]
-        } else if i < 5 {
-            1e-5 * (i as f64 + 1.0)
-        } else {
-            0.0
-        };
-        b = b.initial(*s, v);
-    }
-    b.parameter(Expr::symbol("p"), Some(1.0e4)).build().expect("magbear model")
-}
+use models::{magbear_plant, pendulum, spring_chain};
 
 /// Median over 5 batches of the time per call, each batch about 0.1 s.
 fn ns_per_call(mut f: impl FnMut()) -> f64 {
@@ -106,38 +59,6 @@ fn both(tape: &Tape, f: &JitFunction, inputs: &[f64]) -> (f64, f64) {
         black_box(&out);
     });
     (interp, jit)
-}
-
-fn model_inputs(m: &OdeModel) -> Result<Vec<f64>, String> {
-    let mut v = vec![0.0];
-    v.extend(m.initial_state(&[]).map_err(|e| e.to_string())?);
-    v.extend(vec![0.0; m.n_inputs()]);
-    v.extend(m.parameter_values(&[]).map_err(|e| e.to_string())?);
-    Ok(v)
-}
-
-fn rhs_table() -> Result<(), String> {
-    println!("## RHS evaluation (ns per call, median of 5 batches)\n");
-    println!("| model | states | tape instrs | ops | interpreted | JIT | speedup | JIT compile |");
-    println!("|---|---|---|---|---|---|---|---|");
-    for m in [pendulum(), chain(10), magbear_plant()] {
-        let tape = Tape::compile(m.rhs(), &m.input_layout()).map_err(|e| e.to_string())?;
-        let t = Instant::now();
-        let f = JitFunction::compile(&tape).map_err(|e| e.to_string())?;
-        let compile = t.elapsed().as_secs_f64();
-        let (i, j) = both(&tape, &f, &model_inputs(&m)?);
-        println!(
-            "| {} | {} | {} | {} | {i:.1} | {j:.1} | {:.1}x | {} |",
-            m.name(),
-            m.n_states(),
-            tape.instrs().len(),
-            tape.op_count(),
-            i / j,
-            fmt_secs(compile)
-        );
-    }
-    println!();
-    Ok(())
 }
 
 /// A random expression DAG of about `n` nodes over `inputs` (a fixed linear congruential
@@ -209,67 +130,6 @@ fn compile_table() -> Result<(), String> {
     Ok(())
 }
 
-fn c_table() -> Result<(), String> {
-    println!("## Whole simulation: JIT (compile + DOPRI5) against generated C (cc -O2 + its solver)\n");
-    println!(
-        "| model | tf | rtol | JIT compile | JIT run | JIT steps | C build + run | final state max diff |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
-    for (m, tf) in [(pendulum(), 100.0), (chain(10), 100.0), (magbear_plant(), 1e-3)] {
-        let x0 = m.initial_state(&[]).map_err(|e| e.to_string())?;
-        let p = m.parameter_values(&[]).map_err(|e| e.to_string())?;
-        let rtol = 1e-7;
-        let t = Instant::now();
-        let compiled = CompiledModel::new(&m, false).map_err(|e| e.to_string())?;
-        let compile = t.elapsed().as_secs_f64();
-        let u = vec![0.0; m.n_inputs()];
-        let opts = SolverOptions {
-            rtol,
-            atol: 1e-7,
-            output: OutputTimes::linspace(0.0, tf, 100),
-            ..SolverOptions::default()
-        };
-        let mut sys = compiled.bind(&u, &p).map_err(|e| e.to_string())?;
-        let t = Instant::now();
-        let result = simulate(&mut sys, Method::Dopri5, 0.0, &x0, tf, &opts, None);
-        let run = t.elapsed().as_secs_f64();
-        let tr = match result {
-            Ok(tr) => tr,
-            Err(e) => {
-                println!(
-                    "| {} | {tf} | {rtol:e} | {} | failed: {e} | - | - | - |",
-                    m.name(),
-                    fmt_secs(compile)
-                );
-                continue;
-            }
-        };
-        let copts =
-            poincare_codegen_c::CodegenOptions::new().rtol(rtol).atol(1e-7).n_output(100).inputs(u.clone());
-        let t = Instant::now();
-        let c = poincare_codegen_c::simulate_c(&m, &x0, &p, tf, &copts);
-        let c_time = t.elapsed().as_secs_f64();
-        let (c_cell, diff) = match c {
-            Ok(ct) => {
-                let last_c = ct.x.last().cloned().unwrap_or_default();
-                let last_j = tr.last().map(|l| l.1.to_vec()).unwrap_or_default();
-                let d = last_c.iter().zip(&last_j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                (fmt_secs(c_time), format!("{d:.1e}"))
-            }
-            Err(e) => (format!("C unavailable: {e}"), "-".into()),
-        };
-        println!(
-            "| {} | {tf} | {rtol:e} | {} | {} | {} | {c_cell} | {diff} |",
-            m.name(),
-            fmt_secs(compile),
-            fmt_secs(run),
-            tr.stats.steps
-        );
-    }
-    println!();
-    Ok(())
-}
-
 fn variants_table() -> Result<(), String> {
     println!("## Compile options on one tape of about 1e5 instructions\n");
     println!("| chunk size | optimizer | chunks | compile (parallel) | JIT ns per call |");
@@ -291,12 +151,27 @@ fn variants_table() -> Result<(), String> {
 }
 
 /// Runs the benchmark and prints the tables.
+///
+/// # Errors
+/// A message when a model fails to build, compile or evaluate.
 pub fn run() -> Result<(), String> {
     println!("# bench-jit ({} threads in the rayon pool)\n", rayon_threads());
-    rhs_table()?;
+    let chains = [(5, models::pendulum_chain(5)?), (10, models::pendulum_chain(10)?)];
+    let mut rhs_models = vec![pendulum(), spring_chain(10), models::steering_vehicle()?];
+    rhs_models.extend(chains.iter().map(|(_, m)| m.clone()));
+    rhs_models.push(magbear_plant());
+    let jit = rhs::rhs_table(&rhs_models)?;
+    let chain_refs: Vec<(usize, &poincare_jit::OdeModel)> = chains.iter().map(|(n, m)| (*n, m)).collect();
+    pinocchio::pinocchio_table(&chain_refs, &jit)?;
     compile_table()?;
     variants_table()?;
-    c_table()
+    sim::sim_table(&[
+        (pendulum(), 100.0),
+        (spring_chain(10), 100.0),
+        (magbear_plant(), 1e-3),
+        (models::steering_vehicle()?, 2.0),
+        (chains[0].1.clone(), 10.0),
+    ])
 }
 
 fn rayon_threads() -> usize {

@@ -6,6 +6,7 @@ mod bench_cas;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
+mod c_timing;
 mod cas_workloads;
 mod magbear;
 mod peers;

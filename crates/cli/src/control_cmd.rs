@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Subcommand, ValueEnum};
+use clap::{Args, Subcommand, ValueEnum};
+use poincare_nlcontrol::adaptive::{AdaptiveOptions, parse_numbers, parse_pole_lists};
 use poincare_nlcontrol::{
     Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names,
 };
@@ -37,9 +38,66 @@ pub enum ControlCommand {
         /// How vanishing coefficients are decided.
         #[arg(long, value_enum, default_value_t = ZeroTestKind::Generic)]
         zero_test: ZeroTestKind,
+        #[command(flatten)]
+        adaptive: AdaptiveArgs,
     },
     /// List the design methods.
     Methods,
+}
+
+/// Parameters of the adaptive designs (`poincare_nlcontrol::adaptive::AdaptiveOptions`).
+#[derive(Args)]
+pub struct AdaptiveArgs {
+    /// Error-dynamics poles: `-1,-2,-3` (all outputs in order) or `-1,-2;-3` (`;` between
+    /// outputs); complex poles as `-1+2i,-1-2i`.
+    #[arg(long, allow_hyphen_values = true)]
+    poles: Option<String>,
+    /// Poles of the error observer of `approximate_adaptive_tracking`, written as `--poles`.
+    #[arg(long, allow_hyphen_values = true)]
+    observer_poles: Option<String>,
+    /// Adaptation gain: one value, or one per unknown (`1,10`).
+    #[arg(long, allow_hyphen_values = true)]
+    gain: Option<String>,
+    /// The gains c_i of `adaptive_backstepping`, one per state (`1,2,3`).
+    #[arg(long, allow_hyphen_values = true)]
+    step_gains: Option<String>,
+}
+
+impl AdaptiveArgs {
+    fn options(&self) -> Result<AdaptiveOptions, CliError> {
+        Ok(AdaptiveOptions {
+            poles: parsed(&self.poles, "--poles", |t| parse_pole_lists(t, "poles"))?,
+            observer_poles: parsed(&self.observer_poles, "--observer-poles", |t| {
+                parse_pole_lists(t, "observer_poles")
+            })?,
+            gain: parsed(&self.gain, "--gain", |t| parse_numbers(t, "gain"))?,
+            step_gains: parsed(&self.step_gains, "--step-gains", |t| parse_numbers(t, "step_gains"))?,
+        })
+    }
+}
+
+/// The value of an optional flag read by `parse` (empty when the flag is absent).
+fn parsed<T>(
+    text: &Option<String>,
+    flag: &str,
+    parse: impl Fn(&str) -> Result<Vec<T>, NlError>,
+) -> Result<Vec<T>, CliError> {
+    text.as_deref().map_or(Ok(Vec::new()), |t| parse(t).map_err(bad(flag)))
+}
+
+/// An option's error, charged to its flag.
+fn bad(flag: &str) -> impl Fn(NlError) -> CliError + '_ {
+    move |e| CliError::BadArgument { arg: flag.into(), why: e.to_string() }
+}
+
+/// A design's error; a missing option is charged to its flag.
+fn design_error(file: &Path) -> impl Fn(NlError) -> CliError + '_ {
+    move |e| match &e {
+        NlError::MissingOption { option, .. } => {
+            CliError::BadArgument { arg: format!("--{}", option.replace('_', "-")), why: e.to_string() }
+        }
+        _ => control_error(file)(e),
+    }
 }
 
 /// The zero tests selectable from the command line.
@@ -76,11 +134,12 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
     match cmd {
         ControlCommand::Methods => {
             let names = design_names().map_err(control_error(Path::new("methods")))?;
+            let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
             let lines: Vec<String> = names
                 .iter()
                 .map(|n| {
                     let d = design_by_name(n).map(|d| d.description()).unwrap_or_default();
-                    format!("{n:<22} {d}")
+                    format!("{n:<width$}  {d}")
                 })
                 .collect();
             Ok(lines.join("\n"))
@@ -92,13 +151,16 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             let report = analyze(&mut sys, &opts, zero_test(zt).as_ref());
             if json { report.to_json().map_err(control_error(&file)) } else { Ok(report.summary()) }
         }
-        ControlCommand::Design { file, method, order, zero_test: zt } => {
+        ControlCommand::Design { file, method, order, zero_test: zt, adaptive } => {
+            let adaptive = adaptive.options()?;
             let sf = read_system_file(&file)?;
             let sys = sf.system().map_err(control_error(&file))?;
             let opts = sf.design_options(order).map_err(control_error(&file))?;
             let design = design_by_name(&method)
                 .map_err(|e| CliError::BadArgument { arg: method.clone(), why: e.to_string() })?;
-            let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(control_error(&file))?;
+            let result = design
+                .run_with(&sys, &opts, &adaptive, zero_test(zt).as_ref())
+                .map_err(design_error(&file))?;
             result.to_design_json(&method).map_err(control_error(&file))
         }
     }

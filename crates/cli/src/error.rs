@@ -21,6 +21,82 @@ pub enum CliError {
         /// Why it is wrong.
         why: String,
     },
+    /// A file that cannot be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+    /// A multibody model file that does not read or derive (the error names the line).
+    #[error("{file}: {source}")]
+    Model {
+        /// The model file.
+        file: String,
+        /// The multibody error.
+        source: Box<poincare_multibody::MultibodyError>,
+    },
+    /// A control-system file that does not read, or a design on it that does not apply.
+    #[error("{file}: {source}")]
+    System {
+        /// The system file.
+        file: String,
+        /// The control error.
+        source: Box<poincare_nlcontrol::NlError>,
+    },
+    /// A model that does not validate or compile, or values that do not fit it.
+    #[error("{file}: {source}")]
+    Jit {
+        /// The file the model came from.
+        file: String,
+        /// The runtime's error.
+        source: Box<poincare_jit::JitError>,
+    },
+    /// A feature of a file or option that the command does not support.
+    #[error("{file}: {what}")]
+    Unsupported {
+        /// The file (or option) concerned.
+        file: String,
+        /// What is not supported, and what to do instead.
+        what: String,
+    },
+    /// A control law the command does not know.
+    #[error("unknown control law `{name}` (known: {known})")]
+    UnknownLaw {
+        /// The name given.
+        name: String,
+        /// The known laws, comma separated.
+        known: String,
+    },
+    /// A closed-loop pole that is not a real negative number.
+    #[error("pole `{pole}` is not real and negative (the error dynamics would not decay)")]
+    Pole {
+        /// The pole as given.
+        pole: String,
+    },
+    /// A control law that does not apply to the system of a file.
+    #[error("{file}: {law}: {why}")]
+    Law {
+        /// The system file.
+        file: String,
+        /// The law.
+        law: String,
+        /// Why it does not apply.
+        why: String,
+    },
+    /// An integration that stopped early: the cause, where it happened and what was written.
+    #[error("{file}: simulation failed: {source}{at}{written}")]
+    Simulation {
+        /// The simulated file.
+        file: String,
+        /// The solver's error.
+        source: Box<poincare_jit::JitError>,
+        /// ` at x = …` naming the state where the right-hand side failed, or empty.
+        at: String,
+        /// `; partial trajectory: wrote …` for each file written, or empty.
+        written: String,
+    },
 }
 
 impl CliError {
@@ -28,5 +104,20 @@ impl CliError {
     pub fn cas(what: impl Into<String>) -> impl FnOnce(poincare_cas::CasError) -> CliError {
         let what = what.into();
         move |source| CliError::Cas { what, source }
+    }
+
+    /// Wraps a runtime error with the name of the file the model came from.
+    pub fn jit(file: &str) -> impl Fn(poincare_jit::JitError) -> CliError + '_ {
+        move |source| CliError::Jit { file: file.to_string(), source: Box::new(source) }
+    }
+
+    /// Wraps a control error with the name of the system file.
+    pub fn system(file: &str) -> impl Fn(poincare_nlcontrol::NlError) -> CliError + '_ {
+        move |source| CliError::System { file: file.to_string(), source: Box::new(source) }
+    }
+
+    /// Wraps a multibody error with the name of the model file.
+    pub fn model(file: &str) -> impl Fn(poincare_multibody::MultibodyError) -> CliError + '_ {
+        move |source| CliError::Model { file: file.to_string(), source: Box::new(source) }
     }
 }

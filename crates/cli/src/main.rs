@@ -7,6 +7,7 @@ mod control_cmd;
 mod dynamics_cmd;
 mod error;
 mod expr_cmd;
+mod simulate;
 mod simulate_cmd;
 
 use std::process::ExitCode;
@@ -33,7 +34,8 @@ enum Command {
     /// Analyze a control system or design a control law for it.
     #[command(subcommand)]
     Control(control_cmd::ControlCommand),
-    /// Simulate a model file and write the trajectory (CSV/JSON) and plots.
+    /// Simulate an ODE model, a dynamics model or a control system (open or closed loop) and
+    /// write the trajectory (CSV/JSON) and plots.
     Simulate(simulate_cmd::SimulateArgs),
     /// Generate code (C, FMU) for a model file.
     Codegen(codegen_cmd::CodegenArgs),
@@ -73,7 +75,10 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            // One line, whatever the message: a multi-line cause is joined.
+            let text = e.to_string();
+            let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+            eprintln!("error: {}", lines.join(" "));
             ExitCode::from(2)
         }
     }

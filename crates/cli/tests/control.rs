@@ -1,9 +1,17 @@
-//! `poincare control …` end to end on the system files of `crates/nlcontrol/examples/systems`.
+//! `poincare control …` end to end on the system files of `crates/nlcontrol/examples/systems`
+//! and on small systems with uncertain parameters written here (the adaptive designs).
 //!
 //! These tests need the `control` subcommand wired into `main.rs`.
 
 use std::path::PathBuf;
 use std::process::Command;
+
+use poincare_cas::Expr;
+use poincare_nlcontrol::adaptive::{
+    AdaptiveBackstepping, AdaptiveTracking, TrackingOptions, adaptive_backstepping, adaptive_tracking,
+    real_poles,
+};
+use poincare_nlcontrol::{Analysis, System, SystemFile};
 
 fn poincare(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
@@ -94,7 +102,10 @@ fn bad_input_is_one_line_with_exit_code_2() {
     assert_eq!(err.lines().count(), 1);
     let (code, _, err) = poincare(&["control", "design", &system_file("vanderpol.toml"), "--method", "nope"]);
     assert_eq!(code, 2);
-    assert!(err.contains("unknown design method `nope` (known: dynamic_extension"), "{err}");
+    assert!(
+        err.contains("unknown design method `nope` (known: adaptive_backstepping, adaptive_tracking, "),
+        "{err}"
+    );
     let f = temp_file(
         "unknown.toml",
         "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-k*x + u\"]\nh = [\"x\"]\n",
@@ -113,4 +124,272 @@ fn bad_input_is_one_line_with_exit_code_2() {
     let (code, _, err) = poincare(&["control", "analyze", "/nonexistent/system.toml"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/system.toml"), "{err}");
+}
+
+// ---- Adaptive designs ------------------------------------------------------------------------
+
+/// Two outputs, relative degrees (2, 1), unknowns `a`, `b` entering only the highest
+/// derivatives (exact matching), `D` depending on `b`.
+const TWO_OUTPUTS: &str = r#"
+states = ["x1", "x2", "x3"]
+inputs = ["u1", "u2"]
+outputs = ["p", "q"]
+parameters = ["a", "b"]
+full_f = ["x2", "a*x1^2 + b*sin(x3) + (2 + cos(x1))*u1 + x3*u2", "a*x2 + (3 + b*x1^2)*u2"]
+h = ["x1", "x3"]
+"#;
+
+/// Deterministic pseudo-random numbers in `[lo, hi)` (xorshift64).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn system_of(text: &str) -> System {
+    SystemFile::from_toml(text).unwrap().system().unwrap()
+}
+
+fn design_json(file: &str, args: &[&str]) -> Analysis {
+    let mut all = vec!["control", "design", file];
+    all.extend_from_slice(args);
+    let (code, out, err) = poincare(&all);
+    assert_eq!(code, 0, "{err}");
+    let (method, result) = Analysis::from_design_json(&out).unwrap();
+    assert_eq!(method, args[1]);
+    result
+}
+
+fn tracking_of(a: Analysis) -> AdaptiveTracking {
+    match a {
+        Analysis::AdaptiveTracking(at) => *at,
+        other => panic!("not adaptive tracking: {other:?}"),
+    }
+}
+
+/// A random point over the symbols of the design: states, estimates, references, inputs.
+fn random_point(rng: &mut Rng, at: &AdaptiveTracking, sys: &System) -> Vec<(Expr, f64)> {
+    let mut syms: Vec<Expr> = sys.x().to_vec();
+    syms.extend_from_slice(&at.estimates);
+    syms.extend(at.y_desired.iter().flatten());
+    syms.iter().map(|&s| (s, rng.uniform(-1.0, 1.0))).collect()
+}
+
+#[test]
+fn adaptive_tracking_from_the_command_line_equals_the_library() {
+    let file = temp_file("two_outputs.toml", TWO_OUTPUTS);
+    let at = tracking_of(design_json(
+        &file,
+        &["--method", "adaptive_tracking", "--poles", "-1,-2;-3", "--gain", "100,50"],
+    ));
+    let sys = system_of(TWO_OUTPUTS);
+    let direct = adaptive_tracking(
+        &sys,
+        &real_poles(&[vec![-1.0, -2.0], vec![-3.0]]),
+        vec![100.0, 50.0].into(),
+        TrackingOptions::default(),
+    )
+    .unwrap()
+    .into_results();
+    let (law, want) = (at.law.as_ref().unwrap(), direct.law.as_ref().unwrap());
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for _ in 0..20 {
+        let mut pt = random_point(&mut rng, &direct, &sys);
+        for (got, exp) in law.iter().zip(want) {
+            let (g, e) = (got.eval(&pt).unwrap(), exp.eval(&pt).unwrap());
+            assert!((g - e).abs() <= 1e-12 * e.abs().max(1.0), "law {g} vs {e}");
+        }
+        pt.extend(sys.u().iter().map(|&u| (u, rng.uniform(-1.0, 1.0))));
+        for (got, exp) in at.update.iter().zip(&direct.update) {
+            let (g, e) = (got.eval(&pt).unwrap(), exp.eval(&pt).unwrap());
+            assert!((g - e).abs() <= 1e-12 * e.abs().max(1.0), "update {g} vs {e}");
+        }
+    }
+    // The same poles as one list, split over the outputs by their relative degrees.
+    let flat = tracking_of(design_json(
+        &file,
+        &["--method", "adaptive_tracking", "--poles", "-1,-2,-3", "--gain", "100,50"],
+    ));
+    assert_eq!(flat, at);
+}
+
+/// `V = ½ Σ E_iᵀ P_i E_i + ½ θ̃ᵀ Γ⁻¹ θ̃` along the true closed loop, with `E'` computed here from
+/// the plant: `V' = −½ Σ |E_i|² ≤ 0` when the parameters enter only the highest derivatives.
+#[test]
+fn adaptive_tracking_update_law_makes_the_lyapunov_function_decrease() {
+    let file = temp_file("two_outputs_v.toml", TWO_OUTPUTS);
+    let gamma = [100.0, 50.0];
+    let at = tracking_of(design_json(
+        &file,
+        &["--method", "adaptive_tracking", "--poles", "-1+1i,-1-1i;-3", "--gain", "100,50"],
+    ));
+    let sys = system_of(TWO_OUTPUTS);
+    let [a, b] = ["a", "b"].map(Expr::symbol);
+    assert_eq!(at.theta, vec![a, b]);
+    // P_i solves AᵀP + PA = −I for the companion matrix of (s + 1 ∓ i) = s² + 2s + 2 and s + 3.
+    let companions = [vec![vec![0.0, 1.0], vec![-2.0, -2.0]], vec![vec![-3.0]]];
+    for (p, a_mat) in at.lyapunov.iter().zip(&companions) {
+        let r = p.len();
+        for i in 0..r {
+            for j in 0..r {
+                let s: f64 = (0..r).map(|k| a_mat[k][i] * p[k][j] + p[i][k] * a_mat[k][j]).sum();
+                let want = if i == j { -1.0 } else { 0.0 };
+                assert!((s - want).abs() < 1e-12, "Lyapunov residual at ({i}, {j}): {s}");
+            }
+        }
+    }
+    // Output derivatives of the plant, by differentiation along f (no input below r_i).
+    let f = sys.f();
+    let lie = |e: Expr| Expr::add_all(sys.x().iter().zip(f).map(|(&xi, &fi)| e.diff(xi) * fi));
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let law = at.law.as_ref().unwrap();
+    for _ in 0..25 {
+        let truth = [(a, rng.uniform(-2.0, 2.0)), (b, rng.uniform(-2.0, 2.0))];
+        let mut pt = random_point(&mut rng, &at, &sys);
+        let u: Vec<f64> = law.iter().map(|l| l.eval(&pt).unwrap()).collect();
+        pt.extend(sys.u().iter().copied().zip(u.iter().copied()));
+        let mut with_truth = pt.clone();
+        with_truth.extend_from_slice(&truth);
+        let rhs: Vec<f64> = sys.rhs().iter().map(|e| e.eval(&with_truth).unwrap()).collect();
+        let (mut v_dot, mut e_norm2) = (0.0, 0.0);
+        for (i, (&h, yd)) in sys.h().iter().zip(&at.y_desired).enumerate() {
+            let r = at.r[i];
+            let mut y = vec![h];
+            for j in 1..r {
+                y.push(lie(y[j - 1]));
+            }
+            let val = |e: Expr| e.eval(&pt).unwrap();
+            let e: Vec<f64> = (0..r).map(|j| val(y[j]) - val(yd[j])).collect();
+            let e_dot: Vec<f64> = (0..r)
+                .map(|j| {
+                    let grad: f64 = sys.x().iter().zip(&rhs).map(|(&xk, &fk)| val(y[j].diff(xk)) * fk).sum();
+                    grad - val(yd[j + 1])
+                })
+                .collect();
+            let p = &at.lyapunov[i];
+            for j in 0..r {
+                for k in 0..r {
+                    v_dot += e[j] * p[j][k] * e_dot[k];
+                }
+            }
+            e_norm2 += e.iter().map(|v| v * v).sum::<f64>();
+        }
+        for (k, (&est, upd)) in at.estimates.iter().zip(&at.update).enumerate() {
+            let est_val = pt.iter().find(|(s, _)| *s == est).unwrap().1;
+            v_dot -= (truth[k].1 - est_val) * upd.eval(&pt).unwrap() / gamma[k];
+        }
+        assert!(v_dot <= 1e-9, "V' = {v_dot} > 0");
+        assert!(
+            (v_dot + 0.5 * e_norm2).abs() < 1e-9 * e_norm2.max(1.0),
+            "V' = {v_dot}, −½|E|² = {}",
+            -0.5 * e_norm2
+        );
+    }
+}
+
+#[test]
+fn approximate_tracking_and_backstepping_from_the_command_line() {
+    let text = "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+                full_f = [\"x2 + x1*x2*u\", \"th*x1 + u\"]\nh = [\"x1\"]\n";
+    let file = temp_file("approx.toml", text);
+    let a = design_json(
+        &file,
+        &[
+            "--method",
+            "approximate_adaptive_tracking",
+            "--poles",
+            "-1,-2",
+            "--observer-poles",
+            "-4,-5",
+            "--gain",
+            "2",
+        ],
+    );
+    let Analysis::ApproximateAdaptiveTracking(d) = a else { panic!("{a:?}") };
+    assert_eq!(d.tracking.r, vec![2]);
+    assert_eq!(d.neglected.len(), 1);
+    assert_eq!(d.observer_gains, vec![vec![20.0, 9.0]]);
+    let (code, _, err) = poincare(&[
+        "control",
+        "design",
+        &file,
+        "--method",
+        "approximate_adaptive_tracking",
+        "--poles",
+        "-1,-2",
+        "--gain",
+        "2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--observer-poles") && err.contains("observer_poles"), "{err}");
+
+    let text = "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+                full_f = [\"x2 + th*x1^2\", \"u\"]\nh = [\"x1\"]\n";
+    let file = temp_file("strict.toml", text);
+    let a = design_json(&file, &["--method", "adaptive_backstepping", "--step-gains", "1,2", "--gain", "3"]);
+    let Analysis::AdaptiveBackstepping(bs) = a else { panic!("{a:?}") };
+    let direct: AdaptiveBackstepping =
+        adaptive_backstepping(&system_of(text), &[1.0, 2.0], 3.0.into()).unwrap();
+    let mut rng = Rng(7);
+    let mut syms: Vec<Expr> = vec![Expr::symbol("x1"), Expr::symbol("x2")];
+    syms.extend(direct.estimates.iter().flatten());
+    syms.extend_from_slice(&direct.y_desired);
+    for _ in 0..10 {
+        let pt: Vec<(Expr, f64)> = syms.iter().map(|&s| (s, rng.uniform(-1.0, 1.0))).collect();
+        let (g, e) = (bs.control.eval(&pt).unwrap(), direct.control.eval(&pt).unwrap());
+        assert!((g - e).abs() <= 1e-12 * e.abs().max(1.0), "{g} vs {e}");
+    }
+}
+
+#[test]
+fn methods_lists_the_adaptive_designs() {
+    let (code, out, _) = poincare(&["control", "methods"]);
+    assert_eq!(code, 0);
+    for m in ["adaptive_tracking", "approximate_adaptive_tracking", "adaptive_backstepping"] {
+        let line = out.lines().find(|l| l.split_whitespace().next() == Some(m));
+        assert!(line.is_some_and(|l| l.len() > m.len() + 10), "{m} missing or undescribed:\n{out}");
+    }
+}
+
+#[test]
+fn adaptive_bad_input_is_one_line_with_exit_code_2() {
+    let tracking = ["--method", "adaptive_tracking"];
+    let run = |file: &str, extra: &[&str]| {
+        let mut args = vec!["control", "design", file];
+        args.extend_from_slice(&tracking);
+        args.extend_from_slice(extra);
+        let (code, _, err) = poincare(&args);
+        assert_eq!(code, 2, "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        err
+    };
+    let scalar = temp_file(
+        "scalar.toml",
+        "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+         full_f = [\"x2\", \"th*x1^2 + u\"]\nh = [\"x1\"]\n",
+    );
+    let err = run(&system_file("vanderpol.toml"), &["--poles", "-1,-2", "--gain", "1"]);
+    assert!(err.contains("declares no uncertain parameters"), "{err}");
+    let nonpoly = temp_file(
+        "nonpoly.toml",
+        "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+         full_f = [\"x2\", \"sin(th*x1) + u\"]\nh = [\"x1\"]\n",
+    );
+    let err = run(&nonpoly, &["--poles", "-1,-2", "--gain", "1"]);
+    assert!(err.contains("`th`") && err.contains("sin(th*x1)") && err.contains("polynomially"), "{err}");
+    let err = run(&scalar, &["--gain", "1"]);
+    assert!(err.contains("--poles") && err.contains("needs the option `poles`"), "{err}");
+    let err = run(&scalar, &["--poles", "-1,-2"]);
+    assert!(err.contains("--gain"), "{err}");
+    let err = run(&scalar, &["--poles", "-1,0.5", "--gain", "1"]);
+    assert!(err.contains("pole 0.5") && err.contains("non-negative real part"), "{err}");
+    let err = run(&scalar, &["--poles", "-1", "--gain", "1"]);
+    assert!(err.contains("relative degree") && err.contains("expected 2"), "{err}");
+    let err = run(&scalar, &["--poles", "-1,fast", "--gain", "1"]);
+    assert!(err.contains("--poles") && err.contains("`fast`"), "{err}");
 }

@@ -12,7 +12,8 @@ use crate::prepare::{InputSource, Prepared, c_string};
 
 const PRELUDE: &str = include_str!("c/prelude.c");
 const LU: &str = include_str!("c/lu.c");
-const DRIVER: &str = include_str!("c/driver.c");
+/// The adaptive Dormand–Prince driver (`main`), shared by every generated C program.
+pub(crate) const DRIVER: &str = include_str!("c/driver.c");
 
 /// A generated C source file.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,14 +83,7 @@ pub fn emit_c(model: &OdeModel, opts: &CodegenOptions) -> Result<CSource, Codege
 /// Includes, dimension macros, numeric helpers, the tape function and `rhs` (with internal
 /// linkage when `static_rhs`, so that a shared library exports only its interface).
 pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
-    let mut s = String::new();
-    s.push_str("#include <float.h>\n#include <math.h>\n#include <stdio.h>\n#include <stdlib.h>\n#include <string.h>\n\n");
-    for (name, n) in [("NX", prep.nx()), ("NU", prep.nu()), ("NP", prep.np())] {
-        let _ = writeln!(s, "#define POINCARE_{name} {n}\n#define POINCARE_{name}_ALLOC {}", n.max(1));
-    }
-    s.push('\n');
-    s.push_str(PRELUDE);
-    s.push('\n');
+    let mut s = c_prologue(&[("NX", prep.nx()), ("NU", prep.nu()), ("NP", prep.np())]);
     let input = |i: u32| match prep.input_source(i) {
         InputSource::Time => "t".to_string(),
         InputSource::State(k) => format!("x[{k}]"),
@@ -142,6 +136,20 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
     s
 }
 
+/// The standard includes, `#define POINCARE_<name> n` and `POINCARE_<name>_ALLOC max(n, 1)`
+/// for each dimension, and the numeric helpers every tape function may call.
+pub(crate) fn c_prologue(dims: &[(&str, usize)]) -> String {
+    let mut s = String::new();
+    s.push_str("#include <float.h>\n#include <math.h>\n#include <stdio.h>\n#include <stdlib.h>\n#include <string.h>\n\n");
+    for (name, n) in dims {
+        let _ = writeln!(s, "#define POINCARE_{name} {n}\n#define POINCARE_{name}_ALLOC {}", n.max(&1));
+    }
+    s.push('\n');
+    s.push_str(PRELUDE);
+    s.push('\n');
+    s
+}
+
 /// The Numerical Recipes style wrapper.
 fn c_derivs() -> String {
     "/* Numerical Recipes `odeint` right-hand side: y and dydx are NR's 1-based vectors\n   \
@@ -158,6 +166,34 @@ fn c_derivs() -> String {
 
 /// Names, defaults and driver settings used by the driver's `main`.
 fn c_tables(prep: &Prepared<'_>, opts: &CodegenOptions) -> String {
+    let model = prep.model;
+    let u0: Vec<Option<f64>> =
+        (0..prep.nu()).map(|i| Some(opts.inputs.get(i).copied().unwrap_or(0.0))).collect();
+    driver_tables(
+        &DriverTables {
+            states: &prep.states,
+            inputs: &prep.inputs,
+            params: &prep.params,
+            x0: model.initial_values(),
+            p0: model.parameter_defaults(),
+            u0: &u0,
+        },
+        opts,
+    )
+}
+
+/// What the driver's tables list: names, and defaults (`None` when there is none).
+pub(crate) struct DriverTables<'a> {
+    pub states: &'a [String],
+    pub inputs: &'a [String],
+    pub params: &'a [String],
+    pub x0: &'a [Option<f64>],
+    pub p0: &'a [Option<f64>],
+    pub u0: &'a [Option<f64>],
+}
+
+/// The tables and default settings the driver's `main` reads (after the `POINCARE_N*` macros).
+pub(crate) fn driver_tables(d: &DriverTables<'_>, opts: &CodegenOptions) -> String {
     let mut s = String::new();
     let list = |items: Vec<String>| if items.is_empty() { "0".to_string() } else { items.join(", ") };
     let strings = |names: &[String]| {
@@ -170,24 +206,21 @@ fn c_tables(prep: &Prepared<'_>, opts: &CodegenOptions) -> String {
     let values = |v: &[Option<f64>]| list(v.iter().map(|x| c_literal(x.unwrap_or(0.0))).collect());
     let given =
         |v: &[Option<f64>]| list(v.iter().map(|x| if x.is_some() { "1" } else { "0" }.to_string()).collect());
-    let model = prep.model;
-    let u0: Vec<Option<f64>> =
-        (0..prep.nu()).map(|i| Some(opts.inputs.get(i).copied().unwrap_or(0.0))).collect();
     let tables = [
-        ("const char *const", "poincare_state_names[POINCARE_NX_ALLOC]", strings(&prep.states)),
-        ("const char *const", "poincare_input_names[POINCARE_NU_ALLOC]", strings(&prep.inputs)),
-        ("const char *const", "poincare_param_names[POINCARE_NP_ALLOC]", strings(&prep.params)),
-        ("const double", "poincare_x0_default[POINCARE_NX_ALLOC]", values(model.initial_values())),
-        ("const int", "poincare_x0_given[POINCARE_NX_ALLOC]", given(model.initial_values())),
-        ("const double", "poincare_p_default[POINCARE_NP_ALLOC]", values(model.parameter_defaults())),
-        ("const int", "poincare_p_given[POINCARE_NP_ALLOC]", given(model.parameter_defaults())),
-        ("const double", "poincare_u_default[POINCARE_NU_ALLOC]", values(&u0)),
+        ("const char *const", "poincare_state_names[POINCARE_NX_ALLOC]", strings(d.states)),
+        ("const char *const", "poincare_input_names[POINCARE_NU_ALLOC]", strings(d.inputs)),
+        ("const char *const", "poincare_param_names[POINCARE_NP_ALLOC]", strings(d.params)),
+        ("const double", "poincare_x0_default[POINCARE_NX_ALLOC]", values(d.x0)),
+        ("const int", "poincare_x0_given[POINCARE_NX_ALLOC]", given(d.x0)),
+        ("const double", "poincare_p_default[POINCARE_NP_ALLOC]", values(d.p0)),
+        ("const int", "poincare_p_given[POINCARE_NP_ALLOC]", given(d.p0)),
+        ("const double", "poincare_u_default[POINCARE_NU_ALLOC]", values(d.u0)),
     ];
     for (ty, name, init) in tables {
         let _ = writeln!(s, "static {ty} {name} = {{{init}}};");
     }
     let header: String =
-        std::iter::once("t").chain(prep.states.iter().map(String::as_str)).collect::<Vec<_>>().join(",");
+        std::iter::once("t").chain(d.states.iter().map(String::as_str)).collect::<Vec<_>>().join(",");
     let _ = writeln!(s, "#define POINCARE_CSV_HEADER {}", c_string(&header));
     let _ = writeln!(s, "#define POINCARE_DEFAULT_TF {}", c_literal(opts.tf));
     let _ = writeln!(s, "#define POINCARE_DEFAULT_RTOL {}", c_literal(opts.rtol));

@@ -23,6 +23,8 @@
 #![allow(non_snake_case)]
 
 mod c_source;
+mod closed_loop;
+mod closed_loop_fmu;
 mod c_tape;
 mod error;
 mod f90_source;
@@ -36,6 +38,8 @@ mod run;
 mod simulate;
 
 pub use c_source::{CSource, emit_c};
+pub use closed_loop::{emit_closed_loop_c, simulate_closed_loop_c};
+pub use closed_loop_fmu::{build_closed_loop_fmu, emit_closed_loop_fmu_sources};
 pub use error::CodegenError;
 pub use f90_source::{FortranSource, emit_fortran, fortran_available, simulate_fortran};
 pub use fmu::{FmuSources, build_fmu, emit_fmu_sources};

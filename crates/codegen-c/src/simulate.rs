@@ -2,7 +2,7 @@
 
 use poincare_jit::OdeModel;
 
-use crate::c_source::emit_c;
+use crate::c_source::{CSource, emit_c};
 use crate::error::CodegenError;
 use crate::options::CodegenOptions;
 use crate::run::{Trajectory, compile, read_text, run_program, temp_dir, write_text};
@@ -24,14 +24,26 @@ impl RunValues {
         tf: f64,
         opts: &CodegenOptions,
     ) -> Result<Self, CodegenError> {
+        let dims = [model.n_states(), model.n_parameters(), model.n_inputs()];
+        Self::with_dims(dims, x0, params, tf, opts)
+    }
+
+    /// The same for a system of `[states, parameters, inputs]` sizes.
+    pub fn with_dims(
+        [nx, np, nu]: [usize; 3],
+        x0: &[f64],
+        params: &[f64],
+        tf: f64,
+        opts: &CodegenOptions,
+    ) -> Result<Self, CodegenError> {
         opts.validate()?;
         let dim = |what, expected, got| {
             if expected == got { Ok(()) } else { Err(CodegenError::Dimension { what, expected, got }) }
         };
-        dim("initial state", model.n_states(), x0.len())?;
-        dim("parameters", model.n_parameters(), params.len())?;
-        let inputs = if opts.inputs.is_empty() { vec![0.0; model.n_inputs()] } else { opts.inputs.clone() };
-        dim("inputs", model.n_inputs(), inputs.len())?;
+        dim("initial state", nx, x0.len())?;
+        dim("parameters", np, params.len())?;
+        let inputs = if opts.inputs.is_empty() { vec![0.0; nu] } else { opts.inputs.clone() };
+        dim("inputs", nu, inputs.len())?;
         if !(tf.is_finite() && tf >= 0.0) {
             return Err(CodegenError::InvalidOption {
                 name: "tf",
@@ -86,6 +98,17 @@ pub fn simulate_c(
 ) -> Result<Trajectory, CodegenError> {
     let values = RunValues::new(model, x0, params, tf, opts)?;
     let src = emit_c(model, opts)?;
+    compile_and_run(&src, &values, opts, "simulate_c")
+}
+
+/// Compiles a generated driver `src` with `cc -O2 -Wall -Werror -std=c99 -lm` in a temporary
+/// directory, runs it with `values` through an input file, and reads the CSV back.
+pub(crate) fn compile_and_run(
+    src: &CSource,
+    values: &RunValues,
+    opts: &CodegenOptions,
+    caller: &str,
+) -> Result<Trajectory, CodegenError> {
     let dir = temp_dir()?;
     let c_file = src.write_to(dir.path())?;
     let c_name = c_file.file_name().and_then(|n| n.to_str()).unwrap_or("model.c").to_string();
@@ -94,7 +117,7 @@ pub fn simulate_c(
         &["-O2", "-Wall", "-Werror", "-std=c99", &c_name, "-o", "model", "-lm"],
         dir.path(),
     )?;
-    let mut input = String::from("# written by simulate_c\n");
+    let mut input = format!("# written by {caller}\n");
     input.push_str(&format!("t0=0\ntf={:e}\nrtol={:e}\natol={:e}\n", values.tf, opts.rtol, opts.atol));
     if !values.x0.is_empty() {
         input.push_str(&format!("x0={}\n", joined(&values.x0)));

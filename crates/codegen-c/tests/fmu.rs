@@ -2,12 +2,16 @@
 //! it is importable.
 
 mod common;
+mod loops;
 
 use std::process::Command;
 
 use poincare_cas::Expr;
-use poincare_codegen_c::{CodegenOptions, build_fmu, emit_fmu_sources, simulate_c};
-use poincare_jit::OdeModel;
+use poincare_codegen_c::{
+    CodegenOptions, build_closed_loop_fmu, build_fmu, emit_closed_loop_fmu_sources, emit_fmu_sources,
+    simulate_c,
+};
+use poincare_jit::{ClosedLoop, Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn fmpy_available() -> bool {
     let ok = Command::new("python3").args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
@@ -131,4 +135,79 @@ fn fmpy_drives_inputs_of_an_fmu() {
         let exact = 6.0 + (1.0 - 6.0) * (-0.5 * r[0]).exp();
         assert!((r[1] - exact).abs() < 1e-6, "t={}: {} vs {exact}", r[0], r[1]);
     }
+}
+
+#[test]
+fn closed_loop_fmu_describes_states_parameters_and_input_outputs() {
+    let spec = loops::wide();
+    let src = emit_closed_loop_fmu_sources(&spec, &[0.4, 0.0, 0.2], &CodegenOptions::new()).unwrap();
+    let md = &src.model_description;
+    for needle in [
+        r#"modelIdentifier="closed_loop""#,
+        r#"name="ah" valueReference="2" causality="local""#,
+        r#"name="der(ah)" valueReference="5""#,
+        r#"name="gamma" valueReference="8" causality="parameter""#,
+        r#"name="u1" valueReference="10" causality="output""#,
+        r#"<Outputs>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+    </Outputs>"#,
+    ] {
+        assert!(md.contains(needle), "{needle} in\n{md}");
+    }
+    assert!(emit_closed_loop_fmu_sources(&spec, &[0.4], &CodegenOptions::new()).is_err());
+}
+
+#[test]
+fn fmpy_validates_and_simulates_a_closed_loop_fmu() {
+    if !fmpy_available() {
+        return;
+    }
+    let spec = loops::wide();
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_closed_loop_fmu(&spec, &[0.4, 0.0, 0.2], &CodegenOptions::new(), dir.path()).unwrap();
+    // Start values and a parameter changed through FMPy: z0 = (0.5, 0.1, 0.3), k = 4.
+    let start = "'x': 0.5, 'w': 0.1, 'ah': 0.3, 'k': 4.0";
+    let rows = fmpy_simulate(&fmu, start, &["x", "w", "ah", "u1", "u2"], 3.0, 0.1);
+    assert!(rows.len() >= 31, "{} rows", rows.len());
+    let mut spec4 = spec.clone();
+    spec4.parameters[1].1 = 4.0;
+    let mut cl = ClosedLoop::new(&spec4).unwrap();
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let opts = SolverOptions { rtol: 1e-11, atol: 1e-13, output: OutputTimes::Grid(times), ..Default::default() };
+    let ours = simulate(&mut cl, Method::Dopri5, 0.0, &[0.5, 0.1, 0.3], 3.0, &opts, None).unwrap();
+    assert_eq!(ours.len(), rows.len());
+    let mut u = [0.0; 2];
+    for (k, row) in rows.iter().enumerate() {
+        let z = ours.state(k).unwrap();
+        cl.control(row[0], z, &mut u).unwrap();
+        // CVode at rtol 1e-10 against Dormand-Prince at 1e-11.
+        for (i, want) in z.iter().chain(&u).enumerate() {
+            assert!((row[1 + i] - want).abs() < 1e-6, "t={}: FMPy {:?} vs poincare {z:?} {u:?}", row[0], row);
+        }
+    }
+}
+
+#[test]
+fn fmpy_reports_the_rank_loss_of_a_closed_loop_fmu() {
+    if !fmpy_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_closed_loop_fmu(&loops::losing_rank(), &[1.5, 1.0], &CodegenOptions::new(), dir.path())
+        .unwrap();
+    let script = format!(
+        r#"
+from fmpy import simulate_fmu
+try:
+    simulate_fmu(r"{}", stop_time=2.0, output_interval=0.1, relative_tolerance=1e-8, output=["y"])
+    print("finished")
+except Exception as e:
+    print("failed:", e)
+"#,
+        fmu.display()
+    );
+    let out = Command::new("python3").args(["-c", &script]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("failed:"), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
 }

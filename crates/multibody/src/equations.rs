@@ -12,12 +12,15 @@
 
 use std::collections::BTreeMap;
 
-use poincare_cas::{Expr, Matrix, subs_all};
+use poincare_cas::{Differentiator, Expr, Matrix, subs_all};
 
 use crate::body::BodyKind;
+use crate::body_motion::{BodyMotion, body_motions};
+use crate::composite_inertia::mass_matrix;
 use crate::error::MultibodyError;
-use crate::linalg::{Mat, V3, add3, cross, dot};
-use crate::simplify::simplify;
+use crate::linalg::{Mat, V3, add3, cross, dot, m3_vec, scale3};
+use crate::se3::{add6, dot6};
+use crate::simplify::{simplify, simplify_small};
 use crate::system::{Force, MultibodySystem};
 use crate::system_kinematics::SystemKinematics;
 
@@ -103,44 +106,88 @@ pub fn create_model_sim(sys: &MultibodySystem) -> Result<Equations, MultibodyErr
     equations_from(sys, &kin)
 }
 
-/// Per-body inertial data: Ĵ (p ↦ u), Mᵦ, and which u components are deformation rates.
-struct BodyInertia {
-    jhat: Mat,
-    mb: Mat,
-    x: Vec<Expr>,
+/// The velocity-product part of body `b`'s own equations, `Ĵᵦᵀ(Mᵦ J̇ᵦ p + Ṁᵦ uᵦ + bias)`, split
+/// into the wrench at the body frame's origin (body axes) and the forces on its deformation
+/// coordinates; and its kinetic energy.
+struct BodyTerms {
+    wrench: [Expr; 6],
+    deformation: Vec<Expr>,
+    kinetic: Expr,
 }
 
-fn body_inertia(sys: &MultibodySystem, kin: &SystemKinematics, b: u32) -> BodyInertia {
+fn body_terms(sys: &MultibodySystem, kin: &SystemKinematics, b: u32, mo: &BodyMotion, qdot: &[Expr]) -> BodyTerms {
     let body = &sys.bodies[&b];
-    let jac = &kin.jac[&b];
-    let np = kin.p.len();
+    let (u, a) = (&mo.twist, &mo.bias);
+    let w: V3 = [u[0], u[1], u[2]];
+    let aw: V3 = [a[0], a[1], a[2]];
     match &body.kind {
         BodyKind::Rigid { com, inertia } => {
-            // com twist: v_c = v + ω × c.
-            let mut jhat = jac.clone();
-            for col in 0..np {
-                let w: V3 = [jac.at(0, col), jac.at(1, col), jac.at(2, col)];
-                let wc = cross(&w, com);
-                for (k, wck) in wc.iter().enumerate() {
-                    jhat.set(3 + k, col, simplify(jac.at(3 + k, col) + *wck));
-                }
-            }
+            // At the com: v_c = v + ω × c, a_c = a_v + a_ω × c (c is fixed in the body).
             let m = body.mass;
-            let mb = Mat::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
-                (true, true) => inertia[i][j],
-                (false, false) if i == j => m,
-                _ => Expr::zero(),
-            });
-            BodyInertia { jhat, mb, x: Vec::new() }
+            let vc = add3(&[u[3], u[4], u[5]], &cross(&w, com));
+            let avc = add3(&[a[3], a[4], a[5]], &cross(&aw, com));
+            let hw = m3_vec(inertia, &w);
+            // τ_c = I a_ω + ω × Iω, f = m a_c + ω × m v_c (v_c × m v_c vanishes).
+            let tau = add3(&m3_vec(inertia, &aw), &cross(&w, &hw));
+            let f = add3(&scale3(&avc, m), &cross(&w, &scale3(&vc, m)));
+            let t0 = add3(&tau, &cross(com, &f));
+            let kinetic = (dot(&w, &hw) + m * dot(&vc, &vc)) / 2;
+            BodyTerms { wrench: [t0[0], t0[1], t0[2], f[0], f[1], f[2]], deformation: Vec::new(), kinetic }
         }
-        BodyKind::Flexible { m, x, .. } => {
+        BodyKind::Flexible { m: mb, x, .. } => {
             let n = x.len();
             let off = kin.body_offset[&b];
-            let sel = Mat::from_fn(n, np, |i, j| if j == off + i { Expr::one() } else { Expr::zero() });
-            let jhat = Mat::from_fn(6 + n, np, |i, j| if i < 6 { jac.at(i, j) } else { sel.at(i - 6, j) });
-            BodyInertia { jhat, mb: m.clone(), x: x.clone() }
+            let uf: Vec<Expr> = u.iter().copied().chain(kin.p[off..off + n].iter().copied()).collect();
+            let af: Vec<Expr> = a.iter().copied().chain(std::iter::repeat_n(Expr::zero(), n)).collect();
+            let h = mb.mul_vec(&uf);
+            let mdot_u = mb.map(|e| time_derivative(*e, &kin.q, qdot)).mul_vec(&uf);
+            let mut force: Vec<Expr> = mb.mul_vec(&af).iter().zip(&mdot_u).map(|(x, y)| *x + *y).collect();
+            let v: V3 = [u[3], u[4], u[5]];
+            let hw: V3 = [h[0], h[1], h[2]];
+            let hv: V3 = [h[3], h[4], h[5]];
+            let bw = add3(&cross(&w, &hw), &cross(&v, &hv));
+            let bv = cross(&w, &hv);
+            for k in 0..3 {
+                force[k] = force[k] + bw[k];
+                force[3 + k] = force[3 + k] + bv[k];
+            }
+            for (i, xi) in x.iter().enumerate() {
+                let dm = mb.map(|e| e.diff(*xi));
+                let quad = Expr::add_all(dm.mul_vec(&uf).iter().zip(&uf).map(|(a, b)| *a * *b));
+                force[6 + i] = force[6 + i] - quad / 2;
+            }
+            let kinetic = Expr::add_all(uf.iter().zip(&h).map(|(a, b)| *a * *b)) / 2;
+            BodyTerms { wrench: std::array::from_fn(|i| force[i]), deformation: force[6..].to_vec(), kinetic }
         }
     }
+}
+
+/// C(q, p) p by the backward pass: every body's own terms plus its children's, carried to its
+/// frame, projected on the columns its link adds.
+fn velocity_products(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+    terms: &BTreeMap<u32, BodyTerms>,
+) -> Vec<Expr> {
+    let mut parts: Vec<Vec<Expr>> = vec![Vec::new(); kin.p.len()];
+    let mut total: BTreeMap<u32, [Expr; 6]> = terms.iter().map(|(b, t)| (*b, t.wrench)).collect();
+    for b in sys.order.iter().rev() {
+        let link = &kin.links[b];
+        let wr = total[b];
+        for (i, e) in &link.local {
+            parts[*i].push(dot6(e, &wr));
+        }
+        let off = kin.body_offset[b];
+        for (k, d) in terms[b].deformation.iter().enumerate() {
+            parts[off + k].push(*d);
+        }
+        if link.parent != 0 {
+            let up = link.g.wrench_to_parent(&wr).map(simplify_small);
+            let p = total.get_mut(&link.parent).expect("parent precedes child in the body order");
+            *p = add6(p, &up);
+        }
+    }
+    parts.into_iter().map(Expr::add_all).collect()
 }
 
 pub(crate) fn equations_from(
@@ -151,47 +198,28 @@ pub(crate) fn equations_from(
     let np = p.len();
     let vmat = kin.v_mat();
     let qdot = vmat.mul_vec(&p);
-    let mut m = Mat::zeros(np, np);
-    let mut cp = vec![Expr::zero(); np];
-    let mut ke = Vec::new();
-    let mut u_grav = Vec::new();
-    for &b in &sys.order {
-        let bi = body_inertia(sys, kin, b);
-        let jt = bi.jhat.transpose();
-        m = m.add(&jt.mul(&bi.mb).mul(&bi.jhat));
-        let u = bi.jhat.mul_vec(&p);
-        let h = bi.mb.mul_vec(&u);
-        ke.push(Expr::add_all(u.iter().zip(&h).map(|(a, b)| *a * *b)) / 2);
-        // J̇ p with p' = 0: differentiate u along q' = V p.
-        let a: Vec<Expr> = u.iter().map(|ui| time_derivative(*ui, &q, &qdot)).collect();
-        // Ṁᵦ u (zero for rigid bodies, whose Mᵦ is constant).
-        let mdot_u = bi.mb.map(|e| time_derivative(*e, &q, &qdot)).mul_vec(&u);
-        let mut force: Vec<Expr> = bi.mb.mul_vec(&a).iter().zip(&mdot_u).map(|(x, y)| *x + *y).collect();
-        let w: V3 = [u[0], u[1], u[2]];
-        let v: V3 = [u[3], u[4], u[5]];
-        let hw: V3 = [h[0], h[1], h[2]];
-        let hv: V3 = [h[3], h[4], h[5]];
-        let bw = add3(&cross(&w, &hw), &cross(&v, &hv));
-        let bv = cross(&w, &hv);
-        for k in 0..3 {
-            force[k] = force[k] + bw[k];
-            force[3 + k] = force[3 + k] + bv[k];
+    let motions = body_motions(sys, kin, &qdot);
+    let terms: BTreeMap<u32, BodyTerms> =
+        sys.order.iter().map(|b| (*b, body_terms(sys, kin, *b, &motions[b], &qdot))).collect();
+    let m = mass_matrix(sys, kin).map(|e| simplify(*e));
+    let cp: Vec<Expr> = velocity_products(sys, kin, &terms).into_iter().map(simplify).collect();
+    // C = ½ ∂(C p)/∂p, one memoized differentiator per p_j over all rows.
+    let mut c = Mat::zeros(np, np);
+    for (j, pj) in p.iter().enumerate() {
+        let mut d = Differentiator::new(*pj);
+        for (i, cpi) in cp.iter().enumerate() {
+            c.set(i, j, simplify(d.diff(*cpi) / 2));
         }
-        for (i, xi) in bi.x.iter().enumerate() {
-            let dm = bi.mb.map(|e| e.diff(*xi));
-            let quad = Expr::add_all(dm.mul_vec(&u).iter().zip(&u).map(|(a, b)| *a * *b));
-            force[6 + i] = force[6 + i] - quad / 2;
-        }
-        for (ci, fi) in cp.iter_mut().zip(jt.mul_vec(&force)) {
-            *ci = *ci + fi;
-        }
-        let body = &sys.bodies[&b];
-        let com = kin.frames[&b].apply(&body.com());
-        u_grav.push(-(body.mass * dot(&sys.gravity, &com)));
     }
-    let m = m.map(|e| simplify(*e));
-    let cp: Vec<Expr> = cp.into_iter().map(simplify).collect();
-    let c = Mat::from_fn(np, np, |i, j| simplify(cp[i].diff(p[j]) / 2));
+    let u_grav: Vec<Expr> = sys
+        .order
+        .iter()
+        .map(|b| {
+            let body = &sys.bodies[b];
+            -(body.mass * dot(&sys.gravity, &kin.frames[b].apply(&body.com())))
+        })
+        .collect();
+    let ke: Vec<Expr> = terms.values().map(|t| t.kinetic).collect();
     // Potential and dissipation.
     let (mut strain, mut diss) = (Vec::new(), Vec::new());
     for &b in &sys.order {
@@ -234,9 +262,16 @@ fn quadratic(k: &Mat, x: &[Expr]) -> Expr {
     Expr::add_all(k.mul_vec(x).iter().zip(x).map(|(a, b)| *a * *b))
 }
 
-/// d/dt of `e(q, p)` along q' with p held fixed.
+/// d/dt of `e(q, p)` along q' with p held fixed; only the coordinates that occur in `e` are
+/// differentiated.
 pub(crate) fn time_derivative(e: Expr, q: &[Expr], qdot: &[Expr]) -> Expr {
-    Expr::add_all(q.iter().zip(qdot).map(|(qi, di)| e.diff(*qi) * *di))
+    if e.is_number() {
+        return Expr::zero();
+    }
+    let nodes = Expr::postorder(&[e]);
+    Expr::add_all(
+        q.iter().zip(qdot).filter(|(qi, _)| nodes.binary_search(qi).is_ok()).map(|(qi, di)| e.diff(*qi) * *di),
+    )
 }
 
 /// The seed's `GeneralizedForce`: one force as generalized forces in p coordinates

@@ -34,7 +34,9 @@
 #![allow(non_snake_case)]
 
 mod body;
+mod body_motion;
 mod builtin_joints;
+mod composite_inertia;
 mod constraints;
 mod equations;
 mod error;
@@ -44,6 +46,7 @@ mod joint_kind;
 mod joint_kinematics;
 mod linalg;
 mod model_file;
+mod printed_size;
 pub mod models;
 mod report;
 mod se3;
@@ -62,6 +65,7 @@ pub use joint_kind::{
 };
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
 pub use model_file::{LoadedModel, load_model, parse_model};
+pub use printed_size::printed_len_all;
 pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;
 pub use system::{Constraint, Force, MultibodySystem, SystemBuilder};

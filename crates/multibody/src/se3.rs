@@ -54,6 +54,15 @@ impl Transform {
         [wc[0], wc[1], wc[2], vc[0], vc[1], vc[2]]
     }
 
+    /// `Ad_{self⁻¹}ᵀ`: a wrench `(τ, f)` at this (child) frame's origin, in its axes, as the
+    /// equivalent wrench at the parent origin in parent axes, `(Rτ + d × Rf, Rf)`.
+    pub fn wrench_to_parent(&self, wr: &[Expr; 6]) -> [Expr; 6] {
+        let tau = m3_vec(&self.r, &[wr[0], wr[1], wr[2]]);
+        let f = m3_vec(&self.r, &[wr[3], wr[4], wr[5]]);
+        let t = add3(&tau, &cross(&self.d, &f));
+        [t[0], t[1], t[2], f[0], f[1], f[2]]
+    }
+
     /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix.
     pub fn ad_inv_mat(&self, m: &Mat) -> Mat {
         let mut out = Mat::zeros(6, m.cols);
@@ -75,6 +84,25 @@ impl Transform {
             _ => self.r[i][j],
         })
     }
+}
+
+/// The Lie bracket of twists `[a, b] = ad_a b = (ωa × ωb, ωa × vb + va × ωb)`.
+pub(crate) fn bracket(a: &[Expr; 6], b: &[Expr; 6]) -> [Expr; 6] {
+    let (wa, va) = ([a[0], a[1], a[2]], [a[3], a[4], a[5]]);
+    let (wb, vb) = ([b[0], b[1], b[2]], [b[3], b[4], b[5]]);
+    let w = cross(&wa, &wb);
+    let v = add3(&cross(&wa, &vb), &cross(&va, &wb));
+    [w[0], w[1], w[2], v[0], v[1], v[2]]
+}
+
+/// `a + b` for 6-vectors.
+pub(crate) fn add6(a: &[Expr; 6], b: &[Expr; 6]) -> [Expr; 6] {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+/// `aᵀ b` for 6-vectors (a twist paired with a wrench).
+pub(crate) fn dot6(a: &[Expr; 6], b: &[Expr; 6]) -> Expr {
+    Expr::add_all((0..6).map(|i| a[i] * b[i]))
 }
 
 /// `exp(ω̂ θ)` for an axis `ω` whose norm is identically one (Rodrigues' formula).

@@ -7,6 +7,11 @@
 //! rotation products collapse to the entries one writes by hand. It is skipped on large
 //! expressions (where expansion could swell) and never returns something much larger than
 //! its input (then the input is kept).
+//!
+//! Inside the recursive derivations [`simplify_small`] is used instead: it normalizes only
+//! entries of a few dozen nodes (joint-level quantities, the frames of the first links).
+//! Expanding larger entries, such as products of many rotations, would trade a shared
+//! recursive DAG for an exponential number of monomials.
 
 use poincare_cas::{Expr, Node};
 use rand::{Rng, SeedableRng};
@@ -15,13 +20,39 @@ use rustc_hash::FxHashMap;
 /// Above this many DAG nodes an expression is left as it is.
 const SIZE_LIMIT: usize = 400;
 
+/// The limit of [`simplify_small`].
+const SMALL_LIMIT: usize = 40;
+
+/// Expressions whose expansion could reach this many monomials in some node are left as they
+/// are: a small DAG (a product of many rotations) can stand for an exponential expansion.
+const TERM_LIMIT: u64 = 400;
+
 /// Trigonometric normal form of `e` (see the module docs); `e` itself when that is not cheap.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// let t = Expr::symbol("t");
+/// assert_eq!(poincare_multibody::simplify(t.sin().powi(2) + t.cos().powi(2)), Expr::one());
+/// ```
 pub fn simplify(e: Expr) -> Expr {
+    simplify_below(e, SIZE_LIMIT)
+}
+
+/// [`simplify`] restricted to expressions of at most [`SMALL_LIMIT`] nodes, for the
+/// intermediate quantities of the recursive derivations.
+pub(crate) fn simplify_small(e: Expr) -> Expr {
+    simplify_below(e, SMALL_LIMIT)
+}
+
+fn simplify_below(e: Expr, limit: usize) -> Expr {
     if matches!(e.node(), Node::Num(_) | Node::Sym(_) | Node::Const(_)) {
         return e;
     }
-    let size = e.dag_size();
-    if size > SIZE_LIMIT {
+    let Some(size) = dag_size_at_most(e, limit) else {
+        return e;
+    };
+    if !expansion_is_small(e) {
         return e;
     }
     let x = e.expand();
@@ -29,6 +60,49 @@ pub fn simplify(e: Expr) -> Expr {
     let r = if y == x { x } else { y.expand() };
     // Keep the normal form only when it is no larger: it is then both canonical and cheaper.
     if r.dag_size() > size { e } else { r }
+}
+
+/// The number of DAG nodes of `e` when it is at most `limit` (the walk stops early on large
+/// shared DAGs, whose full size would cost as much as the derivation itself).
+fn dag_size_at_most(e: Expr, limit: usize) -> Option<usize> {
+    let mut seen = rustc_hash::FxHashSet::default();
+    let mut stack = vec![e];
+    while let Some(x) = stack.pop() {
+        if seen.insert(x) {
+            if seen.len() > limit {
+                return None;
+            }
+            x.node().for_each_child(|c| {
+                if !seen.contains(&c) {
+                    stack.push(c);
+                }
+            });
+        }
+    }
+    Some(seen.len())
+}
+
+/// Whether no node of `e` expands to more than [`TERM_LIMIT`] monomials (an upper bound:
+/// sums add, products multiply, positive integer powers of sums raise).
+fn expansion_is_small(e: Expr) -> bool {
+    let mut terms: FxHashMap<Expr, u64> = FxHashMap::default();
+    for n in Expr::postorder(&[e]) {
+        let t = |c: &Expr| terms.get(c).copied().unwrap_or(1);
+        let count = match n.node() {
+            Node::Add(c, ts) => ts.iter().fold(u64::from(!c.is_zero()), |acc, (_, x)| acc.saturating_add(t(x))),
+            Node::Mul(_, fs) => fs.iter().fold(1u64, |acc, f| acc.saturating_mul(t(f))),
+            Node::Pow(b, k) => match k.as_number().and_then(|k| k.as_i64()) {
+                Some(k) if k > 1 => t(b).saturating_pow(u32::try_from(k).unwrap_or(u32::MAX)),
+                _ => 1,
+            },
+            _ => 1,
+        };
+        if count > TERM_LIMIT {
+            return false;
+        }
+        terms.insert(n, count);
+    }
+    true
 }
 
 /// Rewrites every `sin(a)^k`, `k ≥ 2`, through `sin² = 1 − cos²`.

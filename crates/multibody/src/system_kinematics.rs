@@ -10,8 +10,21 @@ use crate::error::MultibodyError;
 use crate::joint_kinematics::{JointKinematics, joint_kinematics};
 use crate::linalg::{Mat, V3, add3, cross, m3_add, m3_identity, m3_mul, m3_t, m3_vec, skew};
 use crate::se3::Transform;
-use crate::simplify::simplify;
+use crate::simplify::{simplify, simplify_small};
 use crate::system::MultibodySystem;
+
+/// How a body hangs from its parent: the motion parent frame → body frame and the columns of
+/// the body twist that this joint adds (the joint's H(q), and for a flexible parent the
+/// placement's deformation rates seen through X).
+#[derive(Clone, Debug)]
+pub(crate) struct Link {
+    /// The parent body (0 for the base).
+    pub parent: u32,
+    /// `L·X(q)`: the body frame in the parent frame.
+    pub g: Transform,
+    /// The twist of the body relative to its parent is `Σ e·p[i]` over these `(i, e)`.
+    pub local: Vec<(usize, [Expr; 6])>,
+}
 
 /// Kinematics of a [`MultibodySystem`].
 #[derive(Clone, Debug)]
@@ -29,6 +42,8 @@ pub struct SystemKinematics {
     pub(crate) body_offset: BTreeMap<u32, usize>,
     /// V blocks in the order of q (joints, and identities for deformation coordinates).
     pub(crate) v_blocks: Vec<Mat>,
+    /// Every body's link to its parent.
+    pub(crate) links: BTreeMap<u32, Link>,
 }
 
 impl SystemKinematics {
@@ -78,6 +93,7 @@ impl SystemKinematics {
             joint_offset,
             body_offset,
             v_blocks,
+            links: BTreeMap::new(),
         };
         for b in &sys.order {
             let (j, parent) = sys.parent[b];
@@ -93,18 +109,27 @@ impl SystemKinematics {
                 (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np))
             };
             let (l, l_rate) = place;
-            let lx = l.compose(&jk.x);
-            let frame = g_parent.compose(&lx).simplified();
-            // Twist: parent's through L·X, L's own rate through X, then the joint's H(q) p.
-            let mut jac = lx.ad_inv_mat(&j_parent).add(&jk.x.ad_inv_mat(&l_rate));
+            let lx = l.compose(&jk.x).map_entries(simplify_small);
+            // Intermediate frames and twists stay in shared recursive form: normalizing them
+            // would expand products of rotations (see `simplify_small`).
+            let frame = g_parent.compose(&lx).map_entries(simplify_small);
+            // Relative twist: L's own rate through X, then the joint's H(q) p.
+            let mut rel = jk.x.ad_inv_mat(&l_rate);
             let off = kin.joint_offset[&j];
             for c in 0..jk.h.cols {
                 for r in 0..6 {
-                    jac.set(r, off + c, jac.at(r, off + c) + jk.h.at(r, c));
+                    rel.set(r, off + c, rel.at(r, off + c) + jk.h.at(r, c));
                 }
             }
+            let rel = rel.map(|e| simplify_small(*e));
+            let local: Vec<(usize, [Expr; 6])> = (0..np)
+                .filter(|&c| (0..6).any(|r| !rel.at(r, c).is_zero()))
+                .map(|c| (c, std::array::from_fn(|r| rel.at(r, c))))
+                .collect();
+            let jac = lx.ad_inv_mat(&j_parent).map(|e| simplify_small(*e)).add(&rel);
             kin.frames.insert(*b, frame);
-            kin.jac.insert(*b, jac.map(|e| simplify(*e)));
+            kin.jac.insert(*b, jac);
+            kin.links.insert(*b, Link { parent, g: lx, local });
         }
         Ok(kin)
     }
@@ -165,12 +190,12 @@ impl SystemKinematics {
 
     /// Configuration of body `body` in the base frame, 4×4.
     pub fn body_configuration(&self, body: u32) -> Option<Matrix> {
-        self.frames.get(&body).map(Transform::homogeneous)
+        self.frames.get(&body).map(|g| g.simplified().homogeneous())
     }
 
     /// The 6×n Jacobian of body `body`'s twist (body frame, at the body origin) in p.
     pub fn body_jacobian(&self, body: u32) -> Option<Matrix> {
-        self.jac.get(&body).map(Mat::to_matrix)
+        self.jac.get(&body).map(|j| j.map(|e| simplify(*e)).to_matrix())
     }
 
     /// Position in the base frame of the point `point` (body coordinates) of `body`.

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::{AdaptiveBackstepping, AdaptiveTracking, ApproximateAdaptiveTracking};
 use crate::design::{
     DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
     StateLinearization, ZeroDynamics,
@@ -36,6 +37,12 @@ pub enum Analysis {
     DynamicExtension(DynamicExtension),
     /// Jacobian linearization at an operating point.
     Linearization(LinearModel),
+    /// Adaptive tracking after Ghanadan and Blankenship (the seed's `AdaptiveTracking`).
+    AdaptiveTracking(Box<AdaptiveTracking>),
+    /// Approximate adaptive tracking (the seed's `ApproximateAdaptiveTracking`).
+    ApproximateAdaptiveTracking(Box<ApproximateAdaptiveTracking>),
+    /// Adaptive backstepping after Kanellakopoulos, Kokotović and Morse.
+    AdaptiveBackstepping(Box<AdaptiveBackstepping>),
 }
 
 /// What `poincare control design` writes: the method name and its result.
@@ -43,6 +50,13 @@ pub enum Analysis {
 struct DesignReport<'a> {
     method: &'a str,
     result: &'a Analysis,
+}
+
+/// [`DesignReport`] read back.
+#[derive(Deserialize)]
+struct OwnedDesignReport {
+    method: String,
+    result: Analysis,
 }
 
 impl Analysis {
@@ -61,5 +75,35 @@ impl Analysis {
     pub fn to_design_json(&self, method: &str) -> Result<String, NlError> {
         serde_json::to_string_pretty(&DesignReport { method, result: self })
             .map_err(|e| NlError::ModelFile { detail: e.to_string() })
+    }
+
+    /// Reads a result written by [`Analysis::to_json`].
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] with the parser's message.
+    pub fn from_json(text: &str) -> Result<Analysis, NlError> {
+        serde_json::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+    }
+
+    /// Reads `{ "method": …, "result": … }` written by [`Analysis::to_design_json`] (what
+    /// `poincare control design` prints) into the method name and the result.
+    ///
+    /// # Errors
+    /// [`NlError::ModelFile`] with the parser's message.
+    ///
+    /// # Example
+    /// ```
+    /// use poincare_cas::Expr;
+    /// use poincare_nlcontrol::{Analysis, Generic, make_system};
+    /// let [x, u] = ["x", "u"].map(Expr::symbol);
+    /// let sys = make_system().states(&[x]).inputs(&[u]).full_f(&[-x + u]).h(&[x]).build().unwrap();
+    /// let rd = Analysis::VectorRelativeDegree(sys.vector_relative_degree(&Generic::default()));
+    /// let (method, back) = Analysis::from_design_json(&rd.to_design_json("rd").unwrap()).unwrap();
+    /// assert_eq!((method.as_str(), back), ("rd", rd));
+    /// ```
+    pub fn from_design_json(text: &str) -> Result<(String, Analysis), NlError> {
+        let r: OwnedDesignReport =
+            serde_json::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+        Ok((r.method, r.result))
     }
 }

@@ -130,4 +130,24 @@ pub enum NlError {
         /// What is wrong, with the key or line.
         detail: String,
     },
+    /// A design option that the method needs and that has no default.
+    #[error("{method} needs the option `{option}`: {what}")]
+    MissingOption {
+        /// The design method.
+        method: String,
+        /// The option's name (as in the options structure and, with dashes, on the command line).
+        option: String,
+        /// What the option holds.
+        what: String,
+    },
+    /// A design option whose value cannot be read.
+    #[error("option `{option}`: cannot read `{value}`: {reason}")]
+    InvalidOption {
+        /// The option's name.
+        option: String,
+        /// The value as given.
+        value: String,
+        /// Why it is wrong.
+        reason: String,
+    },
 }

@@ -9,7 +9,9 @@
 //!   decoupling matrix, with a pluggable [`ZeroTest`] ([`Exact`], [`Generic`]);
 //! - designs as [`Design`] plugins found by name ([`design_names`], [`design_by_name`]):
 //!   input–output linearization, normal coordinates, (local) zero dynamics, exact state
-//!   linearization, Hirschorn's and Singh's inversion, dynamic extension;
+//!   linearization, Hirschorn's and Singh's inversion, dynamic extension, and the adaptive
+//!   designs of [`adaptive`] (adaptive tracking, approximate adaptive tracking, adaptive
+//!   backstepping), whose parameters are [`adaptive::AdaptiveOptions`] ([`apply_design_with`]);
 //! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
 //! - systems from multibody equations of motion ([`system_from_dynamics`]);
@@ -44,8 +46,8 @@ pub use analysis::Analysis;
 pub use design::{
     Design, DesignOptions, DesignRegistration, DynamicExtension, InversionResults, IoLinearization,
     LocalZeroDynamics, NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization,
-    ZeroDynamics, apply_design, design_by_name, design_names, dynamic_extension, hirschorn, io_linearize,
-    local_zero_dynamics, normal_coordinates, singh, state_linearize, zero_dynamics,
+    ZeroDynamics, apply_design, apply_design_with, design_by_name, design_names, dynamic_extension,
+    hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, singh, state_linearize, zero_dynamics,
 };
 pub use error::NlError;
 pub use from_dynamics::{

@@ -1,45 +1,26 @@
-//! Multivariate Taylor polynomials by differentiation, used for local zero dynamics (the CAS
-//! series module is not relied on here: truncation must be exact in the total degree in the
-//! chosen variables only, with every other symbol kept as a parameter).
+//! Multivariate Taylor polynomials for local zero dynamics: a thin entry point to the CAS's
+//! [`Expr::series`], which truncates in the total degree in the chosen variables only, keeping
+//! every other symbol as a parameter, and expands the coefficients.
 
-use poincare_cas::{Expr, Number};
-use rustc_hash::FxHashMap;
+use poincare_cas::Expr;
 
 /// The Taylor polynomial of `e` in the variables `w` at `w = 0`, through total degree `order`:
-/// `Σ_{|α| ≤ order} ∂^α e(0) / α! · w^α`. Coefficients are expanded.
+/// `Σ_{|α| ≤ order} ∂^α e(0) / α! · w^α`. Coefficients are expanded; symbols other than `w`
+/// are parameters.
 ///
 /// # Errors
 /// [`poincare_cas::CasError::DivisionByZero`] when a derivative is singular at the origin.
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// let [x, y, a] = ["x", "y", "a"].map(Expr::symbol);
+/// // Total degree 2 in (x, y); `a` is a parameter, so a^3 x stays.
+/// let t = poincare_nlcontrol::taylor((a * x).exp() * (1 + y) + a.powi(3) * x, &[x, y], 2).unwrap();
+/// let want = 1 + y + a * x + a * x * y + a.powi(2) * x.powi(2) / 2 + a.powi(3) * x;
+/// let pt = [(x, 0.3), (y, -0.2), (a, 1.7)];
+/// assert!((t.eval(&pt).unwrap() - want.eval(&pt).unwrap()).abs() < 1e-12);
+/// ```
 pub fn taylor(e: Expr, w: &[Expr], order: usize) -> Result<Expr, poincare_cas::CasError> {
-    let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
-    // Derivatives indexed by multi-index; each is the derivative of its parent obtained by
-    // lowering the last nonzero exponent, so every derivative is taken once.
-    let mut derivs: FxHashMap<Vec<usize>, Expr> = FxHashMap::default();
-    let mut level: Vec<Vec<usize>> = vec![vec![0; w.len()]];
-    derivs.insert(vec![0; w.len()], e);
-    let mut terms = Vec::new();
-    for deg in 0..=order {
-        let mut next = Vec::new();
-        for alpha in &level {
-            let d = derivs[alpha];
-            let c = d.try_subs(&zero)?.expand();
-            if !c.is_zero() {
-                let fact: i64 = alpha.iter().map(|&k| (1..=k as i64).product::<i64>()).product();
-                let mono = Expr::mul_all(w.iter().zip(alpha).map(|(&s, &k)| s.powi(k as i64)));
-                terms.push(c.scale(&Number::rational(1, fact).unwrap_or(Number::ONE)) * mono);
-            }
-            if deg < order {
-                let last = alpha.iter().rposition(|&k| k > 0).unwrap_or(0);
-                for i in last..w.len() {
-                    let mut beta = alpha.clone();
-                    beta[i] += 1;
-                    let db = d.diff(w[i]);
-                    derivs.insert(beta.clone(), db);
-                    next.push(beta);
-                }
-            }
-        }
-        level = next;
-    }
-    Ok(Expr::add_all(terms))
+    e.series(w, &vec![Expr::zero(); w.len()], order)
 }

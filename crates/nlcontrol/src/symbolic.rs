@@ -1,6 +1,6 @@
-//! Small symbolic linear algebra on row lists (`Vec<Vec<Expr>>`), used where the CAS matrix
-//! module offers construction only: products, Jacobians, a Gauss–Jordan inverse for small
-//! matrices, and numeric evaluation into `nalgebra`.
+//! Small symbolic linear algebra on row lists (`Vec<Vec<Expr>>`), the form the designs work in:
+//! products, Jacobians, the inverse (the CAS's determinant and adjugate, with the caller's zero
+//! test deciding singularity), and numeric evaluation into `nalgebra`.
 
 use nalgebra::DMatrix;
 use poincare_cas::{Expr, Matrix, diff_all};
@@ -49,41 +49,32 @@ pub fn transpose(m: &[Vec<Expr>], cols: usize) -> Vec<Vec<Expr>> {
     (0..cols).map(|j| m.iter().map(|r| r[j]).collect()).collect()
 }
 
-/// The inverse of a square matrix by Gauss–Jordan elimination, pivots chosen by `zt`; entries
-/// are expanded after each step to keep them in canonical form. Meant for small matrices: the
-/// entries grow quickly with the size.
+/// The inverse of a square matrix, `adj(A) / det(A)` by the CAS ([`Matrix::det`],
+/// [`Matrix::adjugate`]: exact and division-free up to the one division by the determinant);
+/// `zt` decides whether the determinant vanishes. Meant for small matrices (the CAS forms
+/// symbolic determinants up to 8×8).
 ///
 /// # Errors
-/// [`NlError::Numeric`] when the matrix is singular for `zt`.
+/// [`NlError::Numeric`] when the matrix is singular for `zt`; [`NlError::Cas`] for a matrix
+/// that is not square or too large.
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// use poincare_nlcontrol::{Generic, inverse};
+/// let x = Expr::symbol("x");
+/// let inv = inverse(&[vec![Expr::one(), x], vec![Expr::zero(), Expr::int(2)]], &Generic::default()).unwrap();
+/// assert_eq!(inv[0][1].eval(&[(x, 3.0)]).unwrap(), -1.5);
+/// assert!(inverse(&[vec![x, x], vec![x, x]], &Generic::default()).is_err());
+/// ```
 pub fn inverse(m: &[Vec<Expr>], zt: &dyn ZeroTest) -> Result<Vec<Vec<Expr>>, NlError> {
-    let n = m.len();
-    let mut a: Vec<Vec<Expr>> = m
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let mut row = r.clone();
-            row.extend((0..n).map(|j| if i == j { Expr::one() } else { Expr::zero() }));
-            row
-        })
-        .collect();
-    for c in 0..n {
-        let p = (c..n).find(|&i| !zt.is_zero(a[i][c])).ok_or_else(|| NlError::Numeric {
-            op: "symbolic inverse".into(),
-            detail: "matrix is singular".into(),
-        })?;
-        a.swap(c, p);
-        let inv = Expr::one().try_div(a[c][c])?;
-        a[c] = a[c].iter().map(|&e| e * inv).collect();
-        for i in 0..n {
-            if i == c || a[i][c].is_zero() {
-                continue;
-            }
-            let k = a[i][c];
-            let pivot_row = a[c].clone();
-            a[i] = a[i].iter().zip(&pivot_row).map(|(&x, &y)| x - k * y).collect();
-        }
+    let a = Matrix::from_rows(m.to_vec())?;
+    let det = a.det()?;
+    if zt.is_zero(det) {
+        return Err(NlError::Numeric { op: "symbolic inverse".into(), detail: "matrix is singular".into() });
     }
-    Ok(a.into_iter().map(|r| r[n..].to_vec()).collect())
+    let inv_det = Expr::one().try_div(det)?;
+    Ok(rows_of(&a.adjugate()?.scale(inv_det)))
 }
 
 /// The numeric value of a row list at a point (every symbol must have a value).

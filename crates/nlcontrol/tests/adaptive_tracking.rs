@@ -8,9 +8,9 @@ use approx::assert_relative_eq;
 use nalgebra::{DMatrix, DVector};
 use poincare_cas::Expr;
 use poincare_nlcontrol::adaptive::{
-    ReturnObject, TrackingOptions, TrackingOutput, adaptive_tracking, real_poles,
+    ReturnObject, STORED_AS, TrackingOptions, TrackingOutput, adaptive_tracking, real_poles,
 };
-use poincare_nlcontrol::{NlError, System, make_system};
+use poincare_nlcontrol::{Analysis, NlError, System, make_system};
 
 const THETA: f64 = 1.5;
 const GAMMA: f64 = 100.0;
@@ -192,6 +192,13 @@ fn returns_the_system_with_the_results_when_asked() {
     let opts = TrackingOptions { return_object: ReturnObject::System, ..TrackingOptions::default() };
     let out = adaptive_tracking(&sys, &real_poles(&[vec![-1.0, -2.0]]), 1.0.into(), opts).unwrap();
     let TrackingOutput::System(s) = out else { panic!("asked for the system") };
-    assert_eq!(s.system, sys);
     assert_eq!(s.results.r, vec![2]);
+    // The seed's system "with the results appended": the plant, with the design stored by name.
+    let Ok(Analysis::AdaptiveTracking(stored)) = s.system.get_results(STORED_AS) else {
+        panic!("not stored: {:?}", s.system.analyses())
+    };
+    assert_eq!(**stored, s.results);
+    let mut expected = sys.clone();
+    expected.store(STORED_AS, Analysis::AdaptiveTracking(stored.clone()));
+    assert_eq!(s.system, expected);
 }

@@ -10,7 +10,17 @@
  *   p=a,b,...            whole parameter vector; p.NAME= one parameter
  *   u=a,b,...            constant inputs; u.NAME= one input (defaults fixed at generation)
  *   out=PATH             CSV file (standard output when absent)
- * Exit status: 0 success, 2 bad arguments, 3 integration failure, 4 output error. */
+ * Exit status: 0 success, 2 bad arguments, 3 integration failure (including a failing
+ * right-hand side), 4 output error.
+ *
+ * The right-hand side is called through POINCARE_RHS(t, x, u, p, dx), an int status (0 when
+ * it succeeded); a file whose right-hand side can fail defines it, and
+ * POINCARE_RHS_MESSAGE(status), before this driver. */
+
+#ifndef POINCARE_RHS
+#define POINCARE_RHS(t, x, u, p, dx) (rhs(t, x, u, p, dx), 0)
+#define POINCARE_RHS_MESSAGE(status) "the right-hand side failed"
+#endif
 
 typedef struct {
     double t0, tf, rtol, atol;
@@ -196,8 +206,21 @@ typedef struct {
     int have_k1; /* k[0] holds f(t, x) (first same as last) */
 } poincare_solver;
 
-/* Hairer's starting step: a small explicit Euler probe of the local scale. */
-static double poincare_initial_step(poincare_solver *s, double t, const double *x, double span)
+/* dx = f(t, x). Returns 0, or 3 after printing why the right-hand side failed, where, and the
+ * state there. */
+static int poincare_eval(const poincare_solver *s, double t, const double *x, double *dx)
+{
+    int status = POINCARE_RHS(t, x, s->u, s->p, dx), i;
+    if (status == 0) return 0;
+    fprintf(stderr, "error: %s at t = %.17g, state", POINCARE_RHS_MESSAGE(status), t);
+    for (i = 0; i < POINCARE_NX; ++i) fprintf(stderr, "%s%.17g", i ? ", " : " ", x[i]);
+    fputc('\n', stderr);
+    return 3;
+}
+
+/* Hairer's starting step: a small explicit Euler probe of the local scale, into *h.
+ * Returns 0, or 3 when the probe's right-hand side failed. */
+static int poincare_initial_step(poincare_solver *s, double t, const double *x, double span, double *h)
 {
     double f1[POINCARE_NX_ALLOC], x1[POINCARE_NX_ALLOC], d[POINCARE_NX_ALLOC];
     double d0, d1, d2, h0, h1;
@@ -207,11 +230,12 @@ static double poincare_initial_step(poincare_solver *s, double t, const double *
     h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     h0 = fmin(h0, span);
     for (i = 0; i < POINCARE_NX; ++i) x1[i] = x[i] + h0 * s->k[0][i];
-    rhs(t + h0, x1, s->u, s->p, f1);
+    if (poincare_eval(s, t + h0, x1, f1) != 0) return 3;
     for (i = 0; i < POINCARE_NX; ++i) d[i] = (f1[i] - s->k[0][i]) / h0;
     d2 = poincare_norm(d, x, x, s->rtol, s->atol);
     h1 = fmax(d1, d2) <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / fmax(d1, d2), 0.2);
-    return fmin(fmin(100.0 * h0, h1), span);
+    *h = fmin(fmin(100.0 * h0, h1), span);
+    return 0;
 }
 
 /* Advances x from t to exactly t_end. Returns 0, or 3 after printing why it failed. */
@@ -232,7 +256,7 @@ static int poincare_advance(poincare_solver *s, double *t, double *x, double t_e
     double y[POINCARE_NX_ALLOC], x1[POINCARE_NX_ALLOC], err[POINCARE_NX_ALLOC];
     int i;
     if (!s->have_k1) {
-        rhs(*t, x, s->u, s->p, s->k[0]);
+        if (poincare_eval(s, *t, x, s->k[0]) != 0) return 3;
         s->have_k1 = 1;
         for (i = 0; i < POINCARE_NX; ++i)
             if (!isfinite(s->k[0][i])) {
@@ -240,7 +264,7 @@ static int poincare_advance(poincare_solver *s, double *t, double *x, double t_e
                 return 3;
             }
     }
-    if (s->h <= 0.0 && t_end > *t) s->h = poincare_initial_step(s, *t, x, t_end - *t);
+    if (s->h <= 0.0 && t_end > *t && poincare_initial_step(s, *t, x, t_end - *t, &s->h) != 0) return 3;
     while (*t < t_end) {
         double h = s->h, en;
         int last = 0;
@@ -250,23 +274,23 @@ static int poincare_advance(poincare_solver *s, double *t, double *x, double t_e
             return 3;
         }
         for (i = 0; i < POINCARE_NX; ++i) y[i] = x[i] + h * a21 * s->k[0][i];
-        rhs(*t + c2 * h, y, s->u, s->p, s->k[1]);
+        if (poincare_eval(s, *t + c2 * h, y, s->k[1]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i) y[i] = x[i] + h * (a31 * s->k[0][i] + a32 * s->k[1][i]);
-        rhs(*t + c3 * h, y, s->u, s->p, s->k[2]);
+        if (poincare_eval(s, *t + c3 * h, y, s->k[2]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i)
             y[i] = x[i] + h * (a41 * s->k[0][i] + a42 * s->k[1][i] + a43 * s->k[2][i]);
-        rhs(*t + c4 * h, y, s->u, s->p, s->k[3]);
+        if (poincare_eval(s, *t + c4 * h, y, s->k[3]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i)
             y[i] = x[i] + h * (a51 * s->k[0][i] + a52 * s->k[1][i] + a53 * s->k[2][i] + a54 * s->k[3][i]);
-        rhs(*t + c5 * h, y, s->u, s->p, s->k[4]);
+        if (poincare_eval(s, *t + c5 * h, y, s->k[4]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i)
             y[i] = x[i] + h * (a61 * s->k[0][i] + a62 * s->k[1][i] + a63 * s->k[2][i] + a64 * s->k[3][i]
                                + a65 * s->k[4][i]);
-        rhs(*t + h, y, s->u, s->p, s->k[5]);
+        if (poincare_eval(s, *t + h, y, s->k[5]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i)
             x1[i] = x[i] + h * (b1 * s->k[0][i] + b3 * s->k[2][i] + b4 * s->k[3][i] + b5 * s->k[4][i]
                                 + b6 * s->k[5][i]);
-        rhs(*t + h, x1, s->u, s->p, s->k[6]);
+        if (poincare_eval(s, *t + h, x1, s->k[6]) != 0) return 3;
         for (i = 0; i < POINCARE_NX; ++i)
             err[i] = h * (e1 * s->k[0][i] + e3 * s->k[2][i] + e4 * s->k[3][i] + e5 * s->k[4][i]
                           + e6 * s->k[5][i] + e7 * s->k[6][i]);

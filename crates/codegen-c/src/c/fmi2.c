@@ -1,11 +1,24 @@
 /* ---- FMI 2.0 Model Exchange interface -----------------------------------------------------
  * Value references: states 0..NX-1, their derivatives NX..2NX-1, parameters 2NX..2NX+NP-1,
- * inputs 2NX+NP..2NX+NP+NU-1 (the order of modelDescription.xml). No event indicators. */
+ * inputs 2NX+NP..2NX+NP+NU-1, outputs 2NX+NP+NU..2NX+NP+NU+NY-1 (the order of
+ * modelDescription.xml). No event indicators.
+ *
+ * The right-hand side is called through POINCARE_RHS_Y(t, x, u, p, dx, y), an int status (0
+ * when it succeeded) that also computes the NY outputs y; a file whose right-hand side can fail
+ * or that has outputs defines it, POINCARE_RHS_MESSAGE(status) and POINCARE_NY before this. */
+
+#ifndef POINCARE_RHS_Y
+#define POINCARE_RHS_Y(t, x, u, p, dx, y) (rhs(t, x, u, p, dx), 0)
+#define POINCARE_RHS_MESSAGE(status) "the right-hand side failed"
+#define POINCARE_NY 0
+#endif
+#define POINCARE_NY_ALLOC (POINCARE_NY > 0 ? POINCARE_NY : 1)
 
 #define POINCARE_VR_DER POINCARE_NX
 #define POINCARE_VR_PAR (2 * POINCARE_NX)
 #define POINCARE_VR_INP (2 * POINCARE_NX + POINCARE_NP)
 #define POINCARE_VR_END (2 * POINCARE_NX + POINCARE_NP + POINCARE_NU)
+#define POINCARE_VR_OUT_END (POINCARE_VR_END + POINCARE_NY)
 
 enum { POINCARE_INSTANTIATED, POINCARE_INITIALIZATION, POINCARE_EVENT, POINCARE_CONTINUOUS, POINCARE_TERMINATED };
 
@@ -24,7 +37,9 @@ typedef struct {
     int logging;
     poincare_fmu_data d;
     double dx[POINCARE_NX_ALLOC];
-    int dirty; /* dx is stale */
+    double y[POINCARE_NY_ALLOC];
+    int status; /* of the last right-hand side evaluation */
+    int dirty;  /* dx, y and status are stale */
 } poincare_fmu;
 
 static void poincare_fmu_log(poincare_fmu *c, fmi2Status status, const char *msg)
@@ -57,12 +72,16 @@ static void poincare_fmu_defaults(poincare_fmu *c)
     c->dirty = 1;
 }
 
-static void poincare_fmu_update(poincare_fmu *c)
+/* Evaluates the right-hand side when stale; returns 0, or logs the failure and returns -1. */
+static int poincare_fmu_update(poincare_fmu *c)
 {
     if (c->dirty) {
-        rhs(c->d.time, c->d.x, c->d.u, c->d.p, c->dx);
+        c->status = POINCARE_RHS_Y(c->d.time, c->d.x, c->d.u, c->d.p, c->dx, c->y);
         c->dirty = 0;
     }
+    if (c->status == 0) return 0;
+    poincare_fmu_log(c, fmi2Error, POINCARE_RHS_MESSAGE(c->status));
+    return -1;
 }
 
 FMI2_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
@@ -168,11 +187,15 @@ FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference 
         unsigned int r = vr[i];
         if (r < POINCARE_VR_DER) value[i] = c->d.x[r];
         else if (r < POINCARE_VR_PAR) {
-            poincare_fmu_update(c);
+            if (poincare_fmu_update(c) != 0) return fmi2Error;
             value[i] = c->dx[r - POINCARE_VR_DER];
         }
         else if (r < POINCARE_VR_INP) value[i] = c->d.p[r - POINCARE_VR_PAR];
         else if (r < POINCARE_VR_END) value[i] = c->d.u[r - POINCARE_VR_INP];
+        else if (r < POINCARE_VR_OUT_END) {
+            if (poincare_fmu_update(c) != 0) return fmi2Error;
+            value[i] = c->y[r - POINCARE_VR_END];
+        }
         else {
             poincare_fmu_log(c, fmi2Error, "fmi2GetReal: unknown value reference");
             return fmi2Error;
@@ -353,7 +376,7 @@ FMI2_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component comp, fmi2Real dx[], siz
     poincare_fmu *c = (poincare_fmu *)comp;
     size_t i;
     if (!c || n != POINCARE_NX) return fmi2Error;
-    poincare_fmu_update(c);
+    if (poincare_fmu_update(c) != 0) return fmi2Error;
     for (i = 0; i < n; ++i) {
         if (!isfinite(c->dx[i])) {
             poincare_fmu_log(c, fmi2Error, "the right-hand side is not finite (singular mass matrix?)");

@@ -1,76 +1,58 @@
 //! Translation of a [`Tape`] into Cranelift IR, one function per chunk of instructions.
 //!
-//! Within a chunk every slot value is an SSA value (Cranelift allocates registers); a value
-//! read by a later chunk, or an output computed before the last chunk, is also stored to the
-//! shared scratch buffer at its slot, and a chunk reads slots written by earlier chunks from
-//! there. Chunks are small enough that Cranelift's cost per function stays bounded, so the
-//! total compile time is linear in the tape length.
+//! Slot values are SSA values within a chunk; [`super::plan`] decides which ones are also
+//! stored to the shared scratch buffer, for later chunks to load. Chunks are small enough that
+//! Cranelift's cost per function stays bounded, so the total compile time is linear in the
+//! tape length.
 
 use std::ops::Range;
 
-use cranelift::codegen::ir::{FuncRef, Function, MemFlagsData};
+use cranelift::codegen::ir::{ExtFuncData, ExternalName, FuncRef, MemFlagsData, UserExternalName};
 use cranelift::prelude::*;
 use poincare_cas::{Instr, Tape};
-use rustc_hash::FxHashMap;
 
+use super::plan::Plan;
 use super::symbols::{Callee, callee};
 
-/// The chunks of a tape and which instructions must store their value to scratch.
-pub(crate) struct Plan {
-    /// Instruction ranges, in order (at least one, possibly empty).
-    pub chunks: Vec<Range<usize>>,
-    /// Per instruction: its value is read outside its chunk.
-    pub store: Vec<bool>,
+/// A symbol declared once in the module, which any chunk may import.
+pub(crate) struct Import {
+    /// The symbol.
+    pub name: &'static str,
+    /// Its function id in the module (`UserExternalName` index, namespace 0).
+    pub id: u32,
+    /// Its signature.
+    pub signature: Signature,
 }
 
-/// Splits the tape into chunks of at most `chunk_size` instructions.
-pub(crate) fn plan(tape: &Tape, chunk_size: usize) -> Plan {
-    let instrs = tape.instrs();
-    let size = chunk_size.max(1);
-    let n_chunks = instrs.len().div_ceil(size).max(1);
-    let chunks: Vec<Range<usize>> =
-        (0..n_chunks).map(|k| k * size..((k + 1) * size).min(instrs.len())).collect();
-    let mut store = vec![false; instrs.len()];
-    if n_chunks > 1 {
-        let chunk_of = |i: usize| i / size;
-        let mut writer = vec![usize::MAX; tape.scratch_len()];
-        for (i, op) in instrs.iter().enumerate() {
-            for s in op.operands() {
-                let w = writer[s as usize];
-                if w != usize::MAX && chunk_of(w) != chunk_of(i) {
-                    store[w] = true;
-                }
-            }
-            writer[op.dst() as usize] = i;
-        }
-        for &s in tape.output_slots() {
-            let w = writer[s as usize];
-            if w != usize::MAX && chunk_of(w) != n_chunks - 1 {
-                store[w] = true;
-            }
-        }
-    }
-    Plan { chunks, store }
-}
-
-/// The external functions one chunk calls, imported into its IR function.
+/// The external functions one chunk calls, imported into its IR function on first use.
+/// Needs no access to the module, so chunks can be lowered on any thread.
 pub(crate) struct Imports<'a> {
-    /// Declares (once per module) and imports the symbol into `func`.
-    pub import: &'a mut dyn FnMut(&'static str, &mut Function) -> FuncRef,
-    cache: FxHashMap<&'static str, FuncRef>,
+    table: &'a [Import],
+    refs: Vec<Option<FuncRef>>,
 }
 
 impl<'a> Imports<'a> {
-    pub(crate) fn new(import: &'a mut dyn FnMut(&'static str, &mut Function) -> FuncRef) -> Self {
-        Imports { import, cache: FxHashMap::default() }
+    pub(crate) fn new(table: &'a [Import]) -> Self {
+        Imports { table, refs: vec![None; table.len()] }
     }
 
     fn get(&mut self, name: &'static str, b: &mut FunctionBuilder) -> FuncRef {
-        if let Some(&r) = self.cache.get(name) {
+        let k = self.table.iter().position(|i| i.name == name).expect("every callee symbol is declared");
+        if let Some(r) = self.refs[k] {
             return r;
         }
-        let r = (self.import)(name, b.func);
-        self.cache.insert(name, r);
+        let import = &self.table[k];
+        let func = &mut *b.func;
+        let signature = func.import_signature(import.signature.clone());
+        let name = func.declare_imported_user_function(UserExternalName { namespace: 0, index: import.id });
+        let r = func.import_function(ExtFuncData {
+            name: ExternalName::user(name),
+            signature,
+            // Host functions may be anywhere in the address space: call through a register.
+            colocated: false,
+            patchable: false,
+        });
+        self.refs[k] = Some(r);
         r
     }
 }
@@ -118,10 +100,11 @@ pub(crate) fn lower_chunk(
     b.switch_to_block(block);
     let params = b.block_params(block).to_vec();
     let (inputs, out, scratch) = (params[0], params[1], params[2]);
-    // Current SSA value of each slot in this chunk (slots from earlier chunks load lazily).
-    let mut vals: FxHashMap<u32, Value> = FxHashMap::default();
-    let get = |b: &mut FunctionBuilder, vals: &mut FxHashMap<u32, Value>, s: u32| -> Value {
-        *vals.entry(s).or_insert_with(|| load(b, scratch, s))
+    // Current SSA value of each slot in this chunk; slots written by earlier chunks are loaded
+    // on first use. A dense table: slots are few (the tape reuses them by liveness).
+    let mut vals: Vec<Option<Value>> = vec![None; tape.scratch_len()];
+    let get = |b: &mut FunctionBuilder, vals: &mut [Option<Value>], s: u32| -> Value {
+        *vals[s as usize].get_or_insert_with(|| load(b, scratch, s))
     };
     let instrs = tape.instrs();
     for i in role.range.clone() {
@@ -198,7 +181,7 @@ pub(crate) fn lower_chunk(
                 }
             }
         };
-        vals.insert(op.dst(), v);
+        vals[op.dst() as usize] = Some(v);
         if plan.store[i] {
             store(b, v, scratch, op.dst());
         }

@@ -3,11 +3,13 @@
 //! The compiled function has the C signature
 //! `extern "C" fn(inputs: *const f64, out: *mut f64, scratch: *mut f64)`; the safe wrappers
 //! check every slice length. A large tape is split into chunk functions (see
-//! [`JitOptions::chunk_size`]) that share the scratch buffer; the chunks are compiled in
-//! parallel on the rayon pool when [`JitOptions::parallel`] is set.
+//! [`JitOptions::chunk_size`]) that share the scratch buffer; the IR of each chunk is built
+//! and compiled to machine code in parallel on the rayon pool when [`JitOptions::parallel`] is
+//! set, and only the final linking is sequential.
 
 mod lower;
 mod module;
+mod plan;
 mod symbols;
 
 use std::sync::Arc;
@@ -20,19 +22,51 @@ use module::{Owner, compile_tape};
 pub use symbols::poincare_sign;
 
 /// Options of [`JitFunction::compile_with`].
+///
+/// Compile time is linear in the tape length; `cargo run --release -p poincare-jit --example
+/// compile_scaling` measures it, and the run time of the code, for both settings of
+/// [`JitOptions::optimize`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct JitOptions {
-    /// Largest number of tape instructions per generated function (default 4096).
+    /// Largest number of tape instructions per generated function (default 4096). Values
+    /// crossing a chunk boundary pass through the scratch buffer.
     pub chunk_size: usize,
-    /// Compile the chunks on the rayon pool (default `true`).
+    /// Build and compile the chunks on the rayon pool (default `true`).
     pub parallel: bool,
-    /// Run Cranelift's optimizer (`opt_level = "speed"`; default `true`).
+    /// Spend compile time on faster code (default `true`): Cranelift's backtracking register
+    /// allocator. `false` selects its single-pass allocator, about three times cheaper to
+    /// run, at the cost of more spills. Both use the `speed` optimizer and give the
+    /// interpreter's numbers bit for bit.
     pub optimize: bool,
 }
 
 impl Default for JitOptions {
     fn default() -> Self {
         JitOptions { chunk_size: 4096, parallel: true, optimize: true }
+    }
+}
+
+impl JitOptions {
+    /// Tapes longer than this compile with `optimize: false` under [`JitOptions::for_tape`].
+    /// With `optimize: true` such a tape already takes most of a second on one core, and the
+    /// cost grows linearly from there (seconds for a million instructions).
+    pub const LARGE_TAPE: usize = 100_000;
+
+    /// The options [`JitFunction::compile`] uses for `tape`: the defaults, with `optimize`
+    /// off for tapes of more than [`JitOptions::LARGE_TAPE`] instructions, whose compile time
+    /// would otherwise dominate.
+    ///
+    /// # Example
+    /// ```
+    /// use poincare_cas::{Expr, Tape};
+    /// use poincare_jit::JitOptions;
+    ///
+    /// let x = Expr::symbol("x");
+    /// let tape = Tape::compile(&[x.sin()], &[x]).unwrap();
+    /// assert_eq!(JitOptions::for_tape(&tape), JitOptions::default());
+    /// ```
+    pub fn for_tape(tape: &Tape) -> JitOptions {
+        JitOptions { optimize: tape.instrs().len() <= JitOptions::LARGE_TAPE, ..JitOptions::default() }
     }
 }
 
@@ -61,7 +95,7 @@ impl std::fmt::Debug for JitFunction {
 }
 
 impl JitFunction {
-    /// Compiles `tape` with the default [`JitOptions`].
+    /// Compiles `tape` with [`JitOptions::for_tape`].
     ///
     /// # Errors
     /// [`JitError::Target`] when the host CPU is not supported, [`JitError::Codegen`] when
@@ -81,7 +115,7 @@ impl JitFunction {
     /// assert_eq!(out, [2.0 * 0.5f64.sin(), 2.5]);
     /// ```
     pub fn compile(tape: &Tape) -> Result<JitFunction, JitError> {
-        JitFunction::compile_with(tape, &JitOptions::default())
+        JitFunction::compile_with(tape, &JitOptions::for_tape(tape))
     }
 
     /// Compiles `tape` with `options`.

@@ -4,18 +4,18 @@
 use std::sync::LazyLock;
 
 use cranelift::codegen::control::ControlPlane;
-use cranelift::codegen::ir::{Function, UserFuncName};
-use cranelift::codegen::isa::OwnedTargetIsa;
+use cranelift::codegen::ir::UserFuncName;
+use cranelift::codegen::isa::{OwnedTargetIsa, TargetIsa};
 use cranelift::codegen::{Context, settings};
 use cranelift::prelude::*;
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, ModuleReloc, default_libcall_names};
 use poincare_cas::Tape;
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 
 use super::JitOptions;
-use super::lower::{ChunkRole, Imports, lower_chunk, plan};
+use super::lower::{ChunkRole, Import, Imports, lower_chunk};
+use super::plan::plan;
 use super::symbols::{all_symbols, symbol_arity};
 use crate::error::JitError;
 
@@ -41,21 +41,27 @@ impl Drop for Owner {
     }
 }
 
+/// The host ISA with the settings of `optimize` (see [`JitOptions::optimize`]).
 fn make_isa(optimize: bool) -> Result<OwnedTargetIsa, String> {
     let mut flags = settings::builder();
     let set = |f: &mut settings::Builder, k: &str, v: &str| f.set(k, v).map_err(|e| e.to_string());
     set(&mut flags, "use_colocated_libcalls", "false")?;
     set(&mut flags, "is_pic", "false")?;
-    set(&mut flags, "opt_level", if optimize { "speed" } else { "none" })?;
+    // `speed` in both cases: `none` compiles barely faster and gives markedly slower code.
+    set(&mut flags, "opt_level", "speed")?;
+    set(&mut flags, "regalloc_algorithm", if optimize { "backtracking" } else { "single_pass" })?;
+    // The IR verifier costs about a fifth of the compile time; the generated IR is simple and
+    // covered by the tests, which run it in debug builds.
+    set(&mut flags, "enable_verifier", if cfg!(debug_assertions) { "true" } else { "false" })?;
     let isa = cranelift_native::builder().map_err(|m| m.to_string())?;
     isa.finish(settings::Flags::new(flags)).map_err(|e| e.to_string())
 }
 
-static ISA_FAST: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(true));
-static ISA_PLAIN: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(false));
+static ISA_OPTIMIZED: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(true));
+static ISA_QUICK: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(false));
 
 fn isa(optimize: bool) -> Result<OwnedTargetIsa, JitError> {
-    let cell = if optimize { &ISA_FAST } else { &ISA_PLAIN };
+    let cell = if optimize { &ISA_OPTIMIZED } else { &ISA_QUICK };
     (**cell).clone().map_err(|message| JitError::Target { message })
 }
 
@@ -77,7 +83,68 @@ struct Code {
     relocs: Vec<ModuleReloc>,
 }
 
+/// Per-thread state reused from one chunk to the next.
+struct Worker {
+    ctx: Context,
+    fctx: FunctionBuilderContext,
+}
+
+impl Worker {
+    fn new() -> Worker {
+        Worker { ctx: Context::new(), fctx: FunctionBuilderContext::new() }
+    }
+
+    /// Builds the function `id` with `body` and compiles it to machine code. Touches no
+    /// shared state, so chunks run on any thread.
+    fn compile(
+        &mut self,
+        isa: &dyn TargetIsa,
+        id: FuncId,
+        sig: &Signature,
+        body: impl FnOnce(&mut FunctionBuilder),
+    ) -> Result<Code, JitError> {
+        self.ctx.clear();
+        self.ctx.func.signature = sig.clone();
+        self.ctx.func.name = UserFuncName::user(0, id.as_u32());
+        let mut b = FunctionBuilder::new(&mut self.ctx.func, &mut self.fctx);
+        body(&mut b);
+        b.seal_all_blocks();
+        b.finalize(isa.frontend_config());
+        let code = self
+            .ctx
+            .compile(isa, &mut ControlPlane::default())
+            .map_err(|e| codegen(format!("{:?}", e.inner)))?;
+        let alignment = u64::from(code.buffer.alignment);
+        let bytes = code.code_buffer().to_vec();
+        let relocs = code.buffer.relocs().to_vec();
+        let relocs = relocs.iter().map(|r| ModuleReloc::from_mach_reloc(r, &self.ctx.func, id)).collect();
+        Ok(Code { bytes, alignment, relocs })
+    }
+}
+
+/// Declares every symbol of [`all_symbols`] in `module`, for chunks to import.
+fn declare_imports(module: &mut JITModule, ptr: Type) -> Result<Vec<Import>, JitError> {
+    all_symbols()
+        .into_iter()
+        .map(|(name, _)| {
+            let mut signature = module.make_signature();
+            if name.starts_with("poincare_call") {
+                signature.params.push(AbiParam::new(ptr));
+            }
+            for _ in 0..symbol_arity(name) {
+                signature.params.push(AbiParam::new(types::F64));
+            }
+            signature.returns.push(AbiParam::new(types::F64));
+            let id = module.declare_function(name, Linkage::Import, &signature).map_err(codegen)?;
+            Ok(Import { name, id: id.as_u32(), signature })
+        })
+        .collect()
+}
+
 /// Compiles the tape into a new module and returns its entry point.
+///
+/// Only declaring, defining and linking touch the module; building the IR of each chunk and
+/// compiling it to machine code run on the rayon pool when `options.parallel` is set.
 pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled, JitError> {
     let isa = isa(options.optimize)?;
     let mut builder = JITBuilder::with_isa(isa.clone(), default_libcall_names());
@@ -85,7 +152,7 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
         builder.symbol(name, ptr);
     }
     let mut module = JITModule::new(builder);
-    let ptr = module.target_config().pointer_type();
+    let ptr = isa.pointer_type();
     let mut sig = module.make_signature();
     for _ in 0..3 {
         sig.params.push(AbiParam::new(ptr));
@@ -93,103 +160,48 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
 
     let plan = plan(tape, options.chunk_size);
     let n_chunks = plan.chunks.len();
-    let mut chunk_ids = Vec::with_capacity(n_chunks);
-    for k in 0..n_chunks {
-        let id = module.declare_function(&format!("chunk{k}"), Linkage::Local, &sig).map_err(codegen)?;
-        chunk_ids.push(id);
-    }
+    let chunk_ids = (0..n_chunks)
+        .map(|k| module.declare_function(&format!("chunk{k}"), Linkage::Local, &sig).map_err(codegen))
+        .collect::<Result<Vec<_>, _>>()?;
+    let imports = declare_imports(&mut module, ptr)?;
 
-    // Lowering needs the module (to declare imports) and runs in order; it is cheap.
-    let mut declared: FxHashMap<&'static str, FuncId> = FxHashMap::default();
-    let mut decl_error = None;
-    let mut contexts = Vec::with_capacity(n_chunks + 1);
-    let mut fctx = FunctionBuilderContext::new();
-    for (k, range) in plan.chunks.iter().enumerate() {
-        let mut ctx = module.make_context();
-        ctx.func.signature = sig.clone();
-        ctx.func.name = UserFuncName::user(0, chunk_ids[k].as_u32());
-        {
-            let mut import = |name: &'static str, func: &mut Function| {
-                let id = match declared.get(name) {
-                    Some(&id) => id,
-                    None => {
-                        let mut s = module.make_signature();
-                        if name.starts_with("poincare_call") {
-                            s.params.push(AbiParam::new(ptr));
-                        }
-                        for _ in 0..symbol_arity(name) {
-                            s.params.push(AbiParam::new(types::F64));
-                        }
-                        s.returns.push(AbiParam::new(types::F64));
-                        let id = match module.declare_function(name, Linkage::Import, &s) {
-                            Ok(id) => id,
-                            Err(e) => {
-                                decl_error.get_or_insert(codegen(e));
-                                // A placeholder keeps lowering going; the error is returned below.
-                                chunk_ids[0]
-                            }
-                        };
-                        declared.insert(name, id);
-                        id
-                    }
-                };
-                module.declare_func_in_func(id, func)
-            };
-            let mut imports = Imports::new(&mut import);
-            let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+    let chunk = |w: &mut Worker, k: usize| {
+        w.compile(&*isa, chunk_ids[k], &sig, |b| {
             let outputs = (k + 1 == n_chunks).then(|| tape.output_slots());
-            lower_chunk(&mut b, tape, &plan, &ChunkRole { range: range.clone(), outputs }, &mut imports, ptr);
-            b.seal_all_blocks();
-            b.finalize(module.target_config());
-        }
-        contexts.push((chunk_ids[k], ctx));
+            let role = ChunkRole { range: plan.chunks[k].clone(), outputs };
+            lower_chunk(b, tape, &plan, &role, &mut Imports::new(&imports), ptr);
+        })
+    };
+    let codes: Vec<Code> = if options.parallel && n_chunks > 1 {
+        (0..n_chunks).into_par_iter().map_init(Worker::new, chunk).collect::<Result<_, _>>()?
+    } else {
+        let mut w = Worker::new();
+        (0..n_chunks).map(|k| chunk(&mut w, k)).collect::<Result<_, _>>()?
+    };
+    for (&id, code) in chunk_ids.iter().zip(&codes) {
+        module.define_function_bytes(id, code.alignment, &code.bytes, &code.relocs).map_err(codegen)?;
     }
-    if let Some(e) = decl_error {
-        return Err(e);
-    }
+    drop(codes);
 
     // The entry calls the chunks in order (a single chunk is its own entry).
     let entry = if n_chunks == 1 {
         chunk_ids[0]
     } else {
         let id = module.declare_function("entry", Linkage::Local, &sig).map_err(codegen)?;
-        let mut ctx = module.make_context();
-        ctx.func.signature = sig.clone();
-        ctx.func.name = UserFuncName::user(0, id.as_u32());
-        let refs: Vec<_> = chunk_ids.iter().map(|&c| module.declare_func_in_func(c, &mut ctx.func)).collect();
-        let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
-        let block = b.create_block();
-        b.append_block_params_for_function_params(block);
-        b.switch_to_block(block);
-        let params = b.block_params(block).to_vec();
-        for r in refs {
-            b.ins().call(r, &params);
-        }
-        b.ins().return_(&[]);
-        b.seal_all_blocks();
-        b.finalize(module.target_config());
-        contexts.push((id, ctx));
+        let code = Worker::new().compile(&*isa, id, &sig, |b| {
+            let refs: Vec<_> = chunk_ids.iter().map(|&c| module.declare_func_in_func(c, b.func)).collect();
+            let block = b.create_block();
+            b.append_block_params_for_function_params(block);
+            b.switch_to_block(block);
+            let params = b.block_params(block).to_vec();
+            for r in refs {
+                b.ins().call(r, &params);
+            }
+            b.ins().return_(&[]);
+        })?;
+        module.define_function_bytes(id, code.alignment, &code.bytes, &code.relocs).map_err(codegen)?;
         id
     };
-
-    let compile_one = |(id, ctx): &mut (FuncId, Context)| -> Result<Code, JitError> {
-        let code = ctx
-            .compile(&*isa, &mut ControlPlane::default())
-            .map_err(|e| codegen(format!("{:?}", e.inner)))?;
-        let alignment = u64::from(code.buffer.alignment);
-        let bytes = code.code_buffer().to_vec();
-        let relocs = code.buffer.relocs().to_vec();
-        let relocs = relocs.iter().map(|r| ModuleReloc::from_mach_reloc(r, &ctx.func, *id)).collect();
-        Ok(Code { bytes, alignment, relocs })
-    };
-    let codes: Vec<Code> = if options.parallel && contexts.len() > 1 {
-        contexts.par_iter_mut().map(compile_one).collect::<Result<_, _>>()?
-    } else {
-        contexts.iter_mut().map(compile_one).collect::<Result<_, _>>()?
-    };
-    for ((id, _), code) in contexts.iter().zip(&codes) {
-        module.define_function_bytes(*id, code.alignment, &code.bytes, &code.relocs).map_err(codegen)?;
-    }
     module.finalize_definitions().map_err(codegen)?;
     let ptr = module.get_finalized_function(entry);
     // SAFETY: `entry` was defined with the signature `fn(ptr, ptr, ptr)` and no return value.

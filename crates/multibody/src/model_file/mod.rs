@@ -75,6 +75,9 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
             "tree",
             "forces",
             "constraints",
+            // Settings of `poincare simulate` (initial values, parameter values, solver
+            // options): read by the command, not by the model reader.
+            "simulate",
         ]),
     )?;
     let mut lines = Lines::default();

@@ -89,16 +89,33 @@ pub fn approximate_adaptive_tracking(
 ) -> Result<ApproximateAdaptiveTracking, NlError> {
     let generic = Generic::default();
     let zt: &dyn ZeroTest = opts.zero_test.as_deref().unwrap_or(&generic);
+    let out = design(sys, poles, observer_poles, &gain, &opts.point, zt)?;
+    if opts.screen_output {
+        println!("approximate {}; neglected {} decoupling rows", out.tracking.summary(), out.neglected.len());
+    }
+    Ok(out)
+}
+
+/// The design with a borrowed zero test (what the plugin and
+/// [`approximate_adaptive_tracking`] run).
+pub(crate) fn design(
+    sys: &System,
+    poles: &[Vec<Complex<f64>>],
+    observer_poles: &[Vec<Complex<f64>>],
+    gain: &Gain,
+    point: &[(Expr, f64)],
+    zt: &dyn ZeroTest,
+) -> Result<ApproximateAdaptiveTracking, NlError> {
     if sys.theta().is_empty() {
         return Err(NlError::NotApplicable {
             method: METHOD.into(),
             reason: "the system declares no uncertain parameters".into(),
         });
     }
-    let (ch, neglected) = robust_chain(sys, &opts.point, zt)?;
+    let (ch, neglected) = robust_chain(sys, point, zt)?;
     let dyns = output_dynamics(sys, &ch.r, poles, "poles")?;
     let obs = output_dynamics(sys, &ch.r, observer_poles, "observer poles")?;
-    let mut tracking = build(sys, ch, &dyns, &gain, zt, METHOD)?;
+    let mut tracking = build(sys, ch, &dyns, gain, zt, METHOD)?;
     let r = tracking.r.clone();
     let flat = fresh(
         sys,
@@ -128,18 +145,14 @@ pub fn approximate_adaptive_tracking(
                 * Expr::add_all((0..r.len()).map(|i| tracking.regressor[(i, k)] * s[i]))
         })
         .collect();
-    let out = ApproximateAdaptiveTracking {
+    Ok(ApproximateAdaptiveTracking {
         tracking,
         neglected,
         observer_states,
         observer,
         observer_gains: obs.iter().map(|o| o.gains.clone()).collect(),
         observer_lyapunov: obs.iter().map(|o| rows(&o.p)).collect(),
-    };
-    if opts.screen_output {
-        println!("approximate {}; neglected {} decoupling rows", out.tracking.summary(), out.neglected.len());
-    }
-    Ok(out)
+    })
 }
 
 /// `Ê_j' = Ê_{j+1}` (`j < r−1`), `Ê_{r−1}' = −k·Ê + (k_o − k)·(E − Ê)`.

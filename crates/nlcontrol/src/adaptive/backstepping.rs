@@ -128,7 +128,17 @@ fn strict_feedback(sys: &System, zt: &dyn ZeroTest) -> Result<(Vec<Row>, Expr), 
 /// assert!(adaptive_backstepping(&bad, &[1.0, 1.0], 1.0.into()).unwrap_err().to_string().contains("x2^2"));
 /// ```
 pub fn adaptive_backstepping(sys: &System, c: &[f64], gain: Gain) -> Result<AdaptiveBackstepping, NlError> {
-    let zt = Generic::default();
+    design(sys, c, &gain, &Generic::default())
+}
+
+/// The design with the zero test deciding which input coefficients vanish (what the plugin and
+/// [`adaptive_backstepping`] run).
+pub(crate) fn design(
+    sys: &System,
+    c: &[f64],
+    gain: &Gain,
+    zt: &dyn ZeroTest,
+) -> Result<AdaptiveBackstepping, NlError> {
     let n = sys.n();
     if sys.theta().is_empty() {
         return Err(NlError::NotApplicable {
@@ -149,7 +159,7 @@ pub fn adaptive_backstepping(sys: &System, c: &[f64], gain: Gain) -> Result<Adap
             reason: format!("gain {bad} is not positive"),
         });
     }
-    let (rows, beta) = strict_feedback(sys, &zt)?;
+    let (rows, beta) = strict_feedback(sys, zt)?;
     let monos = unknowns(rows.iter().map(|r| &r.phi));
     let q = monos.len();
     let gamma = gain.resolve(q)?;

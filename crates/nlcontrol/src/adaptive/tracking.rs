@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::adaptive::error_dynamics::{ErrorDynamics, error_dynamics};
 use crate::adaptive::parameters::{Monomial, Split, monomial_expr, split_monomials};
+use crate::analysis::Analysis;
 use crate::design::{PseudoInverse, SYMBOLIC_INVERSE_LIMIT};
 use crate::error::NlError;
 use crate::geometry::lie_derivatives;
@@ -74,7 +75,8 @@ pub enum ReturnObject {
     /// The results only.
     #[default]
     Results,
-    /// The system together with the results.
+    /// The system together with the results, which are also stored on it under
+    /// [`STORED_AS`].
     System,
 }
 
@@ -90,10 +92,15 @@ pub struct TrackingOptions {
     pub zero_test: Option<Box<dyn ZeroTest>>,
 }
 
+/// The name under which [`ReturnObject::System`] and the `adaptive_tracking` design plugin store
+/// the results on the system ([`System::get_results`]).
+pub const STORED_AS: &str = "adaptive_tracking";
+
 /// A system with the adaptive design attached.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AdaptiveSystem {
-    /// The plant.
+    /// The plant, with the results stored under [`STORED_AS`] (the seed's system with the
+    /// results appended).
     pub system: System,
     /// The design.
     pub results: AdaptiveTracking,
@@ -178,7 +185,8 @@ pub struct AdaptiveTracking {
 
 /// The adaptive tracking design (the seed's `AdaptiveTracking[sys, poles, adgain, opts]`).
 ///
-/// `poles[i]` holds the `r_i` poles of output `i`'s error dynamics; `gain` is `Γ`.
+/// `poles[i]` holds the `r_i` poles of output `i`'s error dynamics (or `poles` is a single list
+/// of all `Σ r_i` poles, split over the outputs in order); `gain` is `Γ`.
 ///
 /// # Errors
 /// [`NlError::NoRelativeDegree`], [`NlError::SingularDecoupling`], [`NlError::Dimension`]
@@ -215,7 +223,9 @@ pub fn adaptive_tracking(
     Ok(match opts.return_object {
         ReturnObject::Results => TrackingOutput::Results(Box::new(results)),
         ReturnObject::System => {
-            TrackingOutput::System(Box::new(AdaptiveSystem { system: sys.clone(), results }))
+            let mut system = sys.clone();
+            system.store(STORED_AS, Analysis::AdaptiveTracking(Box::new(results.clone())));
+            TrackingOutput::System(Box::new(AdaptiveSystem { system, results }))
         }
     })
 }
@@ -265,13 +275,23 @@ pub(crate) fn chain(sys: &System, zt: &dyn ZeroTest, method: &str) -> Result<Cha
     Ok(Chain { r, derivs, d_rows })
 }
 
-/// Checks `poles` against the relative degrees and builds each output's error dynamics.
+/// Checks `poles` against the relative degrees and builds each output's error dynamics; a
+/// single list of `Σ r_i` poles for several outputs is split over them in order.
 pub(crate) fn output_dynamics(
     sys: &System,
     r: &[usize],
     poles: &[Vec<Complex<f64>>],
     what: &str,
 ) -> Result<Vec<ErrorDynamics>, NlError> {
+    let total: usize = r.iter().sum();
+    let split: Vec<Vec<Complex<f64>>>;
+    let poles = if poles.len() == 1 && r.len() > 1 && poles[0].len() == total {
+        let mut it = poles[0].iter().copied();
+        split = r.iter().map(|&ri| it.by_ref().take(ri).collect()).collect();
+        &split[..]
+    } else {
+        poles
+    };
     if poles.len() != r.len() {
         return Err(NlError::Dimension {
             what: format!("{what} lists (one per output)"),
@@ -348,7 +368,8 @@ pub(crate) fn desired_symbols(sys: &System, r: &[usize]) -> Vec<Vec<Expr>> {
     r.iter().map(|&ri| it.by_ref().take(ri + 1).collect()).collect()
 }
 
-fn design(
+/// The design with a borrowed zero test (what the plugin and [`adaptive_tracking`] run).
+pub(crate) fn design(
     sys: &System,
     poles: &[Vec<Complex<f64>>],
     gain: &Gain,

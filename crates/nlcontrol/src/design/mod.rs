@@ -18,6 +18,7 @@ use std::sync::LazyLock;
 use poincare_cas::Expr;
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::AdaptiveOptions;
 use crate::analysis::Analysis;
 use crate::error::NlError;
 use crate::system::System;
@@ -53,6 +54,22 @@ pub trait Design: Send + Sync {
     /// # Errors
     /// When the design does not apply to the system.
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError>;
+    /// Runs the design with the parameters of the adaptive designs as well (poles, gains); a
+    /// design that takes none ignores them, which is what the default does.
+    ///
+    /// # Errors
+    /// As [`Design::run`]; the adaptive designs report a missing parameter as
+    /// [`NlError::MissingOption`].
+    fn run_with(
+        &self,
+        sys: &System,
+        opts: &DesignOptions,
+        adaptive: &AdaptiveOptions,
+        zt: &dyn ZeroTest,
+    ) -> Result<Analysis, NlError> {
+        let _ = adaptive;
+        self.run(sys, opts, zt)
+    }
 }
 
 /// The registration of a design plugin.
@@ -116,6 +133,39 @@ pub fn design_by_name(name: &str) -> Result<Box<dyn Design>, NlError> {
 pub fn apply_design(sys: &mut System, name: &str, opts: &DesignOptions) -> Result<Analysis, NlError> {
     let d = design_by_name(name)?;
     let result = d.run(sys, opts, &Generic::default())?;
+    sys.store(name, result.clone());
+    Ok(result)
+}
+
+/// As [`apply_design`], with the parameters of the adaptive designs (the seed's adaptive
+/// functions return the system with the results appended; here they are stored on `sys` under
+/// `name`, see [`System::get_results`]).
+///
+/// # Errors
+/// As [`design_by_name`] and the design itself ([`NlError::MissingOption`] for a parameter the
+/// design needs and that is not given).
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// use poincare_nlcontrol::adaptive::AdaptiveOptions;
+/// use poincare_nlcontrol::{Analysis, DesignOptions, apply_design_with, make_system};
+/// let [x1, x2, u, th] = ["x1", "x2", "u", "th"].map(Expr::symbol);
+/// let mut sys = make_system().states(&[x1, x2]).inputs(&[u]).parameters(&[th])
+///     .full_f(&[x2, th * x1.powi(2) + u]).h(&[x1]).build().unwrap();
+/// let adaptive = AdaptiveOptions { poles: vec![vec![(-1.0).into(), (-2.0).into()]], gain: vec![5.0], ..Default::default() };
+/// apply_design_with(&mut sys, "adaptive_tracking", &DesignOptions::default(), &adaptive).unwrap();
+/// let Analysis::AdaptiveTracking(at) = sys.get_results("adaptive_tracking").unwrap() else { panic!() };
+/// assert_eq!(at.theta, vec![th]);
+/// ```
+pub fn apply_design_with(
+    sys: &mut System,
+    name: &str,
+    opts: &DesignOptions,
+    adaptive: &AdaptiveOptions,
+) -> Result<Analysis, NlError> {
+    let d = design_by_name(name)?;
+    let result = d.run_with(sys, opts, adaptive, &Generic::default())?;
     sys.store(name, result.clone());
     Ok(result)
 }

@@ -1,6 +1,8 @@
 //! Normal coordinates (the seed's `NormalCoordinates`): the output derivatives
 //! `ξ = (h_i, L_f h_i, …, L_f^{r_i−1} h_i)` completed by coordinates `η` so that `x ↦ (ξ, η)`
-//! is a local diffeomorphism, checked by the rank of its Jacobian at the operating point.
+//! is a local diffeomorphism, checked by the rank of its Jacobian at the operating point. `η`
+//! is given (state symbols or any expressions of the states, parameters and constants) or
+//! chosen among the state coordinates.
 
 use poincare_cas::Expr;
 use serde::{Deserialize, Serialize};
@@ -45,12 +47,25 @@ fn rank_at(map: &[Expr], sys: &System, at: &[(Expr, Expr)]) -> usize {
     Generic::default().rank(&j)
 }
 
+/// Every symbol of the given `η` must be a state, a parameter or a constant.
+fn check_eta(sys: &System, eta: &[Expr]) -> Result<(), NlError> {
+    let known: Vec<Expr> = sys.x().iter().chain(sys.theta()).chain(sys.constants()).copied().collect();
+    for (i, e) in eta.iter().enumerate() {
+        if let Some(s) = e.free_symbols().into_iter().find(|s| !known.contains(s)) {
+            return Err(NlError::UnknownSymbol { symbol: s.to_string(), location: format!("eta[{i}]") });
+        }
+    }
+    Ok(())
+}
+
 /// Normal coordinates with `η` from `opts.eta` or, when empty, the first state coordinates
 /// (in order) that keep the Jacobian at the operating point of full rank.
 ///
 /// # Errors
-/// [`NlError::NoRelativeDegree`]; [`NlError::NotApplicable`] when `Σ r_i > n`, when the given
-/// `η` has the wrong size, or when no completion of full rank exists.
+/// [`NlError::NoRelativeDegree`]; [`NlError::UnknownSymbol`] when a given `η_i` contains a
+/// symbol that is not a state, parameter or constant (an input, say); [`NlError::NotApplicable`]
+/// when `Σ r_i > n`, when the given `η` has the wrong size, or when no completion of full rank
+/// exists.
 pub fn normal_coordinates(
     sys: &System,
     opts: &DesignOptions,
@@ -86,6 +101,7 @@ pub fn normal_coordinates(
         }
         chosen
     } else {
+        check_eta(sys, &opts.eta)?;
         opts.eta.clone()
     };
     if eta.len() != n - xi.len() {
@@ -103,7 +119,7 @@ impl Design for Normal {
         "normal_coordinates"
     }
     fn description(&self) -> &'static str {
-        "normal coordinates: output derivatives plus complementary state coordinates (local diffeomorphism checked)"
+        "normal coordinates: output derivatives plus complementary coordinates eta(x) (local diffeomorphism checked)"
     }
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
         normal_coordinates(sys, opts, zt).map(Analysis::NormalCoordinates)

@@ -1,10 +1,19 @@
 //! Exact state linearization of a single-input system (Isidori §4.2): an output `λ(x)` of
 //! relative degree `n` exists iff `{g, ad_f g, …, ad_f^{n−1} g}` has rank `n` and
-//! `Δ = span{g, …, ad_f^{n−2} g}` is involutive; `dλ` then annihilates `Δ`. The candidates
-//! tried for `λ` are the system's outputs and the state coordinates; `dλ·Δ ≡ 0` and
-//! `dλ·ad_f^{n−1} g ≢ 0` are checked for each, so a returned `λ` is always correct. When
-//! the conditions hold but `λ` is none of the candidates (it then solves a PDE the candidates
-//! do not cover), the error says so.
+//! `Δ = span{g, …, ad_f^{n−2} g}` is involutive; `dλ` then annihilates `Δ`, and
+//! `u = (v − L_f^n λ)/(L_g L_f^{n−1} λ)` turns `z = (λ, L_f λ, …, L_f^{n−1} λ)` into a chain
+//! of integrators.
+//!
+//! Those conditions decide existence first. `λ` is then searched for: the system's outputs and
+//! the state coordinates are tried, then a polynomial ansatz `λ = Σ c_α x^α` of total degree
+//! `1, 2, …, d` in the states (`d` from [`DesignOptions::order`], default
+//! [`DEFAULT_ANSATZ_DEGREE`]), whose conditions `L_{ad_f^k g} λ ≡ 0` (`k ≤ n − 2`) are linear
+//! equations in the `c_α` solved exactly (see the `ansatz` module for terms that are not
+//! polynomial in the states). Every candidate is checked with the zero test,
+//! `dλ·Δ ≡ 0` and `dλ·ad_f^{n−1} g ≢ 0`, so a returned `λ` is always correct; when none is
+//! found the error says which search was done.
+
+mod ansatz;
 
 use poincare_cas::Expr;
 use serde::{Deserialize, Serialize};
@@ -16,6 +25,12 @@ use crate::geometry::{controllability_distribution, feedback_linearizable, gradi
 use crate::symbolic::dot;
 use crate::system::System;
 use crate::zero_test::ZeroTest;
+
+/// Highest total degree of the polynomial ansatz when [`DesignOptions::order`] is not set.
+pub const DEFAULT_ANSATZ_DEGREE: usize = 4;
+
+/// Largest number of unknown coefficients the ansatz is allowed; higher degrees are skipped.
+pub const MAX_ANSATZ_TERMS: usize = 400;
 
 /// The linearizing output, coordinates and law: with `z = T(x)`, `u = (v − a)/b` gives the
 /// chain of integrators `z_1' = z_2, …, z_n' = v`.
@@ -33,40 +48,101 @@ pub struct StateLinearization {
     pub v: Expr,
     /// `u = (v − a)/b`.
     pub law: Expr,
+    /// How `λ` was found: `"output y1"`, `"state x2"` or `"polynomial ansatz of degree 2 (9
+    /// terms)"`.
+    #[serde(default)]
+    pub found_by: String,
 }
 
-/// Finds a linearizing output and the linearizing law.
+/// Finds a linearizing output and the linearizing law, the polynomial ansatz going up to
+/// [`DEFAULT_ANSATZ_DEGREE`].
+///
+/// # Errors
+/// As [`state_linearize_with_degree`].
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// use poincare_nlcontrol::{Generic, make_system, state_linearize};
+/// // z = (x1 + x2², x2) turns this system into z1' = z2, z2' = u.
+/// let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
+/// let sys = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2 - 2 * x2 * u, u]).build().unwrap();
+/// let sl = state_linearize(&sys, &Generic::default()).unwrap();
+/// assert_eq!(sl.output, x1 + x2.powi(2));
+/// ```
+pub fn state_linearize(sys: &System, zt: &dyn ZeroTest) -> Result<StateLinearization, NlError> {
+    state_linearize_with_degree(sys, DEFAULT_ANSATZ_DEGREE, zt)
+}
+
+/// Finds a linearizing output and the linearizing law; the polynomial ansatz goes up to total
+/// degree `max_degree` in the states (at most [`MAX_ANSATZ_TERMS`] coefficients).
 ///
 /// # Errors
 /// [`NlError::NotApplicable`] for several inputs, when the Hunt–Su–Meyer conditions fail, or
-/// when no candidate output works.
-pub fn state_linearize(sys: &System, zt: &dyn ZeroTest) -> Result<StateLinearization, NlError> {
-    let na =
-        |reason: &str| NlError::NotApplicable { method: "state_linearize".into(), reason: reason.into() };
+/// when neither an output, a state nor a polynomial of degree `≤ max_degree` works (the reason
+/// names the search done); [`NlError::Cas`] when `b` is zero in the canonical form.
+pub fn state_linearize_with_degree(
+    sys: &System,
+    max_degree: usize,
+    zt: &dyn ZeroTest,
+) -> Result<StateLinearization, NlError> {
+    let na = |reason: String| NlError::NotApplicable { method: "state_linearize".into(), reason };
     if sys.m() != 1 {
-        return Err(na("exact state linearization is implemented for single-input systems"));
+        return Err(na("exact state linearization is implemented for single-input systems".into()));
     }
     let (f, x, g) = (sys.f(), sys.x(), sys.g_columns());
     if !feedback_linearizable(f, &g, x, zt) {
-        return Err(na("the controllability distribution is not of rank n with an involutive (n-1)-part"));
+        return Err(na(
+            "the controllability distribution is not of rank n with an involutive (n-1)-part".into()
+        ));
     }
     let n = sys.n();
     let dist = controllability_distribution(f, &g, x);
-    let candidates = sys.h().iter().chain(x.iter()).copied();
-    for lambda in candidates {
+    let works = |lambda: Expr| {
         let d = gradient(lambda, x);
-        let annihilates = dist[..n - 1].iter().all(|v| zt.is_zero(dot(&d, v)));
-        if !annihilates || zt.is_zero(dot(&d, &dist[n - 1])) {
-            continue;
-        }
-        let transform = lie_derivatives(f, lambda, x, n);
-        let a = transform[n];
-        let b = dot(&gradient(transform[n - 1], x), &g[0]);
-        let v = fresh_symbols(sys, "v", 1)[0];
-        let law = (v - a).try_div(b)?;
-        return Ok(StateLinearization { output: lambda, transform: transform[..n].to_vec(), a, b, v, law });
+        dist[..n - 1].iter().all(|v| zt.is_zero(dot(&d, v))) && !zt.is_zero(dot(&d, &dist[n - 1]))
+    };
+    let named = sys.y().iter().map(|y| format!("output {y}")).zip(sys.h().iter().copied());
+    let states = x.iter().map(|s| (format!("state {s}"), *s));
+    if let Some((how, lambda)) = named.chain(states).find(|&(_, l)| works(l)) {
+        return law(sys, lambda, how);
     }
-    Err(na("the system is feedback linearizable but no output or state coordinate is a linearizing output"))
+    let mut tried = 0;
+    for degree in 1..=max_degree {
+        let terms = ansatz::monomial_count(n, degree);
+        if terms > MAX_ANSATZ_TERMS {
+            break;
+        }
+        tried = degree;
+        let basis = ansatz::monomials(x, degree);
+        for lambda in ansatz::annihilating_combinations(&basis, &dist[..n - 1], x, zt) {
+            if works(lambda) {
+                return law(sys, lambda, format!("polynomial ansatz of degree {degree} ({terms} terms)"));
+            }
+        }
+    }
+    let skipped = if tried < max_degree {
+        format!(" (degree {} and above skipped: more than {MAX_ANSATZ_TERMS} coefficients)", tried + 1)
+    } else {
+        String::new()
+    };
+    Err(na(format!(
+        "the system is feedback linearizable, but neither an output, a state coordinate nor a polynomial \
+         in the states of total degree <= {tried}{skipped} satisfies L_(ad_f^k g) lambda = 0 for k <= n-2 \
+         with L_(ad_f^(n-1) g) lambda != 0 (terms not polynomial in the states were treated as \
+         independent monomials); a larger degree bound (DesignOptions::order) may find one"
+    )))
+}
+
+/// The coordinates and the law for a linearizing output `λ`.
+fn law(sys: &System, lambda: Expr, found_by: String) -> Result<StateLinearization, NlError> {
+    let (n, x, f) = (sys.n(), sys.x(), sys.f());
+    let transform = lie_derivatives(f, lambda, x, n);
+    let a = transform[n];
+    let b = dot(&gradient(transform[n - 1], x), &sys.g_columns()[0]);
+    let v = fresh_symbols(sys, "v", 1)[0];
+    let law = (v - a).try_div(b)?;
+    Ok(StateLinearization { output: lambda, transform: transform[..n].to_vec(), a, b, v, law, found_by })
 }
 
 struct StateLin;
@@ -78,8 +154,9 @@ impl Design for StateLin {
     fn description(&self) -> &'static str {
         "exact state linearization of a single-input system via the controllability distribution"
     }
-    fn run(&self, sys: &System, _: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
-        state_linearize(sys, zt).map(Analysis::StateLinearization)
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        state_linearize_with_degree(sys, opts.order.unwrap_or(DEFAULT_ANSATZ_DEGREE), zt)
+            .map(Analysis::StateLinearization)
     }
 }
 

@@ -1,10 +1,15 @@
 //! Zero dynamics: the motion of the complementary coordinates `η` when the outputs are held at
 //! zero by `u* = −D⁻¹ c` (least-norm `u*` for a wide `D`); and the local zero dynamics (the
-//! seed's `LocalZeroDynamics`) as a Taylor series in shifted coordinates `w = η − η(x0)` around
-//! an operating point on the zero-output manifold, the other states solved from `ξ(x) = 0` by a
-//! series Newton iteration.
+//! seed's `LocalZeroDynamics`) as a Taylor series in shifted coordinates `w = η(x) − η(x0)`
+//! around an operating point `x0` on the zero-output manifold.
+//!
+//! `η` may be any functions of the state for which `x ↦ (ξ(x), η(x))` is a local
+//! diffeomorphism at `x0` (checked by the rank of its Jacobian there). The state on the
+//! manifold is `x(w) = x0 + δ(w)`, the solution of `ξ(x) = 0`, `η(x) = η(x0) + w`, computed
+//! as a series by a chord Newton iteration with the Jacobian frozen at `x0`: each step gains
+//! one order in `w`, so `order` steps give `x(w)` through total degree `order`.
 
-use poincare_cas::{Expr, Matrix};
+use poincare_cas::{CasError, Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
@@ -13,8 +18,7 @@ use crate::design::{
     Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates,
 };
 use crate::error::NlError;
-use crate::series::taylor;
-use crate::symbolic::{dot, inverse, jacobian, mat_vec, matrix_of};
+use crate::symbolic::{dot, jacobian, mat_vec, matrix_of, rows_of};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -36,10 +40,13 @@ pub struct ZeroDynamics {
 pub struct LocalZeroDynamics {
     /// Series order (total degree in `w`).
     pub order: usize,
-    /// The zero-dynamics coordinates `w = η − η(x0)`.
+    /// The zero-dynamics coordinates `w = η(x) − η(x0)`.
     pub w: Vec<Expr>,
-    /// Which state each `w_i` shifts.
+    /// The complementary coordinates `η(x)` (state symbols or expressions of the states).
     pub eta: Vec<Expr>,
+    /// `η(x0)`, the value of `η` at the operating point.
+    #[serde(default)]
+    pub eta_at_point: Vec<Expr>,
     /// The state on the manifold as a series in `w`.
     pub x_of_w: Vec<Expr>,
     /// `w'` through degree `order`.
@@ -72,12 +79,14 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
     Ok(ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot })
 }
 
-/// The local zero dynamics through total degree `order` around `opts.point` (which must lie
-/// on the zero-output manifold); `η` must consist of state coordinates.
+/// The local zero dynamics through total degree `order` (default 3) around `opts.point`,
+/// which must lie on the zero-output manifold; `η` from `opts.eta` (any expressions of the
+/// states making `(ξ, η)` a local diffeomorphism at the point) or chosen among the states.
 ///
 /// # Errors
-/// As [`zero_dynamics`]; [`NlError::NotApplicable`] when the point is off the manifold, `η`
-/// is not made of states, or `∂ξ/∂x_rest` is singular at the point.
+/// As [`zero_dynamics`]; [`NlError::NotApplicable`] when the point is off the manifold or
+/// `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when `n` exceeds the size of
+/// the CAS's symbolic inverse.
 pub fn local_zero_dynamics(
     sys: &System,
     opts: &DesignOptions,
@@ -94,42 +103,45 @@ pub fn local_zero_dynamics(
             )));
         }
     }
-    let eta_idx: Vec<usize> = zd
-        .eta
-        .iter()
-        .map(|e| sys.x().iter().position(|s| s == e))
-        .collect::<Option<Vec<_>>>()
-        .ok_or_else(|| na("the complementary coordinates must be state coordinates".into()))?;
-    let rest: Vec<usize> = (0..sys.n()).filter(|i| !eta_idx.contains(i)).collect();
-    let w = fresh_symbols(sys, "w", eta_idx.len());
-    let x_rest: Vec<Expr> = rest.iter().map(|&i| sys.x()[i]).collect();
-    let jac = jacobian(&zd.constraints, &x_rest);
-    let jac0: Vec<Vec<Expr>> = jac.iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
-    let jinv =
-        inverse(&jac0, zt).map_err(|_| na("d(xi)/d(x_rest) is singular at the operating point".into()))?;
-    // x(w): η-states shifted by w, the rest x0 + δ(w) with δ refined by Newton steps, each step
-    // gaining one order.
-    let mut delta = vec![Expr::zero(); rest.len()];
-    let state_of = |delta: &[Expr]| -> Vec<(Expr, Expr)> {
-        let mut s: Vec<(Expr, Expr)> = at.clone();
-        for (k, &i) in eta_idx.iter().enumerate() {
-            s[i].1 = at[i].1 + w[k];
+    let n = sys.n();
+    let eta0: Vec<Expr> = zd.eta.iter().map(|e| e.subs(&at).expand()).collect();
+    let w = fresh_symbols(sys, "w", zd.eta.len());
+    // F(x; w) = (ξ(x), η(x) − η(x0) − w) = 0 defines x(w); its Jacobian in x at x0 is that
+    // of the normal coordinates.
+    let map: Vec<Expr> = zd.constraints.iter().chain(&zd.eta).copied().collect();
+    let jac0: Vec<Vec<Expr>> =
+        jacobian(&map, sys.x()).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
+    let jinv = match matrix_of(&jac0, n).inverse() {
+        Ok(m) => rows_of(&m),
+        Err(CasError::TooLarge { detail, .. }) => return Err(na(detail)),
+        Err(_) => {
+            return Err(na(format!(
+                "(xi, eta) is not a local diffeomorphism at the operating point: its Jacobian has rank \
+                 {} < n = {n}",
+                zt.rank(&jac0)
+            )));
         }
-        for (k, &i) in rest.iter().enumerate() {
-            s[i].1 = at[i].1 + delta[k];
-        }
-        s
     };
+    let origin = vec![Expr::zero(); w.len()];
+    let series = |e: Expr| e.series(&w, &origin, order);
+    let state_of = |delta: &[Expr]| -> Vec<(Expr, Expr)> {
+        at.iter().zip(delta).map(|(&(s, v), &d)| (s, v + d)).collect()
+    };
+    let mut delta = vec![Expr::zero(); n];
     for _ in 0..order {
         let s = state_of(&delta);
-        let resid: Vec<Expr> = zd.constraints.iter().map(|c| c.subs(&s)).collect();
+        let resid: Vec<Expr> = zd
+            .constraints
+            .iter()
+            .map(|c| c.subs(&s))
+            .chain(zd.eta.iter().zip(&eta0).zip(&w).map(|((e, &e0), &wi)| e.subs(&s) - e0 - wi))
+            .collect();
         let step = mat_vec(&jinv, &resid);
-        delta = delta.iter().zip(step).map(|(&d, st)| taylor(d - st, &w, order)).collect::<Result<_, _>>()?;
+        delta = delta.iter().zip(step).map(|(&d, st)| series(d - st)).collect::<Result<_, _>>()?;
     }
     let s = state_of(&delta);
     let x_of_w: Vec<Expr> = s.iter().map(|(_, v)| *v).collect();
-    let w_dot: Vec<Expr> =
-        zd.eta_dot.iter().map(|e| taylor(e.subs(&s), &w, order)).collect::<Result<_, _>>()?;
+    let w_dot: Vec<Expr> = zd.eta_dot.iter().map(|e| series(e.subs(&s))).collect::<Result<_, _>>()?;
     let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
     let lin: Vec<Vec<Expr>> =
         jacobian(&w_dot, &w).iter().map(|r| r.iter().map(|e| e.subs(&zero).expand()).collect()).collect();
@@ -137,6 +149,7 @@ pub fn local_zero_dynamics(
         order,
         w: w.clone(),
         eta: zd.eta,
+        eta_at_point: eta0,
         x_of_w,
         w_dot,
         linear: matrix_of(&lin, w.len()),

@@ -1,0 +1,247 @@
+//! Running a prepared simulation: solver options from the command line and the file, the
+//! integration with an optional progress bar, recorded outputs and inputs as extra columns,
+//! and the trajectory written, plotted or printed.
+
+use poincare_cas::Expr;
+use poincare_jit::{
+    ClosedLoop, JitError, JitEvaluator, JitFunction, Method, OdeSystem, OutputTimes, SolverOptions,
+    Trajectory, simulate,
+};
+
+use super::settings::{MethodArg, SimulateEntry, bad};
+use crate::error::CliError;
+use crate::simulate_cmd::SimulateArgs;
+
+/// A system ready to integrate, with its initial state and settings.
+pub(crate) struct Plan {
+    /// The model's name, for the summary.
+    pub name: String,
+    /// The compiled system.
+    pub system: Box<dyn OdeSystem>,
+    /// The method it was compiled for.
+    pub method: Method,
+    /// The initial state.
+    pub x0: Vec<f64>,
+    /// The file's solver settings (the command line overrides them).
+    pub settings: SimulateEntry,
+    /// Quantities recorded next to the states (outputs, inputs).
+    pub columns: Option<Columns>,
+}
+
+/// The integration method chosen on the command line or in the file (default DOPRI5).
+pub(crate) fn method(args: &SimulateArgs, settings: &SimulateEntry) -> Method {
+    match args.method.or(settings.method).unwrap_or(MethodArg::Dopri5) {
+        MethodArg::Dopri5 => Method::Dopri5,
+        MethodArg::Rosenbrock => Method::Rosenbrock23,
+    }
+}
+
+/// Functions of `(t, x)` recorded as extra trajectory columns: expressions compiled over
+/// `[t, x..., parameters...]`, then the inputs a closed loop computes.
+pub(crate) struct Columns {
+    names: Vec<String>,
+    exprs: JitEvaluator,
+    n_exprs: usize,
+    args: Vec<f64>,
+    n_x: usize,
+    law: Option<ClosedLoop>,
+}
+
+impl Columns {
+    /// Columns `names` (expressions first, then one per input of `law`).
+    ///
+    /// # Errors
+    /// Compilation errors, or a symbol outside `[t, states, parameters]`.
+    pub fn new(
+        names: Vec<String>,
+        exprs: &[Expr],
+        time: Expr,
+        states: &[Expr],
+        params: &[(Expr, f64)],
+        law: Option<ClosedLoop>,
+    ) -> Result<Columns, JitError> {
+        let mut layout = vec![time];
+        layout.extend_from_slice(states);
+        layout.extend(params.iter().map(|p| p.0));
+        let f = JitFunction::from_exprs(exprs, &layout)?;
+        let mut args = vec![0.0; 1 + states.len()];
+        args.extend(params.iter().map(|p| p.1));
+        Ok(Columns { names, exprs: JitEvaluator::new(f), n_exprs: exprs.len(), args, n_x: states.len(), law })
+    }
+
+    fn eval(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), JitError> {
+        self.args[0] = t;
+        self.args[1..1 + self.n_x].copy_from_slice(&x[..self.n_x]);
+        let (e, u) = out.split_at_mut(self.n_exprs);
+        self.exprs.eval(&self.args, e)?;
+        if let Some(law) = &mut self.law {
+            law.control(t, x, u)?;
+        }
+        Ok(())
+    }
+
+    /// The trajectory with the columns appended.
+    fn extend(&mut self, tr: &Trajectory) -> Result<Trajectory, JitError> {
+        let mut names = tr.names().to_vec();
+        names.extend(self.names.iter().cloned());
+        let mut out = Trajectory::new(names);
+        let n = tr.names().len();
+        let mut row = vec![0.0; n + self.names.len()];
+        for k in 0..tr.len() {
+            let x = tr.state(k).unwrap_or(&[]);
+            row[..n].copy_from_slice(x);
+            self.eval(tr.times()[k], x, &mut row[n..])?;
+            out.push(tr.times()[k], &row);
+        }
+        out.stats = tr.stats.clone();
+        Ok(out)
+    }
+}
+
+/// Names that a column may not take twice: `label`, or `label_out` when a state or an
+/// earlier column has the name already.
+pub(crate) fn unique_name(label: &str, taken: &[String]) -> String {
+    let mut name = label.to_string();
+    while taken.contains(&name) {
+        name.push_str("_out");
+    }
+    name
+}
+
+fn write_outputs(
+    tr: &Trajectory,
+    args: &SimulateArgs,
+    plot_vars: &[String],
+) -> Result<Vec<String>, CliError> {
+    let mut notes = Vec::new();
+    if let Some(out) = &args.out {
+        tr.write(out)
+            .map_err(|e| CliError::Io { path: out.display().to_string(), message: e.to_string() })?;
+        notes.push(format!("wrote {}", out.display()));
+    }
+    if let Some(plot) = &args.plot {
+        let vars: Vec<&str> = plot_vars.iter().map(String::as_str).collect();
+        tr.plot(&vars, plot, (1000, 600))
+            .map_err(|e| CliError::Io { path: plot.display().to_string(), message: e.to_string() })?;
+        notes.push(format!("wrote {}", plot.display()));
+    }
+    Ok(notes)
+}
+
+/// Integrates the plan: the CSV trajectory when `--out` is not given, else a summary.
+///
+/// # Errors
+/// [`CliError::BadArgument`] for options that do not fit (no end time, unknown plot
+/// variables), [`CliError::Simulation`] for a run that stops early (after writing the partial
+/// trajectory), [`CliError::Io`] for files that cannot be written.
+pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result<String, CliError> {
+    let settings = &plan.settings;
+    let t0 = args.t0.or(settings.t0).unwrap_or(0.0);
+    let tf = args.tf.or(settings.tf).ok_or_else(|| bad("--tf", "no end time (give --tf or simulate.tf)"))?;
+    let mut opts = SolverOptions::default();
+    opts.rtol = args.rtol.or(settings.rtol).unwrap_or(opts.rtol);
+    opts.atol = args.atol.or(settings.atol).unwrap_or(opts.atol);
+    if let Some(n) = args.points.or(settings.points) {
+        opts.output = OutputTimes::linspace(t0, tf, n);
+    }
+    let state_names = plan.system.state_names();
+    let mut names = state_names.clone();
+    if let Some(c) = &plan.columns {
+        names.extend(c.names.iter().cloned());
+    }
+    let plot_vars: Vec<String> = if !args.vars.is_empty() {
+        args.vars.clone()
+    } else if let Some(v) = &settings.plot {
+        v.clone()
+    } else {
+        names.clone()
+    };
+    if let Some(v) = plot_vars.iter().find(|v| !names.contains(v)) {
+        return Err(bad(
+            format!("--vars {v}"),
+            format!("not a recorded variable (known: {})", names.join(", ")),
+        ));
+    }
+
+    let bar = args.progress.then(|| {
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} ({elapsed})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let mut report = |t: f64| {
+        if let Some(b) = &bar {
+            b.set_position(((t - t0) / (tf - t0) * 1000.0) as u64);
+            b.set_message(format!("{t:.4}"));
+        }
+    };
+    let result = simulate(plan.system.as_mut(), plan.method, t0, &plan.x0, tf, &opts, Some(&mut report));
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(tr) => {
+            let tr = match &mut plan.columns {
+                Some(c) => c.extend(&tr).map_err(CliError::jit(file))?,
+                None => tr,
+            };
+            let notes = write_outputs(&tr, args, &plot_vars)?;
+            if args.out.is_none() {
+                return Ok(tr.to_csv().trim_end().to_string());
+            }
+            Ok(summary(&plan.name, &tr, plan.method, &notes))
+        }
+        Err(source) => {
+            let partial = match &source {
+                JitError::NonFinite { partial, .. }
+                | JitError::BlowUp { partial, .. }
+                | JitError::StepSizeTooSmall { partial, .. }
+                | JitError::TooManySteps { partial, .. }
+                | JitError::RhsFailed { partial, .. } => Some(partial.as_ref()),
+                _ => None,
+            };
+            let mut written = String::new();
+            if let Some(p) = partial.filter(|p| !p.is_empty()) {
+                // The columns may fail where the run failed; the states are written then.
+                let extended = plan.columns.as_mut().and_then(|c| c.extend(p).ok());
+                let p = extended.as_ref().unwrap_or(p);
+                let vars: Vec<String> = plot_vars.iter().filter(|v| p.names().contains(v)).cloned().collect();
+                for n in write_outputs(p, args, &vars)? {
+                    written.push_str(&format!("; partial trajectory: {n}"));
+                }
+            }
+            let at = match &source {
+                JitError::RhsFailed { state, .. } => {
+                    let values: Vec<String> =
+                        state_names.iter().zip(state).map(|(n, v)| format!("{n} = {v:e}")).collect();
+                    format!(" (state there: {})", values.join(", "))
+                }
+                _ => String::new(),
+            };
+            Err(CliError::Simulation { file: file.to_string(), source: Box::new(source), at, written })
+        }
+    }
+}
+
+fn summary(name: &str, tr: &Trajectory, method: Method, notes: &[String]) -> String {
+    let s = &tr.stats;
+    let mut out = format!(
+        "{name}: {method:?} to t = {}, {} steps ({} rejected), {} rhs evaluations, {} points",
+        tr.last().map(|l| l.0).unwrap_or(f64::NAN),
+        s.steps,
+        s.rejected,
+        s.rhs_evals,
+        tr.len()
+    );
+    if let Some((_, x)) = tr.last() {
+        let finals: Vec<String> = tr.names().iter().zip(x).map(|(n, v)| format!("{n} = {v:.10e}")).collect();
+        out.push_str(&format!("\nfinal: {}", finals.join(", ")));
+    }
+    for n in notes {
+        out.push('\n');
+        out.push_str(n);
+    }
+    out
+}

@@ -1,0 +1,188 @@
+//! The `[simulate]` tables of the three file kinds, and values and expressions given by name
+//! on the command line (`--set`, `--input`, `--reference`).
+
+use poincare_cas::{Expr, parse};
+use serde::Deserialize;
+
+use crate::error::CliError;
+
+/// Integration methods on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodArg {
+    /// Dormand–Prince 5(4) (non-stiff; like ode45).
+    Dopri5,
+    /// Rosenbrock 2(3) (stiff; like ode23s).
+    Rosenbrock,
+}
+
+/// Solver settings of a `[simulate]` table (the ODE file's whole table).
+#[derive(Deserialize, Default, Clone)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SimulateEntry {
+    pub(crate) t0: Option<f64>,
+    pub(crate) tf: Option<f64>,
+    pub(crate) rtol: Option<f64>,
+    pub(crate) atol: Option<f64>,
+    pub(crate) method: Option<MethodArg>,
+    pub(crate) points: Option<usize>,
+    pub(crate) plot: Option<Vec<String>>,
+}
+
+/// The `[simulate]` table of a dynamics model file or a control-system file: the solver
+/// settings, plus values and expressions by name.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ModelSimulate {
+    t0: Option<f64>,
+    tf: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: Option<MethodArg>,
+    points: Option<usize>,
+    plot: Option<Vec<String>>,
+    /// A control law (`io_linearize`) for control-system files.
+    pub(crate) law: Option<String>,
+    /// Closed-loop poles.
+    #[serde(default)]
+    pub(crate) poles: Vec<f64>,
+    /// Initial states by name (numbers or constant expressions).
+    #[serde(default)]
+    pub(crate) initial: toml::Table,
+    /// Parameter (and constant) values by name.
+    #[serde(default)]
+    pub(crate) parameters: toml::Table,
+    /// Inputs by name: expressions of the time, the states and the parameters.
+    #[serde(default)]
+    pub(crate) inputs: toml::Table,
+    /// Output references by output label: expressions of the time.
+    #[serde(default)]
+    pub(crate) reference: toml::Table,
+}
+
+impl ModelSimulate {
+    /// Reads the `simulate` entry of a parsed file (absent: all defaults).
+    pub(crate) fn from_table(file: &str, top: &toml::Table) -> Result<ModelSimulate, CliError> {
+        match top.get("simulate") {
+            None => Ok(ModelSimulate::default()),
+            Some(v) => v.clone().try_into().map_err(|e: toml::de::Error| {
+                bad(format!("{file} [simulate]"), e.message().trim().replace('\n', " "))
+            }),
+        }
+    }
+
+    /// The solver settings.
+    pub(crate) fn solver(&self) -> SimulateEntry {
+        SimulateEntry {
+            t0: self.t0,
+            tf: self.tf,
+            rtol: self.rtol,
+            atol: self.atol,
+            method: self.method,
+            points: self.points,
+            plot: self.plot.clone(),
+        }
+    }
+
+    /// The entries of one of the value tables (`initial`, `parameters`) as `(name, value)`.
+    pub(crate) fn table_values(
+        table: &toml::Table,
+        file: &str,
+        section: &str,
+    ) -> Result<Vec<(String, f64)>, CliError> {
+        table
+            .iter()
+            .map(|(name, v)| {
+                Ok((name.clone(), toml_number(v, &format!("{file} [simulate.{section}] {name}"))?))
+            })
+            .collect()
+    }
+}
+
+/// A TOML number, or a string holding a constant expression (`"pi/4"`).
+fn toml_number(v: &toml::Value, what: &str) -> Result<f64, CliError> {
+    match v {
+        toml::Value::Float(x) => Ok(*x),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::String(s) => constant(s, what),
+        other => Err(bad(what, format!("expected a number, found `{other}`"))),
+    }
+}
+
+/// A TOML number or a string, as an expression.
+pub(crate) fn toml_expr(v: &toml::Value, what: &str) -> Result<Expr, CliError> {
+    match v {
+        toml::Value::Float(x) => Ok(Expr::float(*x)),
+        toml::Value::Integer(i) => Ok(Expr::float(*i as f64)),
+        toml::Value::String(s) => parse(s).map_err(CliError::cas(what)),
+        other => Err(bad(what, format!("expected an expression, found `{other}`"))),
+    }
+}
+
+/// The value of a constant expression.
+pub(crate) fn constant(text: &str, what: &str) -> Result<f64, CliError> {
+    parse(text).and_then(|e| e.eval(&[])).map_err(CliError::cas(what))
+}
+
+/// A TOML error of `file` on one line: `file: line L, column C: message`.
+pub(crate) fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> CliError {
+    let at = e.span().map(|s| {
+        let before = &text[..s.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        format!("line {line}, column {column}: ")
+    });
+    bad(file, format!("{}{}", at.unwrap_or_default(), e.message()))
+}
+
+pub(crate) fn bad(arg: impl Into<String>, why: impl std::fmt::Display) -> CliError {
+    CliError::BadArgument { arg: arg.into(), why: why.to_string() }
+}
+
+/// Splits `name=value`.
+pub(crate) fn split_binding(item: &str) -> Result<(&str, &str), CliError> {
+    let (name, value) = item.split_once('=').ok_or_else(|| bad(item, "expected name=value"))?;
+    Ok((name.trim(), value.trim()))
+}
+
+/// `--set name=value` items, each value a constant expression.
+pub(crate) fn set_values(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
+    set.iter()
+        .map(|item| {
+            let (name, value) = split_binding(item)?;
+            Ok((name.to_string(), constant(value, &format!("value of {name}"))?))
+        })
+        .collect()
+}
+
+/// `name=expression` items (`--input`, `--reference`) followed by the file's table entries
+/// (a name given on the command line wins).
+pub(crate) fn expressions(
+    items: &[String],
+    table: &toml::Table,
+    option: &str,
+    file: &str,
+    section: &str,
+) -> Result<Vec<(String, String, Expr)>, CliError> {
+    let mut out: Vec<(String, String, Expr)> = Vec::new();
+    for item in items {
+        let (name, value) = split_binding(item)?;
+        let e = parse(value).map_err(CliError::cas(format!("{option} {name}")))?;
+        out.push((name.to_string(), format!("{option} {item}"), e));
+    }
+    for (name, v) in table {
+        if out.iter().all(|(n, _, _)| n != name) {
+            let what = format!("{file} [simulate.{section}] {name}");
+            out.push((name.clone(), what.clone(), toml_expr(v, &what)?));
+        }
+    }
+    Ok(out)
+}
+
+/// Checks that every free symbol of `e` is one of `known`, naming the first stranger.
+pub(crate) fn check_symbols(e: Expr, known: &[Expr], what: &str, roles: &str) -> Result<(), CliError> {
+    match e.free_symbols().into_iter().find(|s| !known.contains(s)) {
+        Some(s) => Err(bad(what, format!("unknown symbol `{s}` (allowed: {roles})"))),
+        None => Ok(()),
+    }
+}

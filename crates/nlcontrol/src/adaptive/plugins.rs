@@ -1,0 +1,112 @@
+//! The adaptive designs as [`Design`] plugins: `adaptive_tracking`,
+//! `approximate_adaptive_tracking` and `adaptive_backstepping`. Their parameters come from
+//! [`AdaptiveOptions`] through [`Design::run_with`]; run without them ([`Design::run`]) they
+//! report the first missing option.
+
+use poincare_cas::Expr;
+
+use crate::adaptive::options::AdaptiveOptions;
+use crate::adaptive::{approximate, backstepping, tracking};
+use crate::analysis::Analysis;
+use crate::design::{Design, DesignOptions, DesignRegistration};
+use crate::error::NlError;
+use crate::system::System;
+use crate::zero_test::ZeroTest;
+
+struct Tracking;
+struct Approximate;
+struct Backstepping;
+
+const TRACKING: &str = "adaptive_tracking";
+const APPROXIMATE: &str = "approximate_adaptive_tracking";
+const BACKSTEPPING: &str = "adaptive_backstepping";
+
+impl Design for Tracking {
+    fn name(&self) -> &'static str {
+        TRACKING
+    }
+    fn description(&self) -> &'static str {
+        "Ghanadan-Blankenship adaptive tracking: certainty-equivalence law and Lyapunov update (poles, gain)"
+    }
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
+    }
+    fn run_with(
+        &self,
+        sys: &System,
+        _opts: &DesignOptions,
+        adaptive: &AdaptiveOptions,
+        zt: &dyn ZeroTest,
+    ) -> Result<Analysis, NlError> {
+        let poles = adaptive.poles_for(TRACKING)?;
+        let gain = adaptive.gain_for(TRACKING)?;
+        Ok(Analysis::AdaptiveTracking(Box::new(tracking::design(sys, poles, &gain, zt)?)))
+    }
+}
+
+impl Design for Approximate {
+    fn name(&self) -> &'static str {
+        APPROXIMATE
+    }
+    fn description(&self) -> &'static str {
+        "adaptive tracking on a robust relative degree with an error observer (poles, observer poles, gain, point)"
+    }
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
+    }
+    fn run_with(
+        &self,
+        sys: &System,
+        opts: &DesignOptions,
+        adaptive: &AdaptiveOptions,
+        zt: &dyn ZeroTest,
+    ) -> Result<Analysis, NlError> {
+        let poles = adaptive.poles_for(APPROXIMATE)?;
+        let observer = adaptive.observer_poles_for(APPROXIMATE)?;
+        let gain = adaptive.gain_for(APPROXIMATE)?;
+        let point = numeric_point(&opts.point)?;
+        let d = approximate::design(sys, poles, observer, &gain, &point, zt)?;
+        Ok(Analysis::ApproximateAdaptiveTracking(Box::new(d)))
+    }
+}
+
+impl Design for Backstepping {
+    fn name(&self) -> &'static str {
+        BACKSTEPPING
+    }
+    fn description(&self) -> &'static str {
+        "Kanellakopoulos-Kokotovic-Morse adaptive backstepping for parametric strict feedback (step gains, gain)"
+    }
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
+    }
+    fn run_with(
+        &self,
+        sys: &System,
+        _opts: &DesignOptions,
+        adaptive: &AdaptiveOptions,
+        zt: &dyn ZeroTest,
+    ) -> Result<Analysis, NlError> {
+        let c = adaptive.step_gains_for(BACKSTEPPING)?;
+        let gain = adaptive.gain_for(BACKSTEPPING)?;
+        Ok(Analysis::AdaptiveBackstepping(Box::new(backstepping::design(sys, c, &gain, zt)?)))
+    }
+}
+
+/// The operating point with numeric values (the robust relative degree compares at numbers).
+fn numeric_point(point: &[(Expr, Expr)]) -> Result<Vec<(Expr, f64)>, NlError> {
+    point
+        .iter()
+        .map(|&(s, v)| {
+            v.eval(&[]).map(|x| (s, x)).map_err(|e| NlError::InvalidOption {
+                option: format!("point.{s}"),
+                value: v.to_string(),
+                reason: format!("{APPROXIMATE} needs a numeric operating point ({e})"),
+            })
+        })
+        .collect()
+}
+
+inventory::submit! { DesignRegistration { name: TRACKING, constructor: || Box::new(Tracking) } }
+inventory::submit! { DesignRegistration { name: APPROXIMATE, constructor: || Box::new(Approximate) } }
+inventory::submit! { DesignRegistration { name: BACKSTEPPING, constructor: || Box::new(Backstepping) } }
