@@ -393,3 +393,56 @@ fn adaptive_bad_input_is_one_line_with_exit_code_2() {
     let err = run(&scalar, &["--poles", "-1,fast", "--gain", "1"]);
     assert!(err.contains("--poles") && err.contains("`fast`"), "{err}");
 }
+
+/// The conical magnetic bearing of `shared/benchmarks/magbear.md` written as a system file
+/// (`full_f` printed from the model), designed as in the seed: 15 poles at −1000, gain 1e4.
+#[test]
+fn magnetic_bearing_adaptive_tracking_from_a_system_file() {
+    let model = poincare_nlcontrol::models::magbear::system().unwrap();
+    let list = |v: &[Expr]| v.iter().map(|e| format!("\"{e}\"")).collect::<Vec<_>>().join(", ");
+    let text = format!(
+        "states = [{}]\ninputs = [{}]\nparameters = [\"p\"]\nfull_f = [{}]\nh = [{}]\n",
+        list(model.x()),
+        list(model.u()),
+        list(&model.rhs()),
+        list(model.h())
+    );
+    let file = temp_file("magbear.toml", &text);
+    let poles = vec!["-1000"; 15].join(",");
+    let at = tracking_of(design_json(
+        &file,
+        &["--method", "adaptive_tracking", "--poles", &poles, "--gain", "1e4"],
+    ));
+    let p = Expr::symbol("p");
+    assert_eq!(at.r, vec![3; 5]);
+    assert_eq!(at.theta, vec![p, p.powi(2)]);
+    assert_eq!((at.D.rows(), at.D.cols()), (5, 8));
+    assert!(at.law.is_none(), "a 5x8 pseudoinverse must be left to run time");
+    let sys = system_of(&text);
+    let direct =
+        adaptive_tracking(&sys, &real_poles(&[vec![-1000.0; 15]]), 1.0e4.into(), TrackingOptions::default())
+            .unwrap()
+            .into_results();
+    // Near the equilibrium: small gaps and rates, fluxes at their equilibrium values.
+    let eq = poincare_nlcontrol::models::magbear::equilibrium(1.0e4);
+    let mut rng = Rng(0x5eed);
+    for _ in 0..5 {
+        let mut pt: Vec<(Expr, f64)> = eq
+            .iter()
+            .filter(|(s, _)| *s != p)
+            .map(|&(s, v)| (s, v + 1e-5 * rng.uniform(-1.0, 1.0)))
+            .collect();
+        pt.extend(at.estimates.iter().map(|&e| (e, rng.uniform(0.5, 2.0) * 1e4)));
+        pt.extend(at.y_desired.iter().flatten().map(|&s| (s, 1e-6 * rng.uniform(-1.0, 1.0))));
+        pt.extend(sys.u().iter().map(|&u| (u, rng.uniform(-1.0, 1.0))));
+        for (got, want) in
+            at.c.iter()
+                .chain(at.D.as_slice())
+                .chain(&at.update)
+                .zip(direct.c.iter().chain(direct.D.as_slice()).chain(&direct.update))
+        {
+            let (g, e) = (got.eval(&pt).unwrap(), want.eval(&pt).unwrap());
+            assert!((g - e).abs() <= 1e-9 * e.abs().max(1e-300), "{g} vs {e}");
+        }
+    }
+}

@@ -501,3 +501,36 @@ fn a_rank_loss_of_the_decoupling_matrix_stops_the_run_where_it_happens() {
     let last = csv.rows.last().unwrap();
     assert!((last[2] - 0.5 * (-0.5f64).exp()).abs() < 1e-6, "{last:?}");
 }
+
+#[test]
+fn a_system_file_over_a_dynamics_model_closes_the_loop_through_the_torque() {
+    let dir = Dir::new("sys-dyn");
+    let text = PENDULUM.replace("[tree]", "[[forces]]\njoint = 1\nvalues = [\"T\"]\n\n[tree]");
+    dir.file("driven.toml", &text);
+    let sys = dir.file(
+        "angle.toml",
+        "dynamics = \"driven.toml\"\ninputs = [\"T\"]\noutputs = [\"angle\"]\nh = [\"theta\"]\n",
+    );
+    let values = ["--set", "m=0.7", "--set", "l=0.5", "--set", "g=9.81", "--set", "theta=1"];
+    let mut args: Vec<&str> = values.to_vec();
+    args.extend(["--law", "io_linearize", "--poles", "-2,-3", "--tf", "3", "--points", "30"]);
+    args.extend(["--rtol", "1e-11", "--atol", "1e-13"]);
+    let csv = Csv::parse(&simulate_ok(&sys, &args));
+    assert_eq!(csv.names, ["t", "theta", "w", "angle", "T"]);
+    let (m, l, g) = (0.7, 0.5, 9.81);
+    for r in &csv.rows {
+        let t = r[0];
+        // e(0) = 1, e'(0) = 0: e = 3 e^{−2t} − 2 e^{−3t}.
+        let e = 3.0 * (-2.0 * t).exp() - 2.0 * (-3.0 * t).exp();
+        assert!((r[1] - e).abs() < 1e-8, "{r:?} vs {e}");
+        // m l² θ'' = T − m g l sin θ with θ'' = v = −5 w − 6 θ.
+        let torque = m * l * l * (-5.0 * r[2] - 6.0 * r[1]) + m * g * l * r[1].sin();
+        assert!((r[4] - torque).abs() < 1e-9, "{r:?} vs T = {torque}");
+    }
+    // Open loop with the torque given as an expression of the state.
+    let mut args: Vec<&str> = values.to_vec();
+    args.extend(["--input", "T=-0.7*0.25*w", "--tf", "1"]);
+    let csv = Csv::parse(&simulate_ok(&sys, &args));
+    let i = csv.col("T");
+    assert!(csv.rows.iter().all(|r| (r[i] + 0.175 * r[2]).abs() < 1e-12));
+}

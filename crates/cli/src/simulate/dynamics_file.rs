@@ -34,6 +34,9 @@ pub(crate) fn plan(file: &str, text: &str, top: &toml::Table, args: &SimulateArg
         });
     }
     let eq = create_model_sim(&sys).map_err(CliError::model(file))?;
+    if eq.q.is_empty() {
+        return Err(super::settings::bad(file, "the model has no coordinates to simulate"));
+    }
     let fo = FirstOrder::new(&eq);
     let t = Expr::symbol("t");
     let mut states = fo.q.clone();

@@ -108,6 +108,15 @@ pub(crate) fn unique_name(label: &str, taken: &[String]) -> String {
     name
 }
 
+/// A failed write as [`CliError::Io`], the path named once.
+fn io_error(path: &std::path::Path, e: JitError) -> CliError {
+    let message = match e {
+        JitError::Output { message, .. } => message,
+        other => other.to_string(),
+    };
+    CliError::Io { path: path.display().to_string(), message }
+}
+
 fn write_outputs(
     tr: &Trajectory,
     args: &SimulateArgs,
@@ -115,14 +124,12 @@ fn write_outputs(
 ) -> Result<Vec<String>, CliError> {
     let mut notes = Vec::new();
     if let Some(out) = &args.out {
-        tr.write(out)
-            .map_err(|e| CliError::Io { path: out.display().to_string(), message: e.to_string() })?;
+        tr.write(out).map_err(|e| io_error(out, e))?;
         notes.push(format!("wrote {}", out.display()));
     }
     if let Some(plot) = &args.plot {
         let vars: Vec<&str> = plot_vars.iter().map(String::as_str).collect();
-        tr.plot(&vars, plot, (1000, 600))
-            .map_err(|e| CliError::Io { path: plot.display().to_string(), message: e.to_string() })?;
+        tr.plot(&vars, plot, (1000, 600)).map_err(|e| io_error(plot, e))?;
         notes.push(format!("wrote {}", plot.display()));
     }
     Ok(notes)

@@ -59,99 +59,141 @@ pub(crate) fn plan(
     let given = Given { initial: &initial, parameters: &parameters, set: &set };
     let values = resolve(file, &states, &params, &given)?;
 
-    let mut time_and_params = vec![t];
-    time_and_params.extend_from_slice(&param_symbols);
-    let mut allowed = time_and_params.clone();
-    allowed.extend_from_slice(&states);
-
     let solver = settings.solver();
-    let method = method(args, &solver);
-    let law = args.law.clone().or(settings.law.clone());
-    let state_names: Vec<String> = states.iter().map(Expr::to_string).collect();
-    let mut column_names = Vec::new();
-    let name_column = |names: &mut Vec<String>, label: &str| {
-        let taken: Vec<String> = state_names.iter().chain(names.iter()).cloned().collect();
-        names.push(unique_name(label, &taken));
+    let setup = Setup {
+        sys: &sys,
+        file,
+        t,
+        states: &states,
+        params: &values.params,
+        param_symbols: &param_symbols,
+        method: method(args, &solver),
     };
-    for label in sys.y() {
-        name_column(&mut column_names, label);
-    }
-    let mut column_exprs: Vec<Expr> = sys.h().to_vec();
-
-    let (system, columns): (Box<dyn poincare_jit::OdeSystem>, Columns) = match law.as_deref() {
-        None => {
-            if !args.poles.is_empty() || !settings.poles.is_empty() {
-                return Err(bad("--poles", "poles need a control law (--law io_linearize)"));
-            }
-            if !args.reference.is_empty() || !settings.reference.is_empty() {
-                return Err(bad("--reference", "a reference needs a control law (--law io_linearize)"));
-            }
-            let inputs = expressions(&input_items, &settings.inputs, "--input", file, "inputs")?;
-            let mut u_values = Vec::new();
-            for u in sys.u() {
-                let given = inputs.iter().find(|(n, _, _)| u.as_symbol() == Some(n.as_str()));
-                let e = match given {
-                    Some((_, what, e)) => {
-                        check_symbols(*e, &allowed, what, "t, the states and the parameters")?;
-                        *e
-                    }
-                    None => Expr::zero(),
-                };
-                u_values.push((*u, e));
-            }
-            if let Some((name, what, _)) = inputs.iter().find(|(n, _, _)| !is_input(n)) {
-                let known: Vec<String> = sys.u().iter().map(Expr::to_string).collect();
-                return Err(bad(what, format!("`{name}` is not an input (inputs: {})", known.join(", "))));
-            }
-            let rhs: Vec<Expr> = sys.rhs().iter().map(|e| e.subs(&u_values)).collect();
-            let mut b = OdeModel::builder(t).name("system").states(&states, &rhs);
-            for (s, v) in &values.params {
-                b = b.parameter(*s, Some(*v));
-            }
-            let model = b.build().map_err(CliError::jit(file))?;
-            let compiled =
-                CompiledModel::new(&model, method == Method::Rosenbrock23).map_err(CliError::jit(file))?;
-            let theta: Vec<f64> = values.params.iter().map(|p| p.1).collect();
-            let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
-            for (u, e) in &u_values {
-                name_column(&mut column_names, &u.to_string());
-                column_exprs.push(*e);
-            }
-            let columns = Columns::new(column_names, &column_exprs, t, &states, &values.params, None)
-                .map_err(CliError::jit(file))?;
-            (Box::new(system), columns)
-        }
+    let (system, columns) = match args.law.clone().or(settings.law.clone()).as_deref() {
+        None => open_loop(&setup, args, &settings, &input_items)?,
         Some("io_linearize") => {
             if !input_items.is_empty() || !settings.inputs.is_empty() {
                 return Err(bad("--input", "the inputs are set by the control law; drop --input"));
             }
-            let given = if args.poles.is_empty() {
-                settings.poles.iter().map(|p| p.to_string()).collect()
-            } else {
-                args.poles.clone()
-            };
-            let poles = parse_poles(&given)?;
-            let references = references(&sys, args, &settings, file, &time_and_params)?;
-            let spec = closed_loop(&sys, file, &poles, &references, t, &values.params)?;
-            let law = ClosedLoop::new(&spec).map_err(CliError::jit(file))?;
-            for (i, r) in references.iter().enumerate() {
-                if let Some(r) = r {
-                    name_column(&mut column_names, &format!("{}_ref", sys.y()[i]));
-                    column_exprs.push(*r);
-                }
-            }
-            for u in sys.u() {
-                name_column(&mut column_names, &u.to_string());
-            }
-            let columns =
-                Columns::new(column_names, &column_exprs, t, &states, &values.params, Some(law.clone()))
-                    .map_err(CliError::jit(file))?;
-            (Box::new(law), columns)
+            io_linearized(&setup, args, &settings)?
         }
         Some(other) => return Err(CliError::UnknownLaw { name: other.to_string(), known: LAWS.join(", ") }),
     };
     let name = Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("system").to_string();
-    Ok(Plan { name, system, method, x0: values.x0, settings: solver, columns: Some(columns) })
+    Ok(Plan { name, system, method: setup.method, x0: values.x0, settings: solver, columns: Some(columns) })
+}
+
+/// What both loops need: the system, its symbols and values, and the method.
+struct Setup<'a> {
+    sys: &'a System,
+    file: &'a str,
+    t: Expr,
+    states: &'a [Expr],
+    params: &'a [(Expr, f64)],
+    param_symbols: &'a [Expr],
+    method: Method,
+}
+
+impl Setup<'_> {
+    /// The time and the parameters (what references may use).
+    fn time_and_params(&self) -> Vec<Expr> {
+        let mut v = vec![self.t];
+        v.extend_from_slice(self.param_symbols);
+        v
+    }
+
+    /// Column names: the output labels, then `extra`, each made distinct from the states.
+    fn column_names(&self, extra: impl IntoIterator<Item = String>) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        let mut taken: Vec<String> = self.states.iter().map(Expr::to_string).collect();
+        for label in self.sys.y().iter().cloned().chain(extra) {
+            let n = unique_name(&label, &taken);
+            taken.push(n.clone());
+            names.push(n);
+        }
+        names
+    }
+}
+
+type Loop = (Box<dyn poincare_jit::OdeSystem>, Columns);
+
+/// `x' = f + g u(t, x)` with the given input expressions (zero for inputs not given).
+fn open_loop(
+    s: &Setup<'_>,
+    args: &SimulateArgs,
+    settings: &ModelSimulate,
+    items: &[String],
+) -> Result<Loop, CliError> {
+    let (sys, file) = (s.sys, s.file);
+    if !args.poles.is_empty() || !settings.poles.is_empty() {
+        return Err(bad("--poles", "poles need a control law (--law io_linearize)"));
+    }
+    if !args.reference.is_empty() || !settings.reference.is_empty() {
+        return Err(bad("--reference", "a reference needs a control law (--law io_linearize)"));
+    }
+    let inputs = expressions(items, &settings.inputs, "--input", file, "inputs")?;
+    if let Some((name, what, _)) =
+        inputs.iter().find(|(n, _, _)| sys.u().iter().all(|u| u.as_symbol() != Some(n)))
+    {
+        let known: Vec<String> = sys.u().iter().map(Expr::to_string).collect();
+        return Err(bad(what, format!("`{name}` is not an input (inputs: {})", known.join(", "))));
+    }
+    let mut allowed = s.time_and_params();
+    allowed.extend_from_slice(s.states);
+    let mut u_values = Vec::new();
+    for u in sys.u() {
+        let e = match inputs.iter().find(|(n, _, _)| u.as_symbol() == Some(n.as_str())) {
+            Some((_, what, e)) => {
+                check_symbols(*e, &allowed, what, "t, the states and the parameters")?;
+                *e
+            }
+            None => Expr::zero(),
+        };
+        u_values.push((*u, e));
+    }
+    let rhs: Vec<Expr> = sys.rhs().iter().map(|e| e.subs(&u_values)).collect();
+    let mut b = OdeModel::builder(s.t).name("system").states(s.states, &rhs);
+    for (p, v) in s.params {
+        b = b.parameter(*p, Some(*v));
+    }
+    let model = b.build().map_err(CliError::jit(file))?;
+    let compiled =
+        CompiledModel::new(&model, s.method == Method::Rosenbrock23).map_err(CliError::jit(file))?;
+    let theta: Vec<f64> = s.params.iter().map(|p| p.1).collect();
+    let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
+    let names = s.column_names(u_values.iter().map(|(u, _)| u.to_string()));
+    let mut exprs = sys.h().to_vec();
+    exprs.extend(u_values.iter().map(|(_, e)| *e));
+    let columns = Columns::new(names, &exprs, s.t, s.states, s.params, None).map_err(CliError::jit(file))?;
+    Ok((Box::new(system), columns))
+}
+
+/// The closed loop under the input–output linearizing law, recording `y`, the references
+/// and `u`.
+fn io_linearized(s: &Setup<'_>, args: &SimulateArgs, settings: &ModelSimulate) -> Result<Loop, CliError> {
+    let (sys, file) = (s.sys, s.file);
+    let given: Vec<String> = if args.poles.is_empty() {
+        settings.poles.iter().map(|p| p.to_string()).collect()
+    } else {
+        args.poles.clone()
+    };
+    let poles = parse_poles(&given)?;
+    let references = references(sys, args, settings, file, &s.time_and_params())?;
+    let spec = closed_loop(sys, file, &poles, &references, s.t, s.params)?;
+    let law = ClosedLoop::new(&spec).map_err(CliError::jit(file))?;
+    let mut extra = Vec::new();
+    let mut exprs = sys.h().to_vec();
+    for (label, r) in sys.y().iter().zip(&references) {
+        if let Some(r) = r {
+            extra.push(format!("{label}_ref"));
+            exprs.push(*r);
+        }
+    }
+    extra.extend(sys.u().iter().map(Expr::to_string));
+    let names = s.column_names(extra);
+    let columns = Columns::new(names, &exprs, s.t, s.states, s.params, Some(law.clone()))
+        .map_err(CliError::jit(file))?;
+    Ok((Box::new(law), columns))
 }
 
 /// The reference of each output (by label), from `--reference` and `[simulate.reference]`.

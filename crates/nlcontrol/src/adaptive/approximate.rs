@@ -7,9 +7,9 @@ use poincare_cas::Expr;
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::error_dynamics::ErrorDynamics;
+use crate::adaptive::reference::{TrackingLaw, reference_rules};
 use crate::adaptive::tracking::{
-    AdaptiveTracking, Chain, Gain, TrackingLaw, build, fresh, last_row_times, output_dynamics,
-    reference_rules, rows,
+    AdaptiveTracking, Chain, Gain, build, fresh, last_row_times, output_dynamics, rows,
 };
 use crate::error::NlError;
 use crate::relative_degree::{Decoupling, dependent_outputs};

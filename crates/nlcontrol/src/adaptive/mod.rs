@@ -65,6 +65,7 @@ mod error_dynamics;
 mod options;
 mod parameters;
 mod plugins;
+mod reference;
 mod tracking;
 
 pub use approximate::{
@@ -74,7 +75,8 @@ pub use backstepping::{AdaptiveBackstepping, adaptive_backstepping};
 pub use error_dynamics::{ErrorDynamics, error_dynamics, real_poles};
 pub use options::{AdaptiveOptions, parse_numbers, parse_pole, parse_pole_lists};
 pub use parameters::{MAX_PARAMETER_DEGREE, Monomial, Split, monomial_expr, monomial_name, split_monomials};
+pub use reference::TrackingLaw;
 pub use tracking::{
-    AdaptiveSystem, AdaptiveTracking, Gain, ReturnObject, STORED_AS, TrackingLaw, TrackingOptions,
-    TrackingOutput, adaptive_tracking,
+    AdaptiveSystem, AdaptiveTracking, Gain, ReturnObject, STORED_AS, TrackingOptions, TrackingOutput,
+    adaptive_tracking,
 };
