@@ -6,7 +6,7 @@
 
 use nalgebra::DMatrix;
 use poincare_cas::{Expr, eval_all};
-use poincare_nlcontrol::{DynamicExtension, Generic, NlError, System, dynamic_extension, make_system};
+use poincare_nlcontrol::{DynamicExtension, Exact, Generic, NlError, System, dynamic_extension, make_system};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rustc_hash::FxHashMap;
@@ -149,6 +149,10 @@ fn input_transformation_is_needed_and_found() {
     check_regular(&sys, &ext);
     let diff = trajectories_differ(&sys, &ext);
     assert!(diff < 1e-9, "trajectories differ by {diff}");
+    // The exact zero test takes the same decisions.
+    let exact = dynamic_extension(&sys, &Exact).unwrap();
+    assert_eq!((&exact.r, exact.input_map.len()), (&ext.r, 2));
+    check_regular(&sys, &exact);
 }
 
 #[test]

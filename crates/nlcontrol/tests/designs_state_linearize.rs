@@ -8,7 +8,7 @@
 
 use poincare_cas::{Expr, eval_all};
 use poincare_nlcontrol::{
-    Analysis, DesignOptions, Generic, NlError, StateLinearization, System, ZeroTest, design_by_name,
+    Analysis, DesignOptions, Exact, Generic, NlError, StateLinearization, System, ZeroTest, design_by_name,
     make_system, state_linearize,
 };
 use rand::rngs::StdRng;
@@ -92,6 +92,8 @@ fn quadratic_output_of_a_three_state_system() {
     // The solution space at degree 2 is spanned by T_1 itself (normalized on its first monomial).
     assert_eq!(sl.output, t1);
     check_chain(&sys, &sl, t1, &[]);
+    // The exact zero test finds the same output.
+    assert_eq!(state_linearize(&sys, &Exact).unwrap().output, t1);
 }
 
 #[test]
@@ -142,21 +144,33 @@ fn degree_bound_comes_from_the_options() {
 }
 
 #[test]
+fn output_with_a_function_term() {
+    // z = (x1 + sin x2, x2), z2' = u: λ = x1 + sin(x2), found with the function terms of g.
+    let z = Expr::symbols("z", 2);
+    let x = Expr::symbols("x", 2);
+    let t = vec![x[0] + x[1].sin(), x[1]];
+    let t_inv = vec![z[0] - z[1].sin(), z[1]];
+    let sys = from_chain(&t, &t_inv, &z, Expr::zero(), Expr::one(), &[]);
+    let sl = state_linearize(&sys, &Generic::default()).unwrap();
+    assert!(sl.found_by.starts_with("ansatz of degree 1 with"), "{}", sl.found_by);
+    assert_eq!(sl.output, t[0]);
+    check_chain(&sys, &sl, t[0], &[]);
+}
+
+#[test]
 fn a_non_polynomial_output_is_reported_with_the_search_done() {
-    // z = (x1 + sin x2, x2): feedback linearizable, but every λ is a function of x1 + sin x2.
-    let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
-    let sys = make_system()
-        .states(&[x1, x2])
-        .inputs(&[u])
-        .full_f(&[x2 - x2.cos() * u, u])
-        .h(&[x2])
-        .build()
-        .unwrap();
+    // z = (x1 + x2 sin x2, x2): feedback linearizable, but every λ is a function of
+    // x1 + x2 sin x2, outside the ansatz.
+    let z = Expr::symbols("z", 2);
+    let x = Expr::symbols("x", 2);
+    let t = vec![x[0] + x[1] * x[1].sin(), x[1]];
+    let t_inv = vec![z[0] - z[1] * z[1].sin(), z[1]];
+    let sys = from_chain(&t, &t_inv, &z, Expr::zero(), Expr::one(), &[]);
     let e = state_linearize(&sys, &Generic::default()).unwrap_err();
     assert!(
         matches!(&e, NlError::NotApplicable { reason, .. }
             if reason.contains("neither an output, a state coordinate nor a polynomial")
-                && reason.contains("total degree <= 4")),
+                && reason.contains("total degree <= 4 plus a combination of")),
         "{e}"
     );
 }

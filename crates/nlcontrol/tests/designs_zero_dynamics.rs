@@ -85,6 +85,25 @@ fn series_error_has_the_truncation_order() {
 }
 
 #[test]
+fn mixed_coordinates_one_state_one_expression() {
+    // η = (η1(x), x3): on the manifold η2 = η1 − 2 x3, η1' = q1 and x3' = (q1 − q2)/2.
+    let sys = system();
+    let eta = vec![eta_of_x()[0], states()[2]];
+    let lz = local_zero_dynamics(&sys, &options(3, eta), &Generic::default()).unwrap();
+    let err = |eps: f64| {
+        let w = [0.5 * eps, 0.9 * eps];
+        let vals: FxHashMap<Expr, f64> = lz.w.iter().copied().zip(w).collect();
+        let series = eval_all(&lz.w_dot, &vals).unwrap();
+        let (e1, x3) = (0.75 + w[0], 0.5 + w[1]);
+        let q = q_on_manifold([e1, e1 - 2.0 * x3]);
+        let exact = [q[0], (q[0] - q[1]) / 2.0];
+        series.iter().zip(exact).map(|(s, e)| (s - e).abs()).fold(0.0, f64::max)
+    };
+    let ratio = err(0.04) / err(0.02);
+    assert!(ratio > 0.7 * 16.0 && ratio < 1.4 * 16.0, "ratio {ratio}");
+}
+
+#[test]
 fn state_on_the_manifold_equals_the_inverse_map() {
     // Ψ is quadratic in η, so from order 2 on the series x(w) is exact.
     let sys = system();

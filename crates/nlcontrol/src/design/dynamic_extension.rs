@@ -67,11 +67,29 @@ pub struct ExtensionRound {
     pub new_inputs: Vec<Expr>,
 }
 
+/// Fresh symbols for `current` that are not among `avoid` either (the original inputs, which
+/// leave the system when delayed but still name the original input in `input_map`).
+fn fresh(current: &System, avoid: &[Expr], prefix: &str, count: usize) -> Vec<Expr> {
+    let mut p = prefix.to_string();
+    loop {
+        let cand = fresh_symbols(current, &p, count);
+        if cand.iter().all(|c| !avoid.contains(c)) {
+            return cand;
+        }
+        p.push('_');
+    }
+}
+
 /// One integrator on each input in `which`: `u_j = ζ_j`, `ζ_j' = w_j`. Returns the extended
 /// system, the `ζ` and the `w`.
-fn extend(sys: &System, which: &[usize], round: usize) -> Result<(System, Vec<Expr>, Vec<Expr>), NlError> {
-    let zeta = fresh_symbols(sys, &format!("zeta{round}_"), which.len());
-    let w = fresh_symbols(sys, &format!("w{round}_"), which.len());
+fn extend(
+    sys: &System,
+    which: &[usize],
+    round: usize,
+    avoid: &[Expr],
+) -> Result<(System, Vec<Expr>, Vec<Expr>), NlError> {
+    let zeta = fresh(sys, avoid, &format!("zeta{round}_"), which.len());
+    let w = fresh(sys, avoid, &format!("w{round}_"), which.len());
     let n = sys.n();
     let g = sys.g_columns();
     let mut f: Vec<Expr> = sys.f().to_vec();
@@ -190,11 +208,11 @@ pub fn dynamic_extension(sys: &System, zt: &dyn ZeroTest) -> Result<DynamicExten
         let m = current.m();
         let transformed: Vec<Expr> = match red.permutation() {
             Some(perm) => perm.iter().map(|&i| current.u()[i]).collect(),
-            None => fresh_symbols(&current, &format!("ut{round}_"), m),
+            None => fresh(&current, sys.u(), &format!("ut{round}_"), m),
         };
         let beta = matrix_of(&red.beta, m);
         let tilde = rebuild(&current, current.x(), &transformed, current.f(), current.g().mul(&beta)?)?;
-        let (ext, zeta, w) = extend(&tilde, &delay, round)?;
+        let (ext, zeta, w) = extend(&tilde, &delay, round, sys.u())?;
         // The original inputs: u = β ũ, then ũ_k = ζ_k for the delayed ones.
         let u_of_tilde: Vec<(Expr, Expr)> = current
             .u()

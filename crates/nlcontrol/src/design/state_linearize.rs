@@ -7,7 +7,8 @@
 //! Those conditions decide existence first. `λ` is then searched for: the system's outputs and
 //! the state coordinates are tried, then a polynomial ansatz `λ = Σ c_α x^α` of total degree
 //! `1, 2, …, d` in the states (`d` from [`DesignOptions::order`], default
-//! [`DEFAULT_ANSATZ_DEGREE`]), whose conditions `L_{ad_f^k g} λ ≡ 0` (`k ≤ n − 2`) are linear
+//! [`DEFAULT_ANSATZ_DEGREE`]), then the same with the function terms of the states in `f` and
+//! `g` added (`sin(x2)`, …); the conditions `L_{ad_f^k g} λ ≡ 0` (`k ≤ n − 2`) are linear
 //! equations in the `c_α` solved exactly (see the `ansatz` module for terms that are not
 //! polynomial in the states). Every candidate is checked with the zero test,
 //! `dλ·Δ ≡ 0` and `dλ·ad_f^{n−1} g ≢ 0`, so a returned `λ` is always correct; when none is
@@ -48,8 +49,9 @@ pub struct StateLinearization {
     pub v: Expr,
     /// `u = (v − a)/b`.
     pub law: Expr,
-    /// How `λ` was found: `"output y1"`, `"state x2"` or `"polynomial ansatz of degree 2 (9
-    /// terms)"`.
+    /// How `λ` was found: `"output y1"`, `"state x2"`, `"polynomial ansatz of degree 2 (9
+    /// terms)"` or `"ansatz of degree 1 with sin(x2), cos(x2) (4 terms)"` (function terms of `f`
+    /// and `g` added to the monomials).
     #[serde(default)]
     pub found_by: String,
 }
@@ -107,17 +109,33 @@ pub fn state_linearize_with_degree(
     if let Some((how, lambda)) = named.chain(states).find(|&(_, l)| works(l)) {
         return law(sys, lambda, how);
     }
+    let mut fg: Vec<Expr> = f.to_vec();
+    fg.extend(g.iter().flatten());
+    let functions = ansatz::function_terms(&fg, x);
+    let listed: Vec<String> = functions.iter().map(Expr::to_string).collect();
+    // Polynomials first, so that polynomial outputs are preferred; then with function terms.
     let mut tried = 0;
-    for degree in 1..=max_degree {
-        let terms = ansatz::monomial_count(n, degree);
-        if terms > MAX_ANSATZ_TERMS {
-            break;
+    for (pass, extra) in [&[][..], &functions[..]].into_iter().enumerate() {
+        if pass == 1 && extra.is_empty() {
+            continue;
         }
-        tried = degree;
-        let basis = ansatz::monomials(x, degree);
-        for lambda in ansatz::annihilating_combinations(&basis, &dist[..n - 1], x, zt) {
-            if works(lambda) {
-                return law(sys, lambda, format!("polynomial ansatz of degree {degree} ({terms} terms)"));
+        for degree in 1..=max_degree {
+            let terms = ansatz::monomial_count(n, degree) + extra.len();
+            if terms > MAX_ANSATZ_TERMS {
+                break;
+            }
+            tried = tried.max(degree);
+            let mut basis = ansatz::monomials(x, degree);
+            basis.extend(extra);
+            for lambda in ansatz::annihilating_combinations(&basis, &dist[..n - 1], x, zt) {
+                if works(lambda) {
+                    let how = if extra.is_empty() {
+                        format!("polynomial ansatz of degree {degree} ({terms} terms)")
+                    } else {
+                        format!("ansatz of degree {degree} with {} ({terms} terms)", listed.join(", "))
+                    };
+                    return law(sys, lambda, how);
+                }
             }
         }
     }
@@ -126,10 +144,15 @@ pub fn state_linearize_with_degree(
     } else {
         String::new()
     };
+    let plus = if listed.is_empty() {
+        String::new()
+    } else {
+        format!(" plus a combination of {}", listed.join(", "))
+    };
     Err(na(format!(
         "the system is feedback linearizable, but neither an output, a state coordinate nor a polynomial \
-         in the states of total degree <= {tried}{skipped} satisfies L_(ad_f^k g) lambda = 0 for k <= n-2 \
-         with L_(ad_f^(n-1) g) lambda != 0 (terms not polynomial in the states were treated as \
+         in the states of total degree <= {tried}{skipped}{plus} satisfies L_(ad_f^k g) lambda = 0 for \
+         k <= n-2 with L_(ad_f^(n-1) g) lambda != 0 (terms not polynomial in the states were treated as \
          independent monomials); a larger degree bound (DesignOptions::order) may find one"
     )))
 }

@@ -5,9 +5,10 @@
 //!
 //! `η` may be any functions of the state for which `x ↦ (ξ(x), η(x))` is a local
 //! diffeomorphism at `x0` (checked by the rank of its Jacobian there). The state on the
-//! manifold is `x(w) = x0 + δ(w)`, the solution of `ξ(x) = 0`, `η(x) = η(x0) + w`, computed
-//! as a series by a chord Newton iteration with the Jacobian frozen at `x0`: each step gains
-//! one order in `w`, so `order` steps give `x(w)` through total degree `order`.
+//! manifold is `x(w) = x0 + δ(w)`, the solution of `ξ(x) = 0`, `η(x) = η(x0) + w`: the states
+//! that are entries of `η` are set to `x0 + w` directly, the others are computed as a series by
+//! a chord Newton iteration with the Jacobian frozen at `x0`; each step gains one order in `w`,
+//! so `order` steps give `x(w)` through total degree `order`.
 
 use poincare_cas::{CasError, Expr, Matrix};
 use serde::{Deserialize, Serialize};
@@ -85,8 +86,20 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
 ///
 /// # Errors
 /// As [`zero_dynamics`]; [`NlError::NotApplicable`] when the point is off the manifold or
-/// `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when `n` exceeds the size of
-/// the CAS's symbolic inverse.
+/// `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when the number of states not
+/// among `η` exceeds the size of the CAS's symbolic inverse.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// use poincare_nlcontrol::{DesignOptions, Generic, local_zero_dynamics, make_system};
+/// // x1' = u, x2' = −x2 + x1², y = x1; with η = x1 + x2 the zero dynamics are η' = −η.
+/// let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
+/// let sys = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[u, -x2 + x1.powi(2)]).h(&[x1]).build().unwrap();
+/// let opts = DesignOptions { order: Some(2), eta: vec![x1 + x2], ..Default::default() };
+/// let lz = local_zero_dynamics(&sys, &opts, &Generic::default()).unwrap();
+/// assert_eq!(lz.w_dot, vec![-lz.w[0]]);
+/// ```
 pub fn local_zero_dynamics(
     sys: &System,
     opts: &DesignOptions,
@@ -106,36 +119,62 @@ pub fn local_zero_dynamics(
     let n = sys.n();
     let eta0: Vec<Expr> = zd.eta.iter().map(|e| e.subs(&at).expand()).collect();
     let w = fresh_symbols(sys, "w", zd.eta.len());
-    // F(x; w) = (ξ(x), η(x) − η(x0) − w) = 0 defines x(w); its Jacobian in x at x0 is that
-    // of the normal coordinates.
-    let map: Vec<Expr> = zd.constraints.iter().chain(&zd.eta).copied().collect();
+    // An η entry that is a state fixes that state to x0 + w; the other states solve
+    // F = (ξ(x), η_k(x) − η_k(x0) − w_k for the other η_k) = 0, whose Jacobian at x0 is
+    // regular iff that of (ξ, η) is.
+    let fixed: Vec<Option<usize>> = sys.x().iter().map(|s| zd.eta.iter().position(|e| e == s)).collect();
+    let unknown: Vec<usize> = (0..n).filter(|&i| fixed[i].is_none()).collect();
+    let equations: Vec<Expr> = zd
+        .constraints
+        .iter()
+        .copied()
+        .chain(
+            zd.eta
+                .iter()
+                .zip(&eta0)
+                .zip(&w)
+                .filter(|((e, _), _)| !sys.x().contains(e))
+                .map(|((&e, &e0), &wi)| e - e0 - wi),
+        )
+        .collect();
+    let x_unknown: Vec<Expr> = unknown.iter().map(|&i| sys.x()[i]).collect();
     let jac0: Vec<Vec<Expr>> =
-        jacobian(&map, sys.x()).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
-    let jinv = match matrix_of(&jac0, n).inverse() {
+        jacobian(&equations, &x_unknown).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
+    let inverse = if equations.len() == unknown.len() {
+        matrix_of(&jac0, unknown.len()).inverse()
+    } else {
+        Err(CasError::Singular { op: "local_zero_dynamics" })
+    };
+    let jinv = match inverse {
         Ok(m) => rows_of(&m),
         Err(CasError::TooLarge { detail, .. }) => return Err(na(detail)),
         Err(_) => {
+            let map: Vec<Expr> = zd.constraints.iter().chain(&zd.eta).copied().collect();
+            let full: Vec<Vec<Expr>> =
+                jacobian(&map, sys.x()).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
             return Err(na(format!(
                 "(xi, eta) is not a local diffeomorphism at the operating point: its Jacobian has rank \
                  {} < n = {n}",
-                zt.rank(&jac0)
+                zt.rank(&full)
             )));
         }
     };
     let origin = vec![Expr::zero(); w.len()];
     let series = |e: Expr| e.series(&w, &origin, order);
     let state_of = |delta: &[Expr]| -> Vec<(Expr, Expr)> {
-        at.iter().zip(delta).map(|(&(s, v), &d)| (s, v + d)).collect()
+        let mut rest = delta.iter();
+        at.iter()
+            .zip(&fixed)
+            .map(|(&(s, v), fx)| match fx {
+                Some(k) => (s, v + w[*k]),
+                None => (s, v + rest.next().copied().unwrap_or(Expr::zero())),
+            })
+            .collect()
     };
-    let mut delta = vec![Expr::zero(); n];
+    let mut delta = vec![Expr::zero(); unknown.len()];
     for _ in 0..order {
         let s = state_of(&delta);
-        let resid: Vec<Expr> = zd
-            .constraints
-            .iter()
-            .map(|c| c.subs(&s))
-            .chain(zd.eta.iter().zip(&eta0).zip(&w).map(|((e, &e0), &wi)| e.subs(&s) - e0 - wi))
-            .collect();
+        let resid: Vec<Expr> = equations.iter().map(|c| c.subs(&s)).collect();
         let step = mat_vec(&jinv, &resid);
         delta = delta.iter().zip(step).map(|(&d, st)| series(d - st)).collect::<Result<_, _>>()?;
     }

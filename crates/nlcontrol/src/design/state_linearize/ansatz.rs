@@ -4,8 +4,10 @@
 //! nullspace of that system, computed exactly (rational arithmetic for numeric coefficients,
 //! the zero test deciding pivots when parameters appear).
 //!
-//! Terms that are not polynomial in the states (`sin(x1)`, `1/(1 + x2)`, …) are split off as
-//! extra "monomials" of their own: the equations then ask each such term's coefficient to
+//! The function terms of the states found in `f` and `g` (with `sin`/`cos` completed to pairs)
+//! are added to the ansatz as terms of their own, so that outputs such as `x1 + sin(x2)` are
+//! found too. In the conditions, terms that are not polynomial in the states (`sin(x1)`,
+//! `1/(1 + x2)`, …) are split off as extra "monomials" of their own: the equations then ask each such term's coefficient to
 //! vanish separately, which is sufficient for the conditions (identities among those terms,
 //! such as `sin² + cos² = 1`, are not used, so solutions relying on them can be missed).
 
@@ -44,6 +46,26 @@ pub(super) fn monomials(x: &[Expr], degree: usize) -> Vec<Expr> {
             out.push(Expr::mul_all(x.iter().zip(&alpha).map(|(&s, &k)| s.powi(k as i64))));
         }
     }
+    out
+}
+
+/// The function terms of the states in `exprs` (`sin(x2)`, `exp(x1 x3)`, …), each `sin(a)` or
+/// `cos(a)` with its companion, so that the set is closed under differentiation for these;
+/// sorted. They enter the ansatz as extra terms of degree one.
+pub(super) fn function_terms(exprs: &[Expr], x: &[Expr]) -> Vec<Expr> {
+    let mut out: Vec<Expr> = Vec::new();
+    for e in Expr::postorder(exprs) {
+        let Node::Func(id, args) = e.node() else { continue };
+        if !e.depends_on_any(x) {
+            continue;
+        }
+        match (id.name(), &args[..]) {
+            ("sin" | "cos", &[a]) => out.extend([a.sin(), a.cos()]),
+            _ => out.push(e),
+        }
+    }
+    out.sort();
+    out.dedup();
     out
 }
 
@@ -186,6 +208,15 @@ mod tests {
         assert_eq!(m.len(), 9);
         assert_eq!(&m[..3], &x[..]);
         assert_eq!(m[3], x[0].powi(2));
+    }
+
+    #[test]
+    fn sin_and_cos_come_in_pairs() {
+        let [x, y] = ["x", "y"].map(Expr::symbol);
+        let t = function_terms(&[x * y.cos() + (2 * x).exp()], &[x, y]);
+        let mut want = vec![y.sin(), y.cos(), (2 * x).exp()];
+        want.sort();
+        assert_eq!(t, want);
     }
 
     #[test]
