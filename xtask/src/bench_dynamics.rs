@@ -2,6 +2,10 @@
 //! DAG nodes and printed bytes of the tracked vehicle of `shared/benchmarks/tracked-vehicle.md`
 //! and of n-link pendulum chains, the 4 s tracked-vehicle simulation, and SymPy mechanics
 //! (Kane's method) deriving the same chains (peer script `xtask/peers/dynamics_sympy.py`).
+//! Printed bytes are those of the plain printing of every expression as a tree, counted over
+//! the DAG (`printed_len_all`): the recursive forms of long chains print far too large to write
+//! out. Size growth compares each chain with the previous one (n doubles), with the exponent
+//! k of n^k it implies.
 
 use std::fmt::Write as _;
 use std::process::{Command, Stdio};
@@ -9,7 +13,9 @@ use std::time::{Duration, Instant};
 
 use poincare_cas::Expr;
 use poincare_jit::{Method, SolverOptions, simulate};
-use poincare_multibody::{Equations, MultibodyError, MultibodySystem, create_model_sim, models};
+use poincare_multibody::{
+    Equations, MultibodyError, MultibodySystem, create_model_sim, models, printed_len_all,
+};
 use serde_json::Value;
 
 use crate::peers::peers_dir;
@@ -24,29 +30,32 @@ const SYMPY_HINT: &str = "peer not installed (pip install sympy)";
 const PEER_LIMIT: Duration = Duration::from_secs(120);
 const CHAINS: [usize; 4] = [5, 10, 20, 40];
 const PEER_CHAINS: [usize; 3] = [5, 10, 20];
+/// Warm repeats of every derivation.
+const REPEATS: usize = 3;
 
 struct Row {
     name: String,
     cold_s: f64,
     warm_s: f64,
+    n: Option<usize>,
     nodes: usize,
-    bytes: usize,
+    bytes: u128,
     peer: Option<String>,
-    ratio: Option<f64>,
+    ratio: Option<String>,
 }
 
 /// The size of (V, M, C p, F, Q): DAG nodes and printed bytes.
-fn size(eq: &Equations) -> (usize, usize) {
+fn size(eq: &Equations) -> (usize, u128) {
     let mut all: Vec<Expr> = eq.m.as_slice().to_vec();
     all.extend(&eq.cp);
     all.extend(&eq.f);
     all.extend(&eq.q_forces);
     all.extend(eq.v.as_slice());
-    (Expr::dag_size_all(&all), all.iter().map(|e| e.to_string().len()).sum())
+    (Expr::dag_size_all(&all), printed_len_all(&all))
 }
 
-/// Cold (first, fresh store entries) and warm (median of three repeats, hash-consed nodes
-/// already present) derivation times including building the system.
+/// Cold (first, fresh store entries) and warm (median of [`REPEATS`] repeats, hash-consed
+/// nodes already present) derivation times including building the system.
 fn derive(
     build: impl Fn() -> Result<MultibodySystem, MultibodyError>,
 ) -> Result<(f64, f64, Equations), String> {
@@ -55,7 +64,7 @@ fn derive(
     let eq = create_model_sim(&build().map_err(e)?).map_err(e)?;
     let cold = t.elapsed().as_secs_f64();
     let mut warm = Vec::new();
-    for _ in 0..3 {
+    for _ in 0..REPEATS {
         let t = Instant::now();
         create_model_sim(&build().map_err(e)?).map_err(e)?;
         warm.push(t.elapsed().as_secs_f64());
@@ -112,6 +121,7 @@ pub fn run() -> Result<(), String> {
         name: "tracked vehicle (13 DOF)".into(),
         cold_s: cold,
         warm_s: warm,
+        n: None,
         nodes,
         bytes,
         peer: None,
@@ -128,7 +138,11 @@ pub fn run() -> Result<(), String> {
             match sympy_chain(n) {
                 Ok((secs, v)) => {
                     version = Some(v);
-                    (Some(fmt_secs(secs)), Some(secs / cold))
+                    (Some(fmt_secs(secs)), Some(format!("{:.0}×", secs / cold)))
+                }
+                // A timed-out peer took at least the limit: the ratio is a lower bound.
+                Err(msg) if msg.contains("timed out") => {
+                    (Some(msg), Some(format!("> {:.0}×", PEER_LIMIT.as_secs_f64() / cold)))
                 }
                 Err(msg) => (Some(msg), None),
             }
@@ -139,6 +153,7 @@ pub fn run() -> Result<(), String> {
             name: format!("{n}-link chain"),
             cold_s: cold,
             warm_s: warm,
+            n: Some(n),
             nodes,
             bytes,
             peer,
@@ -167,22 +182,31 @@ pub fn run() -> Result<(), String> {
     Ok(())
 }
 
+/// Bytes exactly below 10⁹, in scientific notation above.
+fn fmt_bytes(b: u128) -> String {
+    if b < 1_000_000_000 { b.to_string() } else { format!("{:.3e}", b as f64) }
+}
+
 fn table(rows: &[Row], version: Option<&str>) -> String {
     let mut t = String::new();
     let peer = version.map_or("SymPy Kane".to_string(), |v| format!("SymPy {v} Kane"));
     let _ = writeln!(
         t,
-        "| model | derivation (cold) | derivation (warm, median of 3) | DAG nodes | printed bytes | size growth | {peer} | SymPy / poincare |"
+        "| model | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes | printed bytes | size growth | {peer} | SymPy / poincare (cold) |"
     );
     let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
-    let mut prev: Option<usize> = None;
+    let mut prev: Option<(usize, usize, u128)> = None;
     for r in rows {
-        let growth = match (r.name.contains("chain"), prev) {
-            (true, Some(p)) => format!("×{:.2} bytes", r.bytes as f64 / p as f64),
+        let growth = match (r.n, prev) {
+            (Some(n), Some((n0, d0, b0))) => {
+                let step = (n as f64 / n0 as f64).ln();
+                let (gd, gb) = (r.nodes as f64 / d0 as f64, r.bytes as f64 / b0 as f64);
+                format!("DAG ×{gd:.2} (n^{:.2}), bytes ×{gb:.3e} (n^{:.1})", gd.ln() / step, gb.ln() / step)
+            }
             _ => "-".into(),
         };
-        if r.name.contains("chain") {
-            prev = Some(r.bytes);
+        if let Some(n) = r.n {
+            prev = Some((n, r.nodes, r.bytes));
         }
         let _ = writeln!(
             t,
@@ -191,10 +215,10 @@ fn table(rows: &[Row], version: Option<&str>) -> String {
             fmt_secs(r.cold_s),
             fmt_secs(r.warm_s),
             r.nodes,
-            r.bytes,
+            fmt_bytes(r.bytes),
             growth,
             r.peer.as_deref().unwrap_or("-"),
-            r.ratio.map_or("-".into(), |x| format!("{x:.0}×")),
+            r.ratio.as_deref().unwrap_or("-"),
         );
     }
     t

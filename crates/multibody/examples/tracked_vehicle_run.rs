@@ -200,6 +200,33 @@ pub fn bump_run(
     Ok((tr, peak))
 }
 
+/// Plots of the bump crossing, each as PNG and SVG in `dir`: hull bounce, pitch and roll, the
+/// ten arm angles, and the pitch rate whose peak is the reported result.
+pub fn write_plots(
+    tr: &poincare_jit::Trajectory,
+    dir: &Path,
+    peak: f64,
+) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
+    let arms: Vec<String> = (1..=10).map(|i| format!("a{i}")).collect();
+    let arm_refs: Vec<&str> = arms.iter().map(String::as_str).collect();
+    let pitch_title = format!("Pitch rate over the bump (peak |wth| = {peak:.4} rad/s)");
+    let plots: [(&str, Vec<&str>, &str, &str); 4] = [
+        ("hull_bounce", vec!["zh"], "Hull bounce zh", "m"),
+        ("hull_pitch_roll", vec!["th", "ph"], "Hull pitch th and roll ph", "rad"),
+        ("arm_angles", arm_refs, "Road-arm angles a1..a10", "rad"),
+        ("pitch_rate", vec!["wth"], &pitch_title, "rad/s"),
+    ];
+    let mut written = Vec::new();
+    for (name, vars, title, unit) in &plots {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            tr.plot_with(vars, &path, (1000, 560), Some(title), Some(unit))?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
 #[allow(dead_code)]
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t0 = std::time::Instant::now();
@@ -217,6 +244,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir)?;
     tr.write(&dir.join("bump_run.csv"))?;
     println!("wrote {}", dir.join("bump_run.csv").display());
+    for path in write_plots(&tr, dir, peak)? {
+        println!("wrote {}", path.display());
+    }
     let x0 = tr.state(0).ok_or("empty")?.to_vec();
     let mut kicked = x0.clone();
     kicked[13] = 0.3; // hull bounce velocity

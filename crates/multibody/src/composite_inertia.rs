@@ -78,7 +78,8 @@ fn to_parent(g: &crate::se3::Transform, inertia: &Mat) -> Mat {
     for k in 0..6 {
         let unit: [Expr; 6] = std::array::from_fn(|i| if i == k { Expr::one() } else { Expr::zero() });
         let col = g.ad_inv(&unit);
-        let wrench: [Expr; 6] = std::array::from_fn(|i| Expr::add_all((0..6).map(|j| inertia.at(i, j) * col[j])));
+        let wrench: [Expr; 6] =
+            std::array::from_fn(|i| Expr::add_all((0..6).map(|j| inertia.at(i, j) * col[j])));
         for (i, e) in g.wrench_to_parent(&wrench).into_iter().enumerate() {
             out.set(i, k, simplify_small(e));
         }
@@ -120,8 +121,8 @@ pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Mat 
         let link = &kin.links[b];
         let ic = &composite[b];
         for (i, e) in &link.local {
-            let f: [Expr; 6] =
-                std::array::from_fn(|r| Expr::add_all((0..6).map(|k| ic.at(r, k) * e[k]))).map(simplify_small);
+            let f: [Expr; 6] = std::array::from_fn(|r| Expr::add_all((0..6).map(|k| ic.at(r, k) * e[k])))
+                .map(simplify_small);
             for (i2, e2) in &link.local {
                 acc.add(*i2, *i, dot6(e2, &f));
             }

@@ -5,10 +5,13 @@
 //! (ω; v) of a rigid body with inertia diag(I, mE); the frame twist and deformation rates
 //! (ω; v; x') of a flexible body with mass matrix M(x)),
 //! M = Σ Ĵᵦᵀ Mᵦ Ĵᵦ and C p = Σ Ĵᵦᵀ (Mᵦ J̇ᵦ p + Ṁᵦ uᵦ + [ω×h_ω + v×h_v; ω×h_v; −½ uᵀ∂Mᵦ/∂x u]),
-//! h = Mᵦ u (for a rigid body the bias is [ω×Iω; m ω×v]). Because C p is homogeneous
-//! quadratic in p, the matrix C = ½ ∂(C p)/∂p (Euler's theorem). F = Vᵀ ∂U/∂q + ∂D/∂p with U
-//! gravity + user potential + strain ½xᵀKx and D the dissipation ½vᵀBv; Q collects the
-//! generalized forces.
+//! h = Mᵦ u (for a rigid body the bias is [ω×Iω; m ω×v]). The sums are evaluated
+//! recursively, so that the expressions share their subterms and grow polynomially along a
+//! chain: uᵦ and J̇ᵦ p by the forward pass of `body_motion`, M by composite bodies
+//! (`composite_inertia`), and C p by carrying every body's terms to its parent (the backward
+//! pass of Newton–Euler). Because C p is homogeneous quadratic in p, the matrix
+//! C = ½ ∂(C p)/∂p (Euler's theorem). F = Vᵀ ∂U/∂q + ∂D/∂p with U gravity + user potential +
+//! strain ½xᵀKx and D the dissipation ½vᵀBv; Q collects the generalized forces.
 
 use std::collections::BTreeMap;
 
@@ -115,7 +118,13 @@ struct BodyTerms {
     kinetic: Expr,
 }
 
-fn body_terms(sys: &MultibodySystem, kin: &SystemKinematics, b: u32, mo: &BodyMotion, qdot: &[Expr]) -> BodyTerms {
+fn body_terms(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+    b: u32,
+    mo: &BodyMotion,
+    qdot: &[Expr],
+) -> BodyTerms {
     let body = &sys.bodies[&b];
     let (u, a) = (&mo.twist, &mo.bias);
     let w: V3 = [u[0], u[1], u[2]];
@@ -270,7 +279,10 @@ pub(crate) fn time_derivative(e: Expr, q: &[Expr], qdot: &[Expr]) -> Expr {
     }
     let nodes = Expr::postorder(&[e]);
     Expr::add_all(
-        q.iter().zip(qdot).filter(|(qi, _)| nodes.binary_search(qi).is_ok()).map(|(qi, di)| e.diff(*qi) * *di),
+        q.iter()
+            .zip(qdot)
+            .filter(|(qi, _)| nodes.binary_search(qi).is_ok())
+            .map(|(qi, di)| e.diff(*qi) * *di),
     )
 }
 

@@ -89,7 +89,9 @@ fn expansion_is_small(e: Expr) -> bool {
     for n in Expr::postorder(&[e]) {
         let t = |c: &Expr| terms.get(c).copied().unwrap_or(1);
         let count = match n.node() {
-            Node::Add(c, ts) => ts.iter().fold(u64::from(!c.is_zero()), |acc, (_, x)| acc.saturating_add(t(x))),
+            Node::Add(c, ts) => {
+                ts.iter().fold(u64::from(!c.is_zero()), |acc, (_, x)| acc.saturating_add(t(x)))
+            }
             Node::Mul(_, fs) => fs.iter().fold(1u64, |acc, f| acc.saturating_mul(t(f))),
             Node::Pow(b, k) => match k.as_number().and_then(|k| k.as_i64()) {
                 Some(k) if k > 1 => t(b).saturating_pow(u32::try_from(k).unwrap_or(u32::MAX)),

@@ -71,6 +71,13 @@ fn pendulum_chain_matches_crba_and_rnea() {
     check(&models::pendulum_chain(4).unwrap(), 3);
 }
 
+/// A long chain: the recursive derivation keeps its shared forms unexpanded, so this checks the
+/// forms the scaling path actually produces.
+#[test]
+fn twelve_link_chain_matches_crba_and_rnea() {
+    check(&models::pendulum_chain(12).unwrap(), 2);
+}
+
 #[test]
 fn steering_vehicle_matches_crba_and_rnea() {
     check(&models::steering_vehicle().unwrap(), 3);
