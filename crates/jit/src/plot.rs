@@ -89,10 +89,11 @@ struct Text<'a> {
 }
 
 /// A tick label short enough for the axis: scientific notation for very small or very large
-/// magnitudes (gap deviations are around 1e-4 m), otherwise at most four decimals.
-fn tick(v: f64) -> String {
+/// magnitudes (gap deviations are around 1e-4 m), otherwise at most four decimals. A value
+/// below `1e-9 · span` (the axis length) is rounding noise of a zero tick and prints as `0`.
+fn tick(v: f64, span: f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    if a == 0.0 || a < 1e-9 * span {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
         format!("{v:.2e}")
@@ -125,10 +126,12 @@ where
         builder.caption(title, ("sans-serif", 22));
     }
     let mut chart = builder.build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad)).map_err(|e| fail(&e))?;
+    let (x_span, y_span) = (t1 - t0, hi - lo + 2.0 * pad);
+    let (x_tick, y_tick) = (|v: &f64| tick(*v, x_span), |v: &f64| tick(*v, y_span));
     let mut mesh = chart.configure_mesh();
     mesh.x_desc("t")
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .light_line_style(RGBColor(235, 235, 235));
@@ -184,11 +187,12 @@ mod tests {
 
     #[test]
     fn ticks_are_short() {
-        assert_eq!(tick(0.0), "0");
-        assert_eq!(tick(0.5), "0.5");
-        assert_eq!(tick(12.0), "12");
-        assert_eq!(tick(-2.5e-4), "-2.50e-4");
-        assert_eq!(tick(1.0e6), "1.00e6");
+        assert_eq!(tick(0.0, 1.0), "0");
+        assert_eq!(tick(0.5, 1.0), "0.5");
+        assert_eq!(tick(12.0, 1.0), "12");
+        assert_eq!(tick(-2.5e-4, 1.0), "-2.50e-4");
+        assert_eq!(tick(1.0e6, 1.0), "1.00e6");
+        assert_eq!(tick(-1.11e-16, 0.2), "0");
     }
 
     #[test]
