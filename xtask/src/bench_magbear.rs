@@ -11,8 +11,8 @@ use magbear::{
     Design, RunOptions, SWEEP, closed_loop, closed_loop_spec, design, initial_state, law_outputs, sweep,
 };
 use poincare_cas::{Expr, Tape};
-use poincare_codegen_c::{CodegenOptions, emit_c};
-use poincare_jit::{JitFunction, LeastNorm, Method, OdeModel, OdeSystem, SolverOptions, simulate};
+use poincare_codegen_c::{CodegenOptions, emit_closed_loop_c};
+use poincare_jit::{JitFunction, LeastNorm, Method, OdeSystem, SolverOptions, simulate};
 use serde_json::Value;
 
 use crate::peers::{peers_dir, run_python};
@@ -281,74 +281,40 @@ fn cd_per_call(d: &Design, z0: &[f64]) -> Result<f64, String> {
     }) / n as f64)
 }
 
-/// The closed-loop RHS in generated C: the law pieces, `f` and `g` and the update from one
-/// generated function, the least-norm solve by Cholesky of `DDᵀ` in the harness.
+/// The closed-loop RHS in generated C: the library's `closed_loop_rhs` (law tape, Cholesky
+/// least-norm solve, plant and update tape) of `poincare_codegen_c::emit_closed_loop_c`,
+/// timed by a loop harness compiled with `cc -O2`.
 fn c_rhs_per_call(d: &Design, z0: &[f64], p: f64) -> Result<f64, String> {
     if Command::new("cc").arg("--version").output().is_err() {
         return Err("no cc".into());
     }
     let spec = closed_loop_spec(d, p);
-    let (m, nu, nx) = (spec.decoupling.rows(), spec.decoupling.cols(), spec.states.len());
-    let u0: Vec<(Expr, Expr)> = spec.inputs.iter().map(|&u| (u, Expr::zero())).collect();
-    let mut out = spec.decoupling.as_slice().to_vec();
-    out.extend_from_slice(&spec.drift);
-    out.extend_from_slice(&spec.reference);
-    out.extend(spec.plant.iter().map(|f| f.subs(&u0)));
-    for f in &spec.plant {
-        out.extend(spec.inputs.iter().map(|&u| f.diff(u)));
-    }
-    if spec.update.iter().any(|e| e.depends_on_any(&spec.inputs)) {
-        return Err("update depends on u".into());
-    }
-    out.extend_from_slice(&spec.update);
-    let syms = Expr::symbols("o", out.len());
-    let mut b = OdeModel::builder(spec.time).name("magbear_cl");
-    for (s, e) in syms.iter().zip(&out) {
-        b = b.state(*s, *e);
-    }
-    for s in spec.states.iter().chain(&spec.estimates) {
-        b = b.parameter(*s, None);
-    }
-    b = b.parameter(spec.parameters[0].0, None);
-    let model = b.build().map_err(|e| e.to_string())?;
-    let src = emit_c(&model, &CodegenOptions::new()).map_err(|e| e.to_string())?;
+    let src = emit_closed_loop_c(&spec, &CodegenOptions::new()).map_err(|e| e.to_string())?;
     let dir = std::env::temp_dir().join(format!("bench_magbear_{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let c_path = src.write_to(&dir).map_err(|e| e.to_string())?;
-    let params: Vec<String> = z0.iter().chain(std::iter::once(&p)).map(|v| format!("{v:.17e}")).collect();
-    let nth = spec.estimates.len();
+    let list =
+        |v: &mut dyn Iterator<Item = &f64>| v.map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(", ");
+    let params: Vec<f64> = spec.parameters.iter().map(|q| q.1).collect();
     let harness = format!(
-        r#"#define POINCARE_NO_MAIN
+        r#"#define _POSIX_C_SOURCE 199309L
+#define POINCARE_NO_MAIN
 #include "{src}"
-#include <stdio.h>
 #include <time.h>
-enum {{ M = {m}, NU = {nu}, NX = {nx}, NTH = {nth}, NO = {no} }};
-static void closed_loop(const double *par, double *dz) {{
-  double o[NO], dummy[NO], A[M][M], w[M], u[NU];
-  rhs(0.0, dummy, 0, par, o);
-  const double *D = o, *c = o + M * NU, *v = o + M * NU + M, *f = o + M * NU + 2 * M, *g = f + NX, *upd = g + NX * NU;
-  for (int i = 0; i < M; i++) {{ w[i] = v[i] - c[i]; for (int k = 0; k <= i; k++) {{ double s = 0; for (int j = 0; j < NU; j++) s += D[i * NU + j] * D[k * NU + j]; A[i][k] = s; }} }}
-  for (int i = 0; i < M; i++) {{ for (int k = 0; k < i; k++) A[i][i] -= A[i][k] * A[i][k]; A[i][i] = sqrt(A[i][i]);
-    for (int r = i + 1; r < M; r++) {{ for (int k = 0; k < i; k++) A[r][i] -= A[r][k] * A[i][k]; A[r][i] /= A[i][i]; }} }}
-  for (int i = 0; i < M; i++) {{ for (int k = 0; k < i; k++) w[i] -= A[i][k] * w[k]; w[i] /= A[i][i]; }}
-  for (int i = M - 1; i >= 0; i--) {{ for (int k = i + 1; k < M; k++) w[i] -= A[k][i] * w[k]; w[i] /= A[i][i]; }}
-  for (int j = 0; j < NU; j++) {{ double s = 0; for (int i = 0; i < M; i++) s += D[i * NU + j] * w[i]; u[j] = s; }}
-  for (int i = 0; i < NX; i++) {{ double s = f[i]; for (int j = 0; j < NU; j++) s += g[i * NU + j] * u[j]; dz[i] = s; }}
-  for (int k = 0; k < NTH; k++) dz[NX + k] = upd[k];
-}}
 int main(void) {{
-  double par[] = {{{params}}}, dz[NX + NTH], acc = 0;
-  long n = 200000; struct timespec a, b;
+  double z[POINCARE_NX] = {{{z}}}, par[POINCARE_NP_ALLOC] = {{{params}}}, dz[POINCARE_NX], acc = 0;
+  long i, n = 200000; int status = 0; struct timespec a, b;
   clock_gettime(CLOCK_MONOTONIC, &a);
-  for (long i = 0; i < n; i++) {{ par[0] += 1e-15; closed_loop(par, dz); acc += dz[5]; }}
+  for (i = 0; i < n; i++) {{ z[0] += 1e-15; status |= closed_loop_rhs(0.0, z, par, dz); acc += dz[5]; }}
   clock_gettime(CLOCK_MONOTONIC, &b);
+  if (status != CLOSED_LOOP_OK) {{ fprintf(stderr, "%s\n", closed_loop_status_message(status)); return 1; }}
   printf("%.9e %.17e\n", ((b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec)) / n, acc);
   return 0;
 }}
 "#,
         src = c_path.display(),
-        no = out.len(),
-        params = params.join(", "),
+        z = list(&mut z0.iter()),
+        params = list(&mut params.iter()),
     );
     let h = dir.join("harness.c");
     std::fs::write(&h, harness).map_err(|e| e.to_string())?;
@@ -363,11 +329,14 @@ int main(void) {{
     if !st.status.success() {
         return Err(format!(
             "cc failed: {}",
-            String::from_utf8_lossy(&st.stderr).lines().next().unwrap_or("")
+            String::from_utf8_lossy(&st.stderr).lines().find(|l| l.contains("error")).unwrap_or("")
         ));
     }
     let run = Command::new(&exe).output().map_err(|e| e.to_string())?;
     let text = String::from_utf8_lossy(&run.stdout);
     let _ = std::fs::remove_dir_all(&dir);
+    if !run.status.success() {
+        return Err(format!("harness failed: {}", String::from_utf8_lossy(&run.stderr).trim()));
+    }
     text.split_whitespace().next().and_then(|v| v.parse().ok()).ok_or_else(|| "harness gave no timing".into())
 }

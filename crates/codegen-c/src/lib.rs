@@ -1,9 +1,17 @@
 //! # poincare-codegen-c
 //!
-//! Native code for [`poincare_jit::OdeModel`]s outside Rust: a self-contained C99 file
+//! Native code for [`poincare_jit::OdeModel`]s and closed loops outside Rust: a self-contained C99 file
 //! (right-hand side, Numerical Recipes wrapper, adaptive Dormand–Prince driver writing CSV),
 //! the compile-run-read-back loop, a MATLAB MEX gateway, Fortran 90, and FMI 2.0 Model
 //! Exchange FMUs.
+//!
+//! Closed loops ([`poincare_jit::ClosedLoopSpec`]: a plant under `u = D⁺(v − c)` with
+//! parameter estimates) get the same treatment: [`emit_closed_loop_c`] writes one C99 file with
+//! `int closed_loop_rhs(t, z, params, dz)` on `z = [x; θ̂]` (law pieces from one tape, a Cholesky
+//! least-norm solve that returns a status naming a rank loss instead of NaNs, then plant and
+//! update law with `u` known), an accessor for the last `u` and the same driver;
+//! [`simulate_closed_loop_c`] compiles and runs it; [`build_closed_loop_fmu`] packages it as an
+//! FMU whose outputs are the inputs `u`.
 //!
 //! Every expression is printed from the common-subexpression-eliminated tape of
 //! `poincare-cas` (one statement per operation, integer powers as products, large tapes
@@ -23,9 +31,9 @@
 #![allow(non_snake_case)]
 
 mod c_source;
+mod c_tape;
 mod closed_loop;
 mod closed_loop_fmu;
-mod c_tape;
 mod error;
 mod f90_source;
 mod f90_tape;

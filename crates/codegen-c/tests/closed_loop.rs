@@ -136,3 +136,57 @@ fn magnetic_bearing_closed_loop_matches_the_jit() {
     // Triple poles at -1000: after 5 ms the gaps are below a fifth of the largest initial one.
     assert!(got[..5].iter().all(|g| g.abs() < 0.2 * 8e-5), "{got:?}");
 }
+
+/// More rows than inputs: the least-squares branch `u = (DᵀD)⁻¹Dᵀ(v − c)`, against the JIT's QR.
+#[test]
+fn tall_law_matches_the_jit_least_squares() {
+    if !cc_available() {
+        return;
+    }
+    let [t, x, u] = ["t", "x", "u"].map(poincare_cas::Expr::symbol);
+    let spec = poincare_jit::ClosedLoopSpec {
+        time: t,
+        states: vec![x],
+        estimates: vec![],
+        inputs: vec![u],
+        parameters: vec![],
+        plant: vec![u],
+        decoupling: poincare_cas::Matrix::from_rows(vec![vec![1 + x * x], vec![x.cos()]]).unwrap(),
+        drift: vec![poincare_cas::Expr::zero(), x],
+        reference: vec![-x, t.sin()],
+        update: vec![],
+    };
+    let opts = CodegenOptions::new().rtol(1e-10).atol(1e-12).n_output(4);
+    let c = simulate_closed_loop_c(&spec, &[0.8], 2.0, &opts).unwrap();
+    let jit = loops::jit_run(&spec, &[0.8], 2.0, 1e-10, 1e-12);
+    let worst = loops::worst_relative(c.x.last().unwrap(), jit.last().unwrap().1, &[1e-3]);
+    assert!(worst < 1e-9, "C {:?} vs JIT {:?}: {worst:e}", c.x.last(), jit.last());
+}
+
+/// A row negligible against the others (1e-12 of the longest) is a rank loss for both the C
+/// solve and the JIT's, although it is not parallel to any other row.
+#[test]
+fn a_negligible_row_is_a_rank_loss_for_both() {
+    if !cc_available() {
+        return;
+    }
+    let mut spec = loops::losing_rank();
+    let one = poincare_cas::Expr::one;
+    spec.decoupling = poincare_cas::Matrix::from_rows(vec![
+        vec![one(), poincare_cas::Expr::zero()],
+        vec![poincare_cas::Expr::zero(), poincare_cas::Expr::float(1e-12)],
+    ])
+    .unwrap();
+    let err = simulate_closed_loop_c(&spec, &[1.5, 1.0], 1.0, &CodegenOptions::new()).unwrap_err();
+    assert!(err.to_string().contains("rank loss"), "{err}");
+    let mut cl = ClosedLoop::new(&spec).unwrap();
+    assert!(cl.rhs(0.0, &[1.5, 1.0], &mut [0.0; 2]).is_err());
+    // 1e-8 of the longest row is still full rank for both.
+    spec.decoupling = poincare_cas::Matrix::from_rows(vec![
+        vec![one(), poincare_cas::Expr::zero()],
+        vec![poincare_cas::Expr::zero(), poincare_cas::Expr::float(1e-8)],
+    ])
+    .unwrap();
+    simulate_closed_loop_c(&spec, &[1.5, 1.0], 1e-3, &CodegenOptions::new()).unwrap();
+    ClosedLoop::new(&spec).unwrap().rhs(0.0, &[1.5, 1.0], &mut [0.0; 2]).unwrap();
+}

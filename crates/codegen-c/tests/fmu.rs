@@ -174,7 +174,8 @@ fn fmpy_validates_and_simulates_a_closed_loop_fmu() {
     spec4.parameters[1].1 = 4.0;
     let mut cl = ClosedLoop::new(&spec4).unwrap();
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    let opts = SolverOptions { rtol: 1e-11, atol: 1e-13, output: OutputTimes::Grid(times), ..Default::default() };
+    let opts =
+        SolverOptions { rtol: 1e-11, atol: 1e-13, output: OutputTimes::Grid(times), ..Default::default() };
     let ours = simulate(&mut cl, Method::Dopri5, 0.0, &[0.5, 0.1, 0.3], 3.0, &opts, None).unwrap();
     assert_eq!(ours.len(), rows.len());
     let mut u = [0.0; 2];
@@ -209,5 +210,9 @@ except Exception as e:
     );
     let out = Command::new("python3").args(["-c", &script]).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.starts_with("failed:"), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        text.contains("failed:") && text.contains("rank loss"),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

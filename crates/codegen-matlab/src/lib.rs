@@ -4,8 +4,10 @@
 //! for `ode45`/`ode15s`, written from the CSE'd tape (numbered temporaries, split into
 //! sub-functions and files when large, never one giant line), and a driver script that simulates
 //! and plots; for laws too large to print (the seed's `MATLABSimulate`), a closed-loop function
-//! that evaluates `D` and `c` and calls `pinv` at run time; and a Simulink level-2 C S-function
-//! with a script that builds a model around it.
+//! that evaluates `D` and `c` and calls `pinv` at run time; and Simulink level-2 C S-functions
+//! with a script that builds a model around each: one for a model ([`simulink_files`]), one for
+//! a closed loop with the plant states and parameter estimates as continuous states and the
+//! least-norm law in C ([`simulink_closed_loop_files`]).
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -27,6 +29,7 @@ mod names;
 mod ode_function;
 mod pinv_law;
 mod simulink;
+mod simulink_closed_loop;
 mod statements;
 
 pub use driver::driver_script;
@@ -36,3 +39,4 @@ pub use names::NameMap;
 pub use ode_function::{MatlabOptions, ParameterMode, ode_function};
 pub use pinv_law::{closed_loop_driver, closed_loop_function};
 pub use simulink::simulink_files;
+pub use simulink_closed_loop::simulink_closed_loop_files;

@@ -7,7 +7,8 @@
 //! model file compiled with `POINCARE_NO_MAIN`, so the code Simulink runs is exactly the C
 //! that `poincare-codegen-c` compiles and tests. Simulink itself cannot be run here: this
 //! crate's tests compile the S-function against a small stand-in `simstruc.h` and drive its
-//! callbacks from a stand-in `simulink.c`.
+//! callbacks from a stand-in `simulink.c`. For a closed loop (plant, law and parameter
+//! estimates in one block) see [`crate::simulink_closed_loop_files`].
 
 use std::fmt::Write;
 

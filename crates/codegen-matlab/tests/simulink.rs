@@ -1,11 +1,14 @@
-//! The Simulink S-function compiled against a stand-in `simstruc.h` (written here: Simulink is
-//! not available) and driven through its callbacks, compared with poincare's own simulation.
+//! The Simulink S-functions (of a model, of a closed loop) compiled against a stand-in
+//! `simstruc.h` (written here: Simulink is not available) and driven through their callbacks,
+//! compared with poincare's own simulation.
 
 use std::process::Command;
 
-use poincare_cas::Expr;
-use poincare_codegen_matlab::simulink_files;
-use poincare_jit::{CompiledModel, Method, OdeModel, SolverOptions, simulate};
+use poincare_cas::{Expr, Matrix};
+use poincare_codegen_matlab::{simulink_closed_loop_files, simulink_files};
+use poincare_jit::{
+    ClosedLoop, ClosedLoopSpec, CompiledModel, Method, OdeModel, OdeSystem, SolverOptions, simulate,
+};
 
 /// Just the part of the SimStruct API the generated S-function uses.
 const SIMSTRUC_H: &str = r#"
@@ -17,10 +20,10 @@ static size_t mxGetNumberOfElements(const mxArray *a) { return a->n; }
 static double *mxGetPr(const mxArray *a) { return a->pr; }
 typedef const real_T *const *InputRealPtrsType;
 typedef struct SimStruct {
-    int nparams_expected, nparams_given, ncont, nin, nout, in_width, out_width;
+    int nparams_expected, nparams_given, ncont, nin, nout, in_width, out_width[2];
     const mxArray *params[2];
     const char *err;
-    double t, *x, *dx, *y;
+    double t, *x, *dx, *y[2];
     const real_T *uptrs[16];
 } SimStruct;
 #define CONTINUOUS_SAMPLE_TIME 0.0
@@ -37,7 +40,7 @@ typedef struct SimStruct {
 #define ssSetInputPortWidth(S, p, w) ((S)->in_width = (w))
 #define ssSetInputPortDirectFeedThrough(S, p, f) ((void)(f))
 #define ssSetNumOutputPorts(S, n) ((S)->nout = (n), 1)
-#define ssSetOutputPortWidth(S, p, w) ((S)->out_width = (w))
+#define ssSetOutputPortWidth(S, p, w) ((S)->out_width[p] = (w))
 #define ssSetNumSampleTimes(S, n) ((void)(n))
 #define ssSetOptions(S, o) ((void)(o))
 #define ssSetSampleTime(S, i, v) ((void)(v))
@@ -45,7 +48,7 @@ typedef struct SimStruct {
 #define ssGetContStates(S) ((S)->x)
 #define ssGetdX(S) ((S)->dx)
 #define ssGetT(S) ((S)->t)
-#define ssGetOutputPortRealSignal(S, p) ((S)->y)
+#define ssGetOutputPortRealSignal(S, p) ((S)->y[p])
 #define ssGetInputPortRealSignalPtrs(S, p) ((InputRealPtrsType)(S)->uptrs)
 "#;
 
@@ -62,9 +65,9 @@ int main(void)
     int n, j, i;
     const double h = 1e-4;
     s.params[0] = &p; s.params[1] = &ic; s.nparams_given = 2;
-    s.x = x; s.dx = dx; s.y = y; s.uptrs[0] = &u;
+    s.x = x; s.dx = dx; s.y[0] = y; s.uptrs[0] = &u;
     mdlInitializeSizes(&s);
-    if (s.err || s.ncont != 2 || s.in_width != 1 || s.out_width != 2) { printf("bad sizes\n"); return 1; }
+    if (s.err || s.ncont != 2 || s.in_width != 1 || s.out_width[0] != 2) { printf("bad sizes\n"); return 1; }
     mdlInitializeSampleTimes(&s);
     mdlInitializeConditions(&s);
     for (n = 0; n < 20000; ++n) {
@@ -142,4 +145,156 @@ fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
     for i in 0..2 {
         approx::assert_abs_diff_eq!(got[i], last[i], epsilon = 1e-9);
     }
+}
+
+/// Stands in for Simulink's engine on the closed-loop S-function (`NZ` states, `NUC` plant
+/// inputs, `NP` parameters, `PARAMS`, `Z0`, `STEPS`, `H` defined before it): sizes and
+/// conditions, one output and derivative evaluation at t = 0 (printed), then classical RK4
+/// through mdlDerivatives, printing z and u at the end.
+const SIMULINK_CL_C: &str = r#"
+#include <stdio.h>
+static void print(const double *v, int n) { int i; for (i = 0; i < n; ++i) printf("%.17g ", v[i]); printf("\n"); }
+int main(void)
+{
+    SimStruct s = {0};
+    double params[NP] = PARAMS, z0[NZ] = Z0;
+    mxArray p = {NP, params}, ic = {NZ, z0};
+    double z[NZ], dz[NZ], y[NZ], u[NUC], k[4][NZ], zs[NZ];
+    int n, j, i;
+    s.params[0] = &p; s.params[1] = &ic; s.nparams_given = 2;
+    s.x = z; s.dx = dz; s.y[0] = y; s.y[1] = u;
+    mdlInitializeSizes(&s);
+    if (s.err || s.ncont != NZ || s.nin != 0 || s.nout != 2 || s.out_width[0] != NZ || s.out_width[1] != NUC) {
+        printf("bad sizes\n");
+        return 1;
+    }
+    mdlInitializeSampleTimes(&s);
+    mdlInitializeConditions(&s);
+    mdlOutputs(&s, 0);
+    mdlDerivatives(&s);
+    if (s.err) { printf("%s\n", s.err); return 1; }
+    print(y, NZ); print(u, NUC); print(dz, NZ);
+    for (n = 0; n < STEPS; ++n) {
+        double t0 = n * H, z_saved[NZ];
+        for (i = 0; i < NZ; ++i) z_saved[i] = z[i];
+        for (j = 0; j < 4; ++j) {
+            double c = (j == 0) ? 0.0 : (j == 3 ? 1.0 : 0.5);
+            for (i = 0; i < NZ; ++i) zs[i] = z_saved[i] + (j == 0 ? 0.0 : c * H * k[j - 1][i]);
+            for (i = 0; i < NZ; ++i) z[i] = zs[i];
+            s.t = t0 + c * H;
+            mdlDerivatives(&s);
+            if (s.err) { printf("%s at t = %.17g\n", s.err, s.t); return 1; }
+            for (i = 0; i < NZ; ++i) k[j][i] = dz[i];
+        }
+        for (i = 0; i < NZ; ++i) z[i] = z_saved[i] + H / 6.0 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+    }
+    s.t = STEPS * H;
+    mdlOutputs(&s, 0);
+    mdlTerminate(&s);
+    print(y, NZ); print(u, NUC);
+    return s.err ? 1 : 0;
+}
+"#;
+
+/// A wide law: `x' = -a x + (1 + sin(x)/2) u1 + cos(x) u2` tracks `sin t` with an estimate
+/// `â` of `a` whose update reads `u`; `w' = u1 − u2`. `D = [1 + sin(x)/2, cos(x)]` is 1 × 2.
+fn wide_loop() -> ClosedLoopSpec {
+    let [t, x, w, ah, u1, u2, a, k, g, e] =
+        ["t", "x", "w", "ah", "u1", "u2", "a", "k", "gamma", "eps"].map(Expr::symbol);
+    let (b1, b2) = (1 + x.sin() / 2, x.cos());
+    let err = x - t.sin();
+    ClosedLoopSpec {
+        time: t,
+        states: vec![x, w],
+        estimates: vec![ah],
+        inputs: vec![u1, u2],
+        parameters: vec![(a, 0.7), (k, 3.0), (g, 2.0), (e, 0.1)],
+        plant: vec![-a * x + b1 * u1 + b2 * u2, u1 - u2],
+        decoupling: Matrix::row(&[b1, b2]),
+        drift: vec![-ah * x],
+        reference: vec![t.cos() - k * err],
+        update: vec![-g * err * x + e * u1 * u2],
+    }
+}
+
+/// Compiles `<id>_sfun.c` of `files` with the stand-ins and the engine `engine` (preceded by
+/// `defines`), runs it, and returns its output lines as numbers.
+fn run_standin(
+    files: &poincare_codegen_matlab::MatlabFiles,
+    tag: &str,
+    defines: &str,
+    engine: &str,
+) -> Vec<Vec<f64>> {
+    let dir = std::env::temp_dir().join(format!("poincare-sfun-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    files.write_to(&dir).unwrap();
+    std::fs::write(dir.join("simstruc.h"), SIMSTRUC_H).unwrap();
+    std::fs::write(dir.join("simulink.c"), format!("{defines}{engine}")).unwrap();
+    let exe = dir.join("sfun_test");
+    let out = Command::new("cc")
+        .args(["-std=c99", "-O2", "-Wall", "-Werror", "-DMATLAB_MEX_FILE", "-I"])
+        .arg(&dir)
+        .arg(dir.join(&files.files()[0].name))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm")
+        .output()
+        .expect("cc");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = Command::new(&exe).output().unwrap();
+    let text = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(run.status.success(), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+    text.lines().map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect()).collect()
+}
+
+#[test]
+fn closed_loop_sfunction_matches_poincare_closed_loop() {
+    let spec = wide_loop();
+    let z0 = [0.4, 0.0, 0.2];
+    let files = simulink_closed_loop_files(&spec, &z0, 1.0, 1e-8).unwrap();
+    let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["closed_loop_sfun.c", "closed_loop_build_model.m", "closed_loop.c"]);
+    let script = &files.files()[1].contents;
+    for needle in [
+        "mex closed_loop_sfun.c",
+        "add_block('simulink/User-Defined Functions/S-Function', [model '/closed_loop'], 'FunctionName', 'closed_loop_sfun', 'Parameters', 'params, z0');",
+        "add_line(model, 'closed_loop/2', 'inputs/1');",
+        "params = [0.7; 3.0; 2.0; 0.1];",
+        "z0 = [0.4; 0.0; 0.2];",
+    ] {
+        assert!(script.contains(needle), "{needle} in\n{script}");
+    }
+    assert!(simulink_closed_loop_files(&spec, &z0[..2], 1.0, 1e-8).is_err());
+
+    let (steps, h) = (1000, 1e-3);
+    let defines = format!(
+        "#define NZ 3\n#define NUC 2\n#define NP 4\n#define PARAMS {{0.7, 3.0, 2.0, 0.1}}\n\
+         #define Z0 {{0.4, 0.0, 0.2}}\n#define STEPS {steps}\n#define H {h:e}\n"
+    );
+    let rows = run_standin(&files, "cl", &defines, SIMULINK_CL_C);
+    assert_eq!(rows.len(), 5, "{rows:?}");
+
+    // One evaluation at (0, z0) against the JIT closed loop.
+    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut dz = [0.0; 3];
+    cl.rhs(0.0, &z0, &mut dz).unwrap();
+    let close = |got: &[f64], want: &[f64], tol: f64| {
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= tol * (1.0 + w.abs()), "S-function {got:?} vs poincare {want:?}");
+        }
+    };
+    close(&rows[0], &z0, 0.0);
+    close(&rows[1], cl.last_input(), 1e-13);
+    close(&rows[2], &dz, 1e-13);
+
+    // RK4 with h = 1e-3 over [0, 1] against an adaptive run at rtol 1e-12.
+    let opts = SolverOptions { rtol: 1e-12, atol: 1e-14, ..Default::default() };
+    let ours = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 1.0, &opts, None).unwrap();
+    let (_, last) = ours.last().unwrap();
+    close(&rows[3], last, 1e-9);
+    let mut u = [0.0; 2];
+    cl.control(1.0, last, &mut u).unwrap();
+    close(&rows[4], &u, 1e-9);
 }

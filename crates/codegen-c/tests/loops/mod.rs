@@ -11,7 +11,8 @@ use poincare_nlcontrol::models::magbear;
 /// with an estimate `â` of `a`, whose update law also reads `u`; `w' = u1 − u2` integrates
 /// the inputs. `D = [1 + sin(x)/2, cos(x)]` is 1 × 2.
 pub fn wide() -> ClosedLoopSpec {
-    let [t, x, w, ah, u1, u2, a, k, g, e] = ["t", "x", "w", "ah", "u1", "u2", "a", "k", "gamma", "eps"].map(Expr::symbol);
+    let [t, x, w, ah, u1, u2, a, k, g, e] =
+        ["t", "x", "w", "ah", "u1", "u2", "a", "k", "gamma", "eps"].map(Expr::symbol);
     let (b1, b2) = (1 + x.sin() / 2, x.cos());
     let err = x - t.sin();
     ClosedLoopSpec {
@@ -53,7 +54,8 @@ pub fn losing_rank() -> ClosedLoopSpec {
 pub fn magbear(p: f64) -> ClosedLoopSpec {
     let system = magbear::system().unwrap();
     let poles = real_poles(&vec![vec![-1000.0; 3]; 5]);
-    let opts = TrackingOptions { zero_test: Some(Box::new(Generic::default())), ..TrackingOptions::default() };
+    let opts =
+        TrackingOptions { zero_test: Some(Box::new(Generic::default())), ..TrackingOptions::default() };
     let tracking = adaptive_tracking(&system, &poles, 1.0e4.into(), opts).unwrap().into_results();
     let time = Expr::symbol("t");
     let law = tracking.with_reference(&[Expr::zero(); 5], time).unwrap();
