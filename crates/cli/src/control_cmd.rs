@@ -26,12 +26,14 @@ pub enum ControlCommand {
         json: bool,
     },
     /// Apply a design method and print its result as JSON (expressions in plain syntax).
+    ///
+    /// The method and its options may come from the file's `[design]` table; flags override it.
     Design {
         /// The system file (TOML).
         file: PathBuf,
-        /// Design method (see `poincare control methods`).
+        /// Design method (see `poincare control methods`); default: `method` of `[design]`.
         #[arg(long)]
-        method: String,
+        method: Option<String>,
         /// Series order for local methods.
         #[arg(long)]
         order: Option<usize>,
@@ -64,25 +66,33 @@ pub struct AdaptiveArgs {
 }
 
 impl AdaptiveArgs {
-    fn options(&self) -> Result<AdaptiveOptions, CliError> {
-        Ok(AdaptiveOptions {
-            poles: parsed(&self.poles, "--poles", |t| parse_pole_lists(t, "poles"))?,
-            observer_poles: parsed(&self.observer_poles, "--observer-poles", |t| {
-                parse_pole_lists(t, "observer_poles")
-            })?,
-            gain: parsed(&self.gain, "--gain", |t| parse_numbers(t, "gain"))?,
-            step_gains: parsed(&self.step_gains, "--step-gains", |t| parse_numbers(t, "step_gains"))?,
-        })
+    /// Replaces the parameters the flags give, keeping the others (from the system file).
+    fn apply_to(&self, o: &mut AdaptiveOptions) -> Result<(), CliError> {
+        if let Some(p) = parsed(&self.poles, "--poles", |t| parse_pole_lists(t, "poles"))? {
+            o.poles = p;
+        }
+        let observer =
+            parsed(&self.observer_poles, "--observer-poles", |t| parse_pole_lists(t, "observer_poles"))?;
+        if let Some(p) = observer {
+            o.observer_poles = p;
+        }
+        if let Some(g) = parsed(&self.gain, "--gain", |t| parse_numbers(t, "gain"))? {
+            o.gain = g;
+        }
+        if let Some(c) = parsed(&self.step_gains, "--step-gains", |t| parse_numbers(t, "step_gains"))? {
+            o.step_gains = c;
+        }
+        Ok(())
     }
 }
 
-/// The value of an optional flag read by `parse` (empty when the flag is absent).
+/// The value of an optional flag read by `parse` (`None` when the flag is absent).
 fn parsed<T>(
     text: &Option<String>,
     flag: &str,
-    parse: impl Fn(&str) -> Result<Vec<T>, NlError>,
-) -> Result<Vec<T>, CliError> {
-    text.as_deref().map_or(Ok(Vec::new()), |t| parse(t).map_err(bad(flag)))
+    parse: impl Fn(&str) -> Result<T, NlError>,
+) -> Result<Option<T>, CliError> {
+    text.as_deref().map(|t| parse(t).map_err(bad(flag))).transpose()
 }
 
 /// An option's error, charged to its flag.
@@ -90,7 +100,7 @@ fn bad(flag: &str) -> impl Fn(NlError) -> CliError + '_ {
     move |e| CliError::BadArgument { arg: flag.into(), why: e.to_string() }
 }
 
-/// A design's error; a missing option is charged to its flag.
+/// A design's error; a missing option (in neither the flags nor `[design]`) is charged to its flag.
 fn design_error(file: &Path) -> impl Fn(NlError) -> CliError + '_ {
     move |e| match &e {
         NlError::MissingOption { option, .. } => {
@@ -152,15 +162,22 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             if json { report.to_json().map_err(control_error(&file)) } else { Ok(report.summary()) }
         }
         ControlCommand::Design { file, method, order, zero_test: zt, adaptive } => {
-            let adaptive = adaptive.options()?;
             let sf = read_system_file(&file)?;
+            let method = method.or_else(|| sf.design_method().map(str::to_string)).ok_or_else(|| {
+                CliError::BadArgument {
+                    arg: "--method".into(),
+                    why: format!(
+                        "no design method: give --method or `method` in the [design] table of {}",
+                        file.display()
+                    ),
+                }
+            })?;
             let sys = sf.system().map_err(control_error(&file))?;
-            let opts = sf.design_options(order).map_err(control_error(&file))?;
+            let mut opts = sf.design_options(order).map_err(control_error(&file))?;
+            adaptive.apply_to(&mut opts.adaptive)?;
             let design = design_by_name(&method)
                 .map_err(|e| CliError::BadArgument { arg: method.clone(), why: e.to_string() })?;
-            let result = design
-                .run_with(&sys, &opts, &adaptive, zero_test(zt).as_ref())
-                .map_err(design_error(&file))?;
+            let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(design_error(&file))?;
             result.to_design_json(&method).map_err(control_error(&file))
         }
     }

@@ -446,3 +446,103 @@ fn magnetic_bearing_adaptive_tracking_from_a_system_file() {
         }
     }
 }
+
+// ---- `[design]` and `[simulate]` tables -------------------------------------------------------
+
+fn stdout_of(args: &[&str]) -> String {
+    let (code, out, err) = poincare(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    out
+}
+
+#[test]
+fn a_design_table_gives_the_same_json_as_the_flags() {
+    let flags = temp_file("flags.toml", TWO_OUTPUTS);
+    let want = stdout_of(&[
+        "control",
+        "design",
+        &flags,
+        "--method",
+        "adaptive_tracking",
+        "--poles",
+        "-1,-2;-3",
+        "--gain",
+        "100,50",
+    ]);
+    let table = format!(
+        "{TWO_OUTPUTS}\n[design]\nmethod = \"adaptive_tracking\"\npoles = [[-1, -2], [-3]]\ngain = [100, 50]\n"
+    );
+    let file = temp_file("design_table.toml", &table);
+    assert_eq!(stdout_of(&["control", "design", &file]), want);
+    // Flags override the table, one option at a time.
+    let other = table.replace("gain = [100, 50]", "gain = 7").replace("[[-1, -2], [-3]]", "\"-4,-5;-6\"");
+    let other = temp_file("design_table_other.toml", &other);
+    let (code, out, _) = poincare(&["control", "design", &other]);
+    assert_eq!(code, 0);
+    assert_ne!(out, want);
+    let overridden = ["control", "design", &other, "--poles", "-1,-2,-3", "--gain", "100,50"];
+    assert_eq!(stdout_of(&overridden), want);
+    let method = table.replace("\"adaptive_tracking\"", "\"adaptive_backstepping\"");
+    let method = temp_file("design_table_method.toml", &method);
+    assert_eq!(stdout_of(&["control", "design", &method, "--method", "adaptive_tracking"]), want);
+
+    // The operating point in the table is the one `approximate_adaptive_tracking` neglects at.
+    let approx = "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+                  full_f = [\"x2 + (x1 - 1)*x2*u\", \"th*x1 + u\"]\nh = [\"x1\"]\n";
+    let args = ["--poles", "-1,-2", "--observer-poles", "-4,-5", "--gain", "2"];
+    let top = temp_file("approx_top.toml", &format!("{approx}[point]\nx1 = \"1\"\n"));
+    let mut flag_args = vec!["control", "design", &top, "--method", "approximate_adaptive_tracking"];
+    flag_args.extend_from_slice(&args);
+    let want = stdout_of(&flag_args);
+    assert!(want.contains("\"neglected\": [\n"), "{want}");
+    let table = temp_file(
+        "approx_table.toml",
+        &format!(
+            "{approx}[design]\nmethod = \"approximate_adaptive_tracking\"\npoles = [-1, -2]\n\
+             observer_poles = [-4, -5]\ngain = 2\n[design.point]\nx1 = \"1\"\n"
+        ),
+    );
+    assert_eq!(stdout_of(&["control", "design", &table]), want);
+}
+
+#[test]
+fn design_table_errors_are_one_line_with_exit_code_2() {
+    let run = |name: &str, text: &str, extra: &[&str]| {
+        let file = temp_file(name, text);
+        let mut args = vec!["control", "design", file.as_str()];
+        args.extend_from_slice(extra);
+        let (code, out, err) = poincare(&args);
+        assert_eq!(code, 2, "{out}{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        err
+    };
+    let typo = format!("{TWO_OUTPUTS}\n[design]\nmethod = \"adaptive_tracking\"\npolse = [-1, -2, -3]\n");
+    let err = run("design_typo.toml", &typo, &[]);
+    assert!(err.contains("unknown field `polse`"), "{err}");
+    let err = run("design_none.toml", TWO_OUTPUTS, &["--gain", "1"]);
+    assert!(err.contains("--method") && err.contains("[design]"), "{err}");
+    let twice = format!("{TWO_OUTPUTS}\n[point]\nx1 = \"1\"\n[design]\n[design.point]\nx2 = \"0\"\n");
+    let err = run("design_twice.toml", &twice, &["--method", "normal_coordinates"]);
+    assert!(err.contains("`point` is given both"), "{err}");
+    let stranger = format!("{TWO_OUTPUTS}\n[design]\neta = [\"z\"]\n");
+    let err = run("design_stranger.toml", &stranger, &["--method", "normal_coordinates"]);
+    assert!(err.contains("`z`") && err.contains("design.eta"), "{err}");
+    let bad_pole = format!("{TWO_OUTPUTS}\n[design]\npoles = \"-1,fast\"\n");
+    let err = run("design_bad_pole.toml", &bad_pole, &["--method", "adaptive_tracking"]);
+    assert!(err.contains("`fast`"), "{err}");
+}
+
+#[test]
+fn control_analyze_accepts_a_simulate_table() {
+    let plain = std::fs::read_to_string(system_file("vanderpol.toml")).unwrap();
+    let want = stdout_of(&["control", "analyze", &system_file("vanderpol.toml")]);
+    let text = format!(
+        "{plain}\n[simulate]\ntf = 10.0\nlaw = \"io_linearize\"\npoles = [-2, -3]\n\
+         [simulate.initial]\nx1 = 1.0\n[simulate.parameters]\nomega = 1.0\nxi = 0.5\nmu = 1.0\n"
+    );
+    let file = temp_file("vanderpol_simulate.toml", &text);
+    assert_eq!(stdout_of(&["control", "analyze", &file]), want);
+    let sf = SystemFile::from_toml(&text).unwrap();
+    let table = sf.simulate.as_ref().and_then(|v| v.as_table()).unwrap();
+    assert_eq!(table["tf"].as_float(), Some(10.0));
+}

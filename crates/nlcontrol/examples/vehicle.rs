@@ -19,6 +19,7 @@ fn main() -> Result<(), NlError> {
         order: Some(3),
         point: vec![(s("vx"), s("Vd"))],
         eta: vec![s("delta"), s("wdel"), s("vy")],
+        ..Default::default()
     };
     let lz = local_zero_dynamics(&sys, &opts, &zt)?;
     println!("zero dynamics to order {} in w = (delta, wdel, vy - 0):", lz.order);

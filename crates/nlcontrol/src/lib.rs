@@ -11,7 +11,7 @@
 //!   input–output linearization, normal coordinates, (local) zero dynamics, exact state
 //!   linearization, Hirschorn's and Singh's inversion, dynamic extension, and the adaptive
 //!   designs of [`adaptive`] (adaptive tracking, approximate adaptive tracking, adaptive
-//!   backstepping), whose parameters are [`adaptive::AdaptiveOptions`] ([`apply_design_with`]);
+//!   backstepping), whose parameters are [`DesignOptions::adaptive`] ([`apply_design`]);
 //! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
 //! - systems from multibody equations of motion ([`system_from_dynamics`]);
@@ -44,10 +44,11 @@ mod zero_test;
 
 pub use analysis::Analysis;
 pub use design::{
-    Design, DesignOptions, DesignRegistration, DynamicExtension, InversionResults, IoLinearization,
-    LocalZeroDynamics, NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization,
-    ZeroDynamics, apply_design, apply_design_with, design_by_name, design_names, dynamic_extension,
-    hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, singh, state_linearize, zero_dynamics,
+    DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DynamicExtension, ExtensionRound,
+    InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS, NormalCoordinates, PseudoInverse,
+    SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design, design_by_name, design_names,
+    dynamic_extension, hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, singh,
+    state_linearize, state_linearize_with_degree, zero_dynamics,
 };
 pub use error::NlError;
 pub use from_dynamics::{
@@ -61,7 +62,7 @@ pub use linear::{
     LinearModel, Lqr, NumericLinearModel, ackermann, care_residual, characteristic_polynomial,
     controllability_matrix, eigenvalues, linearize, lqr, observability_matrix, place, rank,
 };
-pub use model_file::{AnalysisReport, SystemFile, analyze};
+pub use model_file::{AnalysisReport, DesignTable, SystemFile, analyze};
 pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};
 pub use series::taylor;
 pub use symbolic::{eval_rows, inverse, matrix_of, point_map, rows_of};

@@ -4,9 +4,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use nalgebra::Complex;
 use poincare_cas::{Expr, Matrix, parse};
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::{AdaptiveOptions, one_or_many, pole_lists};
 use crate::analysis::Analysis;
 use crate::design::{DesignOptions, ZeroDynamics, zero_dynamics};
 use crate::error::NlError;
@@ -61,10 +63,56 @@ pub struct SystemFile {
     /// Complementary normal-form coordinates (state names); chosen automatically when absent.
     #[serde(default)]
     pub eta: Vec<String>,
+    /// The design `poincare control design` runs and its options (command-line flags override
+    /// them).
+    #[serde(default)]
+    pub design: Option<DesignTable>,
+    /// The `[simulate]` table: read by `poincare simulate` (solver, initial state, values,
+    /// inputs or control law), kept here as it is written and not interpreted.
+    #[serde(default)]
+    pub simulate: Option<toml::Value>,
     /// The directory `dynamics` is relative to (set by [`SystemFile::load`]; the working
     /// directory otherwise).
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
+}
+
+/// The `[design]` table of a system file: a method and the options of [`DesignOptions`], the
+/// adaptive parameters written next to the others (`poles`, not `adaptive.poles`).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DesignTable {
+    /// The registered design name (`poincare control methods`).
+    pub method: Option<String>,
+    /// Series order for local designs.
+    pub order: Option<usize>,
+    /// Operating point: state name → value (CAS syntax); not together with the top-level `point`.
+    pub point: BTreeMap<String, String>,
+    /// Complementary normal-form coordinates; not together with the top-level `eta`.
+    pub eta: Vec<String>,
+    /// Error-dynamics poles, as [`AdaptiveOptions::poles`].
+    #[serde(with = "pole_lists")]
+    pub poles: Vec<Vec<Complex<f64>>>,
+    /// Observer poles, as [`AdaptiveOptions::observer_poles`].
+    #[serde(with = "pole_lists")]
+    pub observer_poles: Vec<Vec<Complex<f64>>>,
+    /// Adaptation gain, as [`AdaptiveOptions::gain`].
+    #[serde(deserialize_with = "one_or_many")]
+    pub gain: Vec<f64>,
+    /// Backstepping gains, as [`AdaptiveOptions::step_gains`].
+    pub step_gains: Vec<f64>,
+}
+
+impl DesignTable {
+    /// The adaptive parameters of the table.
+    pub fn adaptive(&self) -> AdaptiveOptions {
+        AdaptiveOptions {
+            poles: self.poles.clone(),
+            observer_poles: self.observer_poles.clone(),
+            gain: self.gain.clone(),
+            step_gains: self.step_gains.clone(),
+        }
+    }
 }
 
 fn parse_at(src: &str, key: &str) -> Result<Expr, NlError> {
@@ -185,36 +233,80 @@ impl SystemFile {
         system_from_model_file(&path, &spec)
     }
 
-    /// The operating point and complementary coordinates as design options.
+    /// The method named by the `[design]` table, if any.
+    pub fn design_method(&self) -> Option<&str> {
+        self.design.as_ref().and_then(|d| d.method.as_deref())
+    }
+
+    /// The design options of the file: the operating point and complementary coordinates (at
+    /// the top level or in `[design]`) and the rest of the `[design]` table; `order`, when
+    /// given, replaces the table's.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] for an unreadable value, [`NlError::UnknownSymbol`] for a point
-    /// entry that is not a state; with `dynamics`, every error of [`SystemFile::system`].
+    /// [`NlError::ModelFile`] for an unreadable value or `point`/`eta` given both at the top
+    /// level and in `[design]`, [`NlError::UnknownSymbol`] for a point or `eta` entry that is
+    /// not a state; with `dynamics`, every error of [`SystemFile::system`].
+    ///
+    /// # Example
+    /// ```
+    /// let file = poincare_nlcontrol::SystemFile::from_toml(
+    ///     "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-x + u\"]\nh = [\"x\"]\n\
+    ///      [design]\nmethod = \"io_linearize\"\norder = 2\ngain = 5\n",
+    /// ).unwrap();
+    /// assert_eq!(file.design_method(), Some("io_linearize"));
+    /// let opts = file.design_options(None).unwrap();
+    /// assert_eq!((opts.order, opts.adaptive.gain), (Some(2), vec![5.0]));
+    /// assert_eq!(file.design_options(Some(4)).unwrap().order, Some(4));
+    /// ```
     pub fn design_options(&self, order: Option<usize>) -> Result<DesignOptions, NlError> {
+        let table = self.design.clone().unwrap_or_default();
+        let (point_key, point_src) = one_of("point", &self.point, &table.point, BTreeMap::is_empty)?;
+        let (eta_key, eta_src) = one_of("eta", &self.eta, &table.eta, Vec::is_empty)?;
         // With `dynamics` the states are known only once the model is read.
         let states: Vec<String> = match self.dynamics {
             Some(_) => self.system()?.x().iter().map(Expr::to_string).collect(),
             None => self.states.clone(),
         };
         let mut point = Vec::new();
-        for (k, v) in &self.point {
+        for (k, v) in point_src {
             if !states.contains(k) {
                 return Err(NlError::UnknownSymbol {
                     symbol: k.clone(),
-                    location: "point (not a state)".into(),
+                    location: format!("{point_key} (not a state)"),
                 });
             }
-            point.push((Expr::symbol(k), parse_at(v, &format!("point.{k}"))?));
+            point.push((Expr::symbol(k), parse_at(v, &format!("{point_key}.{k}"))?));
         }
-        for e in &self.eta {
-            if !states.contains(e) {
+        // Complementary coordinates are expressions of the states (often just state names).
+        let mut eta = Vec::new();
+        for (i, src) in eta_src.iter().enumerate() {
+            let e = parse_at(src, &format!("{eta_key}[{i}]"))?;
+            if let Some(bad) = e.free_symbols().into_iter().find(|s| !states.contains(&s.to_string())) {
                 return Err(NlError::UnknownSymbol {
-                    symbol: e.clone(),
-                    location: "eta (not a state)".into(),
+                    symbol: bad.to_string(),
+                    location: format!("{eta_key}[{i}] (not a state)"),
                 });
             }
+            eta.push(e);
         }
-        Ok(DesignOptions { order, point, eta: self.eta.iter().map(|s| Expr::symbol(s)).collect() })
+        Ok(DesignOptions { order: order.or(table.order), point, eta, adaptive: table.adaptive() })
+    }
+}
+
+/// The top-level value of `key` or the `[design]` table's, with the key as written; both given
+/// is an error.
+fn one_of<'a, T>(
+    key: &str,
+    top: &'a T,
+    design: &'a T,
+    is_empty: impl Fn(&T) -> bool,
+) -> Result<(String, &'a T), NlError> {
+    match (is_empty(top), is_empty(design)) {
+        (false, false) => Err(NlError::ModelFile {
+            detail: format!("`{key}` is given both at the top level and in [design]; keep one"),
+        }),
+        (true, false) => Ok((format!("design.{key}"), design)),
+        _ => Ok((key.to_string(), top)),
     }
 }
 

@@ -1,4 +1,4 @@
-//! The adaptive designs as `Design` plugins: found by name, parameters from `AdaptiveOptions`,
+//! The adaptive designs as `Design` plugins: found by name, parameters from `DesignOptions::adaptive`,
 //! results equal to the plain functions', stored on the system, readable back from JSON, and
 //! typed errors for what is missing.
 
@@ -9,8 +9,8 @@ use poincare_nlcontrol::adaptive::{
     approximate_adaptive_tracking, real_poles,
 };
 use poincare_nlcontrol::{
-    Analysis, DesignOptions, Generic, NlError, System, apply_design, apply_design_with, design_by_name,
-    design_names, make_system,
+    Analysis, DesignOptions, Generic, NlError, System, apply_design, design_by_name, design_names,
+    make_system,
 };
 
 /// Two outputs with relative degrees (2, 1): `y1'' = a x1² + u1 + x3 u2`, `y2' = b x2 + u2`.
@@ -26,6 +26,11 @@ fn two_outputs() -> (System, [Expr; 5]) {
         .build()
         .unwrap();
     (sys, [x1, x2, x3, a, b])
+}
+
+/// Design options carrying only the adaptive parameters.
+fn with(adaptive: AdaptiveOptions) -> DesignOptions {
+    DesignOptions { adaptive, ..DesignOptions::default() }
 }
 
 fn poles(p: &[&[f64]]) -> Vec<Vec<Complex<f64>>> {
@@ -56,8 +61,7 @@ fn plugin_equals_the_function_and_splits_a_flat_pole_list() {
         ..AdaptiveOptions::default()
     };
     let mut stored = sys.clone();
-    let result =
-        apply_design_with(&mut stored, "adaptive_tracking", &DesignOptions::default(), &adaptive).unwrap();
+    let result = apply_design(&mut stored, "adaptive_tracking", &with(adaptive)).unwrap();
     let Analysis::AdaptiveTracking(at) = &result else { panic!("{result:?}") };
     assert_eq!(**at, direct);
     assert_eq!(at.gains, vec![vec![2.0, 3.0], vec![3.0]]);
@@ -67,6 +71,12 @@ fn plugin_equals_the_function_and_splits_a_flat_pole_list() {
         Analysis::from_design_json(&result.to_design_json("adaptive_tracking").unwrap()).unwrap();
     assert_eq!(method, "adaptive_tracking");
     assert_eq!(back, result);
+    // The same options read from JSON, the adaptive ones nested under `adaptive`.
+    let opts: DesignOptions =
+        serde_json::from_str(r#"{"adaptive": {"poles": [-1, -2, -3], "gain": [2, 3]}}"#).unwrap();
+    assert_eq!((opts.order, opts.point.len()), (None, 0));
+    let from_json = design_by_name("adaptive_tracking").unwrap().run(&sys, &opts, &Generic::default());
+    assert_eq!(from_json.unwrap(), result);
 }
 
 #[test]
@@ -88,13 +98,13 @@ fn approximate_and_backstepping_plugins_equal_their_functions() {
     assert_eq!(direct.neglected.len(), 1);
     let adaptive =
         AdaptiveOptions { poles: p, observer_poles: o, gain: vec![1.5], ..AdaptiveOptions::default() };
-    let design_opts = DesignOptions { point: vec![(x1, Expr::one())], ..DesignOptions::default() };
+    let design_opts = DesignOptions { point: vec![(x1, Expr::one())], adaptive, ..DesignOptions::default() };
     let d = design_by_name("approximate_adaptive_tracking").unwrap();
-    let got = d.run_with(&sys, &design_opts, &adaptive, &Generic::default()).unwrap();
+    let got = d.run(&sys, &design_opts, &Generic::default()).unwrap();
     assert_eq!(got, Analysis::ApproximateAdaptiveTracking(Box::new(direct)));
     // A symbolic operating point cannot be compared numerically.
-    let symbolic = DesignOptions { point: vec![(x1, Expr::symbol("k"))], ..DesignOptions::default() };
-    let err = d.run_with(&sys, &symbolic, &adaptive, &Generic::default()).unwrap_err();
+    let symbolic = DesignOptions { point: vec![(x1, Expr::symbol("k"))], ..design_opts };
+    let err = d.run(&sys, &symbolic, &Generic::default()).unwrap_err();
     assert!(matches!(&err, NlError::InvalidOption { option, .. } if option == "point.x1"), "{err}");
 
     let sf = make_system()
@@ -110,7 +120,7 @@ fn approximate_and_backstepping_plugins_equal_their_functions() {
         AdaptiveOptions { step_gains: vec![1.0, 2.0], gain: vec![3.0], ..AdaptiveOptions::default() };
     let got = design_by_name("adaptive_backstepping")
         .unwrap()
-        .run_with(&sf, &DesignOptions::default(), &adaptive, &Generic::default())
+        .run(&sf, &with(adaptive), &Generic::default())
         .unwrap();
     assert_eq!(got, Analysis::AdaptiveBackstepping(Box::new(direct)));
 }
@@ -127,28 +137,16 @@ fn missing_parameters_are_named() {
     assert_eq!((m.as_str(), o.as_str()), ("adaptive_tracking", "poles"));
     let only_poles =
         AdaptiveOptions { poles: poles(&[&[-1.0, -2.0], &[-3.0]]), ..AdaptiveOptions::default() };
-    let (_, o) =
-        missing(apply_design_with(&mut sys, "adaptive_tracking", &DesignOptions::default(), &only_poles));
+    let (_, o) = missing(apply_design(&mut sys, "adaptive_tracking", &with(only_poles.clone())));
     assert_eq!(o, "gain");
     let no_observer = AdaptiveOptions { gain: vec![1.0], ..only_poles.clone() };
-    let (m, o) = missing(apply_design_with(
-        &mut sys,
-        "approximate_adaptive_tracking",
-        &DesignOptions::default(),
-        &no_observer,
-    ));
+    let (m, o) = missing(apply_design(&mut sys, "approximate_adaptive_tracking", &with(no_observer.clone())));
     assert_eq!((m.as_str(), o.as_str()), ("approximate_adaptive_tracking", "observer_poles"));
-    let (_, o) = missing(apply_design_with(
-        &mut sys,
-        "adaptive_backstepping",
-        &DesignOptions::default(),
-        &no_observer,
-    ));
+    let (_, o) = missing(apply_design(&mut sys, "adaptive_backstepping", &with(no_observer.clone())));
     assert_eq!(o, "step_gains");
     assert!(sys.analyses().is_empty(), "a failed design stored {:?}", sys.analyses());
     // A positive pole is refused by the design, naming it.
     let unstable = AdaptiveOptions { poles: poles(&[&[-1.0, 2.0], &[-3.0]]), ..no_observer };
-    let err =
-        apply_design_with(&mut sys, "adaptive_tracking", &DesignOptions::default(), &unstable).unwrap_err();
+    let err = apply_design(&mut sys, "adaptive_tracking", &with(unstable)).unwrap_err();
     assert!(err.to_string().contains("pole 2") && err.to_string().contains("non-negative"), "{err}");
 }

@@ -48,7 +48,12 @@ fn system() -> System {
 }
 
 fn options(order: usize, eta: Vec<Expr>) -> DesignOptions {
-    DesignOptions { order: Some(order), point: vec![(states()[2], Expr::rational(1, 2).unwrap())], eta }
+    DesignOptions {
+        order: Some(order),
+        point: vec![(states()[2], Expr::rational(1, 2).unwrap())],
+        eta,
+        ..Default::default()
+    }
 }
 
 /// The largest relative error of the series `w'` against `q(0, η0 + w)` at `w = eps · dir`.

@@ -35,6 +35,7 @@ fn options() -> DesignOptions {
         order: Some(1),
         point: vec![(sym("vx"), sym("Vd"))],
         eta: vec![sym("delta"), sym("wdel"), sym("vy")],
+        ..Default::default()
     }
 }
 

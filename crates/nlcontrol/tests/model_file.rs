@@ -57,3 +57,17 @@ fn exact_zero_test_is_reported() {
     let f = file("vanderpol.toml").system().unwrap();
     assert_eq!(f.f(), sys.f());
 }
+
+#[test]
+fn eta_entries_are_expressions_of_the_states() {
+    let src = |eta: &str| {
+        format!(
+            "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nf = [\"x2\", \"-x1\"]\ng = [[\"0\"], [\"1\"]]\nh = [\"x1\"]\neta = [{eta}]\n"
+        )
+    };
+    let ok = SystemFile::from_toml(&src("\"x2 + x1^2\"")).unwrap().design_options(None).unwrap();
+    let (x1, x2) = (Expr::symbol("x1"), Expr::symbol("x2"));
+    assert_eq!(ok.eta, vec![x2 + x1.powi(2)]);
+    let err = SystemFile::from_toml(&src("\"x2 + q\"")).unwrap().design_options(None).unwrap_err();
+    assert!(err.to_string().contains('q') && err.to_string().contains("eta[0]"), "{err}");
+}

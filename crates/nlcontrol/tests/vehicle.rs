@@ -22,6 +22,7 @@ fn options(order: usize) -> DesignOptions {
         order: Some(order),
         point: vec![(sym("vx"), sym("Vd"))],
         eta: vec![sym("delta"), sym("wdel"), sym("vy")],
+        ..Default::default()
     }
 }
 

@@ -13,20 +13,24 @@ use crate::adaptive::tracking::Gain;
 use crate::error::NlError;
 
 /// Parameters of `adaptive_tracking`, `approximate_adaptive_tracking` and
-/// `adaptive_backstepping` as design plugins (see [`crate::Design::run_with`]). Every field
+/// `adaptive_backstepping` as design plugins (the field [`crate::DesignOptions::adaptive`]). Every field
 /// defaults to empty, i.e. "not given".
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AdaptiveOptions {
     /// Error-dynamics poles: one list per output with `r_i` poles each, or a single list of
     /// `Σ r_i` poles split over the outputs in order. Real parts must be negative; complex
-    /// poles come in conjugate pairs. Serialized as numbers, or strings such as `"-1+2i"`.
+    /// poles come in conjugate pairs. Serialized as lists of numbers, or strings such as
+    /// `"-1+2i"`; read also from one flat list (a single group) or from the text form of
+    /// [`parse_pole_lists`].
     #[serde(with = "pole_lists")]
     pub poles: Vec<Vec<Complex<f64>>>,
     /// Poles of the error observer of `approximate_adaptive_tracking`, arranged as `poles`.
     #[serde(with = "pole_lists")]
     pub observer_poles: Vec<Vec<Complex<f64>>>,
-    /// Adaptation gain `Γ`: one value for every unknown, or one value per unknown.
+    /// Adaptation gain `Γ`: one value for every unknown, or one value per unknown (read from a
+    /// single number too).
+    #[serde(deserialize_with = "one_or_many")]
     pub gain: Vec<f64>,
     /// The gains `c_i > 0` of `adaptive_backstepping`, one per state.
     pub step_gains: Vec<f64>,
@@ -183,6 +187,20 @@ pub fn parse_numbers(text: &str, option: &str) -> Result<Vec<f64>, NlError> {
         .collect()
 }
 
+/// A number or a list of numbers, read as a list.
+pub(crate) fn one_or_many<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        One(f64),
+        Many(Vec<f64>),
+    }
+    Ok(match Repr::deserialize(d)? {
+        Repr::One(x) => vec![x],
+        Repr::Many(v) => v,
+    })
+}
+
 /// A pole as written: a plain number when real, else text `a+bi`.
 #[derive(Serialize, Deserialize)]
 #[serde(untagged)]
@@ -191,8 +209,18 @@ enum PoleRepr {
     Text(String),
 }
 
+/// Pole lists as written: the text form of [`parse_pole_lists`], one flat list (a single
+/// group) or one list per output.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum PoleListsRepr {
+    Text(String),
+    Flat(Vec<PoleRepr>),
+    Grouped(Vec<Vec<PoleRepr>>),
+}
+
 /// Serde of pole lists in the text form of [`parse_pole`].
-mod pole_lists {
+pub(crate) mod pole_lists {
     use super::*;
 
     pub fn serialize<S: Serializer>(v: &[Vec<Complex<f64>>], s: S) -> Result<S::Ok, S::Error> {
@@ -214,7 +242,12 @@ mod pole_lists {
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<Complex<f64>>>, D::Error> {
-        let repr = Vec::<Vec<PoleRepr>>::deserialize(d)?;
+        let repr = match PoleListsRepr::deserialize(d)? {
+            PoleListsRepr::Text(t) => return parse_pole_lists(&t, "pole").map_err(serde::de::Error::custom),
+            PoleListsRepr::Flat(row) if row.is_empty() => Vec::new(),
+            PoleListsRepr::Flat(row) => vec![row],
+            PoleListsRepr::Grouped(rows) => rows,
+        };
         repr.into_iter()
             .map(|row| {
                 row.into_iter()
@@ -266,5 +299,14 @@ mod tests {
             matches!(none.poles_for("m"), Err(NlError::MissingOption { option, .. }) if option == "poles")
         );
         assert!(serde_json::from_str::<AdaptiveOptions>("{\"pole\": []}").is_err());
+        // The shorter forms a system file may use.
+        let short: AdaptiveOptions =
+            serde_json::from_str(r#"{"poles": "-1+2i,-1-2i;-3", "observer_poles": [-4, "-5"], "gain": 10}"#)
+                .unwrap();
+        assert_eq!(short.poles, o.poles);
+        assert_eq!(short.observer_poles, vec![vec![Complex::new(-4.0, 0.0), Complex::new(-5.0, 0.0)]]);
+        assert_eq!(short.gain, vec![10.0]);
+        let err = serde_json::from_str::<AdaptiveOptions>(r#"{"poles": "-1,fast"}"#).unwrap_err();
+        assert!(err.to_string().contains("`fast`"), "{err}");
     }
 }

@@ -1,11 +1,9 @@
 //! The adaptive designs as [`Design`] plugins: `adaptive_tracking`,
 //! `approximate_adaptive_tracking` and `adaptive_backstepping`. Their parameters come from
-//! [`AdaptiveOptions`] through [`Design::run_with`]; run without them ([`Design::run`]) they
-//! report the first missing option.
+//! [`DesignOptions::adaptive`]; without them they report the first missing option.
 
 use poincare_cas::Expr;
 
-use crate::adaptive::options::AdaptiveOptions;
 use crate::adaptive::{approximate, backstepping, tracking};
 use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, DesignRegistration};
@@ -29,15 +27,7 @@ impl Design for Tracking {
         "Ghanadan-Blankenship adaptive tracking: certainty-equivalence law and Lyapunov update (poles, gain)"
     }
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
-        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
-    }
-    fn run_with(
-        &self,
-        sys: &System,
-        _opts: &DesignOptions,
-        adaptive: &AdaptiveOptions,
-        zt: &dyn ZeroTest,
-    ) -> Result<Analysis, NlError> {
+        let adaptive = &opts.adaptive;
         let poles = adaptive.poles_for(TRACKING)?;
         let gain = adaptive.gain_for(TRACKING)?;
         Ok(Analysis::AdaptiveTracking(Box::new(tracking::design(sys, poles, &gain, zt)?)))
@@ -52,15 +42,7 @@ impl Design for Approximate {
         "adaptive tracking on a robust relative degree with an error observer (poles, observer poles, gain, point)"
     }
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
-        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
-    }
-    fn run_with(
-        &self,
-        sys: &System,
-        opts: &DesignOptions,
-        adaptive: &AdaptiveOptions,
-        zt: &dyn ZeroTest,
-    ) -> Result<Analysis, NlError> {
+        let adaptive = &opts.adaptive;
         let poles = adaptive.poles_for(APPROXIMATE)?;
         let observer = adaptive.observer_poles_for(APPROXIMATE)?;
         let gain = adaptive.gain_for(APPROXIMATE)?;
@@ -78,15 +60,7 @@ impl Design for Backstepping {
         "Kanellakopoulos-Kokotovic-Morse adaptive backstepping for parametric strict feedback (step gains, gain)"
     }
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
-        self.run_with(sys, opts, &AdaptiveOptions::default(), zt)
-    }
-    fn run_with(
-        &self,
-        sys: &System,
-        _opts: &DesignOptions,
-        adaptive: &AdaptiveOptions,
-        zt: &dyn ZeroTest,
-    ) -> Result<Analysis, NlError> {
+        let adaptive = &opts.adaptive;
         let c = adaptive.step_gains_for(BACKSTEPPING)?;
         let gain = adaptive.gain_for(BACKSTEPPING)?;
         Ok(Analysis::AdaptiveBackstepping(Box::new(backstepping::design(sys, c, &gain, zt)?)))

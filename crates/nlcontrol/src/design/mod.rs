@@ -24,23 +24,32 @@ use crate::error::NlError;
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
-pub use dynamic_extension::{DynamicExtension, dynamic_extension};
+pub use dynamic_extension::{DynamicExtension, ExtensionRound, dynamic_extension};
 pub use inversion::{InversionResults, hirschorn, singh};
 pub use io_linearize::{IoLinearization, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, io_linearize};
 pub use normal_form::{NormalCoordinates, normal_coordinates};
-pub use state_linearize::{StateLinearization, state_linearize};
+pub use state_linearize::{
+    DEFAULT_ANSATZ_DEGREE, MAX_ANSATZ_TERMS, StateLinearization, state_linearize, state_linearize_with_degree,
+};
 pub use zero_dynamics::{LocalZeroDynamics, ZeroDynamics, local_zero_dynamics, zero_dynamics};
 
-/// Options shared by the designs.
+/// Options of the designs: those every design may read, and the parameters of the adaptive
+/// designs (poles, gains) in [`DesignOptions::adaptive`]. A design ignores the options it does
+/// not use; build them with `..Default::default()` so that new options keep old code working.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct DesignOptions {
-    /// Series order for local designs (`local_zero_dynamics`); default 3.
+    /// Series order for local designs (`local_zero_dynamics`, default 3), and the degree bound of
+    /// the polynomial ansatz of `state_linearize` (default [`DEFAULT_ANSATZ_DEGREE`]).
     pub order: Option<usize>,
     /// Operating point `(state, value)`; states not listed are 0.
     pub point: Vec<(Expr, Expr)>,
-    /// Complementary coordinates of the normal form (state symbols); chosen automatically when
-    /// empty.
+    /// Complementary coordinates of the normal form: state symbols, or any expressions of the
+    /// states (for `local_zero_dynamics`); chosen automatically when empty.
     pub eta: Vec<Expr>,
+    /// Parameters of `adaptive_tracking`, `approximate_adaptive_tracking` and
+    /// `adaptive_backstepping`; they report a missing one as [`NlError::MissingOption`].
+    pub adaptive: AdaptiveOptions,
 }
 
 /// A nonlinear design applied to a [`System`].
@@ -52,24 +61,9 @@ pub trait Design: Send + Sync {
     /// Runs the design with the given zero test.
     ///
     /// # Errors
-    /// When the design does not apply to the system.
+    /// When the design does not apply to the system; [`NlError::MissingOption`] when it needs
+    /// an option that `opts` does not give (the adaptive designs' poles and gains).
     fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError>;
-    /// Runs the design with the parameters of the adaptive designs as well (poles, gains); a
-    /// design that takes none ignores them, which is what the default does.
-    ///
-    /// # Errors
-    /// As [`Design::run`]; the adaptive designs report a missing parameter as
-    /// [`NlError::MissingOption`].
-    fn run_with(
-        &self,
-        sys: &System,
-        opts: &DesignOptions,
-        adaptive: &AdaptiveOptions,
-        zt: &dyn ZeroTest,
-    ) -> Result<Analysis, NlError> {
-        let _ = adaptive;
-        self.run(sys, opts, zt)
-    }
 }
 
 /// The registration of a design plugin.
@@ -126,20 +120,8 @@ pub fn design_by_name(name: &str) -> Result<Box<dyn Design>, NlError> {
 }
 
 /// Runs the design `name` with the generic zero test and stores its result on `sys` under that
-/// name; returns the result.
-///
-/// # Errors
-/// As [`design_by_name`] and the design itself.
-pub fn apply_design(sys: &mut System, name: &str, opts: &DesignOptions) -> Result<Analysis, NlError> {
-    let d = design_by_name(name)?;
-    let result = d.run(sys, opts, &Generic::default())?;
-    sys.store(name, result.clone());
-    Ok(result)
-}
-
-/// As [`apply_design`], with the parameters of the adaptive designs (the seed's adaptive
-/// functions return the system with the results appended; here they are stored on `sys` under
-/// `name`, see [`System::get_results`]).
+/// name (the seed's adaptive functions return the system with the results appended; here they
+/// are stored, see [`System::get_results`]); returns the result.
 ///
 /// # Errors
 /// As [`design_by_name`] and the design itself ([`NlError::MissingOption`] for a parameter the
@@ -149,23 +131,18 @@ pub fn apply_design(sys: &mut System, name: &str, opts: &DesignOptions) -> Resul
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_nlcontrol::adaptive::AdaptiveOptions;
-/// use poincare_nlcontrol::{Analysis, DesignOptions, apply_design_with, make_system};
+/// use poincare_nlcontrol::{Analysis, DesignOptions, apply_design, make_system};
 /// let [x1, x2, u, th] = ["x1", "x2", "u", "th"].map(Expr::symbol);
 /// let mut sys = make_system().states(&[x1, x2]).inputs(&[u]).parameters(&[th])
 ///     .full_f(&[x2, th * x1.powi(2) + u]).h(&[x1]).build().unwrap();
 /// let adaptive = AdaptiveOptions { poles: vec![vec![(-1.0).into(), (-2.0).into()]], gain: vec![5.0], ..Default::default() };
-/// apply_design_with(&mut sys, "adaptive_tracking", &DesignOptions::default(), &adaptive).unwrap();
+/// apply_design(&mut sys, "adaptive_tracking", &DesignOptions { adaptive, ..Default::default() }).unwrap();
 /// let Analysis::AdaptiveTracking(at) = sys.get_results("adaptive_tracking").unwrap() else { panic!() };
 /// assert_eq!(at.theta, vec![th]);
 /// ```
-pub fn apply_design_with(
-    sys: &mut System,
-    name: &str,
-    opts: &DesignOptions,
-    adaptive: &AdaptiveOptions,
-) -> Result<Analysis, NlError> {
+pub fn apply_design(sys: &mut System, name: &str, opts: &DesignOptions) -> Result<Analysis, NlError> {
     let d = design_by_name(name)?;
-    let result = d.run_with(sys, opts, adaptive, &Generic::default())?;
+    let result = d.run(sys, opts, &Generic::default())?;
     sys.store(name, result.clone());
     Ok(result)
 }
