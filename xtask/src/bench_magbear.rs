@@ -15,6 +15,7 @@ use poincare_codegen_c::{CodegenOptions, emit_closed_loop_c};
 use poincare_jit::{JitFunction, LeastNorm, Method, OdeSystem, SolverOptions, simulate};
 use serde_json::Value;
 
+use crate::c_timing::{TempDir, build_and_run};
 use crate::peers::{peers_dir, run_python};
 use crate::timing::{fmt_secs, median, median_secs};
 
@@ -290,9 +291,8 @@ fn c_rhs_per_call(d: &Design, z0: &[f64], p: f64) -> Result<f64, String> {
     }
     let spec = closed_loop_spec(d, p);
     let src = emit_closed_loop_c(&spec, &CodegenOptions::new()).map_err(|e| e.to_string())?;
-    let dir = std::env::temp_dir().join(format!("bench_magbear_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let c_path = src.write_to(&dir).map_err(|e| e.to_string())?;
+    let dir = TempDir::new("bench_magbear")?;
+    let c_path = src.write_to(&dir.0).map_err(|e| e.to_string())?;
     let list =
         |v: &mut dyn Iterator<Item = &f64>| v.map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(", ");
     let params: Vec<f64> = spec.parameters.iter().map(|q| q.1).collect();
@@ -316,27 +316,6 @@ int main(void) {{
         z = list(&mut z0.iter()),
         params = list(&mut params.iter()),
     );
-    let h = dir.join("harness.c");
-    std::fs::write(&h, harness).map_err(|e| e.to_string())?;
-    let exe = dir.join("harness");
-    let st = Command::new("cc")
-        .args(["-O2", "-o"])
-        .arg(&exe)
-        .arg(&h)
-        .arg("-lm")
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !st.status.success() {
-        return Err(format!(
-            "cc failed: {}",
-            String::from_utf8_lossy(&st.stderr).lines().find(|l| l.contains("error")).unwrap_or("")
-        ));
-    }
-    let run = Command::new(&exe).output().map_err(|e| e.to_string())?;
-    let text = String::from_utf8_lossy(&run.stdout);
-    let _ = std::fs::remove_dir_all(&dir);
-    if !run.status.success() {
-        return Err(format!("harness failed: {}", String::from_utf8_lossy(&run.stderr).trim()));
-    }
+    let text = build_and_run(&dir, &harness)?;
     text.split_whitespace().next().and_then(|v| v.parse().ok()).ok_or_else(|| "harness gave no timing".into())
 }

@@ -29,7 +29,48 @@ pub fn perturbation(i: u64) -> f64 {
 }
 
 /// A temporary folder removed on drop.
-struct TempDir(PathBuf);
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    /// Creates `<tmp>/<prefix>_<pid>`.
+    ///
+    /// # Errors
+    /// The I/O error as text.
+    pub fn new(prefix: &str) -> Result<TempDir, String> {
+        let dir = TempDir(std::env::temp_dir().join(format!("{prefix}_{}", std::process::id())));
+        std::fs::create_dir_all(&dir.0).map_err(|e| e.to_string())?;
+        Ok(dir)
+    }
+}
+
+/// Writes `harness` (C source) into `dir`, compiles it with `cc -O2 … -lm`, runs it and
+/// returns its standard output.
+///
+/// # Errors
+/// A message fit for a table cell when `cc` fails (its first error line) or the program exits
+/// with a failure (its standard error).
+pub fn build_and_run(dir: &TempDir, harness: &str) -> Result<String, String> {
+    let h = dir.0.join("harness.c");
+    std::fs::write(&h, harness).map_err(|e| e.to_string())?;
+    let exe = dir.0.join("harness");
+    let st = Command::new("cc")
+        .args(["-O2", "-o"])
+        .arg(&exe)
+        .arg(&h)
+        .arg("-lm")
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !st.status.success() {
+        let err = String::from_utf8_lossy(&st.stderr);
+        let line = err.lines().find(|l| l.contains("error")).or_else(|| err.lines().next());
+        return Err(format!("cc failed: {}", line.unwrap_or("")));
+    }
+    let run = Command::new(&exe).output().map_err(|e| e.to_string())?;
+    if !run.status.success() {
+        return Err(format!("harness failed: {}", String::from_utf8_lossy(&run.stderr).trim()));
+    }
+    Ok(String::from_utf8_lossy(&run.stdout).into_owned())
+}
 
 impl Drop for TempDir {
     fn drop(&mut self) {
@@ -52,8 +93,7 @@ pub fn c_rhs_per_call(model: &OdeModel, args: &[f64], perturb: usize) -> Result<
         return Err("no cc".into());
     }
     let src = emit_c(model, &CodegenOptions::new()).map_err(|e| e.to_string())?;
-    let dir = TempDir(std::env::temp_dir().join(format!("poincare_c_timing_{}", std::process::id())));
-    std::fs::create_dir_all(&dir.0).map_err(|e| e.to_string())?;
+    let dir = TempDir::new("poincare_c_timing")?;
     let c_path = src.write_to(&dir.0).map_err(|e| e.to_string())?;
     let list = |v: &[f64]| {
         if v.is_empty() {
@@ -103,22 +143,7 @@ int main(void) {{
         p = list(&args[1 + nx + nu..]),
         k = perturb,
     );
-    let h = dir.0.join("harness.c");
-    std::fs::write(&h, harness).map_err(|e| e.to_string())?;
-    let exe = dir.0.join("harness");
-    let st = Command::new("cc")
-        .args(["-O2", "-o"])
-        .arg(&exe)
-        .arg(&h)
-        .arg("-lm")
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !st.status.success() {
-        let err = String::from_utf8_lossy(&st.stderr);
-        return Err(format!("cc failed: {}", err.lines().next().unwrap_or("")));
-    }
-    let run = Command::new(&exe).output().map_err(|e| e.to_string())?;
-    let text = String::from_utf8_lossy(&run.stdout);
+    let text = build_and_run(&dir, &harness)?;
     let mut lines = text.lines();
     let dx: Vec<f64> = lines
         .next()
