@@ -175,19 +175,20 @@ fn main() -> Result<(), String> {
         let mut compiled = None;
         let par = median_secs(reps, || compiled = Some(JitFunction::compile_with(&tape, &options)));
         let f = compiled.ok_or("no compile run")?.map_err(|e| e.to_string())?;
-        let serial = if args.serial {
+        let serial = args.serial.then(|| {
             let serial_opts = JitOptions { parallel: false, ..options.clone() };
             median_secs(reps, || drop(black_box(JitFunction::compile_with(&tape, &serial_opts))))
-        } else {
-            f64::NAN
-        };
+        });
         let (jit, interp) = ns_per_call_checked(&tape, &f, &inputs)?;
         let k = tape.instrs().len();
+        let (serial, per_1k) = match serial {
+            Some(t) => (format!("{t:.3} s"), format!("{:.2} ms", t / k as f64 * 1e6)),
+            None => ("-".into(), "-".into()),
+        };
         println!(
-            "| {k} | {} | {} | {par:.3} s | {serial:.3} s | {:.2} ms | {jit:.0} | {interp:.0} |",
+            "| {k} | {} | {} | {par:.3} s | {serial} | {per_1k} | {jit:.0} | {interp:.0} |",
             f.n_chunks(),
             options.optimize,
-            serial / k as f64 * 1e6,
         );
     }
     Ok(())

@@ -71,11 +71,18 @@ proptest! {
     ) {
         let vars = [Expr::symbol("x"), Expr::symbol("y"), Expr::symbol("z")];
         let tape = Tape::compile(&es, &vars).unwrap();
-        let f = JitFunction::compile(&tape).unwrap();
         let inputs = [x, y, z];
-        let (a, b) = (interpret(&tape, &inputs), jit(&f, &inputs));
-        for (i, (p, q)) in a.iter().zip(&b).enumerate() {
-            prop_assert!(same(*p, *q), "output {} of {:?}: interpreter {:e}, JIT {:e}", i, es[i].to_string(), p, q);
+        let a = interpret(&tape, &inputs);
+        for optimize in [true, false] {
+            let f = JitFunction::compile_with(&tape, &JitOptions { optimize, ..JitOptions::default() }).unwrap();
+            let b = jit(&f, &inputs);
+            for (i, (p, q)) in a.iter().zip(&b).enumerate() {
+                prop_assert!(
+                    same(*p, *q),
+                    "output {} of {:?} (optimize: {}): interpreter {:e}, JIT {:e}",
+                    i, es[i].to_string(), optimize, p, q
+                );
+            }
         }
     }
 }
@@ -88,8 +95,8 @@ fn chunked_code_equals_interpreter() {
     let inputs = [0.3, -1.2, 0.7, 2.0, -0.4];
     let expected = interpret(&tape, &inputs);
     for chunk_size in [1, 7, 64, 1000, 100_000] {
-        for parallel in [false, true] {
-            let opts = JitOptions { chunk_size, parallel, optimize: chunk_size != 7 };
+        for (parallel, optimize) in [(false, true), (true, true), (false, false), (true, false)] {
+            let opts = JitOptions { chunk_size, parallel, optimize };
             let f = JitFunction::compile_with(&tape, &opts).unwrap();
             assert_eq!(f.n_chunks(), tape.instrs().len().div_ceil(chunk_size));
             assert_same(&expected, &jit(&f, &inputs));
@@ -103,12 +110,32 @@ fn tape_of_a_hundred_thousand_instructions() {
     let outputs = random_dag(&vars, 110_000, 101, 11);
     let tape = Tape::compile(&outputs, &vars).unwrap();
     assert!(tape.instrs().len() >= 100_000, "only {} instructions", tape.instrs().len());
-    let f = JitFunction::compile(&tape).unwrap();
-    assert!(f.n_chunks() >= 25);
-    for seed in 0..3 {
-        let inputs: Vec<f64> = (0..8).map(|i| ((i * 7 + seed * 3) as f64 * 0.37).sin()).collect();
-        assert_same(&interpret(&tape, &inputs), &jit(&f, &inputs));
+    let fs = [true, false].map(|optimize| {
+        JitFunction::compile_with(&tape, &JitOptions { optimize, ..JitOptions::default() }).unwrap()
+    });
+    for f in &fs {
+        assert!(f.n_chunks() >= 25);
+        for seed in 0..3 {
+            let inputs: Vec<f64> = (0..8).map(|i| ((i * 7 + seed * 3) as f64 * 0.37).sin()).collect();
+            assert_same(&interpret(&tape, &inputs), &jit(f, &inputs));
+        }
     }
+}
+
+#[test]
+fn large_tapes_trade_code_quality_for_compile_time() {
+    let vars = Expr::symbols("w", 3);
+    let small = Tape::compile(&random_dag(&vars, 200, 17, 3), &vars).unwrap();
+    assert_eq!(JitOptions::for_tape(&small), JitOptions::default());
+    assert!(JitOptions::default().optimize);
+    let large = Tape::compile(&random_dag(&vars, 80_000, 997, 5), &vars).unwrap();
+    assert!(large.instrs().len() > JitOptions::LARGE_TAPE, "only {} instructions", large.instrs().len());
+    let options = JitOptions::for_tape(&large);
+    assert!(!options.optimize);
+    assert_eq!(options.chunk_size, JitOptions::default().chunk_size);
+    let inputs = [0.2, -0.9, 1.3];
+    let f = JitFunction::compile(&large).unwrap();
+    assert_same(&interpret(&large, &inputs), &jit(&f, &inputs));
 }
 
 #[test]

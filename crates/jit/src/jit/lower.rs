@@ -37,7 +37,11 @@ impl<'a> Imports<'a> {
     }
 
     fn get(&mut self, name: &'static str, b: &mut FunctionBuilder) -> FuncRef {
-        let k = self.table.iter().position(|i| i.name == name).expect("every callee symbol is declared");
+        let k = self
+            .table
+            .iter()
+            .position(|i| i.name == name)
+            .expect("every callee is declared (a test of `symbols` checks)");
         if let Some(r) = self.refs[k] {
             return r;
         }

@@ -34,9 +34,9 @@ pub struct JitOptions {
     /// Build and compile the chunks on the rayon pool (default `true`).
     pub parallel: bool,
     /// Spend compile time on faster code (default `true`): Cranelift's backtracking register
-    /// allocator. `false` selects its single-pass allocator, about three times cheaper to
-    /// run, at the cost of more spills. Both use the `speed` optimizer and give the
-    /// interpreter's numbers bit for bit.
+    /// allocator. `false` selects its single-pass allocator, which makes the whole compile
+    /// about three times faster and the code about 10–20 % slower (more spills). Both use the
+    /// `speed` optimizer and give the interpreter's numbers bit for bit.
     pub optimize: bool,
 }
 
@@ -48,8 +48,8 @@ impl Default for JitOptions {
 
 impl JitOptions {
     /// Tapes longer than this compile with `optimize: false` under [`JitOptions::for_tape`].
-    /// With `optimize: true` such a tape already takes most of a second on one core, and the
-    /// cost grows linearly from there (seconds for a million instructions).
+    /// With `optimize: true` a tape of this length already takes most of a second to compile
+    /// on one core, and a million instructions take several seconds.
     pub const LARGE_TAPE: usize = 100_000;
 
     /// The options [`JitFunction::compile`] uses for `tape`: the defaults, with `optimize`

@@ -47,11 +47,10 @@ fn make_isa(optimize: bool) -> Result<OwnedTargetIsa, String> {
     let set = |f: &mut settings::Builder, k: &str, v: &str| f.set(k, v).map_err(|e| e.to_string());
     set(&mut flags, "use_colocated_libcalls", "false")?;
     set(&mut flags, "is_pic", "false")?;
-    // `speed` in both cases: `none` compiles barely faster and gives markedly slower code.
+    // `speed` in both cases: `none` saves little or no compile time and gives slower code.
     set(&mut flags, "opt_level", "speed")?;
     set(&mut flags, "regalloc_algorithm", if optimize { "backtracking" } else { "single_pass" })?;
-    // The IR verifier costs about a fifth of the compile time; the generated IR is simple and
-    // covered by the tests, which run it in debug builds.
+    // The IR verifier costs almost a fifth of the compile time: debug builds only.
     set(&mut flags, "enable_verifier", if cfg!(debug_assertions) { "true" } else { "false" })?;
     let isa = cranelift_native::builder().map_err(|m| m.to_string())?;
     isa.finish(settings::Flags::new(flags)).map_err(|e| e.to_string())
@@ -151,7 +150,9 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
     for (name, ptr) in all_symbols() {
         builder.symbol(name, ptr);
     }
-    let mut module = JITModule::new(builder);
+    // Owned from the start, so that an error half-way still frees the code defined so far.
+    let mut owner = Owner(None);
+    let module = owner.0.insert(JITModule::new(builder));
     let ptr = isa.pointer_type();
     let mut sig = module.make_signature();
     for _ in 0..3 {
@@ -163,7 +164,7 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
     let chunk_ids = (0..n_chunks)
         .map(|k| module.declare_function(&format!("chunk{k}"), Linkage::Local, &sig).map_err(codegen))
         .collect::<Result<Vec<_>, _>>()?;
-    let imports = declare_imports(&mut module, ptr)?;
+    let imports = declare_imports(module, ptr)?;
 
     let chunk = |w: &mut Worker, k: usize| {
         w.compile(&*isa, chunk_ids[k], &sig, |b| {
@@ -206,5 +207,5 @@ pub(crate) fn compile_tape(tape: &Tape, options: &JitOptions) -> Result<Compiled
     let ptr = module.get_finalized_function(entry);
     // SAFETY: `entry` was defined with the signature `fn(ptr, ptr, ptr)` and no return value.
     let raw = unsafe { std::mem::transmute::<*const u8, RawFn>(ptr) };
-    Ok(Compiled { raw, n_chunks, owner: Owner(Some(module)) })
+    Ok(Compiled { raw, n_chunks, owner })
 }

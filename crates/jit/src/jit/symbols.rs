@@ -129,3 +129,19 @@ pub(crate) fn symbol_arity(name: &str) -> usize {
         _ => 1,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_direct_callee_is_a_declared_symbol() {
+        let declared: Vec<&str> = all_symbols().into_iter().map(|(name, _)| name).collect();
+        for (_, c) in DIRECT {
+            assert!(declared.contains(c), "{c} is called but not declared");
+        }
+        for helper in ["poincare_pow", "poincare_call1", "poincare_call2"] {
+            assert!(declared.contains(&helper), "{helper}");
+        }
+    }
+}
