@@ -98,29 +98,39 @@ fn random_dag(inputs: &[Expr], n: usize) -> Vec<Expr> {
 fn compile_table() -> Result<(), String> {
     println!("## JIT compile time against tape size (chunks of 4096 instructions)\n");
     println!(
-        "| instrs | ops | chunks | compile, parallel | compile, 1 thread | per 1k instrs | interpreted | JIT | JIT ops/ns |"
+        "Default options (`JitOptions::for_tape`: the single-pass register allocator above {} instructions); \
+         the last compile column forces the backtracking allocator.\n",
+        JitOptions::LARGE_TAPE
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "| instrs | ops | chunks | allocator | compile, parallel | compile, 1 thread | per 1k instrs (1 thread) | compile, backtracking, parallel | interpreted | JIT | JIT ops/ns |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let vars = Expr::symbols("w", 8);
     let inputs: Vec<f64> = (0..8).map(|i| (i as f64 * 0.37).sin()).collect();
     for target in [1_000usize, 10_000, 100_000, 1_000_000] {
         let outputs = random_dag(&vars, target * 10 / 11);
         let tape = Tape::compile(&outputs, &vars).map_err(|e| e.to_string())?;
         let reps = if target >= 1_000_000 { 1 } else { 3 };
+        let defaults = JitOptions::for_tape(&tape);
         let mut f = None;
         let par = median_secs(reps, || f = JitFunction::compile(&tape).ok());
         let f = f.ok_or("JIT compile failed")?;
-        let serial_opts = JitOptions { parallel: false, ..JitOptions::default() };
+        let serial_opts = JitOptions { parallel: false, ..defaults.clone() };
         let serial = median_secs(reps, || drop(black_box(JitFunction::compile_with(&tape, &serial_opts))));
+        let backtracking = JitOptions { optimize: true, ..defaults.clone() };
+        let bt = median_secs(reps, || drop(black_box(JitFunction::compile_with(&tape, &backtracking))));
         let (i, j) = both(&tape, &f, &inputs);
         let k = tape.instrs().len();
         println!(
-            "| {k} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+            "| {k} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
             tape.op_count(),
             f.n_chunks(),
+            allocator(defaults.optimize),
             fmt_secs(par),
             fmt_secs(serial),
             fmt_secs(serial / k as f64 * 1000.0),
+            fmt_secs(bt),
             fmt_secs(i * 1e-9),
             fmt_secs(j * 1e-9),
             tape.op_count() as f64 / j
@@ -130,9 +140,14 @@ fn compile_table() -> Result<(), String> {
     Ok(())
 }
 
+/// The register allocator `JitOptions::optimize` selects.
+fn allocator(optimize: bool) -> &'static str {
+    if optimize { "backtracking" } else { "single-pass" }
+}
+
 fn variants_table() -> Result<(), String> {
     println!("## Compile options on one tape of about 1e5 instructions\n");
-    println!("| chunk size | optimizer | chunks | compile (parallel) | JIT ns per call |");
+    println!("| chunk size | register allocator | chunks | compile (parallel) | JIT ns per call |");
     println!("|---|---|---|---|---|");
     let vars = Expr::symbols("w", 8);
     let inputs: Vec<f64> = (0..8).map(|i| (i as f64 * 0.37).sin()).collect();
@@ -143,7 +158,7 @@ fn variants_table() -> Result<(), String> {
         let secs = median_secs(3, || f = JitFunction::compile_with(&tape, &opts).ok());
         let f = f.ok_or("JIT compile failed")?;
         let (_, j) = both(&tape, &f, &inputs);
-        let opt = if optimize { "speed" } else { "none" };
+        let opt = allocator(optimize);
         println!("| {chunk_size} | {opt} | {} | {} | {} |", f.n_chunks(), fmt_secs(secs), fmt_secs(j * 1e-9));
     }
     println!();

@@ -37,13 +37,19 @@ proptest! {
     fn lu_solves_like_nalgebra(n in 1usize..7, seed in prop::collection::vec(-3.0f64..3.0, 49 + 7)) {
         let a: Vec<f64> = (0..n * n).map(|k| seed[k] + if k % (n + 1) == 0 { 4.0 } else { 0.0 }).collect();
         let b: Vec<f64> = seed[49..49 + n].to_vec();
-        let expected = DMatrix::from_row_slice(n, n, &a).lu().solve(&DVector::from_column_slice(&b)).unwrap();
+        let am = DMatrix::from_row_slice(n, n, &a);
+        // Both solvers are backward stable: their answers agree to about cond(A)·ε·|x|.
+        let sv = am.clone().svd(false, false).singular_values;
+        let cond = sv.max() / sv.min();
+        prop_assume!(cond < 1e8);
+        let expected = am.lu().solve(&DVector::from_column_slice(&b)).unwrap();
         let mut lu = Lu::new(n);
         lu.factor(&a, "test", 0.0).unwrap();
         let mut x = b.clone();
         lu.solve(&mut x);
+        let scale = expected.amax().max(1.0);
         for i in 0..n {
-            prop_assert!((x[i] - expected[i]).abs() < 1e-10);
+            prop_assert!((x[i] - expected[i]).abs() < 1e-13 * cond * scale, "{} vs {}", x[i], expected[i]);
         }
     }
 }

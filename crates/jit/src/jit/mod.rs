@@ -23,8 +23,8 @@ pub use symbols::poincare_sign;
 
 /// Options of [`JitFunction::compile_with`].
 ///
-/// Compile time is linear in the tape length; `cargo run --release -p poincare-jit --example
-/// compile_scaling` measures it, and the run time of the code, for both settings of
+/// Compile time is linear in the tape length; `cargo xtask bench-jit` measures it from 1e3 to
+/// 1e6 instructions, and the run time of the code, for both settings of
 /// [`JitOptions::optimize`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct JitOptions {
