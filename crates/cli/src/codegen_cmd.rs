@@ -1,24 +1,35 @@
-//! `poincare codegen c|fortran|mex|fmu|matlab MODEL -o DIR`: generate code for an ODE model file
-//! (the format of `poincare simulate`, docs/simulate-format.md).
+//! `poincare codegen c|fortran|mex|fmu|matlab FILE -o DIR`: generate code for an ODE model file
+//! (the format of `poincare simulate`, docs/simulate-format.md), or for the closed loop of a
+//! control-system file under a control law (docs/system-format.md, "Generating code").
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
-use poincare_codegen_c::{CodegenOptions, build_fmu, emit_c, emit_fortran, emit_mex};
-use poincare_codegen_matlab::{MatlabOptions, driver_script, ode_function, simulink_files};
+use poincare_codegen_c::{
+    CodegenOptions, build_closed_loop_fmu, build_fmu, emit_c, emit_closed_loop_c, emit_fortran, emit_mex,
+};
+use poincare_codegen_matlab::{
+    MatlabFiles, MatlabOptions, closed_loop_driver, closed_loop_function, driver_script, ode_function,
+    simulink_closed_loop_files, simulink_files,
+};
 
 use crate::error::CliError;
-use crate::simulate_cmd::load;
+use crate::simulate::settings::{SimulateEntry, toml_error};
+use crate::simulate::system_file::{ClosedLoopFile, LoopOptions, closed_loop_spec};
+use crate::simulate_cmd::{Loaded, load};
 
 /// What `poincare codegen` writes.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum CodegenTarget {
     /// A self-contained C99 file: `rhs`, a Numerical Recipes `derivs` wrapper and an adaptive
-    /// Dormand–Prince driver writing CSV (`cc -O2 -std=c99 MODEL.c -o MODEL -lm`).
+    /// Dormand–Prince driver writing CSV (`cc -O2 -std=c99 MODEL.c -o MODEL -lm`); for a closed
+    /// loop, `closed_loop.c` and the driver's argument file `closed_loop.args`.
     C,
-    /// A Fortran 90 module with `rhs` and a Dormand–Prince driver program.
+    /// A Fortran 90 module with `rhs` and a Dormand–Prince driver program (ODE models only).
     Fortran,
-    /// A MATLAB MEX gateway (`mex MODEL_mex.c` in MATLAB; `dx = MODEL_mex(t, x, u, p)`).
+    /// A MATLAB MEX gateway (`mex MODEL_mex.c` in MATLAB; `dx = MODEL_mex(t, x, u, p)`; ODE
+    /// models only).
     Mex,
     /// An FMI 2.0 Model Exchange FMU with a binary for this platform.
     Fmu,
@@ -33,7 +44,8 @@ pub struct CodegenArgs {
     /// What to generate.
     #[arg(value_enum)]
     pub target: CodegenTarget,
-    /// The model file (TOML; see docs/simulate-format.md).
+    /// The file (TOML): an ODE model (docs/simulate-format.md) or a control system
+    /// (docs/system-format.md, with a control law).
     pub model: PathBuf,
     /// The output directory (created when missing).
     #[arg(short = 'o', long = "out")]
@@ -44,33 +56,77 @@ pub struct CodegenArgs {
     /// With `matlab`: also write a Simulink S-function and a model-building script.
     #[arg(long)]
     pub simulink: bool,
+    /// Close the loop with a control law (control-system files): `io_linearize`.
+    #[arg(long)]
+    pub law: Option<String>,
+    /// Closed-loop poles, real and negative, comma separated: `--poles -2,-3`.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub poles: Vec<String>,
+    /// A reference for an output, an expression of t: `--reference y="sin(t)"` (default 0).
+    #[arg(long = "reference", allow_hyphen_values = true)]
+    pub reference: Vec<String>,
+    /// Give a parameter or an initial state of a control-system file: `--set mu=1 --set x1=0.5`.
+    #[arg(long = "set")]
+    pub set: Vec<String>,
 }
 
 fn bad(arg: &Path, why: impl std::fmt::Display) -> CliError {
     CliError::BadArgument { arg: arg.display().to_string(), why: why.to_string() }
 }
 
-/// Runs `poincare codegen`: writes the files into the output directory and returns one line
-/// per file written (with how to build it).
-///
-/// The model file's `[simulate]` settings (`tf`, `rtol`, `atol`, `points`) and `[inputs]`
-/// values become the defaults of the generated drivers and the FMU's default experiment.
-///
-/// # Errors
-/// [`CliError::Cas`] for an expression that does not parse, [`CliError::BadArgument`] for a
-/// malformed model file, a file that cannot be written, or a compiler failure (FMU).
-pub fn run(args: CodegenArgs) -> Result<String, CliError> {
-    let loaded = load(&args.model)?;
-    let model = &loaded.model;
-    let settings = &loaded.settings;
+/// The generator options from a file's `[simulate]` settings (defaults where absent).
+fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
     let defaults = CodegenOptions::new();
-    let opts = CodegenOptions::new()
-        .max_ops_per_function(args.max_ops)
+    CodegenOptions::new()
+        .max_ops_per_function(max_ops)
         .tf(settings.tf.unwrap_or(defaults.tf))
         .rtol(settings.rtol.unwrap_or(defaults.rtol))
         .atol(settings.atol.unwrap_or(defaults.atol))
         .n_output(settings.points.unwrap_or(defaults.n_output))
-        .inputs(loaded.inputs.clone());
+}
+
+/// Runs `poincare codegen`: writes the files into the output directory and returns one line
+/// per file written (with how to build it).
+///
+/// The file's `[simulate]` settings (`tf`, `rtol`, `atol`, `points`) become the defaults of
+/// the generated drivers and the FMU's default experiment; an ODE model's `[inputs]` values
+/// are its constant inputs, and a control-system file's initial state and values (with
+/// `--set`) are those of its closed loop, as `poincare simulate` builds it.
+///
+/// # Errors
+/// [`CliError::Io`] for a file that cannot be read, [`CliError::Cas`] for an expression that
+/// does not parse, [`CliError::BadArgument`] for a malformed model file, options that do not
+/// fit the file or the target, a file that cannot be written, or a compiler failure (FMU), and
+/// the errors of `poincare simulate` for a closed loop that cannot be formed.
+pub fn run(args: CodegenArgs) -> Result<String, CliError> {
+    let file = args.model.display().to_string();
+    let text = std::fs::read_to_string(&args.model)
+        .map_err(|e| CliError::Io { path: file.clone(), message: e.to_string() })?;
+    let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
+    if top.contains_key("h") {
+        return closed_loop(&args, &file, &text, &top);
+    }
+    let loop_flag = [
+        ("--law", args.law.is_some()),
+        ("--poles", !args.poles.is_empty()),
+        ("--reference", !args.reference.is_empty()),
+        ("--set", !args.set.is_empty()),
+    ];
+    if let Some((flag, _)) = loop_flag.iter().find(|(_, given)| *given) {
+        return Err(CliError::BadArgument {
+            arg: flag.to_string(),
+            why: "applies to control-system files (docs/system-format.md); an ODE model file takes its \
+                  values from the file"
+                .to_string(),
+        });
+    }
+    ode_model(&args, load(&args.model)?)
+}
+
+/// Code for an ODE model file.
+fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
+    let model = &loaded.model;
+    let opts = codegen_options(&loaded.settings, args.max_ops).inputs(loaded.inputs.clone());
     std::fs::create_dir_all(&args.out).map_err(|e| bad(&args.out, e))?;
     let model_err = |e| bad(&args.model, e);
     let written = match args.target {
@@ -105,14 +161,100 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
             if args.simulink {
                 files.extend(simulink_files(model, opts.tf, opts.rtol).map_err(|e| bad(&args.model, e))?);
             }
-            files.write_to(&args.out).map_err(|e| bad(&args.model, e))?;
-            let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
-            format!(
-                "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",
-                names.join(", "),
-                args.out.display()
-            )
+            write_matlab(&files, args)?
         }
     };
     Ok(written)
+}
+
+/// Writes MATLAB files and says which.
+fn write_matlab(files: &MatlabFiles, args: &CodegenArgs) -> Result<String, CliError> {
+    files.write_to(&args.out).map_err(|e| bad(&args.model, e))?;
+    let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
+    Ok(format!(
+        "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",
+        names.join(", "),
+        args.out.display()
+    ))
+}
+
+/// Code for the closed loop of a control-system file.
+fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) -> Result<String, CliError> {
+    if matches!(args.target, CodegenTarget::Fortran | CodegenTarget::Mex) {
+        return Err(not_for_closed_loops(args.target));
+    }
+    let loop_opts = LoopOptions {
+        law: args.law.as_deref(),
+        poles: &args.poles,
+        reference: &args.reference,
+        set: &args.set,
+        input: &[],
+    };
+    let ClosedLoopFile { spec, z0, settings } = closed_loop_spec(&args.model, file, text, top, &loop_opts)?;
+    let opts = codegen_options(&settings, args.max_ops);
+    let t0 = settings.t0.unwrap_or(0.0);
+    if t0 != 0.0 && args.target != CodegenTarget::C {
+        return Err(bad(
+            &args.model,
+            format!("[simulate] t0 = {t0}: the closed-loop FMU and MATLAB driver start at t = 0"),
+        ));
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| bad(&args.out, e))?;
+    let spec_err = |e| bad(&args.model, e);
+    match args.target {
+        CodegenTarget::C => {
+            let src = emit_closed_loop_c(&spec, &opts).map_err(spec_err)?;
+            let path = src.write_to(&args.out).map_err(spec_err)?;
+            let exe = src.file_name.trim_end_matches(".c");
+            let args_name = format!("{exe}.args");
+            let args_path = args.out.join(&args_name);
+            std::fs::write(&args_path, driver_arguments(file, exe, &args_name, &z0, settings.t0))
+                .map_err(|e| bad(&args_path, e))?;
+            Ok(format!(
+                "wrote {} and {} (build: cc -O2 -std=c99 {} -o {exe} -lm; run: ./{exe} file={args_name})",
+                path.display(),
+                args_path.display(),
+                src.file_name
+            ))
+        }
+        CodegenTarget::Fmu => {
+            let path = build_closed_loop_fmu(&spec, &z0, &opts, &args.out).map_err(spec_err)?;
+            Ok(format!("wrote {}", path.display()))
+        }
+        CodegenTarget::Matlab => {
+            let name = args.model.file_stem().and_then(|s| s.to_str()).unwrap_or("closed_loop");
+            let matlab_err = |e| bad(&args.model, e);
+            let mut files = closed_loop_function(&spec, name).map_err(matlab_err)?;
+            // `points` counts intervals; the driver takes the number of output times.
+            let script = closed_loop_driver(&spec, name, &z0, opts.tf, opts.rtol, opts.n_output + 1)
+                .map_err(matlab_err)?;
+            files.push(format!("{}_run.m", files.files()[0].name.trim_end_matches(".m")), script);
+            if args.simulink {
+                files.extend(simulink_closed_loop_files(&spec, &z0, opts.tf, opts.rtol).map_err(matlab_err)?);
+            }
+            write_matlab(&files, args)
+        }
+        CodegenTarget::Fortran | CodegenTarget::Mex => Err(not_for_closed_loops(args.target)),
+    }
+}
+
+/// The error for a target that has no closed-loop form.
+fn not_for_closed_loops(target: CodegenTarget) -> CliError {
+    let name = target.to_possible_value().map_or_else(|| format!("{target:?}"), |v| v.get_name().to_string());
+    CliError::BadArgument {
+        arg: name.clone(),
+        why: format!("{name} is not available for closed loops (use c, fmu or matlab)"),
+    }
+}
+
+/// The closed-loop driver's argument file: the initial state (which the C file leaves to the
+/// command line) and the start time when the file gives one.
+fn driver_arguments(file: &str, exe: &str, name: &str, z0: &[f64], t0: Option<f64>) -> String {
+    let mut s = format!("# The closed loop of {file}: ./{exe} file={name} [key=value ...]\n");
+    let values: Vec<String> = z0.iter().map(|v| format!("{v:?}")).collect();
+    let _ = writeln!(s, "x0={}", values.join(","));
+    if let Some(t0) = t0 {
+        let _ = writeln!(s, "t0={t0:?}");
+    }
+    s
 }
