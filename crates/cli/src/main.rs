@@ -37,7 +37,8 @@ enum Command {
     /// Simulate an ODE model, a dynamics model or a control system (open or closed loop) and
     /// write the trajectory (CSV/JSON) and plots.
     Simulate(simulate_cmd::SimulateArgs),
-    /// Generate code (C, FMU) for a model file.
+    /// Generate code (C, Fortran, MEX, FMU, MATLAB/Simulink) for a model file, or for a control
+    /// system in closed loop (`--law io_linearize`).
     Codegen(codegen_cmd::CodegenArgs),
 }
 
