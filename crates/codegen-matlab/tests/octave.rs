@@ -278,24 +278,7 @@ fn steering_vehicle_from_the_dynamics_crate_in_octave_matches_poincare() {
     let (nq, v) = (eqs.q.len(), eqs.v.mul_vec(&eqs.p).unwrap());
     let dyn_rhs: Vec<Expr> =
         eqs.q_forces.iter().zip(eqs.cp.iter().zip(&eqs.f)).map(|(q, (cp, f))| *q - *cp - *f).collect();
-    let values = [
-        ("a", 1.2),
-        ("b", 1.4),
-        ("R", 0.3),
-        ("s", 0.05),
-        ("m1", 1200.0),
-        ("m2", 20.0),
-        ("Jxx", 400.0),
-        ("Jyy", 1500.0),
-        ("Jzz", 1800.0),
-        ("Ixx", 1.0),
-        ("Iyy", 1.5),
-        ("Izz", 2.0),
-        ("kappa", 4.0e4),
-        ("g", 9.81),
-        ("F", 300.0),
-        ("T", 5.0),
-    ];
+    let values = poincare_multibody::models::STEERING_VEHICLE_VALUES;
     let mut b = OdeModel::builder(Expr::symbol("t")).name("steering_vehicle");
     for (i, q) in eqs.q.iter().enumerate() {
         b = b.state(*q, v[i]);

@@ -63,27 +63,6 @@ pub fn magbear_plant() -> OdeModel {
     b.parameter(Expr::symbol("p"), Some(1.0e4)).build().expect("magbear model")
 }
 
-/// The steering vehicle's parameter values (as in the Octave comparison of
-/// `poincare-codegen-matlab`).
-const VEHICLE_VALUES: [(&str, f64); 16] = [
-    ("a", 1.2),
-    ("b", 1.4),
-    ("R", 0.3),
-    ("s", 0.05),
-    ("m1", 1200.0),
-    ("m2", 20.0),
-    ("Jxx", 400.0),
-    ("Jyy", 1500.0),
-    ("Jzz", 1800.0),
-    ("Ixx", 1.0),
-    ("Iyy", 1.5),
-    ("Izz", 2.0),
-    ("kappa", 4.0e4),
-    ("g", 9.81),
-    ("F", 300.0),
-    ("T", 5.0),
-];
-
 /// `q' = V p`, `M p' = Q − C p − F` of `fo` as an [`OdeModel`] with the mass block, the
 /// parameters found by name in `values`.
 fn first_order_model(
@@ -119,7 +98,8 @@ pub fn steering_vehicle() -> Result<OdeModel, String> {
     let fo = FirstOrder::new(&eq);
     let nq = fo.q.len();
     let x0: Vec<f64> = (0..nq + fo.p.len()).map(|i| if i == nq + 1 { 10.0 } else { 0.0 }).collect();
-    let values: Vec<(String, f64)> = VEHICLE_VALUES.iter().map(|(n, v)| (n.to_string(), *v)).collect();
+    let values: Vec<(String, f64)> =
+        models::STEERING_VEHICLE_VALUES.iter().map(|(n, v)| (n.to_string(), *v)).collect();
     first_order_model("steering_vehicle", &fo, &values, &x0)
 }
 

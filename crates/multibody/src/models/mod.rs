@@ -8,5 +8,5 @@ mod tracked_vehicle;
 
 pub use flexible_beam::flexible_beam;
 pub use pendulum_chain::pendulum_chain;
-pub use steering_vehicle::steering_vehicle;
+pub use steering_vehicle::{STEERING_VEHICLE_VALUES, steering_vehicle};
 pub use tracked_vehicle::{TRACKED_VEHICLE_VALUES, tracked_vehicle};

@@ -11,6 +11,28 @@ fn sym(s: &str) -> Expr {
     Expr::symbol(s)
 }
 
+/// Numeric values (SI) of the steering vehicle's symbols for simulations: a 1.2 t car with
+/// 1.2/1.4 m axle distances, tire stiffness 4e4 N/rad, drive force 300 N and steering torque
+/// 5 N·m (the seed prints none).
+pub const STEERING_VEHICLE_VALUES: &[(&str, f64)] = &[
+    ("a", 1.2),
+    ("b", 1.4),
+    ("R", 0.3),
+    ("s", 0.05),
+    ("m1", 1200.0),
+    ("m2", 20.0),
+    ("Jxx", 400.0),
+    ("Jyy", 1500.0),
+    ("Jzz", 1800.0),
+    ("Ixx", 1.0),
+    ("Iyy", 1.5),
+    ("Izz", 2.0),
+    ("kappa", 4.0e4),
+    ("g", 9.81),
+    ("F", 300.0),
+    ("T", 5.0),
+];
+
 /// The seed's local velocity names of node `k`: `wkx, wky, wkz, vkx, vky, vkz`.
 fn velocity_names(k: u32) -> [Expr; 6] {
     ["wx", "wy", "wz", "vx", "vy", "vz"].map(|c| sym(&format!("{}{k}{}", &c[..1], &c[1..])))
