@@ -4,11 +4,12 @@
 
 use std::process::Command;
 
-use poincare_cas::{Expr, Matrix};
+#[path = "../../codegen-c/tests/loops/mod.rs"]
+mod loops;
+
+use poincare_cas::Expr;
 use poincare_codegen_matlab::{simulink_closed_loop_files, simulink_files};
-use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, CompiledModel, Method, OdeModel, OdeSystem, SolverOptions, simulate,
-};
+use poincare_jit::{ClosedLoop, CompiledModel, Method, OdeModel, OdeSystem, SolverOptions, simulate};
 
 /// Just the part of the SimStruct API the generated S-function uses.
 const SIMSTRUC_H: &str = r#"
@@ -196,27 +197,6 @@ int main(void)
 }
 "#;
 
-/// A wide law: `x' = -a x + (1 + sin(x)/2) u1 + cos(x) u2` tracks `sin t` with an estimate
-/// `â` of `a` whose update reads `u`; `w' = u1 − u2`. `D = [1 + sin(x)/2, cos(x)]` is 1 × 2.
-fn wide_loop() -> ClosedLoopSpec {
-    let [t, x, w, ah, u1, u2, a, k, g, e] =
-        ["t", "x", "w", "ah", "u1", "u2", "a", "k", "gamma", "eps"].map(Expr::symbol);
-    let (b1, b2) = (1 + x.sin() / 2, x.cos());
-    let err = x - t.sin();
-    ClosedLoopSpec {
-        time: t,
-        states: vec![x, w],
-        estimates: vec![ah],
-        inputs: vec![u1, u2],
-        parameters: vec![(a, 0.7), (k, 3.0), (g, 2.0), (e, 0.1)],
-        plant: vec![-a * x + b1 * u1 + b2 * u2, u1 - u2],
-        decoupling: Matrix::row(&[b1, b2]),
-        drift: vec![-ah * x],
-        reference: vec![t.cos() - k * err],
-        update: vec![-g * err * x + e * u1 * u2],
-    }
-}
-
 /// Compiles `<id>_sfun.c` of `files` with the stand-ins and the engine `engine` (preceded by
 /// `defines`), runs it, and returns its output lines as numbers.
 fn run_standin(
@@ -250,7 +230,7 @@ fn run_standin(
 
 #[test]
 fn closed_loop_sfunction_matches_poincare_closed_loop() {
-    let spec = wide_loop();
+    let spec = loops::wide();
     let z0 = [0.4, 0.0, 0.2];
     let files = simulink_closed_loop_files(&spec, &z0, 1.0, 1e-8).unwrap();
     let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
