@@ -12,15 +12,14 @@ use poincare_cas::{Expr, eval_all};
 use poincare_multibody::{Body, Joint, MultibodySystem, create_model_sim};
 use poincare_nlcontrol::models::vehicle;
 use poincare_nlcontrol::{
-    DesignOptions, DynamicsSpec, Generic, NlError, System, SystemFile, eigenvalues, eval_rows,
-    local_zero_dynamics, point_map, rows_of, system_from_dynamics, system_from_model_file,
+    DynamicsSpec, Generic, NlError, System, SystemFile, eigenvalues, eval_rows, local_zero_dynamics,
+    point_map, rows_of, system_from_dynamics, system_from_model_file,
 };
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-fn sym(s: &str) -> Expr {
-    Expr::symbol(s)
-}
+mod vehicle_support;
+use vehicle_support::{options, params, sym};
 
 fn model_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../multibody/models/steering_vehicle.toml")
@@ -28,27 +27,6 @@ fn model_path() -> PathBuf {
 
 fn derived() -> System {
     system_from_model_file(&model_path(), &vehicle::dynamics_spec(true)).unwrap()
-}
-
-fn options() -> DesignOptions {
-    DesignOptions {
-        order: Some(1),
-        point: vec![(sym("vx"), sym("Vd"))],
-        eta: vec![sym("delta"), sym("wdel"), sym("vy")],
-        ..Default::default()
-    }
-}
-
-fn params(a: f64, b: f64) -> Vec<(Expr, f64)> {
-    vec![
-        (sym("a"), a),
-        (sym("b"), b),
-        (sym("m1"), 1200.0),
-        (sym("Izz"), 0.8),
-        (sym("Jzz"), 1500.0),
-        (sym("kappa"), 4.0e4),
-        (sym("Vd"), 20.0),
-    ]
 }
 
 #[test]
@@ -83,15 +61,15 @@ fn derived_vehicle_relative_degree_and_zero_dynamics_dimension() {
     assert_eq!(sys.vector_relative_degree(&g).degrees, vec![Some(1), Some(1)]);
     let curved = system_from_model_file(&model_path(), &vehicle::dynamics_spec(false)).unwrap();
     assert_eq!(curved.vector_relative_degree(&g).degrees, vec![Some(1), Some(1)]);
-    let lz = local_zero_dynamics(&sys, &options(), &g).unwrap();
+    let lz = local_zero_dynamics(&sys, &options(1), &g).unwrap();
     assert_eq!(lz.w.len(), 3);
 }
 
 #[test]
 fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
     let g = Generic::default();
-    let ours = local_zero_dynamics(&derived(), &options(), &g).unwrap();
-    let hand = local_zero_dynamics(&vehicle::system(true).unwrap(), &options(), &g).unwrap();
+    let ours = local_zero_dynamics(&derived(), &options(1), &g).unwrap();
+    let hand = local_zero_dynamics(&vehicle::system(true).unwrap(), &options(1), &g).unwrap();
     for (a, b) in [(1.2, 1.5), (1.4, 1.1)] {
         let vals = point_map(&params(a, b));
         let lin = eval_rows(&rows_of(&ours.linear), &vals).unwrap();
@@ -113,7 +91,7 @@ fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
 
 #[test]
 fn derived_eigenvalues_for_equal_axle_distances() {
-    let lz = local_zero_dynamics(&derived(), &options(), &Generic::default()).unwrap();
+    let lz = local_zero_dynamics(&derived(), &options(1), &Generic::default()).unwrap();
     let a = 1.3;
     let lin = eval_rows(&rows_of(&lz.linear), &point_map(&params(a, a))).unwrap();
     let ev = eigenvalues(&lin);

@@ -8,35 +8,11 @@
 use approx::assert_relative_eq;
 use poincare_cas::{Expr, eval_all};
 use poincare_nlcontrol::models::vehicle;
-use poincare_nlcontrol::{
-    DesignOptions, Generic, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of,
-};
+use poincare_nlcontrol::{Generic, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of};
 use rustc_hash::FxHashMap;
 
-fn sym(s: &str) -> Expr {
-    Expr::symbol(s)
-}
-
-fn options(order: usize) -> DesignOptions {
-    DesignOptions {
-        order: Some(order),
-        point: vec![(sym("vx"), sym("Vd"))],
-        eta: vec![sym("delta"), sym("wdel"), sym("vy")],
-        ..Default::default()
-    }
-}
-
-fn params(a: f64, b: f64) -> Vec<(Expr, f64)> {
-    vec![
-        (sym("a"), a),
-        (sym("b"), b),
-        (sym("m1"), 1200.0),
-        (sym("Izz"), 0.8),
-        (sym("Jzz"), 1500.0),
-        (sym("kappa"), 4.0e4),
-        (sym("Vd"), 20.0),
-    ]
-}
+mod vehicle_support;
+use vehicle_support::{options, params};
 
 #[test]
 fn vector_relative_degree_is_one_one() {
