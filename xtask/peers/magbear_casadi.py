@@ -17,42 +17,19 @@ except ImportError as e:  # pragma: no cover
     print(json.dumps({"missing": str(e)}))
     sys.exit(0)
 
+from magbear_plant import INPUT_GAIN, plant
+
 
 def build():
-    pi = np.pi
-    mu0, A, N, D0, h = 4e-7 * pi, 1e-3, 200.0, 5e-4, 0.01
-    sigma = pi / 12
-    k = 1 / (mu0 * A)
-    m = 2 * np.cos(sigma) * k * (1 + 2 * D0 / (pi * h)) * (0.002105**2 - 0.002061**2) / 9.81
-    R = 43.284433 / (D0 * 0.002061) * mu0 * A * N / 2
-    g, l, Jx, Jy, alpha, beta, gamma = -9.81, 0.2, 0.037, 0.635, 1e3, 1e4, 10.0
-    V0 = [43.284433, 44.208506, 43.284433, 44.208506, 44.208506, 44.208506, 44.208506, 44.208506]
     x = ca.SX.sym("x", 18)
     # th = (p̂, p̂²); CasADi forms p·p itself, so the second entry is unused by the graph.
     th = ca.SX.sym("th", 2)
     p = th[0]
-    axis = [0, 0, 1, 1, 2, 2, 3, 3]
-    sign = [1, -1, 1, -1, 1, -1, 1, -1]
-    gap = [D0 + sign[i] * x[axis[i]] for i in range(8)]
-    F = [k * x[10 + i] ** 2 * (1 + 2 * gap[i] / (pi * h)) for i in range(8)]
-    cs, mg = np.cos(sigma), m * g / 2
-    H1 = (l**2 / Jy + 1 / m) * cs
-    H2 = (l**2 / Jy - 1 / m) * cs
-    ran = 2 * R / (mu0 * A * N)
-    gy = p * Jx / (2 * Jy)
-    a2m = alpha / (2 * m)
-    f = [x[5], x[6], x[7], x[8], x[9]]
-    f.append(a2m * (x[0] + x[1]) - gy * (x[7] - x[8]) - H1 * ((F[0] - F[1]) * cs - mg) + H2 * ((F[2] - F[3]) * cs - mg))
-    f.append(a2m * (x[0] + x[1]) + gy * (x[7] - x[8]) - H1 * ((F[2] - F[3]) * cs - mg) + H2 * ((F[0] - F[1]) * cs - mg))
-    f.append(a2m * (x[2] + x[3]) + gy * (x[5] - x[6]) - H1 * (F[4] - F[5]) * cs + H2 * (F[6] - F[7]) * cs)
-    f.append(a2m * (x[2] + x[3]) - gy * (x[5] - x[6]) - H1 * (F[6] - F[7]) * cs + H2 * (F[4] - F[5]) * cs)
-    f.append(-beta / m * x[4] - 2 * gamma / m * x[9] + np.sin(sigma) / m * ((F[0] + F[1] + F[4] + F[5]) - (F[2] + F[3] + F[6] + F[7])))
-    for i in range(8):
-        f.append((V0[i] - ran * gap[i] * x[10 + i]) / N)
+    f = plant([x[i] for i in range(18)], p)
     f = ca.vertcat(*f)
     G = ca.SX.zeros(18, 8)
     for i in range(8):
-        G[10 + i, i] = 1 / N
+        G[10 + i, i] = INPUT_GAIN
     rows_c, rows_D = [], []
     for i in range(5):
         phi = x[i]
