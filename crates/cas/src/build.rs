@@ -1,5 +1,15 @@
 //! Canonical construction: every way of making an expression goes through these functions,
 //! which flatten, sort, combine like terms and powers, and fold exact numbers.
+//!
+//! # Floats
+//!
+//! Model data are floats (URDF files, measured inertias), so float literals fold where that
+//! is exact: a float equal to 0, 1 or −1 acts as that exact number wherever it is a
+//! coefficient, a sum's constant, an exponent or a power's base (`0.0*x → 0`, `1.0*x → x`,
+//! `-1.0*x → -x`, `x + 0.0 → x`, `x^1.0 → x`, `x^0.0 → 1`). A float standing alone stays a
+//! float (so `1/0.0` is `inf` and `sin(1.0)` evaluates). Arithmetic between floats, or a
+//! float and a rational, folds to a float, and functions of float arguments evaluate at once. NaN and the infinities never fold away: they absorb
+//! every coefficient they meet (`0.0*nan` is `nan`) and are never taken for 0 or 1.
 
 use crate::error::CasError;
 use crate::function::FuncId;
@@ -251,12 +261,36 @@ impl Expr {
     }
 }
 
+/// The exact number a float stands for in construction: `±0.0`, `1.0` and `-1.0` become exact
+/// (the products and sums they take part in are then exact too); every other number, NaN and
+/// the infinities included, is kept.
+fn unit(n: Number) -> Number {
+    match n {
+        Number::Float(x) if x == 0.0 => Number::ZERO,
+        Number::Float(x) if x == 1.0 => Number::ONE,
+        Number::Float(x) if x == -1.0 => Number::ONE.neg(),
+        n => n,
+    }
+}
+
+/// [`unit`] for `±1.0` only: a float zero factor or coefficient keeps its sign until
+/// construction knows whether it multiplies something symbolic.
+fn unit_one(n: Number) -> Number {
+    match n {
+        Number::Float(x) if x == 0.0 => n,
+        n => unit(n),
+    }
+}
+
 fn push_term(e: Expr, k: &Number, c: &mut Number, terms: &mut Vec<(Number, Expr)>) {
-    if k.is_zero() && k.is_exact() {
+    let k = &unit_one(k.clone());
+    // A zero coefficient drops a symbolic term; numbers go through `Number` arithmetic, which
+    // keeps float zeros' signs and turns `0·inf` into NaN.
+    if k.is_zero() && !e.is_number() {
         return;
     }
     match e.node() {
-        Node::Num(n) if n.is_exact() && n.is_zero() => {}
+        Node::Num(n) if n.is_zero() => {}
         Node::Num(n) => *c = c.add(&n.mul(k)),
         Node::Add(c2, ts) => {
             *c = c.add(&c2.mul(k));
@@ -279,8 +313,10 @@ fn make_add(c: Number, mut terms: Vec<(Number, Expr)>) -> Expr {
             _ => merged.push((k, t)),
         }
     }
-    merged.retain(|(k, _)| !(k.is_exact() && k.is_zero()));
-    match (merged.len(), c.is_zero() && c.is_exact()) {
+    let mut merged: Vec<(Number, Expr)> =
+        merged.into_iter().map(|(k, t)| (unit(k), t)).filter(|(k, _)| !k.is_zero()).collect();
+    let c = if merged.is_empty() { c } else { unit(c) };
+    match (merged.len(), c.is_zero()) {
         (0, _) => Expr::num(c),
         (1, true) => {
             let (k, t) = merged.pop().unwrap_or_default();
@@ -306,7 +342,7 @@ impl Default for Expr {
 
 fn push_factor(e: Expr, c: &mut Number, factors: &mut Vec<(Expr, Expr)>) {
     match e.node() {
-        Node::Num(n) => *c = c.mul(n),
+        Node::Num(n) => *c = c.mul(&unit_one(n.clone())),
         Node::Mul(c2, fs) => {
             *c = c.mul(c2);
             factors.extend(fs.iter().map(|f| f.as_base_exp()));
@@ -316,7 +352,8 @@ fn push_factor(e: Expr, c: &mut Number, factors: &mut Vec<(Expr, Expr)>) {
 }
 
 fn make_mul(c: Number, mut factors: Vec<(Expr, Expr)>) -> Expr {
-    if c.is_zero() && c.is_exact() {
+    // A float zero annihilates symbolic factors; a product of numbers alone keeps its float.
+    if c.is_zero() && (c.is_exact() || !factors.is_empty()) {
         return Expr::zero();
     }
     factors.sort_by(|a, b| a.0.canonical_cmp(b.0));
@@ -349,9 +386,10 @@ fn make_mul(c: Number, mut factors: Vec<(Expr, Expr)>) -> Expr {
         }
         return make_mul(c, factors);
     }
-    if c.is_zero() && c.is_exact() {
+    if c.is_zero() && (c.is_exact() || !out.is_empty()) {
         return Expr::zero();
     }
+    let c = if out.is_empty() { c } else { unit(c) };
     match out.len() {
         0 => Expr::num(c),
         1 if c.is_one() => out[0],
@@ -368,6 +406,12 @@ fn make_mul(c: Number, mut factors: Vec<(Expr, Expr)>) -> Expr {
 const MAX_EXACT_POWER_BITS: u64 = 1 << 20;
 
 fn make_pow(b: Expr, e: Expr) -> Result<Expr, CasError> {
+    // Float exponents 0, ±1 and bases ±1 act as exact; a float zero base stays (`1/0.0 = inf`).
+    let unit_expr = |x: Expr, zero_too: bool| match x.as_number() {
+        Some(n @ Number::Float(v)) if zero_too || *v != 0.0 => Expr::num(unit(n.clone())),
+        _ => x,
+    };
+    let (b, e) = (unit_expr(b, false), unit_expr(e, true));
     if let Some(en) = e.as_number() {
         if en.is_exact() && en.is_zero() {
             return Ok(Expr::one());

@@ -92,7 +92,8 @@ impl Number {
         }
     }
 
-    /// Whether the number is exactly the rational one (floats never are, to keep `1.0*x` visible).
+    /// Whether the number is exactly the rational one (a float `1.0` is not: construction makes
+    /// it exact where it acts as a coefficient, exponent or base; see `Expr`'s float rule).
     pub fn is_one(&self) -> bool {
         matches!(self, Number::Small(1, 1))
     }
@@ -167,10 +168,16 @@ impl Number {
         }
     }
 
-    /// `self * other`. An exact zero times anything (a float included) is the exact zero.
+    /// `self * other`. An exact zero times any finite number (a float included) is the exact
+    /// zero; times NaN or an infinity it is NaN, so those are never folded away.
     pub fn mul(&self, other: &Number) -> Number {
         if (self.is_exact() && self.is_zero()) || (other.is_exact() && other.is_zero()) {
-            return Number::ZERO;
+            let non_finite = |n: &Number| matches!(n, Number::Float(x) if !x.is_finite());
+            return if non_finite(self) || non_finite(other) {
+                Number::Float(f64::NAN)
+            } else {
+                Number::ZERO
+            };
         }
         match (self, other) {
             (Number::Small(a, b), Number::Small(c, d)) => {

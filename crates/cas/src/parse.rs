@@ -284,15 +284,22 @@ impl Parser {
         // A leading sign belongs to the whole product: `-(x + y)/z` is `-1·(x + y)·z⁻¹`, not
         // `(-x - y)·z⁻¹`, which is a different canonical form of the same value.
         let mut factors = Vec::new();
+        let mut negative = false;
         loop {
             match self.peek() {
-                Some(Tok::Minus) => factors.push(Expr::int(-1)),
+                Some(Tok::Minus) => negative = !negative,
                 Some(Tok::Plus) => {}
                 _ => break,
             }
             self.pos += 1;
         }
-        factors.push(self.unary()?);
+        // A signed literal is negated as a number, so that `-1.0` reads back as the float.
+        let first = self.unary()?;
+        match (negative, first.is_number()) {
+            (true, true) => factors.push(negate(first)),
+            (true, false) => factors.extend([Expr::int(-1), first]),
+            (false, _) => factors.push(first),
+        }
         loop {
             match self.peek() {
                 Some(Tok::Star) => {
