@@ -1,9 +1,11 @@
-//! The equations as a document: JSON (plain-syntax strings), text, or LaTeX.
+//! The equations as a document: JSON (plain-syntax strings), text, or LaTeX. Expressions keep
+//! the DAG shared: common subexpressions are named intermediates (`_s1`, `_s2`, …) written
+//! once, and the matrices refer to them, so a document grows with the DAG.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use poincare_cas::{Expr, Matrix};
+use poincare_cas::{Expr, Matrix, Shared};
 use serde::Serialize;
 
 use crate::equations::Equations;
@@ -23,6 +25,8 @@ pub enum Emit {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[allow(non_snake_case)]
 pub struct EquationsReport {
+    /// Shared subexpressions `[name, definition]`, each definition over earlier names only.
+    pub intermediates: Vec<[String; 2]>,
     /// Declared parameter symbols.
     pub parameters: Vec<String>,
     /// Coordinates.
@@ -49,12 +53,30 @@ pub struct EquationsReport {
     pub Q: Vec<String>,
 }
 
-fn rows(m: &Matrix) -> Vec<Vec<String>> {
-    (0..m.rows()).map(|i| (0..m.cols()).map(|j| m[(i, j)].to_string()).collect()).collect()
-}
-
 fn strings(v: &[Expr]) -> Vec<String> {
     v.iter().map(Expr::to_string).collect()
+}
+
+/// The entries of every expression of the report, in the order the report lists them.
+fn entries(m: &Matrix) -> impl Iterator<Item = Expr> + '_ {
+    (0..m.rows()).flat_map(move |i| (0..m.cols()).map(move |j| m[(i, j)]))
+}
+
+/// Hands out the shared outputs in the order they were collected.
+struct Outputs<I: Iterator<Item = Expr>>(I);
+
+impl<I: Iterator<Item = Expr>> Outputs<I> {
+    fn rows(&mut self, m: &Matrix) -> Vec<Vec<String>> {
+        (0..m.rows()).map(|_| (0..m.cols()).map(|_| self.next()).collect()).collect()
+    }
+
+    fn list(&mut self, v: &[Expr]) -> Vec<String> {
+        v.iter().map(|_| self.next()).collect()
+    }
+
+    fn next(&mut self) -> String {
+        self.0.next().map(|e| e.to_string()).unwrap_or_default()
+    }
 }
 
 impl EquationsReport {
@@ -68,26 +90,37 @@ impl EquationsReport {
     /// assert!(r.render(Emit::Json).contains("\"M\""));
     /// ```
     pub fn new(eq: &Equations, parameters: &[Expr]) -> EquationsReport {
+        let mut roots: Vec<Expr> = entries(&eq.v).collect();
+        eq.v_blocks.iter().for_each(|m| roots.extend(entries(m)));
+        eq.x.values().for_each(|m| roots.extend(entries(m)));
+        eq.h.values().for_each(|m| roots.extend(entries(m)));
+        roots.extend(entries(&eq.m));
+        roots.extend(entries(&eq.c));
+        roots.extend(eq.cp.iter().chain(&eq.f).chain(&eq.q_forces).copied());
+        let shared = Shared::new(&roots);
+        let mut out = Outputs(shared.outputs.into_iter());
         EquationsReport {
+            intermediates: shared.intermediates.iter().map(|(n, d)| [n.to_string(), d.to_string()]).collect(),
             parameters: strings(parameters),
             q: strings(&eq.q),
             p: strings(&eq.p),
-            V: rows(&eq.v),
-            V_blocks: eq.v_blocks.iter().map(rows).collect(),
-            X: eq.x.iter().map(|(k, m)| (*k, rows(m))).collect(),
-            H: eq.h.iter().map(|(k, m)| (*k, rows(m))).collect(),
-            M: rows(&eq.m),
-            C: rows(&eq.c),
-            Cp: strings(&eq.cp),
-            F: strings(&eq.f),
-            Q: strings(&eq.q_forces),
+            V: out.rows(&eq.v),
+            V_blocks: eq.v_blocks.iter().map(|m| out.rows(m)).collect(),
+            X: eq.x.iter().map(|(k, m)| (*k, out.rows(m))).collect(),
+            H: eq.h.iter().map(|(k, m)| (*k, out.rows(m))).collect(),
+            M: out.rows(&eq.m),
+            C: out.rows(&eq.c),
+            Cp: out.list(&eq.cp),
+            F: out.list(&eq.f),
+            Q: out.list(&eq.q_forces),
         }
     }
 
     /// The document in format `emit`.
     pub fn render(&self, emit: Emit) -> String {
         match emit {
-            Emit::Json => serde_json::to_string_pretty(self).unwrap_or_default(),
+            // Compact: a large model's document is mostly intermediates, one short pair each.
+            Emit::Json => serde_json::to_string(self).unwrap_or_default(),
             Emit::Text => self.text(),
             Emit::Latex => self.latex(),
         }
@@ -101,6 +134,12 @@ impl EquationsReport {
                 let _ = writeln!(s, "  [{}]", r.join(", "));
             }
         };
+        if !self.intermediates.is_empty() {
+            let _ = writeln!(s, "where");
+            for [name, def] in &self.intermediates {
+                let _ = writeln!(s, "  {name} = {def}");
+            }
+        }
         let _ = writeln!(s, "q = [{}]", self.q.join(", "));
         let _ = writeln!(s, "p = [{}]", self.p.join(", "));
         mat(&mut s, "V", &self.V);
@@ -127,8 +166,14 @@ impl EquationsReport {
             let body: Vec<String> = v.iter().map(|e| format!("\\dot{{{}}}", tex(e))).collect();
             format!("\\begin{{bmatrix}} {} \\end{{bmatrix}}", body.join(" \\\\ "))
         };
+        let mut defs = String::new();
+        for [name, def] in &self.intermediates {
+            let _ = writeln!(defs, "{} &= {} \\\\", tex(name), tex(def));
+        }
+        let defs =
+            if defs.is_empty() { defs } else { format!("\\begin{{aligned}}\n{defs}\\end{{aligned}}\n") };
         format!(
-            "{} = {} {}\n{} {} + {} + {} = {}",
+            "{defs}{} = {} {}\n{} {} + {} + {} = {}",
             dot(&self.q),
             mat(&self.V),
             col(&self.p),
