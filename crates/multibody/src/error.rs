@@ -198,6 +198,18 @@ pub enum MultibodyError {
         /// The error.
         source: Box<MultibodyError>,
     },
+    /// A URDF file that cannot be imported: what is wrong, where, and the link or joint.
+    #[error("line {line}: {subject}: {detail}")]
+    Urdf {
+        /// 1-based line of the element.
+        line: usize,
+        /// The kind of mistake.
+        kind: crate::urdf::UrdfErrorKind,
+        /// The link or joint (`joint \`elbow\``, `link \`base\``) or `robot`.
+        subject: String,
+        /// What is wrong.
+        detail: String,
+    },
     /// A model file could not be read.
     #[error("cannot read {path}: {message}")]
     Io {
@@ -222,7 +234,8 @@ impl MultibodyError {
         match self {
             MultibodyError::At { line, .. }
             | MultibodyError::Syntax { line, .. }
-            | MultibodyError::Expression { line, .. } => Some(*line),
+            | MultibodyError::Expression { line, .. }
+            | MultibodyError::Urdf { line, .. } => Some(*line),
             _ => None,
         }
     }

@@ -6,8 +6,8 @@
 //! joints `{r, H, q, p}` ([`Joint`], kinds as [`JointKind`] plugins), bodies ([`Body`]), trees
 //! of chains ([`MultibodySystem`]), the joint kinematics X, H, V ([`joints`]), system
 //! kinematics ([`SystemKinematics`]), the equations ([`create_model_sim`], [`create_model`]),
-//! generalized forces ([`Force`]), constraints ([`reduce_constraints`]) and TOML model files
-//! ([`load_model`]).
+//! generalized forces ([`Force`]), constraints ([`reduce_constraints`]), TOML model files
+//! ([`load_model`]) and URDF robots ([`load_urdf`]).
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -53,6 +53,7 @@ mod se3;
 mod simplify;
 mod system;
 mod system_kinematics;
+mod urdf;
 
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
@@ -70,6 +71,10 @@ pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;
 pub use system::{Constraint, Force, MultibodySystem, SystemBuilder};
 pub use system_kinematics::SystemKinematics;
+pub use urdf::{
+    FLOATING_BASE_P, FLOATING_BASE_Q, UrdfErrorKind, UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo,
+    UrdfMimic, UrdfModel, UrdfOptions, load_urdf, load_urdf_model, parse_urdf, parse_urdf_model,
+};
 
 #[doc(hidden)]
 pub use inventory;

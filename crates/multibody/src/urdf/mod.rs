@@ -1,0 +1,106 @@
+//! URDF import: a robot description file becomes a [`MultibodySystem`] through the same
+//! builders as TOML model files (documented in `docs/model-format.md`, "URDF import").
+//!
+//! - Links become rigid bodies whose frame is the link frame; `<inertial>` gives the mass, the
+//!   com (`origin xyz`) and the inertia about it, turned into link axes (`I = R I₀ Rᵀ` with R
+//!   from `origin rpy`). A link without `<inertial>` has zero mass.
+//! - `revolute` and `continuous` joints become `revolute` joints about the `<axis>` (URDF's
+//!   default axis is x), `prismatic` joints `prismatic` ones; the joint `<origin>` is the
+//!   joint's placement (`location`, and `orientation` R = Rz(yaw)·Ry(pitch)·Rx(roll)) on the
+//!   parent body. A `fixed` joint merges its child link's mass properties into the parent
+//!   body; links hanging from a merged link are placed through the composed transform, and a
+//!   merged link's frame is a terminal node of the body.
+//! - With [`UrdfOptions::floating_base`] the root link hangs from the base by a `free` joint
+//!   (Euler sequence `zyx`, see [`FLOATING_BASE_Q`] and [`FLOATING_BASE_P`]); otherwise the
+//!   root link is the base.
+//! - A joint `J` gets the coordinate `q_J`, the quasi-velocity `p_J` (the rate about or along
+//!   the unit axis) and the actuator input `tau_J` in Q; characters of `J` other than ASCII
+//!   letters, digits and `_` become `_`, and names that then clash get `_2`, `_3`, … in file
+//!   order.
+//! - Numbers are float literals; rotations are computed in `f64`. Limits, damping, friction
+//!   and mimic relations are kept in [`UrdfJointInfo`]; visuals, collisions, materials,
+//!   transmissions and `<gazebo>` tags are ignored.
+//!
+//! ```
+//! use poincare_multibody::{UrdfOptions, create_model_sim, parse_urdf};
+//! let text = r#"<robot name="pendulum">
+//!   <link name="world"/>
+//!   <link name="rod">
+//!     <inertial><origin xyz="0 0 -0.5"/><mass value="2"/>
+//!       <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.01"/></inertial>
+//!   </link>
+//!   <joint name="hinge" type="continuous">
+//!     <parent link="world"/><child link="rod"/><axis xyz="0 1 0"/>
+//!   </joint>
+//! </robot>"#;
+//! let (sys, params) = parse_urdf(text, &UrdfOptions::default()).unwrap();
+//! assert!(params.is_empty());
+//! assert_eq!(sys.q()[0].to_string(), "q_hinge");
+//! let eq = create_model_sim(&sys).unwrap();
+//! assert_eq!(eq.q_forces[0].to_string(), "tau_hinge");
+//! ```
+
+mod assemble;
+mod errors;
+mod info;
+mod names;
+mod spatial;
+mod tree;
+mod xml;
+
+use std::path::Path;
+
+pub use errors::UrdfErrorKind;
+pub use info::{UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo, UrdfMimic, UrdfModel, UrdfOptions};
+pub use names::{FLOATING_BASE_P, FLOATING_BASE_Q};
+
+use crate::error::MultibodyError;
+use crate::model_file::LoadedModel;
+use crate::system::MultibodySystem;
+
+/// Reads a URDF file: the system and its parameter symbols (none: URDF data are numbers), as
+/// [`load_model`](crate::load_model) returns them. [`load_urdf_model`] keeps the joint and link
+/// records too.
+///
+/// # Errors
+/// [`MultibodyError::Io`], or any error of [`parse_urdf`].
+pub fn load_urdf(path: &Path, options: &UrdfOptions) -> Result<LoadedModel, MultibodyError> {
+    load_urdf_model(path, options).map(Into::into)
+}
+
+/// Parses URDF text into the system and its (empty) parameter list.
+///
+/// # Errors
+/// [`MultibodyError::Urdf`] with a [`UrdfErrorKind`], the line and the link or joint; the
+/// builders' validation errors located at the joint's or link's line
+/// ([`MultibodyError::At`]).
+pub fn parse_urdf(text: &str, options: &UrdfOptions) -> Result<LoadedModel, MultibodyError> {
+    parse_urdf_model(text, options).map(Into::into)
+}
+
+/// Reads a URDF file with its joint and link records.
+///
+/// # Errors
+/// As [`load_urdf`].
+pub fn load_urdf_model(path: &Path, options: &UrdfOptions) -> Result<UrdfModel, MultibodyError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| MultibodyError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    parse_urdf_model(&text, options)
+}
+
+/// Parses URDF text with its joint and link records.
+///
+/// # Errors
+/// As [`parse_urdf`].
+pub fn parse_urdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, MultibodyError> {
+    let robot = xml::read_robot(text, options)?;
+    let tree = tree::tree(&robot)?;
+    assemble::assemble(&robot, &tree, options)
+}
+
+impl UrdfModel {
+    /// The system and parameters, as [`load_model`](crate::load_model) returns them.
+    pub fn into_loaded(self) -> (MultibodySystem, Vec<poincare_cas::Expr>) {
+        self.into()
+    }
+}
