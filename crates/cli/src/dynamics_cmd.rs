@@ -1,27 +1,44 @@
-//! `poincare dynamics MODEL.toml [--emit json|latex|text]`: the equations of motion of a
-//! multibody model file, `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`.
+//! `poincare dynamics MODEL [--emit json|latex|text] [--at q1=…,p1=… --set name=value]`: the
+//! equations of motion of a multibody model file (TOML or URDF),
+//! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`, symbolically or at one numeric state.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
-use poincare_multibody::{Emit, EquationsReport, create_model_sim, load_model};
+use poincare_cas::{Expr, free_symbols_all};
+use poincare_multibody::{
+    Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, UrdfOptions, create_model_sim, load_model,
+    load_urdf,
+};
 
 use crate::error::CliError;
+use crate::simulate::settings::{set_values, split_binding};
 
 /// Arguments of `poincare dynamics`.
 #[derive(clap::Args)]
 pub struct DynamicsArgs {
-    /// The model file (TOML, see docs/model-format.md).
+    /// The model file: TOML (see docs/model-format.md) or URDF (`.urdf`).
     pub model: PathBuf,
-    /// Output format: JSON with every expression as a plain-syntax string, LaTeX, or text.
+    /// Output format: JSON (named shared intermediates, then the matrices), LaTeX, or text.
     #[arg(long, value_enum, default_value_t = EmitFormat::Text)]
     pub emit: EmitFormat,
+    /// Evaluate at a state instead: every coordinate and quasi-velocity as `name=value`, comma
+    /// separated (`--at q1=0.1,q2=0.2,w1=0,w2=0`). Prints M, Cp, F, Q and pdot as JSON numbers.
+    #[arg(long, allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// A parameter's value for `--at` (repeatable): `--set m1=2.5`. Symbols of Q that are not
+    /// declared parameters are inputs and default to zero.
+    #[arg(long = "set", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// URDF only: give the root link a free joint (a floating base, as Pinocchio's free-flyer).
+    #[arg(long)]
+    pub floating_base: bool,
 }
 
 /// Output formats of `poincare dynamics`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum EmitFormat {
-    /// JSON: q, p, V, X, H, M, C, Cp, F, Q as plain-syntax strings.
+    /// JSON: intermediates, then q, p, V, X, H, M, C, Cp, F, Q as plain-syntax strings.
     Json,
     /// LaTeX matrices.
     Latex,
@@ -29,22 +46,98 @@ pub enum EmitFormat {
     Text,
 }
 
-/// Derives the equations of the model file and renders them.
+/// Reads a TOML or URDF model file.
+pub(crate) fn load(path: &Path, floating_base: bool) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
+    let bad = |e: MultibodyError| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() };
+    let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    if floating_base && !is_urdf {
+        return Err(CliError::BadArgument {
+            arg: "--floating-base".into(),
+            why: "applies to URDF files; a TOML model gives its root joint a kind (`free`)".into(),
+        });
+    }
+    if is_urdf {
+        load_urdf(path, &UrdfOptions { floating_base, ..UrdfOptions::default() }).map_err(bad)
+    } else {
+        load_model(path).map_err(bad)
+    }
+}
+
+/// Derives the equations of the model file and renders them, or their values at `--at`.
 ///
 /// # Errors
 /// [`CliError::BadArgument`] naming the file, with the model error (which names the joint or
-/// body and the line) as the reason.
+/// body and the line) as the reason; for `--at`, one naming the missing, unknown or
+/// non-numeric coordinate.
 pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
-    let bad = |e: poincare_multibody::MultibodyError| CliError::BadArgument {
-        arg: args.model.display().to_string(),
-        why: e.to_string(),
-    };
-    let (sys, params) = load_model(&args.model).map_err(bad)?;
-    let eq = create_model_sim(&sys).map_err(bad)?;
+    let (sys, params) = load(&args.model, args.floating_base)?;
+    let eq = create_model_sim(&sys)
+        .map_err(|e| CliError::BadArgument { arg: args.model.display().to_string(), why: e.to_string() })?;
+    if let Some(at) = &args.at {
+        return at_point(&eq, &params, at, &args.set);
+    }
+    if !args.set.is_empty() {
+        return Err(CliError::BadArgument { arg: "--set".into(), why: "is used with --at".into() });
+    }
     let emit = match args.emit {
         EmitFormat::Json => Emit::Json,
         EmitFormat::Latex => Emit::Latex,
         EmitFormat::Text => Emit::Text,
     };
     Ok(EquationsReport::new(&eq, &params).render(emit))
+}
+
+/// `--at` and `--set`: the state and parameters by name, checked, then evaluated.
+fn at_point(eq: &Equations, declared: &[Expr], at: &str, set: &[String]) -> Result<String, CliError> {
+    let states: Vec<Expr> = eq.q.iter().chain(&eq.p).copied().collect();
+    let mut values: Vec<(Expr, f64)> = Vec::new();
+    for item in at.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = split_binding(item)?;
+        let v: f64 = value.trim().parse().map_err(|_| CliError::BadArgument {
+            arg: format!("--at {item}"),
+            why: format!("the value of `{name}` is not a number"),
+        })?;
+        let s = Expr::symbol(name);
+        if !states.contains(&s) {
+            let known: Vec<String> = states.iter().map(Expr::to_string).collect();
+            return Err(CliError::BadArgument {
+                arg: format!("--at {item}"),
+                why: format!("`{name}` is not a coordinate or quasi-velocity (known: {})", known.join(", ")),
+            });
+        }
+        values.retain(|(e, _)| *e != s);
+        values.push((s, v));
+    }
+    let missing: Vec<String> =
+        states.iter().filter(|s| values.iter().all(|(e, _)| e != *s)).map(Expr::to_string).collect();
+    if !missing.is_empty() {
+        return Err(CliError::BadArgument {
+            arg: "--at".into(),
+            why: format!("no value for {}", missing.join(", ")),
+        });
+    }
+    let symbols = free_symbols_all(&eq.m.as_slice().iter().chain(&eq.cp).chain(&eq.f).copied().collect::<Vec<_>>());
+    let q_symbols = free_symbols_all(&eq.q_forces);
+    for (name, v) in set_values(set)? {
+        let s = Expr::symbol(&name);
+        if states.contains(&s) {
+            return Err(CliError::BadArgument { arg: format!("--set {name}={v}"), why: "give states with --at".into() });
+        }
+        if !symbols.contains(&s) && !q_symbols.contains(&s) && !declared.contains(&s) {
+            return Err(CliError::BadArgument {
+                arg: format!("--set {name}={v}"),
+                why: format!("`{name}` is not a symbol of the equations"),
+            });
+        }
+        values.retain(|(e, _)| *e != s);
+        values.push((s, v));
+    }
+    // Undeclared symbols of Q are inputs, zero unless set (as in `simulate`).
+    for s in q_symbols {
+        if !declared.contains(&s) && !symbols.contains(&s) && values.iter().all(|(e, _)| *e != s) {
+            values.push((s, 0.0));
+        }
+    }
+    let point = eq.at_point(&values).map_err(|e| CliError::BadArgument { arg: "--at".into(), why: e.to_string() })?;
+    Ok(point.to_json())
 }

@@ -210,6 +210,15 @@ pub enum MultibodyError {
         /// What is wrong.
         detail: String,
     },
+    /// Numeric evaluation needs a value for these symbols.
+    #[error("no value for {}", names.join(", "))]
+    MissingValues {
+        /// The symbols without a value, sorted.
+        names: Vec<String>,
+    },
+    /// The inertia matrix is singular (or not finite) at the state, so `p'` is undefined.
+    #[error("the inertia matrix is singular at this state: the forward dynamics are undefined")]
+    SingularMass,
     /// A model file could not be read.
     #[error("cannot read {path}: {message}")]
     Io {

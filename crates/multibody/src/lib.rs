@@ -39,6 +39,7 @@ mod builtin_joints;
 mod composite_inertia;
 mod constraints;
 mod equations;
+mod evaluate;
 mod error;
 mod first_order;
 mod joint;
@@ -57,6 +58,7 @@ mod urdf;
 
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
+pub use evaluate::PointValues;
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
 pub use first_order::{FirstOrder, replace_function_all};
