@@ -33,6 +33,10 @@ pub struct DynamicsArgs {
     /// URDF only: give the root link a free joint (a floating base, as Pinocchio's free-flyer).
     #[arg(long)]
     pub floating_base: bool,
+    /// URDF only: read `<mimic>` joints as independent joints (Pinocchio's default) instead of
+    /// refusing them.
+    #[arg(long)]
+    pub mimic_independent: bool,
 }
 
 /// Output formats of `poincare dynamics`.
@@ -47,17 +51,17 @@ pub enum EmitFormat {
 }
 
 /// Reads a TOML or URDF model file.
-pub(crate) fn load(path: &Path, floating_base: bool) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
+pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
     let bad = |e: MultibodyError| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() };
     let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-    if floating_base && !is_urdf {
+    if !is_urdf && (urdf.floating_base || urdf.mimic_as_independent) {
         return Err(CliError::BadArgument {
-            arg: "--floating-base".into(),
-            why: "applies to URDF files; a TOML model gives its root joint a kind (`free`)".into(),
+            arg: if urdf.floating_base { "--floating-base" } else { "--mimic-independent" }.into(),
+            why: "applies to URDF files; a TOML model says its joints' kinds itself".into(),
         });
     }
     if is_urdf {
-        load_urdf(path, &UrdfOptions { floating_base, ..UrdfOptions::default() }).map_err(bad)
+        load_urdf(path, urdf).map_err(bad)
     } else {
         load_model(path).map_err(bad)
     }
@@ -70,7 +74,12 @@ pub(crate) fn load(path: &Path, floating_base: bool) -> Result<(MultibodySystem,
 /// body and the line) as the reason; for `--at`, one naming the missing, unknown or
 /// non-numeric coordinate.
 pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
-    let (sys, params) = load(&args.model, args.floating_base)?;
+    let urdf = UrdfOptions {
+        floating_base: args.floating_base,
+        mimic_as_independent: args.mimic_independent,
+        ..UrdfOptions::default()
+    };
+    let (sys, params) = load(&args.model, &urdf)?;
     let eq = create_model_sim(&sys)
         .map_err(|e| CliError::BadArgument { arg: args.model.display().to_string(), why: e.to_string() })?;
     if let Some(at) = &args.at {
