@@ -266,9 +266,10 @@ impl Expr {
 /// the infinities included, is kept.
 fn unit(n: Number) -> Number {
     match n {
-        Number::Float(x) if x == 0.0 => Number::ZERO,
-        Number::Float(x) if x == 1.0 => Number::ONE,
-        Number::Float(x) if x == -1.0 => Number::ONE.neg(),
+        // Float patterns compare with `==`, so `0.0` matches `-0.0` too.
+        Number::Float(0.0) => Number::ZERO,
+        Number::Float(1.0) => Number::ONE,
+        Number::Float(-1.0) => Number::ONE.neg(),
         n => n,
     }
 }
@@ -277,7 +278,7 @@ fn unit(n: Number) -> Number {
 /// construction knows whether it multiplies something symbolic.
 fn unit_one(n: Number) -> Number {
     match n {
-        Number::Float(x) if x == 0.0 => n,
+        Number::Float(0.0) => n,
         n => unit(n),
     }
 }

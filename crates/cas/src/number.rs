@@ -26,6 +26,10 @@ pub enum Number {
     Float(f64),
 }
 
+/// A float sum within this many units of roundoff (relative to the larger operand) of zero is
+/// taken as zero; see [`Number::add`].
+pub const CANCELLATION_ULPS: f64 = 16.0;
+
 impl Number {
     /// The integer `n`.
     pub const fn int(n: i64) -> Self {
@@ -143,7 +147,9 @@ impl Number {
         self.to_big().map(|r| (r.numer().clone(), r.denom().clone()))
     }
 
-    /// `self + other`.
+    /// `self + other`. Exact numbers add exactly; a sum involving a float is the float sum,
+    /// except that one which cancels to within [`CANCELLATION_ULPS`] units of roundoff of the
+    /// larger operand is `0.0` (the result of such a sum is rounding noise, not data).
     pub fn add(&self, other: &Number) -> Number {
         match (self, other) {
             (Number::Small(a, b), Number::Small(c, d)) => {
@@ -164,7 +170,19 @@ impl Number {
                 }
                 self.big_op(other, |x, y| x + y)
             }
-            _ => self.mixed(other, |x, y| x + y, |x, y| x + y),
+            _ if self.is_exact() && other.is_exact() => self.big_op(other, |x, y| x + y),
+            _ => {
+                let (a, b) = (self.to_f64(), other.to_f64());
+                let sum = a + b;
+                // A float sum that cancels to within its own rounding error is zero: what is
+                // left is noise (rotations that are orthogonal only to rounding leave terms of
+                // 1e-17 that exact data would cancel, and each keeps a term alive).
+                if sum != 0.0 && sum.abs() <= CANCELLATION_ULPS * f64::EPSILON * a.abs().max(b.abs()) {
+                    Number::Float(0.0)
+                } else {
+                    Number::Float(sum)
+                }
+            }
         }
     }
 

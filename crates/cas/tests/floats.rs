@@ -43,6 +43,19 @@ fn numeric_arithmetic_folds_to_floats() {
 }
 
 #[test]
+fn float_sums_that_cancel_to_rounding_noise_are_zero() {
+    let x = x();
+    assert_eq!(Expr::float(0.1) + Expr::float(0.2) - Expr::float(0.3), Expr::float(0.0));
+    assert_eq!((Expr::float(0.1) + Expr::float(0.2)) * x - Expr::float(0.3) * x, Expr::zero());
+    // A rotation orthogonal only to rounding: c² + s² − 1 leaves no 1e-17 term behind.
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    let y = Expr::symbol("y");
+    assert_eq!(Expr::float(c * c) * y + Expr::float(s * s) * y - y, Expr::zero());
+    // A genuine small difference is kept.
+    assert_eq!(Expr::float(1.0 + 1e-12) * x - x, Expr::float(1.0 + 1e-12 - 1.0) * x);
+}
+
+#[test]
 fn nan_and_infinity_are_never_folded_away() {
     let is_nan = |e: Expr| e.as_number().is_some_and(|n| n.to_f64().is_nan());
     assert!(is_nan(Expr::float(0.0) * Expr::nan()));

@@ -43,7 +43,7 @@ fn plain_documents_and_bad_intermediates() {
 #[test]
 fn names_avoid_the_symbols_in_use() {
     let s = Expr::symbol("_s1");
-    let e = (s + 1).sin();
+    let e = (s * Expr::symbol("x") + 1).sin();
     let shared = Shared::new(&[e * 2, e * 3]);
     assert_eq!(shared.intermediates[0].0, Expr::symbol("__s1"));
     assert_eq!(shared.expand_all().unwrap(), vec![e * 2, e * 3]);

@@ -60,20 +60,22 @@ struct OwnedDesignReport {
 }
 
 impl Analysis {
-    /// Pretty JSON of the result (expressions in plain syntax).
+    /// JSON of the result, expressions in plain syntax over shared intermediates
+    /// (see [`poincare_cas::to_shared_json`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        serde_json::to_string_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
-    /// Pretty JSON `{ "method": …, "result": … }`.
+    /// JSON `{ "intermediates": …, "method": …, "result": … }` (see
+    /// [`poincare_cas::to_shared_json`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_design_json(&self, method: &str) -> Result<String, NlError> {
-        serde_json::to_string_pretty(&DesignReport { method, result: self })
+        poincare_cas::to_shared_json(&DesignReport { method, result: self })
             .map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
@@ -82,7 +84,7 @@ impl Analysis {
     /// # Errors
     /// [`NlError::ModelFile`] with the parser's message.
     pub fn from_json(text: &str) -> Result<Analysis, NlError> {
-        serde_json::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// Reads `{ "method": …, "result": … }` written by [`Analysis::to_design_json`] (what
@@ -103,7 +105,7 @@ impl Analysis {
     /// ```
     pub fn from_design_json(text: &str) -> Result<(String, Analysis), NlError> {
         let r: OwnedDesignReport =
-            serde_json::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+            poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
         Ok((r.method, r.result))
     }
 }

@@ -352,12 +352,13 @@ pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Ana
 }
 
 impl AnalysisReport {
-    /// Pretty JSON of the report.
+    /// JSON of the report, expressions over shared intermediates
+    /// (see [`poincare_cas::to_shared_json`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        serde_json::to_string_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// A readable summary, one fact per line.

@@ -377,12 +377,13 @@ impl System {
         s
     }
 
-    /// JSON text of the system with its analyses (expressions in plain syntax).
+    /// JSON text of the system with its analyses, expressions in plain syntax over shared
+    /// intermediates (see [`poincare_cas::to_shared_json`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        serde_json::to_string_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// Reads a system written by [`System::to_json`], validating it.
@@ -390,6 +391,6 @@ impl System {
     /// # Errors
     /// [`NlError::ModelFile`] naming the problem.
     pub fn from_json(text: &str) -> Result<System, NlError> {
-        serde_json::from_str(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 }
