@@ -31,7 +31,7 @@ pub use print::{C_PRELUDE, to_c, to_latex, to_matlab};
 pub use store::{Constant, Expr, Node};
 pub use subs::{free_symbols_all, subs_all};
 mod serde_impl;
-pub use serde_impl::{from_shared_json, to_shared_json};
+pub use serde_impl::{from_shared_json, to_shared_json, to_shared_json_pretty};
 pub use shared::Shared;
 // Expansion, coefficients, series and simplification are methods of `Expr`.
 pub use matrix::{Matrix, NUMERIC_RANK_TOL, RankMethod, RankReport};

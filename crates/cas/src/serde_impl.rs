@@ -107,6 +107,19 @@ impl<'de> Deserialize<'de> for Expr {
 /// assert_eq!(from_shared_json::<Vec<Expr>>(&doc).unwrap(), vec![s * x, s * y]);
 /// ```
 pub fn to_shared_json<T: Serialize + ?Sized>(value: &T) -> Result<String, serde_json::Error> {
+    shared_document(value).and_then(|doc| serde_json::to_string(&doc))
+}
+
+/// [`to_shared_json`], indented for reading (small documents: designs, analyses).
+///
+/// # Errors
+/// Those of `serde_json` for `value`.
+pub fn to_shared_json_pretty<T: Serialize + ?Sized>(value: &T) -> Result<String, serde_json::Error> {
+    shared_document(value).and_then(|doc| serde_json::to_string_pretty(&doc))
+}
+
+/// The document of [`to_shared_json`]: `"intermediates"` first, then the fields of `value`.
+fn shared_document<T: Serialize + ?Sized>(value: &T) -> Result<serde_json::Value, serde_json::Error> {
     let roots = {
         let _guard = ModeGuard::set(Mode::Collect(Vec::new()));
         serde_json::to_value(value)?;
@@ -131,7 +144,7 @@ pub fn to_shared_json<T: Serialize + ?Sized>(value: &T) -> Result<String, serde_
             doc.insert("value".into(), other);
         }
     }
-    serde_json::to_string(&doc)
+    Ok(serde_json::Value::Object(doc))
 }
 
 /// Reads a document written by [`to_shared_json`] (or a plain one, without intermediates).

@@ -61,12 +61,12 @@ struct OwnedDesignReport {
 
 impl Analysis {
     /// JSON of the result, expressions in plain syntax over shared intermediates
-    /// (see [`poincare_cas::to_shared_json`]).
+    /// (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// JSON `{ "intermediates": …, "method": …, "result": … }` (see
@@ -75,7 +75,7 @@ impl Analysis {
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_design_json(&self, method: &str) -> Result<String, NlError> {
-        poincare_cas::to_shared_json(&DesignReport { method, result: self })
+        poincare_cas::to_shared_json_pretty(&DesignReport { method, result: self })
             .map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 

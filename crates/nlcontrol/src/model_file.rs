@@ -353,12 +353,12 @@ pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Ana
 
 impl AnalysisReport {
     /// JSON of the report, expressions over shared intermediates
-    /// (see [`poincare_cas::to_shared_json`]).
+    /// (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// A readable summary, one fact per line.

@@ -378,12 +378,12 @@ impl System {
     }
 
     /// JSON text of the system with its analyses, expressions in plain syntax over shared
-    /// intermediates (see [`poincare_cas::to_shared_json`]).
+    /// intermediates (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
     /// [`NlError::ModelFile`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
     }
 
     /// Reads a system written by [`System::to_json`], validating it.
