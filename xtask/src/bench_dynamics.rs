@@ -6,6 +6,10 @@
 //! the DAG (`printed_len_all`): the recursive forms of long chains print far too large to write
 //! out. Size growth compares each chain with the previous one (n doubles), with the exponent
 //! k of n^k it implies.
+//!
+//! A second table derives chains with random rotated joint placements and float data
+//! (`models::rotated_chain`, as real robot descriptions are) and reports the JSON document
+//! `poincare dynamics --emit json` writes: its bytes, with the DAG kept shared.
 
 use std::fmt::Write as _;
 use std::process::{Command, Stdio};
@@ -14,7 +18,8 @@ use std::time::{Duration, Instant};
 use poincare_cas::Expr;
 use poincare_jit::{Method, SolverOptions, simulate};
 use poincare_multibody::{
-    Equations, MultibodyError, MultibodySystem, create_model_sim, models, printed_len_all,
+    Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, create_model_sim, models,
+    printed_len_all,
 };
 use serde_json::Value;
 
@@ -174,12 +179,49 @@ pub fn run() -> Result<(), String> {
         steps = tr.len();
     }
     let sim = median(&mut times);
+    let rotated = rotated_table()?;
     print!("{}", table(&rows, version.as_deref()));
+    print!("\n{rotated}");
     println!(
         "\ntracked vehicle 4 s bump crossing (DOPRI5, rtol 1e-6, atol 1e-9): {} (median of 3, {steps} outputs; compile and equilibrium excluded)",
         fmt_secs(sim)
     );
     Ok(())
+}
+
+/// Rotated chains (seed 1): derivation, DAG nodes of (V, M, C p, F, Q), and the shared JSON
+/// document (every matrix of the report, C and X/H included).
+fn rotated_table() -> Result<String, String> {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "| rotated chain | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes | JSON bytes | JSON bytes / DAG node | growth |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|");
+    let mut prev: Option<(usize, usize, usize)> = None;
+    for n in CHAINS {
+        eprintln!("deriving the rotated {n}-link chain");
+        let (cold, warm, eq) = derive(|| models::rotated_chain(n, 1))?;
+        let (nodes, _) = size(&eq);
+        let json = EquationsReport::new(&eq, &[]).render(Emit::Json).len();
+        let growth = match prev {
+            Some((n0, d0, j0)) => {
+                let step = (n as f64 / n0 as f64).ln();
+                let (gd, gj) = (nodes as f64 / d0 as f64, json as f64 / j0 as f64);
+                format!("DAG n^{:.2}, JSON n^{:.2}", gd.ln() / step, gj.ln() / step)
+            }
+            None => "-".into(),
+        };
+        prev = Some((n, nodes, json));
+        let _ = writeln!(
+            t,
+            "| {n} links | {} | {} | {nodes} | {json} | {:.0} | {growth} |",
+            fmt_secs(cold),
+            fmt_secs(warm),
+            json as f64 / nodes as f64
+        );
+    }
+    Ok(t)
 }
 
 /// Bytes exactly below 10⁹, in scientific notation above.

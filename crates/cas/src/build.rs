@@ -97,9 +97,9 @@ impl Expr {
         let mut c = Number::ZERO;
         let mut terms: Vec<(Number, Expr)> = Vec::new();
         for e in items {
-            push_term(e, &Number::ONE, &mut c, &mut terms);
+            push_term(e, &Number::ONE, &mut c, &mut terms, false);
         }
-        make_add(c, terms)
+        make_add(c, terms, false)
     }
 
     /// The sum `Σ kᵢ·eᵢ`.
@@ -107,9 +107,20 @@ impl Expr {
         let mut c = Number::ZERO;
         let mut terms = Vec::new();
         for (k, e) in items {
-            push_term(e, &k, &mut c, &mut terms);
+            push_term(e, &k, &mut c, &mut terms, false);
         }
-        make_add(c, terms)
+        make_add(c, terms, false)
+    }
+
+    /// [`Expr::linear_combination`] with every sum spread into its terms, float-scaled ones
+    /// included (what expansion returns: one flat sum of monomials).
+    pub(crate) fn linear_combination_flat(items: impl IntoIterator<Item = (Number, Expr)>) -> Expr {
+        let mut c = Number::ZERO;
+        let mut terms = Vec::new();
+        for (k, e) in items {
+            push_term(e, &k, &mut c, &mut terms, true);
+        }
+        make_add(c, terms, true)
     }
 
     /// The product of the operands, in canonical form.
@@ -283,7 +294,18 @@ fn unit_one(n: Number) -> Number {
     }
 }
 
-fn push_term(e: Expr, k: &Number, c: &mut Number, terms: &mut Vec<(Number, Expr)>) {
+/// Sums of at least this many terms scaled by a float (not ±1) stay whole, as one term
+/// `k·(sum)`, instead of being distributed: model data are floats, and distributing every
+/// numeric rotation entry into the sums it multiplies would copy those sums at each link of a
+/// chain, where keeping them keeps the DAG shared.
+pub(crate) const NEST_TERMS: usize = 4;
+
+/// Whether `k·sum` with `len` terms stays one term (see [`NEST_TERMS`]).
+fn nests(k: &Number, len: usize) -> bool {
+    !k.is_exact() && len >= NEST_TERMS
+}
+
+fn push_term(e: Expr, k: &Number, c: &mut Number, terms: &mut Vec<(Number, Expr)>, flat: bool) {
     let k = &unit_one(k.clone());
     // A zero coefficient drops a symbolic term; numbers go through `Number` arithmetic, which
     // keeps float zeros' signs and turns `0·inf` into NaN.
@@ -293,19 +315,26 @@ fn push_term(e: Expr, k: &Number, c: &mut Number, terms: &mut Vec<(Number, Expr)
     match e.node() {
         Node::Num(n) if n.is_zero() => {}
         Node::Num(n) => *c = c.add(&n.mul(k)),
+        Node::Add(_, ts) if !flat && nests(k, ts.len()) => terms.push((k.clone(), e)),
         Node::Add(c2, ts) => {
             *c = c.add(&c2.mul(k));
-            terms.extend(ts.iter().map(|(k2, t)| (k2.mul(k), *t)));
+            for (k2, t) in ts.iter() {
+                push_term(*t, &k2.mul(k), c, terms, flat);
+            }
         }
         Node::Mul(c2, _) if !c2.is_one() => {
             let (k2, rest) = e.as_coeff_term();
-            terms.push((k2.mul(k), rest));
+            if matches!(rest.node(), Node::Add(..)) {
+                push_term(rest, &k2.mul(k), c, terms, flat);
+            } else {
+                terms.push((k2.mul(k), rest));
+            }
         }
         _ => terms.push((k.clone(), e)),
     }
 }
 
-fn make_add(c: Number, mut terms: Vec<(Number, Expr)>) -> Expr {
+fn make_add(c: Number, mut terms: Vec<(Number, Expr)>, flat: bool) -> Expr {
     terms.sort_by(|a, b| a.1.canonical_cmp(b.1));
     let mut merged: Vec<(Number, Expr)> = Vec::with_capacity(terms.len());
     for (k, t) in terms {
@@ -316,6 +345,17 @@ fn make_add(c: Number, mut terms: Vec<(Number, Expr)>) -> Expr {
     }
     let mut merged: Vec<(Number, Expr)> =
         merged.into_iter().map(|(k, t)| (unit(k), t)).filter(|(k, _)| !k.is_zero()).collect();
+    // Like nested sums whose coefficients merged into one that no longer nests are spread out.
+    let spread =
+        |(k, t): &(Number, Expr)| matches!(t.node(), Node::Add(_, ts) if flat || !nests(k, ts.len()));
+    if merged.iter().any(spread) {
+        let mut c2 = c;
+        let mut terms = Vec::with_capacity(merged.len());
+        for (k, t) in merged {
+            push_term(t, &k, &mut c2, &mut terms, flat);
+        }
+        return make_add(c2, terms, flat);
+    }
     let c = if merged.is_empty() { c } else { unit(c) };
     match (merged.len(), c.is_zero()) {
         (0, _) => Expr::num(c),

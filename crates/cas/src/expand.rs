@@ -112,8 +112,15 @@ impl Poly {
                     terms.insert(Vec::new(), c.clone());
                 }
                 for (k, t) in ts.iter() {
-                    let (k2, m) = term_mono(*t, atoms);
-                    add_into(&mut terms, m, k.mul(&k2));
+                    if matches!(t.node(), Node::Add(..)) {
+                        // A float-scaled sum kept whole (`build::NEST_TERMS`): its terms.
+                        for (m, k2) in Poly::from_expr(*t, atoms).terms {
+                            add_into(&mut terms, m, k.mul(&k2));
+                        }
+                    } else {
+                        let (k2, m) = term_mono(*t, atoms);
+                        add_into(&mut terms, m, k.mul(&k2));
+                    }
                 }
             }
             _ => {
@@ -143,7 +150,7 @@ impl Poly {
                 (k.clone(), t)
             })
             .collect();
-        Expr::linear_combination(terms)
+        Expr::linear_combination_flat(terms)
     }
 
     /// Whether every coefficient is exact.
@@ -327,7 +334,7 @@ fn expand_node(n: Expr, memo: &FxHashMap<Expr, Expr>, limit: usize) -> Option<Ex
     let m = |c: Expr| memo.get(&c).copied().unwrap_or(c);
     let out = match n.node() {
         Node::Num(_) | Node::Const(_) | Node::Sym(_) => return Some(n),
-        Node::Add(c, terms) => Expr::linear_combination(
+        Node::Add(c, terms) => Expr::linear_combination_flat(
             std::iter::once((c.clone(), Expr::one())).chain(terms.iter().map(|(k, t)| (k.clone(), m(*t)))),
         ),
         Node::Mul(c, fs) => {

@@ -170,7 +170,8 @@ pub fn from_shared_json<T: DeserializeOwned>(text: &str) -> Result<T, serde_json
         }
         let e = parse_with(&def, &ParseOptions { allow_undefined_functions: true })
             .map_err(|e| serde_json::Error::custom(format!("intermediate {name}: {e}")))?;
-        let v = resolve(e, &values).map_err(|e| serde_json::Error::custom(format!("intermediate {name}: {e}")))?;
+        let v = resolve(e, &values)
+            .map_err(|e| serde_json::Error::custom(format!("intermediate {name}: {e}")))?;
         values.insert(sym, v);
     }
     let body = match fields.remove("value") {

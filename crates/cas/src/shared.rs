@@ -129,7 +129,10 @@ fn name_prefix(roots: &[Expr]) -> String {
         .filter_map(|s| s.as_symbol().map(str::to_string))
         .collect();
     let mut prefix = String::from("_s");
-    while taken.iter().any(|t| t.strip_prefix(prefix.as_str()).is_some_and(|n| n.chars().all(|c| c.is_ascii_digit()))) {
+    while taken
+        .iter()
+        .any(|t| t.strip_prefix(prefix.as_str()).is_some_and(|n| n.chars().all(|c| c.is_ascii_digit())))
+    {
         prefix.insert(0, '_');
     }
     prefix

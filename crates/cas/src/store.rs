@@ -57,8 +57,10 @@ pub enum Node {
     Const(Constant),
     /// A symbol.
     Sym(Box<str>),
-    /// `c + Σ kᵢ·tᵢ`: terms sorted, distinct, never numbers, sums, or products with a
-    /// coefficient; `kᵢ ≠ 0`; at least one term, and not a lone `1·t` with `c = 0`.
+    /// `c + Σ kᵢ·tᵢ`: terms sorted, distinct, never numbers or products with a coefficient,
+    /// and never sums except a sum of at least four terms under a float `kᵢ ≠ ±1` (kept whole so
+    /// that scaling by model data shares it); `kᵢ ≠ 0`; at least one term, and not a lone `1·t`
+    /// with `c = 0`.
     Add(Number, Box<[(Number, Expr)]>),
     /// `c · Π fᵢ`: factors sorted, with distinct bases, never numbers or products; `c ≠ 0`; not a
     /// lone factor with `c = 1`.

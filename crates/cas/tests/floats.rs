@@ -56,6 +56,34 @@ fn float_sums_that_cancel_to_rounding_noise_are_zero() {
 }
 
 #[test]
+fn float_scaled_sums_stay_whole_and_expand_flat() {
+    let [a, b, c, d] = ["a", "b", "c", "d"].map(Expr::symbol);
+    let sum = a + b * c + c.sin() + d;
+    let scaled = Expr::float(2.5) * sum;
+    // Kept as one product (the sum is shared, not copied)…
+    assert!(matches!(scaled.node(), poincare_cas::Node::Mul(_, fs) if fs[..] == [sum]));
+    // …and as one term of a larger sum, printed with parentheses and read back.
+    let e = scaled + Expr::float(0.5) * sum + a;
+    assert_eq!(e, Expr::float(3.0) * sum + a);
+    assert_eq!(parse(&e.to_string()).unwrap(), e);
+    // Expansion returns the flat sum of monomials.
+    let flat = parse("3.0*a + 3.0*b*c + 3.0*sin(c) + 3.0*d + a").unwrap().expand();
+    assert_eq!(e.expand(), flat);
+    assert!(matches!(e.expand().node(), poincare_cas::Node::Add(_, ts) if ts.len() == 4));
+    // Exact and unit coefficients distribute as before; short sums always do.
+    assert_eq!(2 * sum, 2 * a + 2 * b * c + 2 * c.sin() + 2 * d);
+    assert_eq!(Expr::float(2.5) * sum - Expr::float(2.5) * sum, Expr::zero());
+    // Mixing a kept-whole sum with its spread-out terms is correct but not merged (the price of
+    // sharing): `2.0*(S) - S` stays two parts until expanded.
+    let mixed = Expr::float(2.0) * sum - sum;
+    assert_eq!(mixed.expand(), sum.expand());
+    assert_eq!(Expr::float(2.5) * (a + b), Expr::float(2.5) * a + Expr::float(2.5) * b);
+    let at = [(a, 0.3), (b, -1.2), (c, 0.7), (d, 2.0)];
+    let direct = 3.0 * (0.3 - 1.2 * 0.7 + 0.7f64.sin() + 2.0) + 0.3;
+    assert!((e.eval(&at).unwrap() - direct).abs() < 1e-12);
+}
+
+#[test]
 fn nan_and_infinity_are_never_folded_away() {
     let is_nan = |e: Expr| e.as_number().is_some_and(|n| n.to_f64().is_nan());
     assert!(is_nan(Expr::float(0.0) * Expr::nan()));

@@ -36,7 +36,8 @@ fn plain_documents_and_bad_intermediates() {
     assert_eq!(from_shared_json::<Vec<Expr>>(r#"["x + 1"]"#).unwrap(), vec![x + 1]);
     let err = from_shared_json::<Vec<Expr>>(r#"{"intermediates":[["1a","x"]],"value":["x"]}"#).unwrap_err();
     assert!(err.to_string().contains("'1a'"), "{err}");
-    let err = from_shared_json::<Vec<Expr>>(r#"{"intermediates":[["_s1","x +"]],"value":["_s1"]}"#).unwrap_err();
+    let err =
+        from_shared_json::<Vec<Expr>>(r#"{"intermediates":[["_s1","x +"]],"value":["_s1"]}"#).unwrap_err();
     assert!(err.to_string().contains("_s1"), "{err}");
 }
 

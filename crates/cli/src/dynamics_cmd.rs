@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use poincare_cas::{Expr, free_symbols_all};
 use poincare_multibody::{
-    Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, UrdfOptions, create_model_sim, load_model,
-    load_urdf,
+    Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, UrdfOptions, create_model_sim,
+    load_model, load_urdf,
 };
 
 use crate::error::CliError;
@@ -52,7 +52,8 @@ pub enum EmitFormat {
 
 /// Reads a TOML or URDF model file.
 pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
-    let bad = |e: MultibodyError| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() };
+    let bad =
+        |e: MultibodyError| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() };
     let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
     if !is_urdf && (urdf.floating_base || urdf.mimic_as_independent) {
         return Err(CliError::BadArgument {
@@ -60,11 +61,7 @@ pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, 
             why: "applies to URDF files; a TOML model says its joints' kinds itself".into(),
         });
     }
-    if is_urdf {
-        load_urdf(path, urdf).map_err(bad)
-    } else {
-        load_model(path).map_err(bad)
-    }
+    if is_urdf { load_urdf(path, urdf).map_err(bad) } else { load_model(path).map_err(bad) }
 }
 
 /// Derives the equations of the model file and renders them, or their values at `--at`.
@@ -125,12 +122,16 @@ fn at_point(eq: &Equations, declared: &[Expr], at: &str, set: &[String]) -> Resu
             why: format!("no value for {}", missing.join(", ")),
         });
     }
-    let symbols = free_symbols_all(&eq.m.as_slice().iter().chain(&eq.cp).chain(&eq.f).copied().collect::<Vec<_>>());
+    let symbols =
+        free_symbols_all(&eq.m.as_slice().iter().chain(&eq.cp).chain(&eq.f).copied().collect::<Vec<_>>());
     let q_symbols = free_symbols_all(&eq.q_forces);
     for (name, v) in set_values(set)? {
         let s = Expr::symbol(&name);
         if states.contains(&s) {
-            return Err(CliError::BadArgument { arg: format!("--set {name}={v}"), why: "give states with --at".into() });
+            return Err(CliError::BadArgument {
+                arg: format!("--set {name}={v}"),
+                why: "give states with --at".into(),
+            });
         }
         if !symbols.contains(&s) && !q_symbols.contains(&s) && !declared.contains(&s) {
             return Err(CliError::BadArgument {
@@ -147,6 +148,7 @@ fn at_point(eq: &Equations, declared: &[Expr], at: &str, set: &[String]) -> Resu
             values.push((s, 0.0));
         }
     }
-    let point = eq.at_point(&values).map_err(|e| CliError::BadArgument { arg: "--at".into(), why: e.to_string() })?;
+    let point =
+        eq.at_point(&values).map_err(|e| CliError::BadArgument { arg: "--at".into(), why: e.to_string() })?;
     Ok(point.to_json())
 }

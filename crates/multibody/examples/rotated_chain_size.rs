@@ -17,10 +17,40 @@ fn main() {
         every.extend_from_slice(eq.c.as_slice());
         every.extend_from_slice(eq.v.as_slice());
         eq.x.values().chain(eq.h.values()).for_each(|m| every.extend_from_slice(m.as_slice()));
-        println!("  all report expressions: {} nodes; C alone {}", poincare_cas::Expr::dag_size_all(&every), poincare_cas::Expr::dag_size_all(eq.c.as_slice()));
+        println!(
+            "  all report expressions: {} nodes; C alone {}",
+            poincare_cas::Expr::dag_size_all(&every),
+            poincare_cas::Expr::dag_size_all(eq.c.as_slice())
+        );
         let t = std::time::Instant::now();
         let json = EquationsReport::new(&eq, &[]).render(Emit::Json);
-        if std::env::var("DUMP").is_ok() { std::fs::write(format!("/tmp/x/chain{n}.json"), &json).unwrap(); }
-        println!("n = {n}: derive {derive:.3} s, DAG {dag} nodes (M, Cp, F), JSON {} bytes in {:.3} s", json.len(), t.elapsed().as_secs_f64());
+        let doc = |roots: &[poincare_cas::Expr]| poincare_cas::to_shared_json(&roots.to_vec()).unwrap().len();
+        let widths = |roots: &[poincare_cas::Expr]| {
+            let order = poincare_cas::Expr::postorder(roots);
+            let terms: usize = order
+                .iter()
+                .map(|e| match e.node() {
+                    poincare_cas::Node::Add(_, t) => t.len(),
+                    poincare_cas::Node::Mul(_, f) => f.len(),
+                    _ => 0,
+                })
+                .sum();
+            (order.len(), terms)
+        };
+        println!(
+            "  JSON of M, Cp, F: {} bytes {:?}; C alone: {} bytes {:?}",
+            doc(&all),
+            widths(&all),
+            doc(eq.c.as_slice()),
+            widths(eq.c.as_slice())
+        );
+        if std::env::var("DUMP").is_ok() {
+            std::fs::write(format!("/tmp/x/chain{n}.json"), &json).unwrap();
+        }
+        println!(
+            "n = {n}: derive {derive:.3} s, DAG {dag} nodes (M, Cp, F), JSON {} bytes in {:.3} s",
+            json.len(),
+            t.elapsed().as_secs_f64()
+        );
     }
 }

@@ -71,11 +71,18 @@ impl Equations {
         let (m, rest) = out.split_at(n * n);
         let (cp, rest) = rest.split_at(n);
         let (f, q) = rest.split_at(n);
-        let m_rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| m[i * self.m.cols() + j]).collect()).collect();
+        let m_rows: Vec<Vec<f64>> =
+            (0..n).map(|i| (0..n).map(|j| m[i * self.m.cols() + j]).collect()).collect();
         let mm = DMatrix::from_fn(n, n, |i, j| m_rows[i][j]);
         let rhs = DVector::from_fn(n, |i, _| q[i] - cp[i] - f[i]);
         let pdot = mm.clone().cholesky().map(|c| c.solve(&rhs)).or_else(|| mm.lu().solve(&rhs));
         let pdot = pdot.filter(|v| v.iter().all(|x| x.is_finite())).ok_or(MultibodyError::SingularMass)?;
-        Ok(PointValues { M: m_rows, Cp: cp.to_vec(), F: f.to_vec(), Q: q.to_vec(), pdot: pdot.iter().copied().collect() })
+        Ok(PointValues {
+            M: m_rows,
+            Cp: cp.to_vec(),
+            F: f.to_vec(),
+            Q: q.to_vec(),
+            pdot: pdot.iter().copied().collect(),
+        })
     }
 }

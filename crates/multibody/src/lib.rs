@@ -39,8 +39,8 @@ mod builtin_joints;
 mod composite_inertia;
 mod constraints;
 mod equations;
-mod evaluate;
 mod error;
+mod evaluate;
 mod first_order;
 mod joint;
 mod joint_kind;
@@ -58,9 +58,9 @@ mod urdf;
 
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
-pub use evaluate::PointValues;
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
+pub use evaluate::PointValues;
 pub use first_order::{FirstOrder, replace_function_all};
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
