@@ -70,10 +70,19 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(out) => {
-            if !out.is_empty() {
-                println!("{out}");
+            use std::io::Write;
+            if out.is_empty() {
+                return ExitCode::SUCCESS;
             }
-            ExitCode::SUCCESS
+            // A closed pipe (`| head`) ends the output quietly; a full disk is an error.
+            match writeln!(std::io::stdout().lock(), "{out}") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: cannot write the output: {e}");
+                    ExitCode::from(2)
+                }
+            }
         }
         Err(e) => {
             // One line, whatever the message: a multi-line cause is joined.
