@@ -36,7 +36,7 @@ const PEER_LIMIT: Duration = Duration::from_secs(120);
 const CHAINS: [usize; 4] = [5, 10, 20, 40];
 const PEER_CHAINS: [usize; 3] = [5, 10, 20];
 /// Warm repeats of every derivation.
-const REPEATS: usize = 3;
+pub(crate) const REPEATS: usize = 3;
 
 struct Row {
     name: String,
@@ -45,6 +45,8 @@ struct Row {
     n: Option<usize>,
     nodes: usize,
     bytes: u128,
+    /// Bytes of the shared JSON document `poincare dynamics --emit json` writes.
+    json: usize,
     peer: Option<String>,
     ratio: Option<String>,
 }
@@ -59,9 +61,24 @@ fn size(eq: &Equations) -> (usize, u128) {
     (Expr::dag_size_all(&all), printed_len_all(&all))
 }
 
+/// DAG nodes of every expression the JSON document holds (V, its blocks, X, H, M, C, C p, F, Q).
+fn document_nodes(eq: &Equations) -> usize {
+    let mut all: Vec<Expr> = eq.v.as_slice().to_vec();
+    eq.v_blocks.iter().chain(eq.x.values()).chain(eq.h.values()).for_each(|m| all.extend(m.as_slice()));
+    all.extend(eq.m.as_slice());
+    all.extend(eq.c.as_slice());
+    all.extend(eq.cp.iter().chain(&eq.f).chain(&eq.q_forces));
+    Expr::dag_size_all(&all)
+}
+
+/// Bytes of the equations' shared JSON document.
+fn json_len(eq: &Equations) -> usize {
+    EquationsReport::new(eq, &[]).render(Emit::Json).len()
+}
+
 /// Cold (first, fresh store entries) and warm (median of [`REPEATS`] repeats, hash-consed
 /// nodes already present) derivation times including building the system.
-fn derive(
+pub(crate) fn derive(
     build: impl Fn() -> Result<MultibodySystem, MultibodyError>,
 ) -> Result<(f64, f64, Equations), String> {
     let e = |x: MultibodyError| x.to_string();
@@ -129,6 +146,7 @@ pub fn run() -> Result<(), String> {
         n: None,
         nodes,
         bytes,
+        json: json_len(&eq),
         peer: None,
         ratio: None,
     });
@@ -161,6 +179,7 @@ pub fn run() -> Result<(), String> {
             n: Some(n),
             nodes,
             bytes,
+            json: json_len(&eq),
             peer,
             ratio,
         });
@@ -195,15 +214,16 @@ fn rotated_table() -> Result<String, String> {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "| rotated chain | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes | JSON bytes | JSON bytes / DAG node | growth |"
+        "| rotated chain | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes (V, M, Cp, F, Q) | DAG nodes (all of the JSON, C included) | JSON bytes | JSON bytes / node | growth |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
     let mut prev: Option<(usize, usize, usize)> = None;
     for n in CHAINS {
         eprintln!("deriving the rotated {n}-link chain");
         let (cold, warm, eq) = derive(|| models::rotated_chain(n, 1))?;
         let (nodes, _) = size(&eq);
-        let json = EquationsReport::new(&eq, &[]).render(Emit::Json).len();
+        let json = json_len(&eq);
+        let all_nodes = document_nodes(&eq);
         let growth = match prev {
             Some((n0, d0, j0)) => {
                 let step = (n as f64 / n0 as f64).ln();
@@ -215,10 +235,10 @@ fn rotated_table() -> Result<String, String> {
         prev = Some((n, nodes, json));
         let _ = writeln!(
             t,
-            "| {n} links | {} | {} | {nodes} | {json} | {:.0} | {growth} |",
+            "| {n} links | {} | {} | {nodes} | {all_nodes} | {json} | {:.0} | {growth} |",
             fmt_secs(cold),
             fmt_secs(warm),
-            json as f64 / nodes as f64
+            json as f64 / all_nodes as f64
         );
     }
     Ok(t)
@@ -234,9 +254,9 @@ fn table(rows: &[Row], version: Option<&str>) -> String {
     let peer = version.map_or("SymPy Kane".to_string(), |v| format!("SymPy {v} Kane"));
     let _ = writeln!(
         t,
-        "| model | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes | printed bytes | size growth | {peer} | SymPy / poincare (cold) |"
+        "| model | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes | printed bytes (trees) | JSON bytes (shared) | size growth | {peer} | SymPy / poincare (cold) |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|");
     let mut prev: Option<(usize, usize, u128)> = None;
     for r in rows {
         let growth = match (r.n, prev) {
@@ -252,12 +272,13 @@ fn table(rows: &[Row], version: Option<&str>) -> String {
         }
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.name,
             fmt_secs(r.cold_s),
             fmt_secs(r.warm_s),
             r.nodes,
             fmt_bytes(r.bytes),
+            r.json,
             growth,
             r.peer.as_deref().unwrap_or("-"),
             r.ratio.as_deref().unwrap_or("-"),
