@@ -17,14 +17,14 @@ use poincare_jit::{JitFunction, JitOptions};
 use crate::timing::{fmt_secs, median, median_secs};
 
 mod models;
-mod pinocchio;
+pub(crate) mod pinocchio;
 mod rhs;
 mod sim;
 
 use models::{magbear_plant, pendulum, spring_chain};
 
 /// Median over 5 batches of the time per call, each batch about 0.1 s.
-fn ns_per_call(mut f: impl FnMut()) -> f64 {
+pub(crate) fn ns_per_call(mut f: impl FnMut()) -> f64 {
     let start = Instant::now();
     let mut calib = 0u64;
     while start.elapsed().as_secs_f64() < 0.02 {

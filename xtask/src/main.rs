@@ -1,11 +1,14 @@
 //! Developer commands: `cargo xtask <command>`.
 //!
 //! - `bench-cas`: the CAS benchmarks (W1–W4) against SymPy and SymEngine, as one table.
+//! - `bench-robots`: example-robot-data URDFs and rotated chains, derivation to forward dynamics,
+//!   against Pinocchio in C++.
 
 mod bench_cas;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
+mod bench_robots;
 mod c_timing;
 mod cas_workloads;
 mod magbear;
@@ -21,6 +24,7 @@ fn main() -> ExitCode {
         Some("bench-dynamics") => bench_dynamics::run(),
         Some("bench-jit") => bench_jit::run(),
         Some("bench-magbear") => bench_magbear::run(),
+        Some("bench-robots") => bench_robots::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),
         _ => Err(format!("usage: cargo xtask <command>\ncommands:\n  bench-cas   {}", bench_cas::ABOUT)),
     };

@@ -17,7 +17,7 @@ const PIN_HINT: &str = "peer not installed (pip install pin)";
 const CHECK_TOL: f64 = 1e-9;
 
 /// A fixed pseudo-random state in `[-1, 1]` (splitmix64), the same in every run.
-fn random_state(len: usize, seed: u64) -> Vec<f64> {
+pub(crate) fn random_state(len: usize, seed: u64) -> Vec<f64> {
     let mut s = seed;
     (0..len)
         .map(|_| {
