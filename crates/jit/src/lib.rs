@@ -44,7 +44,7 @@ pub use closed_loop::{ClosedLoop, ClosedLoopSpec};
 pub use error::JitError;
 pub use jit::{JitEvaluator, JitFunction, JitOptions, RawFn, poincare_sign};
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
-pub use numeric::{LeastNorm, Lu};
+pub use numeric::{LeastNorm, Lu, SparseLtl};
 pub use solve::{Method, OutputTimes, Progress, SolverOptions, simulate};
 pub use sweep::{SweepCase, sweep};
 pub use system::{CompiledModel, ModelSystem, OdeSystem};

@@ -6,7 +6,7 @@ use poincare_cas::{Expr, Matrix};
 use crate::error::JitError;
 use crate::jit::{JitEvaluator, JitFunction};
 use crate::model::OdeModel;
-use crate::numeric::Lu;
+use crate::numeric::{Lu, SparseLtl};
 
 /// An explicit ODE `x' = f(t, x)` as the solvers see it.
 pub trait OdeSystem {
@@ -111,7 +111,7 @@ impl CompiledModel {
         let mut args = vec![0.0; 1 + n];
         args.extend_from_slice(inputs);
         args.extend_from_slice(parameters);
-        let block = m.mass().map(|b| (b.range(), Lu::new(b.size()), vec![0.0; b.size() * b.size()]));
+        let block = m.mass().map(|b| MassSolve::new(b.range(), b.matrix()));
         Ok(ModelSystem {
             names: m.states().iter().map(|s| s.to_string()).collect(),
             rhs: JitEvaluator::new(self.rhs.clone()),
@@ -126,8 +126,43 @@ impl CompiledModel {
     }
 }
 
+/// How the mass block is solved at every call (allocation-free): a symmetric mass matrix by
+/// sparse `Lᵀ L` over its structural pattern (no fill for the inertia matrix of a tree),
+/// falling back to LU where it is not positive definite; any other by LU.
+#[derive(Clone, Debug)]
+struct MassSolve {
+    range: std::ops::Range<usize>,
+    ltl: Option<SparseLtl>,
+    lu: Lu,
+    m: Vec<f64>,
+}
+
+impl MassSolve {
+    fn new(range: std::ops::Range<usize>, matrix: &Matrix) -> MassSolve {
+        let n = matrix.rows();
+        let at = |i: usize, j: usize| matrix.get(i, j).unwrap_or_default();
+        let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
+        let ltl = symmetric.then(|| SparseLtl::new(n, |i, j| !at(i, j).is_zero()));
+        MassSolve { range, ltl, lu: Lu::new(n), m: vec![0.0; n * n] }
+    }
+
+    /// Overwrites `dx[range]` with `M⁻¹ dx[range]` for the values in `self.m`.
+    fn solve(&mut self, dx: &mut [f64], t: f64) -> Result<(), JitError> {
+        let b = &mut dx[self.range.clone()];
+        if let Some(ltl) = &mut self.ltl
+            && ltl.factor(&self.m)
+        {
+            ltl.solve(b);
+            return Ok(());
+        }
+        self.lu.factor(&self.m, "mass matrix", t)?;
+        self.lu.solve(b);
+        Ok(())
+    }
+}
+
 /// A [`CompiledModel`] with values for its inputs and parameters: an [`OdeSystem`].
-/// The mass block, if any, is solved by LU at every call (allocation-free).
+/// The mass block, if any, is solved at every call (see `MassSolve`).
 #[derive(Clone, Debug)]
 pub struct ModelSystem {
     names: Vec<String>,
@@ -135,7 +170,7 @@ pub struct ModelSystem {
     mass: Option<JitEvaluator>,
     jacobian: Option<JitEvaluator>,
     jac_buf: Vec<f64>,
-    block: Option<(std::ops::Range<usize>, Lu, Vec<f64>)>,
+    block: Option<MassSolve>,
     args: Vec<f64>,
     n: usize,
     n_u: usize,
@@ -176,10 +211,9 @@ impl OdeSystem for ModelSystem {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
         self.load(t, x)?;
         self.rhs.eval(&self.args, dx)?;
-        if let (Some(mass), Some((range, lu, m))) = (&mut self.mass, &mut self.block) {
-            mass.eval(&self.args, m)?;
-            lu.factor(m, "mass matrix", t)?;
-            lu.solve(&mut dx[range.clone()]);
+        if let (Some(mass), Some(block)) = (&mut self.mass, &mut self.block) {
+            mass.eval(&self.args, &mut block.m)?;
+            block.solve(dx, t)?;
         }
         Ok(())
     }

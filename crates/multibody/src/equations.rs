@@ -210,7 +210,14 @@ pub(crate) fn equations_from(
     let motions = body_motions(sys, kin, &qdot);
     let terms: BTreeMap<u32, BodyTerms> =
         sys.order.iter().map(|b| (*b, body_terms(sys, kin, *b, &motions[b], &qdot))).collect();
-    let m = mass_matrix(sys, kin).map(|e| simplify(*e));
+    let mut m = mass_matrix(sys, kin).map(|e| simplify(*e));
+    // M is symmetric; with float data its two triangles can differ by rounding (the sums are
+    // accumulated in different orders), so the upper one is the lower one's mirror.
+    for i in 0..np {
+        for j in 0..i {
+            m.set(j, i, m.at(i, j));
+        }
+    }
     let cp: Vec<Expr> = velocity_products(sys, kin, &terms).into_iter().map(simplify).collect();
     // C = ½ ∂(C p)/∂p, one memoized differentiator per p_j over all rows.
     let mut c = Mat::zeros(np, np);
