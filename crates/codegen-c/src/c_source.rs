@@ -12,6 +12,7 @@ use crate::prepare::{InputSource, Prepared, c_string};
 
 const PRELUDE: &str = include_str!("c/prelude.c");
 const LU: &str = include_str!("c/lu.c");
+const LTL: &str = include_str!("c/ltl.c");
 /// The adaptive Dormand–Prince driver (`main`), shared by every generated C program.
 pub(crate) const DRIVER: &str = include_str!("c/driver.c");
 
@@ -40,7 +41,8 @@ impl CSource {
 ///
 /// - `void rhs(double t, const double *x, const double *u, const double *params, double *dx)`,
 ///   one statement per tape operation (split into several functions beyond
-///   [`CodegenOptions::max_ops_per_function`]); a mass block is solved by an in-file LU
+///   [`CodegenOptions::max_ops_per_function`]); a mass block is solved by an in-file sparse `Lᵀ L` when symmetric (LU when not positive
+///   definite) or LU
 ///   factorization with partial pivoting (a singular mass matrix yields NaN derivatives, which
 ///   the driver reports);
 /// - `derivs(double x, double y[], double dydx[])` for Numerical Recipes' `odeint`, with NR's
@@ -108,27 +110,48 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
     );
     s.push_str(&print_function(&prep.lowered, &shape));
     s.push('\n');
-    if prep.mass.is_some() {
+    if let Some(m) = &prep.mass {
         s.push_str(LU);
         s.push('\n');
+        if let Some(pattern) = &m.ltl {
+            s.push_str(&ltl_tables(pattern));
+            s.push_str(LTL);
+            s.push('\n');
+        }
     }
     s.push_str("/* x' = f(t, x, u, params): dx receives POINCARE_NX derivatives. */\n");
     s.push_str(if static_rhs { "static void" } else { "void" });
     s.push_str(" rhs(double t, const double *x, const double *u, const double *params, double *dx)\n{\n");
-    match prep.mass {
+    match &prep.mass {
         None => s.push_str("    poincare_model_eval(t, x, u, params, dx);\n}\n"),
         Some(m) => {
+            // A symmetric M is tried by sparse L^T L first; where that fails (not positive
+            // definite) M is evaluated again and solved by LU.
+            let lu = format!(
+                "if (poincare_lu_solve({n}, buf + POINCARE_NX, dx + {k}) != 0)\n        \
+                 for (i = 0; i < {n}; ++i) dx[{k} + i] = NAN;",
+                n = m.size,
+                k = m.start
+            );
+            let solve = if m.ltl.is_some() {
+                format!(
+                    "if (poincare_ltl_solve({n}, buf + POINCARE_NX, dx + {k}) != 0) {{\n    \
+                     poincare_model_eval(t, x, u, params, buf);\n    {lu}\n    }}",
+                    n = m.size,
+                    k = m.start
+                )
+            } else {
+                lu
+            };
             let _ = write!(
                 s,
                 "    /* M x'[{k}..{end}] = f[{k}..{end}]: solved numerically at every call. */\n    \
                  double buf[POINCARE_NX + {mm}];\n    int i;\n    \
                  poincare_model_eval(t, x, u, params, buf);\n    \
                  for (i = 0; i < POINCARE_NX; ++i) dx[i] = buf[i];\n    \
-                 if (poincare_lu_solve({m}, buf + POINCARE_NX, dx + {k}) != 0)\n        \
-                 for (i = 0; i < {m}; ++i) dx[{k} + i] = NAN;\n}}\n",
+                 {solve}\n}}\n",
                 k = m.start,
                 end = m.start + m.size,
-                m = m.size,
                 mm = m.size * m.size,
             );
         }
@@ -148,6 +171,26 @@ pub(crate) fn c_prologue(dims: &[(&str, usize)]) -> String {
     s.push_str(PRELUDE);
     s.push('\n');
     s
+}
+
+/// `poincare_ltl_start` (m + 1 offsets) and `poincare_ltl_cols`: the sparse factor's pattern.
+fn ltl_tables(pattern: &[Vec<usize>]) -> String {
+    let mut start = vec![0usize];
+    let mut cols = Vec::new();
+    for row in pattern {
+        cols.extend(row.iter().copied());
+        start.push(cols.len());
+    }
+    let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
+    // An empty pattern (a diagonal M) still needs one element to be valid C.
+    let cols_text = if cols.is_empty() { "0".to_string() } else { list(&cols) };
+    format!(
+        "static const int poincare_ltl_start[{}] = {{{}}};\nstatic const int poincare_ltl_cols[{}] = {{{}}};\n",
+        start.len(),
+        list(&start),
+        cols.len().max(1),
+        cols_text
+    )
 }
 
 /// The Numerical Recipes style wrapper.

@@ -97,7 +97,7 @@ fn rhs_subroutine(prep: &Prepared<'_>) -> String {
     s.push_str("  ! x' = f(t, x, u, p): dx receives nx derivatives.\n");
     s.push_str("  subroutine rhs(t, x, u, p, dx)\n    real(dp), intent(in) :: t, x(*), u(*), p(*)\n");
     s.push_str("    real(dp), intent(inout) :: dx(*)\n");
-    match prep.mass {
+    match &prep.mass {
         None => s.push_str("    call poincare_model_eval(t, x, u, p, dx)\n"),
         Some(m) => {
             let (k, m) = (m.start, m.size);

@@ -9,10 +9,13 @@ use crate::lower::{Lowered, lower};
 use crate::options::CodegenOptions;
 
 /// The mass block `M x'[start..start+size] = rhs[start..start+size]`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub(crate) struct MassShape {
     pub start: usize,
     pub size: usize,
+    /// For a symmetric matrix, the sparse `Lᵀ L` pattern (row k's columns below the diagonal,
+    /// fill included) that the C code factors over; `None`: LU only.
+    pub ltl: Option<Vec<Vec<usize>>>,
 }
 
 /// A model ready for printing in any language.
@@ -43,7 +46,13 @@ impl<'m> Prepared<'m> {
         let mut outputs: Vec<Expr> = model.rhs().to_vec();
         let mass = model.mass().map(|b| {
             outputs.extend_from_slice(b.matrix().as_slice());
-            MassShape { start: b.start(), size: b.size() }
+            let m = b.matrix();
+            let at = |i: usize, j: usize| m.get(i, j).unwrap_or_default();
+            let n = b.size();
+            let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
+            let ltl = symmetric
+                .then(|| poincare_jit::SparseLtl::new(n, |i, j| !at(i, j).is_zero()).pattern().to_vec());
+            MassShape { start: b.start(), size: b.size(), ltl }
         });
         let tape = Tape::compile(&outputs, &model.input_layout())?;
         let lowered = lower(&tape, opts.max_ops_per_function);

@@ -284,6 +284,25 @@ fn driver_integrates_a_mass_matrix_model() {
 }
 
 #[test]
+fn a_symmetric_mass_matrix_that_is_not_positive_definite_falls_back_to_lu() {
+    // M [a'; b'] = [1; 0] with M = [[1, 2], [2, 1]] (symmetric, indefinite): a' = -1/3, b' = 2/3.
+    let [t, a, b] = ["t", "a", "b"].map(Expr::symbol);
+    let mm =
+        Matrix::from_rows(vec![vec![Expr::one(), Expr::int(2)], vec![Expr::int(2), Expr::one()]]).unwrap();
+    let model = OdeModel::builder(t)
+        .states(&[a, b], &[Expr::one(), Expr::zero()])
+        .mass_block(MassBlock::new(0, mm))
+        .build()
+        .unwrap();
+    let src = emit_c(&model, &CodegenOptions::new()).unwrap();
+    assert!(src.code.contains("poincare_ltl_solve"), "a symmetric block is tried by L^T L first");
+    let opts = CodegenOptions::new().rtol(1e-11).atol(1e-14).n_output(4);
+    let tr = simulate_c(&model, &[0.0, 0.0], &[], 1.0, &opts).unwrap();
+    let last = tr.x.last().unwrap();
+    assert!((last[0] + 1.0 / 3.0).abs() < 1e-12 && (last[1] - 2.0 / 3.0).abs() < 1e-12, "{last:?}");
+}
+
+#[test]
 fn large_tapes_are_split_into_functions_that_agree_with_the_whole() {
     // A chain of 40 coupled nonlinear oscillators: a few thousand tape operations.
     let t = Expr::symbol("t");

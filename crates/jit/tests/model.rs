@@ -82,3 +82,24 @@ fn values_resolve_with_overrides() {
     let err = OdeModel::builder(t).state(x, x).initial(y, 1.0).build().unwrap_err();
     assert!(matches!(err, JitError::NotDeclared { role: "state", .. }));
 }
+
+#[test]
+fn symmetric_mass_blocks_are_solved_whether_or_not_positive_definite() {
+    use poincare_jit::{CompiledModel, OdeSystem};
+    // M [a'; b'] = [1; 0]: with M = [[2, 1], [1, 2]] (positive definite, sparse L^T L) a' = 2/3,
+    // b' = -1/3; with M = [[1, 2], [2, 1]] (indefinite, LU) a' = -1/3, b' = 2/3.
+    let [t, a, b] = ["t", "a", "b"].map(sym);
+    for (d, o, want) in [(2, 1, [2.0 / 3.0, -1.0 / 3.0]), (1, 2, [-1.0 / 3.0, 2.0 / 3.0])] {
+        let mm = Matrix::from_rows(vec![vec![Expr::int(d), Expr::int(o)], vec![Expr::int(o), Expr::int(d)]])
+            .unwrap();
+        let model = OdeModel::builder(t)
+            .states(&[a, b], &[Expr::one(), Expr::zero()])
+            .mass_block(MassBlock::new(0, mm))
+            .build()
+            .unwrap();
+        let mut sys = CompiledModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
+        let mut dx = [0.0; 2];
+        sys.rhs(0.0, &[0.0, 0.0], &mut dx).unwrap();
+        assert!((dx[0] - want[0]).abs() < 1e-15 && (dx[1] - want[1]).abs() < 1e-15, "{dx:?}");
+    }
+}

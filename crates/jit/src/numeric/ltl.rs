@@ -54,6 +54,12 @@ impl SparseLtl {
         self.n
     }
 
+    /// Per row k, the columns i < k of the factor's pattern (after fill), in decreasing order:
+    /// what generated code loops over.
+    pub fn pattern(&self) -> &[Vec<usize>] {
+        &self.below
+    }
+
     /// The number of off-diagonal entries of the factor (after fill).
     pub fn nonzeros(&self) -> usize {
         self.below.iter().map(Vec::len).sum()
