@@ -1,31 +1,20 @@
 //! `poincare dynamics …` end to end on the shipped steering vehicle and double pendulum models:
 //! the shared JSON, text and LaTeX documents, and `--at` against a closed form.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
+mod common;
+
+use common::{Resolved, poincare, repo};
 use poincare_cas::{Expr, ParseOptions, free_symbols_all, from_shared_json, parse, parse_with, subs_all};
 use serde::Deserialize;
 
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
-
-fn repo(relative: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(relative).display().to_string()
-}
-
 fn vehicle() -> String {
-    repo("crates/multibody/models/steering_vehicle.toml")
+    repo("crates/multibody/models/steering_vehicle.toml").display().to_string()
 }
 
 fn pendulum() -> String {
-    repo("docs/examples/double_pendulum.toml")
+    repo("docs/examples/double_pendulum.toml").display().to_string()
 }
 
 /// A scratch file of this test process.
@@ -35,21 +24,6 @@ fn scratch(name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
-}
-
-/// The document with every intermediate's name replaced by its definition.
-#[derive(Deserialize)]
-#[allow(non_snake_case)]
-struct Resolved {
-    parameters: Vec<Expr>,
-    q: Vec<Expr>,
-    p: Vec<Expr>,
-    V: Vec<Vec<Expr>>,
-    M: Vec<Vec<Expr>>,
-    C: Vec<Vec<Expr>>,
-    Cp: Vec<Expr>,
-    F: Vec<Expr>,
-    Q: Vec<Expr>,
 }
 
 impl Resolved {

@@ -12,26 +12,14 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+mod common;
+
+use common::{Resolved, poincare, repo};
 use poincare_cas::{Expr, free_symbols_all, from_shared_json};
 use serde::Deserialize;
 
 /// Largest relative error accepted between the reader's numbers and `--at`'s.
 const TOL: f64 = 1e-9;
-
-/// Runs the binary: exit code, standard output, standard error.
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
-
-fn repo(relative: &str) -> PathBuf {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(relative);
-    path.canonicalize().unwrap_or(path)
-}
 
 fn require_peers() -> bool {
     std::env::var("POINCARE_REQUIRE_PEERS").is_ok_and(|v| v == "1")
@@ -92,24 +80,6 @@ fn ur5() -> Option<PathBuf> {
         skip("example-robot-data", "pip install example-robot-data");
     }
     path
-}
-
-/// The document with its expressions resolved (every name replaced by its definition).
-#[derive(Deserialize)]
-#[allow(non_snake_case)]
-struct Resolved {
-    parameters: Vec<Expr>,
-    q: Vec<Expr>,
-    p: Vec<Expr>,
-    V: Vec<Vec<Expr>>,
-    V_blocks: Vec<Vec<Vec<Expr>>>,
-    X: BTreeMap<String, Vec<Vec<Expr>>>,
-    H: BTreeMap<String, Vec<Vec<Expr>>>,
-    M: Vec<Vec<Expr>>,
-    C: Vec<Vec<Expr>>,
-    Cp: Vec<Expr>,
-    F: Vec<Expr>,
-    Q: Vec<Expr>,
 }
 
 /// The document's strings as written (read with the intermediates under another key, so
