@@ -1,11 +1,15 @@
 //! `u = D⁺ b`: the least-norm (or least-squares) solution of `D u = b` for a full-rank `D`,
 //! by Householder QR on preallocated buffers.
 //!
-//! For `m ≤ p` (more inputs than equations, the usual decoupling matrix) the QR of `Dᵀ`
-//! gives the least-norm solution; for `m > p` the QR of `D` gives the least-squares one.
-//! Both equal the pseudoinverse solution when `D` has full rank. A small diagonal of `R`
-//! triggers an SVD (this path allocates), which either confirms the rank loss — a typed error
-//! carrying the singular values — or solves with the pseudoinverse.
+//! The fast path is the generated C code's: Cholesky of the Gram matrix, `u = Dᵀ (D Dᵀ)⁻¹ b`
+//! for `m ≤ p` (`(DᵀD)⁻¹ Dᵀ b` for `m > p`), a few hundred operations for the bearing's 5 × 8
+//! decoupling matrix. When one of its pivots is small (a row within a relative 1e-6 of the span
+//! of the ones before it, where squaring the condition number would cost accuracy), the solve
+//! is redone by Householder QR: for `m ≤ p` (more inputs than equations, the usual decoupling
+//! matrix) the QR of `Dᵀ` gives the least-norm solution; for `m > p` the QR of `D` gives the
+//! least-squares one. Both equal the pseudoinverse solution when `D` has full rank. A small
+//! diagonal of `R` triggers an SVD (this path allocates), which either confirms the rank loss —
+//! a typed error carrying the singular values — or solves with the pseudoinverse.
 
 use nalgebra::DMatrix;
 
@@ -32,7 +36,18 @@ pub struct LeastNorm {
     tau: Vec<f64>,
     rdiag: Vec<f64>,
     y: Vec<f64>,
+    /// The Gram matrix (`c × c`, row-major, lower triangle) and its right-hand side.
+    g: Vec<f64>,
+    w: Vec<f64>,
 }
+
+/// `Σ aᵢ bᵢ` over the shorter length.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// A Gram pivot at most this fraction of its row's squared length sends the solve to QR.
+const GRAM_PIVOT_RTOL: f64 = 1e-12;
 
 impl LeastNorm {
     /// A solver for `D` of `m` rows and `p` columns, with relative rank tolerance `1e-10`.
@@ -46,6 +61,8 @@ impl LeastNorm {
             tau: vec![0.0; c],
             rdiag: vec![0.0; c],
             y: vec![0.0; r],
+            g: vec![0.0; c * c],
+            w: vec![0.0; c],
         }
     }
 
@@ -72,6 +89,9 @@ impl LeastNorm {
         }
         if u.len() != p {
             return Err(dim("least-norm solution", p, u.len()));
+        }
+        if self.solve_gram(D, b, u) {
+            return Ok(());
         }
         let wide = m <= p;
         let (r, c) = (m.max(p), m.min(p));
@@ -113,6 +133,60 @@ impl LeastNorm {
             }
         }
         Ok(())
+    }
+
+    /// The Gram-Cholesky solve; `false` (nothing written to `u`) when a pivot fails the rank
+    /// tests of the module docs, which sends the solve to QR.
+    fn solve_gram(&mut self, d: &[f64], b: &[f64], u: &mut [f64]) -> bool {
+        let (m, p) = (self.m, self.p);
+        let (wide, n) = (m <= p, m.min(p));
+        let (g, w) = (&mut self.g, &mut self.w);
+        // G = D Dᵀ (wide) or Dᵀ D (tall), lower triangle; w = b (wide) or Dᵀ b (tall).
+        for i in 0..n {
+            for j in 0..=i {
+                g[i * n + j] = if wide {
+                    dot(&d[i * p..(i + 1) * p], &d[j * p..(j + 1) * p])
+                } else {
+                    (0..m).map(|k| d[k * p + i] * d[k * p + j]).sum()
+                };
+            }
+            w[i] = if wide { b[i] } else { (0..m).map(|k| d[k * p + i] * b[k]).sum() };
+        }
+        let gmax = (0..n).fold(0.0f64, |acc, i| acc.max(g[i * n + i]));
+        let row_tol = self.rcond * self.rcond * gmax;
+        // G = L Lᵀ in place (lower triangle), row slices so that the dot products run unchecked.
+        for i in 0..n {
+            let (done, rest) = g.split_at_mut((i + 1) * n);
+            let gi = &mut done[i * n..(i + 1) * n];
+            let gii = gi[i];
+            let dd = gii - dot(&gi[..i], &gi[..i]);
+            if !dd.is_finite() || !(dd > GRAM_PIVOT_RTOL * gii) || !(dd > row_tol) {
+                return false;
+            }
+            // The diagonal keeps 1/L_ii: one division per row instead of one per entry (the
+            // divisions, not the products, bound the time of these small solves).
+            let inv = 1.0 / dd.sqrt();
+            gi[i] = inv;
+            for gj in rest.chunks_exact_mut(n) {
+                gj[i] = (gj[i] - dot(&gj[..i], &gi[..i])) * inv;
+            }
+        }
+        for i in 0..n {
+            let gi = &g[i * n..i * n + i + 1];
+            w[i] = (w[i] - dot(&gi[..i], &w[..i])) * gi[i];
+        }
+        for i in (0..n).rev() {
+            let s = w[i] - (i + 1..n).map(|k| g[k * n + i] * w[k]).sum::<f64>();
+            w[i] = s * g[i * n + i];
+        }
+        if wide {
+            for (j, uj) in u.iter_mut().enumerate() {
+                *uj = (0..m).map(|i| d[i * p + j] * w[i]).sum();
+            }
+        } else {
+            u.copy_from_slice(&w[..p]);
+        }
+        true
     }
 
     fn r_entry(&self, r: usize, i: usize, j: usize) -> f64 {
