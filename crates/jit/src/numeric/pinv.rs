@@ -160,7 +160,7 @@ impl LeastNorm {
             let gi = &mut done[i * n..(i + 1) * n];
             let gii = gi[i];
             let dd = gii - dot(&gi[..i], &gi[..i]);
-            if !dd.is_finite() || !(dd > GRAM_PIVOT_RTOL * gii) || !(dd > row_tol) {
+            if !dd.is_finite() || dd <= GRAM_PIVOT_RTOL * gii || dd <= row_tol {
                 return false;
             }
             // The diagonal keeps 1/L_ii: one division per row instead of one per entry (the
