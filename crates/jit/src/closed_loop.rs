@@ -47,9 +47,9 @@ pub struct ClosedLoop {
     n_th: usize,
     n_u: usize,
     m: usize,
-    plant: JitEvaluator,
+    /// `(x', θ̂')` in one function.
+    dynamics: JitEvaluator,
     law: JitEvaluator,
-    update: JitEvaluator,
     solver: LeastNorm,
     args: Vec<f64>,
     law_buf: Vec<f64>,
@@ -104,9 +104,12 @@ impl ClosedLoop {
         let mut law = spec.decoupling.as_slice().to_vec();
         law.extend_from_slice(&spec.drift);
         law.extend_from_slice(&spec.reference);
-        let plant = JitFunction::from_exprs(&spec.plant, &layout)?;
+        // Plant and update laws are one function: both read (t, x, θ̂, u) and share their
+        // subexpressions, and z' is written in one call.
+        let mut dynamics = spec.plant.clone();
+        dynamics.extend_from_slice(&spec.update);
+        let dynamics = JitFunction::from_exprs(&dynamics, &layout)?;
         let law = JitFunction::from_exprs(&law, &layout)?;
-        let update = JitFunction::from_exprs(&spec.update, &layout)?;
         let mut args = vec![0.0; 1 + n_x + n_th + n_u];
         args.extend(spec.parameters.iter().map(|p| p.1));
         let names = spec.states.iter().chain(&spec.estimates).map(|s| s.to_string()).collect();
@@ -116,9 +119,8 @@ impl ClosedLoop {
             n_th,
             n_u,
             m,
-            plant: JitEvaluator::new(plant),
+            dynamics: JitEvaluator::new(dynamics),
             law: JitEvaluator::new(law),
-            update: JitEvaluator::new(update),
             solver: LeastNorm::new(m, n_u),
             args,
             law_buf: vec![0.0; m * n_u + 2 * m],
@@ -182,9 +184,7 @@ impl OdeSystem for ClosedLoop {
                 got: dx.len(),
             });
         }
-        let (dxp, dth) = dx.split_at_mut(self.n_x);
-        self.plant.eval(&self.args, dxp)?;
-        self.update.eval(&self.args, dth)?;
+        self.dynamics.eval(&self.args, dx)?;
         Ok(())
     }
 
