@@ -13,6 +13,10 @@ use poincare_nlcontrol::adaptive::{
 };
 use poincare_nlcontrol::{Analysis, System, SystemFile};
 
+mod common;
+
+use common::Rng;
+
 fn poincare(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
     (
@@ -138,18 +142,6 @@ parameters = ["a", "b"]
 full_f = ["x2", "a*x1^2 + b*sin(x3) + (2 + cos(x1))*u1 + x3*u2", "a*x2 + (3 + b*x1^2)*u2"]
 h = ["x1", "x3"]
 "#;
-
-/// Deterministic pseudo-random numbers in `[lo, hi)` (xorshift64).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn system_of(text: &str) -> System {
     SystemFile::from_toml(text).unwrap().system().unwrap()

@@ -14,7 +14,7 @@ use std::process::{Command, Stdio};
 
 mod common;
 
-use common::{Resolved, poincare, repo};
+use common::{Resolved, Rng, poincare, repo};
 use poincare_cas::{Expr, free_symbols_all, from_shared_json};
 use serde::Deserialize;
 
@@ -155,18 +155,6 @@ fn check_intermediates(raw: &Raw) -> usize {
         assert!(used[i + 1] > 0, "{name} is never used");
     }
     list.len()
-}
-
-/// A deterministic xorshift generator (no dependency for three states).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
 }
 
 /// The request to the reader: the document itself and the states, `[{name: value}, …]`.

@@ -44,3 +44,17 @@ pub struct Resolved {
     pub F: Vec<Expr>,
     pub Q: Vec<Expr>,
 }
+
+/// Deterministic pseudo-random numbers in `[lo, hi)` (xorshift64; no dependency for a few
+/// random states).
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next number in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
