@@ -8,8 +8,11 @@
 //! coefficient, a sum's constant, an exponent or a power's base (`0.0*x → 0`, `1.0*x → x`,
 //! `-1.0*x → -x`, `x + 0.0 → x`, `x^1.0 → x`, `x^0.0 → 1`). A float standing alone stays a
 //! float (so `1/0.0` is `inf` and `sin(1.0)` evaluates). Arithmetic between floats, or a
-//! float and a rational, folds to a float, and functions of float arguments evaluate at once. NaN and the infinities never fold away: they absorb
-//! every coefficient they meet (`0.0*nan` is `nan`) and are never taken for 0 or 1.
+//! float and a rational, folds to a float (a sum that cancels to rounding noise is `0.0`, see
+//! `Number::add`), and functions of float arguments evaluate at once. NaN and the infinities
+//! never fold away: they absorb every coefficient they meet (`0.0*nan` is `nan`) and are never
+//! taken for 0 or 1. A sum of [`NEST_TERMS`] or more terms scaled by a float other than ±1
+//! stays one term `k·(sum)`, shared rather than copied; expansion spreads it.
 
 use crate::error::CasError;
 use crate::function::FuncId;
