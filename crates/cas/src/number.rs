@@ -27,8 +27,8 @@ pub enum Number {
 }
 
 /// A float sum within this many units of roundoff (relative to the larger operand) of zero is
-/// taken as zero; see [`Number::add`].
-pub const CANCELLATION_ULPS: f64 = 16.0;
+/// taken as zero; see `Number::add`.
+pub(crate) const CANCELLATION_ULPS: f64 = 16.0;
 
 impl Number {
     /// The integer `n`.
@@ -148,7 +148,7 @@ impl Number {
     }
 
     /// `self + other`. Exact numbers add exactly; a sum involving a float is the float sum,
-    /// except that one which cancels to within [`CANCELLATION_ULPS`] units of roundoff of the
+    /// except that one which cancels to within 16 (`CANCELLATION_ULPS`) units of roundoff of the
     /// larger operand is `0.0` (the result of such a sum is rounding noise, not data).
     pub fn add(&self, other: &Number) -> Number {
         match (self, other) {
