@@ -200,7 +200,7 @@ fn c_output_compiles_and_agrees_with_eval() {
         .arg("-lm")
         .output();
     let Ok(cc) = cc else {
-        println!("cc not found: skipping");
+        poincare_testkit::missing("cc", "apt-get install gcc");
         return;
     };
     assert!(cc.status.success(), "cc failed:\n{}", String::from_utf8_lossy(&cc.stderr));
@@ -227,10 +227,7 @@ for line in sys.stdin:
 
 #[test]
 fn plain_output_agrees_with_sympy() {
-    let available =
-        Command::new("python3").args(["-c", "import sympy"]).output().is_ok_and(|o| o.status.success());
-    if !available {
-        println!("sympy not installed: skipping");
+    if !poincare_testkit::python_modules(&["sympy"], "pip install sympy") {
         return;
     }
     let cases = sample(400, true);
@@ -253,8 +250,7 @@ fn plain_output_agrees_with_sympy() {
 
 #[test]
 fn matlab_output_agrees_with_octave() {
-    if Command::new("octave-cli").arg("--version").output().is_err() {
-        println!("octave-cli not on PATH: skipping");
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
         return;
     }
     let cases = sample(400, true);

@@ -92,9 +92,7 @@ fn codegen_fmu_writes_a_zip_archive() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let fmu = std::fs::read(dir.path().join("gen/pendulum.fmu")).unwrap();
     assert_eq!(&fmu[..2], b"PK");
-    let ok = Command::new("python3").args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
-    if !ok {
-        println!("SKIPPED: FMPy is not importable; the archive was not validated");
+    if !poincare_testkit::python_modules(&["fmpy"], "pip install fmpy") {
         return;
     }
     let script = "import sys\nfrom fmpy.validation import validate_fmu\nfrom fmpy import simulate_fmu\n\
@@ -127,8 +125,7 @@ fn codegen_matlab_writes_functions_that_octave_runs() {
     for f in ["pendulum.m", "pendulum_run.m", "pendulum_sfun.c", "pendulum_build_model.m", "pendulum.c"] {
         assert!(dir.path().join("m").join(f).exists(), "{f} written");
     }
-    if Command::new("octave-cli").arg("--version").output().is_err() {
-        eprintln!("octave-cli not installed: skipping the Octave run (apt-get install octave)");
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
         return;
     }
     let run = Command::new("octave-cli")
@@ -249,9 +246,7 @@ fn closed_loop_fmu_is_written_and_simulates_to_the_same_final_state() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let fmu = std::fs::read(dir.path().join("gen/closed_loop.fmu")).unwrap();
     assert_eq!(&fmu[..2], b"PK");
-    let ok = Command::new("python3").args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
-    if !ok {
-        println!("SKIPPED: FMPy is not importable; the closed-loop FMU was not simulated");
+    if !poincare_testkit::python_modules(&["fmpy"], "pip install fmpy") {
         return;
     }
     let script = "import sys\nfrom fmpy.validation import validate_fmu\nfrom fmpy import simulate_fmu\n\
@@ -286,8 +281,7 @@ fn closed_loop_matlab_files_are_written_and_octave_runs_the_driver() {
     for f in files {
         assert!(dir.path().join("m").join(f).exists(), "{f} written");
     }
-    if Command::new("octave-cli").arg("--version").output().is_err() {
-        println!("SKIPPED: octave-cli not installed; the closed-loop driver was not run");
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
         return;
     }
     let run = Command::new("octave-cli")

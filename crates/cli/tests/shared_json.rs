@@ -21,15 +21,6 @@ use serde::Deserialize;
 /// Largest relative error accepted between the reader's numbers and `--at`'s.
 const TOL: f64 = 1e-9;
 
-fn require_peers() -> bool {
-    std::env::var("POINCARE_REQUIRE_PEERS").is_ok_and(|v| v == "1")
-}
-
-/// Says that a test skips for want of `what`; a failure under `POINCARE_REQUIRE_PEERS=1`.
-fn skip(what: &str, install: &str) {
-    assert!(!require_peers(), "POINCARE_REQUIRE_PEERS=1 but {what} is missing: {install}");
-    println!("skipped: {what} is missing ({install})");
-}
 
 /// Runs `python3 -c script args…` with `stdin`; standard output on success.
 fn python(script: &str, args: &[&str], stdin: &str) -> Result<String, String> {
@@ -54,7 +45,7 @@ fn python(script: &str, args: &[&str], stdin: &str) -> Result<String, String> {
 fn have_sympy() -> bool {
     let have = python("import sympy", &[], "").is_ok();
     if !have {
-        skip("SymPy", "pip install sympy");
+        poincare_testkit::missing("SymPy", "pip install sympy");
     }
     have
 }
@@ -77,7 +68,7 @@ except Exception:
 fn ur5() -> Option<PathBuf> {
     let path = python(LOCATE_UR5, &[], "").ok().map(|s| PathBuf::from(s.trim())).filter(|p| p.is_file());
     if path.is_none() {
-        skip("example-robot-data", "pip install example-robot-data");
+        poincare_testkit::missing("example-robot-data", "pip install example-robot-data");
     }
     path
 }

@@ -9,11 +9,7 @@ use poincare_codegen_c::{CodegenError, CodegenOptions, emit_closed_loop_c, simul
 use poincare_jit::{ClosedLoop, Method, OdeSystem, SolverOptions, simulate};
 
 fn cc_available() -> bool {
-    let ok = Command::new("cc").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !ok {
-        println!("SKIPPED: no C compiler `cc`");
-    }
-    ok
+    poincare_testkit::tool("cc", "apt-get install gcc")
 }
 
 #[test]

@@ -14,11 +14,7 @@ use poincare_codegen_c::{
 use poincare_jit::{ClosedLoop, Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn fmpy_available() -> bool {
-    let ok = Command::new("python3").args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
-    if !ok {
-        println!("SKIPPED: FMPy is not importable (pip install fmpy)");
-    }
-    ok
+    poincare_testkit::python_modules(&["fmpy"], "pip install fmpy")
 }
 
 /// Validates the FMU with FMPy, simulates it with CVode and returns rows `t, <outputs>`.
@@ -70,11 +66,13 @@ fn fmu_archive_has_the_standard_layout() {
     let model = common::pendulum();
     let dir = tempfile::tempdir().unwrap();
     let path = build_fmu(&model, &CodegenOptions::new(), dir.path()).unwrap();
-    let out = Command::new("unzip").arg("-l").arg(&path).output();
-    let Ok(out) = out else {
-        println!("SKIPPED: unzip is not installed");
-        return;
-    };
+    // Python's zipfile reads the archive (Python is on every machine that runs these tests).
+    let out = Command::new("python3")
+        .args(["-c", "import sys, zipfile; print('\\n'.join(zipfile.ZipFile(sys.argv[1]).namelist()))"])
+        .arg(&path)
+        .output()
+        .expect("python3 lists the archive");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let listing = String::from_utf8_lossy(&out.stdout);
     for entry in ["modelDescription.xml", "sources/pendulum.c", "binaries/linux64/pendulum.so"] {
         assert!(listing.contains(entry), "{entry} missing from\n{listing}");

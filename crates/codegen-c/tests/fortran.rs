@@ -10,12 +10,7 @@ use poincare_jit::{MassBlock, OdeModel};
 
 fn gfortran() -> Option<CodegenOptions> {
     let opts = CodegenOptions::new();
-    if fortran_available(&opts) {
-        Some(opts)
-    } else {
-        println!("SKIPPED: gfortran is not installed (Debian package `gfortran`)");
-        None
-    }
+    poincare_testkit::available(fortran_available(&opts), "gfortran", "apt-get install gfortran").then_some(opts)
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The generated MATLAB code run in GNU Octave (`octave-cli`) and compared with poincare's own
-//! simulation. Each test skips, saying so, when `octave-cli` is not on the PATH.
+//! simulation. Each test skips, saying so, when `octave-cli` is not on the PATH (a failure under
+//! `POINCARE_REQUIRE_PEERS=1`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,11 +15,7 @@ use poincare_jit::{
 };
 
 fn octave_available() -> bool {
-    let ok = Command::new("octave-cli").arg("--version").output().is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("octave-cli not installed: skipping (apt-get install octave)");
-    }
-    ok
+    poincare_testkit::tool("octave-cli", "apt-get install octave")
 }
 
 fn temp_dir(name: &str) -> PathBuf {

@@ -1,5 +1,6 @@
 //! SymPy mechanics (Kane's method) on the 3-link spatial pendulum chain agrees with the
-//! derived M and C p + F. Skipped, with a message, when `python3 -c "import sympy"` fails.
+//! derived M and C p + F. Skipped, with a message, when `python3 -c "import sympy"` fails (a failure under
+//! `POINCARE_REQUIRE_PEERS=1`).
 
 use std::process::Command;
 
@@ -48,9 +49,7 @@ fn numbers_after(text: &str, key: &str, count: usize) -> Vec<f64> {
 
 #[test]
 fn three_link_chain_agrees_with_sympy_kane() {
-    let has_sympy = Command::new("python3").args(["-c", "import sympy"]).status().is_ok_and(|s| s.success());
-    if !has_sympy {
-        println!("skipped: SymPy is not installed (pip install sympy)");
+    if !poincare_testkit::python_modules(&["sympy"], "pip install sympy") {
         return;
     }
     let out = Command::new("python3").args(["-c", SCRIPT]).output().expect("run python3");

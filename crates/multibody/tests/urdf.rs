@@ -24,10 +24,6 @@ use serde_json::{Value, json};
 
 const PEER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/pinocchio_urdf.py");
 
-fn require_peers() -> bool {
-    std::env::var("POINCARE_REQUIRE_PEERS").is_ok_and(|v| v == "1")
-}
-
 /// Runs the peer script on one request.
 fn peer(request: &Value) -> Value {
     let mut child = Command::new("python3")
@@ -56,15 +52,11 @@ fn have_pinocchio() -> bool {
         .status()
         .is_ok_and(|s| s.success());
     if !have {
-        skip("Pinocchio is needed (pip install pin example-robot-data)");
+        poincare_testkit::missing("Pinocchio", "pip install pin example-robot-data");
     }
     have
 }
 
-fn skip(msg: &str) {
-    assert!(!require_peers(), "POINCARE_REQUIRE_PEERS=1: {msg}");
-    println!("skipped: {msg}");
-}
 
 /// The robot file under example-robot-data's robots folder, or `None` (after saying so) when
 /// Pinocchio or example-robot-data is missing.
@@ -77,7 +69,7 @@ fn robot_file(relative: &str) -> Option<PathBuf> {
     if path.is_file() {
         Some(path)
     } else {
-        skip(&format!("{} is missing (pip install pin example-robot-data)", path.display()));
+        poincare_testkit::missing(&path.display().to_string(), "pip install pin example-robot-data");
         None
     }
 }

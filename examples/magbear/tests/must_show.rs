@@ -70,8 +70,7 @@ fn jit_tape_and_generated_c_agree_on_the_law() {
         tape_vals.push(o1);
     }
     // Generated C: the law as the right-hand side of a model whose parameters are [x, θ̂].
-    if Command::new("cc").arg("--version").output().is_err() {
-        eprintln!("no C compiler: the C comparison is skipped");
+    if !poincare_testkit::tool("cc", "apt-get install gcc") {
         return;
     }
     let t = layout[0];

@@ -10,8 +10,7 @@ use poincare_jit::{Method, OutputTimes, SolverOptions, simulate};
 
 #[test]
 fn runtime_pinv_bearing_law_in_octave_matches_poincare() {
-    if !Command::new("octave-cli").arg("--version").output().is_ok_and(|o| o.status.success()) {
-        eprintln!("octave-cli not installed: skipping (apt-get install octave)");
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
         return;
     }
     let d = design().unwrap();
