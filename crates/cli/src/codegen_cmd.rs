@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use poincare_codegen_c::{
-    CodegenOptions, build_closed_loop_fmu, build_fmu, emit_c, emit_closed_loop_c, emit_fortran, emit_mex,
+    CodegenOptions, build_closed_loop_fmu, build_fmu, emit_c, emit_closed_loop_c, emit_closed_loop_fortran,
+    emit_closed_loop_mex, emit_fortran, emit_mex, fortran_input,
 };
 use poincare_codegen_matlab::{
     MatlabFiles, MatlabOptions, closed_loop_driver, closed_loop_function, driver_script, ode_function,
@@ -26,10 +27,12 @@ pub enum CodegenTarget {
     /// Dormand–Prince driver writing CSV (`cc -O2 -std=c99 MODEL.c -o MODEL -lm`); for a closed
     /// loop, `closed_loop.c` and the driver's argument file `closed_loop.args`.
     C,
-    /// A Fortran 90 module with `rhs` and a Dormand–Prince driver program (ODE models only).
+    /// A Fortran 90 module with `rhs` and a Dormand–Prince driver program; for a closed loop,
+    /// `closed_loop.f90` and the driver's input file `closed_loop.input`.
     Fortran,
-    /// A MATLAB MEX gateway (`mex MODEL_mex.c` in MATLAB; `dx = MODEL_mex(t, x, u, p)`; ODE
-    /// models only).
+    /// A MATLAB MEX gateway (`mex MODEL_mex.c` in MATLAB; `dx = MODEL_mex(t, x, u, p)`); for
+    /// a closed loop, `closed_loop_mex.c` (`[dz, u] = closed_loop_mex(t, z, p)`) and the
+    /// values `closed_loop_values.m`.
     Mex,
     /// An FMI 2.0 Model Exchange FMU with a binary for this platform.
     Fmu,
@@ -56,12 +59,26 @@ pub struct CodegenArgs {
     /// With `matlab`: also write a Simulink S-function and a model-building script.
     #[arg(long)]
     pub simulink: bool,
-    /// Close the loop with a control law (control-system files): `io_linearize`.
+    /// Close the loop with a control law (control-system files): `io_linearize`,
+    /// `adaptive_tracking`, `approximate_adaptive_tracking` or `adaptive_backstepping`.
     #[arg(long)]
     pub law: Option<String>,
-    /// Closed-loop poles, real and negative, comma separated: `--poles -2,-3`.
+    /// Closed-loop poles, comma separated: `--poles -2,-3` (`;` between the outputs of an
+    /// adaptive law: `-1,-2;-3`); default: `poles` of `[simulate]`, then of `[design]`.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub poles: Vec<String>,
+    /// Poles of the error observer of `approximate_adaptive_tracking`, written as `--poles`
+    /// (default: `observer_poles` of `[design]`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub observer_poles: Option<String>,
+    /// Adaptation gain of the adaptive laws: one value, or one per unknown (`1,10`; default:
+    /// `gain` of `[design]`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub gain: Option<String>,
+    /// The gains c_i of `adaptive_backstepping`, one per state (`1,2,3`; default:
+    /// `step_gains` of `[design]`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub step_gains: Option<String>,
     /// A reference for an output, an expression of t: `--reference y="sin(t)"` (default 0).
     #[arg(long = "reference", allow_hyphen_values = true)]
     pub reference: Vec<String>,
@@ -180,12 +197,12 @@ fn write_matlab(files: &MatlabFiles, args: &CodegenArgs) -> Result<String, CliEr
 
 /// Code for the closed loop of a control-system file.
 fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) -> Result<String, CliError> {
-    if matches!(args.target, CodegenTarget::Fortran | CodegenTarget::Mex) {
-        return Err(not_for_closed_loops(args.target));
-    }
     let loop_opts = LoopOptions {
         law: args.law.as_deref(),
         poles: &args.poles,
+        observer_poles: args.observer_poles.as_deref(),
+        gain: args.gain.as_deref(),
+        step_gains: args.step_gains.as_deref(),
         reference: &args.reference,
         set: &args.set,
         input: &[],
@@ -193,7 +210,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
     let ClosedLoopFile { spec, z0, settings } = closed_loop_spec(&args.model, file, text, top, &loop_opts)?;
     let opts = codegen_options(&settings, args.max_ops);
     let t0 = settings.t0.unwrap_or(0.0);
-    if t0 != 0.0 && args.target != CodegenTarget::C {
+    if t0 != 0.0 && matches!(args.target, CodegenTarget::Fmu | CodegenTarget::Matlab) {
         return Err(bad(
             &args.model,
             format!("[simulate] t0 = {t0}: the closed-loop FMU and MATLAB driver start at t = 0"),
@@ -217,6 +234,40 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
                 src.file_name
             ))
         }
+        CodegenTarget::Fortran => {
+            let src = emit_closed_loop_fortran(&spec, &opts).map_err(spec_err)?;
+            let path = args.out.join(&src.file_name);
+            std::fs::write(&path, &src.code).map_err(|e| bad(&path, e))?;
+            let exe = src.file_name.trim_end_matches(".f90");
+            let input_name = format!("{exe}.input");
+            let input_path = args.out.join(&input_name);
+            let times: Vec<f64> =
+                (0..=opts.n_output).map(|k| t0 + (opts.tf - t0) * k as f64 / opts.n_output as f64).collect();
+            let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
+            let input = fortran_input(t0, opts.tf, &times, &z0, &params, &opts);
+            std::fs::write(&input_path, input).map_err(|e| bad(&input_path, e))?;
+            Ok(format!(
+                "wrote {} and {} (build: gfortran -O2 {} -o {exe}; run: ./{exe} {input_name} {exe}.csv)",
+                path.display(),
+                input_path.display(),
+                src.file_name
+            ))
+        }
+        CodegenTarget::Mex => {
+            let src = emit_closed_loop_mex(&spec, &opts).map_err(spec_err)?;
+            let path = src.write_to(&args.out).map_err(spec_err)?;
+            let values_path = args.out.join("closed_loop_values.m");
+            std::fs::write(&values_path, mex_values(file, &spec, &z0, t0, &opts))
+                .map_err(|e| bad(&values_path, e))?;
+            Ok(format!(
+                "wrote {} and {} (build: mex {} in MATLAB or mkoctfile --mex {} in Octave; then \
+                 closed_loop_values; [t, z] = ode45(@(t, z) closed_loop_mex(t, z, p), [t0 tf], z0))",
+                path.display(),
+                values_path.display(),
+                src.file_name,
+                src.file_name
+            ))
+        }
         CodegenTarget::Fmu => {
             let path = build_closed_loop_fmu(&spec, &z0, &opts, &args.out).map_err(spec_err)?;
             Ok(format!("wrote {}", path.display()))
@@ -234,17 +285,35 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
             }
             write_matlab(&files, args)
         }
-        CodegenTarget::Fortran | CodegenTarget::Mex => Err(not_for_closed_loops(args.target)),
     }
 }
 
-/// The error for a target that has no closed-loop form.
-fn not_for_closed_loops(target: CodegenTarget) -> CliError {
-    let name = target.to_possible_value().map_or_else(|| format!("{target:?}"), |v| v.get_name().to_string());
-    CliError::BadArgument {
-        arg: name.clone(),
-        why: format!("{name} is not available for closed loops (use c, fmu or matlab)"),
-    }
+/// The values of a closed loop's MEX function as a MATLAB/Octave script: `p` (the parameters),
+/// `z0` (the initial state), `t0`, `tf`, `rtol`, `atol` and the names of `z` in `names`.
+fn mex_values(
+    file: &str,
+    spec: &poincare_jit::ClosedLoopSpec,
+    z0: &[f64],
+    t0: f64,
+    opts: &CodegenOptions,
+) -> String {
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join("; ");
+    let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
+    let mut s = format!("% The values of the closed loop of {file} for closed_loop_mex(t, z, p).\n");
+    let param_names: Vec<String> = spec.parameters.iter().map(|p| p.0.to_string()).collect();
+    let _ = writeln!(s, "% p = [{}]", param_names.join("; "));
+    let _ = writeln!(s, "p = [{}];", list(&params));
+    let _ = writeln!(s, "z0 = [{}];", list(z0));
+    let names: Vec<String> = spec
+        .states
+        .iter()
+        .chain(&spec.estimates)
+        .map(|e| format!("'{}'", e.to_string().replace('\'', "''")))
+        .collect();
+    let _ = writeln!(s, "names = {{{}}};", names.join(", "));
+    let _ =
+        writeln!(s, "t0 = {t0:?};\ntf = {:?};\nrtol = {:?};\natol = {:?};", opts.tf, opts.rtol, opts.atol);
+    s
 }
 
 /// The closed-loop driver's argument file: the initial state (which the C file leaves to the

@@ -313,12 +313,13 @@ fn closed_loop_mistakes_exit_2_with_one_line() {
         assert_eq!(text.lines().count(), 1, "{text}");
         text
     };
-    for target in ["fortran", "mex"] {
-        let e = err(&[target, &example]);
-        assert!(e.contains(&format!("{target} is not available for closed loops")), "{e}");
-    }
     let e = err(&[&["c", vdp], &values[..]].concat());
-    assert!(e.contains("give a control law (io_linearize)"), "{e}");
+    assert!(
+        e.contains("give a control law (io_linearize, adaptive_tracking, approximate_adaptive_tracking"),
+        "{e}"
+    );
+    let e = err(&["fortran", &example, "--law", "adaptive_tracking"]);
+    assert!(e.contains("--gain") || e.contains("uncertain parameters"), "{e}");
     let e = err(&["c", &example, "--law", "lqr"]);
     assert!(e.contains("unknown control law `lqr`"), "{e}");
     let e = err(&["c", &example, "--poles", "-2,3"]);

@@ -463,7 +463,7 @@ fn control_mistakes_exit_2_with_one_line_naming_them() {
         simulate_err(&vdp, &v)
     };
     let err = with(&["--law", "lqr"]);
-    assert!(err.contains("unknown control law `lqr` (known: io_linearize)"), "{err}");
+    assert!(err.contains("unknown control law `lqr` (known: io_linearize, adaptive_tracking, approximate_adaptive_tracking, adaptive_backstepping)"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2,3"]);
     assert!(err.contains("pole `3`"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2"]);

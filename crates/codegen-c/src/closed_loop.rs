@@ -33,8 +33,10 @@ pub(crate) struct PreparedLoop<'s> {
     pub inputs: Vec<String>,
     /// Names of the fixed parameters.
     pub params: Vec<String>,
-    law: Lowered,
-    dynamics: Lowered,
+    /// The law's tape, lowered.
+    pub law: Lowered,
+    /// The dynamics' tape, lowered.
+    pub dynamics: Lowered,
 }
 
 impl<'s> PreparedLoop<'s> {

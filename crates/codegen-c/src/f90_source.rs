@@ -12,8 +12,10 @@ use crate::prepare::{InputSource, Prepared};
 use crate::run::{Trajectory, compile, read_text, run_program, temp_dir, write_text};
 use crate::simulate::RunValues;
 
-const HELPERS: &str = include_str!("f90/helpers.f90");
-const DRIVER: &str = include_str!("f90/driver.f90");
+/// The numeric helpers (`poincare_sign`, `poincare_powi`, `poincare_pow`, LU solve).
+pub(crate) const HELPERS: &str = include_str!("f90/helpers.f90");
+/// The Dormand–Prince driver program, up to its `write_header` subroutine.
+pub(crate) const DRIVER: &str = include_str!("f90/driver.f90");
 
 /// A generated Fortran 90 source file.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,13 +85,19 @@ pub fn emit_fortran(model: &OdeModel, opts: &CodegenOptions) -> Result<FortranSo
     s.push_str(&rhs_subroutine(&prep));
     s.push_str("end module poincare_model\n\n");
     s.push_str(DRIVER);
-    s.push_str("\n  subroutine write_header(unit)\n    integer, intent(in) :: unit\n");
+    s.push_str(&header_subroutine(&prep.states));
+    Ok(FortranSource { file_name: format!("{}.f90", prep.ident), code: s })
+}
+
+/// The driver's `write_header` subroutine (CSV header `t,<states>`) and the program's end.
+pub(crate) fn header_subroutine(states: &[String]) -> String {
+    let mut s = String::from("\n  subroutine write_header(unit)\n    integer, intent(in) :: unit\n");
     s.push_str("    write (unit, '(a)', advance='no') 't'\n");
-    for name in &prep.states {
+    for name in states {
         let _ = writeln!(s, "    write (unit, '(a)', advance='no') ',{}'", name.replace('\'', "''"));
     }
     s.push_str("    write (unit, '(a)') ''\n  end subroutine write_header\n\nend program poincare_driver\n");
-    Ok(FortranSource { file_name: format!("{}.f90", prep.ident), code: s })
+    s
 }
 
 fn rhs_subroutine(prep: &Prepared<'_>) -> String {

@@ -11,7 +11,10 @@
 //! least-norm solve that returns a status naming a rank loss instead of NaNs, then plant and
 //! update law with `u` known), an accessor for the last `u` and the same driver;
 //! [`simulate_closed_loop_c`] compiles and runs it; [`build_closed_loop_fmu`] packages it as an
-//! FMU whose outputs are the inputs `u`.
+//! FMU whose outputs are the inputs `u`; [`emit_closed_loop_mex`] wraps it in a MEX gateway
+//! (`[dz, u] = closed_loop_mex(t, z, p)`), and [`emit_closed_loop_fortran`] writes the same
+//! law, least-norm solve and rank test in Fortran 90 with its driver
+//! ([`simulate_closed_loop_fortran`]).
 //!
 //! Every expression is printed from the common-subexpression-eliminated tape of
 //! `poincare-cas` (one statement per operation, integer powers as products, large tapes
@@ -33,6 +36,7 @@
 mod c_source;
 mod c_tape;
 mod closed_loop;
+mod closed_loop_f90;
 mod closed_loop_fmu;
 mod error;
 mod f90_source;
@@ -47,11 +51,12 @@ mod simulate;
 
 pub use c_source::{CSource, emit_c};
 pub use closed_loop::{emit_closed_loop_c, simulate_closed_loop_c};
+pub use closed_loop_f90::{emit_closed_loop_fortran, fortran_input, simulate_closed_loop_fortran};
 pub use closed_loop_fmu::{build_closed_loop_fmu, emit_closed_loop_fmu_sources};
 pub use error::CodegenError;
 pub use f90_source::{FortranSource, emit_fortran, fortran_available, simulate_fortran};
 pub use fmu::{FmuSources, build_fmu, emit_fmu_sources};
-pub use mex::emit_mex;
+pub use mex::{emit_closed_loop_mex, emit_mex};
 pub use options::CodegenOptions;
 pub use run::Trajectory;
 pub use simulate::simulate_c;

@@ -15,6 +15,8 @@
 //! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
 //! - systems from multibody equations of motion ([`system_from_dynamics`]);
+//! - closed loops under a control law ([`closed_loop`], [`ControlLaw`]), ready for the JIT and
+//!   the code generators;
 //! - model files ([`SystemFile`]) and worked models ([`models`]).
 //!
 //! ```
@@ -29,6 +31,7 @@
 #![allow(non_snake_case)]
 
 mod analysis;
+mod closed_loop;
 mod design;
 mod error;
 mod from_dynamics;
@@ -43,6 +46,7 @@ mod system;
 mod zero_test;
 
 pub use analysis::Analysis;
+pub use closed_loop::{ClosedLoopDesign, ControlLaw, closed_loop};
 pub use design::{
     DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DynamicExtension, ExtensionRound,
     InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS, NormalCoordinates, PseudoInverse,

@@ -2,7 +2,6 @@
 //! file kind, each producing a [`run::Plan`] that [`run::execute`] integrates.
 
 pub(crate) mod dynamics_file;
-mod law;
 pub(crate) mod ode_file;
 pub(crate) mod run;
 pub(crate) mod settings;

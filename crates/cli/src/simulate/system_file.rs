@@ -1,15 +1,18 @@
 //! Control-system files (docs/system-format.md): the open loop with inputs given as
-//! expressions of `t` and `x`, or the closed loop under `--law io_linearize`. Outputs `y` and
-//! inputs `u` are recorded next to the states. The closed loop is also what `poincare codegen`
-//! generates code for ([`closed_loop_spec`]).
+//! expressions of `t` and `x`, or the closed loop under a control law (`--law`), built by
+//! `poincare_nlcontrol::closed_loop` from the law's options (flags, `[simulate]`, `[design]`).
+//! Outputs `y`, references and inputs `u` are recorded next to the states and estimates. The
+//! closed loop is also what `poincare codegen` generates code for ([`closed_loop_spec`]).
 
 use std::path::Path;
 
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, ClosedLoopSpec, CompiledModel, Method, OdeModel};
-use poincare_nlcontrol::{Generic, System, SystemFile};
+use poincare_nlcontrol::adaptive::{parse_numbers, parse_pole_lists};
+use poincare_nlcontrol::{
+    ClosedLoopDesign, ControlLaw, DesignOptions, NlError, System, SystemFile, closed_loop,
+};
 
-use super::law::{LAWS, new_inputs, parse_poles};
 use super::run::{Columns, Plan, method, unique_name};
 use super::settings::{ModelSimulate, SimulateEntry, bad, check_symbols, expressions, set_values};
 use super::values::{Given, Values, resolve};
@@ -21,8 +24,14 @@ use crate::simulate_cmd::SimulateArgs;
 pub(crate) struct LoopOptions<'a> {
     /// `--law`.
     pub law: Option<&'a str>,
-    /// `--poles`, as given.
+    /// `--poles`, as given (split at commas).
     pub poles: &'a [String],
+    /// `--observer-poles`.
+    pub observer_poles: Option<&'a str>,
+    /// `--gain`.
+    pub gain: Option<&'a str>,
+    /// `--step-gains`.
+    pub step_gains: Option<&'a str>,
     /// `--reference` items `label=expression`.
     pub reference: &'a [String],
     /// `--set` items `name=value`.
@@ -37,6 +46,9 @@ impl<'a> LoopOptions<'a> {
         LoopOptions {
             law: args.law.as_deref(),
             poles: &args.poles,
+            observer_poles: args.observer_poles.as_deref(),
+            gain: args.gain.as_deref(),
+            step_gains: args.step_gains.as_deref(),
             reference: &args.reference,
             set: &args.set,
             input: &args.input,
@@ -48,7 +60,7 @@ impl<'a> LoopOptions<'a> {
 pub(crate) struct ClosedLoopFile {
     /// The loop: plant, decoupling matrix, drift and new inputs, parameters with values.
     pub spec: ClosedLoopSpec,
-    /// The initial state (the plant has no estimates).
+    /// The initial state `[x(0); θ̂(0)]`.
     pub z0: Vec<f64>,
     /// The file's solver settings.
     pub settings: SimulateEntry,
@@ -65,10 +77,15 @@ fn system_file(path: &Path, file: &str, text: &str) -> Result<SystemFile, CliErr
 struct Prepared {
     settings: ModelSimulate,
     sys: System,
+    /// The file's design options (`[design]`, top-level `point` and `eta`).
+    design: DesignOptions,
     t: Expr,
     /// The parameters, then the constants.
     param_symbols: Vec<Expr>,
     values: Values,
+    /// Initial values of names that are neither states nor parameters (estimates of a closed
+    /// loop), with where each was given.
+    extra_initial: Vec<(String, f64, String)>,
     /// `--input` items, then `--set` items that hold an input.
     input_items: Vec<String>,
 }
@@ -81,33 +98,64 @@ fn prepare(
     opts: &LoopOptions<'_>,
 ) -> Result<Prepared, CliError> {
     let settings = ModelSimulate::from_table(file, top)?;
-    let sys = system_file(path, file, text)?.system().map_err(CliError::system(file))?;
+    let sf = system_file(path, file, text)?;
+    let sys = sf.system().map_err(CliError::system(file))?;
+    let design = sf.design_options(None).map_err(CliError::system(file))?;
     let mut param_symbols = sys.theta().to_vec();
     param_symbols.extend_from_slice(sys.constants());
     let params: Vec<(Expr, Option<f64>)> = param_symbols.iter().map(|s| (*s, None)).collect();
 
     // `--set` on an input holds it at that value.
     let is_input = |n: &str| sys.u().iter().any(|u| u.as_symbol() == Some(n));
+    let known = |n: &str| sys.x().iter().chain(&param_symbols).any(|s| s.as_symbol() == Some(n));
     let mut set = set_values(opts.set)?;
     let held: Vec<String> =
         set.iter().filter(|(n, _)| is_input(n)).map(|(n, v)| format!("{n}={v:?}")).collect();
     set.retain(|(n, _)| !is_input(n));
     let mut input_items = opts.input.to_vec();
     input_items.extend(held);
-    let initial = ModelSimulate::table_values(&settings.initial, file, "initial")?;
+    let mut initial = ModelSimulate::table_values(&settings.initial, file, "initial")?;
+    // Names that are no state or parameter may be estimates of a closed loop: kept for later.
+    let mut extra_initial: Vec<(String, f64, String)> = initial
+        .iter()
+        .filter(|(n, _)| !known(n))
+        .map(|(n, v)| (n.clone(), *v, format!("{file} [simulate.initial] {n}")))
+        .collect();
+    initial.retain(|(n, _)| known(n));
+    for (n, v) in set.iter().filter(|(n, _)| !known(n)) {
+        extra_initial.retain(|(m, _, _)| m != n);
+        extra_initial.push((n.clone(), *v, format!("--set {n}={v}")));
+    }
+    set.retain(|(n, _)| known(n));
     let parameters = ModelSimulate::table_values(&settings.parameters, file, "parameters")?;
     let given = Given { initial: &initial, parameters: &parameters, set: &set };
     let values = resolve(file, sys.x(), &params, &given)?;
-    Ok(Prepared { settings, sys, t: Expr::symbol("t"), param_symbols, values, input_items })
+    Ok(Prepared {
+        settings,
+        sys,
+        design,
+        t: Expr::symbol("t"),
+        param_symbols,
+        values,
+        extra_initial,
+        input_items,
+    })
+}
+
+/// The names of the laws, for messages.
+fn law_names() -> String {
+    ControlLaw::names().join(", ")
 }
 
 impl Prepared {
-    /// Whether the loop is closed (`--law` or the file's `law`), refusing unknown laws.
-    fn closes_the_loop(&self, opts: &LoopOptions<'_>) -> Result<bool, CliError> {
+    /// The control law (`--law` or the file's `law`), `None` for the open loop; unknown laws
+    /// are refused.
+    fn law(&self, opts: &LoopOptions<'_>) -> Result<Option<ControlLaw>, CliError> {
         match opts.law.or(self.settings.law.as_deref()) {
-            None => Ok(false),
-            Some("io_linearize") => Ok(true),
-            Some(other) => Err(CliError::UnknownLaw { name: other.to_string(), known: LAWS.join(", ") }),
+            None => Ok(None),
+            Some(name) => ControlLaw::from_name(name)
+                .map(Some)
+                .ok_or_else(|| CliError::UnknownLaw { name: name.to_string(), known: law_names() }),
         }
     }
 
@@ -118,16 +166,27 @@ impl Prepared {
         v
     }
 
-    /// Column names: the output labels, then `extra`, each made distinct from the states.
-    fn column_names(&self, extra: impl IntoIterator<Item = String>) -> Vec<String> {
+    /// Column names: the output labels, then `extra`, each made distinct from `states`.
+    fn column_names(&self, states: &[Expr], extra: impl IntoIterator<Item = String>) -> Vec<String> {
         let mut names: Vec<String> = Vec::new();
-        let mut taken: Vec<String> = self.sys.x().iter().map(Expr::to_string).collect();
+        let mut taken: Vec<String> = states.iter().map(Expr::to_string).collect();
         for label in self.sys.y().iter().cloned().chain(extra) {
             let n = unique_name(&label, &taken);
             taken.push(n.clone());
             names.push(n);
         }
         names
+    }
+
+    /// Initial values given for names that are no state or parameter, refused in open loop.
+    fn no_extra_initial(&self) -> Result<(), CliError> {
+        match self.extra_initial.first() {
+            None => Ok(()),
+            Some((name, _, what)) if what.starts_with("--set") => {
+                Err(bad(what, format!("`{name}` is neither a parameter, an input nor a state of the model")))
+            }
+            Some((_, _, what)) => Err(bad(what, "not a state of the model")),
+        }
     }
 }
 
@@ -143,13 +202,16 @@ pub(crate) fn plan(
     let p = prepare(path, file, text, top, &opts)?;
     let solver = p.settings.solver();
     let method = method(args, &solver);
-    let (system, columns) = if p.closes_the_loop(&opts)? {
-        io_linearized(&p, file, &opts)?
-    } else {
-        open_loop(&p, file, &opts, method)?
+    let (system, columns, x0) = match p.law(&opts)? {
+        Some(law) => closed(&p, file, &opts, law)?,
+        None => {
+            p.no_extra_initial()?;
+            let (system, columns) = open_loop(&p, file, &opts, method)?;
+            (system, columns, p.values.x0.clone())
+        }
     };
     let name = Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("system").to_string();
-    Ok(Plan { name, system, method, x0: p.values.x0, settings: solver, columns: Some(columns) })
+    Ok(Plan { name, system, method, x0, settings: solver, columns: Some(columns) })
 }
 
 /// The closed loop of a control-system file under its control law (`--law` or the file's
@@ -166,17 +228,18 @@ pub(crate) fn closed_loop_spec(
     opts: &LoopOptions<'_>,
 ) -> Result<ClosedLoopFile, CliError> {
     let p = prepare(path, file, text, top, opts)?;
-    if !p.closes_the_loop(opts)? {
+    let Some(law) = p.law(opts)? else {
         return Err(bad(
             "--law",
             format!(
                 "{file} is a control-system file: give a control law ({}) or `law` in [simulate]",
-                LAWS.join(", ")
+                law_names()
             ),
         ));
-    }
-    let (spec, _) = io_linearized_spec(&p, file, opts)?;
-    Ok(ClosedLoopFile { spec, z0: p.values.x0, settings: p.settings.solver() })
+    };
+    let (design, _) = design_loop(&p, file, opts, law)?;
+    let z0 = initial_state(&p, &design)?;
+    Ok(ClosedLoopFile { spec: design.spec, z0, settings: p.settings.solver() })
 }
 
 type Loop = (Box<dyn poincare_jit::OdeSystem>, Columns);
@@ -184,11 +247,17 @@ type Loop = (Box<dyn poincare_jit::OdeSystem>, Columns);
 /// `x' = f + g u(t, x)` with the given input expressions (zero for inputs not given).
 fn open_loop(p: &Prepared, file: &str, opts: &LoopOptions<'_>, method: Method) -> Result<Loop, CliError> {
     let (sys, settings) = (&p.sys, &p.settings);
-    if !opts.poles.is_empty() || !settings.poles.is_empty() {
-        return Err(bad("--poles", "poles need a control law (--law io_linearize)"));
+    let law_flags = [
+        ("--poles", !opts.poles.is_empty() || !settings.poles.is_empty()),
+        ("--observer-poles", opts.observer_poles.is_some()),
+        ("--gain", opts.gain.is_some()),
+        ("--step-gains", opts.step_gains.is_some()),
+    ];
+    if let Some((flag, _)) = law_flags.iter().find(|(_, given)| *given) {
+        return Err(bad(*flag, format!("{} need a control law (--law {})", &flag[2..], law_names())));
     }
     if !opts.reference.is_empty() || !settings.reference.is_empty() {
-        return Err(bad("--reference", "a reference needs a control law (--law io_linearize)"));
+        return Err(bad("--reference", format!("a reference needs a control law (--law {})", law_names())));
     }
     let inputs = expressions(&p.input_items, &settings.inputs, "--input", file, "inputs")?;
     if let Some((name, what, _)) =
@@ -220,19 +289,26 @@ fn open_loop(p: &Prepared, file: &str, opts: &LoopOptions<'_>, method: Method) -
     let compiled = CompiledModel::new(&model, method == Method::Rosenbrock23).map_err(CliError::jit(file))?;
     let theta: Vec<f64> = params.iter().map(|p| p.1).collect();
     let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
-    let names = p.column_names(u_values.iter().map(|(u, _)| u.to_string()));
+    let names = p.column_names(sys.x(), u_values.iter().map(|(u, _)| u.to_string()));
     let mut exprs = sys.h().to_vec();
     exprs.extend(u_values.iter().map(|(_, e)| *e));
     let columns = Columns::new(names, &exprs, p.t, sys.x(), params, None).map_err(CliError::jit(file))?;
     Ok((Box::new(system), columns))
 }
 
-/// The closed loop under the input–output linearizing law, recording `y`, the references
-/// and `u`.
-fn io_linearized(p: &Prepared, file: &str, opts: &LoopOptions<'_>) -> Result<Loop, CliError> {
+/// The closed loop under `law`, recording `y`, the references and `u` after the states and
+/// estimates; with its initial state.
+fn closed(
+    p: &Prepared,
+    file: &str,
+    opts: &LoopOptions<'_>,
+    law: ControlLaw,
+) -> Result<(Box<dyn poincare_jit::OdeSystem>, Columns, Vec<f64>), CliError> {
     let sys = &p.sys;
-    let (spec, references) = io_linearized_spec(p, file, opts)?;
-    let law = ClosedLoop::new(&spec).map_err(CliError::jit(file))?;
+    let (design, references) = design_loop(p, file, opts, law)?;
+    let z0 = initial_state(p, &design)?;
+    let spec = &design.spec;
+    let compiled = ClosedLoop::new(spec).map_err(CliError::jit(file))?;
     let mut extra = Vec::new();
     let mut exprs = sys.h().to_vec();
     for (label, r) in sys.y().iter().zip(&references) {
@@ -242,31 +318,82 @@ fn io_linearized(p: &Prepared, file: &str, opts: &LoopOptions<'_>) -> Result<Loo
         }
     }
     extra.extend(sys.u().iter().map(Expr::to_string));
-    let names = p.column_names(extra);
-    let columns = Columns::new(names, &exprs, p.t, sys.x(), &p.values.params, Some(law.clone()))
+    let mut z: Vec<Expr> = spec.states.clone();
+    z.extend_from_slice(&spec.estimates);
+    let names = p.column_names(&z, extra);
+    let columns = Columns::new(names, &exprs, p.t, &z, &p.values.params, Some(compiled.clone()))
         .map_err(CliError::jit(file))?;
-    Ok((Box::new(law), columns))
+    Ok((Box::new(compiled), columns, z0))
 }
 
-/// The spec of the input–output linearizing loop and the reference of each output.
-fn io_linearized_spec(
+/// The design options of the loop: the file's `[design]` table with `[simulate] poles` and
+/// the flags replacing its entries.
+fn loop_options(p: &Prepared, opts: &LoopOptions<'_>) -> Result<DesignOptions, CliError> {
+    let mut d = p.design.clone();
+    let flag = |f: &'static str| move |e: NlError| bad(f, e.to_string());
+    if !opts.poles.is_empty() {
+        d.adaptive.poles = parse_pole_lists(&opts.poles.join(","), "poles").map_err(flag("--poles"))?;
+    } else if !p.settings.poles.is_empty() {
+        let text: Vec<String> = p.settings.poles.iter().map(f64::to_string).collect();
+        d.adaptive.poles = parse_pole_lists(&text.join(","), "poles").map_err(flag("--poles"))?;
+    }
+    if let Some(t) = opts.observer_poles {
+        d.adaptive.observer_poles =
+            parse_pole_lists(t, "observer_poles").map_err(flag("--observer-poles"))?;
+    }
+    if let Some(t) = opts.gain {
+        d.adaptive.gain = parse_numbers(t, "gain").map_err(flag("--gain"))?;
+    }
+    if let Some(t) = opts.step_gains {
+        d.adaptive.step_gains = parse_numbers(t, "step_gains").map_err(flag("--step-gains"))?;
+    }
+    Ok(d)
+}
+
+/// The closed loop of the library under `law` and the reference of each output.
+fn design_loop(
     p: &Prepared,
     file: &str,
     opts: &LoopOptions<'_>,
-) -> Result<(ClosedLoopSpec, Vec<Option<Expr>>), CliError> {
-    let (sys, settings) = (&p.sys, &p.settings);
-    if !p.input_items.is_empty() || !settings.inputs.is_empty() {
+    law: ControlLaw,
+) -> Result<(ClosedLoopDesign, Vec<Option<Expr>>), CliError> {
+    if !p.input_items.is_empty() || !p.settings.inputs.is_empty() {
         return Err(bad("--input", "the inputs are set by the control law; drop --input"));
     }
-    let given: Vec<String> = if opts.poles.is_empty() {
-        settings.poles.iter().map(|p| p.to_string()).collect()
-    } else {
-        opts.poles.to_vec()
-    };
-    let poles = parse_poles(&given)?;
+    let design_opts = loop_options(p, opts)?;
     let references = references(p, opts, file)?;
-    let spec = closed_loop(sys, file, &poles, &references, p.t, &p.values.params)?;
-    Ok((spec, references))
+    let yd: Vec<Expr> = references.iter().map(|r| r.unwrap_or_else(Expr::zero)).collect();
+    let design = closed_loop(&p.sys, law, &design_opts, &yd, p.t, &p.values.params).map_err(|e| match e {
+        NlError::MissingOption { ref option, .. } => {
+            bad(format!("--{}", option.replace('_', "-")), e.to_string())
+        }
+        NlError::InvalidOption { option, value, .. } if option == "poles" => CliError::Pole { pole: value },
+        NlError::NotApplicable { reason, .. } => {
+            CliError::Law { file: file.to_string(), law: law.name().into(), why: reason }
+        }
+        other => CliError::system(file)(other),
+    })?;
+    Ok((design, references))
+}
+
+/// `[x(0); θ̂(0)]`: the plant's initial state, then the estimates given by name (zero otherwise).
+fn initial_state(p: &Prepared, design: &ClosedLoopDesign) -> Result<Vec<f64>, CliError> {
+    let estimates = &design.spec.estimates;
+    let mut given = Vec::new();
+    for (name, v, what) in &p.extra_initial {
+        let Some(e) = estimates.iter().find(|e| e.as_symbol() == Some(name.as_str())) else {
+            let known: Vec<String> = estimates.iter().map(Expr::to_string).collect();
+            let known = if known.is_empty() { "none".to_string() } else { known.join(", ") };
+            return Err(bad(
+                what,
+                format!(
+                    "`{name}` is neither a parameter, a state nor an estimate of the loop (estimates: {known})"
+                ),
+            ));
+        };
+        given.push((*e, *v));
+    }
+    design.initial_state(&p.values.x0, &given).map_err(CliError::system("initial state"))
 }
 
 /// The reference of each output (by label), from `--reference` and `[simulate.reference]`.
@@ -282,47 +409,4 @@ fn references(p: &Prepared, opts: &LoopOptions<'_>, file: &str) -> Result<Vec<Op
         out[i] = Some(e);
     }
     Ok(out)
-}
-
-/// The closed loop `x' = f + g u`, `u = D⁺ (v − c)` of the input–output linearizing law.
-fn closed_loop(
-    sys: &System,
-    file: &str,
-    poles: &[f64],
-    references: &[Option<Expr>],
-    t: Expr,
-    params: &[(Expr, f64)],
-) -> Result<ClosedLoopSpec, CliError> {
-    let law_error = |why: String| CliError::Law { file: file.to_string(), law: "io_linearize".into(), why };
-    let d = sys.decoupling(&Generic::default()).map_err(CliError::system(file))?;
-    if d.rank < d.r.len() {
-        return Err(law_error(format!(
-            "the decoupling matrix has generic rank {} for {} outputs (try `poincare control design --method \
-             singh`)",
-            d.rank,
-            d.r.len()
-        )));
-    }
-    let needed = d.r.iter().copied().max().unwrap_or(0);
-    if poles.len() < needed {
-        let degrees: Vec<String> = sys.y().iter().zip(&d.r).map(|(y, r)| format!("{y}: {r}")).collect();
-        return Err(law_error(format!(
-            "{} poles given, {needed} needed (relative degrees {}); each output takes the first r poles",
-            poles.len(),
-            degrees.join(", ")
-        )));
-    }
-    let reference = new_inputs(sys, &d, poles, references, t);
-    Ok(ClosedLoopSpec {
-        time: t,
-        states: sys.x().to_vec(),
-        estimates: Vec::new(),
-        inputs: sys.u().to_vec(),
-        parameters: params.to_vec(),
-        plant: sys.rhs(),
-        decoupling: d.D.clone(),
-        drift: d.c.clone(),
-        reference,
-        update: Vec::new(),
-    })
 }
