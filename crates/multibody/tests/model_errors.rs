@@ -183,3 +183,69 @@ fn repeated_names_and_bad_forces() {
     let e = err(&format!("{GOOD}\n[[forces]]\njoint = 2\nvalues = [\"u1\", \"u2\"]\n"));
     assert!(matches!(e.innermost(), MultibodyError::Force { index: 1, .. }), "{e}");
 }
+
+/// The chain with a terminal node 3 at body 2's centre of mass.
+fn with_node(force: &str) -> String {
+    let text = GOOD.replace(
+        "number = 2\nmass = \"m2\"\ncom = [0, 0, \"-l/2\"]",
+        "number = 2\nmass = \"m2\"\ncom = [0, 0, \"-l/2\"]\noutboard = [{ joint = 3, location = [0, 0, \"-l/2\"] }]",
+    );
+    format!("{text}\n[[forces]]\nnode = 3\n{force}\n")
+}
+
+#[test]
+fn a_base_frame_wrench_at_the_com_is_gravity() {
+    use poincare_cas::Expr;
+    use poincare_multibody::create_model_sim;
+    // Body 2's weight as a force along the base z axis, with the node's height as a name.
+    let text = with_node(
+        "frame = \"base\"\nposition_names = [\"x3\", \"y3\", \"z3\"]\nwrench = [0, 0, 0, 0, 0, \"-m2*g + 0*z3\"]",
+    )
+    .replace("gravity = [0, 0, \"-g\"]", "");
+    let (sys, _) = parse_model(&text).unwrap();
+    let forced = create_model_sim(&sys).unwrap();
+    let weight = GOOD.replace("mass = \"m1\"", "mass = 0");
+    let (sys, _) = parse_model(&weight).unwrap();
+    let heavy = create_model_sim(&sys).unwrap();
+    let at = [
+        ("a", 0.3),
+        ("b", -0.7),
+        ("wa", 0.2),
+        ("wb", 0.5),
+        ("m1", 2.0),
+        ("m2", 1.5),
+        ("l", 0.8),
+        ("g", 9.81),
+    ]
+    .map(|(n, v)| (Expr::symbol(n), v));
+    for (q, f) in forced.q_forces.iter().zip(&heavy.f) {
+        assert!((q.eval(&at).unwrap() + f.eval(&at).unwrap()).abs() < 1e-12, "{q} vs {f}");
+    }
+}
+
+#[test]
+fn located_wrenches_check_their_frame_and_names() {
+    let text = with_node("frame = \"world\"\nwrench = [0, 0, 0, 0, 0, 1]");
+    let e = err(&text);
+    assert!(e.to_string().contains("unknown frame `world` (known: base, node)"), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "frame = ")));
+    let text = with_node("position_names = [\"x3\", \"y3\"]\nwrench = [0, 0, 0, 0, 0, 1]");
+    assert!(err(&text).to_string().contains("position_names must have 3 names"));
+    let text = with_node(
+        "position_names = [\"x3\", \"y3\", \"v\"]\nvelocity_names = [\"a1\", \"a2\", \"a3\", \"v\", \"v2\", \"v3\"]\n\
+         wrench = [0, 0, 0, 0, 0, 1]",
+    );
+    let e = err(&text);
+    assert!(matches!(e.innermost(), MultibodyError::BadName { .. }), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "node = 3") - 1));
+    let text = with_node("position_names = [\"x3\", \"y3\", \"b\"]\nwrench = [0, 0, 0, 0, 0, \"b\"]");
+    let e = err(&text);
+    assert!(e.to_string().contains("is a coordinate or quasi-velocity"), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "node = 3") - 1));
+    let text = with_node("frame = \"base\"\nwrench = [0, 0, 0, 0, 0, 1]").replace("node = 3", "node = 42");
+    let e = err(&text);
+    assert_eq!(e.innermost(), &MultibodyError::UnknownNode { node: 42 });
+    assert_eq!(e.line(), Some(line_of(&text, "node = 42") - 1));
+    let text = format!("{GOOD}\n[[forces]]\njoint = 2\nvalues = [\"u\"]\nframe = \"base\"\n");
+    assert!(err(&text).to_string().contains("`frame` belongs to a wrench at a node"));
+}

@@ -6,14 +6,18 @@ mod values;
 
 use std::collections::BTreeMap;
 
-use poincare_cas::{Expr, Matrix};
+use poincare_cas::{Expr, Matrix, subs_all};
 use toml::de::DeTable;
 
 use crate::body::Body;
 use crate::error::MultibodyError;
+use crate::joint::check_names;
 use crate::joint_kind::{JointParams, joint_kind};
 use crate::joint_kinematics::joint_kinematics;
+use crate::linalg::{M3, m3_t, m3_vec};
+use crate::simplify::simplify;
 use crate::system::{Constraint, Force, MultibodySystem, SystemBuilder};
+use crate::system_kinematics::SystemKinematics;
 use values::{Source, Value, param_value};
 
 /// A model read from a file: the system and the declared parameter symbols.
@@ -133,9 +137,10 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
             .collect::<Result<Vec<_>, _>>()?;
         b = b.chain(&pairs);
     }
+    let mut forces = Vec::new();
     for (i, v) in list(&src, &top, "forces")?.iter().enumerate() {
         lines.forces.insert(i + 1, src.line_of(v));
-        b = b.force(read_force(&src, v)?);
+        forces.push((read_force(&src, v)?, src.line_of(v)));
     }
     for v in list(&src, &top, "constraints")? {
         let t = src.table(v, "a constraint", Some(&["holonomic", "pfaffian"]))?;
@@ -145,6 +150,24 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
             _ => return Err(src.err(v, "a constraint has exactly one of `holonomic` or `pfaffian`")),
         };
         b = b.constraint(c);
+    }
+    // Wrenches that use the node's position or the base frame need the kinematics of the
+    // system without its forces (forces do not change it).
+    let kin = if forces.iter().any(|(f, _)| matches!(f, ReadForce::Located(_))) {
+        let plain = b.clone().build().map_err(|e| lines.locate(e))?;
+        let kin = SystemKinematics::new(&plain).map_err(|e| lines.locate(e))?;
+        Some((plain, kin))
+    } else {
+        None
+    };
+    for (f, line) in forces {
+        b = b.force(match (f, &kin) {
+            (ReadForce::Ready(f), _) => f,
+            (ReadForce::Located(w), Some((plain, kin))) => {
+                w.resolve(plain, kin).map_err(|e| MultibodyError::At { line, source: Box::new(e) })?
+            }
+            (ReadForce::Located(_), None) => unreachable!("the kinematics exist when a force needs them"),
+        });
     }
     let sys = b.build().map_err(|e| lines.locate(e))?;
     // Joint kinematics errors (not a simple joint, singular W) belong to the joint's line too.
@@ -334,34 +357,130 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
     }
 }
 
-fn read_force(src: &Source<'_>, v: &Value<'_>) -> Result<Force, MultibodyError> {
-    let t = src.table(v, "a force", Some(&["node", "wrench", "velocity_names", "joint", "values"]))?;
+/// A force as read: ready for the builder, or a wrench that needs the node's frame first.
+enum ReadForce {
+    Ready(Force),
+    Located(LocatedWrench),
+}
+
+/// A wrench whose expressions use the node's base-frame position (`position_names`) or are
+/// given along the base frame's axes (`frame = "base"`).
+struct LocatedWrench {
+    node: u32,
+    wrench: [Expr; 6],
+    velocity_names: Option<[Expr; 6]>,
+    position_names: Option<[Expr; 3]>,
+    base_frame: bool,
+}
+
+impl LocatedWrench {
+    /// The wrench in the node frame with every name replaced by its expression in q and p:
+    /// positions by the node origin in the base frame, velocities by the node's twist (turned
+    /// into base axes, `R ω` and `R v`, for `frame = "base"`); a base-frame wrench is turned
+    /// into the node frame, `(Rᵀ τ; Rᵀ f)`.
+    fn resolve(self, sys: &MultibodySystem, kin: &SystemKinematics) -> Result<Force, MultibodyError> {
+        let names = self.velocity_names.iter().flatten().chain(self.position_names.iter().flatten());
+        if let Some(n) = names.into_iter().find(|n| kin.q().contains(n) || kin.p().contains(n)) {
+            return Err(MultibodyError::BadName {
+                owner: format!("the force at node {}", self.node),
+                name: n.to_string(),
+                why: "is a coordinate or quasi-velocity of the model".into(),
+            });
+        }
+        let (g, jac) = kin.node_frame(sys, self.node)?;
+        let twist: Vec<Expr> = jac.mul_vec(kin.p()).into_iter().map(simplify).collect();
+        let turn = |r: &M3, v: &[Expr]| m3_vec(r, &[v[0], v[1], v[2]]);
+        let rt = m3_t(&g.r);
+        let mut pairs = Vec::new();
+        if let Some(names) = self.velocity_names {
+            let values: Vec<Expr> = if self.base_frame {
+                turn(&g.r, &twist[..3]).into_iter().chain(turn(&g.r, &twist[3..])).collect()
+            } else {
+                twist
+            };
+            pairs.extend(names.into_iter().zip(values));
+        }
+        if let Some(names) = self.position_names {
+            pairs.extend(names.into_iter().zip(g.d));
+        }
+        let w = subs_all(&self.wrench, &pairs);
+        let w: Vec<Expr> = if self.base_frame {
+            turn(&rt, &w[..3]).into_iter().chain(turn(&rt, &w[3..])).collect()
+        } else {
+            w
+        };
+        Ok(Force::Wrench {
+            node: self.node,
+            wrench: [w[0], w[1], w[2], w[3], w[4], w[5]],
+            velocity_names: None,
+        })
+    }
+}
+
+fn read_force(src: &Source<'_>, v: &Value<'_>) -> Result<ReadForce, MultibodyError> {
+    let t = src.table(
+        v,
+        "a force",
+        Some(&["node", "wrench", "velocity_names", "position_names", "frame", "joint", "values"]),
+    )?;
     match (t.get("node"), t.get("joint")) {
         (Some(n), None) => {
             let node = src.uint(n, "node")?;
             let w = src.expr_list(need(src, &t, v, "wrench")?, "wrench", Some(6))?;
-            let names = t
-                .get("velocity_names")
-                .map(|x| {
-                    let s = src.symbols(x, "velocity_names")?;
-                    if s.len() == 6 {
-                        Ok([s[0], s[1], s[2], s[3], s[4], s[5]])
-                    } else {
-                        Err(src.err(x, "velocity_names must have 6 names"))
-                    }
-                })
-                .transpose()?;
-            Ok(Force::Wrench { node, wrench: [w[0], w[1], w[2], w[3], w[4], w[5]], velocity_names: names })
+            let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
+            let names = |key: &str, n: usize| {
+                t.get(key)
+                    .map(|x| {
+                        let s = src.symbols(x, key)?;
+                        if s.len() == n {
+                            Ok(s)
+                        } else {
+                            Err(src.err(x, format!("{key} must have {n} names")))
+                        }
+                    })
+                    .transpose()
+            };
+            let velocity_names = names("velocity_names", 6)?.map(|s| [s[0], s[1], s[2], s[3], s[4], s[5]]);
+            let position_names = names("position_names", 3)?.map(|s| [s[0], s[1], s[2]]);
+            let base_frame = match t.get("frame") {
+                None => false,
+                Some(f) => match src.string(f, "frame")?.as_str() {
+                    "node" => false,
+                    "base" => true,
+                    other => return Err(src.err(f, format!("unknown frame `{other}` (known: base, node)"))),
+                },
+            };
+            let listed: Vec<Expr> =
+                velocity_names.iter().flatten().chain(position_names.iter().flatten()).copied().collect();
+            check_names(&format!("the force at node {node}"), &[&listed]).map_err(|e| src.located(v, e))?;
+            if position_names.is_none() && !base_frame {
+                return Ok(ReadForce::Ready(Force::Wrench { node, wrench, velocity_names }));
+            }
+            Ok(ReadForce::Located(LocatedWrench { node, wrench, velocity_names, position_names, base_frame }))
         }
-        (None, Some(j)) => Ok(Force::Joint {
-            joint: src.uint(j, "joint")?,
-            values: src.expr_list(need(src, &t, v, "values")?, "values", None)?,
-        }),
+        (None, Some(j)) => {
+            for key in ["velocity_names", "position_names", "frame"] {
+                if let Some(x) = t.get(key) {
+                    return Err(
+                        src.err(x, format!("`{key}` belongs to a wrench at a node, not to joint forces"))
+                    );
+                }
+            }
+            Ok(ReadForce::Ready(Force::Joint {
+                joint: src.uint(j, "joint")?,
+                values: src.expr_list(need(src, &t, v, "values")?, "values", None)?,
+            }))
+        }
         _ => Err(src.err(v, "a force has exactly one of `node` (a wrench) or `joint` (actuator values)")),
     }
 }
 
 impl Source<'_> {
+    /// `e` located at the line of `v`.
+    fn located(&self, v: &Value<'_>, e: MultibodyError) -> MultibodyError {
+        MultibodyError::At { line: self.line_of(v), source: Box::new(e) }
+    }
+
     /// Refuses keys outside `allowed` in an already split table.
     fn entries_check(
         &self,
