@@ -538,3 +538,34 @@ fn control_analyze_accepts_a_simulate_table() {
     let table = sf.simulate.as_ref().and_then(|v| v.as_table()).unwrap();
     assert_eq!(table["tf"].as_float(), Some(10.0));
 }
+
+#[test]
+fn zero_dynamics_where_they_are_not_defined_are_refused_in_one_line() {
+    // D = x1 vanishes on the zero-output manifold {x1 = 0}.
+    let f = system_file("vanishing_decoupling.toml");
+    for method in ["zero_dynamics", "local_zero_dynamics"] {
+        let (code, out, err) = poincare(&["control", "design", &f, "--method", method]);
+        assert_eq!(code, 2, "{method}: {out}");
+        assert!(out.is_empty() && !out.contains("nan"), "{out}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("zero dynamics are not defined") && err.contains("{x1 = 0}"), "{err}");
+    }
+    // The report says so instead of printing x2' = -x2/x1.
+    let (code, out, err) = poincare(&["control", "analyze", &f]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("x2' ="), "{out}");
+    assert!(out.contains("zero dynamics: not computed (zero dynamics are not defined"), "{out}");
+    // An unbounded series order is refused.
+    let (code, _, err) = poincare(&[
+        "control",
+        "design",
+        &system_file("vehicle.toml"),
+        "--method",
+        "local_zero_dynamics",
+        "--order",
+        "1000",
+    ]);
+    assert_eq!(code, 2);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("order") && err.contains("at most 12"), "{err}");
+}

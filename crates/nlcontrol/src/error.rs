@@ -74,6 +74,42 @@ pub enum NlError {
         /// Names of the outputs whose rows are linearly dependent on the others.
         involved: Vec<String>,
     },
+    /// The decoupling matrix has full rank somewhere but loses it on the whole zero-output
+    /// manifold `{ξ(x) = 0}`, so `u* = −D⁻¹ c` divides by zero there and the zero dynamics are
+    /// not defined.
+    #[error(
+        "zero dynamics are not defined: the decoupling matrix has rank {rank} < {outputs} outputs on the \
+         zero-output manifold {{{manifold}}} (at {point}); the rows of outputs {involved:?} vanish or are \
+         dependent there"
+    )]
+    SingularOnManifold {
+        /// The constraints `ξ_k = 0` of the manifold, printed and joined by commas.
+        manifold: String,
+        /// A point of the manifold where the rank drops (states, then parameters and constants).
+        point: String,
+        /// The largest rank found on the manifold.
+        rank: usize,
+        /// Number of outputs.
+        outputs: usize,
+        /// Names of the outputs whose rows vanish or depend on the others there.
+        involved: Vec<String>,
+    },
+    /// The decoupling matrix loses rank at the operating point of a local expansion (local zero
+    /// dynamics), so the expansion would divide by zero there.
+    #[error(
+        "local zero dynamics are not defined at the operating point {point}: the decoupling matrix has rank \
+         {rank} < {outputs} outputs there; the rows of outputs {involved:?} vanish or are dependent"
+    )]
+    SingularAtPoint {
+        /// The operating point, printed (`x1 = 0, x2 = 0`).
+        point: String,
+        /// The rank at the point.
+        rank: usize,
+        /// Number of outputs.
+        outputs: usize,
+        /// Names of the outputs whose rows vanish or depend on the others there.
+        involved: Vec<String>,
+    },
     /// An output whose relative degree is not finite (no input reaches it within `n` derivatives).
     #[error("output `{output}` has no finite relative degree (L_g L_f^k h vanishes for k < {bound})")]
     NoRelativeDegree {

@@ -49,10 +49,10 @@ pub use analysis::Analysis;
 pub use closed_loop::{ClosedLoopDesign, ControlLaw, closed_loop};
 pub use design::{
     DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DynamicExtension, ExtensionRound,
-    InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS, NormalCoordinates, PseudoInverse,
-    SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design, design_by_name, design_names,
-    dynamic_extension, hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, singh,
-    state_linearize, state_linearize_with_degree, zero_dynamics,
+    InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS, MAX_ZERO_DYNAMICS_ORDER,
+    NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design,
+    design_by_name, design_names, dynamic_extension, hirschorn, io_linearize, local_zero_dynamics,
+    normal_coordinates, singh, state_linearize, state_linearize_with_degree, zero_dynamics,
 };
 pub use error::NlError;
 pub use from_dynamics::{

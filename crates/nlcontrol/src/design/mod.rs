@@ -8,6 +8,7 @@
 mod dynamic_extension;
 mod inversion;
 mod io_linearize;
+mod manifold;
 mod normal_form;
 mod state_linearize;
 mod zero_dynamics;
@@ -31,7 +32,9 @@ pub use normal_form::{NormalCoordinates, normal_coordinates};
 pub use state_linearize::{
     DEFAULT_ANSATZ_DEGREE, MAX_ANSATZ_TERMS, StateLinearization, state_linearize, state_linearize_with_degree,
 };
-pub use zero_dynamics::{LocalZeroDynamics, ZeroDynamics, local_zero_dynamics, zero_dynamics};
+pub use zero_dynamics::{
+    LocalZeroDynamics, MAX_ZERO_DYNAMICS_ORDER, ZeroDynamics, local_zero_dynamics, zero_dynamics,
+};
 
 /// Options of the designs: those every design may read, and the parameters of the adaptive
 /// designs (poles, gains) in [`DesignOptions::adaptive`]. A design ignores the options it does

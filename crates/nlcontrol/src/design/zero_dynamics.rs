@@ -14,6 +14,7 @@ use poincare_cas::{CasError, Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
+use crate::design::manifold::{singular_at_point, singular_on_manifold};
 use crate::design::normal_form::point_subs;
 use crate::design::{
     Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates,
@@ -56,11 +57,44 @@ pub struct LocalZeroDynamics {
     pub linear: Matrix,
 }
 
+/// The largest series order [`local_zero_dynamics`] accepts. The work grows with the number of
+/// monomials of total degree `order` in `w` and with the Newton steps (one per order); beyond
+/// this bound a request is refused rather than left to run without end.
+pub const MAX_ZERO_DYNAMICS_ORDER: usize = 12;
+
 /// The zero dynamics (exact, on the manifold), with `η` as in [`normal_coordinates`].
 ///
+/// The decoupling matrix must keep full row rank on the zero-output manifold `{ξ(x) = 0}`,
+/// not only somewhere in the state space: for `x1' = x2 + x1 u`, `x2' = u`, `y = x1` it is
+/// `x1`, of relative degree 1, yet zero on `{x1 = 0}`, where `u* = −x2/x1` is not defined. The
+/// test is numeric, at points of the manifold found by Newton steps from seeded random starts
+/// (parameters and constants drawn in `[0.5, 1.5]`); the manifold counts as singular when the
+/// rank drops at every point found.
+///
 /// # Errors
-/// As [`io_linearize`] and [`normal_coordinates`].
+/// As [`io_linearize`] and [`normal_coordinates`]; [`NlError::SingularOnManifold`] when the
+/// decoupling matrix is rank deficient on the zero-output manifold (naming the manifold, a
+/// point of it and the outputs whose rows vanish or are dependent there).
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// use poincare_nlcontrol::{DesignOptions, Generic, NlError, make_system, zero_dynamics};
+/// let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
+/// let sys = make_system().states(&[x1, x2]).inputs(&[u]).full_f(&[x2 + x1 * u, u]).h(&[x1]).build().unwrap();
+/// let e = zero_dynamics(&sys, &DesignOptions::default(), &Generic::default()).unwrap_err();
+/// assert!(matches!(e, NlError::SingularOnManifold { rank: 0, .. }), "{e}");
+/// ```
 pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<ZeroDynamics, NlError> {
+    zero_dynamics_and_decoupling(sys, opts, zt).map(|(zd, _)| zd)
+}
+
+/// [`zero_dynamics`] with the rows of the decoupling matrix.
+fn zero_dynamics_and_decoupling(
+    sys: &System,
+    opts: &DesignOptions,
+    zt: &dyn ZeroTest,
+) -> Result<(ZeroDynamics, Vec<Vec<Expr>>), NlError> {
     let nc = normal_coordinates(sys, opts, zt)?;
     let io = io_linearize(sys, zt)?;
     let Some(law) = io.law else {
@@ -72,12 +106,22 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
             ),
         });
     };
+    let d_rows = rows_of(&io.D);
+    if let Some(drop) = singular_on_manifold(sys, &nc.xi, &d_rows) {
+        return Err(NlError::SingularOnManifold {
+            manifold: nc.xi.iter().map(|c| format!("{c} = 0")).collect::<Vec<_>>().join(", "),
+            point: drop.point,
+            rank: drop.rank,
+            outputs: d_rows.len(),
+            involved: drop.involved.iter().map(|&i| sys.y()[i].clone()).collect(),
+        });
+    }
     let v0: Vec<(Expr, Expr)> = io.v.iter().map(|&v| (v, Expr::zero())).collect();
     let u_star: Vec<Expr> = law.iter().map(|e| e.subs(&v0)).collect();
     let closed: Vec<Expr> =
         sys.f().iter().zip(sys.g_rows()).map(|(&fi, gi)| fi + dot(&gi, &u_star)).collect();
     let eta_dot = nc.eta.iter().map(|&e| dot(&jacobian(&[e], sys.x())[0], &closed)).collect();
-    Ok(ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot })
+    Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot }, d_rows))
 }
 
 /// The local zero dynamics through total degree `order` (default 3) around `opts.point`,
@@ -85,7 +129,9 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
 /// states making `(ξ, η)` a local diffeomorphism at the point) or chosen among the states.
 ///
 /// # Errors
-/// As [`zero_dynamics`]; [`NlError::NotApplicable`] when the point is off the manifold or
+/// [`NlError::InvalidOption`] for an order above [`MAX_ZERO_DYNAMICS_ORDER`]; as
+/// [`zero_dynamics`]; [`NlError::SingularAtPoint`] when the decoupling matrix loses rank at the
+/// operating point; [`NlError::NotApplicable`] when the point is off the manifold or
 /// `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when the number of states not
 /// among `η` exceeds the size of the CAS's symbolic inverse.
 ///
@@ -106,7 +152,17 @@ pub fn local_zero_dynamics(
     zt: &dyn ZeroTest,
 ) -> Result<LocalZeroDynamics, NlError> {
     let order = opts.order.unwrap_or(3);
-    let zd = zero_dynamics(sys, opts, zt)?;
+    if order > MAX_ZERO_DYNAMICS_ORDER {
+        return Err(NlError::InvalidOption {
+            option: "order".into(),
+            value: order.to_string(),
+            reason: format!(
+                "local_zero_dynamics expands to order at most {MAX_ZERO_DYNAMICS_ORDER} (the work grows with the \
+                 number of monomials of that degree)"
+            ),
+        });
+    }
+    let (zd, d_rows) = zero_dynamics_and_decoupling(sys, opts, zt)?;
     let na = |reason: String| NlError::NotApplicable { method: "local_zero_dynamics".into(), reason };
     let at = point_subs(sys, &opts.point);
     for (i, c) in zd.constraints.iter().enumerate() {
@@ -115,6 +171,14 @@ pub fn local_zero_dynamics(
                 "the operating point is not on the zero-output manifold (xi[{i}] = {c})"
             )));
         }
+    }
+    if let Some((rank, involved)) = singular_at_point(&d_rows, &at, zt) {
+        return Err(NlError::SingularAtPoint {
+            point: at.iter().map(|(s, v)| format!("{s} = {v}")).collect::<Vec<_>>().join(", "),
+            rank,
+            outputs: d_rows.len(),
+            involved: involved.iter().map(|&i| sys.y()[i].clone()).collect(),
+        });
     }
     let n = sys.n();
     let eta0: Vec<Expr> = zd.eta.iter().map(|e| e.subs(&at).expand()).collect();
