@@ -480,3 +480,54 @@ fn the_bearing_closed_loop_fmu_under_fmpy_matches_simulate() {
         .collect();
     assert!(report("FMU (FMPy CVode)", &want, &rows) < 1e-5);
 }
+
+#[test]
+fn generated_fortran_and_mex_closed_loops_stop_at_a_rank_loss_naming_it() {
+    let dir = Scratch::new("rank");
+    // y = x2 with x2' = x1 u: D = x1 vanishes at the start.
+    let file = dir.file(
+        "rank.toml",
+        "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nf = [\"1\", \"0\"]\ng = [[\"0\"], [\"x1\"]]\nh = [\"x2\"]\n\
+         [simulate]\nlaw = \"io_linearize\"\npoles = [-1]\ntf = 1.0\n[simulate.initial]\nx2 = 0.5\n",
+    );
+    if poincare_testkit::tool("gfortran", "apt-get install gfortran") {
+        let out = dir.0.join("f90");
+        codegen("fortran", &file, &out);
+        run(Command::new("gfortran").args(["-O2", "closed_loop.f90", "-o", "closed_loop"]).current_dir(&out));
+        let res = Command::new(out.join("closed_loop"))
+            .args(["closed_loop.input", "closed_loop.csv"])
+            .current_dir(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(3), "{err}");
+        assert!(err.contains("rank loss") && err.contains("at t = 0.0"), "{err}");
+        assert!(err.contains("5.00000000000000000E-001"), "the state is named: {err}");
+    }
+    if poincare_testkit::tool("octave-cli", "apt-get install octave")
+        && poincare_testkit::tool("mkoctfile", "apt-get install liboctave-dev")
+    {
+        let out = dir.0.join("mex");
+        codegen("mex", &file, &out);
+        run(Command::new("mkoctfile").args(["--mex", "closed_loop_mex.c"]).current_dir(&out));
+        let text = run(Command::new("octave-cli")
+            .args([
+                "--no-gui",
+                "--quiet",
+                "--no-window-system",
+                "--eval",
+                "closed_loop_values; try, closed_loop_mex(0, z0, p); disp('no error'); \
+                 catch e, disp(e.identifier); disp(e.message); end; \
+                 [dz, u] = closed_loop_mex(0, [1; 0.5], p); printf('%.17g %.17g %.17g\\n', dz(1), dz(2), u(1));",
+            ])
+            .current_dir(&out));
+        assert!(
+            text.contains("poincare:rank_loss") && text.contains("rank loss") && text.contains("t = 0"),
+            "{text}"
+        );
+        // Away from x1 = 0: x2' = x1 u = -x2 (pole -1), u = -0.5.
+        let last: Vec<f64> =
+            text.lines().last().unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(last, [1.0, -0.5, -0.5], "{text}");
+    }
+}
