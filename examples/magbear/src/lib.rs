@@ -6,11 +6,16 @@
 
 mod design;
 mod error;
+mod identify;
 mod run;
 
 pub use design::{ADAPTATION_GAIN, Design, POLE, design, law_outputs};
 pub use error::MagbearError;
+pub use identify::{
+    ESTIMATE, Identification, IdentifyOptions, assess_identification, identification_spec, identifier_gain,
+    reference, regressor, regressor_power, simulate_identification, write_identification_figure,
+};
 pub use run::{
-    CONVERGED_AFTER, OUTPUT_BOUND, RunOptions, SWEEP, Verdict, assess, closed_loop, closed_loop_spec,
-    initial_state, simulate_bearing, sweep, write_figures,
+    CONVERGED_AFTER, FIGURE_GAP, FIGURE_SPINS, OUTPUT_BOUND, RunOptions, SWEEP, Verdict, assess, closed_loop,
+    closed_loop_spec, initial_state, simulate_bearing, sweep, write_figures,
 };

@@ -18,6 +18,13 @@ pub const OUTPUT_BOUND: f64 = 1.0e-6;
 /// The time after which the outputs must stay within [`OUTPUT_BOUND`] [s].
 pub const CONVERGED_AFTER: f64 = 0.05;
 
+/// Half-width of the initial gaps of the figures and the sweep [m]: just under the nominal gap
+/// `D0` = 0.5 mm, the seed's "initial errors on the order of the equilibrium gap length".
+pub const FIGURE_GAP: f64 = 4.5e-4;
+
+/// The spins of the figures [rad/s]: the seed's captions (1e5) and its MATLAB rules (1e4).
+pub const FIGURE_SPINS: [f64; 2] = [1.0e5, 1.0e4];
+
 /// The spins of the sweep [rad/s].
 pub const SWEEP: [f64; 9] =
     [10.0, 31.6227766, 100.0, 316.227766, 1.0e3, 3.16227766e3, 1.0e4, 3.16227766e4, 1.0e5];
@@ -52,6 +59,14 @@ impl Default for RunOptions {
             tol: 1.0e-7,
             method: Method::Dopri5,
         }
+    }
+}
+
+impl RunOptions {
+    /// The run of the seed's Figs. 10 and 11 for the spin `p`: initial gaps uniform in
+    /// ±[`FIGURE_GAP`], the rest as the benchmark ([`RunOptions::default`]).
+    pub fn figure(p: f64) -> RunOptions {
+        RunOptions { p, gap: FIGURE_GAP, ..RunOptions::default() }
     }
 }
 
@@ -117,6 +132,9 @@ pub struct Verdict {
     pub max_estimate_error: f64,
     /// Smallest flux over the run [Wb].
     pub min_flux: f64,
+    /// The first recorded time after which every `|y_i|` stays below [`OUTPUT_BOUND`] (`None`
+    /// if the outputs end above it).
+    pub settled_at: Option<f64>,
     /// Accepted steps.
     pub steps: usize,
 }
@@ -131,11 +149,12 @@ impl Verdict {
     /// One line: the verdict and the figures behind it.
     pub fn line(&self) -> String {
         format!(
-            "p = {:>9.3e}: {} (max |y| after {CONVERGED_AFTER} s = {:.2e} m from {:.2e} m; max |θ̂/θ − 1| = {:.3}; min flux = {:.6} Wb; {} steps)",
+            "p = {:>9.3e}: {} (max |y| after {CONVERGED_AFTER} s = {:.2e} m from {:.2e} m; below {OUTPUT_BOUND:e} m from t = {}; max |θ̂/θ − 1| = {:.3}; min flux = {:.6} Wb; {} steps)",
             self.p,
             if self.passed() { "tracks" } else { "FAILS" },
             self.max_output_after,
             self.max_output_initial,
+            self.settled_at.map_or("never".to_string(), |t| format!("{:.1} ms", t * 1e3)),
             self.max_estimate_error,
             self.min_flux,
             self.steps
@@ -150,11 +169,15 @@ impl Verdict {
 pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearError> {
     let theta = d.tracking.theta_values(&[p])?;
     let (mut after, mut initial, mut est, mut flux) = (0.0f64, 0.0f64, 0.0f64, f64::INFINITY);
+    let mut settled_at = tr.times().first().copied();
     for (k, &t) in tr.times().iter().enumerate() {
         let z = tr.state(k).unwrap_or(&[]);
         let ymax = z[..5].iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if k == 0 {
             initial = ymax;
+        }
+        if ymax.is_nan() || ymax >= OUTPUT_BOUND {
+            settled_at = tr.times().get(k + 1).copied();
         }
         if t >= CONVERGED_AFTER {
             after = after.max(ymax);
@@ -170,14 +193,15 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
         max_output_initial: initial,
         max_estimate_error: est,
         min_flux: flux,
+        settled_at,
         steps: tr.stats.steps,
     })
 }
 
 /// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
-/// `gaps.*` (x1..x5 in m over the first 0.03 s) and `estimate.*` (θ̂1, the estimate of `p`, over
-/// the run), titled with the run's `p` and initial parameter error from `o`; plus the
-/// trajectory as `closed_loop.csv`.
+/// `gaps_p<p>.*` (x1..x5 in m over the first 0.03 s) and `estimate_p<p>.*` (θ̂1, the estimate
+/// of `p`, over the run), `<p>` the run's spin as `1e5`, titled with it and the initial
+/// parameter error from `o`; plus the trajectory as `closed_loop_p<p>.csv`.
 ///
 /// # Errors
 /// [`MagbearError::Io`] or plotting failures.
@@ -198,13 +222,13 @@ pub fn write_figures(
     let est_title = format!("Parameter estimate, {run}");
     let mut written = Vec::new();
     for ext in ["png", "svg"] {
-        let g = dir.join(format!("gaps.{ext}"));
+        let g = dir.join(format!("gaps_p{:e}.{ext}", o.p));
         early.plot_with(&gaps, &g, (900, 600), Some(&gaps_title), Some("m"))?;
-        let e = dir.join(format!("estimate.{ext}"));
+        let e = dir.join(format!("estimate_p{:e}.{ext}", o.p));
         tr.plot_with(&[est.as_str()], &e, (900, 600), Some(&est_title), None)?;
         written.extend([g.display().to_string(), e.display().to_string()]);
     }
-    let csv = dir.join("closed_loop.csv");
+    let csv = dir.join(format!("closed_loop_p{:e}.csv", o.p));
     tr.write(&csv)?;
     written.push(csv.display().to_string());
     Ok(written)
