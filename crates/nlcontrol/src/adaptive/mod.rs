@@ -13,7 +13,8 @@
 //! term). The design is
 //!
 //! 1. `e_i^(j) = y_i^(j)(x, θ̂) − y_d,i^(j)` for `j < r_i`, the lower output derivatives
-//!    evaluated with the estimates (the seed's `BuildSubRules` with its `thetarule`);
+//!    evaluated with the estimates (the seed's `BuildSubRules` with its `thetarule`, callable on
+//!    its own as [`build_sub_rules`] with [`AdaptiveTracking::theta_rule`]);
 //! 2. `v_i = y_d,i^(r_i) − Σ_j k_ij e_i^(j)`, the gains `k_ij` from the requested poles (all with
 //!    negative real part);
 //! 3. the certainty-equivalence law `u = D(x, θ̂)⁺ (v − c(x, θ̂))`, the pseudoinverse numeric at
@@ -66,6 +67,7 @@ mod options;
 mod parameters;
 mod plugins;
 mod reference;
+mod subrules;
 mod tracking;
 
 pub use approximate::{
@@ -77,6 +79,7 @@ pub use options::{AdaptiveOptions, parse_numbers, parse_pole, parse_pole_lists};
 pub(crate) use options::{one_or_many, pole_lists};
 pub use parameters::{MAX_PARAMETER_DEGREE, Monomial, Split, monomial_expr, monomial_name, split_monomials};
 pub use reference::TrackingLaw;
+pub use subrules::build_sub_rules;
 pub use tracking::{
     AdaptiveSystem, AdaptiveTracking, Gain, ReturnObject, STORED_AS, TrackingOptions, TrackingOutput,
     adaptive_tracking,
