@@ -112,6 +112,23 @@ fn fold_asin(a: &[Expr]) -> Option<Expr> {
 fn fold_atan(a: &[Expr]) -> Option<Expr> {
     fold_odd("atan")(a)
 }
+/// `atan2(y, x)` on the axes, for exact numbers: `atan2(0, x > 0) = 0`, `atan2(0, x < 0) = π`,
+/// `atan2(y ≷ 0, 0) = ±π/2`; the origin stays unevaluated.
+fn fold_atan2(a: &[Expr]) -> Option<Expr> {
+    let (y, x) = (a[0].as_number()?, a[1].as_number()?);
+    if !(y.is_exact() && x.is_exact()) {
+        return None;
+    }
+    let sign = |n: &Number| n.to_f64().partial_cmp(&0.0);
+    use std::cmp::Ordering::{Equal, Greater, Less};
+    match (sign(y)?, sign(x)?) {
+        (Equal, Greater) => Some(Expr::zero()),
+        (Equal, Less) => Some(Expr::pi()),
+        (Greater, Equal) => Some(Expr::pi() / 2),
+        (Less, Equal) => Some(-Expr::pi() / 2),
+        _ => None,
+    }
+}
 fn fold_sinh(a: &[Expr]) -> Option<Expr> {
     fold_odd("sinh")(a)
 }
@@ -230,18 +247,43 @@ fn sign_f64(x: f64) -> f64 {
     }
 }
 
+/// `tan` is singular where `cos` vanishes (relative to the argument's rounding).
+fn tan_smooth(a: &[f64]) -> bool {
+    a[0].cos().abs() > 1e-12 * a[0].abs().max(1.0)
+}
+
+/// `asin`, `acos`: real and smooth strictly inside (−1, 1).
+fn inside_unit(a: &[f64]) -> bool {
+    a[0].abs() < 1.0
+}
+
+/// `atan2(y, x)`: singular at the origin, discontinuous on its branch cut (`y = 0`, `x < 0`).
+fn atan2_smooth(a: &[f64]) -> bool {
+    a[0] != 0.0 || a[1] > 0.0
+}
+
+/// `log`, `sqrt`: real and smooth for positive arguments.
+fn positive(a: &[f64]) -> bool {
+    a[0] > 0.0
+}
+
+/// `abs`, `sign`: kinked or discontinuous at 0.
+fn nonzero(a: &[f64]) -> bool {
+    a[0] != 0.0
+}
+
 inventory::submit! { Function::new("sin", 1, |a| a[0].sin(), d_sin).fold(fold_sin).latex_name("\\sin") }
 inventory::submit! { Function::new("cos", 1, |a| a[0].cos(), d_cos).fold(fold_cos).latex_name("\\cos") }
-inventory::submit! { Function::new("tan", 1, |a| a[0].tan(), d_tan).fold(fold_tan).latex_name("\\tan") }
-inventory::submit! { Function::new("asin", 1, |a| a[0].asin(), d_asin).fold(fold_asin).latex_name("\\arcsin") }
-inventory::submit! { Function::new("acos", 1, |a| a[0].acos(), d_acos).latex_name("\\arccos") }
+inventory::submit! { Function::new("tan", 1, |a| a[0].tan(), d_tan).fold(fold_tan).latex_name("\\tan").smooth(tan_smooth) }
+inventory::submit! { Function::new("asin", 1, |a| a[0].asin(), d_asin).fold(fold_asin).latex_name("\\arcsin").smooth(inside_unit) }
+inventory::submit! { Function::new("acos", 1, |a| a[0].acos(), d_acos).latex_name("\\arccos").smooth(inside_unit) }
 inventory::submit! { Function::new("atan", 1, |a| a[0].atan(), d_atan).fold(fold_atan).latex_name("\\arctan") }
-inventory::submit! { Function::new("atan2", 2, |a| a[0].atan2(a[1]), d_atan2).latex_name("\\operatorname{atan2}") }
+inventory::submit! { Function::new("atan2", 2, |a| a[0].atan2(a[1]), d_atan2).fold(fold_atan2).latex_name("\\operatorname{atan2}").smooth(atan2_smooth) }
 inventory::submit! { Function::new("exp", 1, |a| a[0].exp(), d_exp).fold(fold_exp).latex_name("\\exp") }
-inventory::submit! { Function::new("log", 1, |a| a[0].ln(), d_log).fold(fold_log).latex_name("\\log") }
-inventory::submit! { Function::new("sqrt", 1, |a| a[0].sqrt(), d_sqrt).fold(fold_sqrt).latex_name("\\sqrt") }
-inventory::submit! { Function::new("abs", 1, |a| a[0].abs(), d_abs).c_name("fabs").fold(fold_abs).latex_name("\\left|") }
-inventory::submit! { Function::new("sign", 1, |a| sign_f64(a[0]), d_sign).c_name("poincare_sign").fold(fold_sign).latex_name("\\operatorname{sign}") }
+inventory::submit! { Function::new("log", 1, |a| a[0].ln(), d_log).fold(fold_log).latex_name("\\log").smooth(positive) }
+inventory::submit! { Function::new("sqrt", 1, |a| a[0].sqrt(), d_sqrt).fold(fold_sqrt).latex_name("\\sqrt").smooth(positive) }
+inventory::submit! { Function::new("abs", 1, |a| a[0].abs(), d_abs).c_name("fabs").fold(fold_abs).latex_name("\\left|").smooth(nonzero) }
+inventory::submit! { Function::new("sign", 1, |a| sign_f64(a[0]), d_sign).c_name("poincare_sign").fold(fold_sign).latex_name("\\operatorname{sign}").smooth(nonzero) }
 inventory::submit! { Function::new("sinh", 1, |a| a[0].sinh(), d_sinh).fold(fold_sinh).latex_name("\\sinh") }
 inventory::submit! { Function::new("cosh", 1, |a| a[0].cosh(), d_cosh).fold(fold_cosh).latex_name("\\cosh") }
 inventory::submit! { Function::new("tanh", 1, |a| a[0].tanh(), d_tanh).fold(fold_tanh).latex_name("\\tanh") }

@@ -83,6 +83,17 @@ pub enum CasError {
         /// Why.
         detail: String,
     },
+    /// A Taylor expansion about a point where the expression is not smooth (a singular
+    /// function or power, a kink, a branch cut) or that is not finite.
+    #[error("{op}: {what} at {point}")]
+    NotSmooth {
+        /// The operation.
+        op: &'static str,
+        /// What fails there, e.g. "`abs(x)` is not smooth".
+        what: String,
+        /// The point, printed `x = 0, y = 0`.
+        point: String,
+    },
     /// A registered function the numeric tape cannot call (tapes call functions of one or two
     /// arguments).
     #[error("function `{name}` of {arity} argument(s) cannot be compiled to a tape")]

@@ -8,6 +8,7 @@
 
 use rustc_hash::FxHashMap;
 
+use crate::error::CasError;
 use crate::number::Number;
 use crate::store::{Expr, Node};
 
@@ -300,6 +301,26 @@ impl Expr {
     /// ```
     pub fn expand(self) -> Expr {
         expand_limited(self, usize::MAX).unwrap_or(self)
+    }
+
+    /// [`Expr::expand`], refusing when some sum of the expansion (the result or an
+    /// intermediate) would have more than `max_terms` terms, before doing that work.
+    ///
+    /// # Errors
+    /// [`CasError::TooLarge`] naming the limit.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// let (x, y, z) = (Expr::symbol("x"), Expr::symbol("y"), Expr::symbol("z"));
+    /// assert!((x + 1).powi(3).try_expand(10).is_ok());
+    /// assert!((x + y + z + 1).powi(30).try_expand(1000).is_err());
+    /// ```
+    pub fn try_expand(self, max_terms: usize) -> Result<Expr, CasError> {
+        expand_limited(self, max_terms).ok_or_else(|| CasError::TooLarge {
+            op: "expand",
+            detail: format!("the expansion has more than {max_terms} terms"),
+        })
     }
 }
 

@@ -38,6 +38,9 @@ pub struct Function {
     pub derivative: fn(&[Expr], usize) -> Expr,
     /// Exact folding on construction (`sin(0) = 0`, `sin(-x) = -sin(x)`); `None` keeps the call.
     pub fold: fn(&[Expr]) -> Option<Expr>,
+    /// Whether the function is smooth (infinitely differentiable, real) at numeric arguments;
+    /// Taylor expansion refuses points where it is not. By default: where `eval` is finite.
+    pub smooth: fn(&[f64]) -> bool,
     /// Spelling in C (`<math.h>`).
     pub c_name: &'static str,
     /// Spelling in MATLAB/Octave.
@@ -48,6 +51,13 @@ pub struct Function {
 
 fn no_fold(_: &[Expr]) -> Option<Expr> {
     None
+}
+
+/// The default smoothness test: nothing beyond the finite arguments and value that
+/// [`Function::is_smooth_at`] requires. Functions with kinks, branch cuts or singular
+/// derivatives at finite values set their own with [`Function::smooth`].
+fn finite_value(_: &[f64]) -> bool {
+    true
 }
 
 impl Function {
@@ -64,6 +74,7 @@ impl Function {
             eval,
             derivative,
             fold: no_fold,
+            smooth: finite_value,
             c_name: name,
             matlab_name: name,
             latex_name: name,
@@ -89,6 +100,20 @@ impl Function {
     pub const fn latex_name(mut self, s: &'static str) -> Self {
         self.latex_name = s;
         self
+    }
+
+    /// Sets the smoothness test (for example `|a| a[0] != 0.0` for `abs`): whether the function
+    /// is infinitely differentiable at finite arguments where its value is finite.
+    #[must_use]
+    pub const fn smooth(mut self, f: fn(&[f64]) -> bool) -> Self {
+        self.smooth = f;
+        self
+    }
+
+    /// Whether the function is smooth at `args`: every argument and the value are finite and
+    /// the function's own test passes.
+    pub fn is_smooth_at(&self, args: &[f64]) -> bool {
+        args.iter().all(|a| a.is_finite()) && (self.eval)(args).is_finite() && (self.smooth)(args)
     }
 
     /// Sets the folding rule.

@@ -28,6 +28,7 @@ pub use number::Number;
 pub use parse::{ParseOptions, parse, parse_with};
 pub use print::to_plain;
 pub use print::{C_PRELUDE, to_c, to_latex, to_matlab};
+pub use series::MAX_SERIES_ORDER;
 pub use store::{Constant, Expr, Node};
 pub use subs::{free_symbols_all, subs_all};
 mod serde_impl;

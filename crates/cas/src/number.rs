@@ -168,9 +168,9 @@ impl Number {
                 {
                     return Self::small_normalized(n, l);
                 }
-                self.big_op(other, |x, y| x + y)
+                self.big_op(other, |x, y| x + y, |x, y| x + y)
             }
-            _ if self.is_exact() && other.is_exact() => self.big_op(other, |x, y| x + y),
+            _ if self.is_exact() && other.is_exact() => self.big_op(other, |x, y| x + y, |x, y| x + y),
             _ => {
                 let (a, b) = (self.to_f64(), other.to_f64());
                 let sum = a + b;
@@ -205,10 +205,11 @@ impl Number {
                 let m = (b / g2).checked_mul(d / g1);
                 match (n, m) {
                     (Some(n), Some(m)) => Number::Small(n, m),
-                    _ => self.big_op(other, |x, y| x * y),
+                    _ => self.big_op(other, |x, y| x * y, |x, y| x * y),
                 }
             }
-            _ => self.mixed(other, |x, y| x * y, |x, y| x * y),
+            _ if self.is_exact() && other.is_exact() => self.big_op(other, |x, y| x * y, |x, y| x * y),
+            _ => Number::Float(self.to_f64() * other.to_f64()),
         }
     }
 
@@ -305,23 +306,30 @@ impl Number {
         Number::Small(n, d)
     }
 
-    fn big_op(&self, other: &Number, f: impl Fn(BigRational, BigRational) -> BigRational) -> Number {
-        match (self.to_big(), other.to_big()) {
-            (Some(a), Some(b)) => Self::from_big(f(a, b)),
-            _ => Number::Float(f64::NAN),
+    /// An exact integer as a big integer; `None` for other numbers.
+    fn to_bigint(&self) -> Option<BigInt> {
+        match self {
+            Number::Small(n, 1) => Some(BigInt::from(*n)),
+            Number::Big(r) if r.is_integer() => Some(r.numer().clone()),
+            _ => None,
         }
     }
 
-    fn mixed(
+    /// `int` on two integers, `rat` on other exact numbers: a rational result is reduced by a
+    /// gcd, which for large integers costs far more than the operation itself, and sums and
+    /// products of integers need no reduction.
+    fn big_op(
         &self,
         other: &Number,
-        exact: impl Fn(BigRational, BigRational) -> BigRational,
-        float: impl Fn(f64, f64) -> f64,
+        int: impl Fn(BigInt, BigInt) -> BigInt,
+        f: impl Fn(BigRational, BigRational) -> BigRational,
     ) -> Number {
-        if self.is_exact() && other.is_exact() {
-            self.big_op(other, exact)
-        } else {
-            Number::Float(float(self.to_f64(), other.to_f64()))
+        if let (Some(a), Some(b)) = (self.to_bigint(), other.to_bigint()) {
+            return Self::from_bigint(int(a, b));
+        }
+        match (self.to_big(), other.to_big()) {
+            (Some(a), Some(b)) => Self::from_big(f(a, b)),
+            _ => Number::Float(f64::NAN),
         }
     }
 }

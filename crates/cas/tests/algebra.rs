@@ -11,13 +11,15 @@ fn sym(name: &str) -> Expr {
     Expr::symbol(name)
 }
 
-/// Whether `a` and `b` agree at `p`, skipping points where `a` is not finite or huge.
-fn same_value(a: Expr, b: Expr, p: [f64; 3]) -> bool {
-    let va = eval_at(a, p);
-    if !va.is_finite() || va.abs() > 1e6 {
-        return true;
-    }
-    close(va, eval_at(b, p), 1e-6)
+/// Asserts that `a` and `b` agree at `p`; a point where `a` is not finite or huge is rejected
+/// (`prop_assume!`: proptest draws another, and fails when too many are rejected).
+macro_rules! assert_same_value {
+    ($a:expr, $b:expr, $p:expr) => {{
+        let (a, b, p) = ($a, $b, $p);
+        let va = eval_at(a, p);
+        prop_assume!(va.is_finite() && va.abs() <= 1e6);
+        prop_assert!(close(va, eval_at(b, p), 1e-6), "{a} vs {b} at {p:?}");
+    }};
 }
 
 #[test]
@@ -102,6 +104,72 @@ fn series_examples() {
     assert!(matches!(x.series(&[x, y], &[Expr::zero()], 1), Err(CasError::Dimension { .. })));
 }
 
+#[test]
+fn series_refuses_points_where_the_expression_is_not_smooth() {
+    let cases = [
+        ("1/x", "x", "0.0"),
+        ("abs(x)", "x", "0"),
+        ("sign(x - 1)", "x", "1"),
+        ("tan(x)", "x", "pi/2"),
+        ("tan(2*x)", "x", "pi/4"),
+        ("sqrt(x)", "x", "0"),
+        ("x^(1/3)", "x", "0"),
+        ("log(x)", "x", "0"),
+        ("asin(x)", "x", "1"),
+        ("sin(x)", "x", "nan"),
+        ("exp(x)", "x", "inf"),
+    ];
+    for (e, x, a) in cases {
+        let [e, x, a] = [e, x, a].map(|t| poincare_cas::parse(t).unwrap());
+        let r = e.series(&[x], &[a], 3);
+        assert!(matches!(r, Err(CasError::NotSmooth { .. })), "series of {e} at {x} = {a}: {r:?}");
+        assert!(matches!(e.taylor_coefficients(x, a, 2), Err(CasError::NotSmooth { .. })), "{e}");
+    }
+    let (x, y) = (sym("x"), sym("y"));
+    let origin = [Expr::zero(), Expr::zero()];
+    for e in [y.atan2(x), (y * y + x).sqrt()] {
+        assert!(matches!(e.series(&[x, y], &origin, 2), Err(CasError::NotSmooth { .. })), "{e}");
+    }
+    // The branch cut of atan2 on the negative x axis.
+    assert!(matches!(
+        y.atan2(x).series(&[x, y], &[Expr::int(-1), Expr::zero()], 1),
+        Err(CasError::NotSmooth { .. })
+    ));
+    // Smooth points, and singular functions of other symbols only, are expanded.
+    assert_eq!(y.atan2(x).series(&[x, y], &[Expr::one(), Expr::zero()], 1).unwrap(), y);
+    assert_eq!((x.sin() * y.abs()).series(&[x], &[Expr::zero()], 1).unwrap(), x * y.abs());
+    assert!(poincare_cas::parse("sqrt(1 + x)").unwrap().series(&[x], &[Expr::zero()], 2).is_ok());
+}
+
+#[test]
+fn series_order_is_limited() {
+    let x = sym("x");
+    let r = x.sin().series(&[x], &[Expr::zero()], 100_000);
+    assert!(matches!(r, Err(CasError::TooLarge { op: "series", .. })), "{r:?}");
+    assert!(x.sin().series(&[x], &[Expr::zero()], poincare_cas::MAX_SERIES_ORDER).is_ok());
+}
+
+#[test]
+fn large_binomial_powers_expand_exactly() {
+    use num_bigint::BigInt;
+    let x = sym("x");
+    let e = (x + 1).powi(1500).try_expand(10_000).unwrap();
+    // C(1500, k) by the product formula, independently of the expansion.
+    let binomial = |k: u32| -> BigInt {
+        (1..=k).fold(BigInt::from(1), |c, i| c * BigInt::from(1500 - k + i) / BigInt::from(i))
+    };
+    for k in [0, 1, 2, 749, 750, 1499, 1500] {
+        assert_eq!(
+            e.coefficient(x, i64::from(k)),
+            Expr::num(poincare_cas::Number::from_bigint(binomial(k))),
+            "k = {k}"
+        );
+    }
+    let (y, z) = (sym("y"), sym("z"));
+    let r = (x + y + z + 1).powi(200).try_expand(100_000);
+    assert!(matches!(r, Err(CasError::TooLarge { op: "expand", .. })), "{r:?}");
+}
+
 /// Expressions over `x, y, z` whose size keeps the polynomial passes quick.
 fn small_expr() -> impl Strategy<Value = Expr> {
     expr().prop_filter("small", |e| e.dag_size() <= 40)
@@ -121,27 +189,27 @@ proptest! {
 
     #[test]
     fn expand_preserves_value(e in small_expr(), p in point()) {
-        prop_assert!(same_value(e, e.expand(), p), "{e} vs {}", e.expand());
+        assert_same_value!(e, e.expand(), p);
     }
 
     #[test]
     fn simplify_preserves_value(e in small_expr(), p in point()) {
         let s = e.simplify();
-        prop_assert!(same_value(e, s, p), "{e} vs {s}");
+        assert_same_value!(e, s, p);
         prop_assert!(s.dag_size() <= e.dag_size());
     }
 
     #[test]
     fn trigsimp_and_cancel_preserve_value(e in small_expr(), p in point()) {
-        prop_assert!(same_value(e, e.trigsimp(), p), "{e} vs {}", e.trigsimp());
-        prop_assert!(same_value(e, e.cancel(), p), "{e} vs {}", e.cancel());
-        prop_assert!(same_value(e, e.together(), p), "{e} vs {}", e.together());
+        assert_same_value!(e, e.trigsimp(), p);
+        assert_same_value!(e, e.cancel(), p);
+        assert_same_value!(e, e.together(), p);
     }
 
     #[test]
     fn collect_preserves_value(e in small_expr(), p in point()) {
         let [x, _, _] = symbols();
-        prop_assert!(same_value(e, e.collect(x), p), "{e} vs {}", e.collect(x));
+        assert_same_value!(e, e.collect(x), p);
     }
 
     #[test]

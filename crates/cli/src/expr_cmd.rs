@@ -17,6 +17,9 @@ pub enum ExprCommand {
     Expand {
         /// The expression.
         expr: String,
+        /// Refuse expansions with more terms than this (in the result or on the way).
+        #[arg(long, default_value_t = 200_000)]
+        max_terms: usize,
     },
     /// Differentiate with respect to one or more variables in turn (`diff "x^3*y" x x y`).
     Diff {
@@ -33,7 +36,7 @@ pub enum ExprCommand {
         /// Expansion point as `var=value` pairs, comma separated.
         #[arg(long)]
         at: String,
-        /// Total order.
+        /// Total order (at most 100).
         #[arg(long, default_value_t = 3)]
         order: usize,
     },
@@ -96,7 +99,10 @@ fn bindings(text: &str) -> Result<Vec<(Expr, Expr)>, CliError> {
 pub fn run(cmd: ExprCommand) -> Result<String, CliError> {
     Ok(match cmd {
         ExprCommand::Simplify { expr } => parse_arg("expression", &expr)?.simplify().to_string(),
-        ExprCommand::Expand { expr } => parse_arg("expression", &expr)?.expand().to_string(),
+        ExprCommand::Expand { expr, max_terms } => parse_arg("expression", &expr)?
+            .try_expand(max_terms)
+            .map_err(CliError::cas("expression"))?
+            .to_string(),
         ExprCommand::Diff { expr, vars } => {
             let mut e = parse_arg("expression", &expr)?;
             for v in &vars {
@@ -111,7 +117,7 @@ pub fn run(cmd: ExprCommand) -> Result<String, CliError> {
         ExprCommand::Series { expr, at, order } => {
             let e = parse_arg("expression", &expr)?;
             let (vars, point): (Vec<Expr>, Vec<Expr>) = bindings(&at)?.into_iter().unzip();
-            e.series(&vars, &point, order).map_err(CliError::cas("series"))?.to_string()
+            e.series(&vars, &point, order).map_err(CliError::cas("expression"))?.to_string()
         }
         ExprCommand::Eval { expr, at } => {
             let e = parse_arg("expression", &expr)?;
