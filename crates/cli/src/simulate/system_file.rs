@@ -202,12 +202,12 @@ pub(crate) fn plan(
     let p = prepare(path, file, text, top, &opts)?;
     let solver = p.settings.solver();
     let method = method(args, &solver);
-    let (system, columns, x0) = match p.law(&opts)? {
+    let ((system, columns), x0) = match p.law(&opts)? {
         Some(law) => closed(&p, file, &opts, law)?,
         None => {
             p.no_extra_initial()?;
             let (system, columns) = open_loop(&p, file, &opts, method)?;
-            (system, columns, p.values.x0.clone())
+            ((system, columns), p.values.x0.clone())
         }
     };
     let name = Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("system").to_string();
@@ -303,7 +303,7 @@ fn closed(
     file: &str,
     opts: &LoopOptions<'_>,
     law: ControlLaw,
-) -> Result<(Box<dyn poincare_jit::OdeSystem>, Columns, Vec<f64>), CliError> {
+) -> Result<(Loop, Vec<f64>), CliError> {
     let sys = &p.sys;
     let (design, references) = design_loop(p, file, opts, law)?;
     let z0 = initial_state(p, &design)?;
@@ -323,7 +323,7 @@ fn closed(
     let names = p.column_names(&z, extra);
     let columns = Columns::new(names, &exprs, p.t, &z, &p.values.params, Some(compiled.clone()))
         .map_err(CliError::jit(file))?;
-    Ok((Box::new(compiled), columns, z0))
+    Ok(((Box::new(compiled), columns), z0))
 }
 
 /// The design options of the loop: the file's `[design]` table with `[simulate] poles` and
