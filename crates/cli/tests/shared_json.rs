@@ -21,7 +21,6 @@ use serde::Deserialize;
 /// Largest relative error accepted between the reader's numbers and `--at`'s.
 const TOL: f64 = 1e-9;
 
-
 /// Runs `python3 -c script args…` with `stdin`; standard output on success.
 fn python(script: &str, args: &[&str], stdin: &str) -> Result<String, String> {
     let mut child = Command::new("python3")

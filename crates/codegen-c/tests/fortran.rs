@@ -10,7 +10,8 @@ use poincare_jit::{MassBlock, OdeModel};
 
 fn gfortran() -> Option<CodegenOptions> {
     let opts = CodegenOptions::new();
-    poincare_testkit::available(fortran_available(&opts), "gfortran", "apt-get install gfortran").then_some(opts)
+    poincare_testkit::available(fortran_available(&opts), "gfortran", "apt-get install gfortran")
+        .then_some(opts)
 }
 
 #[test]

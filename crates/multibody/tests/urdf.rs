@@ -57,7 +57,6 @@ fn have_pinocchio() -> bool {
     have
 }
 
-
 /// The robot file under example-robot-data's robots folder, or `None` (after saying so) when
 /// Pinocchio or example-robot-data is missing.
 fn robot_file(relative: &str) -> Option<PathBuf> {
