@@ -24,8 +24,11 @@
 //!   unknown monomial evaluated at the estimate (`θ̂ = (p̂, p̂²)`); the design's own update law
 //!   is not used.
 //!
-//! The same identifier under regulation (same gain, `y_d ≡ 0`) is the control experiment: its
-//! estimate stays where it started.
+//! The same identifier under regulation (same gain, `y_d ≡ 0`) is the control experiment. At
+//! `p = 1e4` its estimate stays where it started. At `p = 1e5` the regulated loop with
+//! `p̂ = 1.1 p` does not hold the equilibrium (it does with `p̂ = 1.05 p`, and at any
+//! tolerance): a rounding-level tilt grows into a whirl of about 0.1 mm, which excites the
+//! identifier until `p̂` is near `1.05 p`, where the whirl dies out and learning stops.
 
 use std::path::Path;
 
@@ -299,7 +302,7 @@ pub fn assess_identification(
     })
 }
 
-/// Writes `identification_p<p>.{png,svg}` into `dir`: `p̂/p` against time for the exciting run
+/// Writes `identification_p<p>.{png,svg}` into `dir`: the estimate over `p` against time for the exciting run
 /// `excited` and the regulation run `regulated` (recorded at the same times), and the two
 /// estimates as `identification_p<p>.csv`.
 ///
@@ -320,7 +323,7 @@ pub fn write_identification_figure(
     let missing = || MagbearError::Structure { what: format!("no column {ESTIMATE}") };
     let a = excited.column(ESTIMATE).ok_or_else(missing)?;
     let b = regulated.column(ESTIMATE).ok_or_else(missing)?;
-    let names = ["p̂/p, exciting whirl", "p̂/p, regulation (y_d = 0)"];
+    let names = ["estimate/p, exciting whirl", "estimate/p, regulation (y_d = 0)"];
     let mut both = Trajectory::new(names.iter().map(|s| s.to_string()).collect());
     for (k, &t) in excited.times().iter().enumerate() {
         both.push(t, &[a[k] / p, b[k] / p]);

@@ -199,8 +199,8 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
 }
 
 /// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
-/// `gaps_p<p>.*` (x1..x5 in m over the first 0.03 s) and `estimate_p<p>.*` (θ̂1, the estimate
-/// of `p`, over the run), `<p>` the run's spin as `1e5`, titled with it and the initial
+/// `gaps_p<p>.*` (x1..x5 in m over the first 0.03 s) and `estimate_p<p>.*` (the change of θ̂1,
+/// the estimate of `p`, since `t = 0`, over the run), `<p>` the run's spin as `1e5`, titled with it and the initial
 /// parameter error from `o`; plus the trajectory as `closed_loop_p<p>.csv`.
 ///
 /// # Errors
@@ -219,13 +219,22 @@ pub fn write_figures(
     let run =
         format!("p = {:e}, {}% initial parameter error", o.p, ((o.estimate_factor - 1.0) * 100.0).round());
     let gaps_title = format!("Gap deviations, {run}");
-    let est_title = format!("Parameter estimate, {run}");
+    let est_title = format!("Parameter update: estimate of p minus its initial value, {run}");
+    // The update moves the estimate by parts per 1e5 of its value: plotted as the change since
+    // t = 0, so that the axis can show it.
+    let change = format!("{est} - {est}(0)");
+    let column =
+        tr.column(&est).ok_or_else(|| MagbearError::Structure { what: format!("no column {est}") })?;
+    let mut moved = Trajectory::new(vec![change.clone()]);
+    for (&t, v) in tr.times().iter().zip(&column) {
+        moved.push(t, &[v - column[0]]);
+    }
     let mut written = Vec::new();
     for ext in ["png", "svg"] {
         let g = dir.join(format!("gaps_p{:e}.{ext}", o.p));
         early.plot_with(&gaps, &g, (900, 600), Some(&gaps_title), Some("m"))?;
         let e = dir.join(format!("estimate_p{:e}.{ext}", o.p));
-        tr.plot_with(&[est.as_str()], &e, (900, 600), Some(&est_title), None)?;
+        moved.plot_with(&[change.as_str()], &e, (900, 600), Some(&est_title), Some("rad/s"))?;
         written.extend([g.display().to_string(), e.display().to_string()]);
     }
     let csv = dir.join(format!("closed_loop_p{:e}.csv", o.p));

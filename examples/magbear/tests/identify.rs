@@ -92,3 +92,33 @@ fn at_low_spin_regulation_leaves_the_estimate_where_it_started() {
     assert!((v.final_error - 0.1).abs() < 1e-9, "{}", v.line());
     assert!(v.max_tracking_error < 1e-9, "{}", v.line());
 }
+
+#[test]
+fn at_the_captions_spin_a_ten_percent_estimate_cannot_hold_the_equilibrium() {
+    // With θ̂ = (p̂, p̂²) and p̂ = 1.1 p at p = 1e5 the regulated equilibrium is unstable: a
+    // rounding-level tilt grows into a whirl of about 0.1 mm (which excites the identifier, so
+    // p̂ drops to about 1.05 p, where the whirl dies out). At p̂ = 1.05 p it holds. The growth
+    // is the same at a 100 times tighter tolerance: a property of the closed loop, not of the
+    // integration.
+    let d = design().unwrap();
+    let peak = |factor: f64, tol: f64| {
+        let o = IdentifyOptions {
+            p: 1.0e5,
+            excite: false,
+            estimate_factor: factor,
+            tol,
+            ..IdentifyOptions::default()
+        };
+        let tr = simulate_identification(&d, &o).unwrap();
+        let v = assess_identification(&d, &o, &tr).unwrap();
+        (v.max_tracking_error, v.final_error)
+    };
+    let (burst, after) = peak(1.1, 1e-8);
+    assert!(burst > 5.0e-5 && burst < 2.0e-4, "peak gap {burst}");
+    assert!(after > 0.04 && after < 0.05, "|p̂/p − 1| after the burst: {after}");
+    let (burst_fine, _) = peak(1.1, 1e-10);
+    assert!((burst_fine / burst - 1.0).abs() < 0.2, "{burst_fine} vs {burst}");
+    let (quiet, stays) = peak(1.05, 1e-8);
+    assert!(quiet < 1.0e-12, "peak gap {quiet}");
+    assert!((stays - 0.05).abs() < 1e-9);
+}
