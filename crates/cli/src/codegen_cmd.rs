@@ -47,8 +47,9 @@ pub struct CodegenArgs {
     /// What to generate.
     #[arg(value_enum)]
     pub target: CodegenTarget,
-    /// The file (TOML): an ODE model (docs/simulate-format.md) or a control system
-    /// (docs/system-format.md, with a control law).
+    /// The file: an ODE model (docs/simulate-format.md), a multibody model
+    /// (docs/model-format.md, TOML or `.urdf`) or a control system (docs/system-format.md, with
+    /// a control law).
     pub model: PathBuf,
     /// The output directory (created when missing).
     #[arg(short = 'o', long = "out")]
@@ -82,7 +83,8 @@ pub struct CodegenArgs {
     /// A reference for an output, an expression of t: `--reference y="sin(t)"` (default 0).
     #[arg(long = "reference", allow_hyphen_values = true)]
     pub reference: Vec<String>,
-    /// Give a parameter or an initial state of a control-system file: `--set mu=1 --set x1=0.5`.
+    /// Give a parameter or an initial state of a control-system or multibody model file:
+    /// `--set mu=1 --set x1=0.5`.
     #[arg(long = "set")]
     pub set: Vec<String>,
 }
@@ -117,9 +119,15 @@ fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
 /// the errors of `poincare simulate` for a closed loop that cannot be formed.
 pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     let file = args.model.display().to_string();
+    if crate::codegen_model::is_urdf(&args.model) {
+        return crate::codegen_model::run(&args, None);
+    }
     let text = std::fs::read_to_string(&args.model)
         .map_err(|e| CliError::Io { path: file.clone(), message: e.to_string() })?;
     let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
+    if crate::codegen_model::is_model(&top) {
+        return crate::codegen_model::run(&args, Some((&text, &top)));
+    }
     if top.contains_key("h") {
         return closed_loop(&args, &file, &text, &top);
     }

@@ -3,6 +3,7 @@
 //! A user mistake prints one line on standard error and exits with code 2.
 
 mod codegen_cmd;
+mod codegen_model;
 mod control_cmd;
 mod dynamics_cmd;
 mod error;

@@ -15,7 +15,7 @@ use crate::error::CliError;
 /// Options of `poincare simulate`; those given override the file's `[simulate]` table.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// The file (TOML): an ODE model, a dynamics model or a control system.
+    /// The file: an ODE model, a dynamics model or a control system (TOML), or a robot (`.urdf`).
     pub model: PathBuf,
     /// Start time.
     #[arg(long)]
@@ -127,6 +127,10 @@ fn kind(file: &str, top: &toml::Table) -> Result<FileKind, CliError> {
 /// writing the partial trajectory to `--out`/`--plot`).
 pub fn run(args: SimulateArgs) -> Result<String, CliError> {
     let file = args.model.display().to_string();
+    if dynamics_file::is_urdf(&args.model) {
+        let plan = dynamics_file::plan(&args.model, "", None, &args)?;
+        return run::execute(&file, plan, &args);
+    }
     let text = std::fs::read_to_string(&args.model)
         .map_err(|e| CliError::Io { path: file.clone(), message: e.to_string() })?;
     let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
@@ -143,7 +147,7 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
             }
             ode_plan(&file, &text, &args)?
         }
-        FileKind::Dynamics => dynamics_file::plan(&file, &text, &top, &args)?,
+        FileKind::Dynamics => dynamics_file::plan(&args.model, &text, Some(&top), &args)?,
         FileKind::System => system_file::plan(&args.model, &file, &text, &top, &args)?,
     };
     run::execute(&file, plan, &args)

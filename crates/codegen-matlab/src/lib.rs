@@ -32,7 +32,7 @@ mod simulink;
 mod simulink_closed_loop;
 mod statements;
 
-pub use driver::driver_script;
+pub use driver::{DriverSettings, driver_script, driver_script_with, mex_driver_script};
 pub use error::MatlabError;
 pub use files::{MatlabFile, MatlabFiles};
 pub use names::NameMap;

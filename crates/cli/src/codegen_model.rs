@@ -1,0 +1,186 @@
+//! `poincare codegen c|fortran|mex|fmu|matlab MODEL.toml|robot.urdf -o DIR` for multibody
+//! models (docs/model-format.md): the ODE `q' = V p`, `M p' = Q − C p − F` that
+//! `poincare simulate` integrates, with the file's `[simulate]` values (initial state,
+//! parameters, inputs) and settings (`tf`, `rtol`, `atol`, `points`) as the defaults of the
+//! generated drivers. Every target solves the mass block numerically at every call.
+
+use std::path::{Path, PathBuf};
+
+use poincare_codegen_c::{CodegenOptions, build_fmu, emit_c, emit_fortran, emit_mex};
+use poincare_codegen_matlab::{
+    DriverSettings, MatlabFiles, MatlabOptions, driver_script_with, mex_driver_script, ode_function,
+    simulink_files,
+};
+use poincare_jit::OdeModel;
+
+use crate::codegen_cmd::{CodegenArgs, CodegenTarget};
+use crate::error::CliError;
+use crate::simulate::dynamics_file::{DynamicsOde, DynamicsSource, dynamics_ode, read_toml, read_urdf};
+use crate::simulate::settings::SimulateEntry;
+
+pub(crate) use crate::simulate::dynamics_file::is_urdf;
+
+/// Whether a parsed TOML file is a multibody model (`[[joints]]`, `[[bodies]]`, `[tree]`).
+pub(crate) fn is_model(top: &toml::Table) -> bool {
+    !top.contains_key("state")
+        && !top.contains_key("h")
+        && ["joints", "bodies", "tree"].iter().any(|k| top.contains_key(*k))
+}
+
+fn bad(arg: impl std::fmt::Display, why: impl std::fmt::Display) -> CliError {
+    CliError::BadArgument { arg: arg.to_string(), why: why.to_string() }
+}
+
+/// Writes the code of a multibody model: a TOML file (its text and parsed table) or, with
+/// `toml` absent, the URDF file `args.model`. Returns one line saying what was written and how
+/// to build and run it.
+///
+/// # Errors
+/// [`CliError::BadArgument`] for options that do not apply to a model file (a control law and
+/// its options, `--simulink` with a target other than `matlab`), a start time
+/// other than 0, or a file that cannot be written; the errors of `poincare simulate` for a
+/// model that does not read, derive or take its values.
+pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Result<String, CliError> {
+    let file = args.model.display().to_string();
+    for (flag, given) in [
+        ("--law", args.law.is_some()),
+        ("--poles", !args.poles.is_empty()),
+        ("--reference", !args.reference.is_empty()),
+        ("--observer-poles", args.observer_poles.is_some()),
+        ("--gain", args.gain.is_some()),
+        ("--step-gains", args.step_gains.is_some()),
+    ] {
+        if given {
+            return Err(bad(
+                flag,
+                "a control law needs a control-system file (docs/system-format.md) with outputs; a multibody \
+                 model file is generated as it is simulated",
+            ));
+        }
+    }
+    if args.simulink && args.target != CodegenTarget::Matlab {
+        return Err(bad("--simulink", "applies to the matlab target"));
+    }
+    let source: DynamicsSource = match toml {
+        Some((text, top)) => read_toml(&file, text, top)?,
+        None => read_urdf(&args.model)?,
+    };
+    let DynamicsOde { model, settings, .. } = dynamics_ode(&file, &source, &args.set, &[])?;
+    if let Some(t0) = settings.t0.filter(|t0| *t0 != 0.0) {
+        return Err(bad(
+            format!("{file} [simulate] t0 = {t0}"),
+            "the generated drivers start at t = 0 (shift the time in the model instead)",
+        ));
+    }
+    let opts = options(&settings, args.max_ops);
+    opts.validate().map_err(|e| bad(format!("{file} [simulate]"), e))?;
+    std::fs::create_dir_all(&args.out).map_err(|e| bad(args.out.display(), e))?;
+    let gen_err = |e: &dyn std::fmt::Display| bad(&file, e);
+    let driver = DriverSettings { tf: opts.tf, rtol: opts.rtol, atol: opts.atol, n_out: opts.n_output + 1 };
+    match args.target {
+        CodegenTarget::C => {
+            let src = emit_c(&model, &opts).map_err(|e| gen_err(&e))?;
+            let path = src.write_to(&args.out).map_err(|e| gen_err(&e))?;
+            let exe = src.file_name.trim_end_matches(".c");
+            Ok(format!(
+                "wrote {} (build: cc -O2 -std=c99 {} -o {exe} -lm; run: ./{exe} [tf=… x.NAME=… p.NAME=… out=traj.csv])",
+                path.display(),
+                src.file_name
+            ))
+        }
+        CodegenTarget::Fortran => {
+            let src = emit_fortran(&model, &opts).map_err(|e| gen_err(&e))?;
+            let exe = src.file_name.trim_end_matches(".f90").to_string();
+            let path = write(&args.out, &src.file_name, &src.code)?;
+            let input_name = format!("{exe}_input.txt");
+            let input = write(&args.out, &input_name, &fortran_input(&model, &opts)?)?;
+            Ok(format!(
+                "wrote {} and {} (build: gfortran -O2 {} -o {exe}; run: ./{exe} {input_name} {exe}.csv)",
+                path.display(),
+                input.display(),
+                src.file_name
+            ))
+        }
+        CodegenTarget::Mex => {
+            let src = emit_mex(&model, &opts).map_err(|e| gen_err(&e))?;
+            let path = src.write_to(&args.out).map_err(|e| gen_err(&e))?;
+            let gateway = src.file_name.trim_end_matches(".c");
+            let script = mex_driver_script(&model, gateway, &driver).map_err(|e| gen_err(&e))?;
+            let script_name = format!("{gateway}_run.m");
+            let script_path = write(&args.out, &script_name, &script)?;
+            Ok(format!(
+                "wrote {} and {} (build: mex {} in MATLAB or mkoctfile --mex {} in Octave; run: {})",
+                path.display(),
+                script_path.display(),
+                src.file_name,
+                src.file_name,
+                script_name.trim_end_matches(".m")
+            ))
+        }
+        CodegenTarget::Fmu => {
+            let path = build_fmu(&model, &opts, &args.out).map_err(|e| gen_err(&e))?;
+            Ok(format!("wrote {} (FMI 2.0 Model Exchange)", path.display()))
+        }
+        CodegenTarget::Matlab => {
+            let mut files = ode_function(&model, &MatlabOptions::default()).map_err(|e| gen_err(&e))?;
+            let script = driver_script_with(&model, &driver).map_err(|e| gen_err(&e))?;
+            let function = files.files()[0].name.trim_end_matches(".m").to_string();
+            files.push(format!("{function}_run.m"), script);
+            if args.simulink {
+                files.extend(simulink_files(&model, opts.tf, opts.rtol).map_err(|e| gen_err(&e))?);
+            }
+            write_matlab(&files, &args.out, &file)
+        }
+    }
+}
+
+/// The generator options from the `[simulate]` settings (the generators' defaults where absent).
+fn options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
+    let defaults = CodegenOptions::new();
+    CodegenOptions::new()
+        .max_ops_per_function(max_ops)
+        .tf(settings.tf.unwrap_or(defaults.tf))
+        .rtol(settings.rtol.unwrap_or(defaults.rtol))
+        .atol(settings.atol.unwrap_or(defaults.atol))
+        .n_output(settings.points.unwrap_or(defaults.n_output))
+}
+
+/// Writes `name` into `dir` and returns its path.
+fn write(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, CliError> {
+    let path = dir.join(name);
+    std::fs::write(&path, contents)
+        .map_err(|e| CliError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    Ok(path)
+}
+
+/// The Fortran driver's input file with the model's defaults: `t0 tf rtol atol`, the number of
+/// output times, the times (equal intervals on `[0, tf]`), the initial state and the
+/// parameters (the model has no inputs: they are substituted or parameters).
+fn fortran_input(model: &OdeModel, opts: &CodegenOptions) -> Result<String, CliError> {
+    let x0 = model.initial_state(&[]).map_err(CliError::jit(model.name()))?;
+    let p = model.parameter_values(&[]).map_err(CliError::jit(model.name()))?;
+    let n = opts.n_output;
+    let times: Vec<f64> =
+        (0..=n).map(|k| if k == n { opts.tf } else { opts.tf * k as f64 / n as f64 }).collect();
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ");
+    let mut s =
+        format!("0 {:e} {:e} {:e}\n{}\n{}\n", opts.tf, opts.rtol, opts.atol, times.len(), list(&times));
+    for part in [list(&x0), list(&p)] {
+        if !part.is_empty() {
+            s.push_str(&part);
+            s.push('\n');
+        }
+    }
+    Ok(s)
+}
+
+/// Writes MATLAB files and says which.
+fn write_matlab(files: &MatlabFiles, out: &Path, file: &str) -> Result<String, CliError> {
+    files.write_to(out).map_err(|e| bad(file, e))?;
+    let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
+    Ok(format!(
+        "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",
+        names.join(", "),
+        out.display()
+    ))
+}

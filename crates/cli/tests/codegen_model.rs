@@ -1,0 +1,402 @@
+//! `poincare codegen` on multibody model files: the double pendulum and the tracked vehicle to
+//! C (cc), Fortran (gfortran), an FMU (FMPy), MATLAB (GNU Octave's ode45) and a MEX gateway
+//! (built by Octave's `mkoctfile --mex`, called from ode45), each run with the file's own
+//! `[simulate]` settings and compared with `poincare simulate` at every output time; a URDF
+//! robot to C; and the mistakes that are refused.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{poincare, repo};
+
+/// Largest deviation allowed, relative to the value where it exceeds 1 (absolute below).
+const TOL: f64 = 1e-6;
+
+/// A fresh directory, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("poincare-codegen-model-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A model to generate: its file name, its text and its state names.
+struct Case {
+    /// The generated identifier (the model's `name`).
+    id: &'static str,
+    text: String,
+    /// End time and number of output intervals of its `[simulate]` table.
+    tf: f64,
+    points: usize,
+}
+
+/// The double pendulum with tight tolerances over 3 s.
+fn pendulum() -> Case {
+    let text = std::fs::read_to_string(repo("docs/examples/double_pendulum.toml")).unwrap();
+    let old = "tf = 10.0\nrtol = 1e-8\natol = 1e-10\npoints = 500";
+    assert!(text.contains(old));
+    let text = text.replace(old, "tf = 3.0\nrtol = 1e-11\natol = 1e-13\npoints = 30");
+    Case { id: "double_pendulum", text, tf: 3.0, points: 30 }
+}
+
+/// The tracked vehicle as shipped: a 1 s bump crossing at rtol 1e-10.
+fn vehicle() -> Case {
+    let text = std::fs::read_to_string(repo("crates/multibody/models/tracked_vehicle.toml")).unwrap();
+    assert!(text.contains("tf = 1.0\nrtol = 1e-10\natol = 1e-12\npoints = 100"));
+    Case { id: "tracked_vehicle", text, tf: 1.0, points: 100 }
+}
+
+/// The tracked vehicle for the interpreted MATLAB function (a 5000-line tape per call in
+/// Octave): 0.1 s with the front wheels 0.1 m onto the bump at the start.
+fn vehicle_short() -> Case {
+    let Case { text, .. } = vehicle();
+    let x0 = text.lines().find_map(|l| l.strip_prefix("X0 = ")).unwrap().parse::<f64>().unwrap();
+    let text = text
+        .replace(
+            "tf = 1.0\nrtol = 1e-10\natol = 1e-12\npoints = 100",
+            "tf = 0.1\nrtol = 1e-10\natol = 1e-12\npoints = 10",
+        )
+        .replace(&format!("X0 = {x0:?}"), &format!("X0 = {:?}", x0 + 0.6));
+    Case { id: "tracked_vehicle", text, tf: 0.1, points: 10 }
+}
+
+/// Writes the case into `dir` and runs `poincare simulate` on it: the header and the rows.
+fn simulate(case: &Case, dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let model = dir.join(format!("{}.toml", case.id));
+    std::fs::write(&model, &case.text).unwrap();
+    let out = dir.join("simulate.csv");
+    let (code, _, err) = poincare(&["simulate", model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "simulate: {err}");
+    let text = std::fs::read_to_string(out).unwrap();
+    let header: Vec<String> = text.lines().next().unwrap().split(',').map(str::to_string).collect();
+    let rows = rows(&text, true);
+    assert_eq!(rows.len(), case.points + 1);
+    (header, rows)
+}
+
+/// `poincare codegen TARGET` on the case's file (written by [`simulate`]) into `dir/TARGET`.
+fn codegen(target: &str, case: &Case, dir: &Path) -> PathBuf {
+    let model = dir.join(format!("{}.toml", case.id));
+    let out = dir.join(target);
+    let (code, stdout, err) =
+        poincare(&["codegen", target, model.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "codegen {target}: {err}");
+    assert!(stdout.starts_with("wrote "), "{stdout}");
+    out
+}
+
+/// Numbers of a CSV text, one row per line (after the header when `header`).
+fn rows(text: &str, header: bool) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(usize::from(header))
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',').map(|v| v.trim().parse().unwrap_or_else(|_| panic!("not a number: {v}"))).collect()
+        })
+        .collect()
+}
+
+/// The largest deviation of `got` from `want` (same times, then every state), relative where
+/// the value exceeds 1; panics beyond [`TOL`].
+fn compare(what: &str, header: &[String], got: &[Vec<f64>], want: &[Vec<f64>]) -> f64 {
+    assert_eq!(got.len(), want.len(), "{what}: {} rows, simulate has {}", got.len(), want.len());
+    let mut worst = (0.0f64, String::new());
+    for (g, w) in got.iter().zip(want) {
+        assert!((g[0] - w[0]).abs() < 1e-9, "{what}: time {} where simulate has {}", g[0], w[0]);
+        assert_eq!(g.len(), w.len(), "{what}: {} columns, simulate has {}", g.len(), w.len());
+        for k in 1..w.len() {
+            let dev = (g[k] - w[k]).abs() / w[k].abs().max(1.0);
+            if dev > worst.0 {
+                worst = (dev, format!("{} at t = {}", header[k], w[0]));
+            }
+        }
+    }
+    eprintln!("{what}: largest deviation from simulate {:.2e} ({})", worst.0, worst.1);
+    assert!(worst.0 < TOL, "{what}: deviation {:.3e} ({})", worst.0, worst.1);
+    worst.0
+}
+
+fn run(program: &str, args: &[&str], dir: &Path) -> String {
+    let out = Command::new(program)
+        .args(args)
+        .current_dir(dir)
+        .env("POINCARE_NO_PLOT", "1")
+        .output()
+        .unwrap_or_else(|e| panic!("{program}: {e}"));
+    assert!(
+        out.status.success(),
+        "{program} {args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn c(case: &Case) {
+    if !poincare_testkit::tool("cc", "apt-get install gcc") {
+        return;
+    }
+    let dir = Scratch::new(&format!("c-{}", case.id));
+    let (header, want) = simulate(case, &dir.0);
+    let out = codegen("c", case, &dir.0);
+    let id = case.id;
+    run("cc", &["-O2", "-std=c99", "-Wall", "-Werror", &format!("{id}.c"), "-o", id, "-lm"], &out);
+    run(&format!("./{id}"), &["out=c.csv"], &out);
+    let text = std::fs::read_to_string(out.join("c.csv")).unwrap();
+    assert_eq!(text.lines().next().unwrap(), header.join(","));
+    compare(&format!("C, {id}"), &header, &rows(&text, true), &want);
+}
+
+fn fortran(case: &Case) {
+    if !poincare_testkit::tool("gfortran", "apt-get install gfortran") {
+        return;
+    }
+    let dir = Scratch::new(&format!("fortran-{}", case.id));
+    let (header, want) = simulate(case, &dir.0);
+    let out = codegen("fortran", case, &dir.0);
+    let id = case.id;
+    run("gfortran", &["-O2", &format!("{id}.f90"), "-o", id], &out);
+    run(&format!("./{id}"), &[&format!("{id}_input.txt"), "f.csv"], &out);
+    let text = std::fs::read_to_string(out.join("f.csv")).unwrap();
+    assert_eq!(text.lines().next().unwrap(), header.join(","));
+    compare(&format!("Fortran, {id}"), &header, &rows(&text, true), &want);
+}
+
+fn fmu(case: &Case) {
+    if !poincare_testkit::python_modules(&["fmpy"], "pip install fmpy") {
+        return;
+    }
+    let dir = Scratch::new(&format!("fmu-{}", case.id));
+    let (header, want) = simulate(case, &dir.0);
+    let out = codegen("fmu", case, &dir.0);
+    let fmu = out.join(format!("{}.fmu", case.id));
+    let script = format!(
+        r#"
+import sys
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+problems = validate_fmu(r"{fmu}")
+if problems:
+    print("\n".join(problems), file=sys.stderr)
+    sys.exit(1)
+res = simulate_fmu(r"{fmu}", output_interval={dt:?}, relative_tolerance=1e-11, output={names:?})
+for row in res:
+    print(",".join(repr(float(v)) for v in row))
+"#,
+        fmu = fmu.display(),
+        dt = case.tf / case.points as f64,
+        names = &header[1..],
+    );
+    let text = run("python3", &["-c", &script], &out);
+    compare(&format!("FMU (FMPy, CVode), {}", case.id), &header, &rows(&text, false), &want);
+}
+
+fn matlab(case: &Case) {
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
+        return;
+    }
+    let dir = Scratch::new(&format!("matlab-{}", case.id));
+    let (header, want) = simulate(case, &dir.0);
+    let out = codegen("matlab", case, &dir.0);
+    let id = case.id;
+    run("octave-cli", &["-q", "--no-gui", "--norc", "--eval", &format!("{id}_run")], &out);
+    let text = std::fs::read_to_string(out.join(format!("{id}_traj.csv"))).unwrap();
+    compare(&format!("MATLAB function in Octave ode45, {id}"), &header, &rows(&text, false), &want);
+}
+
+fn mex(case: &Case) {
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave")
+        || !poincare_testkit::tool("mkoctfile", "apt-get install liboctave-dev")
+    {
+        return;
+    }
+    let dir = Scratch::new(&format!("mex-{}", case.id));
+    let (header, want) = simulate(case, &dir.0);
+    let out = codegen("mex", case, &dir.0);
+    let gateway = format!("{}_mex", case.id);
+    run("mkoctfile", &["--mex", &format!("{gateway}.c")], &out);
+    run("octave-cli", &["-q", "--no-gui", "--norc", "--eval", &format!("{gateway}_run")], &out);
+    let text = std::fs::read_to_string(out.join(format!("{gateway}_traj.csv"))).unwrap();
+    compare(&format!("MEX gateway in Octave ode45, {}", case.id), &header, &rows(&text, false), &want);
+}
+
+#[test]
+fn c_double_pendulum() {
+    c(&pendulum());
+}
+
+#[test]
+fn c_tracked_vehicle() {
+    c(&vehicle());
+}
+
+#[test]
+fn fortran_double_pendulum() {
+    fortran(&pendulum());
+}
+
+#[test]
+fn fortran_tracked_vehicle() {
+    fortran(&vehicle());
+}
+
+#[test]
+fn fmu_double_pendulum() {
+    fmu(&pendulum());
+}
+
+#[test]
+fn fmu_tracked_vehicle() {
+    fmu(&vehicle());
+}
+
+#[test]
+fn matlab_double_pendulum() {
+    matlab(&pendulum());
+}
+
+#[test]
+fn matlab_tracked_vehicle() {
+    matlab(&vehicle_short());
+}
+
+#[test]
+fn mex_double_pendulum() {
+    mex(&pendulum());
+}
+
+#[test]
+fn mex_tracked_vehicle() {
+    mex(&vehicle());
+}
+
+#[test]
+fn simulink_files_come_with_the_matlab_target() {
+    let case = pendulum();
+    let dir = Scratch::new("simulink");
+    simulate(&case, &dir.0);
+    let model = dir.0.join("double_pendulum.toml");
+    let out = dir.0.join("sl");
+    let (code, stdout, err) =
+        poincare(&["codegen", "matlab", model.to_str().unwrap(), "-o", out.to_str().unwrap(), "--simulink"]);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "double_pendulum.m",
+        "double_pendulum_run.m",
+        "double_pendulum_sfun.c",
+        "double_pendulum_build_model.m",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing: {stdout}");
+    }
+    // The S-function's C solves the mass block like the C target.
+    let c = std::fs::read_to_string(out.join("double_pendulum.c")).unwrap();
+    assert!(c.contains("M x'[2..4]"), "no mass block in the S-function's C");
+}
+
+/// A two-link arm in URDF.
+const ARM: &str = r#"<robot name="arm">
+  <link name="base"/>
+  <link name="upper"><inertial><origin xyz="0 0 -0.5"/><mass value="2"/>
+    <inertia ixx="0.2" iyy="0.2" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="lower"><inertial><origin xyz="0 0 -0.4"/><mass value="1"/>
+    <inertia ixx="0.1" iyy="0.1" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="elbow" type="continuous"><parent link="upper"/><child link="lower"/>
+    <origin xyz="0 0 -1"/><axis xyz="0 1 0"/></joint>
+</robot>
+"#;
+
+#[test]
+fn a_urdf_robot_to_c_agrees_with_simulate() {
+    if !poincare_testkit::tool("cc", "apt-get install gcc") {
+        return;
+    }
+    let dir = Scratch::new("urdf");
+    let urdf = dir.0.join("arm.urdf");
+    std::fs::write(&urdf, ARM).unwrap();
+    let out = dir.0.join("c");
+    let (code, _, err) = poincare(&["codegen", "c", urdf.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let sim = dir.0.join("sim.csv");
+    let (code, _, err) = poincare(&[
+        "simulate",
+        urdf.to_str().unwrap(),
+        "--tf",
+        "2",
+        "--rtol",
+        "1e-11",
+        "--atol",
+        "1e-13",
+        "--points",
+        "20",
+        "--set",
+        "q_shoulder=0.8",
+        "--set",
+        "p_elbow=-1",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let want_text = std::fs::read_to_string(&sim).unwrap();
+    let header: Vec<String> = want_text.lines().next().unwrap().split(',').map(str::to_string).collect();
+    assert_eq!(header, ["t", "q_shoulder", "q_elbow", "p_shoulder", "p_elbow"]);
+    run("cc", &["-O2", "-std=c99", "arm.c", "-o", "arm", "-lm"], &out);
+    let args = ["tf=2", "rtol=1e-11", "atol=1e-13", "n=20", "x.q_shoulder=0.8", "x.p_elbow=-1", "out=c.csv"];
+    run("./arm", &args, &out);
+    let text = std::fs::read_to_string(out.join("c.csv")).unwrap();
+    compare("C, URDF arm", &header, &rows(&text, true), &rows(&want_text, true));
+}
+
+#[test]
+fn mistakes_are_one_line_and_exit_code_2() {
+    let case = pendulum();
+    let dir = Scratch::new("mistakes");
+    simulate(&case, &dir.0);
+    let model = dir.0.join("double_pendulum.toml");
+    let m = model.to_str().unwrap();
+    let out = dir.0.join("gen");
+    let o = out.to_str().unwrap();
+    let refused = |args: &[&str], needle: &str| {
+        let (code, _, err) = poincare(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{args:?}: `{err}` does not name `{needle}`");
+    };
+    refused(&["codegen", "c", m, "-o", o, "--law", "io_linearize"], "--law");
+    refused(&["codegen", "fortran", m, "-o", o, "--poles", "-1,-2"], "--poles");
+    refused(&["codegen", "c", m, "-o", o, "--simulink"], "--simulink");
+    refused(&["codegen", "c", m, "-o", o, "--set", "nothing=1"], "nothing");
+    // A parameter without a value is named.
+    let text = case.text.replace("g = 9.81", "");
+    let bad = dir.0.join("no_g.toml");
+    std::fs::write(&bad, &text).unwrap();
+    refused(&["codegen", "fmu", bad.to_str().unwrap(), "-o", o], "`g`");
+    // The drivers start at t = 0.
+    let text = case.text.replace("tf = 3.0", "t0 = 1.0\ntf = 3.0");
+    let bad = dir.0.join("late.toml");
+    std::fs::write(&bad, &text).unwrap();
+    refused(&["codegen", "matlab", bad.to_str().unwrap(), "-o", o], "t0 = 1");
+    // A model the reader refuses names its line.
+    let text = case.text.replace("mass = \"m1\"", "mas = \"m1\"");
+    let bad = dir.0.join("typo.toml");
+    std::fs::write(&bad, &text).unwrap();
+    refused(&["codegen", "mex", bad.to_str().unwrap(), "-o", o], "mas");
+    // A URDF file that does not read.
+    let bad = dir.0.join("broken.urdf");
+    std::fs::write(&bad, "<robot name=\"x\"><link name=\"a\"></robot>").unwrap();
+    refused(&["codegen", "c", bad.to_str().unwrap(), "-o", o], "broken.urdf");
+    assert!(!out.join("double_pendulum.c").exists(), "a refused run wrote code");
+}
