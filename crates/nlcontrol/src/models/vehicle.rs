@@ -17,12 +17,17 @@
 //!
 //! [`from_dynamics`] derives the same reduced model from the multibody crate's equations of the
 //! seed's joint and body data instead; the hand-written one stays as an independent check.
+//! [`from_dynamics_with_slope`] keeps the axis slope `s` symbolic, and
+//! [`linearized_zero_dynamics_in_slope`] gives the seed's printed linearized zero dynamics in
+//! `s` (to first order).
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 
+use crate::design::{DesignOptions, local_zero_dynamics};
 use crate::error::NlError;
 use crate::from_dynamics::{DynamicsSpec, system_from_multibody};
 use crate::system::{System, make_system};
+use crate::zero_test::Generic;
 
 /// The symbols: states, inputs and constants of the reduced model.
 struct Symbols {
@@ -174,4 +179,75 @@ pub fn from_dynamics(straight: bool) -> Result<System, NlError> {
     let mb = poincare_multibody::models::steering_vehicle()
         .map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
     system_from_multibody(&mb, &dynamics_spec(straight))
+}
+
+/// [`dynamics_spec`] with the steering axis slope `s` kept symbolic (only `m2 = 0`): the
+/// front contact then lies `s R / 2` ahead of the steering axis and moves with `ω_δ`.
+pub fn dynamics_spec_with_slope(straight: bool) -> DynamicsSpec {
+    let mut spec = dynamics_spec(straight);
+    spec.substitutions.retain(|(k, _)| *k != Expr::symbol("s"));
+    spec
+}
+
+/// The reduced model derived from the multibody equations with the slope `s` symbolic
+/// ([`dynamics_spec_with_slope`]); `s` and the wheel radius `R` are among its constants.
+///
+/// # Errors
+/// Never for this fixed model; the `Result` comes from the derivation and the builder.
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// let sys = poincare_nlcontrol::models::vehicle::from_dynamics_with_slope(true).unwrap();
+/// assert!(sys.constants().contains(&Expr::symbol("s")));
+/// ```
+pub fn from_dynamics_with_slope(straight: bool) -> Result<System, NlError> {
+    let mb = poincare_multibody::models::steering_vehicle()
+        .map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    system_from_multibody(&mb, &dynamics_spec_with_slope(straight))
+}
+
+/// The linearized zero dynamics `∂w'/∂w` of the straight path (`vx = Vd`,
+/// `w = (δ, ω_δ, v_y)`) with the slope `s` symbolic, expanded to first order in `s` and
+/// simplified: the matrix the seed prints,
+///
+/// ```text
+/// [ 0              1                    0                          ]
+/// [ κ(2a+Rs)/2Izz  aκRs/(2 Izz Vd)      (2κ(b−a) − κRs)/(2 Izz Vd) ]
+/// [ κ/m1           κRs/(2 m1 Vd)        −2κ/(m1 Vd)                ]
+/// ```
+///
+/// up to terms of order `s²`. The exact entries (from [`from_dynamics_with_slope`]) carry
+/// `sqrt(1 + s²)` and the inertia `Ixx` of the tilted wheel; both enter at order `s²` only.
+///
+/// # Errors
+/// Never for this fixed model; the `Result` comes from the derivation, the zero dynamics and
+/// the series.
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// let lin = poincare_nlcontrol::models::vehicle::linearized_zero_dynamics_in_slope().unwrap();
+/// let [kappa, m1, vd] = ["kappa", "m1", "Vd"].map(Expr::symbol);
+/// assert_eq!(lin[(2, 2)], -2 * kappa / (m1 * vd));
+/// ```
+pub fn linearized_zero_dynamics_in_slope() -> Result<Matrix, NlError> {
+    let sys = from_dynamics_with_slope(true)?;
+    let sym = Expr::symbol;
+    let opts = DesignOptions {
+        order: Some(1),
+        point: vec![(sym("vx"), sym("Vd"))],
+        eta: vec![sym("delta"), sym("wdel"), sym("vy")],
+        ..Default::default()
+    };
+    let lz = local_zero_dynamics(&sys, &opts, &Generic::default())?;
+    let s = sym("s");
+    let entries: Vec<Expr> = lz
+        .linear
+        .as_slice()
+        .iter()
+        .map(|e| e.series(&[s], &[Expr::zero()], 1).map(Expr::simplify))
+        .collect::<Result<_, _>>()?;
+    let cols = lz.linear.cols();
+    Ok(Matrix::from_fn(lz.linear.rows(), cols, |i, j| entries[i * cols + j]))
 }
