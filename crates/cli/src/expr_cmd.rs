@@ -18,7 +18,7 @@ pub enum ExprCommand {
         /// The expression.
         expr: String,
         /// Refuse expansions with more terms than this (in the result or on the way).
-        #[arg(long, default_value_t = 200_000)]
+        #[arg(long, default_value_t = 200_000, allow_negative_numbers = true)]
         max_terms: usize,
     },
     /// Differentiate with respect to one or more variables in turn (`diff "x^3*y" x x y`).
@@ -37,7 +37,7 @@ pub enum ExprCommand {
         #[arg(long)]
         at: String,
         /// Total order (at most 100).
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
         order: usize,
     },
     /// Evaluate numerically (`eval "x^2 + y" --at x=1.5,y=2`).

@@ -53,19 +53,35 @@ fn run(cli: Cli) -> Result<String, CliError> {
     }
 }
 
+/// Clap's message on one line: everything before the usage text (the message and the
+/// arguments it names, which clap puts on the following lines), without tips.
+fn argument_error(text: &str) -> String {
+    let message = text.split("\n\nUsage:").next().unwrap_or(text);
+    let parts: Vec<&str> = message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:") && !l.starts_with("For more information"))
+        .collect();
+    let joined = parts.join(" ");
+    joined.trim_start_matches("error: ").to_string()
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                print!("{e}");
+            // `poincare` or `poincare control` alone asks for the list of commands.
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                print!("{}", e.render());
                 return ExitCode::SUCCESS;
             }
-            // One line: clap's first line carries the message; the usage text is left out.
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
-            eprintln!("error: {first} (see `poincare --help`)");
+            eprintln!("error: {} (see `poincare --help`)", argument_error(&e.to_string()));
             return ExitCode::from(2);
         }
     };

@@ -18,22 +18,22 @@ pub struct SimulateArgs {
     /// The file: an ODE model, a dynamics model or a control system (TOML), or a robot (`.urdf`).
     pub model: PathBuf,
     /// Start time.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub t0: Option<f64>,
     /// End time.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tf: Option<f64>,
     /// Relative tolerance.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rtol: Option<f64>,
     /// Absolute tolerance.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
     /// Integration method.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Record at this many equal intervals (by dense output) instead of at every step.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub points: Option<usize>,
     /// Give a parameter, an initial state or a constant input: `--set g=9.81 --set theta=0.3`.
     #[arg(long = "set")]

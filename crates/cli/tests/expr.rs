@@ -76,3 +76,84 @@ fn user_mistakes_print_one_line_and_exit_2() {
     let (_, _, err) = poincare(&["expr", "simplify", "sin(x"]);
     assert!(err.contains("column"), "gives the column: {err}");
 }
+
+/// Asserts the error contract: exit code 2 and one line on standard error that contains every
+/// one of `names`.
+fn assert_one_line_error(args: &[&str], names: &[&str]) {
+    let (code, out, err) = poincare(args);
+    assert_eq!(code, 2, "{args:?}: stdout {out}, stderr {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("error: "), "{args:?}: {err}");
+    for n in names {
+        assert!(err.contains(n), "{args:?}: `{n}` missing from {err}");
+    }
+}
+
+#[test]
+fn series_at_points_where_the_expression_is_not_smooth_is_an_error() {
+    for (e, at, culprit) in [
+        ("1/x", "x=0.0", "1/x"),
+        ("abs(x)", "x=0", "abs(x)"),
+        ("tan(x)", "x=pi/2", "tan(x)"),
+        ("atan2(y, x)", "x=0,y=0", "atan2(y, x)"),
+        ("sin(x)", "x=nan", "not finite"),
+    ] {
+        assert_one_line_error(&["expr", "series", e, "--at", at, "--order", "2"], &["not", culprit]);
+    }
+    // A smooth point still expands.
+    let (code, out, _) = poincare(&["expr", "series", "atan2(y, x)", "--at", "x=1,y=0", "--order", "1"]);
+    assert_eq!((code, out.as_str()), (0, "y"));
+}
+
+#[test]
+fn unbounded_requests_are_refused_with_their_limit() {
+    assert_one_line_error(
+        &["expr", "series", "sin(x)", "--at", "x=0", "--order", "100000"],
+        &["order 100000", "100"],
+    );
+    assert_one_line_error(&["expr", "expand", "(x+y+z+w+1)^100"], &["200000 terms"]);
+    assert_one_line_error(&["expr", "expand", "(x+y+1)^20", "--max-terms", "10"], &["10 terms"]);
+    // Large but bounded: (x+1)^1500 expands (1501 terms), its middle coefficient exact.
+    let (code, out, _) = poincare(&["expr", "expand", "(x+1)^1500"]);
+    assert_eq!(code, 0);
+    assert_eq!(out.matches('x').count(), 1500);
+}
+
+#[test]
+fn zero_times_infinity_is_nan() {
+    let (code, out, _) = poincare(&["expr", "eval", "0*inf"]);
+    assert_eq!((code, out.as_str()), (0, "NaN"));
+}
+
+#[test]
+fn argument_errors_name_the_argument() {
+    assert_one_line_error(&["codegen", "c"], &["required", "--out", "<MODEL>"]);
+    assert_one_line_error(&["expr", "series", "x", "--at", "x=0", "--order", "-3"], &["-3", "--order"]);
+    assert_one_line_error(&["expr", "frobnicate"], &["frobnicate"]);
+}
+
+#[test]
+fn bare_commands_print_their_help() {
+    for args in [&[][..], &["control"][..], &["expr"][..]] {
+        let (code, out, err) = poincare(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(out.contains("Usage: poincare"), "{args:?}: {out}");
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_disk_is_one_line_and_exit_2() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        return; // not a Linux machine
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_poincare"))
+        .args(["expr", "expand", "(x+1)^20"])
+        .stdout(full)
+        .output()
+        .expect("run poincare");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("cannot write"), "{err}");
+}

@@ -534,3 +534,16 @@ fn a_system_file_over_a_dynamics_model_closes_the_loop_through_the_torque() {
     let i = csv.col("T");
     assert!(csv.rows.iter().all(|r| (r[i] + 0.175 * r[2]).abs() < 1e-12));
 }
+
+#[test]
+fn negative_times_are_values_and_huge_grids_are_refused() {
+    let file = repo_file(&["docs", "examples", "double_pendulum.toml"]);
+    let out = simulate_ok(&file, &["--t0", "-1", "--tf", "-0.5", "--points", "2"]);
+    let times: Vec<f64> =
+        out.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    assert_eq!(times, [-1.0, -0.75, -0.5]);
+    let err = simulate_err(&file, &["--points", "100000000000000"]);
+    assert!(err.contains("--points") && err.contains("10000000"), "{err}");
+    let err = simulate_err(&file, &["--rtol", "abc"]);
+    assert!(err.contains("--rtol"), "{err}");
+}

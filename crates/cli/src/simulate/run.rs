@@ -135,6 +135,10 @@ fn write_outputs(
     Ok(notes)
 }
 
+/// The most output intervals `--points` (or `simulate.points`) may ask for: a trajectory of
+/// that many rows is already hundreds of megabytes of CSV.
+pub(crate) const MAX_POINTS: usize = 10_000_000;
+
 /// Integrates the plan: the CSV trajectory when `--out` is not given, else a summary.
 ///
 /// # Errors
@@ -149,6 +153,9 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
     opts.rtol = args.rtol.or(settings.rtol).unwrap_or(opts.rtol);
     opts.atol = args.atol.or(settings.atol).unwrap_or(opts.atol);
     if let Some(n) = args.points.or(settings.points) {
+        if !(1..=MAX_POINTS).contains(&n) {
+            return Err(bad("--points", format!("{n} output intervals; give 1 to {MAX_POINTS}")));
+        }
         opts.output = OutputTimes::linspace(t0, tf, n);
     }
     let state_names = plan.system.state_names();
