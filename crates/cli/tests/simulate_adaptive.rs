@@ -384,6 +384,7 @@ fn the_bearing_closed_loop_in_c_and_fortran_matches_simulate() {
     let dir = Scratch::new("bearing-native");
     let file = bearing_copy(&dir, CMP_TF, CMP_TOL);
     let want = bearing_reference(&file);
+    let mut c_rows = None;
     if poincare_testkit::tool("cc", "apt-get install gcc") {
         let out = dir.0.join("c");
         codegen("c", &file, &out);
@@ -394,6 +395,7 @@ fn the_bearing_closed_loop_in_c_and_fortran_matches_simulate() {
         let (names, rows) = csv(&text);
         assert_eq!(names[19..21], ["thetabar1", "thetabar2"]);
         assert!(report("C", &want, &rows) < 5e-8);
+        c_rows = Some(rows);
     }
     if poincare_testkit::tool("gfortran", "apt-get install gfortran") {
         let out = dir.0.join("f90");
@@ -405,6 +407,12 @@ fn the_bearing_closed_loop_in_c_and_fortran_matches_simulate() {
         let (names, rows) = csv(&std::fs::read_to_string(out.join("closed_loop.csv")).unwrap());
         assert_eq!(names[19..21], ["thetabar1", "thetabar2"]);
         assert!(report("Fortran", &want, &rows) < 5e-8);
+        if let Some(c) = &c_rows {
+            // The same tapes, solve and driver in both languages.
+            let dev = deviation(c, &rows, 1..21, 0.0);
+            println!("bearing closed loop, Fortran vs C: {dev:.2e}");
+            assert!(dev < 1e-12, "{dev}");
+        }
     }
 }
 
