@@ -45,23 +45,23 @@ pub const ESTIMATE: &str = "phat";
 /// Settings of the identification experiment.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentifyOptions {
-    /// True spin `p` [rad/s].
+    /// True spin `p` \[rad/s\].
     pub p: f64,
-    /// Whirl amplitude `a` of each tilt output [m].
+    /// Whirl amplitude `a` of each tilt output \[m\].
     pub amplitude: f64,
-    /// Whirl frequency `ω` [rad/s].
+    /// Whirl frequency `ω` \[rad/s\].
     pub omega: f64,
-    /// Time constant `τ` of the ramp-in of the reference [s].
+    /// Time constant `τ` of the ramp-in of the reference \[s\].
     pub ramp: f64,
     /// Whether the reference excites (`false`: regulation, `y_d ≡ 0`, with the same gain).
     pub excite: bool,
-    /// Observer gain `L` [1/s].
+    /// Observer gain `L` \[1/s\].
     pub observer_gain: f64,
-    /// Requested convergence rate `r` of the estimate [1/s], which sets `γ = r L / ⟨|F|²⟩`.
+    /// Requested convergence rate `r` of the estimate \[1/s\], which sets `γ = r L / ⟨|F|²⟩`.
     pub rate: f64,
     /// Initial estimate relative to the truth (`p̂(0) = factor · p`).
     pub estimate_factor: f64,
-    /// End time [s].
+    /// End time \[s\].
     pub tf: f64,
     /// Relative tolerance (the absolute one is `1e-3` of it: the gaps are of order `1e-4` m).
     pub tol: f64,
@@ -233,9 +233,9 @@ pub struct Identification {
     /// The first recorded time after which `|p̂/p − 1| < 1 %` holds to the end (`None` if it
     /// does not hold at the end).
     pub within_one_percent_after: Option<f64>,
-    /// `max |y_i − y_d,i|` over `t ≥ 0.1` s [m].
+    /// `max |y_i − y_d,i|` over `t ≥ 0.1` s \[m\].
     pub max_tracking_error: f64,
-    /// Smallest flux over the run [Wb].
+    /// Smallest flux over the run \[Wb\].
     pub min_flux: f64,
     /// Accepted steps.
     pub steps: usize,

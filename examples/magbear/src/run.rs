@@ -12,20 +12,20 @@ use rayon::prelude::*;
 use crate::design::Design;
 use crate::error::MagbearError;
 
-/// Every `|y_i|` must be below this after [`CONVERGED_AFTER`] [m].
+/// Every `|y_i|` must be below this after [`CONVERGED_AFTER`] \[m\].
 pub const OUTPUT_BOUND: f64 = 1.0e-6;
 
-/// The time after which the outputs must stay within [`OUTPUT_BOUND`] [s].
+/// The time after which the outputs must stay within [`OUTPUT_BOUND`] \[s\].
 pub const CONVERGED_AFTER: f64 = 0.05;
 
-/// Half-width of the initial gaps of the figures and the sweep [m]: just under the nominal gap
+/// Half-width of the initial gaps of the figures and the sweep \[m\]: just under the nominal gap
 /// `D0` = 0.5 mm, the seed's "initial errors on the order of the equilibrium gap length".
 pub const FIGURE_GAP: f64 = 4.5e-4;
 
-/// The spins of the figures [rad/s]: the seed's captions (1e5) and its MATLAB rules (1e4).
+/// The spins of the figures \[rad/s\]: the seed's captions (1e5) and its MATLAB rules (1e4).
 pub const FIGURE_SPINS: [f64; 2] = [1.0e5, 1.0e4];
 
-/// The spins of the sweep [rad/s].
+/// The spins of the sweep \[rad/s\].
 pub const SWEEP: [f64; 9] =
     [10.0, 31.6227766, 100.0, 316.227766, 1.0e3, 3.16227766e3, 1.0e4, 3.16227766e4, 1.0e5];
 
@@ -36,11 +36,11 @@ pub struct RunOptions {
     pub p: f64,
     /// Seed of the random initial gaps.
     pub seed: u64,
-    /// Half-width of the uniform initial gaps [m].
+    /// Half-width of the uniform initial gaps \[m\].
     pub gap: f64,
     /// Initial estimates relative to the truth (`θ̂(0) = factor · θ`).
     pub estimate_factor: f64,
-    /// End time [s].
+    /// End time \[s\].
     pub tf: f64,
     /// Relative and absolute tolerance.
     pub tol: f64,
@@ -130,7 +130,7 @@ pub struct Verdict {
     pub max_output_initial: f64,
     /// Largest `|θ̂_k(t) / θ_k − 1|` over the run.
     pub max_estimate_error: f64,
-    /// Smallest flux over the run [Wb].
+    /// Smallest flux over the run \[Wb\].
     pub min_flux: f64,
     /// The first recorded time after which every `|y_i|` stays below [`OUTPUT_BOUND`] (`None`
     /// if the outputs end above it).
