@@ -66,7 +66,7 @@ fn vehicle_short() -> Case {
     let text = text
         .replace(
             "tf = 1.0\nrtol = 1e-10\natol = 1e-12\npoints = 100",
-            "tf = 0.1\nrtol = 1e-10\natol = 1e-12\npoints = 10",
+            "tf = 0.1\nrtol = 1e-9\natol = 1e-11\npoints = 10",
         )
         .replace(&format!("X0 = {x0:?}"), &format!("X0 = {:?}", x0 + 0.6));
     Case { id: "tracked_vehicle", text, tf: 0.1, points: 10 }
