@@ -134,6 +134,9 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     let loop_flag = [
         ("--law", args.law.is_some()),
         ("--poles", !args.poles.is_empty()),
+        ("--observer-poles", args.observer_poles.is_some()),
+        ("--gain", args.gain.is_some()),
+        ("--step-gains", args.step_gains.is_some()),
         ("--reference", !args.reference.is_empty()),
         ("--set", !args.set.is_empty()),
     ];

@@ -275,6 +275,14 @@ fn adaptive_mistakes_exit_2_with_one_line_naming_the_culprit() {
         dir.file("strict.toml", &SCALAR.replace("\"x2\", \"th*x1^2 + u\"", "\"x2 + th*x2^2\", \"u\""));
     let e = err(&[&strict, "--law", "adaptive_backstepping"]);
     assert!(e.contains("strict-feedback") && e.contains("x2^2"), "{e}");
+    // The law's options need a control-system file.
+    let ode = dir.file("decay.toml", "[[state]]\nname = \"x\"\ninitial = 1.0\nrhs = \"-x\"\n");
+    let e = err(&[&ode, "--tf", "1", "--gain", "1"]);
+    assert!(e.contains("control-system file"), "{e}");
+    let out = dir.0.join("gen").display().to_string();
+    let (code, _, e) = poincare(&["codegen", "c", &ode, "-o", &out, "--step-gains", "1"]);
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("`--step-gains`") && e.contains("control-system files"), "{e}");
 }
 
 /// The magbear demo's run rebuilt from the library exactly as `examples/magbear` builds it
