@@ -1,0 +1,94 @@
+//! `closed_loop`: the spec of each law, its estimates and what they estimate, and the errors
+//! naming what is wrong.
+
+use nalgebra::Complex;
+use poincare_cas::Expr;
+use poincare_jit::{ClosedLoop, Method, OdeSystem, SolverOptions, simulate};
+use poincare_nlcontrol::adaptive::AdaptiveOptions;
+use poincare_nlcontrol::{ControlLaw, DesignOptions, NlError, System, closed_loop, make_system};
+
+/// `y'' = th x1² + u`, `y = x1`.
+fn scalar() -> System {
+    let [x1, x2, u, th] = ["x1", "x2", "u", "th"].map(Expr::symbol);
+    make_system()
+        .states(&[x1, x2])
+        .inputs(&[u])
+        .parameters(&[th])
+        .full_f(&[x2, th * x1.powi(2) + u])
+        .h(&[x1])
+        .build()
+        .unwrap()
+}
+
+fn real(p: &[f64]) -> Vec<Vec<Complex<f64>>> {
+    vec![p.iter().map(|&x| Complex::new(x, 0.0)).collect()]
+}
+
+fn options() -> DesignOptions {
+    let adaptive = AdaptiveOptions {
+        poles: real(&[-1.0, -2.0]),
+        observer_poles: real(&[-4.0, -5.0]),
+        gain: vec![5.0],
+        step_gains: vec![1.0, 2.0],
+    };
+    DesignOptions { adaptive, ..DesignOptions::default() }
+}
+
+#[test]
+fn every_law_gives_a_loop_whose_output_tracks_the_reference() {
+    let sys = scalar();
+    let [t, th] = ["t", "th"].map(Expr::symbol);
+    let yd = Expr::float(0.2) * t.sin();
+    let expect: [(ControlLaw, &[&str], usize); 4] = [
+        (ControlLaw::IoLinearize, &[], 0),
+        (ControlLaw::AdaptiveTracking, &["thetabar1"], 1),
+        (ControlLaw::ApproximateAdaptiveTracking, &["thetabar1", "ehat1_0", "ehat1_1"], 1),
+        (ControlLaw::AdaptiveBackstepping, &["vartheta1_1", "vartheta2_1"], 2),
+    ];
+    for (law, estimates, unknowns) in expect {
+        let d = closed_loop(&sys, law, &options(), &[yd], t, &[(th, 0.5)]).unwrap();
+        assert_eq!(d.law, law);
+        let names: Vec<String> = d.spec.estimates.iter().map(Expr::to_string).collect();
+        assert_eq!(names, estimates, "{law}");
+        assert_eq!(d.estimated.iter().filter(|e| **e == Some(th)).count(), unknowns, "{law}");
+        assert_eq!(d.spec.parameters, vec![(th, 0.5)]);
+        let mut cl = ClosedLoop::new(&d.spec).unwrap();
+        let z0 = d.initial_state(&[0.3, 0.0], &[]).unwrap();
+        let opts = SolverOptions { rtol: 1e-9, atol: 1e-11, ..SolverOptions::default() };
+        let tr = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 20.0, &opts, None).unwrap();
+        let (tf, z) = tr.last().unwrap();
+        assert!((z[0] - 0.2 * tf.sin()).abs() < 0.02, "{law}: y(20) = {} vs {}", z[0], 0.2 * tf.sin());
+        assert_eq!(cl.dim(), 2 + estimates.len());
+    }
+}
+
+#[test]
+fn mistakes_are_named() {
+    let sys = scalar();
+    let [t, th] = ["t", "th"].map(Expr::symbol);
+    let p = [(th, 0.5)];
+    let none = DesignOptions::default();
+    for (law, option) in [
+        (ControlLaw::IoLinearize, "poles"),
+        (ControlLaw::AdaptiveTracking, "poles"),
+        (ControlLaw::ApproximateAdaptiveTracking, "poles"),
+        (ControlLaw::AdaptiveBackstepping, "step_gains"),
+    ] {
+        let e = closed_loop(&sys, law, &none, &[], t, &p).unwrap_err();
+        assert!(matches!(&e, NlError::MissingOption { option: o, .. } if o == option), "{law}: {e}");
+    }
+    let mut o = options();
+    o.adaptive.poles = vec![vec![Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)]];
+    let e = closed_loop(&sys, ControlLaw::IoLinearize, &o, &[], t, &p).unwrap_err();
+    assert!(matches!(&e, NlError::InvalidOption { value, .. } if value == "-1+2i"), "{e}");
+    o.adaptive.poles = real(&[-1.0]);
+    let e = closed_loop(&sys, ControlLaw::IoLinearize, &o, &[], t, &p).unwrap_err().to_string();
+    assert!(e.contains("1 poles given, 2 needed"), "{e}");
+    let e = closed_loop(&sys, ControlLaw::AdaptiveTracking, &options(), &[t, t], t, &p).unwrap_err();
+    assert!(matches!(e, NlError::Dimension { expected: 1, got: 2, .. }), "{e}");
+    let d = closed_loop(&sys, ControlLaw::AdaptiveTracking, &options(), &[], t, &p).unwrap();
+    assert!(d.initial_state(&[0.0], &[]).is_err());
+    let e = d.initial_state(&[0.0, 0.0], &[(Expr::symbol("ah"), 1.0)]).unwrap_err().to_string();
+    assert!(e.contains("ah") && e.contains("thetabar1"), "{e}");
+    assert_eq!(d.initial_state(&[0.1, 0.2], &[(Expr::symbol("thetabar1"), 0.4)]).unwrap(), [0.1, 0.2, 0.4]);
+}
