@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::adaptive::{AdaptiveBackstepping, AdaptiveTracking, ApproximateAdaptiveTracking};
+use crate::adaptive::{
+    AdaptiveBackstepping, AdaptiveTracking, ApproximateAdaptiveRegulation, ApproximateAdaptiveTracking,
+};
 use crate::design::{
     DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
     StateLinearization, ZeroDynamics,
@@ -41,6 +43,9 @@ pub enum Analysis {
     AdaptiveTracking(Box<AdaptiveTracking>),
     /// Approximate adaptive tracking (the seed's `ApproximateAdaptiveTracking`).
     ApproximateAdaptiveTracking(Box<ApproximateAdaptiveTracking>),
+    /// Approximate adaptive regulation (the regulation version of the seed's
+    /// `ApproximateAdaptiveTracking`).
+    ApproximateAdaptiveRegulation(Box<ApproximateAdaptiveRegulation>),
     /// Adaptive backstepping after Kanellakopoulos, Kokotović and Morse.
     AdaptiveBackstepping(Box<AdaptiveBackstepping>),
 }

@@ -112,7 +112,7 @@ pub(crate) fn design(
             reason: "the system declares no uncertain parameters".into(),
         });
     }
-    let (ch, neglected) = robust_chain(sys, point, zt)?;
+    let (ch, neglected) = robust_chain(sys, point, zt, METHOD)?;
     let dyns = output_dynamics(sys, &ch.r, poles, "poles")?;
     let obs = output_dynamics(sys, &ch.r, observer_poles, "observer poles")?;
     let mut tracking = build(sys, ch, &dyns, gain, zt, METHOD)?;
@@ -156,7 +156,7 @@ pub(crate) fn design(
 }
 
 /// `Ê_j' = Ê_{j+1}` (`j < r−1`), `Ê_{r−1}' = −k·Ê + (k_o − k)·(E − Ê)`.
-fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynamics) -> Vec<Expr> {
+pub(crate) fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynamics) -> Vec<Expr> {
     let r = e.len();
     let mut out: Vec<Expr> = (0..r - 1).map(|j| eh[j + 1]).collect();
     let last =
@@ -168,15 +168,16 @@ fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynami
 }
 
 /// The robust relative degree: rows that vanish at the operating point are neglected.
-fn robust_chain(
+pub(crate) fn robust_chain(
     sys: &System,
     point: &[(Expr, f64)],
     zt: &dyn ZeroTest,
+    method: &str,
 ) -> Result<(Chain, Vec<NeglectedTerm>), NlError> {
     let (p, m) = (sys.h().len(), sys.m());
     if p > m {
         return Err(NlError::NotApplicable {
-            method: METHOD.into(),
+            method: method.into(),
             reason: format!("{p} outputs but only {m} inputs"),
         });
     }

@@ -52,6 +52,18 @@
 //!    for small `δ`, and the tracking error is of the order of the neglected terms. The observer
 //!    states `Ê` join the estimates as states of the closed loop.
 //!
+//! # Approximate adaptive regulation ([`approximate_adaptive_regulation`])
+//!
+//! The regulation version (the seed: "the regulation version of this algorithm can handle
+//! parameters that do not appear linearly in the system"): the reference is zero, so the errors
+//! are the outputs and their derivatives `y_i^(j)(x, θ̂)` on the robust chain, `v_i = −Σ_j k_ij
+//! e_i^(j)` and `u = D(x, θ̂)⁺ (v − c(x, θ̂))`. The parameters are estimated themselves, not
+//! their monomials, and may enter in any smooth way: the mismatch `c(θ) + D(θ) u − c(θ̂) −
+//! D(θ̂) u` is `Φ θ̃ + O(|θ̃|²)` with the sensitivity `Φ = ∂(c + D u)/∂θ` at `θ̂`, which takes
+//! the place of the regressor in the observer-driven update `θ̂' = Γ Φᵀ s`,
+//! `s_i = (P_o,i (E_i − Ê_i))_{r_i}`. The quadratic remainder joins the neglected terms `δ` of
+//! the Lyapunov argument above, so the result is local in the parameter error as well.
+//!
 //! # Adaptive backstepping ([`adaptive_backstepping`])
 //!
 //! I. Kanellakopoulos, P. V. Kokotović and A. S. Morse, "Systematic design of adaptive
@@ -67,6 +79,7 @@ mod options;
 mod parameters;
 mod plugins;
 mod reference;
+mod regulation;
 mod subrules;
 mod tracking;
 
@@ -79,6 +92,7 @@ pub use options::{AdaptiveOptions, parse_numbers, parse_pole, parse_pole_lists};
 pub(crate) use options::{one_or_many, pole_lists};
 pub use parameters::{MAX_PARAMETER_DEGREE, Monomial, Split, monomial_expr, monomial_name, split_monomials};
 pub use reference::TrackingLaw;
+pub use regulation::{ApproximateAdaptiveRegulation, approximate_adaptive_regulation};
 pub use subrules::build_sub_rules;
 pub use tracking::{
     AdaptiveSystem, AdaptiveTracking, Gain, ReturnObject, STORED_AS, TrackingOptions, TrackingOutput,

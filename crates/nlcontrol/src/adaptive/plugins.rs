@@ -1,10 +1,11 @@
 //! The adaptive designs as [`Design`] plugins: `adaptive_tracking`,
-//! `approximate_adaptive_tracking` and `adaptive_backstepping`. Their parameters come from
+//! `approximate_adaptive_tracking`, `approximate_adaptive_regulation` and
+//! `adaptive_backstepping`. Their parameters come from
 //! [`DesignOptions::adaptive`]; without them they report the first missing option.
 
 use poincare_cas::Expr;
 
-use crate::adaptive::{approximate, backstepping, tracking};
+use crate::adaptive::{approximate, backstepping, regulation, tracking};
 use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, DesignRegistration};
 use crate::error::NlError;
@@ -13,10 +14,12 @@ use crate::zero_test::ZeroTest;
 
 struct Tracking;
 struct Approximate;
+struct Regulation;
 struct Backstepping;
 
 const TRACKING: &str = "adaptive_tracking";
 const APPROXIMATE: &str = "approximate_adaptive_tracking";
+const REGULATION: &str = "approximate_adaptive_regulation";
 const BACKSTEPPING: &str = "adaptive_backstepping";
 
 impl Design for Tracking {
@@ -46,9 +49,27 @@ impl Design for Approximate {
         let poles = adaptive.poles_for(APPROXIMATE)?;
         let observer = adaptive.observer_poles_for(APPROXIMATE)?;
         let gain = adaptive.gain_for(APPROXIMATE)?;
-        let point = numeric_point(&opts.point)?;
+        let point = numeric_point(&opts.point, APPROXIMATE)?;
         let d = approximate::design(sys, poles, observer, &gain, &point, zt)?;
         Ok(Analysis::ApproximateAdaptiveTracking(Box::new(d)))
+    }
+}
+
+impl Design for Regulation {
+    fn name(&self) -> &'static str {
+        REGULATION
+    }
+    fn description(&self) -> &'static str {
+        "approximate adaptive regulation to y = 0, parameters entering in any smooth way (poles, observer poles, gain, point)"
+    }
+    fn run(&self, sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<Analysis, NlError> {
+        let adaptive = &opts.adaptive;
+        let poles = adaptive.poles_for(REGULATION)?;
+        let observer = adaptive.observer_poles_for(REGULATION)?;
+        let gain = adaptive.gain_for(REGULATION)?;
+        let point = numeric_point(&opts.point, REGULATION)?;
+        let d = regulation::design(sys, poles, observer, &gain, &point, zt)?;
+        Ok(Analysis::ApproximateAdaptiveRegulation(Box::new(d)))
     }
 }
 
@@ -68,14 +89,14 @@ impl Design for Backstepping {
 }
 
 /// The operating point with numeric values (the robust relative degree compares at numbers).
-fn numeric_point(point: &[(Expr, Expr)]) -> Result<Vec<(Expr, f64)>, NlError> {
+fn numeric_point(point: &[(Expr, Expr)], method: &str) -> Result<Vec<(Expr, f64)>, NlError> {
     point
         .iter()
         .map(|&(s, v)| {
             v.eval(&[]).map(|x| (s, x)).map_err(|e| NlError::InvalidOption {
                 option: format!("point.{s}"),
                 value: v.to_string(),
-                reason: format!("{APPROXIMATE} needs a numeric operating point ({e})"),
+                reason: format!("{method} needs a numeric operating point ({e})"),
             })
         })
         .collect()
@@ -83,4 +104,5 @@ fn numeric_point(point: &[(Expr, Expr)]) -> Result<Vec<(Expr, f64)>, NlError> {
 
 inventory::submit! { DesignRegistration { name: TRACKING, constructor: || Box::new(Tracking) } }
 inventory::submit! { DesignRegistration { name: APPROXIMATE, constructor: || Box::new(Approximate) } }
+inventory::submit! { DesignRegistration { name: REGULATION, constructor: || Box::new(Regulation) } }
 inventory::submit! { DesignRegistration { name: BACKSTEPPING, constructor: || Box::new(Backstepping) } }
