@@ -40,6 +40,22 @@ fn normalized(p: &JointParams, kind: &str, name: &str, axis: Vec<Expr>) -> Resul
     Ok(axis.iter().map(|a| *a / n).collect())
 }
 
+/// Refuses parallel axes `a`, `b` (named `na`, `nb`), whose joint would have one degree of
+/// freedom fewer than its coordinates: a singular mass matrix everywhere.
+fn independent(
+    p: &JointParams,
+    kind: &str,
+    (na, a): (&str, &[Expr]),
+    (nb, b): (&str, &[Expr]),
+) -> Result<(), MultibodyError> {
+    let cross = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let n2 = simplify(Expr::add_all(cross.iter().map(|c| c.powi(2))));
+    if is_identically_zero(n2) {
+        return Err(p.error(kind, nb, format!("`{na}` and `{nb}` are parallel")));
+    }
+    Ok(())
+}
+
 fn columns(cols: &[Vec<Expr>]) -> Matrix {
     Matrix::from_fn(6, cols.len(), |i, j| cols[j][i])
 }
@@ -98,6 +114,7 @@ impl JointKind for Universal {
         p.only(self.name(), &["axis1", "axis2"])?;
         let a1 = normalized(p, self.name(), "axis1", p.vector_or(self.name(), "axis1", &unit(0))?)?;
         let a2 = normalized(p, self.name(), "axis2", p.vector_or(self.name(), "axis2", &unit(1))?)?;
+        independent(p, self.name(), ("axis1", &a1), ("axis2", &a2))?;
         builder(p, self.name()).simple(columns(&[rot(&a1)])).simple(columns(&[rot(&a2)])).build()
     }
 }
@@ -114,6 +131,7 @@ impl JointKind for Planar {
         let n = normalized(p, self.name(), "normal", p.vector_or(self.name(), "normal", &unit(2))?)?;
         let u = normalized(p, self.name(), "u", p.vector_or(self.name(), "u", &unit(0))?)?;
         let w = normalized(p, self.name(), "w", p.vector_or(self.name(), "w", &unit(1))?)?;
+        independent(p, self.name(), ("u", &u), ("w", &w))?;
         builder(p, self.name()).simple(columns(&[rot(&n), trans(&u), trans(&w)])).build()
     }
 }

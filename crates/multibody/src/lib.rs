@@ -38,6 +38,7 @@ mod body_motion;
 mod builtin_joints;
 mod composite_inertia;
 mod constraints;
+mod data_checks;
 mod equations;
 mod error;
 mod evaluate;

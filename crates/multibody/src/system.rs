@@ -292,6 +292,7 @@ impl SystemBuilder {
         let (q, p) = (sys.q(), sys.p());
         check_names("system", &[&q, &p])?;
         check_forces(&sys)?;
+        crate::data_checks::check_data(&sys)?;
         Ok(sys)
     }
 }

@@ -249,3 +249,98 @@ fn located_wrenches_check_their_frame_and_names() {
     let text = format!("{GOOD}\n[[forces]]\njoint = 2\nvalues = [\"u\"]\nframe = \"base\"\n");
     assert!(err(&text).to_string().contains("`frame` belongs to a wrench at a node"));
 }
+
+#[test]
+fn non_finite_body_data_is_refused_at_its_line() {
+    for (from, to, what) in [
+        (r#"mass = "m1""#, r#"mass = "nan""#, "the mass"),
+        (r#"inertia = ["I1", "I1", "J1"]"#, r#"inertia = ["I1", "inf", "J1"]"#, "the inertia"),
+        (r#"com = [0, 0, "-l/2"]"#, r#"com = [0, "nan*l", "-l/2"]"#, "the centre of mass"),
+        (r#"location = [0, 0, "-l"]"#, r#"location = [0, 0, "-inf"]"#, "the placement of joint or node 2"),
+    ] {
+        let text = GOOD.replacen(from, to, 1);
+        let e = err(&text);
+        assert!(matches!(e.innermost(), MultibodyError::BodyData { body: 1, .. }), "{e}");
+        assert!(e.to_string().contains(what), "{e}");
+        assert_eq!(e.line(), Some(line_of(&text, "[[bodies]]")), "{e}");
+    }
+}
+
+#[test]
+fn an_orientation_must_be_a_rotation() {
+    for (r, why) in [
+        ("[[0, 0, 0], [0, 0, 0], [0, 0, 0]]", "orthonormal"),
+        ("[[1, 0, 0], [0, 1, 0], [0, 0, -1]]", "reflection"),
+        ("[[2, 0, 0], [0, 1, 0], [0, 0, 1]]", "orthonormal"),
+    ] {
+        let text = GOOD.replace(
+            r#"location = [0, 0, "-l"] }"#,
+            &format!(r#"location = [0, 0, "-l"], orientation = {r} }}"#),
+        );
+        let e = err(&text);
+        assert!(e.to_string().contains("not a rotation") && e.to_string().contains(why), "{e}");
+    }
+    // A rotation typed with six digits is accepted.
+    let text = GOOD.replace(
+        r#"location = [0, 0, "-l"] }"#,
+        r#"location = [0, 0, "-l"], orientation = [[0.866025, -0.5, 0], [0.5, 0.866025, 0], [0, 0, 1]] }"#,
+    );
+    parse_model(&text).unwrap();
+}
+
+#[test]
+fn a_universal_joint_with_parallel_axes_is_refused() {
+    let text = GOOD.replacen(
+        r#"kind = "revolute"
+q = ["a"]
+p = ["wa"]"#,
+        r#"kind = "universal"
+axis1 = [1, 0, 0]
+axis2 = ["-2*l", 0, 0]
+q = ["a", "c"]
+p = ["wa", "wc"]"#,
+        1,
+    );
+    let e = err(&text);
+    assert!(matches!(e.innermost(), MultibodyError::JointParameter { joint: 1, .. }), "{e}");
+    assert!(e.to_string().contains("parallel"), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "[[joints]]")));
+}
+
+#[test]
+fn a_pfaffian_row_must_span_every_quasi_velocity() {
+    let e = err(&format!("{GOOD}\n[[constraints]]\npfaffian = [[1, 0, 3]]\n"));
+    assert!(matches!(e.innermost(), MultibodyError::Constraint { .. }), "{e}");
+    assert!(e.to_string().contains("3 entries") && e.to_string().contains("2 quasi-velocities"), "{e}");
+}
+
+#[test]
+fn a_parameter_cannot_be_a_coordinate() {
+    let text = format!("parameters = [\"m1\", \"b\"]\n{GOOD}");
+    let e = err(&text);
+    assert!(e.to_string().contains("`b`") && e.to_string().contains("parameter"), "{e}");
+    assert_eq!(e.line(), Some(line_of(&text, "number = 2") - 1));
+}
+
+#[test]
+fn errors_in_large_files_name_the_right_line() {
+    // 3000 bodies in a chain and a typo in the last one: found, at its line.
+    let n = 3000;
+    let mut text = String::new();
+    for i in 1..=n {
+        text += &format!("[[joints]]\nnumber = {i}\nkind = \"revolute\"\nq = [\"q{i}\"]\np = [\"w{i}\"]\n");
+    }
+    for i in 1..=n {
+        let key = if i == n { "masss" } else { "mass" };
+        let out = if i < n {
+            format!("outboard = [{{ joint = {}, location = [0, 0, 1] }}]\n", i + 1)
+        } else {
+            String::new()
+        };
+        text += &format!("[[bodies]]\nnumber = {i}\n{key} = \"m\"\n{out}");
+    }
+    let chain: Vec<String> = (1..=n).map(|i| format!("[{i}, {i}]")).collect();
+    text += &format!("[tree]\nchains = [[{}]]\n", chain.join(", "));
+    let e = err(&text);
+    assert_eq!(e.line(), Some(line_of(&text, "masss")), "{e}");
+}

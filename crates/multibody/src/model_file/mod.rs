@@ -59,7 +59,7 @@ pub fn load_model(path: &std::path::Path) -> Result<LoadedModel, MultibodyError>
 /// assert_eq!(sys.q().len(), 1);
 /// ```
 pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
-    let src = Source { text };
+    let src = Source::new(text);
     let doc = DeTable::parse(text).map_err(|e| MultibodyError::Syntax {
         line: e.span().map_or(1, |s| src.line(s.start)),
         message: e.message().to_string(),
@@ -173,6 +173,16 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
     // Joint kinematics errors (not a simple joint, singular W) belong to the joint's line too.
     for j in sys.joints.values() {
         joint_kinematics(j).map_err(|e| lines.locate(e))?;
+        // A name listed as a parameter would be held constant by every consumer of the model.
+        if let Some(s) = j.q().iter().chain(j.p()).find(|s| params.contains(s)) {
+            return Err(MultibodyError::Syntax {
+                line: lines.joints.get(&j.number).copied().unwrap_or(1),
+                message: format!(
+                    "joint {}: `{s}` is a coordinate or quasi-velocity and also a parameter",
+                    j.number
+                ),
+            });
+        }
     }
     Ok((sys, params))
 }

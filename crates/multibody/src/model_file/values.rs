@@ -13,12 +13,23 @@ pub(super) type Value<'i> = Spanned<DeValue<'i>>;
 /// The source text, for byte offset → line conversion.
 pub(super) struct Source<'s> {
     pub text: &'s str,
+    /// Byte offsets of the line breaks, so that a line is found by binary search: every body
+    /// and joint records its line, and counting from the start each time made reading
+    /// quadratic in the file's size.
+    breaks: Vec<usize>,
+}
+
+impl<'s> Source<'s> {
+    pub fn new(text: &'s str) -> Self {
+        let breaks = text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i).collect();
+        Source { text, breaks }
+    }
 }
 
 impl Source<'_> {
     pub fn line(&self, offset: usize) -> usize {
         let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end].iter().filter(|b| **b == b'\n').count() + 1
+        self.breaks.partition_point(|&b| b < end) + 1
     }
 
     pub fn line_of(&self, v: &Value<'_>) -> usize {
