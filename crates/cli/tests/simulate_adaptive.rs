@@ -547,3 +547,52 @@ fn generated_fortran_and_mex_closed_loops_stop_at_a_rank_loss_naming_it() {
         assert_eq!(last, [1.0, -0.5, -0.5], "{text}");
     }
 }
+
+#[test]
+fn each_adaptive_law_goes_to_c_and_fortran_with_its_estimates() {
+    let dir = Scratch::new("laws-native");
+    let file = dir.file("scalar.toml", SCALAR);
+    let cases = [
+        ("adaptive_tracking", "thetabar1=0.1", 4),
+        ("approximate_adaptive_tracking", "thetabar1=0.1", 6),
+        ("adaptive_backstepping", "vartheta2_1=0.1", 5),
+    ];
+    for (law, set, columns) in cases {
+        let (names, want) = simulate_csv(&[&file, "--law", law, "--set", set]);
+        let want: Vec<Vec<f64>> = want.into_iter().map(|r| r[..columns].to_vec()).collect();
+        let flags = ["--law", law, "--set", set];
+        if poincare_testkit::tool("cc", "apt-get install gcc") {
+            let out = dir.0.join(format!("c-{law}"));
+            let (code, _, err) =
+                poincare(&[&["codegen", "c", &file, "-o", out.to_str().unwrap()], &flags[..]].concat());
+            assert_eq!(code, 0, "{err}");
+            run(Command::new("cc")
+                .args(["-O2", "-std=c99", "closed_loop.c", "-o", "closed_loop", "-lm"])
+                .current_dir(&out));
+            let text =
+                run(Command::new(out.join("closed_loop")).arg("file=closed_loop.args").current_dir(&out));
+            let (got_names, rows) = csv(&text);
+            assert_eq!(got_names[..], names[..columns], "{law}");
+            let dev = deviation(&want, &rows, 1..columns, 1e-3);
+            println!("{law}: C vs simulate (41 times over [0, 4], rtol 1e-10): {dev:.2e}");
+            assert!(dev < 1e-9, "{law}: {dev}");
+        }
+        if poincare_testkit::tool("gfortran", "apt-get install gfortran") {
+            let out = dir.0.join(format!("f90-{law}"));
+            let (code, _, err) =
+                poincare(&[&["codegen", "fortran", &file, "-o", out.to_str().unwrap()], &flags[..]].concat());
+            assert_eq!(code, 0, "{err}");
+            run(Command::new("gfortran")
+                .args(["-O2", "closed_loop.f90", "-o", "closed_loop"])
+                .current_dir(&out));
+            run(Command::new(out.join("closed_loop"))
+                .args(["closed_loop.input", "out.csv"])
+                .current_dir(&out));
+            let (got_names, rows) = csv(&std::fs::read_to_string(out.join("out.csv")).unwrap());
+            assert_eq!(got_names[..], names[..columns], "{law}");
+            let dev = deviation(&want, &rows, 1..columns, 1e-3);
+            println!("{law}: Fortran vs simulate (41 times over [0, 4], rtol 1e-10): {dev:.2e}");
+            assert!(dev < 1e-9, "{law}: {dev}");
+        }
+    }
+}
