@@ -163,3 +163,26 @@ fn the_series_order_is_bounded() {
     let s = eval_all(&lz.w_dot, &vals).unwrap()[0];
     assert!((s - (-1.1 - 1.0 / 1.1)).abs() < 0.1f64.powi(MAX_ZERO_DYNAMICS_ORDER as i32 + 1) * 2.0);
 }
+
+#[test]
+fn a_series_with_a_non_finite_coefficient_is_refused() {
+    // A NaN in the model reaches the w^2 coefficient; it is reported, not printed.
+    let [x1, x2, u] = ["x1", "x2", "u"].map(sym);
+    let sys = make_system()
+        .states(&[x1, x2])
+        .inputs(&[u])
+        .full_f(&[u, -x2 + Expr::float(f64::NAN) * x2.powi(2)])
+        .h(&[x1])
+        .build()
+        .unwrap();
+    match local_zero_dynamics(&sys, &opts(&[], 2), &Generic::default()) {
+        Err(NlError::Numeric { op, detail }) => {
+            assert_eq!(op, "local_zero_dynamics");
+            assert!(detail.contains("nan"), "{detail}");
+        }
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(lz) => panic!("accepted: {:?}", lz.w_dot),
+    }
+    // Order 1 does not reach the NaN.
+    assert!(local_zero_dynamics(&sys, &opts(&[], 1), &Generic::default()).is_ok());
+}

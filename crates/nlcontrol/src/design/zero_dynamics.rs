@@ -10,7 +10,7 @@
 //! a chord Newton iteration with the Jacobian frozen at `x0`; each step gains one order in `w`,
 //! so `order` steps give `x(w)` through total degree `order`.
 
-use poincare_cas::{CasError, Expr, Matrix};
+use poincare_cas::{CasError, Expr, Matrix, Node, Number};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
@@ -131,9 +131,10 @@ fn zero_dynamics_and_decoupling(
 /// # Errors
 /// [`NlError::InvalidOption`] for an order above [`MAX_ZERO_DYNAMICS_ORDER`]; as
 /// [`zero_dynamics`]; [`NlError::SingularAtPoint`] when the decoupling matrix loses rank at the
-/// operating point; [`NlError::NotApplicable`] when the point is off the manifold or
-/// `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when the number of states not
-/// among `η` exceeds the size of the CAS's symbolic inverse.
+/// operating point; [`NlError::Numeric`] when a coefficient of the series is not finite (a NaN
+/// or infinity of the model reaching it); [`NlError::NotApplicable`] when the point is off the
+/// manifold or `∂(ξ, η)/∂x` is singular there (the error gives its rank), or when the number of
+/// states not among `η` exceeds the size of the CAS's symbolic inverse.
 ///
 /// # Example
 /// ```
@@ -245,6 +246,12 @@ pub fn local_zero_dynamics(
     let s = state_of(&delta);
     let x_of_w: Vec<Expr> = s.iter().map(|(_, v)| *v).collect();
     let w_dot: Vec<Expr> = zd.eta_dot.iter().map(|e| series(e.subs(&s))).collect::<Result<_, _>>()?;
+    if let Some(bad) = Expr::postorder(&w_dot).into_iter().find(|&e| has_non_finite_number(e)) {
+        return Err(NlError::Numeric {
+            op: "local_zero_dynamics".into(),
+            detail: format!("the series has the coefficient {bad} at the operating point"),
+        });
+    }
     let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
     let lin: Vec<Vec<Expr>> =
         jacobian(&w_dot, &w).iter().map(|r| r.iter().map(|e| e.subs(&zero).expand()).collect()).collect();
@@ -257,6 +264,18 @@ pub fn local_zero_dynamics(
         w_dot,
         linear: matrix_of(&lin, w.len()),
     })
+}
+
+/// Whether the node itself carries a NaN or infinite number (as a constant, a coefficient of a
+/// sum or a product).
+fn has_non_finite_number(e: Expr) -> bool {
+    let bad = |n: &Number| !n.to_f64().is_finite();
+    match e.node() {
+        Node::Num(n) => bad(n),
+        Node::Mul(c, _) => bad(c),
+        Node::Add(c, terms) => bad(c) || terms.iter().any(|(k, _)| bad(k)),
+        _ => false,
+    }
 }
 
 struct Zero;
