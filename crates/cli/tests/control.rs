@@ -569,3 +569,40 @@ fn zero_dynamics_where_they_are_not_defined_are_refused_in_one_line() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("order") && err.contains("at most 12"), "{err}");
 }
+
+#[test]
+fn approximate_regulation_from_the_command_line_accepts_a_nonpolynomial_parameter() {
+    use poincare_nlcontrol::adaptive::approximate_adaptive_regulation;
+    let text = "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+                full_f = [\"x2\", \"u/(1 + th) + sin(th)*x1\"]\nh = [\"x1\"]\n";
+    let file = temp_file("regulation.toml", text);
+    let args = ["--poles", "-1,-2", "--observer-poles", "-4,-5", "--gain", "2"];
+    let mut with_method = vec!["--method", "approximate_adaptive_regulation"];
+    with_method.extend_from_slice(&args);
+    let a = design_json(&file, &with_method);
+    let Analysis::ApproximateAdaptiveRegulation(d) = a else { panic!("{a:?}") };
+    let direct = approximate_adaptive_regulation(
+        &system_of(text),
+        &real_poles(&[vec![-1.0, -2.0]]),
+        &real_poles(&[vec![-4.0, -5.0]]),
+        2.0.into(),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(d.r, vec![2]);
+    let mut rng = Rng(3);
+    let syms = ["x1", "x2", "u", "thetabar1", "ehat1_0", "ehat1_1"].map(Expr::symbol);
+    for _ in 0..10 {
+        let pt: Vec<(Expr, f64)> = syms.iter().map(|&s| (s, rng.uniform(-0.5, 0.5))).collect();
+        for (g, e) in d.update.iter().zip(&direct.update).chain(d.v.iter().zip(&direct.v)) {
+            let (g, e) = (g.eval(&pt).unwrap(), e.eval(&pt).unwrap());
+            assert!((g - e).abs() <= 1e-12 * e.abs().max(1.0), "{g} vs {e}");
+        }
+    }
+    // The tracking design refuses the same file in one line.
+    let mut cmd = vec!["control", "design", &file, "--method", "approximate_adaptive_tracking"];
+    cmd.extend_from_slice(&args);
+    let (code, _, err) = poincare(&cmd);
+    assert_eq!(code, 2);
+    assert!(err.contains("polynomially") && err.lines().count() == 1, "{err}");
+}
