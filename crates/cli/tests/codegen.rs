@@ -142,6 +142,62 @@ fn codegen_matlab_writes_functions_that_octave_runs() {
     assert!((last[1] - exact).abs() < 1e-8, "theta({}) = {} vs {exact}", last[0], last[1]);
 }
 
+/// Names that break generated code when pasted as they are: a comment terminator, a quote,
+/// names of functions the generated code calls, a name that is no identifier.
+const HOSTILE_NAMES: &[&str] = &["a */ b", "Bob's pendulum", "sin", "exp", "1abc", "ode45"];
+
+#[test]
+fn hostile_model_names_give_code_that_compiles_and_runs() {
+    let dir = setup("names");
+    for (i, name) in HOSTILE_NAMES.iter().enumerate() {
+        let text =
+            PENDULUM.replace("name = \"pendulum\"", &format!("name = \"{}\"", name.replace('\\', "\\\\")));
+        let sub = dir.path().join(format!("case{i}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        std::fs::write(sub.join("m.toml"), text).unwrap();
+        for target in ["c", "matlab"] {
+            let out = poincare(&["codegen", target, "m.toml", "-o", target], &sub);
+            assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        }
+        let c = std::fs::read_dir(sub.join("c")).unwrap().next().unwrap().unwrap().path();
+        let cc = Command::new("cc")
+            .args(["-O2", "-Wall", "-Werror", "-std=c99", "-o", "model"])
+            .arg(&c)
+            .arg("-lm")
+            .current_dir(sub.join("c"))
+            .output()
+            .unwrap();
+        assert!(cc.status.success(), "{name}: {}", String::from_utf8_lossy(&cc.stderr));
+        let run = Command::new(sub.join("c/model")).output().unwrap();
+        assert!(run.status.success(), "{name}");
+        if !poincare_testkit::tool("octave-cli", "apt-get install octave") {
+            continue;
+        }
+        let script = std::fs::read_dir(sub.join("matlab"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .find(|f| f.ends_with("_run.m"))
+            .unwrap();
+        let run = Command::new("octave-cli")
+            .args(["--no-gui", "--quiet", "--no-window-system", "--eval", script.trim_end_matches(".m")])
+            .current_dir(sub.join("matlab"))
+            .env("POINCARE_NO_PLOT", "1")
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "{name}: {}", String::from_utf8_lossy(&run.stderr));
+        // The function did not shadow what it calls: theta follows the small-angle solution.
+        let csv = std::fs::read_dir(sub.join("matlab"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.to_string_lossy().ends_with("_traj.csv"))
+            .unwrap();
+        let csv = std::fs::read_to_string(csv).unwrap();
+        let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+        let exact = 0.001 * ((9.81f64 / 2.0).sqrt() * last[0]).cos();
+        assert!((last[1] - exact).abs() < 1e-8, "{name}: theta({}) = {} vs {exact}", last[0], last[1]);
+    }
+}
+
 // ------------------------------------------------------------------- closed loops
 
 /// A file of the repository, from the crate's directory.

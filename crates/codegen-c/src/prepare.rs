@@ -119,6 +119,12 @@ pub(crate) fn c_identifier(name: &str) -> String {
     s
 }
 
+/// `s` as text inside a C comment: `*/` would end the comment and a line break would leave
+/// it, so both are broken up.
+pub(crate) fn c_comment(s: &str) -> String {
+    s.replace("*/", "*\\/").chars().map(|c| if c.is_control() { ' ' } else { c }).collect()
+}
+
 /// `s` as the body of a C string literal (also valid in XML attributes after XML escaping,
 /// which is done separately).
 pub(crate) fn c_string(s: &str) -> String {

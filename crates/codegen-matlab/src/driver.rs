@@ -6,7 +6,7 @@ use std::fmt::Write;
 use poincare_jit::OdeModel;
 
 use crate::error::MatlabError;
-use crate::names::NameMap;
+use crate::names::{NameMap, comment, quoted};
 use crate::ode_function::RESERVED;
 
 /// The settings a driver script runs with.
@@ -56,8 +56,10 @@ pub fn driver_script_with(model: &OdeModel, settings: &DriverSettings) -> Result
     let fname = names.get(model.name());
     let x0 = model.initial_state(&[]).map_err(|e| MatlabError::MissingInitial { name: e.to_string() })?;
     let p = model.parameter_values(&[]).map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
-    let mut s =
-        format!("% Simulates `{}` with ode45 and plots its states (written by poincare).\n", model.name());
+    let mut s = format!(
+        "% Simulates `{}` with ode45 and plots its states (written by poincare).\n",
+        comment(model.name())
+    );
     s.push_str("params = struct();\n");
     for u in model.inputs() {
         let _ = writeln!(s, "params.{} = 0;  % input {u}, held at zero", names.get(&u.to_string()));
@@ -108,7 +110,7 @@ pub fn mex_driver_script(
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join("; ");
     let mut s = format!(
         "% Simulates `{}` with ode45 through the MEX gateway {gateway} (written by poincare).\n",
-        model.name()
+        comment(model.name())
     );
     let _ = writeln!(s, "if exist('{gateway}') ~= 3\n  mex {gateway}.c\nend");
     let _ = writeln!(s, "% Parameters, in order:");
@@ -135,7 +137,7 @@ fn plot_states(s: &mut String, model: &OdeModel, file: &str) {
         s,
         "  plot(tt, xx); xlabel('t'); legend({{{}}}); title('{}');",
         labels.join(", "),
-        model.name()
+        quoted(model.name())
     );
     let _ = writeln!(s, "  print('-dpng', '{file}_traj.png');");
     let _ = writeln!(s, "end");

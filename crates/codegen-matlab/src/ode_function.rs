@@ -7,7 +7,7 @@ use poincare_jit::OdeModel;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
-use crate::names::NameMap;
+use crate::names::{NameMap, comment};
 use crate::statements::tape_code;
 
 /// How parameters reach the generated function.
@@ -84,7 +84,7 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
 
     let mut f = format!(
         "{signature}\n% Right-hand side of `{}`, written by poincare for ode45/ode15s.\n",
-        model.name()
+        comment(model.name())
     );
     f.push_str(&header);
     let _ = writeln!(f, "% States:");

@@ -8,7 +8,7 @@ use poincare_jit::ClosedLoopSpec;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
-use crate::names::NameMap;
+use crate::names::{NameMap, comment, quoted};
 use crate::ode_function::RESERVED;
 use crate::statements::tape_code;
 
@@ -37,9 +37,10 @@ pub fn closed_loop_function(spec: &ClosedLoopSpec, name: &str) -> Result<MatlabF
     let law_tape = Tape::compile(&law_out, &law_inputs)?;
     let dyn_tape = Tape::compile(&dyn_out, &dyn_inputs)?;
 
+    let shown = comment(name);
     let mut f = format!(
         "function zdot = {fname}(t, z, params)\n\
-         % Closed loop `{name}` written by poincare: u = pinv(D)*(v - c) computed numerically at\n\
+         % Closed loop `{shown}` written by poincare: u = pinv(D)*(v - c) computed numerically at\n\
          % run time, plant and parameter update law integrated together.\n% State z:\n"
     );
     for (i, s) in spec.states.iter().chain(&spec.estimates).enumerate() {
@@ -106,7 +107,8 @@ pub fn closed_loop_driver(
         });
     }
     let mut s = format!(
-        "% Simulates the closed loop `{name}` with ode45 (written by poincare).\nparams = struct();\n"
+        "% Simulates the closed loop `{}` with ode45 (written by poincare).\nparams = struct();\n",
+        comment(name)
     );
     for (p, v) in &spec.parameters {
         let _ = writeln!(s, "params.{} = {v:?};", names.get(&p.to_string()));
@@ -118,7 +120,8 @@ pub fn closed_loop_driver(
     let _ = writeln!(s, "[tt, zz] = ode45(@(t, z) {fname}(t, z, params), tspan, z0, opts);");
     let _ = writeln!(s, "dlmwrite('{fname}_traj.csv', [tt, zz], 'precision', '%.17g');");
     let _ = writeln!(s, "if isempty(getenv('POINCARE_NO_PLOT'))");
-    let _ = writeln!(s, "  plot(tt, zz(:, 1:{})); xlabel('t'); title('{name}');", spec.states.len());
+    let _ =
+        writeln!(s, "  plot(tt, zz(:, 1:{})); xlabel('t'); title('{}');", spec.states.len(), quoted(name));
     let _ = writeln!(s, "  print('-dpng', '{fname}_traj.png');");
     let _ = writeln!(s, "end");
     Ok(s)
