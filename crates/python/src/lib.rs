@@ -1,0 +1,42 @@
+//! The native part of the `poincare` Python package (`poincare._core`): a front end over
+//! `poincare-cas`, `poincare-multibody`, `poincare-nlcontrol` and `poincare-jit`. The Python
+//! layer in `python/poincare` adds SymPy conversion and the public names.
+
+mod errors;
+mod expr;
+mod matrix;
+mod model;
+mod sim;
+mod system;
+
+use pyo3::prelude::*;
+
+/// Raises a Rust panic inside the panic guard, to check that it arrives as
+/// `poincare.InternalError` and not as a crash.
+#[pyfunction]
+fn _check_panic_guard(message: &str) -> PyResult<()> {
+    errors::guard(|| -> PyResult<()> { panic!("{message}") })
+}
+
+/// The module `poincare._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<expr::PyExpr>()?;
+    m.add_class::<matrix::PyMatrix>()?;
+    m.add_class::<model::PyModel>()?;
+    m.add_class::<system::PySystem>()?;
+    m.add_class::<sim::CompiledRhs>()?;
+    m.add_class::<sim::SimulationResult>()?;
+    m.add_function(wrap_pyfunction!(expr::parse_expr, m)?)?;
+    m.add_function(wrap_pyfunction!(expr::symbols, m)?)?;
+    m.add_function(wrap_pyfunction!(expr::call, m)?)?;
+    m.add_function(wrap_pyfunction!(expr::functions, m)?)?;
+    m.add_function(wrap_pyfunction!(expr::pi, m)?)?;
+    m.add_function(wrap_pyfunction!(expr::e, m)?)?;
+    m.add_function(wrap_pyfunction!(model::load_model_file, m)?)?;
+    m.add_function(wrap_pyfunction!(system::load_system, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::simulate_model, m)?)?;
+    m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,282 @@
+//! `poincare.Model`: a multibody model read from a TOML or URDF file, with its equations.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use poincare_cas::{Expr, free_symbols_all};
+use poincare_jit::{MassBlock, OdeModel};
+use poincare_multibody::{
+    Equations, FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_model, load_urdf_model,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::errors::{ModelError, detached, jit, model};
+use crate::expr::{PyExpr, to_values};
+use crate::matrix::{PyMatrix, check_len, column, numpy_array};
+
+/// Reads a sequence of floats (a list, a tuple or a 1-D NumPy array).
+pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if obj.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(format!("{what}: expected a sequence of numbers, got str")));
+    }
+    if let Ok(nd) = obj.getattr("ndim") {
+        let nd: usize = nd.extract().unwrap_or(1);
+        if nd != 1 {
+            return Err(PyValueError::new_err(format!("{what}: expected a 1-D array, got {nd} dimensions")));
+        }
+    }
+    let iter = obj
+        .try_iter()
+        .map_err(|_| PyTypeError::new_err(format!("{what}: expected a sequence of numbers")))?;
+    let mut out = Vec::new();
+    for (i, item) in iter.enumerate() {
+        let item = item?;
+        if item.is_instance_of::<PyString>() {
+            return Err(PyTypeError::new_err(format!("{what}[{i}]: expected a number, got str")));
+        }
+        let x: f64 =
+            item.extract().map_err(|_| PyTypeError::new_err(format!("{what}[{i}]: expected a number")))?;
+        out.push(x);
+    }
+    Ok(out)
+}
+
+/// A state vector: a sequence of `n` floats, or a dict by name (missing names are 0).
+pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what: &str) -> PyResult<Vec<f64>> {
+    let n = names.len();
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(vec![0.0; n]) };
+    if obj.cast::<PyDict>().is_ok() {
+        let given = to_values(Some(obj), what)?;
+        let mut x = vec![0.0; n];
+        for (k, v) in given {
+            let i = names.iter().position(|s| *s == k).ok_or_else(|| {
+                let known: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+                PyValueError::new_err(format!("{what}: `{k}` is not one of {}", known.join(", ")))
+            })?;
+            x[i] = v;
+        }
+        check_len(&x, n, what)?;
+        return Ok(x);
+    }
+    let x = floats(obj, what)?;
+    check_len(&x, n, what)?;
+    Ok(x)
+}
+
+/// A multibody model: `poincare.load_model("robot.toml")` (or a `.urdf` file).
+#[pyclass(name = "Model", module = "poincare", frozen)]
+pub struct PyModel {
+    system: MultibodySystem,
+    declared: Vec<Expr>,
+    name: String,
+    equations: OnceLock<Equations>,
+}
+
+/// An ODE made from a model or a system, with the values of its parameters.
+pub(crate) struct Ode {
+    /// The model, every parameter with its value as default.
+    pub model: OdeModel,
+    /// The parameter values in the model's order.
+    pub theta: Vec<f64>,
+}
+
+impl PyModel {
+    /// The equations, derived once (without the GIL).
+    pub(crate) fn eqs(&self, py: Python<'_>) -> PyResult<&Equations> {
+        if let Some(e) = self.equations.get() {
+            return Ok(e);
+        }
+        let sys = &self.system;
+        let eq = detached(py, || create_model_sim(sys).map_err(model))?;
+        let _ = self.equations.set(eq);
+        Ok(self.equations.get().expect("set above"))
+    }
+
+    /// The states `q` then `p`.
+    pub(crate) fn states(&self, py: Python<'_>) -> PyResult<Vec<Expr>> {
+        let eq = self.eqs(py)?;
+        Ok(eq.q.iter().chain(&eq.p).copied().collect())
+    }
+
+    /// `q' = V p`, `M p' = Q − C p − F` as an ODE in `(q, p)`; every other symbol is a
+    /// parameter taken from `params`, except that symbols of `Q` the file does not declare as
+    /// parameters (inputs) are 0 unless given, as `poincare simulate` reads them.
+    pub(crate) fn ode(&self, py: Python<'_>, params: &[(Expr, f64)]) -> PyResult<Ode> {
+        let eq = self.eqs(py)?;
+        if !self.system.constraints().is_empty() {
+            return Err(ModelError::new_err(
+                "models with constraints are not simulated (reduce them to independent coordinates first)",
+            ));
+        }
+        let name = self.name.clone();
+        detached(py, move || {
+            let fo = FirstOrder::new(eq);
+            let t = Expr::symbol("t");
+            let states: Vec<Expr> = fo.q.iter().chain(&fo.p).copied().collect();
+            let mut all: Vec<Expr> = fo.q_dot.clone();
+            all.extend_from_slice(&fo.rhs);
+            all.extend_from_slice(fo.m.as_slice());
+            let symbols: Vec<Expr> =
+                free_symbols_all(&all).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
+            let q_symbols = free_symbols_all(&eq.q_forces);
+            for (k, _) in params {
+                if !symbols.contains(k) && !self.declared.contains(k) {
+                    let known: Vec<String> = symbols.iter().map(|s| s.to_string()).collect();
+                    return Err(PyValueError::new_err(format!(
+                        "params: `{k}` is not a parameter of the model (known: {})",
+                        known.join(", ")
+                    )));
+                }
+            }
+            let mut missing = Vec::new();
+            let mut theta = Vec::new();
+            let mut b = OdeModel::builder(t).name(&name).states(&fo.q, &fo.q_dot).states(&fo.p, &fo.rhs);
+            b = b.mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
+            for s in &symbols {
+                let v = params.iter().find(|(k, _)| k == s).map(|p| p.1);
+                let v = v.or_else(|| (q_symbols.contains(s) && !self.declared.contains(s)).then_some(0.0));
+                match v {
+                    Some(v) => {
+                        b = b.parameter(*s, Some(v));
+                        theta.push(v);
+                    }
+                    None => missing.push(s.to_string()),
+                }
+            }
+            if !missing.is_empty() {
+                return Err(ModelError::new_err(format!("no value for parameter {}", missing.join(", "))));
+            }
+            Ok(Ode { model: b.build().map_err(jit)?, theta })
+        })
+    }
+}
+
+/// Reads a model file: TOML (docs/model-format.md) or URDF (by the `.urdf` extension, fixed
+/// base).
+#[pyfunction]
+pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyModel> {
+    detached(py, move || {
+        let file = path.display().to_string();
+        let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
+        let (system, declared, name) = if is_urdf {
+            let m = load_urdf_model(&path, &UrdfOptions::default())
+                .map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+            let name = if m.name.is_empty() { stem } else { m.name };
+            (m.system, m.parameters, name)
+        } else {
+            let (s, d) =
+                load_model(Path::new(&path)).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+            (s, d, stem)
+        };
+        Ok(PyModel { system, declared, name, equations: OnceLock::new() })
+    })
+}
+
+#[pymethods]
+impl PyModel {
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The generalized coordinates `q`.
+    #[getter]
+    fn q(&self, py: Python<'_>) -> PyResult<Vec<PyExpr>> {
+        Ok(self.eqs(py)?.q.iter().map(|e| PyExpr::from(*e)).collect())
+    }
+
+    /// The velocities `p`.
+    #[getter]
+    fn p(&self, py: Python<'_>) -> PyResult<Vec<PyExpr>> {
+        Ok(self.eqs(py)?.p.iter().map(|e| PyExpr::from(*e)).collect())
+    }
+
+    /// The parameter symbols the file declares.
+    #[getter]
+    fn parameters(&self) -> Vec<PyExpr> {
+        self.declared.iter().map(|e| PyExpr::from(*e)).collect()
+    }
+
+    /// The state names of a simulation: `q` then `p`.
+    #[getter]
+    fn state_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        Ok(self.states(py)?.iter().map(|s| s.to_string()).collect())
+    }
+
+    /// The equations `q' = V p`, `M p' + C p + F = Q` as a dict of matrices: `M`, `C`, `Cp`,
+    /// `F`, `Q` (columns) and `V`.
+    fn equations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let eq = self.eqs(py)?;
+        let d = PyDict::new(py);
+        d.set_item("M", PyMatrix::from(eq.m.clone()))?;
+        d.set_item("C", PyMatrix::from(eq.c.clone()))?;
+        d.set_item("Cp", column(&eq.cp))?;
+        d.set_item("F", column(&eq.f))?;
+        d.set_item("Q", column(&eq.q_forces))?;
+        d.set_item("V", PyMatrix::from(eq.v.clone()))?;
+        Ok(d)
+    }
+
+    /// `M`, `Cp`, `F`, `Q` and `pdot` as NumPy arrays at `(q, p)` with `params` (a dict by
+    /// symbol or name); every symbol needs a value.
+    #[pyo3(signature = (q, p, params = None))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        p: &Bound<'py, PyAny>,
+        params: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let eq = self.eqs(py)?;
+        let qv = state_values(Some(q), &eq.q, "q")?;
+        let pv = state_values(Some(p), &eq.p, "p")?;
+        let mut values = to_values(params, "params")?;
+        values.retain(|(k, _)| !eq.q.contains(k) && !eq.p.contains(k));
+        values.extend(eq.q.iter().copied().zip(qv));
+        values.extend(eq.p.iter().copied().zip(pv));
+        let at = detached(py, move || eq.at_point(&values).map_err(model))?;
+        let n = eq.p.len();
+        let d = PyDict::new(py);
+        let m: Vec<f64> = at.M.iter().flatten().copied().collect();
+        d.set_item("M", numpy_array(py, &m, &[n, n])?)?;
+        d.set_item("Cp", numpy_array(py, &at.Cp, &[n])?)?;
+        d.set_item("F", numpy_array(py, &at.F, &[n])?)?;
+        d.set_item("Q", numpy_array(py, &at.Q, &[n])?)?;
+        d.set_item("pdot", numpy_array(py, &at.pdot, &[n])?)?;
+        Ok(d)
+    }
+
+    /// The forward dynamics `p' = M⁻¹ (Q − C p − F)` at `(q, p)` as a NumPy array.
+    #[pyo3(signature = (q, p, params = None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        p: &Bound<'py, PyAny>,
+        params: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let d = self.evaluate(py, q, p, params)?;
+        d.get_item("pdot")?.ok_or_else(|| ModelError::new_err("no pdot"))
+    }
+
+    /// The right-hand side `x' = f(t, x)` of the ODE in `x = (q, p)`, compiled to native code
+    /// with the parameter values bound: `f = model.compile(params); f(0.0, x)`.
+    #[pyo3(signature = (params = None))]
+    fn compile(
+        &self,
+        py: Python<'_>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::sim::CompiledRhs> {
+        let values = to_values(params, "params")?;
+        let ode = self.ode(py, &values)?;
+        crate::sim::CompiledRhs::new(py, &ode)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Model({:?})", self.name)
+    }
+}

@@ -1,0 +1,258 @@
+//! Compiled right-hand sides and `poincare.simulate`.
+
+use std::sync::Mutex;
+
+use poincare_jit::{
+    CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes, SolverOptions, simulate,
+};
+use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{SimulationError, detached, jit};
+use crate::expr::to_values;
+use crate::matrix::{check_len, numpy_array};
+use crate::model::{Ode, PyModel, floats, state_values};
+use crate::system::PySystem;
+
+/// A right-hand side `f(t, x)` compiled to native code: call it with a time and a state
+/// (a sequence or 1-D NumPy array) to get `x'` as a NumPy array.
+#[pyclass(name = "CompiledRhs", module = "poincare", frozen)]
+pub struct CompiledRhs {
+    sys: Mutex<ModelSystem>,
+    names: Vec<String>,
+}
+
+impl CompiledRhs {
+    /// Compiles an ODE with its parameter values.
+    pub(crate) fn new(py: Python<'_>, ode: &Ode) -> PyResult<CompiledRhs> {
+        let sys = bind(py, ode, Method::Dopri5)?;
+        let names = ode.model.states().iter().map(|s| s.to_string()).collect();
+        Ok(CompiledRhs { sys: Mutex::new(sys), names })
+    }
+}
+
+fn bind(py: Python<'_>, ode: &Ode, method: Method) -> PyResult<ModelSystem> {
+    detached(py, || {
+        let c = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
+        c.bind(&[], &ode.theta).map_err(jit)
+    })
+}
+
+#[pymethods]
+impl CompiledRhs {
+    /// `x' = f(t, x)`.
+    fn __call__(&self, py: Python<'_>, t: f64, x: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let x = floats(x, "x")?;
+        check_len(&x, self.names.len(), "x")?;
+        let mut dx = vec![0.0; x.len()];
+        {
+            let mut sys =
+                self.sys.lock().map_err(|_| SimulationError::new_err("the compiled function is poisoned"))?;
+            crate::errors::guard(|| sys.rhs(t, &x, &mut dx).map_err(jit))?;
+        }
+        numpy_array(py, &dx, &[dx.len()])
+    }
+
+    /// The state names, in the order of `x`.
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// The number of states.
+    fn __len__(&self) -> usize {
+        self.names.len()
+    }
+}
+
+/// Stops the solver when Python has a pending signal (Ctrl-C), checked every 2000 right-hand
+/// side evaluations.
+struct Interruptible<'a> {
+    inner: &'a mut ModelSystem,
+    calls: usize,
+    interrupt: Option<PyErr>,
+}
+
+impl OdeSystem for Interruptible<'_> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+        self.calls += 1;
+        if self.calls.is_multiple_of(2000)
+            && let Err(e) = Python::attach(|py| py.check_signals())
+        {
+            self.interrupt = Some(e);
+            return Err(JitError::Output { what: "the run".into(), message: "interrupted".into() });
+        }
+        self.inner.rhs(t, x, dx)
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+        self.inner.jacobian(t, x, dfdx, dfdt)
+    }
+    fn state_names(&self) -> Vec<String> {
+        self.inner.state_names()
+    }
+}
+
+/// A simulated trajectory: `t` (NumPy, length N), `x` (NumPy, N × n), `names` of the columns
+/// of `x`, `result["name"]` for one column, `to_pandas()`.
+#[pyclass(name = "SimulationResult", module = "poincare", frozen)]
+pub struct SimulationResult {
+    times: Vec<f64>,
+    data: Vec<f64>,
+    names: Vec<String>,
+    steps: usize,
+    rejected: usize,
+    rhs_evals: usize,
+}
+
+#[pymethods]
+impl SimulationResult {
+    /// The recorded times.
+    #[getter]
+    fn t(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        numpy_array(py, &self.times, &[self.times.len()])
+    }
+
+    /// The states, one row per recorded time.
+    #[getter]
+    fn x(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        numpy_array(py, &self.data, &[self.times.len(), self.names.len()])
+    }
+
+    /// The names of the columns of `x`.
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// Solver statistics: accepted and rejected steps, right-hand side evaluations.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("steps", self.steps)?;
+        d.set_item("rejected", self.rejected)?;
+        d.set_item("rhs_evals", self.rhs_evals)?;
+        Ok(d)
+    }
+
+    /// One column of `x` by name (or `"t"`).
+    fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        if name == "t" {
+            return self.t(py);
+        }
+        let j = self.names.iter().position(|n| n == name).ok_or_else(|| {
+            PyKeyError::new_err(format!("no column `{name}` (columns: {})", self.names.join(", ")))
+        })?;
+        let n = self.names.len();
+        let col: Vec<f64> = (0..self.times.len()).map(|i| self.data[i * n + j]).collect();
+        numpy_array(py, &col, &[col.len()])
+    }
+
+    fn __len__(&self) -> usize {
+        self.times.len()
+    }
+
+    /// A `pandas.DataFrame` with the columns `t` and the names (needs pandas).
+    fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let pd = py.import("pandas")?;
+        let d = PyDict::new(py);
+        d.set_item("t", self.t(py)?)?;
+        for name in &self.names {
+            d.set_item(name, self.__getitem__(py, name)?)?;
+        }
+        Ok(pd.call_method1("DataFrame", (d,))?.unbind())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SimulationResult({} points, t = {} … {}, columns {})",
+            self.times.len(),
+            self.times.first().copied().unwrap_or(f64::NAN),
+            self.times.last().copied().unwrap_or(f64::NAN),
+            self.names.join(", ")
+        )
+    }
+}
+
+/// Integrates a model (states `q` then `p`) or a system (open loop, constant inputs) from `t0`
+/// to `tf`. `x0` is a sequence or a dict by name (missing states 0); `params` a dict of the
+/// parameter values (inputs of a system too); `method` `"dopri5"` or `"rosenbrock"`; `points`
+/// records at that many equal intervals instead of every step.
+#[pyfunction]
+#[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_model(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    tf: f64,
+    x0: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+    t0: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+    points: Option<usize>,
+) -> PyResult<SimulationResult> {
+    let method = match method {
+        "dopri5" => Method::Dopri5,
+        "rosenbrock" | "rosenbrock23" => Method::Rosenbrock23,
+        other => return Err(PyValueError::new_err(format!("method: `{other}` is not dopri5 or rosenbrock"))),
+    };
+    let values = to_values(params, "params")?;
+    let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
+        let m = m.get();
+        (m.ode(py, &values)?, m.states(py)?)
+    } else if let Ok(s) = model.cast::<PySystem>() {
+        let s = s.get();
+        (s.ode(py, &values)?, s.sys.x().to_vec())
+    } else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "simulate: expected a poincare.Model or poincare.System",
+        ));
+    };
+    let x0 = state_values(x0, &states, "x0")?;
+    let mut opts = SolverOptions::default();
+    if let Some(r) = rtol {
+        opts.rtol = r;
+    }
+    if let Some(a) = atol {
+        opts.atol = a;
+    }
+    if let Some(k) = points {
+        if k == 0 {
+            return Err(PyValueError::new_err("points: must be at least 1"));
+        }
+        opts.output = OutputTimes::Grid((0..=k).map(|i| t0 + (tf - t0) * i as f64 / k as f64).collect());
+    }
+    let mut sys = bind(py, &ode, method)?;
+    let (tr, interrupt) = py
+        .detach(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let mut run = Interruptible { inner: &mut sys, calls: 0, interrupt: None };
+                let r = simulate(&mut run, method, t0, &x0, tf, &opts, None);
+                (r, run.interrupt)
+            }))
+        })
+        .map_err(|_| crate::errors::InternalError::new_err("internal error: the solver panicked"))?;
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    let tr = tr.map_err(jit)?;
+    let names = tr.names().to_vec();
+    let n = names.len();
+    let mut data = Vec::with_capacity(tr.len() * n);
+    for k in 0..tr.len() {
+        data.extend_from_slice(tr.state(k).unwrap_or(&[]));
+    }
+    Ok(SimulationResult {
+        times: tr.times().to_vec(),
+        data,
+        names,
+        steps: tr.stats.steps,
+        rejected: tr.stats.rejected,
+        rhs_evals: tr.stats.rhs_evals,
+    })
+}

@@ -1,0 +1,239 @@
+//! `poincare.System`: a control-affine system `x' = f(x; θ) + g(x; θ) u`, `y = h(x)`.
+
+use nalgebra::DMatrix;
+use poincare_cas::{Expr, Matrix, free_symbols_all};
+use poincare_jit::OdeModel;
+use poincare_nlcontrol::{DesignOptions, Generic, System, SystemFile, linearize, make_system, zero_dynamics};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::errors::{ControlError, control, detached, jit};
+use crate::expr::{PyExpr, to_exprs, to_pairs, to_symbols, to_values};
+use crate::matrix::{PyMatrix, numpy_array};
+use crate::model::Ode;
+
+/// A control system. `System(states, inputs, f, g, h, params=())` with `g` an `n × m`
+/// `Matrix` (or list of rows), or `poincare.load_system(path)` for a system file.
+#[pyclass(name = "System", module = "poincare", frozen)]
+pub struct PySystem {
+    /// The system.
+    pub sys: System,
+}
+
+fn exprs(v: &[Expr]) -> Vec<PyExpr> {
+    v.iter().map(|e| PyExpr::from(*e)).collect()
+}
+
+/// A NumPy array of a dense matrix.
+fn numpy_of(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyAny>> {
+    let data: Vec<f64> = (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)])).collect();
+    numpy_array(py, &data, &[m.nrows(), m.ncols()])
+}
+
+impl PySystem {
+    /// The open loop `x' = f + g u` as an ODE: inputs and parameters take constant values
+    /// from `values` (inputs default to 0).
+    pub(crate) fn ode(&self, py: Python<'_>, values: &[(Expr, f64)]) -> PyResult<Ode> {
+        let sys = &self.sys;
+        detached(py, move || {
+            let t = Expr::symbol("t");
+            let rhs = sys.rhs();
+            let symbols: Vec<Expr> =
+                free_symbols_all(&rhs).into_iter().filter(|s| !sys.x().contains(s) && *s != t).collect();
+            let mut b = OdeModel::builder(t).name("system").states(sys.x(), &rhs);
+            let mut theta = Vec::new();
+            let mut missing = Vec::new();
+            for s in &symbols {
+                let v = values.iter().find(|(k, _)| k == s).map(|p| p.1);
+                match v.or_else(|| sys.u().contains(s).then_some(0.0)) {
+                    Some(v) => {
+                        b = b.parameter(*s, Some(v));
+                        theta.push(v);
+                    }
+                    None => missing.push(s.to_string()),
+                }
+            }
+            if !missing.is_empty() {
+                return Err(ControlError::new_err(format!("no value for parameter {}", missing.join(", "))));
+            }
+            Ok(Ode { model: b.build().map_err(jit)?, theta })
+        })
+    }
+}
+
+/// Reads a control-system file (docs/system-format.md).
+#[pyfunction]
+pub fn load_system(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PySystem> {
+    detached(py, move || {
+        let file = path.display().to_string();
+        let f = SystemFile::load(&path).map_err(|e| ControlError::new_err(format!("{file}: {e}")))?;
+        let sys = f.system().map_err(|e| ControlError::new_err(format!("{file}: {e}")))?;
+        Ok(PySystem { sys })
+    })
+}
+
+#[pymethods]
+impl PySystem {
+    /// `System(states, inputs, f, g, h, params=())`.
+    #[new]
+    #[pyo3(signature = (states, inputs, f, g, h, params = None))]
+    fn new(
+        py: Python<'_>,
+        states: &Bound<'_, PyAny>,
+        inputs: &Bound<'_, PyAny>,
+        f: &Bound<'_, PyAny>,
+        g: &Bound<'_, PyAny>,
+        h: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PySystem> {
+        let x = to_symbols(states, "states")?;
+        let u = to_symbols(inputs, "inputs")?;
+        let f = to_exprs(f, "f")?;
+        let g = match g.cast::<PyMatrix>() {
+            Ok(m) => m.get().m.clone(),
+            Err(_) => {
+                let rows: Vec<Vec<Expr>> = g
+                    .try_iter()
+                    .map_err(|_| {
+                        pyo3::exceptions::PyTypeError::new_err("g: expected a Matrix or a list of rows")
+                    })?
+                    .map(|r| to_exprs(&r?, "g"))
+                    .collect::<PyResult<_>>()?;
+                if rows.is_empty() {
+                    Matrix::zeros(x.len(), 0)
+                } else {
+                    crate::errors::guard(|| Matrix::from_rows(rows).map_err(crate::errors::cas))?
+                }
+            }
+        };
+        let h = to_exprs(h, "h")?;
+        let theta = match params {
+            Some(p) if !p.is_none() => to_symbols(p, "params")?,
+            _ => Vec::new(),
+        };
+        detached(py, move || {
+            let sys = make_system()
+                .states(&x)
+                .inputs(&u)
+                .parameters(&theta)
+                .f(&f)
+                .g(g)
+                .h(&h)
+                .build()
+                .map_err(control)?;
+            Ok(PySystem { sys })
+        })
+    }
+
+    /// The states.
+    #[getter]
+    fn states(&self) -> Vec<PyExpr> {
+        exprs(self.sys.x())
+    }
+
+    /// The inputs.
+    #[getter]
+    fn inputs(&self) -> Vec<PyExpr> {
+        exprs(self.sys.u())
+    }
+
+    /// The unknown parameters θ.
+    #[getter]
+    fn params(&self) -> Vec<PyExpr> {
+        exprs(self.sys.theta())
+    }
+
+    /// The output names.
+    #[getter]
+    fn outputs(&self) -> Vec<String> {
+        self.sys.y().to_vec()
+    }
+
+    /// The drift `f`.
+    #[getter]
+    fn f(&self) -> PyMatrix {
+        crate::matrix::column(self.sys.f())
+    }
+
+    /// The input matrix `g` (`n × m`).
+    #[getter]
+    fn g(&self) -> PyMatrix {
+        self.sys.g().clone().into()
+    }
+
+    /// The outputs `h`.
+    #[getter]
+    fn h(&self) -> PyMatrix {
+        crate::matrix::column(self.sys.h())
+    }
+
+    /// The relative degree of each output (`None` when infinite), decided at random points.
+    fn relative_degree(&self, py: Python<'_>) -> PyResult<Vec<Option<usize>>> {
+        let sys = &self.sys;
+        detached(py, move || Ok(sys.vector_relative_degree(&Generic::default()).degrees))
+    }
+
+    /// The decoupling matrix: a dict with `r` (relative degrees), `D` (`p × m` Matrix), `c`
+    /// (a column: `y^(r) = c + D u`) and the generic `rank` of `D`.
+    fn decoupling<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let sys = &self.sys;
+        let d = detached(py, move || sys.decoupling(&Generic::default()).map_err(control))?;
+        let out = PyDict::new(py);
+        out.set_item("r", d.r.clone())?;
+        out.set_item("D", PyMatrix::from(d.D.clone()))?;
+        out.set_item("c", crate::matrix::column(&d.c))?;
+        out.set_item("rank", d.rank)?;
+        Ok(out)
+    }
+
+    /// The zero dynamics: a dict with the `constraints` ξ(x) = 0, the complementary
+    /// coordinates `eta`, the input `u_star` holding the outputs at zero and `eta_dot`.
+    fn zero_dynamics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let sys = &self.sys;
+        let z = detached(py, move || {
+            zero_dynamics(sys, &DesignOptions::default(), &Generic::default()).map_err(control)
+        })?;
+        let out = PyDict::new(py);
+        out.set_item("constraints", exprs(&z.constraints))?;
+        out.set_item("eta", exprs(&z.eta))?;
+        out.set_item("u_star", exprs(&z.u_star))?;
+        out.set_item("eta_dot", exprs(&z.eta_dot))?;
+        Ok(out)
+    }
+
+    /// The linearization at `point` (a dict of state and input values; others 0) with the
+    /// parameters' values `params`: a `control.StateSpace` when python-control is installed
+    /// (and `numpy` is false), else the NumPy arrays `(A, B, C, D)`.
+    #[pyo3(signature = (point = None, params = None, numpy = false))]
+    fn linearize(
+        &self,
+        py: Python<'_>,
+        point: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+        numpy: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let point = match point {
+            Some(p) if !p.is_none() => to_pairs(p, "point")?,
+            _ => Vec::new(),
+        };
+        let values = to_values(params, "params")?;
+        let sys = &self.sys;
+        let lin = detached(py, move || linearize(sys, &point).numeric(&values).map_err(control))?;
+        let abcd =
+            (numpy_of(py, &lin.A)?, numpy_of(py, &lin.B)?, numpy_of(py, &lin.C)?, numpy_of(py, &lin.D)?);
+        if !numpy && let Ok(ctl) = py.import("control") {
+            return Ok(ctl.call_method1("ss", abcd)?.unbind());
+        }
+        Ok(PyTuple::new(py, [abcd.0, abcd.1, abcd.2, abcd.3])?.into_any().unbind())
+    }
+
+    fn __repr__(&self) -> String {
+        let names = |v: &[Expr]| v.iter().map(|e| e.to_string()).collect::<Vec<_>>().join(", ");
+        format!(
+            "System(states=[{}], inputs=[{}], outputs={:?})",
+            names(self.sys.x()),
+            names(self.sys.u()),
+            self.sys.y()
+        )
+    }
+}
