@@ -285,8 +285,8 @@ impl PyExpr {
         crate::errors::detached(py, move || Ok(e.expand().into()))
     }
 
-    /// The Taylor polynomial in `vars` about `point` of total degree below `order`, as the
-    /// library's `Expr::series`.
+    /// The Taylor polynomial in `vars` (a symbol or a list) about `point` up to total degree
+    /// `order`: `exp(x).series(x, 0, 3)` is `1 + x + x^2/2 + x^3/6`.
     fn series(
         &self,
         py: Python<'_>,
