@@ -57,8 +57,9 @@ pub struct SystemFile {
     pub g: Option<Vec<Vec<String>>>,
     /// Outputs `h(x)`.
     pub h: Vec<String>,
-    /// Operating point: state name → value (CAS syntax); unlisted states are 0.
-    #[serde(default)]
+    /// Operating point: state name → value (a number, or an expression in CAS syntax);
+    /// unlisted states are 0.
+    #[serde(default, deserialize_with = "numbers_or_text")]
     pub point: BTreeMap<String, String>,
     /// Complementary normal-form coordinates (state names); chosen automatically when absent.
     #[serde(default)]
@@ -77,6 +78,29 @@ pub struct SystemFile {
     pub base_dir: Option<PathBuf>,
 }
 
+/// A table of values written as numbers or as expressions (`x1 = 0.5`, `vx = "Vd"`), read as
+/// the expressions' text (numbers printed exactly, as Rust prints `f64`).
+fn numbers_or_text<'de, D: serde::Deserializer<'de>>(d: D) -> Result<BTreeMap<String, String>, D::Error> {
+    let table = BTreeMap::<String, toml::Value>::deserialize(d)?;
+    table
+        .into_iter()
+        .map(|(k, v)| {
+            let text = match v {
+                toml::Value::String(t) => t,
+                toml::Value::Integer(n) => n.to_string(),
+                toml::Value::Float(x) => format!("{x:?}"),
+                other => {
+                    return Err(serde::de::Error::custom(format!(
+                        "point value `{k}` is a {}: give a number or an expression in quotes",
+                        other.type_str()
+                    )));
+                }
+            };
+            Ok((k, text))
+        })
+        .collect()
+}
+
 /// The `[design]` table of a system file: a method and the options of [`DesignOptions`], the
 /// adaptive parameters written next to the others (`poles`, not `adaptive.poles`).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -86,7 +110,9 @@ pub struct DesignTable {
     pub method: Option<String>,
     /// Series order for local designs.
     pub order: Option<usize>,
-    /// Operating point: state name → value (CAS syntax); not together with the top-level `point`.
+    /// Operating point: state name → value (a number or an expression); not together with the
+    /// top-level `point`.
+    #[serde(deserialize_with = "numbers_or_text")]
     pub point: BTreeMap<String, String>,
     /// Complementary normal-form coordinates; not together with the top-level `eta`.
     pub eta: Vec<String>,

@@ -71,3 +71,30 @@ fn eta_entries_are_expressions_of_the_states() {
     let err = SystemFile::from_toml(&src("\"x2 + q\"")).unwrap().design_options(None).unwrap_err();
     assert!(err.to_string().contains('q') && err.to_string().contains("eta[0]"), "{err}");
 }
+
+#[test]
+fn point_values_are_numbers_or_expressions() {
+    let src = |point: &str| {
+        format!(
+            "states = [\"x1\", \"x2\", \"x3\"]\ninputs = [\"u\"]\nconstants = [\"a\"]\nf = [\"x2\", \"-x1\", \"0\"]\n\
+             g = [[\"0\"], [\"1\"], [\"0\"]]\nh = [\"x1\"]\n{point}\n"
+        )
+    };
+    let (x1, x2, x3) = (Expr::symbol("x1"), Expr::symbol("x2"), Expr::symbol("x3"));
+    for table in [
+        "[point]\nx1 = 0.25\nx2 = -3\nx3 = \"a/2\"",
+        "[design]\npoint = { x1 = 0.25, x2 = -3, x3 = \"a/2\" }",
+    ] {
+        let opts = SystemFile::from_toml(&src(table)).unwrap().design_options(None).unwrap();
+        let mut point = opts.point.clone();
+        point.sort_by(|a, b| a.0.to_string().cmp(&b.0.to_string()));
+        assert_eq!(
+            point,
+            vec![(x1, Expr::float(0.25)), (x2, Expr::int(-3)), (x3, Expr::symbol("a") / 2)],
+            "{table}"
+        );
+    }
+    // Anything else is an error naming the table's entry.
+    let e = SystemFile::from_toml(&src("[point]\nx1 = [1, 2]")).unwrap_err();
+    assert!(e.to_string().contains("point value `x1` is a array"), "{e}");
+}
