@@ -87,7 +87,7 @@ fn point_values_are_numbers_or_expressions() {
     ] {
         let opts = SystemFile::from_toml(&src(table)).unwrap().design_options(None).unwrap();
         let mut point = opts.point.clone();
-        point.sort_by(|a, b| a.0.to_string().cmp(&b.0.to_string()));
+        point.sort_by_key(|p| p.0.to_string());
         assert_eq!(
             point,
             vec![(x1, Expr::float(0.25)), (x2, Expr::int(-3)), (x3, Expr::symbol("a") / 2)],
