@@ -11,8 +11,8 @@ use poincare_codegen_c::{
     emit_closed_loop_mex, emit_fortran, emit_mex, fortran_input,
 };
 use poincare_codegen_matlab::{
-    MatlabFiles, MatlabOptions, closed_loop_driver, closed_loop_function, driver_script, ode_function,
-    simulink_closed_loop_files, simulink_files,
+    DriverSettings, MatlabFiles, MatlabOptions, closed_loop_driver, closed_loop_function, driver_script_with,
+    ode_function, simulink_closed_loop_files, simulink_files,
 };
 
 use crate::error::CliError;
@@ -183,8 +183,10 @@ fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
         CodegenTarget::Matlab => {
             let mut files =
                 ode_function(model, &MatlabOptions::default()).map_err(|e| bad(&args.model, e))?;
-            let script =
-                driver_script(model, opts.tf, opts.rtol, opts.n_output).map_err(|e| bad(&args.model, e))?;
+            // `points` counts intervals; the driver takes the number of output times.
+            let settings =
+                DriverSettings { tf: opts.tf, rtol: opts.rtol, atol: opts.atol, n_out: opts.n_output + 1 };
+            let script = driver_script_with(model, &settings).map_err(|e| bad(&args.model, e))?;
             files.push(format!("{}_run.m", files.files()[0].name.trim_end_matches(".m")), script);
             if args.simulink {
                 files.extend(simulink_files(model, opts.tf, opts.rtol).map_err(|e| bad(&args.model, e))?);

@@ -136,6 +136,8 @@ fn codegen_matlab_writes_functions_that_octave_runs() {
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let csv = std::fs::read_to_string(dir.path().join("m/pendulum_traj.csv")).unwrap();
+    // `points = 6` intervals: 7 rows, as `simulate` and the C driver write.
+    assert_eq!(csv.lines().count(), 7);
     let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     // Small-angle closed form: theta(t) = 0.001 cos(sqrt(g/L) t).
     let exact = 0.001 * ((9.81f64 / 2.0).sqrt() * last[0]).cos();
