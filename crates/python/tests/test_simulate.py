@@ -1,0 +1,105 @@
+"""Simulation against the command line's CSV, results, pandas, and bad runs."""
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+import poincare as pc
+from conftest import ROOT, require, run_cli
+
+PENDULUM = ROOT / "docs/examples/double_pendulum.toml"
+URDF = ROOT / "crates/python/tests/data/two_link.urdf"
+VDP = ROOT / "crates/nlcontrol/examples/systems/vanderpol.toml"
+
+
+def cli_csv(path, *args):
+    text = run_cli("simulate", path, *args).stdout
+    rows = list(csv.reader(io.StringIO(text)))
+    return rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+
+
+def sets(values):
+    return [a for k, v in values.items() for a in ("--set", f"{k}={v!r}")]
+
+
+def test_a_model_run_equals_the_command_lines_csv():
+    x0 = {"theta1": 0.5, "theta2": -0.3, "w1": 0.0, "w2": 0.1}
+    params = {"m1": 1.0, "m2": 2.0, "l1": 1.0, "l2": 0.5, "g": 9.81}
+    m = pc.load_model(PENDULUM)
+    r = pc.simulate(m, tf=2.0, x0=x0, params=params, rtol=1e-9, atol=1e-12, points=40)
+    header, want = cli_csv(PENDULUM, "--tf", 2, "--rtol", 1e-9, "--atol", 1e-12, "--points", 40, *sets(x0), *sets(params))
+    assert header == ["t", *r.names]
+    assert r.t.shape == (41,) and r.x.shape == (41, 4)
+    np.testing.assert_allclose(r.t, want[:, 0], rtol=1e-15)
+    np.testing.assert_allclose(r.x, want[:, 1:], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(r["theta2"], want[:, 2], rtol=1e-12, atol=1e-12)
+    assert r.stats["steps"] > 0
+
+
+def test_a_urdf_run_with_the_stiff_solver_equals_the_command_line():
+    m = pc.load_model(URDF)
+    r = pc.simulate(m, 1.0, x0={"q_shoulder": 0.3}, params={"tau_elbow": 0.1}, method="rosenbrock", points=10)
+    _, want = cli_csv(URDF, "--tf", 1.0, "--method", "rosenbrock", "--points", 10, "--set", "q_shoulder=0.3", "--set", "tau_elbow=0.1")
+    np.testing.assert_allclose(r.x, want[:, 1:], rtol=1e-12, atol=1e-12)
+
+
+def test_an_open_loop_system_run_equals_the_command_line():
+    s = pc.load_system(VDP)
+    values = {"omega": 1.0, "xi": -0.5, "mu": 1.0, "u": 0.2}
+    r = pc.simulate(s, 5.0, x0=[1.0, 0.0], params=values, points=25)
+    header, want = cli_csv(VDP, "--tf", 5.0, "--points", 25, "--set", "x1=1.0", "--set", "x2=0.0", *sets(values))
+    assert header[:3] == ["t", "x1", "x2"]
+    np.testing.assert_allclose(r.x, want[:, 1:3], rtol=1e-12, atol=1e-12)
+
+
+def test_to_pandas():
+    try:
+        import pandas
+    except ImportError:
+        require("pandas (pip install pandas)")
+    m = pc.load_model(PENDULUM)
+    r = pc.simulate(m, 1.0, x0=[0.1, 0.0, 0.0, 0.0], params={"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81}, points=5)
+    df = r.to_pandas()
+    assert isinstance(df, pandas.DataFrame)
+    assert list(df.columns) == ["t", "theta1", "theta2", "w1", "w2"]
+    np.testing.assert_array_equal(df["w1"].to_numpy(), r["w1"])
+
+
+def test_bad_runs():
+    m = pc.load_model(PENDULUM)
+    params = {"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81}
+    with pytest.raises(ValueError, match="expected 4 values"):
+        pc.simulate(m, 1.0, x0=[0.1, 0.2], params=params)
+    with pytest.raises(ValueError, match="not a finite number"):
+        pc.simulate(m, 1.0, x0=[float("nan"), 0, 0, 0], params=params)
+    with pytest.raises(ValueError, match="method"):
+        pc.simulate(m, 1.0, params=params, method="euler")
+    with pytest.raises(pc.SimulationError, match="invalid solver option"):
+        pc.simulate(m, 1.0, params=params, rtol=-1.0)
+    with pytest.raises(TypeError, match="Model or poincare.System"):
+        pc.simulate("model.toml", 1.0)
+    with pytest.raises(TypeError):
+        pc.simulate(m, "one", params=params)
+    x, = [pc.symbols("x")]
+    blow = pc.System([x], [], [x**2], [], [x])
+    with pytest.raises(pc.SimulationError):
+        pc.simulate(blow, 10.0, x0=[1.0])
+    with pytest.raises(KeyError, match="no column"):
+        pc.simulate(m, 0.1, params=params)["q9"]
+
+
+def test_ctrl_c_stops_a_long_run():
+    import _thread
+    import threading
+    import time
+
+    x, v = pc.symbols("x v")
+    fast = pc.System([x, v], [], [v, -1e6 * x], [], [x])
+    threading.Timer(0.3, _thread.interrupt_main).start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        pc.simulate(fast, 1e5, x0=[1.0, 0.0], rtol=1e-12, atol=1e-14, points=10)
+    assert time.monotonic() - start < 10.0
+    assert pc.simulate(fast, 1e-3, x0=[1.0, 0.0]).x.shape[1] == 2
