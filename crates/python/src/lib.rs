@@ -8,6 +8,7 @@ mod matrix;
 mod model;
 mod sim;
 mod system;
+mod to_python;
 
 use pyo3::prelude::*;
 
@@ -36,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(expr::e, m)?)?;
     m.add_function(wrap_pyfunction!(model::load_model_file, m)?)?;
     m.add_function(wrap_pyfunction!(system::load_system, m)?)?;
+    m.add_function(wrap_pyfunction!(system::designs, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_model, m)?)?;
     m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
     Ok(())

@@ -3,7 +3,11 @@
 use nalgebra::DMatrix;
 use poincare_cas::{Expr, Matrix, free_symbols_all};
 use poincare_jit::OdeModel;
-use poincare_nlcontrol::{DesignOptions, Generic, System, SystemFile, linearize, make_system, zero_dynamics};
+use poincare_nlcontrol::adaptive::AdaptiveOptions;
+use poincare_nlcontrol::{
+    DesignOptions, Generic, System, SystemFile, design_by_name, design_names, linearize, make_system,
+    zero_dynamics,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -11,6 +15,7 @@ use crate::errors::{ControlError, control, detached, jit};
 use crate::expr::{PyExpr, to_exprs, to_pairs, to_symbols, to_values};
 use crate::matrix::{PyMatrix, numpy_array};
 use crate::model::Ode;
+use crate::to_python::{to_py, to_value};
 
 /// A control system. `System(states, inputs, f, g, h, params=())` with `g` an `n × m`
 /// `Matrix` (or list of rows), or `poincare.load_system(path)` for a system file.
@@ -227,6 +232,47 @@ impl PySystem {
         Ok(PyTuple::new(py, [abcd.0, abcd.1, abcd.2, abcd.3])?.into_any().unbind())
     }
 
+    /// Runs the registered design `method` (see `poincare.designs()`) and returns its result
+    /// as a dict (expressions as `Expr`). Options: `order`, `point` (a dict of state values),
+    /// `eta` (complementary coordinates) and, for the adaptive designs, `poles` (one list, or
+    /// one list per output; complex poles as Python complex numbers), `observer_poles`,
+    /// `gain` (a number or one per unknown) and `step_gains`.
+    #[pyo3(signature = (method, **options))]
+    fn design(
+        &self,
+        py: Python<'_>,
+        method: &str,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Py<PyAny>> {
+        let mut opts = DesignOptions::default();
+        if let Some(options) = options {
+            let adaptive = PyDict::new(py);
+            for (k, v) in options.iter() {
+                let key: String = k.extract()?;
+                match key.as_str() {
+                    "order" => opts.order = Some(v.extract()?),
+                    "point" => opts.point = to_pairs(&v, "point")?,
+                    "eta" => opts.eta = to_exprs(&v, "eta")?,
+                    _ => adaptive.set_item(key, v)?,
+                }
+            }
+            if !adaptive.is_empty() {
+                let text: String =
+                    py.import("poincare._options")?.call_method1("adaptive_json", (adaptive,))?.extract()?;
+                opts.adaptive = serde_json::from_str::<AdaptiveOptions>(&text)
+                    .map_err(|e| ControlError::new_err(format!("design options: {e}")))?;
+            }
+        }
+        let sys = &self.sys;
+        let name = method.to_string();
+        let value = detached(py, move || {
+            let d = design_by_name(&name).map_err(control)?;
+            let result = d.run(sys, &opts, &Generic::default()).map_err(control)?;
+            to_value(&result).map_err(|e| ControlError::new_err(format!("{name}: {e}")))
+        })?;
+        to_py(py, value)
+    }
+
     fn __repr__(&self) -> String {
         let names = |v: &[Expr]| v.iter().map(|e| e.to_string()).collect::<Vec<_>>().join(", ");
         format!(
@@ -236,4 +282,15 @@ impl PySystem {
             self.sys.y()
         )
     }
+}
+
+/// The registered designs: a dict from name to a one-line description.
+#[pyfunction]
+pub fn designs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for name in design_names().map_err(control)? {
+        let design = design_by_name(name).map_err(control)?;
+        d.set_item(name, design.description())?;
+    }
+    Ok(d)
 }

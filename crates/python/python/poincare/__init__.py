@@ -21,6 +21,7 @@ from ._core import (
     System,
     call,
     functions,
+    designs,
     load_system,
     symbols,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "SimulationResult",
     "System",
     "call",
+    "designs",
     "functions",
     "from_sympy",
     "load_model",
