@@ -2,14 +2,16 @@
 
 use std::sync::Mutex;
 
+use poincare_cas::Expr;
 use poincare_jit::{
-    CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes, SolverOptions, simulate,
+    ClosedLoop, CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes, SolverOptions, simulate,
 };
+use poincare_nlcontrol::{ControlLaw, closed_loop};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{SimulationError, detached, jit};
+use crate::errors::{SimulationError, control, detached, jit};
 use crate::expr::to_values;
 use crate::matrix::{check_len, numpy_array};
 use crate::model::{Ode, PyModel, floats, state_values};
@@ -69,7 +71,7 @@ impl CompiledRhs {
 /// Stops the solver when Python has a pending signal (Ctrl-C), checked every 2000 right-hand
 /// side evaluations.
 struct Interruptible<'a> {
-    inner: &'a mut ModelSystem,
+    inner: &'a mut dyn OdeSystem,
     calls: usize,
     interrupt: Option<PyErr>,
 }
@@ -182,7 +184,7 @@ impl SimulationResult {
 /// parameter values (inputs of a system too); `method` `"dopri5"` or `"rosenbrock"`; `points`
 /// records at that many equal intervals instead of every step.
 #[pyfunction]
-#[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None))]
+#[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_model(
     py: Python<'_>,
@@ -195,6 +197,10 @@ pub fn simulate_model(
     atol: Option<f64>,
     method: &str,
     points: Option<usize>,
+    law: Option<&str>,
+    reference: Option<&Bound<'_, PyAny>>,
+    estimates: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<SimulationResult> {
     let method = match method {
         "dopri5" => Method::Dopri5,
@@ -202,6 +208,33 @@ pub fn simulate_model(
         other => return Err(PyValueError::new_err(format!("method: `{other}` is not dopri5 or rosenbrock"))),
     };
     let values = to_values(params, "params")?;
+    if law.is_none() && (reference.is_some_and(|r| !r.is_none()) || estimates.is_some_and(|e| !e.is_none())) {
+        return Err(PyValueError::new_err("reference and estimates need a control law (law=...)"));
+    }
+    if law.is_none() && options.is_some_and(|o| !o.is_empty()) {
+        return Err(PyValueError::new_err("design options need a control law (law=...)"));
+    }
+    let opts = solver_options(t0, tf, rtol, atol, points)?;
+    if let Some(law) = law {
+        let s = model.cast::<PySystem>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("simulate: a control law needs a poincare.System")
+        })?;
+        let s = s.get();
+        let law = ControlLaw::from_name(law).ok_or_else(|| {
+            PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
+        })?;
+        let opts_design = crate::system::design_options(model.py(), options)?;
+        let references = crate::system::references(s, reference)?;
+        let x0 = state_values(x0, s.sys.x(), "x0")?;
+        let given = to_values(estimates, "estimates")?;
+        let sys = &s.sys;
+        let design = detached(py, move || {
+            closed_loop(sys, law, &opts_design, &references, Expr::symbol("t"), &values).map_err(control)
+        })?;
+        let z0 = design.initial_state(&x0, &given).map_err(control)?;
+        let mut cl = detached(py, || ClosedLoop::new(&design.spec).map_err(jit))?;
+        return run(py, &mut cl, method, t0, &z0, tf, &opts);
+    }
     let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
         (m.ode(py, &values)?, m.states(py)?)
@@ -214,6 +247,17 @@ pub fn simulate_model(
         ));
     };
     let x0 = state_values(x0, &states, "x0")?;
+    let mut sys = bind(py, &ode, method)?;
+    run(py, &mut sys, method, t0, &x0, tf, &opts)
+}
+
+fn solver_options(
+    t0: f64,
+    tf: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    points: Option<usize>,
+) -> PyResult<SolverOptions> {
     let mut opts = SolverOptions::default();
     if let Some(r) = rtol {
         opts.rtol = r;
@@ -227,12 +271,24 @@ pub fn simulate_model(
         }
         opts.output = OutputTimes::Grid((0..=k).map(|i| t0 + (tf - t0) * i as f64 / k as f64).collect());
     }
-    let mut sys = bind(py, &ode, method)?;
+    Ok(opts)
+}
+
+/// Integrates without the GIL, stopping on Ctrl-C.
+fn run(
+    py: Python<'_>,
+    sys: &mut (dyn OdeSystem + Send),
+    method: Method,
+    t0: f64,
+    x0: &[f64],
+    tf: f64,
+    opts: &SolverOptions,
+) -> PyResult<SimulationResult> {
     let (tr, interrupt) = py
         .detach(|| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                let mut run = Interruptible { inner: &mut sys, calls: 0, interrupt: None };
-                let r = simulate(&mut run, method, t0, &x0, tf, &opts, None);
+                let mut run = Interruptible { inner: sys, calls: 0, interrupt: None };
+                let r = simulate(&mut run, method, t0, x0, tf, opts, None);
                 (r, run.interrupt)
             }))
         })

@@ -244,25 +244,7 @@ impl PySystem {
         method: &str,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Py<PyAny>> {
-        let mut opts = DesignOptions::default();
-        if let Some(options) = options {
-            let adaptive = PyDict::new(py);
-            for (k, v) in options.iter() {
-                let key: String = k.extract()?;
-                match key.as_str() {
-                    "order" => opts.order = Some(v.extract()?),
-                    "point" => opts.point = to_pairs(&v, "point")?,
-                    "eta" => opts.eta = to_exprs(&v, "eta")?,
-                    _ => adaptive.set_item(key, v)?,
-                }
-            }
-            if !adaptive.is_empty() {
-                let text: String =
-                    py.import("poincare._options")?.call_method1("adaptive_json", (adaptive,))?.extract()?;
-                opts.adaptive = serde_json::from_str::<AdaptiveOptions>(&text)
-                    .map_err(|e| ControlError::new_err(format!("design options: {e}")))?;
-            }
-        }
+        let opts = design_options(py, options)?;
         let sys = &self.sys;
         let name = method.to_string();
         let value = detached(py, move || {
@@ -293,4 +275,67 @@ pub fn designs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         d.set_item(name, design.description())?;
     }
     Ok(d)
+}
+
+/// Design options from keyword arguments: `order`, `point`, `eta`, and the adaptive options
+/// `poles`, `observer_poles`, `gain`, `step_gains` (read as the library's `AdaptiveOptions`).
+pub(crate) fn design_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<DesignOptions> {
+    let mut opts = DesignOptions::default();
+    let Some(options) = options else { return Ok(opts) };
+    let adaptive = PyDict::new(py);
+    for (k, v) in options.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "order" => opts.order = Some(v.extract()?),
+            "point" => opts.point = to_pairs(&v, "point")?,
+            "eta" => opts.eta = to_exprs(&v, "eta")?,
+            _ => adaptive.set_item(key, v)?,
+        }
+    }
+    if !adaptive.is_empty() {
+        let text: String =
+            py.import("poincare._options")?.call_method1("adaptive_json", (adaptive,))?.extract()?;
+        opts.adaptive = serde_json::from_str::<AdaptiveOptions>(&text)
+            .map_err(|e| ControlError::new_err(format!("design options: {e}")))?;
+    }
+    Ok(opts)
+}
+
+/// The reference of each output: `None` (all zero), a list with one expression (or text) per
+/// output, or a dict by output label (missing outputs 0).
+pub(crate) fn references(s: &PySystem, reference: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Expr>> {
+    let labels = s.sys.y();
+    let mut out = vec![Expr::zero(); labels.len()];
+    let Some(r) = reference.filter(|r| !r.is_none()) else { return Ok(out) };
+    let read = |v: &Bound<'_, PyAny>| -> PyResult<Expr> {
+        if let Ok(text) = v.extract::<String>() {
+            return crate::errors::guard(|| poincare_cas::parse(&text).map_err(crate::errors::cas));
+        }
+        crate::expr::to_expr(v, "reference")
+    };
+    if let Ok(d) = r.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            let k: String = k.extract()?;
+            let i = labels.iter().position(|l| *l == k).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "reference: `{k}` is not an output (outputs: {})",
+                    labels.join(", ")
+                ))
+            })?;
+            out[i] = read(&v)?;
+        }
+        return Ok(out);
+    }
+    let items: Vec<Bound<'_, PyAny>> = r.try_iter()?.collect::<PyResult<_>>()?;
+    if items.len() != labels.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "reference: expected {} values (one per output), got {}",
+            labels.len(),
+            items.len()
+        )));
+    }
+    for (o, v) in out.iter_mut().zip(&items) {
+        *o = read(v)?;
+    }
+    Ok(out)
 }

@@ -103,3 +103,37 @@ def test_ctrl_c_stops_a_long_run():
         pc.simulate(fast, 1e5, x0=[1.0, 0.0], rtol=1e-12, atol=1e-14, points=10)
     assert time.monotonic() - start < 10.0
     assert pc.simulate(fast, 1e-3, x0=[1.0, 0.0]).x.shape[1] == 2
+
+
+def test_a_closed_loop_run_equals_the_command_line():
+    s = pc.load_system(VDP)
+    values = {"omega": 1.0, "xi": -0.5, "mu": 1.0}
+    r = pc.simulate(s, 5.0, x0=[1.0, 0.0], params=values, law="io_linearize", poles=[-2, -3], reference={"y": "sin(t)"}, points=20)
+    header, want = cli_csv(
+        VDP, "--tf", 5.0, "--points", 20, "--law", "io_linearize", "--poles=-2,-3", "--reference", "y=sin(t)",
+        "--set", "x1=1.0", "--set", "x2=0.0", *sets(values),
+    )
+    assert header[1:3] == r.names == ["x1", "x2"]
+    np.testing.assert_allclose(r.x, want[:, 1:3], rtol=1e-12, atol=1e-12)
+    # the output follows the reference
+    assert abs(r["x1"][-1] - np.sin(5.0)) < 1e-3
+
+
+def test_an_adaptive_loop_records_and_moves_the_estimates():
+    x1, x2, u, th = pc.symbols("x1 x2 u th")
+    a = pc.System([x1, x2], [u], [x2, th * x1**2], [[0], [1]], [x1], params=[th])
+    r = pc.simulate(a, 10.0, x0=[0.5, 0.0], params={"th": 0.5}, law="adaptive_tracking", poles=[-1, -2], gain=5, points=10)
+    assert r.names == ["x1", "x2", "thetabar1"]
+    assert abs(r["x1"][-1]) < 1e-3 and r["thetabar1"][-1] > 0.0
+    r2 = pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, law="adaptive_tracking", poles=[-1, -2], gain=5, estimates={"thetabar1": 0.4})
+    assert r2["thetabar1"][0] == 0.4
+    with pytest.raises(pc.ControlError, match="poles"):
+        pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, law="adaptive_tracking")
+    with pytest.raises(ValueError, match="law: `pid` is not one of"):
+        pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, law="pid")
+    with pytest.raises(ValueError, match="need a control law"):
+        pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, reference=["sin(t)"])
+    with pytest.raises(ValueError, match="one per output"):
+        pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, law="io_linearize", poles=[-1, -2], reference=["sin(t)", "t"])
+    with pytest.raises(TypeError, match="needs a poincare.System"):
+        pc.simulate(pc.load_model(PENDULUM), 1.0, law="io_linearize")

@@ -72,16 +72,42 @@ def load_model(path):
     return _core.load_model_file(os.fspath(path))
 
 
-def simulate(model, tf, x0=None, params=None, t0=0.0, rtol=None, atol=None, method="dopri5", points=None):
-    """Integrates a :class:`Model` (states ``q`` then ``p``) or a :class:`System` (open loop,
-    constant inputs given in ``params``, default 0) from ``t0`` to ``tf``.
+def simulate(
+    model,
+    tf,
+    x0=None,
+    params=None,
+    t0=0.0,
+    rtol=None,
+    atol=None,
+    method="dopri5",
+    points=None,
+    law=None,
+    reference=None,
+    estimates=None,
+    **options,
+):
+    """Integrates a :class:`Model` (states ``q`` then ``p``) or a :class:`System` from ``t0``
+    to ``tf``.
 
-    ``x0`` is a sequence or a dict by state name (missing states are 0); ``params`` a dict
-    by symbol or name; ``method`` is ``"dopri5"`` or ``"rosenbrock"``; ``points`` records at
-    that many equal intervals instead of at every step. Returns a :class:`SimulationResult`
-    with NumPy ``t`` and ``x``, ``names`` and ``to_pandas()``.
+    ``x0`` is a sequence or a dict by state name (missing states are 0); ``params`` a dict by
+    symbol or name (a system's inputs too, constant, default 0, when there is no law);
+    ``method`` is ``"dopri5"`` or ``"rosenbrock"``; ``points`` records at that many equal
+    intervals instead of at every step.
+
+    A system runs in closed loop under ``law`` (``"io_linearize"``, ``"adaptive_tracking"``,
+    ``"approximate_adaptive_tracking"``, ``"adaptive_backstepping"``, as ``poincare simulate
+    --law``) with the design options as keywords (``poles=[-2, -3]``, ``gain=10``,
+    ``observer_poles``, ``step_gains``), ``reference`` one expression of ``t`` per output (a
+    list, or a dict by output label; default 0) and ``estimates`` the initial parameter
+    estimates by name (default 0). The estimates are recorded after the states.
+
+    Returns a :class:`SimulationResult` with NumPy ``t`` and ``x``, ``names`` and
+    ``to_pandas()``.
     """
-    return _core.simulate_model(model, tf, x0, params, t0, rtol, atol, method, points)
+    return _core.simulate_model(
+        model, tf, x0, params, t0, rtol, atol, method, points, law, reference, estimates, options
+    )
 
 
 def _function(name):
