@@ -606,3 +606,20 @@ fn approximate_regulation_from_the_command_line_accepts_a_nonpolynomial_paramete
     assert_eq!(code, 2);
     assert!(err.contains("polynomially") && err.lines().count() == 1, "{err}");
 }
+
+#[test]
+fn analyze_the_bearing_file() {
+    // 18 states and 5 inputs: the distribution tests stop at the level that reaches full rank
+    // (forming all nine levels of brackets exhausted memory).
+    let file = common::repo("examples/magbear/systems/magbear.toml");
+    let (code, out, err) = poincare(&["control", "analyze", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    for line in [
+        "relative degrees: y1 = 3, y2 = 3, y3 = 3, y4 = 3, y5 = 3",
+        "decoupling matrix: rank 5 for 5 outputs",
+        "controllable: yes (distribution rank 18)",
+        "observable: yes (codistribution rank 18)",
+    ] {
+        assert!(out.contains(line), "`{line}` missing from\n{out}");
+    }
+}

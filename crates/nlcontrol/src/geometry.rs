@@ -80,6 +80,54 @@ pub fn controllability_distribution(f: &[Expr], g_cols: &[Vec<Expr>], x: &[Expr]
     out
 }
 
+/// The generic rank of the controllability distribution, and its fields up to the level where
+/// the rank is reached: levels `ad_f^k g` are added while the rank grows and is below `n`.
+/// Once a level adds no rank the distribution is stationary (each further `ad_f` stays in
+/// it), so the brackets of higher levels, whose size grows with every level, are not formed.
+pub fn controllability_rank(
+    f: &[Expr],
+    g_cols: &[Vec<Expr>],
+    x: &[Expr],
+    zt: &dyn ZeroTest,
+) -> (usize, Vec<Vec<Expr>>) {
+    let mut out: Vec<Vec<Expr>> = Vec::new();
+    let mut rank = 0;
+    let mut level: Vec<Vec<Expr>> = g_cols.to_vec();
+    for k in 0..x.len() {
+        out.extend(level.iter().cloned());
+        let next = zt.rank(&out);
+        if next == x.len() || (k > 0 && next == rank) {
+            return (next, out);
+        }
+        rank = next;
+        if k + 1 < x.len() {
+            level = level.iter().map(|g| lie_bracket(f, g, x)).collect();
+        }
+    }
+    (rank, out)
+}
+
+/// The generic rank of the observability codistribution, adding the derivatives `L_f^k h`
+/// order by order while the rank grows and is below `n` (as [`controllability_rank`]: a
+/// stationary codistribution stays so).
+pub fn observability_rank(f: &[Expr], h: &[Expr], x: &[Expr], zt: &dyn ZeroTest) -> usize {
+    let mut rows: Vec<Vec<Expr>> = Vec::new();
+    let mut rank = 0;
+    let mut level: Vec<Expr> = h.to_vec();
+    for k in 0..x.len() {
+        rows.extend(level.iter().map(|&l| gradient(l, x)));
+        let next = zt.rank(&rows);
+        if next == x.len() || (k > 0 && next == rank) {
+            return next;
+        }
+        rank = next;
+        if k + 1 < x.len() {
+            level = level.iter().map(|&l| dot(&gradient(l, x), f)).collect();
+        }
+    }
+    rank
+}
+
 /// The observability codistribution `{d L_f^k h_i : k = 0..n−1}` as gradient rows.
 pub fn observability_codistribution(f: &[Expr], h: &[Expr], x: &[Expr]) -> Vec<Vec<Expr>> {
     let mut out = Vec::new();
@@ -95,6 +143,10 @@ pub fn observability_codistribution(f: &[Expr], h: &[Expr], x: &[Expr]) -> Vec<V
 /// generic rank.
 pub fn involutive(fields: &[Vec<Expr>], x: &[Expr], zt: &dyn ZeroTest) -> bool {
     let base = zt.rank(fields);
+    // A distribution of full rank holds every bracket.
+    if base == x.len() {
+        return true;
+    }
     let mut all = fields.to_vec();
     for i in 0..fields.len() {
         for j in i + 1..fields.len() {
@@ -107,12 +159,12 @@ pub fn involutive(fields: &[Vec<Expr>], x: &[Expr], zt: &dyn ZeroTest) -> bool {
 /// Whether the distribution has full rank `n` (the Lie-algebraic rank test of
 /// controllability used by the seed's `Controllable`; local, generic).
 pub fn controllable(f: &[Expr], g_cols: &[Vec<Expr>], x: &[Expr], zt: &dyn ZeroTest) -> bool {
-    zt.rank(&controllability_distribution(f, g_cols, x)) == x.len()
+    controllability_rank(f, g_cols, x, zt).0 == x.len()
 }
 
 /// Whether the observability codistribution has full rank `n` (local observability, generic).
 pub fn observable(f: &[Expr], h: &[Expr], x: &[Expr], zt: &dyn ZeroTest) -> bool {
-    zt.rank(&observability_codistribution(f, h, x)) == x.len()
+    observability_rank(f, h, x, zt) == x.len()
 }
 
 /// Hunt–Su–Meyer: a single-input system is feedback linearizable iff
@@ -124,10 +176,11 @@ pub fn feedback_linearizable(f: &[Expr], g_cols: &[Vec<Expr>], x: &[Expr], zt: &
     if m == 0 {
         return false;
     }
-    let dist = controllability_distribution(f, g_cols, x);
-    if zt.rank(&dist) != n {
+    let (rank, dist) = controllability_rank(f, g_cols, x, zt);
+    if rank != n {
         return false;
     }
-    // G_i = span{ad_f^k g_j : k ≤ i} must be involutive for i = 0..n−2.
-    (0..n.saturating_sub(1)).all(|i| involutive(&dist[..(i + 1) * m], x, zt))
+    // G_i = span{ad_f^k g_j : k ≤ i} must be involutive for i = 0..n−2; the levels past those
+    // formed have full rank, as the last formed one, and are involutive.
+    (0..n.saturating_sub(1)).all(|i| dist.len() < (i + 1) * m || involutive(&dist[..(i + 1) * m], x, zt))
 }

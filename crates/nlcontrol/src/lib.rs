@@ -59,8 +59,9 @@ pub use from_dynamics::{
     DYNAMICS_INVERSE_LIMIT, DynamicsSpec, system_from_dynamics, system_from_model_file, system_from_multibody,
 };
 pub use geometry::{
-    ad, controllability_distribution, controllable, feedback_linearizable, gradient, involutive, jacobian_of,
-    lie_bracket, lie_derivative, lie_derivatives, observability_codistribution, observable,
+    ad, controllability_distribution, controllability_rank, controllable, feedback_linearizable, gradient,
+    involutive, jacobian_of, lie_bracket, lie_derivative, lie_derivatives, observability_codistribution,
+    observability_rank, observable,
 };
 pub use linear::{
     LinearModel, Lqr, NumericLinearModel, ackermann, care_residual, characteristic_polynomial,

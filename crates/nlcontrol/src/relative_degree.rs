@@ -122,8 +122,8 @@ impl System {
     /// The controllability/observability/involutivity report.
     pub fn structure(&self, zt: &dyn ZeroTest) -> Structure {
         let (f, x, g) = (self.f(), self.x(), self.g_columns());
-        let controllability_rank = zt.rank(&geometry::controllability_distribution(f, &g, x));
-        let observability_rank = zt.rank(&geometry::observability_codistribution(f, self.h(), x));
+        let controllability_rank = geometry::controllability_rank(f, &g, x, zt).0;
+        let observability_rank = geometry::observability_rank(f, self.h(), x, zt);
         Structure {
             controllability_rank,
             controllable: controllability_rank == self.n(),

@@ -35,3 +35,29 @@ proptest! {
         prop_assert!((v[0] - v[1]).abs() <= 1e-9 * (1.0 + v[0].abs()), "{} vs {}", v[0], v[1]);
     }
 }
+
+/// A random single-input field pair on three states whose distribution ranks vary with `c`
+/// (zero coefficients remove couplings).
+fn fields3(c: &[i64]) -> (Vec<Expr>, Vec<Vec<Expr>>, Vec<Expr>, Vec<Expr>) {
+    let x = Expr::symbols("x", 3);
+    let k = |i: usize| Expr::int(c[i]);
+    let f = vec![k(0) * x[1] + k(1) * x[2].sin(), k(2) * x[2] + k(3) * x[0].powi(2), k(4) * x[0] * x[1]];
+    let g = vec![vec![k(5) + 0 * x[0], 1 + k(6) * x[0].powi(2), k(7) * x[1]]];
+    let h = vec![x[0] + k(8) * x[2].powi(2)];
+    (f, g, h, x)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The early-stopping ranks equal the ranks of the whole distribution and codistribution.
+    #[test]
+    fn early_stopping_ranks_equal_the_full_ranks(c in prop::collection::vec(-2i64..=2, 9)) {
+        let (f, g, h, x) = fields3(&c);
+        let zt = Generic::default();
+        let full = zt.rank(&poincare_nlcontrol::controllability_distribution(&f, &g, &x));
+        prop_assert_eq!(poincare_nlcontrol::controllability_rank(&f, &g, &x, &zt).0, full);
+        let full = zt.rank(&poincare_nlcontrol::observability_codistribution(&f, &h, &x));
+        prop_assert_eq!(poincare_nlcontrol::observability_rank(&f, &h, &x, &zt), full);
+    }
+}
