@@ -42,7 +42,7 @@ fn fields3(c: &[i64]) -> (Vec<Expr>, Vec<Vec<Expr>>, Vec<Expr>, Vec<Expr>) {
     let x = Expr::symbols("x", 3);
     let k = |i: usize| Expr::int(c[i]);
     let f = vec![k(0) * x[1] + k(1) * x[2].sin(), k(2) * x[2] + k(3) * x[0].powi(2), k(4) * x[0] * x[1]];
-    let g = vec![vec![k(5) + 0 * x[0], 1 + k(6) * x[0].powi(2), k(7) * x[1]]];
+    let g = vec![vec![k(5), 1 + k(6) * x[0].powi(2), k(7) * x[1]]];
     let h = vec![x[0] + k(8) * x[2].powi(2)];
     (f, g, h, x)
 }
