@@ -38,6 +38,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::load_model_file, m)?)?;
     m.add_function(wrap_pyfunction!(system::load_system, m)?)?;
     m.add_function(wrap_pyfunction!(system::designs, m)?)?;
+    m.add_function(wrap_pyfunction!(model::model_from_text, m)?)?;
+    m.add_function(wrap_pyfunction!(system::system_from_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::sweep_cases, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::result_from, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_model, m)?)?;
     m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
     Ok(())

@@ -7,6 +7,7 @@ use poincare_cas::{Expr, free_symbols_all};
 use poincare_jit::{MassBlock, OdeModel};
 use poincare_multibody::{
     Equations, FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_model, load_urdf_model,
+    parse_model, parse_urdf_model,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -68,6 +69,8 @@ pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what:
 /// A multibody model: `poincare.load_model("robot.toml")` (or a `.urdf` file).
 #[pyclass(name = "Model", module = "poincare", frozen)]
 pub struct PyModel {
+    /// The file's text and whether it is URDF, for pickling.
+    source: (String, bool),
     system: MultibodySystem,
     declared: Vec<Expr>,
     name: String,
@@ -171,7 +174,22 @@ pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyM
                 load_model(Path::new(&path)).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
             (s, d, stem)
         };
-        Ok(PyModel { system, declared, name, equations: OnceLock::new() })
+        let text = std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+        Ok(PyModel { source: (text, is_urdf), system, declared, name, equations: OnceLock::new() })
+    })
+}
+
+/// A model from the text of a file (what pickling stores).
+#[pyfunction(name = "_model_from_text")]
+pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -> PyResult<PyModel> {
+    detached(py, move || {
+        let (system, declared) = if urdf {
+            let m = parse_urdf_model(&text, &UrdfOptions::default()).map_err(model)?;
+            (m.system, m.parameters)
+        } else {
+            parse_model(&text).map_err(model)?
+        };
+        Ok(PyModel { source: (text, urdf), system, declared, name, equations: OnceLock::new() })
     })
 }
 
@@ -278,5 +296,11 @@ impl PyModel {
 
     fn __repr__(&self) -> String {
         format!("Model({:?})", self.name)
+    }
+
+    /// Pickles as the file's text (read again on unpickling; compiled code is never sent).
+    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String, bool, String))> {
+        let f = py.import("poincare._core")?.getattr("_model_from_text")?.unbind();
+        Ok((f, (self.source.0.clone(), self.source.1, self.name.clone())))
     }
 }

@@ -157,6 +157,24 @@ impl SimulationResult {
         self.times.len()
     }
 
+    /// Pickles the numbers (results come back from other processes, e.g. Dask workers).
+    #[allow(clippy::type_complexity)]
+    fn __reduce__(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<(Py<PyAny>, (Vec<f64>, Vec<f64>, Vec<String>, [usize; 3]))> {
+        let f = py.import("poincare._core")?.getattr("_result_from")?.unbind();
+        Ok((
+            f,
+            (
+                self.times.clone(),
+                self.data.clone(),
+                self.names.clone(),
+                [self.steps, self.rejected, self.rhs_evals],
+            ),
+        ))
+    }
+
     /// A `pandas.DataFrame` with the columns `t` and the names (needs pandas).
     fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let pd = py.import("pandas")?;
@@ -202,11 +220,7 @@ pub fn simulate_model(
     estimates: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<SimulationResult> {
-    let method = match method {
-        "dopri5" => Method::Dopri5,
-        "rosenbrock" | "rosenbrock23" => Method::Rosenbrock23,
-        other => return Err(PyValueError::new_err(format!("method: `{other}` is not dopri5 or rosenbrock"))),
-    };
+    let method = method_of(method)?;
     let values = to_values(params, "params")?;
     if law.is_none() && (reference.is_some_and(|r| !r.is_none()) || estimates.is_some_and(|e| !e.is_none())) {
         return Err(PyValueError::new_err("reference and estimates need a control law (law=...)"));
@@ -297,18 +311,122 @@ fn run(
         return Err(e);
     }
     let tr = tr.map_err(jit)?;
+    Ok(result_of(&tr))
+}
+
+fn result_of(tr: &poincare_jit::Trajectory) -> SimulationResult {
     let names = tr.names().to_vec();
     let n = names.len();
     let mut data = Vec::with_capacity(tr.len() * n);
     for k in 0..tr.len() {
         data.extend_from_slice(tr.state(k).unwrap_or(&[]));
     }
-    Ok(SimulationResult {
+    SimulationResult {
         times: tr.times().to_vec(),
         data,
         names,
         steps: tr.stats.steps,
         rejected: tr.stats.rejected,
         rhs_evals: tr.stats.rhs_evals,
-    })
+    }
+}
+
+/// Runs every case of a sweep in parallel on Rust threads (without the GIL), one compilation
+/// for all: `cases` is a list of dicts giving states and parameters by name over `x0` and
+/// `params`. Returns one `SimulationResult` per case in order, or the `poincare.Error` of a
+/// case that failed (not raised: the other cases are kept).
+#[pyfunction]
+#[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_cases(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    cases: &Bound<'_, PyAny>,
+    tf: f64,
+    x0: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+    t0: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    method: &str,
+    points: Option<usize>,
+) -> PyResult<Vec<Py<PyAny>>> {
+    let method = method_of(method)?;
+    let base = to_values(params, "params")?;
+    let cases: Vec<Vec<(Expr, f64)>> = cases
+        .try_iter()
+        .map_err(|_| pyo3::exceptions::PyTypeError::new_err("cases: expected a list of dicts"))?
+        .enumerate()
+        .map(|(i, c)| to_values(Some(&c?), &format!("cases[{i}]")))
+        .collect::<PyResult<_>>()?;
+    let first: Vec<(Expr, f64)> = base.iter().chain(cases.first().into_iter().flatten()).copied().collect();
+    let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
+        let m = m.get();
+        let states = m.states(py)?;
+        let first: Vec<(Expr, f64)> = first.into_iter().filter(|(k, _)| !states.contains(k)).collect();
+        (m.ode(py, &first)?, states)
+    } else if let Ok(s) = model.cast::<PySystem>() {
+        let s = s.get();
+        let states = s.sys.x().to_vec();
+        let first: Vec<(Expr, f64)> = first.into_iter().filter(|(k, _)| !states.contains(k)).collect();
+        (s.ode(py, &first)?, states)
+    } else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "sweep: expected a poincare.Model or poincare.System",
+        ));
+    };
+    let x_base = state_values(x0, &states, "x0")?;
+    let names = ode.model.parameters().to_vec();
+    let mut runs = Vec::with_capacity(cases.len());
+    for (i, case) in cases.iter().enumerate() {
+        let mut initial = x_base.clone();
+        let mut parameters = ode.theta.clone();
+        for (k, v) in case {
+            if let Some(j) = states.iter().position(|s| s == k) {
+                initial[j] = *v;
+            } else if let Some(j) = names.iter().position(|s| s == k) {
+                parameters[j] = *v;
+            } else {
+                return Err(PyValueError::new_err(format!(
+                    "cases[{i}]: `{k}` is neither a state nor a parameter of the model"
+                )));
+            }
+        }
+        check_len(&initial, states.len(), &format!("cases[{i}] initial state"))?;
+        runs.push(poincare_jit::SweepCase { parameters, initial });
+    }
+    let opts = solver_options(t0, tf, rtol, atol, points)?;
+    let results = detached(py, || {
+        let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
+        Ok(poincare_jit::sweep(&compiled, &[], &runs, method, t0, tf, &opts))
+    })?;
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(tr) => Ok(Py::new(py, result_of(&tr))?.into_any()),
+            Err(e) => Ok(jit(e).into_value(py).into_any()),
+        })
+        .collect()
+}
+
+fn method_of(method: &str) -> PyResult<Method> {
+    match method {
+        "dopri5" => Ok(Method::Dopri5),
+        "rosenbrock" | "rosenbrock23" => Ok(Method::Rosenbrock23),
+        other => Err(PyValueError::new_err(format!("method: `{other}` is not dopri5 or rosenbrock"))),
+    }
+}
+
+/// A result from pickled numbers.
+#[pyfunction(name = "_result_from")]
+pub fn result_from(
+    times: Vec<f64>,
+    data: Vec<f64>,
+    names: Vec<String>,
+    stats: [usize; 3],
+) -> PyResult<SimulationResult> {
+    if data.len() != times.len() * names.len() {
+        return Err(PyValueError::new_err("a simulation result of inconsistent size"));
+    }
+    Ok(SimulationResult { times, data, names, steps: stats[0], rejected: stats[1], rhs_evals: stats[2] })
 }

@@ -255,6 +255,12 @@ impl PySystem {
         to_py(py, value)
     }
 
+    /// Pickles as the system's JSON.
+    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String,))> {
+        let f = py.import("poincare._core")?.getattr("_system_from_json")?.unbind();
+        Ok((f, (self.sys.to_json().map_err(control)?,)))
+    }
+
     fn __repr__(&self) -> String {
         let names = |v: &[Expr]| v.iter().map(|e| e.to_string()).collect::<Vec<_>>().join(", ");
         format!(
@@ -338,4 +344,10 @@ pub(crate) fn references(s: &PySystem, reference: Option<&Bound<'_, PyAny>>) -> 
         *o = read(v)?;
     }
     Ok(out)
+}
+
+/// A system from its JSON (what pickling stores).
+#[pyfunction(name = "_system_from_json")]
+pub fn system_from_json(text: &str) -> PyResult<PySystem> {
+    crate::errors::guard(|| Ok(PySystem { sys: System::from_json(text).map_err(control)? }))
 }

@@ -50,6 +50,7 @@ __all__ = [
     "pi",
     "E",
     "simulate",
+    "sweep",
     "symbols",
     "to_sympy",
 ]
@@ -108,6 +109,40 @@ def simulate(
     return _core.simulate_model(
         model, tf, x0, params, t0, rtol, atol, method, points, law, reference, estimates, options
     )
+
+
+def sweep(model, cases, tf, x0=None, params=None, t0=0.0, rtol=None, atol=None, method="dopri5", points=None, client=None, chunks=None):
+    """Simulates ``model`` (a :class:`Model` or an open-loop :class:`System`) once per case.
+
+    ``cases`` is a list of dicts giving states and parameters by name over ``x0`` and
+    ``params``. Without ``client`` the cases run on all local cores in Rust threads (the GIL
+    released, one compilation). With ``client=dask.distributed.Client(...)`` they are split
+    into ``chunks`` (default: twice the number of workers) sent to the workers with the model
+    pickled as its file text or JSON, never compiled code; each worker compiles once per
+    chunk. Results come back in the order of ``cases``: a :class:`SimulationResult`, or the
+    :class:`Error` of a case that failed (returned, not raised; a chunk whose worker died
+    gives that error for each of its cases, and the other cases are kept).
+    """
+    cases = [dict(c) for c in cases]
+    options = dict(x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points)
+    if client is None:
+        return _core.sweep_cases(model, cases, tf, **options)
+    n = chunks or max(1, 2 * len(client.scheduler_info().get("workers", {})))
+    size = max(1, -(-len(cases) // n))
+    parts = [cases[i : i + size] for i in range(0, len(cases), size)]
+    futures = client.map(_sweep_chunk, [model] * len(parts), parts, [tf] * len(parts), [options] * len(parts), pure=False)
+    out = []
+    for part, future in zip(parts, futures):
+        try:
+            out.extend(future.result())
+        except Exception as e:  # a worker that died or a chunk that could not run
+            error = e if isinstance(e, Error) else Error(f"the sweep chunk failed on its worker: {type(e).__name__}: {e}")
+            out.extend([error] * len(part))
+    return out
+
+
+def _sweep_chunk(model, cases, tf, options):
+    return _core.sweep_cases(model, cases, tf, **options)
 
 
 def _function(name):
