@@ -255,6 +255,19 @@ impl PySystem {
         to_py(py, value)
     }
 
+    /// The open-loop right-hand side `x' = f + g u` compiled to native code, the inputs and
+    /// parameters bound to constants from `params` (inputs default 0): `f(t, x)`.
+    #[pyo3(signature = (params = None))]
+    fn compile(
+        &self,
+        py: Python<'_>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::sim::CompiledRhs> {
+        let values = to_values(params, "params")?;
+        let ode = self.ode(py, &values)?;
+        crate::sim::CompiledRhs::new(py, &ode)
+    }
+
     /// Pickles as the system's JSON.
     fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String,))> {
         let f = py.import("poincare._core")?.getattr("_system_from_json")?.unbind();

@@ -137,3 +137,25 @@ def test_an_adaptive_loop_records_and_moves_the_estimates():
         pc.simulate(a, 1.0, x0=[0.5, 0.0], params={"th": 0.5}, law="io_linearize", poles=[-1, -2], reference=["sin(t)", "t"])
     with pytest.raises(TypeError, match="needs a poincare.System"):
         pc.simulate(pc.load_model(PENDULUM), 1.0, law="io_linearize")
+
+
+def test_the_bearings_adaptive_loop_equals_the_command_line():
+    try:
+        import tomllib
+    except ImportError:
+        require("tomllib (Python 3.11)")
+    path = ROOT / "examples/magbear/systems/magbear.toml"
+    doc = tomllib.loads(path.read_text())
+    sim, design = doc["simulate"], doc["design"]
+    x0 = {k: v for k, v in sim["initial"].items() if not k.startswith("thetabar")}
+    estimates = {k: v for k, v in sim["initial"].items() if k.startswith("thetabar")}
+    s = pc.load_system(path)
+    r = pc.simulate(s, sim["tf"], x0=x0, params=sim["parameters"], rtol=sim["rtol"], atol=sim["atol"],
+                    law=sim["law"], estimates=estimates, poles=design["poles"], gain=design["gain"], points=50)
+    header, want = cli_csv(path, "--points", 50)
+    n = len(r.names)
+    assert header[1 : n + 1] == r.names and r.names[-2:] == ["thetabar1", "thetabar2"]
+    np.testing.assert_allclose(r.x, want[:, 1 : n + 1], rtol=1e-9, atol=1e-15)
+    assert abs(r["x1"][-1]) < 1e-9
+    f = s.compile(sim["parameters"])
+    assert f(0.0, np.zeros(18)).shape == (18,)

@@ -1,0 +1,86 @@
+"""Benchmark of the Python front end (run by hand: python3 crates/python/bench/bench.py).
+
+1. A compiled right-hand side called from Python on an 18-element NumPy array (the bearing's
+   open-loop plant) against the same number of calls of that function inside one Rust sweep
+   step is not separable from Python, so the script reports the time per Python call.
+2. The bearing's 1 s closed-loop run (adaptive tracking, the file's [design] and [simulate]
+   values) from Python against `poincare simulate` on the same file (both include reading,
+   design and compilation; the command also writes its CSV).
+3. A 180-case pendulum sweep on one machine, and on a Dask LocalCluster with 1 and 2 worker
+   processes (cases per second).
+"""
+
+import pathlib
+import subprocess
+import sys
+import time
+import tomllib
+
+import numpy as np
+
+import poincare as pc
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+BEARING = ROOT / "examples/magbear/systems/magbear.toml"
+CLI = ROOT / "target/release/poincare"
+
+
+def best(f, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main():
+    doc = tomllib.loads(BEARING.read_text())
+    sim = doc["simulate"]
+    s = pc.load_system(BEARING)
+    params = dict(sim["parameters"])
+    initial = dict(sim["initial"])
+    x0 = {k: v for k, v in initial.items() if not k.startswith("thetabar")}
+    estimates = {k: v for k, v in initial.items() if k.startswith("thetabar")}
+
+    f = s.compile(params)
+    x = np.array([x0.get(str(v), 0.0) for v in s.states])
+    n = 100_000
+    per_call = best(lambda: [f(0.0, x) for _ in range(n)], 3) / n
+    print(f"compiled rhs, 18 states, called from Python: {per_call * 1e6:.2f} us per call")
+
+    design = doc["design"]
+
+    def run():
+        return pc.simulate(s, sim["tf"], x0=x0, params=params, rtol=sim["rtol"], atol=sim["atol"],
+                           law=sim["law"], estimates=estimates, poles=design["poles"], gain=design["gain"])
+
+    py_time = best(lambda: run())
+    r = run()
+    cli_time = best(lambda: subprocess.run([CLI, "simulate", BEARING, "--out", "/tmp/bench_bearing.csv"],
+                                           check=True, capture_output=True))
+    print(f"bearing 1 s closed loop: Python {py_time * 1e3:.1f} ms, poincare simulate {cli_time * 1e3:.1f} ms "
+          f"(ratio {py_time / cli_time:.2f}), {r.stats['steps']} steps, |x1(1)| = {abs(r['x1'][-1]):.3g}")
+
+    m = pc.load_model(ROOT / "docs/examples/double_pendulum.toml")
+    P = {"m1": 1.0, "m2": 0.5, "l1": 1.0, "l2": 0.8, "g": 9.81}
+    rng = np.random.default_rng(1)
+    cases = [{"theta1": float(a), "theta2": float(b), "g": g}
+             for g in np.linspace(9.0, 10.0, 9) for a, b in rng.uniform(-1.5, 1.5, (20, 2))]
+    local = best(lambda: pc.sweep(m, cases, 10.0, params=P, rtol=1e-8, atol=1e-10), 3)
+    print(f"pendulum sweep, {len(cases)} cases of 10 s, local threads: {len(cases) / local:.0f} cases/s")
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        print("dask.distributed not installed: pip install 'dask[distributed]'")
+        return
+    for workers in (1, 2):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+            with Client(c) as client:
+                pc.sweep(m, cases[:4], 1.0, params=P, client=client)  # workers import poincare
+                t = best(lambda: pc.sweep(m, cases, 10.0, params=P, rtol=1e-8, atol=1e-10, client=client), 3)
+                print(f"pendulum sweep on Dask, {workers} worker process(es): {len(cases) / t:.0f} cases/s")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
