@@ -29,13 +29,22 @@ pub(crate) fn column(v: &[Expr]) -> PyMatrix {
 
 /// A flat row-major `Vec<f64>` as a NumPy array of the given shape.
 pub(crate) fn numpy_array(py: Python<'_>, data: &[f64], shape: &[usize]) -> PyResult<Py<PyAny>> {
-    let np = py.import("numpy")?;
+    static FROMBUFFER: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    let frombuffer = FROMBUFFER.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+        Ok(py.import("numpy")?.getattr("frombuffer")?.unbind())
+    })?;
     let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_ne_bytes()).collect();
-    let b = pyo3::types::PyBytes::new(py, &bytes);
-    let a = np.call_method1("frombuffer", (b, "float64"))?;
-    let a = a.call_method1("reshape", (PyTuple::new(py, shape)?,))?.call_method0("copy")?;
-    Ok(a.unbind())
+    // A bytearray is writable, so the array over it is too and owns its memory through it.
+    let b = pyo3::types::PyByteArray::new(py, &bytes);
+    let a = frombuffer.bind(py).call1((b, FLOAT64))?;
+    if shape.len() == 1 {
+        return Ok(a.unbind());
+    }
+    Ok(a.call_method1("reshape", (PyTuple::new(py, shape)?,))?.unbind())
 }
+
+/// NumPy's name of the float64 dtype.
+const FLOAT64: &str = "float64";
 
 fn matrix_from(obj: &Bound<'_, PyAny>) -> PyResult<Matrix> {
     if let Ok(m) = obj.cast::<PyMatrix>() {

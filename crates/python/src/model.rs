@@ -22,10 +22,20 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if obj.is_instance_of::<PyString>() {
         return Err(PyTypeError::new_err(format!("{what}: expected a sequence of numbers, got str")));
     }
-    if let Ok(nd) = obj.getattr("ndim") {
+    if let Ok(nd) = obj.getattr(pyo3::intern!(obj.py(), "ndim")) {
         let nd: usize = nd.extract().unwrap_or(1);
         if nd != 1 {
             return Err(PyValueError::new_err(format!("{what}: expected a 1-D array, got {nd} dimensions")));
+        }
+        // A float64 array: its bytes in one call.
+        let dtype = obj.getattr(pyo3::intern!(obj.py(), "dtype"))?;
+        if dtype.getattr(pyo3::intern!(obj.py(), "char"))?.extract::<String>().is_ok_and(|c| c == "d") {
+            let bytes = obj.call_method0(pyo3::intern!(obj.py(), "tobytes"))?;
+            let bytes = bytes.cast::<pyo3::types::PyBytes>()?.as_bytes();
+            return Ok(bytes
+                .chunks_exact(8)
+                .map(|c| f64::from_ne_bytes(c.try_into().expect("chunks of 8")))
+                .collect());
         }
     }
     let iter = obj
