@@ -383,7 +383,12 @@ fn closed_loop_mistakes_exit_2_with_one_line() {
     let e = err(&["c", &example, "--poles", "-2,3"]);
     assert!(e.contains("pole `3`"), "{e}");
     let e = err(&["c", &example, "--poles", "-2"]);
-    assert!(e.contains("1 poles given, 2 needed"), "{e}");
+    assert!(e.contains("poles of output y") && e.contains("1 entries, expected 2"), "{e}");
+    // Poles beyond an output's relative degree are an error, not left out.
+    let e = err(&["c", &example, "--poles", "-2,-3,-4"]);
+    assert!(e.contains("poles of output y") && e.contains("3 entries, expected 2"), "{e}");
+    let e = err(&["c", &example, "--poles", "-2;-3"]);
+    assert!(e.contains("one per output") && e.contains("2 entries, expected 1"), "{e}");
     let e = err(&["c", &example, "--reference", "z=1"]);
     assert!(e.contains("`z` is not an output"), "{e}");
     let e = err(&["c", &example, "--set", "q=1"]);

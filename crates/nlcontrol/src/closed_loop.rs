@@ -7,8 +7,9 @@
 //!
 //! - [`ControlLaw::IoLinearize`]: `D`, `c` the decoupling matrix and drift of
 //!   [`System::decoupling`], `v_i = y_d,i^(r_i) − Σ_j k_ij (L_f^j h_i − y_d,i^(j))` with `k_ij`
-//!   the coefficients of `Π (s − p_k)` over the first `r_i` poles (real and negative); no
-//!   estimates;
+//!   the coefficients of `Π (s − p_k)` over output `i`'s `r_i` poles (real and negative: one
+//!   group per output, all `Σ r_i` poles in one list split in order, or one list of `max r_i`
+//!   poles of which each output takes the first `r_i`; other counts are errors); no estimates;
 //! - [`ControlLaw::AdaptiveTracking`] and [`ControlLaw::ApproximateAdaptiveTracking`]: the
 //!   design's `D(x, θ̂)`, `c(x, θ̂)` and `v` with the reference substituted
 //!   ([`crate::adaptive::TrackingLaw`]); the estimates `θ̂` (then, for the approximate design,
@@ -16,10 +17,11 @@
 //! - [`ControlLaw::AdaptiveBackstepping`]: `D = β(x)` (the input coefficient of the last
 //!   equation), `c = 0`, `v = α_n`, so that `u = α_n / β`; one estimate vector per step.
 
+use nalgebra::Complex;
 use poincare_cas::{Expr, Matrix};
 use poincare_jit::ClosedLoopSpec;
 
-use crate::adaptive::TrackingLaw;
+use crate::adaptive::{TrackingLaw, output_dynamics};
 use crate::analysis::Analysis;
 use crate::design::{DesignOptions, design_by_name};
 use crate::error::NlError;
@@ -225,7 +227,6 @@ struct Pieces {
 fn io_linearizing(sys: &System, opts: &DesignOptions, yd: &[Expr], t: Expr) -> Result<Pieces, NlError> {
     const LAW: &str = "io_linearize";
     let given = opts.adaptive.poles_for(LAW)?;
-    let mut poles = Vec::new();
     for pole in given.iter().flatten() {
         if pole.im != 0.0 || !(pole.re.is_finite() && pole.re < 0.0) {
             let value =
@@ -236,7 +237,6 @@ fn io_linearizing(sys: &System, opts: &DesignOptions, yd: &[Expr], t: Expr) -> R
                 reason: "pole is not real and negative (the error dynamics would not decay)".into(),
             });
         }
-        poles.push(pole.re);
     }
     let d = sys.decoupling(&Generic::default())?;
     let not_applicable = |reason: String| NlError::NotApplicable { method: LAW.into(), reason };
@@ -248,20 +248,23 @@ fn io_linearizing(sys: &System, opts: &DesignOptions, yd: &[Expr], t: Expr) -> R
             d.r.len()
         )));
     }
-    let needed = d.r.iter().copied().max().unwrap_or(0);
-    if poles.len() < needed {
-        let degrees: Vec<String> = sys.y().iter().zip(&d.r).map(|(y, r)| format!("{y}: {r}")).collect();
-        return Err(not_applicable(format!(
-            "{} poles given, {needed} needed (relative degrees {}); each output takes the first r poles",
-            poles.len(),
-            degrees.join(", ")
-        )));
-    }
+    // One group per output with r_i poles, all Σ r_i poles in one list (split in order), or one
+    // list of max r_i poles that every output takes the first r_i of; anything else is an error
+    // (no pole is silently left out).
+    let max_r = d.r.iter().copied().max().unwrap_or(0);
+    let total: usize = d.r.iter().sum();
+    let groups: Vec<Vec<Complex<f64>>> = match given {
+        [one] if d.r.len() > 1 && one.len() == max_r && one.len() != total => {
+            d.r.iter().map(|&ri| one[..ri].to_vec()).collect()
+        }
+        _ => given.to_vec(),
+    };
+    let dynamics = output_dynamics(sys, &d.r, &groups, "poles")?;
     let reference =
         d.r.iter()
             .enumerate()
             .map(|(i, &r)| {
-                let k = characteristic_gains(&poles[..r]);
+                let k = &dynamics[i].gains;
                 let mut v = yd[i].diff_n(t, r);
                 let mut phi = sys.h()[i];
                 for (j, kj) in k.iter().enumerate() {
@@ -280,21 +283,6 @@ fn io_linearizing(sys: &System, opts: &DesignOptions, yd: &[Expr], t: Expr) -> R
         errors: Vec::new(),
     };
     Ok(Pieces { law, estimated: Vec::new() })
-}
-
-/// The coefficients `k_0, …, k_{r−1}` of `Π (s − p_k) = s^r + k_{r−1} s^{r−1} + … + k_0`.
-fn characteristic_gains(poles: &[f64]) -> Vec<f64> {
-    let mut c = vec![1.0];
-    for &p in poles {
-        let mut next = vec![0.0; c.len() + 1];
-        for (i, &ci) in c.iter().enumerate() {
-            next[i + 1] += ci;
-            next[i] -= p * ci;
-        }
-        c = next;
-    }
-    c.pop();
-    c
 }
 
 /// The adaptive laws: the design plugin of the law's name, then its pieces with the reference
@@ -350,13 +338,6 @@ fn adaptive(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gains_are_the_characteristic_polynomial() {
-        assert_eq!(characteristic_gains(&[-2.0, -3.0]), vec![6.0, 5.0]);
-        assert_eq!(characteristic_gains(&[-1.0, -1.0, -1.0]), vec![1.0, 3.0, 3.0]);
-        assert_eq!(characteristic_gains(&[-4.0]), vec![4.0]);
-    }
 
     #[test]
     fn every_law_has_a_name() {

@@ -83,7 +83,7 @@ fn mistakes_are_named() {
     assert!(matches!(&e, NlError::InvalidOption { value, .. } if value == "-1+2i"), "{e}");
     o.adaptive.poles = real(&[-1.0]);
     let e = closed_loop(&sys, ControlLaw::IoLinearize, &o, &[], t, &p).unwrap_err().to_string();
-    assert!(e.contains("1 poles given, 2 needed"), "{e}");
+    assert!(e.contains("poles of output y1") && e.contains("1 entries, expected 2"), "{e}");
     let e = closed_loop(&sys, ControlLaw::AdaptiveTracking, &options(), &[t, t], t, &p).unwrap_err();
     assert!(matches!(e, NlError::Dimension { expected: 1, got: 2, .. }), "{e}");
     let d = closed_loop(&sys, ControlLaw::AdaptiveTracking, &options(), &[], t, &p).unwrap();
@@ -91,4 +91,37 @@ fn mistakes_are_named() {
     let e = d.initial_state(&[0.0, 0.0], &[(Expr::symbol("ah"), 1.0)]).unwrap_err().to_string();
     assert!(e.contains("ah") && e.contains("thetabar1"), "{e}");
     assert_eq!(d.initial_state(&[0.1, 0.2], &[(Expr::symbol("thetabar1"), 0.4)]).unwrap(), [0.1, 0.2, 0.4]);
+}
+
+/// Two outputs of relative degrees 1 and 2: `x1' = u1`, `x2' = x3`, `x3' = u2`.
+fn two_outputs() -> System {
+    let [x1, x2, x3, u1, u2] = ["x1", "x2", "x3", "u1", "u2"].map(Expr::symbol);
+    make_system().states(&[x1, x2, x3]).inputs(&[u1, u2]).full_f(&[u1, x3, u2]).h(&[x1, x2]).build().unwrap()
+}
+
+/// The io_linearize reference `v` at `x = (1, 1, 1)` with zero references: `v_1 = −k (x1)`,
+/// `v_2 = −k0 x2 − k1 x3`.
+fn io_reference(poles: Vec<Vec<Complex<f64>>>) -> Result<Vec<f64>, NlError> {
+    let opts =
+        DesignOptions { adaptive: AdaptiveOptions { poles, ..Default::default() }, ..Default::default() };
+    let d = closed_loop(&two_outputs(), ControlLaw::IoLinearize, &opts, &[], Expr::symbol("t"), &[])?;
+    let at: Vec<(Expr, f64)> = ["x1", "x2", "x3"].map(|s| (Expr::symbol(s), 1.0)).to_vec();
+    Ok(d.spec.reference.iter().map(|v| v.eval(&at).unwrap()).collect())
+}
+
+#[test]
+fn io_linearize_takes_pole_groups_per_output() {
+    let c = |p: &[f64]| p.iter().map(|&x| Complex::new(x, 0.0)).collect::<Vec<_>>();
+    // Groups: output 1 at −5; output 2 at −1, −2 (s² + 3s + 2).
+    assert_eq!(io_reference(vec![c(&[-5.0]), c(&[-1.0, -2.0])]).unwrap(), [-5.0, -5.0]);
+    // All Σ r = 3 poles in one list, split in order: the same law.
+    assert_eq!(io_reference(vec![c(&[-5.0, -1.0, -2.0])]).unwrap(), [-5.0, -5.0]);
+    // One list of max r = 2 poles shared: output 1 takes −1, output 2 both.
+    assert_eq!(io_reference(vec![c(&[-1.0, -2.0])]).unwrap(), [-1.0, -5.0]);
+    // Other counts leave no pole out silently.
+    for poles in [vec![c(&[-1.0, -2.0, -3.0, -4.0])], vec![c(&[-1.0, -2.0]), c(&[-3.0])], vec![c(&[-1.0]); 3]]
+    {
+        let e = io_reference(poles.clone()).unwrap_err();
+        assert!(matches!(e, NlError::Dimension { .. }), "{poles:?}: {e}");
+    }
 }
