@@ -90,11 +90,11 @@ pub use backstepping::{AdaptiveBackstepping, adaptive_backstepping};
 pub use error_dynamics::{ErrorDynamics, error_dynamics, real_poles};
 pub use options::{AdaptiveOptions, parse_numbers, parse_pole, parse_pole_lists};
 pub(crate) use options::{one_or_many, pole_lists};
-pub(crate) use tracking::output_dynamics;
 pub use parameters::{MAX_PARAMETER_DEGREE, Monomial, Split, monomial_expr, monomial_name, split_monomials};
 pub use reference::TrackingLaw;
 pub use regulation::{ApproximateAdaptiveRegulation, approximate_adaptive_regulation};
 pub use subrules::build_sub_rules;
+pub(crate) use tracking::output_dynamics;
 pub use tracking::{
     AdaptiveSystem, AdaptiveTracking, Gain, ReturnObject, STORED_AS, TrackingOptions, TrackingOutput,
     adaptive_tracking,
