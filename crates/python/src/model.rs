@@ -29,6 +29,11 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         }
         // A float64 array: its bytes in one call.
         let dtype = obj.getattr(pyo3::intern!(obj.py(), "dtype"))?;
+        let kind: String = dtype.getattr(pyo3::intern!(obj.py(), "kind"))?.extract()?;
+        if !matches!(kind.as_str(), "f" | "i" | "u") {
+            let name = dtype.str()?.to_string();
+            return Err(PyTypeError::new_err(format!("{what}: expected a number, got an array of {name}")));
+        }
         if dtype.getattr(pyo3::intern!(obj.py(), "char"))?.extract::<String>().is_ok_and(|c| c == "d") {
             let bytes = obj.call_method0(pyo3::intern!(obj.py(), "tobytes"))?;
             let bytes = bytes.cast::<pyo3::types::PyBytes>()?.as_bytes();
@@ -46,6 +51,9 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         let item = item?;
         if item.is_instance_of::<PyString>() {
             return Err(PyTypeError::new_err(format!("{what}[{i}]: expected a number, got str")));
+        }
+        if item.is_instance_of::<pyo3::types::PyComplex>() {
+            return Err(PyTypeError::new_err(format!("{what}[{i}]: expected a real number, got complex")));
         }
         let x: f64 =
             item.extract().map_err(|_| PyTypeError::new_err(format!("{what}[{i}]: expected a number")))?;

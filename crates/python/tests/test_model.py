@@ -82,6 +82,17 @@ def test_bad_input_to_models():
         m.evaluate([0.1, "a"], [0, 0], PARAMS)
     with pytest.raises(TypeError):
         m.evaluate("ab", [0, 0], PARAMS)
+    with pytest.raises(TypeError, match="expected a number"):
+        m.evaluate(np.array([1j, 0]), [0, 0], PARAMS)
+    with pytest.raises(TypeError, match="expected a number"):
+        m.evaluate(np.array(["0.1", "0.2"]), [0, 0], PARAMS)
+    with pytest.raises(TypeError, match="got complex"):
+        m.evaluate([np.complex128(1j), 0.0], [0, 0], PARAMS)
+    # other real dtypes are read as numbers
+    np.testing.assert_array_equal(
+        m.evaluate(np.array([1, 2], dtype=np.int32), [0, 0], PARAMS)["M"],
+        m.evaluate([1.0, 2.0], [0, 0], PARAMS)["M"],
+    )
     with pytest.raises(ValueError, match="not a finite number"):
         m.evaluate([float("nan"), 0.0], [0, 0], PARAMS)
     with pytest.raises(pc.ModelError, match="g"):
