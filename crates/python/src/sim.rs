@@ -336,7 +336,7 @@ fn result_of(tr: &poincare_jit::Trajectory) -> SimulationResult {
 /// `params`. Returns one `SimulationResult` per case in order, or the `poincare.Error` of a
 /// case that failed (not raised: the other cases are kept).
 #[pyfunction]
-#[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None))]
+#[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_cases(
     py: Python<'_>,
@@ -350,6 +350,10 @@ pub fn sweep_cases(
     atol: Option<f64>,
     method: &str,
     points: Option<usize>,
+    law: Option<&str>,
+    reference: Option<&Bound<'_, PyAny>>,
+    estimates: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let method = method_of(method)?;
     let base = to_values(params, "params")?;
@@ -359,6 +363,12 @@ pub fn sweep_cases(
         .enumerate()
         .map(|(i, c)| to_values(Some(&c?), &format!("cases[{i}]")))
         .collect::<PyResult<_>>()?;
+    if let Some(law) = law {
+        let opts = solver_options(t0, tf, rtol, atol, points)?;
+        return closed_loop_sweep(
+            py, model, &cases, &base, x0, law, reference, estimates, options, method, t0, tf, &opts,
+        );
+    }
     let first: Vec<(Expr, f64)> = base.iter().chain(cases.first().into_iter().flatten()).copied().collect();
     let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
@@ -429,4 +439,81 @@ pub fn result_from(
         return Err(PyValueError::new_err("a simulation result of inconsistent size"));
     }
     Ok(SimulationResult { times, data, names, steps: stats[0], rejected: stats[1], rhs_evals: stats[2] })
+}
+
+/// A sweep of closed loops: every case designs, compiles and runs its own loop (the plant's
+/// true parameter values enter the loop), in parallel on Rust threads.
+#[allow(clippy::too_many_arguments)]
+fn closed_loop_sweep(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    cases: &[Vec<(Expr, f64)>],
+    base: &[(Expr, f64)],
+    x0: Option<&Bound<'_, PyAny>>,
+    law: &str,
+    reference: Option<&Bound<'_, PyAny>>,
+    estimates: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
+    method: Method,
+    t0: f64,
+    tf: f64,
+    opts: &SolverOptions,
+) -> PyResult<Vec<Py<PyAny>>> {
+    use rayon::prelude::*;
+    let s = model.cast::<PySystem>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err("sweep: a control law needs a poincare.System")
+    })?;
+    let s = s.get();
+    let law = ControlLaw::from_name(law).ok_or_else(|| {
+        PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
+    })?;
+    let design_opts = crate::system::design_options(py, options)?;
+    let references = crate::system::references(s, reference)?;
+    let states = s.sys.x().to_vec();
+    let x_base = state_values(x0, &states, "x0")?;
+    let est_base = to_values(estimates, "estimates")?;
+    // Each case: its initial state, estimates and parameter values.
+    let mut runs = Vec::with_capacity(cases.len());
+    for case in cases {
+        let mut x = x_base.clone();
+        let mut est = est_base.clone();
+        let mut values: Vec<(Expr, f64)> = base.to_vec();
+        for (k, v) in case {
+            if let Some(j) = states.iter().position(|s| s == k) {
+                x[j] = *v;
+            } else if k.as_symbol().is_some_and(|n| n.starts_with("thetabar")) {
+                est.retain(|(e, _)| e != k);
+                est.push((*k, *v));
+            } else {
+                values.retain(|(e, _)| e != k);
+                values.push((*k, *v));
+            }
+        }
+        runs.push((x, est, values));
+    }
+    let sys = &s.sys;
+    let results: Vec<Result<poincare_jit::Trajectory, PyErr>> = detached(py, || {
+        Ok(runs
+            .par_iter()
+            .map(|(x, est, values)| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let design = closed_loop(sys, law, &design_opts, &references, Expr::symbol("t"), values)
+                        .map_err(control)?;
+                    let z0 = design.initial_state(x, est).map_err(control)?;
+                    let mut cl = ClosedLoop::new(&design.spec).map_err(jit)?;
+                    simulate(&mut cl, method, t0, &z0, tf, opts, None).map_err(jit)
+                }))
+                .unwrap_or_else(|_| {
+                    Err(crate::errors::InternalError::new_err("internal error: a sweep case panicked"))
+                })
+            })
+            .collect())
+    })?;
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(tr) => Ok(Py::new(py, result_of(&tr))?.into_any()),
+            Err(e) => Ok(e.into_value(py).into_any()),
+        })
+        .collect()
 }

@@ -31,18 +31,56 @@ def test_a_failed_case_is_reported_and_the_others_kept():
         pc.sweep(s, [{"q": 1.0}], 1.0, x0=[1.0], params={"k": 1.0})
 
 
-def test_a_dask_sweep_on_two_worker_processes_equals_the_local_sweep():
+def bearing_cases():
+    import tomllib
+
+    path = ROOT / "examples/magbear/systems/magbear.toml"
+    doc = tomllib.loads(path.read_text())
+    sim, design = doc["simulate"], doc["design"]
+    x0 = {k: v for k, v in sim["initial"].items() if not k.startswith("thetabar")}
+    rng = np.random.default_rng(7)
+    cases = []
+    for p in (1e2, 1e4, 1e5):
+        for _ in range(2):
+            c = {f"x{i}": float(v) for i, v in zip(range(1, 6), rng.uniform(-4.5e-4, 4.5e-4, 5))}
+            c.update(p=p, thetabar1=1.1 * p, thetabar2=1.1 * p * p)
+            cases.append(c)
+    options = dict(x0=x0, params=sim["parameters"], rtol=1e-7, atol=1e-7, law="adaptive_tracking",
+                   poles=design["poles"], gain=design["gain"])
+    return pc.load_system(path), cases, options
+
+
+def test_the_bearings_spin_sweep_in_closed_loop_equals_one_run_per_case():
+    s, cases, options = bearing_cases()
+    results = pc.sweep(s, cases, 0.03, **options)
+    for case, r in zip(cases, results):
+        assert r.names[-2:] == ["thetabar1", "thetabar2"]
+        assert max(abs(r.x[-1][:5])) < 1e-6
+    c = cases[3]
+    x0 = dict(options["x0"], **{k: v for k, v in c.items() if k.startswith("x")})
+    one = pc.simulate(s, 0.03, **dict(options, x0=x0, params={"p": c["p"]}),
+                      estimates={"thetabar1": c["thetabar1"], "thetabar2": c["thetabar2"]})
+    np.testing.assert_array_equal(one.x, results[3].x)
+    with pytest.raises(ValueError, match="need a control law"):
+        pc.sweep(s, cases, 0.03, poles=[-1])
+
+
+def test_dask_sweeps_on_two_worker_processes_equal_the_local_sweeps():
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
         require("dask.distributed (pip install 'dask[distributed]')")
     m = pc.load_model(PENDULUM)
+    s, cases, options = bearing_cases()
     local = pc.sweep(m, CASES, 3.0, params=PARAMS, points=30)
+    local_loop = pc.sweep(s, cases, 0.03, **options)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
             remote = pc.sweep(m, CASES, 3.0, params=PARAMS, points=30, client=client)
-    assert len(remote) == len(local)
-    for a, b in zip(local, remote):
-        np.testing.assert_array_equal(a.t, b.t)
-        np.testing.assert_array_equal(a.x, b.x)
-        assert a.names == b.names
+            remote_loop = pc.sweep(s, cases, 0.03, client=client, **options)
+    for a_list, b_list in ((local, remote), (local_loop, remote_loop)):
+        assert len(a_list) == len(b_list)
+        for a, b in zip(a_list, b_list):
+            np.testing.assert_array_equal(a.t, b.t)
+            np.testing.assert_array_equal(a.x, b.x)
+            assert a.names == b.names

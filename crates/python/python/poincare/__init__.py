@@ -111,7 +111,24 @@ def simulate(
     )
 
 
-def sweep(model, cases, tf, x0=None, params=None, t0=0.0, rtol=None, atol=None, method="dopri5", points=None, client=None, chunks=None):
+def sweep(
+    model,
+    cases,
+    tf,
+    x0=None,
+    params=None,
+    t0=0.0,
+    rtol=None,
+    atol=None,
+    method="dopri5",
+    points=None,
+    client=None,
+    chunks=None,
+    law=None,
+    reference=None,
+    estimates=None,
+    **options,
+):
     """Simulates ``model`` (a :class:`Model` or an open-loop :class:`System`) once per case.
 
     ``cases`` is a list of dicts giving states and parameters by name over ``x0`` and
@@ -119,12 +136,20 @@ def sweep(model, cases, tf, x0=None, params=None, t0=0.0, rtol=None, atol=None, 
     released, one compilation). With ``client=dask.distributed.Client(...)`` they are split
     into ``chunks`` (default: twice the number of workers) sent to the workers with the model
     pickled as its file text or JSON, never compiled code; each worker compiles once per
-    chunk. Results come back in the order of ``cases``: a :class:`SimulationResult`, or the
+    chunk. With ``law`` (and the design options as keywords, ``reference`` and ``estimates``
+    as in :func:`simulate`) a system runs in closed loop; each case then designs and compiles
+    its own loop, since the plant's parameter values enter it, and a case may also give
+    initial estimates (``thetabar1``, ...). Results come back in the order of ``cases``: a :class:`SimulationResult`, or the
     :class:`Error` of a case that failed (returned, not raised; a chunk whose worker died
     gives that error for each of its cases, and the other cases are kept).
     """
+    if law is None and (options or reference is not None or estimates is not None):
+        raise ValueError("reference, estimates and design options need a control law (law=...)")
     cases = [dict(c) for c in cases]
-    options = dict(x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points)
+    options = dict(
+        x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
+        law=law, reference=reference, estimates=estimates, options=options,
+    )
     if client is None:
         return _core.sweep_cases(model, cases, tf, **options)
     n = chunks or max(1, 2 * len(client.scheduler_info().get("workers", {})))
