@@ -6,8 +6,9 @@
 2. The bearing's 1 s closed-loop run (adaptive tracking, the file's [design] and [simulate]
    values) from Python against `poincare simulate` on the same file (both include reading,
    design and compilation; the command also writes its CSV).
-3. A 180-case pendulum sweep on one machine, and on a Dask LocalCluster with 1 and 2 worker
-   processes (cases per second).
+3. A 180-case pendulum sweep and the bearing's spin sweep (9 speeds from 10 to 1e5 x 20
+   random initial gaps within 0.45 mm, 0.05 s each, adaptive tracking) on local threads and on
+   a Dask LocalCluster with 1 and 2 worker processes (cases per second).
 """
 
 import pathlib
@@ -69,6 +70,19 @@ def main():
              for g in np.linspace(9.0, 10.0, 9) for a, b in rng.uniform(-1.5, 1.5, (20, 2))]
     local = best(lambda: pc.sweep(m, cases, 10.0, params=P, rtol=1e-8, atol=1e-10), 3)
     print(f"pendulum sweep, {len(cases)} cases of 10 s, local threads: {len(cases) / local:.0f} cases/s")
+    spin = []
+    for p in [10.0 ** (1 + k / 2) for k in range(9)]:
+        for _ in range(20):
+            c = {f"x{i}": float(v) for i, v in zip(range(1, 6), rng.uniform(-4.5e-4, 4.5e-4, 5))}
+            c.update(p=p, thetabar1=1.1 * p, thetabar2=1.1 * p * p)
+            spin.append(c)
+    loop = dict(x0=x0, params=params, rtol=sim["rtol"], atol=sim["atol"], law=sim["law"],
+                poles=design["poles"], gain=design["gain"])
+    res = []
+    t_spin = best(lambda: res.append(pc.sweep(s, spin, 0.05, **loop)), 1)
+    worst = max(max(abs(r.x[-1][:5])) for r in res[0])
+    print(f"bearing spin sweep, {len(spin)} cases of 0.05 s, local threads: {len(spin) / t_spin:.0f} cases/s "
+          f"(largest final gap {worst:.2g} m)")
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -80,6 +94,8 @@ def main():
                 pc.sweep(m, cases[:4], 1.0, params=P, client=client)  # workers import poincare
                 t = best(lambda: pc.sweep(m, cases, 10.0, params=P, rtol=1e-8, atol=1e-10, client=client), 3)
                 print(f"pendulum sweep on Dask, {workers} worker process(es): {len(cases) / t:.0f} cases/s")
+                t = best(lambda: pc.sweep(s, spin, 0.05, client=client, **loop), 1)
+                print(f"bearing spin sweep on Dask, {workers} worker process(es): {len(spin) / t:.0f} cases/s")
 
 
 if __name__ == "__main__":
