@@ -94,7 +94,7 @@ fn bad(arg: &Path, why: impl std::fmt::Display) -> CliError {
 }
 
 /// The generator options from a file's `[simulate]` settings (defaults where absent).
-fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
+pub(crate) fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
     let defaults = CodegenOptions::new();
     CodegenOptions::new()
         .max_ops_per_function(max_ops)

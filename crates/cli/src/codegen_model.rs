@@ -13,10 +13,9 @@ use poincare_codegen_matlab::{
 };
 use poincare_jit::OdeModel;
 
-use crate::codegen_cmd::{CodegenArgs, CodegenTarget};
+use crate::codegen_cmd::{CodegenArgs, CodegenTarget, codegen_options};
 use crate::error::CliError;
 use crate::simulate::dynamics_file::{DynamicsOde, DynamicsSource, dynamics_ode, read_toml, read_urdf};
-use crate::simulate::settings::SimulateEntry;
 
 pub(crate) use crate::simulate::dynamics_file::is_urdf;
 
@@ -72,7 +71,7 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
             "the generated drivers start at t = 0 (shift the time in the model instead)",
         ));
     }
-    let opts = options(&settings, args.max_ops);
+    let opts = codegen_options(&settings, args.max_ops);
     opts.validate().map_err(|e| bad(format!("{file} [simulate]"), e))?;
     std::fs::create_dir_all(&args.out).map_err(|e| bad(args.out.display(), e))?;
     let gen_err = |e: &dyn std::fmt::Display| bad(&file, e);
@@ -132,17 +131,6 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
             write_matlab(&files, &args.out, &file)
         }
     }
-}
-
-/// The generator options from the `[simulate]` settings (the generators' defaults where absent).
-fn options(settings: &SimulateEntry, max_ops: usize) -> CodegenOptions {
-    let defaults = CodegenOptions::new();
-    CodegenOptions::new()
-        .max_ops_per_function(max_ops)
-        .tf(settings.tf.unwrap_or(defaults.tf))
-        .rtol(settings.rtol.unwrap_or(defaults.rtol))
-        .atol(settings.atol.unwrap_or(defaults.atol))
-        .n_output(settings.points.unwrap_or(defaults.n_output))
 }
 
 /// Writes `name` into `dir` and returns its path.
