@@ -10,6 +10,18 @@ use crate::error::CodegenError;
 use crate::options::CodegenOptions;
 use crate::prepare::Prepared;
 
+/// The argument check both gateways use: a real double array of `n` elements, else a MATLAB
+/// error naming the argument.
+const MEX_CHECK: &str = r#"
+static void poincare_mex_check(const mxArray *a, size_t n, const char *what)
+{
+    if (!mxIsDouble(a) || mxIsComplex(a))
+        mexErrMsgIdAndTxt("poincare:type", "%s must be a real double array", what);
+    if (mxGetNumberOfElements(a) != n)
+        mexErrMsgIdAndTxt("poincare:size", "%s must have %d elements", what, (int)n);
+}
+"#;
+
 /// Generates `<id>_mex.c`: the right-hand side and a `mexFunction` gateway, so that in
 /// MATLAB (after `mex <id>_mex.c`) `dx = <id>_mex(t, x, u, p)` evaluates the model (with
 /// `x`, `u`, `p` real double vectors of the model's sizes; `[]` for an empty one).
@@ -45,14 +57,7 @@ pub fn emit_mex(model: &OdeModel, opts: &CodegenOptions) -> Result<CSource, Code
     let _ = write!(
         s,
         r#"
-static void poincare_mex_check(const mxArray *a, size_t n, const char *what)
-{{
-    if (!mxIsDouble(a) || mxIsComplex(a))
-        mexErrMsgIdAndTxt("poincare:type", "%s must be a real double array", what);
-    if (mxGetNumberOfElements(a) != n)
-        mexErrMsgIdAndTxt("poincare:size", "%s must have %d elements", what, (int)n);
-}}
-
+{MEX_CHECK}
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[])
 {{
     if (nrhs != 4) mexErrMsgIdAndTxt("poincare:nrhs", "usage: dx = {id}_mex(t, x, u, p)");
@@ -109,14 +114,7 @@ pub fn emit_closed_loop_mex(spec: &ClosedLoopSpec, opts: &CodegenOptions) -> Res
     let _ = write!(
         s,
         r#"
-static void poincare_mex_check(const mxArray *a, size_t n, const char *what)
-{{
-    if (!mxIsDouble(a) || mxIsComplex(a))
-        mexErrMsgIdAndTxt("poincare:type", "%s must be a real double array", what);
-    if (mxGetNumberOfElements(a) != n)
-        mexErrMsgIdAndTxt("poincare:size", "%s must have %d elements", what, (int)n);
-}}
-
+{MEX_CHECK}
 void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[])
 {{
     double t, u[POINCARE_CL_NU_ALLOC];
