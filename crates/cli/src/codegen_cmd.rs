@@ -61,7 +61,8 @@ pub struct CodegenArgs {
     #[arg(long)]
     pub simulink: bool,
     /// Close the loop with a control law (control-system files): `io_linearize`,
-    /// `adaptive_tracking`, `approximate_adaptive_tracking` or `adaptive_backstepping`.
+    /// `adaptive_tracking`, `approximate_adaptive_tracking`, `adaptive_backstepping` or
+    /// `approximate_adaptive_regulation`.
     #[arg(long)]
     pub law: Option<String>,
     /// Closed-loop poles, comma separated: `--poles -2,-3` (`;` between the outputs of an

@@ -40,15 +40,19 @@ pub enum ControlLaw {
     ApproximateAdaptiveTracking,
     /// Kanellakopoulos–Kokotović–Morse adaptive backstepping (`adaptive_backstepping`).
     AdaptiveBackstepping,
+    /// The regulation version of the approximate design, parameters estimated themselves
+    /// (`approximate_adaptive_regulation`; references must be zero).
+    ApproximateAdaptiveRegulation,
 }
 
 impl ControlLaw {
     /// Every law, in the order of [`ControlLaw::names`].
-    pub const ALL: [ControlLaw; 4] = [
+    pub const ALL: [ControlLaw; 5] = [
         ControlLaw::IoLinearize,
         ControlLaw::AdaptiveTracking,
         ControlLaw::ApproximateAdaptiveTracking,
         ControlLaw::AdaptiveBackstepping,
+        ControlLaw::ApproximateAdaptiveRegulation,
     ];
 
     /// The law's name: that of its design method (`poincare control methods`).
@@ -58,6 +62,7 @@ impl ControlLaw {
             ControlLaw::AdaptiveTracking => "adaptive_tracking",
             ControlLaw::ApproximateAdaptiveTracking => "approximate_adaptive_tracking",
             ControlLaw::AdaptiveBackstepping => "adaptive_backstepping",
+            ControlLaw::ApproximateAdaptiveRegulation => "approximate_adaptive_regulation",
         }
     }
 
@@ -328,6 +333,20 @@ fn adaptive(
             };
             Ok(Pieces { law, estimated })
         }
+        Analysis::ApproximateAdaptiveRegulation(ar) => {
+            if let Some(y) = yd.iter().position(|r| !r.is_zero()) {
+                return Err(NlError::NotApplicable {
+                    method: law.name().into(),
+                    reason: format!(
+                        "a regulation law drives the outputs to 0; output {} has a reference",
+                        sys.y()[y]
+                    ),
+                });
+            }
+            let mut estimated: Vec<Option<Expr>> = ar.parameters.iter().map(|&th| Some(th)).collect();
+            estimated.extend(ar.observer_states.iter().flatten().map(|_| None));
+            Ok(Pieces { law: ar.closed_loop_law(), estimated })
+        }
         _ => Err(NlError::NotApplicable {
             method: law.name().into(),
             reason: "the design plugin of this name returned no adaptive control law".into(),
@@ -344,6 +363,6 @@ mod tests {
         for law in ControlLaw::ALL {
             assert_eq!(ControlLaw::from_name(law.name()), Some(law));
         }
-        assert_eq!(ControlLaw::names().len(), 4);
+        assert_eq!(ControlLaw::names().len(), 5);
     }
 }

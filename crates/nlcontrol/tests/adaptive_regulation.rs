@@ -184,3 +184,33 @@ fn the_registered_design_equals_the_function() {
         "{e}"
     );
 }
+
+#[test]
+fn the_closed_loop_law_simulated_by_the_jit_regulates_as_the_rk4_run() {
+    use poincare_jit::{ClosedLoop, Method, SolverOptions, simulate};
+    use poincare_nlcontrol::{ControlLaw, closed_loop};
+    let (sys, _, th) = ball_and_beam();
+    let adaptive = AdaptiveOptions {
+        poles: real_poles(&[vec![-2.0; 4]]),
+        observer_poles: real_poles(&[vec![-6.0; 4]]),
+        gain: vec![2.0],
+        ..Default::default()
+    };
+    let opts = DesignOptions { adaptive, ..Default::default() };
+    let t = Expr::symbol("t");
+    let d = closed_loop(&sys, ControlLaw::ApproximateAdaptiveRegulation, &opts, &[], t, &[(th, INERTIA)])
+        .unwrap();
+    assert_eq!(d.estimated.len(), 5);
+    assert_eq!(d.estimated[0], Some(th));
+    let mut cl = ClosedLoop::new(&d.spec).unwrap();
+    let z0 = d.initial_state(&[0.25, 0.0, 0.0, 0.0], &[]).unwrap();
+    let so = SolverOptions { rtol: 1e-9, atol: 1e-12, ..Default::default() };
+    let tr = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 40.0, &so, None).unwrap();
+    let (_, zf) = tr.last().unwrap();
+    // The plant in the spec is the system with θ = 0.5: the ball settles at the centre.
+    assert!(zf[..4].iter().all(|v| v.abs() < 1e-6), "{zf:?}");
+    // A reference is refused: regulation drives the outputs to zero.
+    let e =
+        closed_loop(&sys, ControlLaw::ApproximateAdaptiveRegulation, &opts, &[t.sin()], t, &[(th, INERTIA)]);
+    assert!(matches!(e, Err(NlError::NotApplicable { .. })), "{e:?}");
+}
