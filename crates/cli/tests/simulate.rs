@@ -463,11 +463,11 @@ fn control_mistakes_exit_2_with_one_line_naming_them() {
         simulate_err(&vdp, &v)
     };
     let err = with(&["--law", "lqr"]);
-    assert!(err.contains("unknown control law `lqr` (known: io_linearize, adaptive_tracking, approximate_adaptive_tracking, adaptive_backstepping)"), "{err}");
+    assert!(err.contains("unknown control law `lqr` (known: io_linearize, adaptive_tracking, approximate_adaptive_tracking, adaptive_backstepping, approximate_adaptive_regulation)"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2,3"]);
     assert!(err.contains("pole `3`"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2"]);
-    assert!(err.contains("1 poles given, 2 needed"), "{err}");
+    assert!(err.contains("poles of output y") && err.contains("1 entries, expected 2"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2,-3", "--reference", "z=1"]);
     assert!(err.contains("`z` is not an output"), "{err}");
     let err = with(&["--law", "io_linearize", "--poles", "-2,-3", "--reference", "y=sin(w*t)"]);
