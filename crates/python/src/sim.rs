@@ -99,7 +99,7 @@ impl OdeSystem for Interruptible<'_> {
 }
 
 /// A simulated trajectory: `t` (NumPy, length N), `x` (NumPy, N × n), `names` of the columns
-/// of `x`, `result["name"]` for one column, `to_pandas()`.
+/// of `x`, `result["name"]` for one column, `to_pandas()`, `plot()`.
 #[pyclass(name = "SimulationResult", module = "poincare", frozen)]
 pub struct SimulationResult {
     times: Vec<f64>,
@@ -184,6 +184,34 @@ impl SimulationResult {
             d.set_item(name, self.__getitem__(py, name)?)?;
         }
         Ok(pd.call_method1("DataFrame", (d,))?.unbind())
+    }
+
+    /// Plots columns against `t` with matplotlib (needs matplotlib): `columns` (default all),
+    /// on the axes `ax` (default a new figure), saved to `path` when given. Returns the axes.
+    #[pyo3(signature = (columns=None, ax=None, path=None))]
+    fn plot(
+        &self,
+        py: Python<'_>,
+        columns: Option<Vec<String>>,
+        ax: Option<Py<PyAny>>,
+        path: Option<std::path::PathBuf>,
+    ) -> PyResult<Py<PyAny>> {
+        let ax = match ax {
+            Some(ax) => ax.into_bound(py),
+            None => py.import("matplotlib.pyplot")?.call_method0("subplots")?.get_item(1)?,
+        };
+        let t = self.t(py)?;
+        for name in columns.unwrap_or_else(|| self.names.clone()) {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("label", &name)?;
+            ax.call_method("plot", (&t, self.__getitem__(py, &name)?), Some(&kwargs))?;
+        }
+        ax.call_method1("set_xlabel", ("t",))?;
+        ax.call_method0("legend")?;
+        if let Some(path) = path {
+            ax.call_method0("get_figure")?.call_method1("savefig", (path,))?;
+        }
+        Ok(ax.unbind())
     }
 
     fn __repr__(&self) -> String {

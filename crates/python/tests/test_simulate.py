@@ -67,6 +67,25 @@ def test_to_pandas():
     np.testing.assert_array_equal(df["w1"].to_numpy(), r["w1"])
 
 
+def test_plot(tmp_path):
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+    except ImportError:
+        require("matplotlib (pip install matplotlib)")
+    m = pc.load_model(PENDULUM)
+    r = pc.simulate(m, 1.0, x0=[0.1, 0.0, 0.0, 0.0], params={"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81}, points=5)
+    ax = r.plot(["theta1", "w1"], path=tmp_path / "run.png")
+    lines = ax.get_lines()
+    assert [l.get_label() for l in lines] == ["theta1", "w1"]
+    np.testing.assert_array_equal(lines[1].get_ydata(), r["w1"])
+    np.testing.assert_array_equal(lines[0].get_xdata(), r.t)
+    assert (tmp_path / "run.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(KeyError, match="no column `q9`"):
+        r.plot(["q9"])
+
+
 def test_bad_runs():
     m = pc.load_model(PENDULUM)
     params = {"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81}
