@@ -117,28 +117,8 @@ pub(crate) fn design(
     let obs = output_dynamics(sys, &ch.r, observer_poles, "observer poles")?;
     let mut tracking = build(sys, ch, &dyns, gain, zt, METHOD)?;
     let r = tracking.r.clone();
-    let flat = fresh(
-        sys,
-        |p| {
-            r.iter()
-                .enumerate()
-                .flat_map(|(i, &ri)| (0..ri).map(move |j| format!("{p}{}_{j}", i + 1)))
-                .collect()
-        },
-        "ehat",
-    );
-    let mut it = flat.into_iter();
-    let observer_states: Vec<Vec<Expr>> = r.iter().map(|&ri| it.by_ref().take(ri).collect()).collect();
-    let observer: Vec<Vec<Expr>> = (0..r.len())
-        .map(|i| observer_dynamics(&tracking.errors[i], &observer_states[i], &dyns[i], &obs[i]))
-        .collect();
-    let s: Vec<Expr> = (0..r.len())
-        .map(|i| {
-            let eps: Vec<Expr> =
-                tracking.errors[i].iter().zip(&observer_states[i]).map(|(&e, &h)| e - h).collect();
-            last_row_times(&obs[i].p, &eps)
-        })
-        .collect();
+    let ErrorObserver { states: observer_states, dynamics: observer, s } =
+        error_observer(sys, &r, &tracking.errors, &dyns, &obs);
     tracking.update = (0..tracking.theta.len())
         .map(|k| {
             Expr::float(tracking.gamma[k])
@@ -155,8 +135,48 @@ pub(crate) fn design(
     })
 }
 
+/// The error observer of the approximate designs: its states `Ê_i,j` (fresh `ehat<i>_<j>`),
+/// their dynamics and the signals `s_i = (P_o,i (E_i − Ê_i))_{r_i}` that drive the update law.
+pub(crate) struct ErrorObserver {
+    pub states: Vec<Vec<Expr>>,
+    pub dynamics: Vec<Vec<Expr>>,
+    pub s: Vec<Expr>,
+}
+
+/// The [`ErrorObserver`] of the errors `e_i^(j)` under the error dynamics `dyns` and the
+/// observer dynamics `obs`.
+pub(crate) fn error_observer(
+    sys: &System,
+    r: &[usize],
+    errors: &[Vec<Expr>],
+    dyns: &[ErrorDynamics],
+    obs: &[ErrorDynamics],
+) -> ErrorObserver {
+    let flat = fresh(
+        sys,
+        |p| {
+            r.iter()
+                .enumerate()
+                .flat_map(|(i, &ri)| (0..ri).map(move |j| format!("{p}{}_{j}", i + 1)))
+                .collect()
+        },
+        "ehat",
+    );
+    let mut it = flat.into_iter();
+    let states: Vec<Vec<Expr>> = r.iter().map(|&ri| it.by_ref().take(ri).collect()).collect();
+    let dynamics =
+        (0..r.len()).map(|i| observer_dynamics(&errors[i], &states[i], &dyns[i], &obs[i])).collect();
+    let s = (0..r.len())
+        .map(|i| {
+            let eps: Vec<Expr> = errors[i].iter().zip(&states[i]).map(|(&e, &h)| e - h).collect();
+            last_row_times(&obs[i].p, &eps)
+        })
+        .collect();
+    ErrorObserver { states, dynamics, s }
+}
+
 /// `Ê_j' = Ê_{j+1}` (`j < r−1`), `Ê_{r−1}' = −k·Ê + (k_o − k)·(E − Ê)`.
-pub(crate) fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynamics) -> Vec<Expr> {
+fn observer_dynamics(e: &[Expr], eh: &[Expr], d: &ErrorDynamics, o: &ErrorDynamics) -> Vec<Expr> {
     let r = e.len();
     let mut out: Vec<Expr> = (0..r - 1).map(|j| eh[j + 1]).collect();
     let last =

@@ -7,9 +7,9 @@ use nalgebra::Complex;
 use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
-use crate::adaptive::approximate::{NeglectedTerm, observer_dynamics, robust_chain};
+use crate::adaptive::approximate::{ErrorObserver, NeglectedTerm, error_observer, robust_chain};
 use crate::adaptive::reference::TrackingLaw;
-use crate::adaptive::tracking::{Gain, fresh, last_row_times, output_dynamics, rows, symbolic_law};
+use crate::adaptive::tracking::{Gain, fresh, output_dynamics, rows, symbolic_law};
 use crate::design::PseudoInverse;
 use crate::error::NlError;
 use crate::symbolic::{dot, matrix_of};
@@ -145,26 +145,8 @@ pub(crate) fn design(
         .map(|i| -Expr::add_all(errors[i].iter().zip(&dyns[i].gains).map(|(&e, &k)| Expr::float(k) * e)))
         .collect();
     let r = ch.r.clone();
-    let flat = fresh(
-        sys,
-        |pfx| {
-            r.iter()
-                .enumerate()
-                .flat_map(|(i, &ri)| (0..ri).map(move |j| format!("{pfx}{}_{j}", i + 1)))
-                .collect()
-        },
-        "ehat",
-    );
-    let mut it = flat.into_iter();
-    let observer_states: Vec<Vec<Expr>> = r.iter().map(|&ri| it.by_ref().take(ri).collect()).collect();
-    let observer: Vec<Vec<Expr>> =
-        (0..p).map(|i| observer_dynamics(&errors[i], &observer_states[i], &dyns[i], &obs[i])).collect();
-    let s: Vec<Expr> = (0..p)
-        .map(|i| {
-            let eps: Vec<Expr> = errors[i].iter().zip(&observer_states[i]).map(|(&e, &h)| e - h).collect();
-            last_row_times(&obs[i].p, &eps)
-        })
-        .collect();
+    let ErrorObserver { states: observer_states, dynamics: observer, s } =
+        error_observer(sys, &r, &errors, &dyns, &obs);
     let update: Vec<Expr> = (0..q)
         .map(|k| Expr::float(gamma[k]) * Expr::add_all((0..p).map(|i| regressor[(i, k)] * s[i])))
         .collect();
