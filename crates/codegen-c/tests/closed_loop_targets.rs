@@ -3,6 +3,7 @@
 //! (the few C Matrix API functions it uses).
 
 mod loops;
+mod standin_mex;
 
 use std::process::Command;
 
@@ -37,34 +38,6 @@ fn the_fortran_closed_loop_runs_as_the_c_one_and_stops_at_a_rank_loss() {
     assert!(text.contains("rank loss") && text.contains("at t = 1.0"), "{text}");
 }
 
-const STANDIN_MEX_H: &str = r#"
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-typedef struct { size_t m, n; double *pr; } mxArray;
-typedef enum { mxREAL, mxCOMPLEX } mxComplexity;
-static inline double *mxGetPr(const mxArray *a) { return a->pr; }
-static inline size_t mxGetNumberOfElements(const mxArray *a) { return a->m * a->n; }
-static inline int mxIsDouble(const mxArray *a) { (void)a; return 1; }
-static inline int mxIsComplex(const mxArray *a) { (void)a; return 0; }
-static inline mxArray *mxCreateDoubleMatrix(size_t m, size_t n, mxComplexity c)
-{
-    mxArray *a = (mxArray *)malloc(sizeof(mxArray));
-    (void)c;
-    a->m = m; a->n = n; a->pr = (double *)calloc(m * n + 1, sizeof(double));
-    return a;
-}
-static inline void mexErrMsgIdAndTxt(const char *id, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "%s: ", id);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    exit(1);
-}
-"#;
-
 /// Calls `[dz, u] = closed_loop_mex(t, z, p)` of the wide loop (3 states, 4 parameters, 2
 /// inputs) at `t`, `z` given on the command line and prints `dz` then `u`.
 const CALLER: &str = r#"
@@ -95,7 +68,7 @@ fn the_closed_loop_mex_gateway_returns_the_jit_derivative_and_input() {
     let src = emit_closed_loop_mex(&spec, &CodegenOptions::new()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     src.write_to(dir.path()).unwrap();
-    std::fs::write(dir.path().join("mex.h"), STANDIN_MEX_H).unwrap();
+    std::fs::write(dir.path().join("mex.h"), standin_mex::MEX_H).unwrap();
     std::fs::write(dir.path().join("caller.c"), CALLER).unwrap();
     let cc = Command::new("cc")
         .args([

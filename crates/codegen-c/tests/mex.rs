@@ -2,39 +2,12 @@
 //! here; the stand-in implements the few C Matrix API functions the gateway uses).
 
 mod common;
+mod standin_mex;
 
 use std::process::Command;
 
 use approx::assert_relative_eq;
 use poincare_codegen_c::{CodegenOptions, emit_mex};
-
-const STANDIN_MEX_H: &str = r#"
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-typedef struct { size_t m, n; double *pr; } mxArray;
-typedef enum { mxREAL, mxCOMPLEX } mxComplexity;
-static inline double *mxGetPr(const mxArray *a) { return a->pr; }
-static inline size_t mxGetNumberOfElements(const mxArray *a) { return a->m * a->n; }
-static inline int mxIsDouble(const mxArray *a) { (void)a; return 1; }
-static inline int mxIsComplex(const mxArray *a) { (void)a; return 0; }
-static inline mxArray *mxCreateDoubleMatrix(size_t m, size_t n, mxComplexity c)
-{
-    mxArray *a = (mxArray *)malloc(sizeof(mxArray));
-    (void)c;
-    a->m = m; a->n = n; a->pr = (double *)calloc(m * n + 1, sizeof(double));
-    return a;
-}
-static inline void mexErrMsgIdAndTxt(const char *id, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    fprintf(stderr, "%s: ", id);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    exit(1);
-}
-"#;
 
 const CALLER: &str = r#"
 #include "mex.h"
@@ -59,7 +32,7 @@ fn mex_gateway_compiles_against_a_standin_and_computes_the_rhs() {
     let src = emit_mex(&model, &CodegenOptions::new()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     src.write_to(dir.path()).unwrap();
-    std::fs::write(dir.path().join("mex.h"), STANDIN_MEX_H).unwrap();
+    std::fs::write(dir.path().join("mex.h"), standin_mex::MEX_H).unwrap();
     std::fs::write(dir.path().join("caller.c"), CALLER).unwrap();
     let cc = Command::new("cc")
         .args([
