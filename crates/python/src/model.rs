@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{MassBlock, OdeModel};
+use poincare_jit::{MassBlock, OdeModel, OdeModelBuilder};
 use poincare_multibody::{
     Equations, FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_model, load_urdf_model,
     parse_model, parse_urdf_model,
@@ -103,6 +103,36 @@ pub(crate) struct Ode {
     pub theta: Vec<f64>,
 }
 
+impl Ode {
+    /// Builds the ODE with every symbol of `symbols` as a parameter: its value from `values`, or
+    /// 0 where `zero_by_default` holds (inputs); symbols without a value are named in the
+    /// `missing` error.
+    pub(crate) fn with_parameters(
+        mut b: OdeModelBuilder,
+        symbols: &[Expr],
+        values: &[(Expr, f64)],
+        zero_by_default: impl Fn(&Expr) -> bool,
+        missing_error: fn(String) -> PyErr,
+    ) -> PyResult<Ode> {
+        let mut missing = Vec::new();
+        let mut theta = Vec::new();
+        for s in symbols {
+            let v = values.iter().find(|(k, _)| k == s).map(|p| p.1);
+            match v.or_else(|| zero_by_default(s).then_some(0.0)) {
+                Some(v) => {
+                    b = b.parameter(*s, Some(v));
+                    theta.push(v);
+                }
+                None => missing.push(s.to_string()),
+            }
+        }
+        if !missing.is_empty() {
+            return Err(missing_error(format!("no value for parameter {}", missing.join(", "))));
+        }
+        Ok(Ode { model: b.build().map_err(jit)?, theta })
+    }
+}
+
 impl PyModel {
     /// The equations, derived once (without the GIL).
     pub(crate) fn eqs(&self, py: Python<'_>) -> PyResult<&Equations> {
@@ -151,25 +181,14 @@ impl PyModel {
                     )));
                 }
             }
-            let mut missing = Vec::new();
-            let mut theta = Vec::new();
-            let mut b = OdeModel::builder(t).name(&name).states(&fo.q, &fo.q_dot).states(&fo.p, &fo.rhs);
-            b = b.mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
-            for s in &symbols {
-                let v = params.iter().find(|(k, _)| k == s).map(|p| p.1);
-                let v = v.or_else(|| (q_symbols.contains(s) && !self.declared.contains(s)).then_some(0.0));
-                match v {
-                    Some(v) => {
-                        b = b.parameter(*s, Some(v));
-                        theta.push(v);
-                    }
-                    None => missing.push(s.to_string()),
-                }
-            }
-            if !missing.is_empty() {
-                return Err(ModelError::new_err(format!("no value for parameter {}", missing.join(", "))));
-            }
-            Ok(Ode { model: b.build().map_err(jit)?, theta })
+            let b = OdeModel::builder(t)
+                .name(&name)
+                .states(&fo.q, &fo.q_dot)
+                .states(&fo.p, &fo.rhs)
+                .mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
+            // Symbols of Q that the file does not declare are inputs, 0 unless given.
+            let input = |s: &Expr| q_symbols.contains(s) && !self.declared.contains(s);
+            Ode::with_parameters(b, &symbols, params, input, ModelError::new_err)
         })
     }
 }

@@ -11,7 +11,7 @@ use poincare_nlcontrol::{
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::errors::{ControlError, control, detached, jit};
+use crate::errors::{ControlError, control, detached};
 use crate::expr::{PyExpr, to_exprs, to_pairs, to_symbols, to_values};
 use crate::matrix::{PyMatrix, numpy_array};
 use crate::model::Ode;
@@ -45,23 +45,8 @@ impl PySystem {
             let rhs = sys.rhs();
             let symbols: Vec<Expr> =
                 free_symbols_all(&rhs).into_iter().filter(|s| !sys.x().contains(s) && *s != t).collect();
-            let mut b = OdeModel::builder(t).name("system").states(sys.x(), &rhs);
-            let mut theta = Vec::new();
-            let mut missing = Vec::new();
-            for s in &symbols {
-                let v = values.iter().find(|(k, _)| k == s).map(|p| p.1);
-                match v.or_else(|| sys.u().contains(s).then_some(0.0)) {
-                    Some(v) => {
-                        b = b.parameter(*s, Some(v));
-                        theta.push(v);
-                    }
-                    None => missing.push(s.to_string()),
-                }
-            }
-            if !missing.is_empty() {
-                return Err(ControlError::new_err(format!("no value for parameter {}", missing.join(", "))));
-            }
-            Ok(Ode { model: b.build().map_err(jit)?, theta })
+            let b = OdeModel::builder(t).name("system").states(sys.x(), &rhs);
+            Ode::with_parameters(b, &symbols, values, |s| sys.u().contains(s), ControlError::new_err)
         })
     }
 }
