@@ -97,14 +97,14 @@ def simulate(
     intervals instead of at every step.
 
     A system runs in closed loop under ``law`` (``"io_linearize"``, ``"adaptive_tracking"``,
-    ``"approximate_adaptive_tracking"``, ``"adaptive_backstepping"``, as ``poincare simulate
-    --law``) with the design options as keywords (``poles=[-2, -3]``, ``gain=10``,
+    ``"approximate_adaptive_tracking"``, ``"adaptive_backstepping"``,
+    ``"approximate_adaptive_regulation"``, as ``poincare simulate --law``) with the design options as keywords (``poles=[-2, -3]``, ``gain=10``,
     ``observer_poles``, ``step_gains``), ``reference`` one expression of ``t`` per output (a
     list, or a dict by output label; default 0) and ``estimates`` the initial parameter
     estimates by name (default 0). The estimates are recorded after the states.
 
-    Returns a :class:`SimulationResult` with NumPy ``t`` and ``x``, ``names`` and
-    ``to_pandas()``.
+    Returns a :class:`SimulationResult` with NumPy ``t`` and ``x``, ``names``,
+    ``to_pandas()`` and ``plot()``.
     """
     return _core.simulate_model(
         model, tf, x0, params, t0, rtol, atol, method, points, law, reference, estimates, options
