@@ -299,9 +299,7 @@ pub fn simulate_closed_loop_c(
     tf: f64,
     opts: &CodegenOptions,
 ) -> Result<Trajectory, CodegenError> {
-    let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
-    let dims = [spec.states.len() + spec.estimates.len(), params.len(), 0];
-    let values = RunValues::with_dims(dims, z0, &params, tf, opts)?;
+    let values = RunValues::closed_loop(spec, z0, tf, opts)?;
     let src = emit_closed_loop_c(spec, opts)?;
     compile_and_run(&src, &values, opts, "simulate_closed_loop_c")
 }

@@ -203,9 +203,7 @@ pub fn simulate_closed_loop_fortran(
     tf: f64,
     opts: &CodegenOptions,
 ) -> Result<Trajectory, CodegenError> {
-    let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
-    let dims = [spec.states.len() + spec.estimates.len(), params.len(), 0];
-    let values = RunValues::with_dims(dims, z0, &params, tf, opts)?;
+    let values = RunValues::closed_loop(spec, z0, tf, opts)?;
     let src = emit_closed_loop_fortran(spec, opts)?;
     let dir = temp_dir()?;
     write_text(&dir.path().join(&src.file_name), &src.code)?;

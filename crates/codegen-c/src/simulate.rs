@@ -1,6 +1,6 @@
 //! The compile-run-read-back loop for the C driver.
 
-use poincare_jit::OdeModel;
+use poincare_jit::{ClosedLoopSpec, OdeModel};
 
 use crate::c_source::{CSource, emit_c};
 use crate::error::CodegenError;
@@ -26,6 +26,19 @@ impl RunValues {
     ) -> Result<Self, CodegenError> {
         let dims = [model.n_states(), model.n_parameters(), model.n_inputs()];
         Self::with_dims(dims, x0, params, tf, opts)
+    }
+
+    /// The values of a closed-loop run: the states and estimates from `z0`, the spec's
+    /// parameter values, no inputs.
+    pub fn closed_loop(
+        spec: &ClosedLoopSpec,
+        z0: &[f64],
+        tf: f64,
+        opts: &CodegenOptions,
+    ) -> Result<Self, CodegenError> {
+        let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
+        let dims = [spec.states.len() + spec.estimates.len(), params.len(), 0];
+        Self::with_dims(dims, z0, &params, tf, opts)
     }
 
     /// The same for a system of `[states, parameters, inputs]` sizes.
