@@ -16,6 +16,7 @@ use poincare_codegen_matlab::{
 };
 
 use crate::error::CliError;
+use crate::law_args::LawArgs;
 use crate::simulate::settings::{SimulateEntry, toml_error};
 use crate::simulate::system_file::{ClosedLoopFile, LoopOptions, closed_loop_spec};
 use crate::simulate_cmd::{Loaded, load};
@@ -60,30 +61,9 @@ pub struct CodegenArgs {
     /// With `matlab`: also write a Simulink S-function and a model-building script.
     #[arg(long)]
     pub simulink: bool,
-    /// Close the loop with a control law (control-system files): `io_linearize`,
-    /// `adaptive_tracking`, `approximate_adaptive_tracking`, `adaptive_backstepping` or
-    /// `approximate_adaptive_regulation`.
-    #[arg(long)]
-    pub law: Option<String>,
-    /// Closed-loop poles, comma separated: `--poles -2,-3` (`;` between the outputs of an
-    /// adaptive law: `-1,-2;-3`); default: `poles` of `[simulate]`, then of `[design]`.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub poles: Vec<String>,
-    /// Poles of the error observer of `approximate_adaptive_tracking`, written as `--poles`
-    /// (default: `observer_poles` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub observer_poles: Option<String>,
-    /// Adaptation gain of the adaptive laws: one value, or one per unknown (`1,10`; default:
-    /// `gain` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gain: Option<String>,
-    /// The gains c_i of `adaptive_backstepping`, one per state (`1,2,3`; default:
-    /// `step_gains` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub step_gains: Option<String>,
-    /// A reference for an output, an expression of t: `--reference y="sin(t)"` (default 0).
-    #[arg(long = "reference", allow_hyphen_values = true)]
-    pub reference: Vec<String>,
+    /// The control law and its options.
+    #[command(flatten)]
+    pub control: LawArgs,
     /// Give a parameter or an initial state of a control-system or multibody model file:
     /// `--set mu=1 --set x1=0.5`.
     #[arg(long = "set")]
@@ -132,16 +112,8 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     if top.contains_key("h") {
         return closed_loop(&args, &file, &text, &top);
     }
-    let loop_flag = [
-        ("--law", args.law.is_some()),
-        ("--poles", !args.poles.is_empty()),
-        ("--observer-poles", args.observer_poles.is_some()),
-        ("--gain", args.gain.is_some()),
-        ("--step-gains", args.step_gains.is_some()),
-        ("--reference", !args.reference.is_empty()),
-        ("--set", !args.set.is_empty()),
-    ];
-    if let Some((flag, _)) = loop_flag.iter().find(|(_, given)| *given) {
+    let set = (!args.set.is_empty()).then_some("--set");
+    if let Some(flag) = args.control.first_given().or(set) {
         return Err(CliError::BadArgument {
             arg: flag.to_string(),
             why: "applies to control-system files (docs/system-format.md); an ODE model file takes its \
@@ -211,16 +183,7 @@ fn write_matlab(files: &MatlabFiles, args: &CodegenArgs) -> Result<String, CliEr
 
 /// Code for the closed loop of a control-system file.
 fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) -> Result<String, CliError> {
-    let loop_opts = LoopOptions {
-        law: args.law.as_deref(),
-        poles: &args.poles,
-        observer_poles: args.observer_poles.as_deref(),
-        gain: args.gain.as_deref(),
-        step_gains: args.step_gains.as_deref(),
-        reference: &args.reference,
-        set: &args.set,
-        input: &[],
-    };
+    let loop_opts = LoopOptions { control: &args.control, set: &args.set, input: &[] };
     let ClosedLoopFile { spec, z0, settings } = closed_loop_spec(&args.model, file, text, top, &loop_opts)?;
     let opts = codegen_options(&settings, args.max_ops);
     let t0 = settings.t0.unwrap_or(0.0);

@@ -41,21 +41,12 @@ fn bad(arg: impl std::fmt::Display, why: impl std::fmt::Display) -> CliError {
 /// model that does not read, derive or take its values.
 pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Result<String, CliError> {
     let file = args.model.display().to_string();
-    for (flag, given) in [
-        ("--law", args.law.is_some()),
-        ("--poles", !args.poles.is_empty()),
-        ("--reference", !args.reference.is_empty()),
-        ("--observer-poles", args.observer_poles.is_some()),
-        ("--gain", args.gain.is_some()),
-        ("--step-gains", args.step_gains.is_some()),
-    ] {
-        if given {
-            return Err(bad(
-                flag,
-                "a control law needs a control-system file (docs/system-format.md) with outputs; a multibody \
-                 model file is generated as it is simulated",
-            ));
-        }
+    if let Some(flag) = args.control.first_given() {
+        return Err(bad(
+            flag,
+            "a control law needs a control-system file (docs/system-format.md) with outputs; a multibody model \
+             file is generated as it is simulated",
+        ));
     }
     if args.simulink && args.target != CodegenTarget::Matlab {
         return Err(bad("--simulink", "applies to the matlab target"));

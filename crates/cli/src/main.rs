@@ -8,6 +8,7 @@ mod control_cmd;
 mod dynamics_cmd;
 mod error;
 mod expr_cmd;
+mod law_args;
 mod simulate;
 mod simulate_cmd;
 

@@ -11,6 +11,7 @@ use crate::simulate::settings::{bad, toml_error};
 use crate::simulate::{dynamics_file, ode_file, run, system_file};
 
 use crate::error::CliError;
+use crate::law_args::LawArgs;
 
 /// Options of `poincare simulate`; those given override the file's `[simulate]` table.
 #[derive(clap::Args, Debug, Clone)]
@@ -41,30 +42,9 @@ pub struct SimulateArgs {
     /// An input as an expression of t, the states and the parameters: `--input u="-x1"`.
     #[arg(long = "input", allow_hyphen_values = true)]
     pub input: Vec<String>,
-    /// Close the loop with a control law (control-system files): `io_linearize`,
-    /// `adaptive_tracking`, `approximate_adaptive_tracking`, `adaptive_backstepping` or
-    /// `approximate_adaptive_regulation`.
-    #[arg(long)]
-    pub law: Option<String>,
-    /// Closed-loop poles, comma separated: `--poles -2,-3` (`;` between the outputs of an
-    /// adaptive law: `-1,-2;-3`); default: `poles` of `[simulate]`, then of `[design]`.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub poles: Vec<String>,
-    /// Poles of the error observer of `approximate_adaptive_tracking`, written as `--poles`
-    /// (default: `observer_poles` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub observer_poles: Option<String>,
-    /// Adaptation gain of the adaptive laws: one value, or one per unknown (`1,10`; default:
-    /// `gain` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub gain: Option<String>,
-    /// The gains c_i of `adaptive_backstepping`, one per state (`1,2,3`; default:
-    /// `step_gains` of `[design]`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub step_gains: Option<String>,
-    /// A reference for an output, an expression of t: `--reference y="sin(t)"` (default 0).
-    #[arg(long = "reference", allow_hyphen_values = true)]
-    pub reference: Vec<String>,
+    /// The control law and its options.
+    #[command(flatten)]
+    pub control: LawArgs,
     /// Write the trajectory to this file (`.csv` or `.json`); without it the CSV is printed.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -77,18 +57,6 @@ pub struct SimulateArgs {
     /// Show a progress bar on standard error.
     #[arg(long)]
     pub progress: bool,
-}
-
-impl SimulateArgs {
-    /// Whether a control law or one of its options is given.
-    pub(crate) fn has_law_options(&self) -> bool {
-        self.law.is_some()
-            || !self.poles.is_empty()
-            || !self.reference.is_empty()
-            || self.observer_poles.is_some()
-            || self.gain.is_some()
-            || self.step_gains.is_some()
-    }
 }
 
 /// The kinds of file `poincare simulate` reads, told apart by their keys.
@@ -137,7 +105,7 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
     let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
     let plan = match kind(&file, &top)? {
         FileKind::Ode => {
-            if args.has_law_options() {
+            if args.control.first_given().is_some() {
                 return Err(bad(
                     "--law",
                     "a control law needs a control-system file (docs/system-format.md)",

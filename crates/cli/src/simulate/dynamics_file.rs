@@ -186,7 +186,7 @@ pub(crate) fn plan(
 ) -> Result<Plan, CliError> {
     let file = path.display().to_string();
     let file = file.as_str();
-    if args.has_law_options() {
+    if args.control.first_given().is_some() {
         return Err(law_needs_system(file));
     }
     let source = match top {

@@ -17,23 +17,14 @@ use super::run::{Columns, Plan, method, unique_name};
 use super::settings::{ModelSimulate, SimulateEntry, bad, check_symbols, expressions, set_values};
 use super::values::{Given, Values, resolve};
 use crate::error::CliError;
+use crate::law_args::LawArgs;
 use crate::simulate_cmd::SimulateArgs;
 
 /// The command-line options that choose and shape the loop (the file's `[simulate]` table
 /// fills in what is not given), shared by `poincare simulate` and `poincare codegen`.
 pub(crate) struct LoopOptions<'a> {
-    /// `--law`.
-    pub law: Option<&'a str>,
-    /// `--poles`, as given (split at commas).
-    pub poles: &'a [String],
-    /// `--observer-poles`.
-    pub observer_poles: Option<&'a str>,
-    /// `--gain`.
-    pub gain: Option<&'a str>,
-    /// `--step-gains`.
-    pub step_gains: Option<&'a str>,
-    /// `--reference` items `label=expression`.
-    pub reference: &'a [String],
+    /// `--law` and its options.
+    pub control: &'a LawArgs,
     /// `--set` items `name=value`.
     pub set: &'a [String],
     /// `--input` items `name=expression` (open loop only).
@@ -43,16 +34,7 @@ pub(crate) struct LoopOptions<'a> {
 impl<'a> LoopOptions<'a> {
     /// The loop options of `poincare simulate`.
     pub(crate) fn of_simulate(args: &'a SimulateArgs) -> Self {
-        LoopOptions {
-            law: args.law.as_deref(),
-            poles: &args.poles,
-            observer_poles: args.observer_poles.as_deref(),
-            gain: args.gain.as_deref(),
-            step_gains: args.step_gains.as_deref(),
-            reference: &args.reference,
-            set: &args.set,
-            input: &args.input,
-        }
+        LoopOptions { control: &args.control, set: &args.set, input: &args.input }
     }
 }
 
@@ -151,7 +133,7 @@ impl Prepared {
     /// The control law (`--law` or the file's `law`), `None` for the open loop; unknown laws
     /// are refused.
     fn law(&self, opts: &LoopOptions<'_>) -> Result<Option<ControlLaw>, CliError> {
-        match opts.law.or(self.settings.law.as_deref()) {
+        match opts.control.law.as_deref().or(self.settings.law.as_deref()) {
             None => Ok(None),
             Some(name) => ControlLaw::from_name(name)
                 .map(Some)
@@ -248,15 +230,15 @@ type Loop = (Box<dyn poincare_jit::OdeSystem>, Columns);
 fn open_loop(p: &Prepared, file: &str, opts: &LoopOptions<'_>, method: Method) -> Result<Loop, CliError> {
     let (sys, settings) = (&p.sys, &p.settings);
     let law_flags = [
-        ("--poles", !opts.poles.is_empty() || !settings.poles.is_empty()),
-        ("--observer-poles", opts.observer_poles.is_some()),
-        ("--gain", opts.gain.is_some()),
-        ("--step-gains", opts.step_gains.is_some()),
+        ("--poles", !opts.control.poles.is_empty() || !settings.poles.is_empty()),
+        ("--observer-poles", opts.control.observer_poles.is_some()),
+        ("--gain", opts.control.gain.is_some()),
+        ("--step-gains", opts.control.step_gains.is_some()),
     ];
     if let Some((flag, _)) = law_flags.iter().find(|(_, given)| *given) {
         return Err(bad(*flag, format!("{} need a control law (--law {})", &flag[2..], law_names())));
     }
-    if !opts.reference.is_empty() || !settings.reference.is_empty() {
+    if !opts.control.reference.is_empty() || !settings.reference.is_empty() {
         return Err(bad("--reference", format!("a reference needs a control law (--law {})", law_names())));
     }
     let inputs = expressions(&p.input_items, &settings.inputs, "--input", file, "inputs")?;
@@ -331,20 +313,21 @@ fn closed(
 fn loop_options(p: &Prepared, opts: &LoopOptions<'_>) -> Result<DesignOptions, CliError> {
     let mut d = p.design.clone();
     let flag = |f: &'static str| move |e: NlError| bad(f, e.to_string());
-    if !opts.poles.is_empty() {
-        d.adaptive.poles = parse_pole_lists(&opts.poles.join(","), "poles").map_err(flag("--poles"))?;
+    if !opts.control.poles.is_empty() {
+        d.adaptive.poles =
+            parse_pole_lists(&opts.control.poles.join(","), "poles").map_err(flag("--poles"))?;
     } else if !p.settings.poles.is_empty() {
         let text: Vec<String> = p.settings.poles.iter().map(f64::to_string).collect();
         d.adaptive.poles = parse_pole_lists(&text.join(","), "poles").map_err(flag("--poles"))?;
     }
-    if let Some(t) = opts.observer_poles {
+    if let Some(t) = opts.control.observer_poles.as_deref() {
         d.adaptive.observer_poles =
             parse_pole_lists(t, "observer_poles").map_err(flag("--observer-poles"))?;
     }
-    if let Some(t) = opts.gain {
+    if let Some(t) = opts.control.gain.as_deref() {
         d.adaptive.gain = parse_numbers(t, "gain").map_err(flag("--gain"))?;
     }
-    if let Some(t) = opts.step_gains {
+    if let Some(t) = opts.control.step_gains.as_deref() {
         d.adaptive.step_gains = parse_numbers(t, "step_gains").map_err(flag("--step-gains"))?;
     }
     Ok(d)
@@ -399,7 +382,8 @@ fn initial_state(p: &Prepared, design: &ClosedLoopDesign) -> Result<Vec<f64>, Cl
 /// The reference of each output (by label), from `--reference` and `[simulate.reference]`.
 fn references(p: &Prepared, opts: &LoopOptions<'_>, file: &str) -> Result<Vec<Option<Expr>>, CliError> {
     let (sys, allowed) = (&p.sys, p.time_and_params());
-    let given = expressions(opts.reference, &p.settings.reference, "--reference", file, "reference")?;
+    let given =
+        expressions(&opts.control.reference, &p.settings.reference, "--reference", file, "reference")?;
     let mut out = vec![None; sys.y().len()];
     for (label, what, e) in given {
         let i = sys.y().iter().position(|y| *y == label).ok_or_else(|| {
