@@ -16,6 +16,7 @@ create_exception!(poincare, ExprError, Error, "An expression could not be read, 
 create_exception!(poincare, ModelError, Error, "A multibody model file or its equations are wrong.");
 create_exception!(poincare, ControlError, Error, "A control system or a control design failed.");
 create_exception!(poincare, SimulationError, Error, "Compilation or integration failed.");
+create_exception!(poincare, CodegenError, Error, "Code could not be generated, written or built.");
 create_exception!(
     poincare,
     InternalError,
@@ -70,6 +71,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("ControlError", py.get_type::<ControlError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("CodegenError", py.get_type::<CodegenError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     Ok(())
 }

@@ -1,7 +1,9 @@
 //! The native part of the `poincare` Python package (`poincare._core`): a front end over
-//! `poincare-cas`, `poincare-multibody`, `poincare-nlcontrol` and `poincare-jit`. The Python
+//! `poincare-cas`, `poincare-multibody`, `poincare-nlcontrol`, `poincare-jit` and the code
+//! generators `poincare-codegen-c` and `poincare-codegen-matlab`. The Python
 //! layer in `python/poincare` adds SymPy conversion and the public names.
 
+mod codegen;
 mod errors;
 mod expr;
 mod matrix;
@@ -43,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::sweep_cases, m)?)?;
     m.add_function(wrap_pyfunction!(sim::result_from, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_model, m)?)?;
+    m.add_function(wrap_pyfunction!(codegen::codegen, m)?)?;
     m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
     Ok(())
 }

@@ -4,7 +4,8 @@ use std::sync::Mutex;
 
 use poincare_cas::Expr;
 use poincare_jit::{
-    ClosedLoop, CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes, SolverOptions, simulate,
+    ClosedLoop, ClosedLoopSpec, CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes,
+    SolverOptions, simulate,
 };
 use poincare_nlcontrol::{ControlLaw, closed_loop};
 use pyo3::exceptions::{PyKeyError, PyValueError};
@@ -258,23 +259,9 @@ pub fn simulate_model(
     }
     let opts = solver_options(t0, tf, rtol, atol, points)?;
     if let Some(law) = law {
-        let s = model.cast::<PySystem>().map_err(|_| {
-            pyo3::exceptions::PyTypeError::new_err("simulate: a control law needs a poincare.System")
-        })?;
-        let s = s.get();
-        let law = ControlLaw::from_name(law).ok_or_else(|| {
-            PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
-        })?;
-        let opts_design = crate::system::design_options(model.py(), options)?;
-        let references = crate::system::references(s, reference)?;
-        let x0 = state_values(x0, s.sys.x(), "x0")?;
-        let given = to_values(estimates, "estimates")?;
-        let sys = &s.sys;
-        let design = detached(py, move || {
-            closed_loop(sys, law, &opts_design, &references, Expr::symbol("t"), &values).map_err(control)
-        })?;
-        let z0 = design.initial_state(&x0, &given).map_err(control)?;
-        let mut cl = detached(py, || ClosedLoop::new(&design.spec).map_err(jit))?;
+        let given = LoopGiven { law, options, reference, x0, estimates };
+        let (spec, z0) = design_loop(py, model, "simulate", &given, &values)?;
+        let mut cl = detached(py, || ClosedLoop::new(&spec).map_err(jit))?;
         return run(py, &mut cl, method, t0, &z0, tf, &opts);
     }
     let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
@@ -291,6 +278,53 @@ pub fn simulate_model(
     let x0 = state_values(x0, &states, "x0")?;
     let mut sys = bind(py, &ode, method)?;
     run(py, &mut sys, method, t0, &x0, tf, &opts)
+}
+
+/// What a closed loop is built from: the law's name, the design options, the references, the
+/// initial state and the initial estimates, as Python gave them.
+pub(crate) struct LoopGiven<'a, 'py> {
+    /// The law's name (`poincare simulate --law`).
+    pub law: &'a str,
+    /// The design options by keyword.
+    pub options: Option<&'a Bound<'py, PyDict>>,
+    /// One reference per output (a list or a dict by label).
+    pub reference: Option<&'a Bound<'py, PyAny>>,
+    /// The plant's initial state (a sequence or a dict by name).
+    pub x0: Option<&'a Bound<'py, PyAny>>,
+    /// The initial estimates by name.
+    pub estimates: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// Designs the closed loop of a `poincare.System` under a law (without the GIL): its spec and
+/// initial state `[x(0); θ̂(0)]`. `caller` names the Python function in a type error.
+pub(crate) fn design_loop(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    caller: &str,
+    given: &LoopGiven<'_, '_>,
+    values: &[(Expr, f64)],
+) -> PyResult<(ClosedLoopSpec, Vec<f64>)> {
+    let s = model.cast::<PySystem>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!("{caller}: a control law needs a poincare.System"))
+    })?;
+    let s = s.get();
+    let law = ControlLaw::from_name(given.law).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "law: `{}` is not one of {}",
+            given.law,
+            ControlLaw::names().join(", ")
+        ))
+    })?;
+    let opts_design = crate::system::design_options(py, given.options)?;
+    let references = crate::system::references(s, given.reference)?;
+    let x0 = state_values(given.x0, s.sys.x(), "x0")?;
+    let estimates = to_values(given.estimates, "estimates")?;
+    let sys = &s.sys;
+    let design = detached(py, move || {
+        closed_loop(sys, law, &opts_design, &references, Expr::symbol("t"), values).map_err(control)
+    })?;
+    let z0 = design.initial_state(&x0, &estimates).map_err(control)?;
+    Ok((design.spec, z0))
 }
 
 fn solver_options(

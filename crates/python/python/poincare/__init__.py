@@ -7,6 +7,7 @@ and native-code simulation (:func:`simulate`, ``Model.compile``).
 
 from . import _core
 from ._core import (
+    CodegenError,
     CompiledRhs,
     ControlError,
     Error,
@@ -28,6 +29,7 @@ from ._core import (
 from ._sympy import from_sympy, to_sympy
 
 __all__ = [
+    "CodegenError",
     "CompiledRhs",
     "ControlError",
     "Error",
@@ -41,6 +43,7 @@ __all__ = [
     "SimulationResult",
     "System",
     "call",
+    "codegen",
     "designs",
     "functions",
     "from_sympy",
@@ -164,6 +167,52 @@ def sweep(
             error = e if isinstance(e, Error) else Error(f"the sweep chunk failed on its worker: {type(e).__name__}: {e}")
             out.extend([error] * len(part))
     return out
+
+
+def codegen(
+    target,
+    model,
+    out,
+    x0=None,
+    params=None,
+    law=None,
+    reference=None,
+    estimates=None,
+    tf=None,
+    rtol=None,
+    atol=None,
+    points=None,
+    max_ops=2000,
+    simulink=False,
+    name=None,
+    **options,
+):
+    """Writes code for ``model`` into the directory ``out`` (created when missing), as
+    ``poincare codegen`` does, and returns the paths written (``pathlib.Path``).
+
+    ``target`` is ``"c"`` (a C99 file with a Dormand-Prince driver writing CSV),
+    ``"fortran"`` (a Fortran 90 module and driver, with its input file), ``"mex"`` (a MATLAB
+    MEX gateway and a script), ``"fmu"`` (an FMI 2.0 Model Exchange FMU built for this
+    platform), ``"matlab"`` (a MATLAB/Octave function for ``ode45`` and a driver script) or
+    ``"simulink"`` (``"matlab"`` plus a level-2 C S-function and a model-building script;
+    also ``simulink=True``).
+
+    ``model`` is a :class:`Model`, an open-loop :class:`System` (its inputs become parameters,
+    0 unless given) or, with ``law`` and the design options as keywords (``poles``, ``gain``,
+    ...), ``reference`` and ``estimates`` as in :func:`simulate`, a system's closed loop. ``x0``
+    and ``params`` are the defaults of the generated drivers; ``tf``, ``rtol``, ``atol`` and
+    ``points`` (output intervals) their settings; ``max_ops`` splits large tapes into several
+    functions; ``name`` names the generated files (default: the model's name, or
+    ``closed_loop``).
+    """
+    import os
+    import pathlib
+
+    written = _core.codegen(
+        target, model, os.fspath(out), x0, params, law, reference, estimates, options or None,
+        tf, rtol, atol, points, max_ops, simulink, name,
+    )
+    return [pathlib.Path(p) for p in written]
 
 
 def _sweep_chunk(model, cases, tf, options):
