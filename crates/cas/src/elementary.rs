@@ -272,18 +272,56 @@ fn nonzero(a: &[f64]) -> bool {
     a[0] != 0.0
 }
 
-inventory::submit! { Function::new("sin", 1, |a| a[0].sin(), d_sin).fold(fold_sin).latex_name("\\sin") }
-inventory::submit! { Function::new("cos", 1, |a| a[0].cos(), d_cos).fold(fold_cos).latex_name("\\cos") }
-inventory::submit! { Function::new("tan", 1, |a| a[0].tan(), d_tan).fold(fold_tan).latex_name("\\tan").smooth(tan_smooth) }
-inventory::submit! { Function::new("asin", 1, |a| a[0].asin(), d_asin).fold(fold_asin).latex_name("\\arcsin").smooth(inside_unit) }
-inventory::submit! { Function::new("acos", 1, |a| a[0].acos(), d_acos).latex_name("\\arccos").smooth(inside_unit) }
-inventory::submit! { Function::new("atan", 1, |a| a[0].atan(), d_atan).fold(fold_atan).latex_name("\\arctan") }
-inventory::submit! { Function::new("atan2", 2, |a| a[0].atan2(a[1]), d_atan2).fold(fold_atan2).latex_name("\\operatorname{atan2}").smooth(atan2_smooth) }
-inventory::submit! { Function::new("exp", 1, |a| a[0].exp(), d_exp).fold(fold_exp).latex_name("\\exp") }
-inventory::submit! { Function::new("log", 1, |a| a[0].ln(), d_log).fold(fold_log).latex_name("\\log").smooth(positive) }
-inventory::submit! { Function::new("sqrt", 1, |a| a[0].sqrt(), d_sqrt).fold(fold_sqrt).latex_name("\\sqrt").smooth(positive) }
-inventory::submit! { Function::new("abs", 1, |a| a[0].abs(), d_abs).c_name("fabs").fold(fold_abs).latex_name("\\left|").smooth(nonzero) }
-inventory::submit! { Function::new("sign", 1, |a| sign_f64(a[0]), d_sign).c_name("poincare_sign").fold(fold_sign).latex_name("\\operatorname{sign}").smooth(nonzero) }
-inventory::submit! { Function::new("sinh", 1, |a| a[0].sinh(), d_sinh).fold(fold_sinh).latex_name("\\sinh") }
-inventory::submit! { Function::new("cosh", 1, |a| a[0].cosh(), d_cosh).fold(fold_cosh).latex_name("\\cosh") }
-inventory::submit! { Function::new("tanh", 1, |a| a[0].tanh(), d_tanh).fold(fold_tanh).latex_name("\\tanh") }
+crate::register_function!(Function::new("sin", 1, |a| a[0].sin(), d_sin).fold(fold_sin).latex_name("\\sin"));
+crate::register_function!(Function::new("cos", 1, |a| a[0].cos(), d_cos).fold(fold_cos).latex_name("\\cos"));
+crate::register_function!(
+    Function::new("tan", 1, |a| a[0].tan(), d_tan).fold(fold_tan).latex_name("\\tan").smooth(tan_smooth)
+);
+crate::register_function!(
+    Function::new("asin", 1, |a| a[0].asin(), d_asin)
+        .fold(fold_asin)
+        .latex_name("\\arcsin")
+        .smooth(inside_unit)
+);
+crate::register_function!(
+    Function::new("acos", 1, |a| a[0].acos(), d_acos).latex_name("\\arccos").smooth(inside_unit)
+);
+crate::register_function!(
+    Function::new("atan", 1, |a| a[0].atan(), d_atan).fold(fold_atan).latex_name("\\arctan")
+);
+crate::register_function!(
+    Function::new("atan2", 2, |a| a[0].atan2(a[1]), d_atan2)
+        .fold(fold_atan2)
+        .latex_name("\\operatorname{atan2}")
+        .smooth(atan2_smooth)
+);
+crate::register_function!(Function::new("exp", 1, |a| a[0].exp(), d_exp).fold(fold_exp).latex_name("\\exp"));
+crate::register_function!(
+    Function::new("log", 1, |a| a[0].ln(), d_log).fold(fold_log).latex_name("\\log").smooth(positive)
+);
+crate::register_function!(
+    Function::new("sqrt", 1, |a| a[0].sqrt(), d_sqrt).fold(fold_sqrt).latex_name("\\sqrt").smooth(positive)
+);
+crate::register_function!(
+    Function::new("abs", 1, |a| a[0].abs(), d_abs)
+        .c_name("fabs")
+        .fold(fold_abs)
+        .latex_name("\\left|")
+        .smooth(nonzero)
+);
+crate::register_function!(
+    Function::new("sign", 1, |a| sign_f64(a[0]), d_sign)
+        .c_name("poincare_sign")
+        .fold(fold_sign)
+        .latex_name("\\operatorname{sign}")
+        .smooth(nonzero)
+);
+crate::register_function!(
+    Function::new("sinh", 1, |a| a[0].sinh(), d_sinh).fold(fold_sinh).latex_name("\\sinh")
+);
+crate::register_function!(
+    Function::new("cosh", 1, |a| a[0].cosh(), d_cosh).fold(fold_cosh).latex_name("\\cosh")
+);
+crate::register_function!(
+    Function::new("tanh", 1, |a| a[0].tanh(), d_tanh).fold(fold_tanh).latex_name("\\tanh")
+);

@@ -22,10 +22,14 @@ pub enum CasError {
         known: String,
     },
     /// Two plugins registered the same function name.
-    #[error("function `{name}` is registered twice")]
+    #[error("function `{name}` is registered twice: by {first} and by {second}")]
     DuplicateFunction {
         /// The name registered twice.
         name: String,
+        /// One registrant.
+        first: crate::registry::Site,
+        /// The other.
+        second: crate::registry::Site,
     },
     /// A function called with the wrong number of arguments.
     #[error("function `{name}` takes {expected} argument(s), got {got}")]

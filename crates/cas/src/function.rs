@@ -1,29 +1,29 @@
 //! Registered functions: the plugin mechanism for elementary (and user-added) functions.
 //!
-//! Every function known to the engine is one [`Function`] value submitted with
-//! [`inventory::submit!`]. A crate outside this workspace can add its own:
+//! Every function known to the engine is one [`Function`] value registered with
+//! [`register_function!`](crate::register_function), which records where it was registered.
+//! A crate outside this workspace can add its own:
 //!
 //! ```
-//! use poincare_cas::{Expr, Function, inventory};
+//! use poincare_cas::{Expr, Function, register_function};
 //!
 //! fn sq_deriv(args: &[Expr], _i: usize) -> Expr { 2 * args[0] }
-//! inventory::submit! {
-//!     Function::new("mysq", 1, |a| a[0] * a[0], sq_deriv).c_name("mysq").matlab_name("mysq")
-//! }
+//! register_function!(Function::new("mysq", 1, |a| a[0] * a[0], sq_deriv).c_name("mysq").matlab_name("mysq"));
 //!
 //! let x = Expr::symbol("x");
 //! let e = Expr::call("mysq", &[x.sin()]).unwrap();
 //! assert_eq!(e.diff(x), 2 * x.sin() * x.cos());
 //! ```
 //!
-//! A plugin crate must be referenced from the final binary (`use my_functions as _;`), or the
-//! linker may drop its registrations.
+//! Two registrations of one name make that name an error ([`CasError::DuplicateFunction`],
+//! naming both sites); the other functions stay usable, and the methods `x.sin()`, … keep this
+//! crate's own definitions. A plugin crate must be referenced from the final binary
+//! (`use my_functions as _;`), or the linker may drop its registrations.
 
 use std::sync::LazyLock;
 
-use rustc_hash::FxHashMap;
-
 use crate::error::CasError;
+use crate::registry::{Entry, Registry, RegistryError, Site};
 use crate::store::Expr;
 
 /// Description of a function: name, arity, derivative, numeric value and spellings.
@@ -124,29 +124,38 @@ impl Function {
     }
 }
 
-inventory::collect!(Function);
+/// The registration of a [`Function`], as [`register_function!`](crate::register_function)
+/// writes it.
+pub struct FunctionRegistration {
+    /// The function.
+    pub function: Function,
+    /// Where it was registered.
+    pub site: Site,
+}
+
+inventory::collect!(FunctionRegistration);
+
+/// Registers a [`Function`] (an expression of that type) under its name, recording the
+/// calling module, file and line for the error on a duplicate name.
+#[macro_export]
+macro_rules! register_function {
+    ($function:expr $(,)?) => {
+        $crate::inventory::submit! {
+            $crate::FunctionRegistration { function: $function, site: $crate::__registration_site!() }
+        }
+    };
+}
 
 /// Index of a registered function (stable within a process).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct FuncId(pub(crate) u16);
 
-struct Registry {
-    funcs: Vec<&'static Function>,
-    by_name: FxHashMap<&'static str, FuncId>,
-    duplicates: Vec<&'static str>,
-}
-
-static REGISTRY: LazyLock<Registry> = LazyLock::new(|| {
-    let mut funcs: Vec<&'static Function> = inventory::iter::<Function>.into_iter().collect();
-    funcs.sort_by_key(|f| f.name);
-    let mut by_name = FxHashMap::default();
-    let mut duplicates = Vec::new();
-    for (i, f) in funcs.iter().enumerate() {
-        if by_name.insert(f.name, FuncId(i as u16)).is_some() {
-            duplicates.push(f.name);
-        }
-    }
-    Registry { funcs, by_name, duplicates }
+static REGISTRY: LazyLock<Registry<&'static Function>> = LazyLock::new(|| {
+    Registry::new(inventory::iter::<FunctionRegistration>.into_iter().map(|r| Entry {
+        name: r.function.name,
+        item: &r.function,
+        site: r.site,
+    }))
 });
 
 impl FuncId {
@@ -154,21 +163,21 @@ impl FuncId {
     ///
     /// # Errors
     /// [`CasError::UnknownFunction`] (with the sorted list of known names), or
-    /// [`CasError::DuplicateFunction`] when two plugins registered the same name.
+    /// [`CasError::DuplicateFunction`] naming both registrants when two plugins registered
+    /// the same name.
     pub fn lookup(name: &str) -> Result<FuncId, CasError> {
-        let reg = &*REGISTRY;
-        if reg.duplicates.contains(&name) {
-            return Err(CasError::DuplicateFunction { name: name.to_string() });
+        match REGISTRY.index_of(name) {
+            Ok(i) => Ok(FuncId(i as u16)),
+            Err(RegistryError::Unknown { name, known }) => Err(CasError::UnknownFunction { name, known }),
+            Err(RegistryError::Duplicate { name, first, second }) => {
+                Err(CasError::DuplicateFunction { name, first, second })
+            }
         }
-        reg.by_name.get(name).copied().ok_or_else(|| CasError::UnknownFunction {
-            name: name.to_string(),
-            known: known_functions().join(", "),
-        })
     }
 
     /// The function's description.
     pub fn get(self) -> &'static Function {
-        REGISTRY.funcs[self.0 as usize]
+        REGISTRY.entries()[self.0 as usize].item
     }
 
     /// The function's name.
@@ -179,10 +188,16 @@ impl FuncId {
 
 /// Names of all registered functions, sorted.
 pub fn known_functions() -> Vec<&'static str> {
-    REGISTRY.funcs.iter().map(|f| f.name).collect()
+    REGISTRY.names()
 }
 
-/// Looks up a builtin that is known to exist (used internally by the elementary helpers).
+/// Looks up a builtin that is known to exist (used internally by the elementary helpers): this
+/// crate's own registration, even when a plugin registered the name again.
 pub(crate) fn builtin(name: &'static str) -> FuncId {
-    REGISTRY.by_name[name]
+    let own = REGISTRY
+        .entries()
+        .iter()
+        .position(|e| e.name == name && e.site.module.split("::").next() == Some(env!("CARGO_CRATE_NAME")));
+    // Every builtin is registered in `elementary.rs`; index 0 is unreachable.
+    FuncId(own.unwrap_or(0) as u16)
 }

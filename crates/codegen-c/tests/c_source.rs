@@ -197,9 +197,9 @@ fn mystery_deriv(_: &[Expr], _: usize) -> Expr {
     Expr::int(0)
 }
 
-poincare_cas::inventory::submit! {
+poincare_cas::register_function!(
     Function::new("mystery", 1, |a| a[0], mystery_deriv).c_name("poincare_no_such_function")
-}
+);
 
 #[test]
 fn compiler_errors_are_surfaced_with_the_compilers_message() {

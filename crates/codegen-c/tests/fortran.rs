@@ -59,7 +59,7 @@ fn odd_deriv(_: &[Expr], _: usize) -> Expr {
     Expr::int(1)
 }
 
-poincare_cas::inventory::submit! { Function::new("fortranless", 1, |a| a[0], odd_deriv) }
+poincare_cas::register_function!(Function::new("fortranless", 1, |a| a[0], odd_deriv));
 
 #[test]
 fn functions_without_fortran_spelling_are_errors() {
