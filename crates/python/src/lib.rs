@@ -4,6 +4,7 @@
 //! layer in `python/poincare` adds SymPy conversion and the public names.
 
 mod codegen;
+mod defaults;
 mod errors;
 mod expr;
 mod matrix;

@@ -13,6 +13,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::defaults::FileDefaults;
 use crate::errors::{ModelError, detached, jit, model};
 use crate::expr::{PyExpr, to_values};
 use crate::matrix::{PyMatrix, check_len, column, numpy_array};
@@ -93,6 +94,8 @@ pub struct PyModel {
     declared: Vec<Expr>,
     name: String,
     equations: OnceLock<Equations>,
+    /// The file's `[simulate]` table.
+    file: FileDefaults,
 }
 
 /// An ODE made from a model or a system, with the values of its parameters.
@@ -212,7 +215,8 @@ pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyM
             (s, d, stem)
         };
         let text = std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
-        Ok(PyModel { source: (text, is_urdf), system, declared, name, equations: OnceLock::new() })
+        let file = FileDefaults::of_model_text(&text, is_urdf);
+        Ok(PyModel { source: (text, is_urdf), system, declared, name, equations: OnceLock::new(), file })
     })
 }
 
@@ -226,7 +230,8 @@ pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -
         } else {
             parse_model(&text).map_err(model)?
         };
-        Ok(PyModel { source: (text, urdf), system, declared, name, equations: OnceLock::new() })
+        let file = FileDefaults::of_model_text(&text, urdf);
+        Ok(PyModel { source: (text, urdf), system, declared, name, equations: OnceLock::new(), file })
     })
 }
 
@@ -254,6 +259,13 @@ impl PyModel {
     #[getter]
     fn parameters(&self) -> Vec<PyExpr> {
         self.declared.iter().map(|e| PyExpr::from(*e)).collect()
+    }
+
+    /// The file's `[simulate]` table as a dict (`None` for URDF or a file without one): the
+    /// defaults of `poincare.simulate`, `sweep` and `codegen`.
+    #[getter]
+    fn simulate_table(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.file.simulate_table(py)
     }
 
     /// The state names of a simulation: `q` then `p`.

@@ -315,7 +315,7 @@ pub(crate) fn design_loop(
             ControlLaw::names().join(", ")
         ))
     })?;
-    let opts_design = crate::system::design_options(py, given.options)?;
+    let opts_design = crate::system::design_options(py, &s.file.design, given.options)?;
     let references = crate::system::references(s, given.reference)?;
     let x0 = state_values(given.x0, s.sys.x(), "x0")?;
     let estimates = to_values(given.estimates, "estimates")?;
@@ -529,7 +529,7 @@ fn closed_loop_sweep(
     let law = ControlLaw::from_name(law).ok_or_else(|| {
         PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
     })?;
-    let design_opts = crate::system::design_options(py, options)?;
+    let design_opts = crate::system::design_options(py, &s.file.design, options)?;
     let references = crate::system::references(s, reference)?;
     let states = s.sys.x().to_vec();
     let x_base = state_values(x0, &states, "x0")?;

@@ -11,6 +11,7 @@ use poincare_nlcontrol::{
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
+use crate::defaults::FileDefaults;
 use crate::errors::{ControlError, control, detached};
 use crate::expr::{PyExpr, to_exprs, to_pairs, to_symbols, to_values};
 use crate::matrix::{PyMatrix, numpy_array};
@@ -23,6 +24,8 @@ use crate::to_python::{to_py, to_value};
 pub struct PySystem {
     /// The system.
     pub sys: System,
+    /// The file's `[simulate]` table and `[design]` options (empty when built in Python).
+    pub(crate) file: FileDefaults,
 }
 
 fn exprs(v: &[Expr]) -> Vec<PyExpr> {
@@ -58,7 +61,7 @@ pub fn load_system(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PySyste
         let file = path.display().to_string();
         let f = SystemFile::load(&path).map_err(|e| ControlError::new_err(format!("{file}: {e}")))?;
         let sys = f.system().map_err(|e| ControlError::new_err(format!("{file}: {e}")))?;
-        Ok(PySystem { sys })
+        Ok(PySystem { sys, file: FileDefaults::of_system_file(&f, &file)? })
     })
 }
 
@@ -111,7 +114,7 @@ impl PySystem {
                 .h(&h)
                 .build()
                 .map_err(control)?;
-            Ok(PySystem { sys })
+            Ok(PySystem { sys, file: FileDefaults::default() })
         })
     }
 
@@ -221,17 +224,26 @@ impl PySystem {
     /// as a dict (expressions as `Expr`). Options: `order`, `point` (a dict of state values),
     /// `eta` (complementary coordinates) and, for the adaptive designs, `poles` (one list, or
     /// one list per output; complex poles as Python complex numbers), `observer_poles`,
-    /// `gain` (a number or one per unknown) and `step_gains`.
-    #[pyo3(signature = (method, **options))]
+    /// `gain` (a number or one per unknown) and `step_gains`. A system read from a file takes
+    /// the method and the options of its `[design]` table as defaults; keywords replace them
+    /// key by key.
+    #[pyo3(signature = (method = None, **options))]
     fn design(
         &self,
         py: Python<'_>,
-        method: &str,
+        method: Option<&str>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Py<PyAny>> {
-        let opts = design_options(py, options)?;
+        let opts = design_options(py, &self.file.design, options)?;
         let sys = &self.sys;
-        let name = method.to_string();
+        let name = match method.map(str::to_string).or_else(|| self.file.method.clone()) {
+            Some(name) => name,
+            None => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(
+                    "design: no method given and the system has no [design] method",
+                ));
+            }
+        };
         let value = detached(py, move || {
             let d = design_by_name(&name).map_err(control)?;
             let result = d.run(sys, &opts, &Generic::default()).map_err(control)?;
@@ -253,10 +265,17 @@ impl PySystem {
         crate::sim::CompiledRhs::new(py, &ode)
     }
 
-    /// Pickles as the system's JSON.
-    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String,))> {
+    /// The file's `[simulate]` table as a dict (`None` for a system built in Python or a
+    /// file without one): the defaults of `poincare.simulate`, `sweep` and `codegen`.
+    #[getter]
+    fn simulate_table(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.file.simulate_table(py)
+    }
+
+    /// Pickles as the system's JSON and the file's defaults.
+    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String, String))> {
         let f = py.import("poincare._core")?.getattr("_system_from_json")?.unbind();
-        Ok((f, (self.sys.to_json().map_err(control)?,)))
+        Ok((f, (self.sys.to_json().map_err(control)?, self.file.to_json()?)))
     }
 
     fn __repr__(&self) -> String {
@@ -281,10 +300,15 @@ pub fn designs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
-/// Design options from keyword arguments: `order`, `point`, `eta`, and the adaptive options
-/// `poles`, `observer_poles`, `gain`, `step_gains` (read as the library's `AdaptiveOptions`).
-pub(crate) fn design_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<DesignOptions> {
-    let mut opts = DesignOptions::default();
+/// Design options from keyword arguments over `base` (a file's `[design]` options), key by
+/// key: `order`, `point`, `eta`, and the adaptive options `poles`, `observer_poles`, `gain`,
+/// `step_gains` (read as the library's `AdaptiveOptions`).
+pub(crate) fn design_options(
+    py: Python<'_>,
+    base: &DesignOptions,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<DesignOptions> {
+    let mut opts = base.clone();
     let Some(options) = options else { return Ok(opts) };
     let adaptive = PyDict::new(py);
     for (k, v) in options.iter() {
@@ -299,8 +323,13 @@ pub(crate) fn design_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>
     if !adaptive.is_empty() {
         let text: String =
             py.import("poincare._options")?.call_method1("adaptive_json", (adaptive,))?.extract()?;
-        opts.adaptive = serde_json::from_str::<AdaptiveOptions>(&text)
-            .map_err(|e| ControlError::new_err(format!("design options: {e}")))?;
+        let read = |e: serde_json::Error| ControlError::new_err(format!("design options: {e}"));
+        let mut merged = serde_json::to_value(&opts.adaptive).map_err(read)?;
+        let given: serde_json::Value = serde_json::from_str(&text).map_err(read)?;
+        if let (Some(m), serde_json::Value::Object(g)) = (merged.as_object_mut(), given) {
+            m.extend(g);
+        }
+        opts.adaptive = serde_json::from_value::<AdaptiveOptions>(merged).map_err(read)?;
     }
     Ok(opts)
 }
@@ -344,8 +373,10 @@ pub(crate) fn references(s: &PySystem, reference: Option<&Bound<'_, PyAny>>) -> 
     Ok(out)
 }
 
-/// A system from its JSON (what pickling stores).
+/// A system from its JSON and its file's defaults (what pickling stores).
 #[pyfunction(name = "_system_from_json")]
-pub fn system_from_json(text: &str) -> PyResult<PySystem> {
-    crate::errors::guard(|| Ok(PySystem { sys: System::from_json(text).map_err(control)? }))
+#[pyo3(signature = (text, defaults = None))]
+pub fn system_from_json(text: &str, defaults: Option<&str>) -> PyResult<PySystem> {
+    let file = defaults.map(FileDefaults::from_json).transpose()?.unwrap_or_default();
+    crate::errors::guard(|| Ok(PySystem { sys: System::from_json(text).map_err(control)?, file }))
 }

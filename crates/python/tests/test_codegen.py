@@ -191,8 +191,8 @@ def test_bad_codegen_calls_raise_clear_exceptions(tmp_path):
         pc.codegen("c", m, tmp_path, params=PARAMS, law="io_linearize")
     with pytest.raises(ValueError, match="simulink: applies to the matlab target"):
         pc.codegen("c", m, tmp_path, params=PARAMS, simulink=True)
-    with pytest.raises(pc.ModelError, match="no value for parameter"):
-        pc.codegen("c", m, tmp_path, params={"m1": 1.0})
+    with pytest.raises(ValueError, match="`nope` is not a parameter of the model"):
+        pc.codegen("c", m, tmp_path, params={"nope": 1.0})
     with pytest.raises(TypeError, match="expected a poincare.Model or poincare.System"):
         pc.codegen("c", "model.toml", tmp_path)
     s = pc.load_system(VDP)

@@ -62,7 +62,7 @@ def test_the_bearings_spin_sweep_in_closed_loop_equals_one_run_per_case():
                       estimates={"thetabar1": c["thetabar1"], "thetabar2": c["thetabar2"]})
     np.testing.assert_array_equal(one.x, results[3].x)
     with pytest.raises(ValueError, match="need a control law"):
-        pc.sweep(s, cases, 0.03, poles=[-1])
+        pc.sweep(s, cases, 0.03, law=False, poles=[-1])
 
 
 def test_dask_sweeps_on_two_worker_processes_equal_the_local_sweeps():

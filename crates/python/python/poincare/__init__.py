@@ -5,7 +5,7 @@ multibody models (:func:`load_model`), control systems (:class:`System`, :func:`
 and native-code simulation (:func:`simulate`, ``Model.compile``).
 """
 
-from . import _core
+from . import _core, _defaults
 from ._core import (
     CodegenError,
     CompiledRhs,
@@ -78,13 +78,13 @@ def load_model(path):
 
 def simulate(
     model,
-    tf,
+    tf=None,
     x0=None,
     params=None,
-    t0=0.0,
+    t0=None,
     rtol=None,
     atol=None,
-    method="dopri5",
+    method=None,
     points=None,
     law=None,
     reference=None,
@@ -106,24 +106,38 @@ def simulate(
     list, or a dict by output label; default 0) and ``estimates`` the initial parameter
     estimates by name (default 0). The estimates are recorded after the states.
 
+    A model or system read from a file takes its ``[simulate]`` table as defaults, as
+    ``poincare simulate`` does: ``tf``, ``t0``, ``rtol``, ``atol``, ``method``, ``points``,
+    ``law``, ``poles`` (before the ``[design]`` table's), ``initial`` (states; for a closed
+    loop also the estimates), ``parameters``, constant ``inputs`` and ``reference``; a system
+    file's ``[design]`` options are the design's defaults. Keywords replace the table's values
+    (dicts name by name); ``law=False`` runs the open loop of a file whose table names a law.
+
     Returns a :class:`SimulationResult` with NumPy ``t`` and ``x``, ``names``,
     ``to_pandas()`` and ``plot()``.
     """
+    a = _defaults.apply(model, dict(
+        tf=tf, x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
+        law=law, reference=reference, estimates=estimates, options=options,
+    ))
+    if a["tf"] is None:
+        raise TypeError("simulate: tf is not given and the model has no [simulate] tf")
     return _core.simulate_model(
-        model, tf, x0, params, t0, rtol, atol, method, points, law, reference, estimates, options
+        model, a["tf"], a["x0"], a["params"], a["t0"], a["rtol"], a["atol"], a["method"], a["points"],
+        a["law"], a["reference"], a["estimates"], a["options"] or None,
     )
 
 
 def sweep(
     model,
     cases,
-    tf,
+    tf=None,
     x0=None,
     params=None,
-    t0=0.0,
+    t0=None,
     rtol=None,
     atol=None,
-    method="dopri5",
+    method=None,
     points=None,
     client=None,
     chunks=None,
@@ -144,15 +158,21 @@ def sweep(
     its own loop, since the plant's parameter values enter it, and a case may also give
     initial estimates (``thetabar1``, ...). Results come back in the order of ``cases``: a :class:`SimulationResult`, or the
     :class:`Error` of a case that failed (returned, not raised; a chunk whose worker died
-    gives that error for each of its cases, and the other cases are kept).
+    gives that error for each of its cases, and the other cases are kept). The file's
+    ``[simulate]`` table gives the defaults as in :func:`simulate`.
     """
-    if law is None and (options or reference is not None or estimates is not None):
-        raise ValueError("reference, estimates and design options need a control law (law=...)")
-    cases = [dict(c) for c in cases]
-    options = dict(
-        x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
+    a = _defaults.apply(model, dict(
+        tf=tf, x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
         law=law, reference=reference, estimates=estimates, options=options,
-    )
+    ))
+    if a["law"] is None and (a["options"] or a["reference"] is not None or a["estimates"] is not None):
+        raise ValueError("reference, estimates and design options need a control law (law=...)")
+    if a["tf"] is None:
+        raise TypeError("sweep: tf is not given and the model has no [simulate] tf")
+    cases = [dict(c) for c in cases]
+    tf = a.pop("tf")
+    a["options"] = a["options"] or None
+    options = a
     if client is None:
         return _core.sweep_cases(model, cases, tf, **options)
     n = chunks or max(1, 2 * len(client.scheduler_info().get("workers", {})))
@@ -203,14 +223,21 @@ def codegen(
     and ``params`` are the defaults of the generated drivers; ``tf``, ``rtol``, ``atol`` and
     ``points`` (output intervals) their settings; ``max_ops`` splits large tapes into several
     functions; ``name`` names the generated files (default: the model's name, or
-    ``closed_loop``).
+    ``closed_loop``). The file's ``[simulate]`` table gives the defaults as in
+    :func:`simulate`, its ``tf``, ``rtol``, ``atol`` and ``points`` those of the drivers.
     """
     import os
     import pathlib
 
+    a = _defaults.apply(model, dict(
+        tf=tf, x0=x0, params=params, t0=None, rtol=rtol, atol=atol, method=None, points=points,
+        law=law, reference=reference, estimates=estimates, options=options,
+    ))
+    if a["t0"] != 0.0:
+        raise ValueError(f"[simulate] t0 = {a['t0']}: the generated drivers start at t = 0")
     written = _core.codegen(
-        target, model, os.fspath(out), x0, params, law, reference, estimates, options or None,
-        tf, rtol, atol, points, max_ops, simulink, name,
+        target, model, os.fspath(out), a["x0"], a["params"], a["law"], a["reference"], a["estimates"],
+        a["options"] or None, a["tf"], a["rtol"], a["atol"], a["points"], max_ops, simulink, name,
     )
     return [pathlib.Path(p) for p in written]
 
