@@ -268,7 +268,7 @@ pub fn codegen(
     std::fs::create_dir_all(&out).map_err(|e| gen_err(format!("{}: {e}", out.display())))?;
     if let Some(law) = law {
         let given = LoopGiven { law, options, reference, x0, estimates };
-        let (spec, z0) = design_loop(py, model, "codegen", &given, &values)?;
+        let (spec, z0, _) = design_loop(py, model, "codegen", &given, &values)?;
         let name = name.unwrap_or_else(|| "closed_loop".to_string());
         return detached(py, || closed_loop_code(&spec, &z0, &name, target, simulink, &opts, &out));
     }

@@ -4,6 +4,7 @@
 //! layer in `python/poincare` adds SymPy conversion and the public names.
 
 mod codegen;
+mod columns;
 mod defaults;
 mod errors;
 mod expr;

@@ -12,6 +12,7 @@ use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::columns::{Columns, given_references};
 use crate::errors::{SimulationError, control, detached, jit};
 use crate::expr::to_values;
 use crate::matrix::{check_len, numpy_array};
@@ -100,7 +101,9 @@ impl OdeSystem for Interruptible<'_> {
 }
 
 /// A simulated trajectory: `t` (NumPy, length N), `x` (NumPy, N × n), `names` of the columns
-/// of `x`, `result["name"]` for one column, `to_pandas()`, `plot()`.
+/// of `x`, for a system's run `outputs` (N × k: the outputs, the references given and the
+/// inputs, as `poincare simulate` records them) with `output_names`, `result["name"]` for one
+/// column of either, `to_pandas()`, `plot()`.
 #[pyclass(name = "SimulationResult", module = "poincare", frozen)]
 pub struct SimulationResult {
     times: Vec<f64>,
@@ -109,6 +112,33 @@ pub struct SimulationResult {
     steps: usize,
     rejected: usize,
     rhs_evals: usize,
+    extra_names: Vec<String>,
+    extra: Vec<f64>,
+}
+
+impl SimulationResult {
+    /// Appends the columns `columns` computes at every recorded point (without the GIL).
+    fn add_columns(
+        &mut self,
+        py: Python<'_>,
+        columns: impl FnOnce() -> Result<Columns, JitError> + Send,
+    ) -> PyResult<()> {
+        let (times, data, n) = (&self.times, &self.data, self.names.len());
+        let (names, extra) = detached(py, || {
+            let mut c = columns().map_err(jit)?;
+            let table = c.table(times, data, n).map_err(jit)?;
+            Ok((c.names.clone(), table))
+        })?;
+        self.extra_names = names;
+        self.extra = extra;
+        Ok(())
+    }
+
+    /// Column `j` of the row-major table `data` of `width` columns.
+    fn column(py: Python<'_>, data: &[f64], width: usize, j: usize) -> PyResult<Py<PyAny>> {
+        let col: Vec<f64> = data.chunks_exact(width).map(|row| row[j]).collect();
+        numpy_array(py, &col, &[col.len()])
+    }
 }
 
 #[pymethods]
@@ -131,6 +161,19 @@ impl SimulationResult {
         self.names.clone()
     }
 
+    /// The recorded outputs, references and inputs of a system's run, one row per recorded
+    /// time (no columns for a model's run).
+    #[getter]
+    fn outputs(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        numpy_array(py, &self.extra, &[self.times.len(), self.extra_names.len()])
+    }
+
+    /// The names of the columns of `outputs`: output labels, `<label>_ref`, input names.
+    #[getter]
+    fn output_names(&self) -> Vec<String> {
+        self.extra_names.clone()
+    }
+
     /// Solver statistics: accepted and rejected steps, right-hand side evaluations.
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -141,17 +184,19 @@ impl SimulationResult {
         Ok(d)
     }
 
-    /// One column of `x` by name (or `"t"`).
+    /// One column of `x` or of `outputs` by name (or `"t"`).
     fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
         if name == "t" {
             return self.t(py);
         }
-        let j = self.names.iter().position(|n| n == name).ok_or_else(|| {
-            PyKeyError::new_err(format!("no column `{name}` (columns: {})", self.names.join(", ")))
-        })?;
-        let n = self.names.len();
-        let col: Vec<f64> = (0..self.times.len()).map(|i| self.data[i * n + j]).collect();
-        numpy_array(py, &col, &[col.len()])
+        if let Some(j) = self.names.iter().position(|n| n == name) {
+            return Self::column(py, &self.data, self.names.len(), j);
+        }
+        if let Some(j) = self.extra_names.iter().position(|n| n == name) {
+            return Self::column(py, &self.extra, self.extra_names.len(), j);
+        }
+        let all: Vec<&str> = self.names.iter().chain(&self.extra_names).map(String::as_str).collect();
+        Err(PyKeyError::new_err(format!("no column `{name}` (columns: {})", all.join(", "))))
     }
 
     fn __len__(&self) -> usize {
@@ -163,7 +208,7 @@ impl SimulationResult {
     fn __reduce__(
         &self,
         py: Python<'_>,
-    ) -> PyResult<(Py<PyAny>, (Vec<f64>, Vec<f64>, Vec<String>, [usize; 3]))> {
+    ) -> PyResult<(Py<PyAny>, (Vec<f64>, Vec<f64>, Vec<String>, [usize; 3], Vec<String>, Vec<f64>))> {
         let f = py.import("poincare._core")?.getattr("_result_from")?.unbind();
         Ok((
             f,
@@ -172,22 +217,25 @@ impl SimulationResult {
                 self.data.clone(),
                 self.names.clone(),
                 [self.steps, self.rejected, self.rhs_evals],
+                self.extra_names.clone(),
+                self.extra.clone(),
             ),
         ))
     }
 
-    /// A `pandas.DataFrame` with the columns `t` and the names (needs pandas).
+    /// A `pandas.DataFrame` with the columns `t`, `names` and `output_names` (needs pandas).
     fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let pd = py.import("pandas")?;
         let d = PyDict::new(py);
         d.set_item("t", self.t(py)?)?;
-        for name in &self.names {
+        for name in self.names.iter().chain(&self.extra_names) {
             d.set_item(name, self.__getitem__(py, name)?)?;
         }
         Ok(pd.call_method1("DataFrame", (d,))?.unbind())
     }
 
-    /// Plots columns against `t` with matplotlib (needs matplotlib): `columns` (default all),
+    /// Plots columns against `t` with matplotlib (needs matplotlib): `columns` (default the
+    /// states; any of `names` and `output_names`),
     /// on the axes `ax` (default a new figure), saved to `path` when given. Returns the axes.
     #[pyo3(signature = (columns=None, ax=None, path=None))]
     fn plot(
@@ -221,7 +269,7 @@ impl SimulationResult {
             self.times.len(),
             self.times.first().copied().unwrap_or(f64::NAN),
             self.times.last().copied().unwrap_or(f64::NAN),
-            self.names.join(", ")
+            self.names.iter().chain(&self.extra_names).cloned().collect::<Vec<_>>().join(", ")
         )
     }
 }
@@ -260,9 +308,13 @@ pub fn simulate_model(
     let opts = solver_options(t0, tf, rtol, atol, points)?;
     if let Some(law) = law {
         let given = LoopGiven { law, options, reference, x0, estimates };
-        let (spec, z0) = design_loop(py, model, "simulate", &given, &values)?;
+        let (spec, z0, references) = design_loop(py, model, "simulate", &given, &values)?;
         let mut cl = detached(py, || ClosedLoop::new(&spec).map_err(jit))?;
-        return run(py, &mut cl, method, t0, &z0, tf, &opts);
+        let mut r = run(py, &mut cl, method, t0, &z0, tf, &opts)?;
+        let sys = &model.cast::<PySystem>()?.get().sys;
+        let recorded = given_references(sys.y(), reference)?;
+        r.add_columns(py, || Columns::closed_loop(sys, &spec, &references, &recorded, cl.clone()))?;
+        return Ok(r);
     }
     let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
@@ -277,7 +329,14 @@ pub fn simulate_model(
     };
     let x0 = state_values(x0, &states, "x0")?;
     let mut sys = bind(py, &ode, method)?;
-    run(py, &mut sys, method, t0, &x0, tf, &opts)
+    let mut r = run(py, &mut sys, method, t0, &x0, tf, &opts)?;
+    if let Ok(s) = model.cast::<PySystem>() {
+        let params: Vec<(Expr, f64)> =
+            ode.model.parameters().iter().copied().zip(ode.theta.iter().copied()).collect();
+        let sys = &s.get().sys;
+        r.add_columns(py, || Columns::open_loop(sys, &params))?;
+    }
+    Ok(r)
 }
 
 /// What a closed loop is built from: the law's name, the design options, the references, the
@@ -296,14 +355,14 @@ pub(crate) struct LoopGiven<'a, 'py> {
 }
 
 /// Designs the closed loop of a `poincare.System` under a law (without the GIL): its spec and
-/// initial state `[x(0); θ̂(0)]`. `caller` names the Python function in a type error.
+/// initial state `[x(0); θ̂(0)]`, with the references of the outputs. `caller` names the Python function in a type error.
 pub(crate) fn design_loop(
     py: Python<'_>,
     model: &Bound<'_, PyAny>,
     caller: &str,
     given: &LoopGiven<'_, '_>,
     values: &[(Expr, f64)],
-) -> PyResult<(ClosedLoopSpec, Vec<f64>)> {
+) -> PyResult<(ClosedLoopSpec, Vec<f64>, Vec<Expr>)> {
     let s = model.cast::<PySystem>().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(format!("{caller}: a control law needs a poincare.System"))
     })?;
@@ -320,11 +379,12 @@ pub(crate) fn design_loop(
     let x0 = state_values(given.x0, s.sys.x(), "x0")?;
     let estimates = to_values(given.estimates, "estimates")?;
     let sys = &s.sys;
+    let refs = &references;
     let design = detached(py, move || {
-        closed_loop(sys, law, &opts_design, &references, Expr::symbol("t"), values).map_err(control)
+        closed_loop(sys, law, &opts_design, refs, Expr::symbol("t"), values).map_err(control)
     })?;
     let z0 = design.initial_state(&x0, &estimates).map_err(control)?;
-    Ok((design.spec, z0))
+    Ok((design.spec, z0, references))
 }
 
 fn solver_options(
@@ -390,6 +450,8 @@ fn result_of(tr: &poincare_jit::Trajectory) -> SimulationResult {
         steps: tr.stats.steps,
         rejected: tr.stats.rejected,
         rhs_evals: tr.stats.rhs_evals,
+        extra_names: Vec::new(),
+        extra: Vec::new(),
     }
 }
 
@@ -491,16 +553,20 @@ fn method_of(method: &str) -> PyResult<Method> {
 
 /// A result from pickled numbers.
 #[pyfunction(name = "_result_from")]
+#[pyo3(signature = (times, data, names, stats, extra_names = Vec::new(), extra = Vec::new()))]
 pub fn result_from(
     times: Vec<f64>,
     data: Vec<f64>,
     names: Vec<String>,
     stats: [usize; 3],
+    extra_names: Vec<String>,
+    extra: Vec<f64>,
 ) -> PyResult<SimulationResult> {
-    if data.len() != times.len() * names.len() {
+    if data.len() != times.len() * names.len() || extra.len() != times.len() * extra_names.len() {
         return Err(PyValueError::new_err("a simulation result of inconsistent size"));
     }
-    Ok(SimulationResult { times, data, names, steps: stats[0], rejected: stats[1], rhs_evals: stats[2] })
+    let [steps, rejected, rhs_evals] = stats;
+    Ok(SimulationResult { times, data, names, steps, rejected, rhs_evals, extra_names, extra })
 }
 
 /// A sweep of closed loops: every case designs, compiles and runs its own loop (the plant's
