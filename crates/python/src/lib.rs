@@ -8,6 +8,7 @@ mod columns;
 mod defaults;
 mod errors;
 mod expr;
+mod interrupt;
 mod matrix;
 mod model;
 mod sim;

@@ -1,6 +1,7 @@
 //! Compiled right-hand sides and `poincare.simulate`.
 
 use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
 
 use poincare_cas::Expr;
 use poincare_jit::{
@@ -15,6 +16,7 @@ use pyo3::types::PyDict;
 use crate::columns::{Columns, given_references};
 use crate::errors::{SimulationError, control, detached, jit};
 use crate::expr::to_values;
+use crate::interrupt::{Stoppable, until_interrupted};
 use crate::matrix::{check_len, numpy_array};
 use crate::model::{Ode, PyModel, floats, state_values};
 use crate::system::PySystem;
@@ -530,10 +532,21 @@ pub fn sweep_cases(
         runs.push(poincare_jit::SweepCase { parameters, initial });
     }
     let opts = solver_options(t0, tf, rtol, atol, points)?;
-    let results = detached(py, || {
-        let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
-        Ok(poincare_jit::sweep(&compiled, &[], &runs, method, t0, tf, &opts))
-    })?;
+    let stop = AtomicBool::new(false);
+    let results =
+        until_interrupted(py, &stop, || -> PyResult<Vec<Result<poincare_jit::Trajectory, JitError>>> {
+            use rayon::prelude::*;
+            let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
+            // `poincare_jit::sweep`, with the stop flag checked at every evaluation.
+            Ok(runs
+                .par_iter()
+                .map(|case| {
+                    let mut sys = compiled.bind(&[], &case.parameters)?;
+                    let mut run = Stoppable { inner: &mut sys, stop: &stop };
+                    simulate(&mut run, method, t0, &case.initial, tf, &opts, None)
+                })
+                .collect())
+        })??;
     results
         .into_iter()
         .map(|r| match r {
@@ -620,22 +633,23 @@ fn closed_loop_sweep(
         runs.push((x, est, values));
     }
     let sys = &s.sys;
-    let results: Vec<Result<poincare_jit::Trajectory, PyErr>> = detached(py, || {
-        Ok(runs
-            .par_iter()
+    let stop = AtomicBool::new(false);
+    let results: Vec<Result<poincare_jit::Trajectory, PyErr>> = until_interrupted(py, &stop, || {
+        runs.par_iter()
             .map(|(x, est, values)| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     let design = closed_loop(sys, law, &design_opts, &references, Expr::symbol("t"), values)
                         .map_err(control)?;
                     let z0 = design.initial_state(x, est).map_err(control)?;
                     let mut cl = ClosedLoop::new(&design.spec).map_err(jit)?;
-                    simulate(&mut cl, method, t0, &z0, tf, opts, None).map_err(jit)
+                    let mut run = Stoppable { inner: &mut cl, stop: &stop };
+                    simulate(&mut run, method, t0, &z0, tf, opts, None).map_err(jit)
                 }))
                 .unwrap_or_else(|_| {
                     Err(crate::errors::InternalError::new_err("internal error: a sweep case panicked"))
                 })
             })
-            .collect())
+            .collect()
     })?;
     results
         .into_iter()
