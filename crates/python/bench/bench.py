@@ -1,11 +1,12 @@
 """Benchmark of the Python front end (run by hand: python3 crates/python/bench/bench.py).
 
 1. A compiled right-hand side called from Python on an 18-element NumPy array (the bearing's
-   open-loop plant) against the same number of calls of that function inside one Rust sweep
-   step is not separable from Python, so the script reports the time per Python call.
+   open-loop plant) against the same function called from Rust (the example
+   `bench_bearing` of this crate, run in the same command).
 2. The bearing's 1 s closed-loop run (adaptive tracking, the file's [design] and [simulate]
-   values) from Python against `poincare simulate` on the same file (both include reading,
-   design and compilation; the command also writes its CSV).
+   values; design, compilation and integration) from Python against the same run with the
+   Rust library (`bench_bearing`) and against `poincare simulate` on the same file (which also
+   reads the file and writes its CSV).
 3. A 180-case pendulum sweep and the bearing's spin sweep (9 speeds from 10 to 1e5 x 20
    random initial gaps within 0.45 mm, 0.05 s each, adaptive tracking) on local threads and on
    a Dask LocalCluster with 1 and 2 worker processes (cases per second).
@@ -26,6 +27,18 @@ BEARING = ROOT / "examples/magbear/systems/magbear.toml"
 CLI = ROOT / "target/release/poincare"
 
 
+def rust_figures():
+    """The Rust side: `bench_bearing` (a prebuilt binary from $POINCARE_BENCH_RUST, else built
+    and run by cargo): nanoseconds per rhs call, and the closed loop's milliseconds and steps."""
+    import os
+
+    binary = os.environ.get("POINCARE_BENCH_RUST")
+    cmd = [binary] if binary else ["cargo", "run", "-q", "--release", "-p", "poincare-python", "--example", "bench_bearing"]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=ROOT).stdout
+    fields = {line.split()[0]: line.split()[1:] for line in out.splitlines() if line.strip()}
+    return float(fields["rhs_ns"][0]) * 1e-9, float(fields["closed_loop_ms"][0]) * 1e-3, int(fields["closed_loop_ms"][1])
+
+
 def best(f, repeat=5):
     times = []
     for _ in range(repeat):
@@ -44,11 +57,18 @@ def main():
     x0 = {k: v for k, v in initial.items() if not k.startswith("thetabar")}
     estimates = {k: v for k, v in initial.items() if k.startswith("thetabar")}
 
+    rust_rhs, rust_loop, rust_steps = rust_figures()
     f = s.compile(params)
     x = np.array([x0.get(str(v), 0.0) for v in s.states])
     n = 100_000
-    per_call = best(lambda: [f(0.0, x) for _ in range(n)], 3) / n
-    print(f"compiled rhs, 18 states, called from Python: {per_call * 1e6:.2f} us per call")
+
+    def calls():
+        for _ in range(n):  # each result is dropped at once, as a solver step would use it
+            f(0.0, x)
+
+    per_call = best(calls, 5) / n
+    print(f"compiled rhs, 18 states: {per_call * 1e6:.2f} us per call from Python, {rust_rhs * 1e6:.3f} us from Rust, "
+          f"{(per_call - rust_rhs) * 1e6:.2f} us above the Rust call")
 
     design = doc["design"]
 
@@ -60,8 +80,9 @@ def main():
     r = run()
     cli_time = best(lambda: subprocess.run([CLI, "simulate", BEARING, "--out", "/tmp/bench_bearing.csv"],
                                            check=True, capture_output=True))
-    print(f"bearing 1 s closed loop: Python {py_time * 1e3:.1f} ms, poincare simulate {cli_time * 1e3:.1f} ms "
-          f"(ratio {py_time / cli_time:.2f}), {r.stats['steps']} steps, |x1(1)| = {abs(r['x1'][-1]):.3g}")
+    print(f"bearing 1 s closed loop: Python {py_time * 1e3:.2f} ms, Rust library {rust_loop * 1e3:.2f} ms "
+          f"(ratio {py_time / rust_loop:.2f}; {r.stats['steps']} and {rust_steps} steps), poincare simulate "
+          f"{cli_time * 1e3:.1f} ms, |x1(1)| = {abs(r['x1'][-1]):.3g}")
 
     m = pc.load_model(ROOT / "docs/examples/double_pendulum.toml")
     P = {"m1": 1.0, "m2": 0.5, "l1": 1.0, "l2": 0.8, "g": 9.81}

@@ -36,15 +36,22 @@ pub(crate) fn numpy_array(py: Python<'_>, data: &[f64], shape: &[usize]) -> PyRe
     let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_ne_bytes()).collect();
     // A bytearray is writable, so the array over it is too and owns its memory through it.
     let b = pyo3::types::PyByteArray::new(py, &bytes);
-    let a = frombuffer.bind(py).call1((b, FLOAT64))?;
+    let a = frombuffer.bind(py).call1((b, float64_dtype(py)?))?;
     if shape.len() == 1 {
         return Ok(a.unbind());
     }
     Ok(a.call_method1("reshape", (PyTuple::new(py, shape)?,))?.unbind())
 }
 
-/// NumPy's name of the float64 dtype.
-const FLOAT64: &str = "float64";
+/// NumPy's float64 dtype (native byte order), looked up once: passing the dtype object
+/// instead of its name saves NumPy parsing the name at every call.
+pub(crate) fn float64_dtype(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static DTYPE: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
+    let d = DTYPE.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+        Ok(py.import("numpy")?.call_method1("dtype", ("float64",))?.unbind())
+    })?;
+    Ok(d.bind(py))
+}
 
 fn matrix_from(obj: &Bound<'_, PyAny>) -> PyResult<Matrix> {
     if let Ok(m) = obj.cast::<PyMatrix>() {

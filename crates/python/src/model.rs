@@ -30,12 +30,17 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         }
         // A float64 array: its bytes in one call.
         let dtype = obj.getattr(pyo3::intern!(obj.py(), "dtype"))?;
-        let kind: String = dtype.getattr(pyo3::intern!(obj.py(), "kind"))?.extract()?;
-        if !matches!(kind.as_str(), "f" | "i" | "u") {
-            let name = dtype.str()?.to_string();
-            return Err(PyTypeError::new_err(format!("{what}: expected a number, got an array of {name}")));
+        let native_f64 = dtype.is(crate::matrix::float64_dtype(obj.py())?);
+        if !native_f64 {
+            let kind: String = dtype.getattr(pyo3::intern!(obj.py(), "kind"))?.extract()?;
+            if !matches!(kind.as_str(), "f" | "i" | "u") {
+                let name = dtype.str()?.to_string();
+                return Err(PyTypeError::new_err(format!(
+                    "{what}: expected a number, got an array of {name}"
+                )));
+            }
         }
-        if dtype.getattr(pyo3::intern!(obj.py(), "char"))?.extract::<String>().is_ok_and(|c| c == "d") {
+        if native_f64 {
             let bytes = obj.call_method0(pyo3::intern!(obj.py(), "tobytes"))?;
             let bytes = bytes.cast::<pyo3::types::PyBytes>()?.as_bytes();
             return Ok(bytes
