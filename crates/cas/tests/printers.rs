@@ -291,3 +291,37 @@ fn latex_of_derivatives_and_undefined_functions() {
         assert_eq!(to_latex(e), want, "LaTeX of {e}");
     }
 }
+
+/// The LaTeX of a small model as a snapshot (`tests/snapshots/`), one line per expression: the
+/// double pendulum's mass matrix, Coriolis and gravity terms, its energy and a derivative of it,
+/// the small-angle frequency and a series, so a change in how sums, products, quotients, powers,
+/// functions and names are typeset shows up as a reviewed diff.
+#[test]
+fn latex_of_a_double_pendulum() {
+    let [th1, th2, w1, w2, m1, m2, l1, l2, g] =
+        ["theta1", "theta2", "omega1", "omega2", "m1", "m2", "l1", "l2", "g"].map(sym);
+    let c12 = (th1 - th2).cos();
+    let s12 = (th1 - th2).sin();
+    let m11 = (m1 + m2) * l1.powi(2);
+    let m12 = m2 * l1 * l2 * c12;
+    let m22 = m2 * l2.powi(2);
+    let kinetic = rat(1, 2) * (m11 * w1.powi(2) + 2 * m12 * w1 * w2 + m22 * w2.powi(2));
+    let potential = -(m1 + m2) * g * l1 * th1.cos() - m2 * g * l2 * th2.cos();
+    let energy = kinetic + potential;
+    let lines = [
+        ("M11", m11),
+        ("M12", m12),
+        ("M22", m22),
+        ("Cp1", m2 * l1 * l2 * s12 * w2.powi(2)),
+        ("Cp2", -m2 * l1 * l2 * s12 * w1.powi(2)),
+        ("F1", (m1 + m2) * g * l1 * th1.sin()),
+        ("F2", m2 * g * l2 * th2.sin()),
+        ("E", energy),
+        ("dE/dtheta1", energy.diff(th1)),
+        ("omega0", (g / l1).sqrt()),
+        ("cos(theta1 - theta2) to order 4 at 0", c12.series(&[th1, th2], &[Expr::zero(), Expr::zero()], 4).unwrap()),
+        ("atan2", (l2 * th2.sin()).atan2(l1 + l2 * th2.cos()) / (2 * Expr::pi())),
+    ];
+    let text: Vec<String> = lines.iter().map(|(name, e)| format!("{name}: {}", to_latex(*e))).collect();
+    insta::assert_snapshot!(text.join("\n"));
+}
