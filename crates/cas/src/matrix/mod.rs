@@ -1,20 +1,25 @@
 //! Dense matrices of expressions: construction, indexing and printing here; arithmetic in
-//! `ops`, Jacobians in `calculus`, determinants and inverses in `det`, generic rank in `rank`,
+//! `ops`, sub-matrices and block diagonals in `blocks`, Jacobians in `calculus`, determinants
+//! and inverses in `det` (block-wise in `block_inverse`), 3-vectors and 3×3 helpers in `fixed`,
+//! generic rank in `rank`,
 //! and evaluation into `nalgebra`/`faer` in `numeric`.
 //!
 //! Fallible operations (anything with a shape condition) are methods returning
 //! `Result<_, CasError>`; only the operations that cannot fail (negation) are operators.
 
+mod block_inverse;
+mod blocks;
 mod calculus;
 mod det;
 mod exact_point;
+pub mod fixed;
 mod float_point;
 mod numeric;
 mod ops;
 mod rank;
 
 use std::fmt;
-use std::ops::Index;
+use std::ops::{Index, IndexMut};
 
 use serde::{Deserialize, Serialize};
 
@@ -249,6 +254,17 @@ impl Index<(usize, usize)> for Matrix {
     fn index(&self, (i, j): (usize, usize)) -> &Expr {
         assert!(i < self.rows && j < self.cols, "index ({i}, {j}) out of range for a {}", self.shape_str());
         &self.data[i * self.cols + j]
+    }
+}
+
+/// `m[(i, j)] = e`: replaces the entry at row `i`, column `j`.
+///
+/// Like slice indexing, this **panics** out of range; use [`Matrix::set`] where indices come
+/// from user input.
+impl IndexMut<(usize, usize)> for Matrix {
+    fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut Expr {
+        assert!(i < self.rows && j < self.cols, "index ({i}, {j}) out of range for a {}", self.shape_str());
+        &mut self.data[i * self.cols + j]
     }
 }
 

@@ -226,6 +226,19 @@ impl Matrix {
     pub fn simplify(&self) -> Matrix {
         self.map(Expr::simplify)
     }
+
+    /// Every entry in trigonometric normal form ([`Expr::trig_normal`] with the same `limit`).
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let t = Expr::symbol("t");
+    /// let m = Matrix::row(&[t.sin().powi(2) + t.cos().powi(2), t.sin()]);
+    /// assert_eq!(m.trig_normal(400), Matrix::row(&[Expr::one(), t.sin()]));
+    /// ```
+    pub fn trig_normal(&self, limit: usize) -> Matrix {
+        self.map(|e| e.trig_normal(limit))
+    }
 }
 
 impl Neg for &Matrix {

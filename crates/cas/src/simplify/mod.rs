@@ -8,6 +8,7 @@
 
 mod rational;
 mod trig;
+mod trig_normal;
 
 use crate::expand::expand_limited;
 use crate::store::{Expr, Node};
