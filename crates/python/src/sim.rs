@@ -136,6 +136,13 @@ impl SimulationResult {
         Ok(())
     }
 
+    /// The result with the columns `columns` computes at every recorded point.
+    fn with_columns(mut self, columns: &mut Columns) -> Result<Self, JitError> {
+        self.extra = columns.table(&self.times, &self.data, self.names.len())?;
+        self.extra_names = columns.names.clone();
+        Ok(self)
+    }
+
     /// Column `j` of the row-major table `data` of `width` columns.
     fn column(py: Python<'_>, data: &[f64], width: usize, j: usize) -> PyResult<Py<PyAny>> {
         let col: Vec<f64> = data.chunks_exact(width).map(|row| row[j]).collect();
@@ -583,7 +590,8 @@ pub fn result_from(
 }
 
 /// A sweep of closed loops: every case designs, compiles and runs its own loop (the plant's
-/// true parameter values enter the loop), in parallel on Rust threads.
+/// true parameter values enter the loop), in parallel on Rust threads; each result records
+/// the columns of `simulate` (outputs, references given, inputs).
 #[allow(clippy::too_many_arguments)]
 fn closed_loop_sweep(
     py: Python<'_>,
@@ -633,8 +641,9 @@ fn closed_loop_sweep(
         runs.push((x, est, values));
     }
     let sys = &s.sys;
+    let given = given_references(sys.y(), reference)?;
     let stop = AtomicBool::new(false);
-    let results: Vec<Result<poincare_jit::Trajectory, PyErr>> = until_interrupted(py, &stop, || {
+    let results: Vec<Result<SimulationResult, PyErr>> = until_interrupted(py, &stop, || {
         runs.par_iter()
             .map(|(x, est, values)| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -643,7 +652,11 @@ fn closed_loop_sweep(
                     let z0 = design.initial_state(x, est).map_err(control)?;
                     let mut cl = ClosedLoop::new(&design.spec).map_err(jit)?;
                     let mut run = Stoppable { inner: &mut cl, stop: &stop };
-                    simulate(&mut run, method, t0, &z0, tf, opts, None).map_err(jit)
+                    let tr = simulate(&mut run, method, t0, &z0, tf, opts, None).map_err(jit)?;
+                    // The columns `simulate` records: outputs, references given, inputs.
+                    let mut c = Columns::closed_loop(sys, &design.spec, &references, &given, cl.clone())
+                        .map_err(jit)?;
+                    result_of(&tr).with_columns(&mut c).map_err(jit)
                 }))
                 .unwrap_or_else(|_| {
                     Err(crate::errors::InternalError::new_err("internal error: a sweep case panicked"))
@@ -654,7 +667,7 @@ fn closed_loop_sweep(
     results
         .into_iter()
         .map(|r| match r {
-            Ok(tr) => Ok(Py::new(py, result_of(&tr))?.into_any()),
+            Ok(r) => Ok(Py::new(py, r)?.into_any()),
             Err(e) => Ok(e.into_value(py).into_any()),
         })
         .collect()

@@ -61,6 +61,8 @@ def test_the_bearings_spin_sweep_in_closed_loop_equals_one_run_per_case():
     one = pc.simulate(s, 0.03, **dict(options, x0=x0, params={"p": c["p"]}),
                       estimates={"thetabar1": c["thetabar1"], "thetabar2": c["thetabar2"]})
     np.testing.assert_array_equal(one.x, results[3].x)
+    assert results[3].output_names == one.output_names == [f"y{i}" for i in range(1, 6)] + [f"u{i}" for i in range(1, 9)]
+    np.testing.assert_array_equal(one.outputs, results[3].outputs)
     with pytest.raises(ValueError, match="need a control law"):
         pc.sweep(s, cases, 0.03, law=False, poles=[-1])
 
