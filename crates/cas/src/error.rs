@@ -22,14 +22,12 @@ pub enum CasError {
         known: String,
     },
     /// Two plugins registered the same function name.
-    #[error("function `{name}` is registered twice: by {first} and by {second}")]
+    #[error("function `{name}` is registered twice: by {} and by {}", registrants[0], registrants[1])]
     DuplicateFunction {
         /// The name registered twice.
         name: String,
-        /// One registrant.
-        first: crate::registry::Site,
-        /// The other.
-        second: crate::registry::Site,
+        /// The two registrants, in the registry's order (boxed to keep the error small).
+        registrants: Box<[crate::registry::Site; 2]>,
     },
     /// A function called with the wrong number of arguments.
     #[error("function `{name}` takes {expected} argument(s), got {got}")]

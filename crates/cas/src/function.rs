@@ -170,7 +170,7 @@ impl FuncId {
             Ok(i) => Ok(FuncId(i as u16)),
             Err(RegistryError::Unknown { name, known }) => Err(CasError::UnknownFunction { name, known }),
             Err(RegistryError::Duplicate { name, first, second }) => {
-                Err(CasError::DuplicateFunction { name, first, second })
+                Err(CasError::DuplicateFunction { name, registrants: Box::new([first, second]) })
             }
         }
     }

@@ -14,9 +14,10 @@ register_function!(Function::new("cos", 1, |a| a[0], one));
 
 #[test]
 fn a_duplicate_names_both_registrants() {
-    let Err(CasError::DuplicateFunction { name, first, second }) = FuncId::lookup("twice") else {
+    let Err(CasError::DuplicateFunction { name, registrants }) = FuncId::lookup("twice") else {
         panic!("expected a duplicate error");
     };
+    let [first, second] = *registrants;
     assert_eq!(name, "twice");
     assert_eq!((first.module, second.module), ("registry", "registry"));
     assert!(first.file.ends_with("registry.rs") && first.line != second.line, "{first} {second}");

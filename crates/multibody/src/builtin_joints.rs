@@ -10,7 +10,7 @@ use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
 use crate::joint::{Joint, JointBuilder};
-use crate::joint_kind::{JointKind, JointKindRegistration, JointParams};
+use crate::joint_kind::{JointKind, JointParams};
 use crate::simplify::{is_identically_zero, simplify};
 
 fn unit(i: usize) -> Vec<Expr> {
@@ -209,14 +209,14 @@ fn vector_len(p: &JointParams, name: &str) -> usize {
     }
 }
 
-inventory::submit! { JointKindRegistration { kind: &Revolute } }
-inventory::submit! { JointKindRegistration { kind: &Prismatic } }
-inventory::submit! { JointKindRegistration { kind: &Cylindrical } }
-inventory::submit! { JointKindRegistration { kind: &Universal } }
-inventory::submit! { JointKindRegistration { kind: &Planar } }
-inventory::submit! { JointKindRegistration { kind: &Spherical } }
-inventory::submit! { JointKindRegistration { kind: &Free } }
-inventory::submit! { JointKindRegistration { kind: &Custom } }
+crate::register_joint_kind!(Revolute);
+crate::register_joint_kind!(Prismatic);
+crate::register_joint_kind!(Cylindrical);
+crate::register_joint_kind!(Universal);
+crate::register_joint_kind!(Planar);
+crate::register_joint_kind!(Spherical);
+crate::register_joint_kind!(Free);
+crate::register_joint_kind!(Custom);
 
 /// Convenience constructors for the built-in kinds, for Rust users.
 impl Joint {

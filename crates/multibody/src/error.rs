@@ -75,10 +75,12 @@ pub enum MultibodyError {
         known: String,
     },
     /// Two plugins registered the same joint kind name.
-    #[error("joint kind `{name}` is registered twice")]
+    #[error("joint kind `{name}` is registered twice: by {} and by {}", registrants[0], registrants[1])]
     DuplicateJointKind {
         /// The name.
         name: String,
+        /// The two registrants, in the registry's order (boxed to keep the error small).
+        registrants: Box<[poincare_cas::Site; 2]>,
     },
     /// A joint kind's parameter is missing or malformed.
     #[error("joint {joint} ({kind}): parameter `{param}`: {why}")]

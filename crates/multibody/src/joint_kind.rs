@@ -1,9 +1,11 @@
 //! Joint kinds as plugins: a [`JointKind`] turns the parameters a model file gives into a
-//! [`Joint`]. Kinds are registered with `inventory::submit!` and looked up by name.
+//! [`Joint`]. Kinds are registered with [`register_joint_kind!`](crate::register_joint_kind)
+//! (the name is the kind's [`JointKind::name`], written once) and looked up by name in the
+//! workspace's one plugin registry ([`poincare_cas::Registry`]).
 //!
 //! ```
 //! use poincare_cas::{Expr, Matrix};
-//! use poincare_multibody::{Joint, JointBuilder, JointKind, JointKindRegistration, JointParams, MultibodyError};
+//! use poincare_multibody::{Joint, JointBuilder, JointKind, JointParams, MultibodyError, register_joint_kind};
 //!
 //! /// A revolute joint about z with a fixed name, as a third-party crate would write it.
 //! struct TurnTable;
@@ -14,19 +16,21 @@
 //!         JointBuilder::new(p.number).kind(self.name()).simple(h).q(p.q.clone()).p(p.p.clone()).build()
 //!     }
 //! }
-//! poincare_multibody::inventory::submit! { JointKindRegistration { kind: &TurnTable } }
+//! register_joint_kind!(TurnTable);
 //!
 //! let kind = poincare_multibody::joint_kind("turntable", 1).unwrap();
 //! assert_eq!(kind.name(), "turntable");
 //! ```
 //!
-//! A plugin crate must be referenced from the final binary (`use my_joints as _;`), or the
-//! linker may drop its registrations.
+//! Two kinds registered under one name make that name an error
+//! ([`MultibodyError::DuplicateJointKind`], naming both registrants); the other kinds stay
+//! usable. A plugin crate must be referenced from the final binary (`use my_joints as _;`), or
+//! the linker may drop its registrations.
 
 use std::collections::BTreeMap;
 use std::sync::LazyLock;
 
-use poincare_cas::Expr;
+use poincare_cas::{Entry, Expr, Registry, RegistryError, Site};
 
 use crate::error::MultibodyError;
 use crate::joint::Joint;
@@ -204,41 +208,55 @@ pub trait JointKind: Sync {
     fn build(&self, params: &JointParams) -> Result<Joint, MultibodyError>;
 }
 
-/// The registration record of a joint kind: `inventory::submit! { JointKindRegistration { kind: &MyKind } }`.
+/// The registration record of a joint kind, as [`register_joint_kind!`](crate::register_joint_kind)
+/// writes it.
 pub struct JointKindRegistration {
     /// The kind.
     pub kind: &'static dyn JointKind,
+    /// Where it was registered.
+    pub site: Site,
 }
 
 inventory::collect!(JointKindRegistration);
 
-type Registry = Result<BTreeMap<&'static str, &'static dyn JointKind>, MultibodyError>;
-
-static REGISTRY: LazyLock<Registry> = LazyLock::new(|| {
-    let mut map = BTreeMap::new();
-    for reg in inventory::iter::<JointKindRegistration> {
-        if map.insert(reg.kind.name(), reg.kind).is_some() {
-            return Err(MultibodyError::DuplicateJointKind { name: reg.kind.name().into() });
+/// Registers a joint kind (a constant value of a type implementing [`JointKind`]) under its
+/// [`JointKind::name`], recording the calling module, file and line for the error on a
+/// duplicate name.
+#[macro_export]
+macro_rules! register_joint_kind {
+    ($kind:expr $(,)?) => {
+        $crate::inventory::submit! {
+            $crate::JointKindRegistration { kind: &$kind, site: $crate::__registration_site!() }
         }
-    }
-    Ok(map)
+    };
+}
+
+static REGISTRY: LazyLock<Registry<&'static dyn JointKind>> = LazyLock::new(|| {
+    Registry::new(inventory::iter::<JointKindRegistration>.into_iter().map(|r| Entry {
+        name: r.kind.name(),
+        item: r.kind,
+        site: r.site,
+    }))
 });
 
 /// The registered kind called `name`; `joint` is only used in the error.
 ///
 /// # Errors
 /// [`MultibodyError::UnknownJointKind`] with the sorted list of known kinds, or
-/// [`MultibodyError::DuplicateJointKind`] when two plugins claim one name.
+/// [`MultibodyError::DuplicateJointKind`] naming both registrants when two plugins claim one
+/// name.
 pub fn joint_kind(name: &str, joint: u32) -> Result<&'static dyn JointKind, MultibodyError> {
-    let map = REGISTRY.as_ref().map_err(Clone::clone)?;
-    map.get(name).copied().ok_or_else(|| MultibodyError::UnknownJointKind {
-        joint,
-        kind: name.into(),
-        known: map.keys().copied().collect::<Vec<_>>().join(", "),
+    REGISTRY.get(name).copied().map_err(|e| match e {
+        RegistryError::Unknown { name, known } => {
+            MultibodyError::UnknownJointKind { joint, kind: name, known }
+        }
+        RegistryError::Duplicate { name, first, second } => {
+            MultibodyError::DuplicateJointKind { name, registrants: Box::new([first, second]) }
+        }
     })
 }
 
 /// The names of all registered joint kinds, sorted.
 pub fn known_joint_kinds() -> Vec<&'static str> {
-    REGISTRY.as_ref().map(|m| m.keys().copied().collect()).unwrap_or_default()
+    REGISTRY.names()
 }

@@ -1,6 +1,6 @@
 //! A helical (screw) joint for `poincare-multibody`, written the way a third-party crate adds a
-//! joint kind: implement [`JointKind`] and register it with `inventory::submit!` through the
-//! re-export `poincare_multibody::inventory`.
+//! joint kind: implement [`JointKind`] and register it with
+//! [`poincare_multibody::register_joint_kind!`] (the name is [`JointKind::name`], written once).
 //!
 //! Model files then use it by name:
 //!
@@ -23,9 +23,7 @@
 //! ```
 
 use poincare_cas::{Expr, Matrix};
-use poincare_multibody::{
-    Joint, JointBuilder, JointKind, JointKindRegistration, JointParams, MultibodyError,
-};
+use poincare_multibody::{Joint, JointBuilder, JointKind, JointParams, MultibodyError};
 
 /// Rotation about `axis` coupled with translation `pitch` per radian along it: the single
 /// H column is `(axis; pitch·axis)`.
@@ -50,7 +48,7 @@ impl JointKind for Helical {
     }
 }
 
-poincare_multibody::inventory::submit! { JointKindRegistration { kind: &Helical } }
+poincare_multibody::register_joint_kind!(Helical);
 
 /// A helical joint for Rust users.
 ///
