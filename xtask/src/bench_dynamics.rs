@@ -16,7 +16,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use poincare_cas::Expr;
-use poincare_jit::{Method, SolverOptions, simulate};
+use poincare_model::{Method, SolverOptions, simulate};
 use poincare_multibody::{
     Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, create_model_sim, models,
     printed_len_all,

@@ -176,7 +176,7 @@ pub fn run() -> Result<(), String> {
     rhs_models.extend(chains.iter().map(|(_, m)| m.clone()));
     rhs_models.push(magbear_plant());
     let jit = rhs::rhs_table(&rhs_models)?;
-    let chain_refs: Vec<(usize, &poincare_jit::OdeModel)> = chains.iter().map(|(n, m)| (*n, m)).collect();
+    let chain_refs: Vec<(usize, &poincare_model::OdeModel)> = chains.iter().map(|(n, m)| (*n, m)).collect();
     pinocchio::pinocchio_table(&chain_refs, &jit)?;
     compile_table()?;
     variants_table()?;

@@ -12,7 +12,8 @@ use magbear::{
 };
 use poincare_cas::{Expr, Tape};
 use poincare_codegen_c::{CodegenOptions, emit_closed_loop_c};
-use poincare_jit::{JitFunction, LeastNorm, Method, OdeSystem, SolverOptions, simulate};
+use poincare_jit::JitFunction;
+use poincare_model::{LeastNorm, Method, OdeSystem, SolverOptions, simulate};
 use serde_json::Value;
 
 use crate::c_timing::{TempDir, build_and_run};

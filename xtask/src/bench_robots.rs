@@ -23,7 +23,8 @@ use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{CompiledModel, MassBlock, OdeModel, OdeSystem};
+use poincare_jit::CompiledModel;
+use poincare_model::{MassBlock, OdeModel, OdeSystem};
 use poincare_multibody::{
     Emit, Equations, EquationsReport, FirstOrder, MultibodyError, MultibodySystem, UrdfOptions, load_urdf,
     models,
@@ -182,6 +183,7 @@ fn measure(
     let json = EquationsReport::new(&eq, &[]).render(Emit::Json).len();
     let model = forward_dynamics(name, &eq)?;
     let e = |x: poincare_jit::JitError| format!("{name}: {x}");
+    let m = |x: poincare_model::ModelError| format!("{name}: {x}");
     eprintln!("JIT compile, {name}");
     let (mut compiled, mut times) = (None, Vec::new());
     for _ in 0..3 {
@@ -192,12 +194,12 @@ fn measure(
     }
     let compile_s = median(&mut times);
     let compiled = compiled.ok_or("no compile")?;
-    let theta = model.parameter_values(&[]).map_err(e)?;
-    let mut sys = compiled.bind(&[], &theta).map_err(e)?;
+    let theta = model.parameter_values(&[]).map_err(m)?;
+    let mut sys = compiled.bind(&[], &theta).map_err(m)?;
     let nx = model.n_states();
     let states: Vec<Vec<f64>> = (0..STATES).map(|k| random_state(nx, 0xB07 + k as u64)).collect();
     let mut dx = vec![0.0; nx];
-    sys.rhs(0.0, &states[0], &mut dx).map_err(e)?;
+    sys.rhs(0.0, &states[0], &mut dx).map_err(m)?;
     let dx0 = dx.clone();
     let (mut k, mut ok) = (0usize, true);
     let jit_ns = ns_per_call(|| {

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use poincare_codegen_c::{CodegenOptions, emit_c};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 /// The measured C right-hand side.
 #[derive(Clone, Debug)]

@@ -269,7 +269,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
 /// `z0` (the initial state), `t0`, `tf`, `rtol`, `atol` and the names of `z` in `names`.
 fn mex_values(
     file: &str,
-    spec: &poincare_jit::ClosedLoopSpec,
+    spec: &poincare_model::ClosedLoopSpec,
     z0: &[f64],
     t0: f64,
     opts: &CodegenOptions,

@@ -11,7 +11,7 @@ use poincare_codegen_matlab::{
     DriverSettings, MatlabFiles, MatlabOptions, driver_script_with, mex_driver_script, ode_function,
     simulink_files,
 };
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::codegen_cmd::{CodegenArgs, CodegenTarget, codegen_options};
 use crate::error::CliError;

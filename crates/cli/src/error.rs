@@ -91,7 +91,7 @@ pub enum CliError {
         /// The simulated file.
         file: String,
         /// The solver's error.
-        source: Box<poincare_jit::JitError>,
+        source: Box<poincare_model::ModelError>,
         /// ` at x = …` naming the state where the right-hand side failed, or empty.
         at: String,
         /// `; partial trajectory: wrote …` for each file written, or empty.
@@ -106,9 +106,9 @@ impl CliError {
         move |source| CliError::Cas { what, source }
     }
 
-    /// Wraps a runtime error with the name of the file the model came from.
-    pub fn jit(file: &str) -> impl Fn(poincare_jit::JitError) -> CliError + '_ {
-        move |source| CliError::Jit { file: file.to_string(), source: Box::new(source) }
+    /// Wraps a model or compilation error with the name of the file the model came from.
+    pub fn jit<E: Into<poincare_jit::JitError>>(file: &str) -> impl Fn(E) -> CliError + '_ {
+        move |source| CliError::Jit { file: file.to_string(), source: Box::new(source.into()) }
     }
 
     /// Wraps a control error with the name of the system file.

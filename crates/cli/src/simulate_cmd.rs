@@ -145,7 +145,7 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
     let theta = model.parameter_values(&pairs(&params)).map_err(CliError::jit(file))?;
     let x0 = model.initial_state(&pairs(&states)).map_err(CliError::jit(file))?;
     let method = run::method(args, &settings);
-    let compiled = poincare_jit::CompiledModel::new(&model, method == poincare_jit::Method::Rosenbrock23)
+    let compiled = poincare_jit::CompiledModel::new(&model, method == poincare_model::Method::Rosenbrock23)
         .map_err(CliError::jit(file))?;
     let system = compiled.bind(&inputs, &theta).map_err(CliError::jit(file))?;
     Ok(run::Plan {

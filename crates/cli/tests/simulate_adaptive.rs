@@ -10,9 +10,8 @@ use std::process::Command;
 
 use common::{poincare, repo};
 use poincare_cas::{Expr, subs_all};
-use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, CompiledModel, Method, OdeModel, OutputTimes, SolverOptions, simulate,
-};
+use poincare_jit::{ClosedLoop, CompiledModel};
+use poincare_model::{ClosedLoopSpec, Method, OdeModel, OutputTimes, SolverOptions, simulate};
 use poincare_nlcontrol::adaptive::{
     ApproximateOptions, TrackingLaw, TrackingOptions, adaptive_backstepping, adaptive_tracking,
     approximate_adaptive_tracking, real_poles,

@@ -6,7 +6,7 @@
 
 use poincare_cas::Expr;
 use poincare_codegen_c::{CodegenOptions, emit_c};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);

@@ -5,7 +5,7 @@
 
 use poincare_cas::Expr;
 use poincare_codegen_c::{CodegenOptions, emit_c, emit_fortran};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::c_tape::{CFunctionShape, c_literal, print_function};
 use crate::error::CodegenError;
@@ -60,7 +60,7 @@ impl CSource {
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, emit_c};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x).initial(x, 1.0).build().unwrap();

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use poincare_cas::{Expr, Tape};
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::c_source::{CSource, DRIVER, DriverTables, c_prologue, driver_tables};
 use crate::c_tape::{CFunctionShape, print_function};
@@ -230,7 +230,7 @@ fn comment(name: &str) -> String {
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, emit_closed_loop_c};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// // x' = u1 + u2 driven to 0 by v = -x.
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
@@ -282,7 +282,7 @@ pub fn emit_closed_loop_c(spec: &ClosedLoopSpec, opts: &CodegenOptions) -> Resul
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, simulate_closed_loop_c};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::closed_loop::{CLOSED_LOOP_IDENT, PreparedLoop};
 use crate::error::CodegenError;
@@ -36,7 +36,7 @@ const LEAST_NORM: &str = include_str!("f90/least_norm.f90");
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, emit_closed_loop_fortran};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {
@@ -183,7 +183,7 @@ pub fn emit_closed_loop_fortran(
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, fortran_available, simulate_closed_loop_fortran};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {

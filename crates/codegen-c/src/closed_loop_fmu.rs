@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::closed_loop::{CLOSED_LOOP_IDENT, PreparedLoop, c_closed_loop_core};
 use crate::error::CodegenError;
@@ -27,7 +27,7 @@ use crate::options::CodegenOptions;
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, emit_closed_loop_fmu_sources};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {
@@ -82,7 +82,7 @@ pub fn emit_closed_loop_fmu_sources(
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, build_closed_loop_fmu};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use poincare_cas::CasError;
-use poincare_jit::JitError;
+use poincare_model::ModelError;
 use thiserror::Error;
 
 /// Everything that can go wrong while generating, compiling, running or packaging code.
@@ -15,7 +15,7 @@ pub enum CodegenError {
     Cas(#[from] CasError),
     /// An error of the model layer (initial values, parameter values).
     #[error(transparent)]
-    Jit(#[from] JitError),
+    Model(#[from] ModelError),
     /// A vector given for the model has the wrong length.
     #[error("{what}: expected {expected} values, got {got}")]
     Dimension {

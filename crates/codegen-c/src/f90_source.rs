@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::error::CodegenError;
 use crate::f90_tape::{F90Shape, print_subroutines};
@@ -41,7 +41,7 @@ pub struct FortranSource {
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, emit_fortran};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x.sin()).build().unwrap();
@@ -145,7 +145,7 @@ pub fn fortran_available(opts: &CodegenOptions) -> bool {
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, fortran_available, simulate_fortran};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).state(x, -x).build().unwrap();

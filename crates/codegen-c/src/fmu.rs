@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::c_source::{CSource, c_core};
 use crate::c_tape::c_literal;
@@ -39,14 +39,14 @@ pub struct FmuSources {
 /// No event indicators; FMU states can be saved, restored and serialized.
 ///
 /// # Errors
-/// [`CodegenError::Jit`] when a state has no initial value or a parameter no default (an
+/// [`CodegenError::Model`] when a state has no initial value or a parameter no default (an
 /// FMU needs start values), plus the errors of [`crate::emit_c`].
 ///
 /// # Example
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, emit_fmu_sources};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -k * x).initial(x, 1.0)
@@ -152,7 +152,7 @@ fn platform() -> Result<(&'static str, &'static str), CodegenError> {
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, build_fmu};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x).initial(x, 1.0).build().unwrap();

@@ -1,11 +1,11 @@
 //! # poincare-codegen-c
 //!
-//! Native code for [`poincare_jit::OdeModel`]s and closed loops outside Rust: a self-contained C99 file
+//! Native code for [`poincare_model::OdeModel`]s and closed loops outside Rust: a self-contained C99 file
 //! (right-hand side, Numerical Recipes wrapper, adaptive Dormand–Prince driver writing CSV),
 //! the compile-run-read-back loop, a MATLAB MEX gateway, Fortran 90, and FMI 2.0 Model
 //! Exchange FMUs.
 //!
-//! Closed loops ([`poincare_jit::ClosedLoopSpec`]: a plant under `u = D⁺(v − c)` with
+//! Closed loops ([`poincare_model::ClosedLoopSpec`]: a plant under `u = D⁺(v − c)` with
 //! parameter estimates) get the same treatment: [`emit_closed_loop_c`] writes one C99 file with
 //! `int closed_loop_rhs(t, z, params, dz)` on `z = [x; θ̂]` (law pieces from one tape, a Cholesky
 //! least-norm solve that returns a status naming a rank loss instead of NaNs, then plant and
@@ -24,7 +24,7 @@
 //! ```
 //! use poincare_cas::Expr;
 //! use poincare_codegen_c::{CodegenOptions, simulate_c};
-//! use poincare_jit::OdeModel;
+//! use poincare_model::OdeModel;
 //!
 //! let (t, q, p) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"));
 //! let model = OdeModel::builder(t).name("oscillator").state(q, p).state(p, -q).build().unwrap();

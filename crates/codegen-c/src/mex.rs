@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use poincare_jit::{ClosedLoopSpec, OdeModel};
+use poincare_model::{ClosedLoopSpec, OdeModel};
 
 use crate::c_source::{CSource, c_core};
 use crate::closed_loop::{CLOSED_LOOP_IDENT, PreparedLoop, c_closed_loop_core};
@@ -38,7 +38,7 @@ static void poincare_mex_check(const mxArray *a, size_t n, const char *what)
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, emit_mex};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x).build().unwrap();
@@ -90,7 +90,7 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[])
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_c::{CodegenOptions, emit_closed_loop_mex};
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {

@@ -2,7 +2,7 @@
 //! right-hand sides (and mass matrix), and its lowering into chunks.
 
 use poincare_cas::{Expr, Tape};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::error::CodegenError;
 use crate::lower::{Lowered, lower};
@@ -51,7 +51,7 @@ impl<'m> Prepared<'m> {
             let n = b.size();
             let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
             let ltl = symmetric
-                .then(|| poincare_jit::SparseLtl::new(n, |i, j| !at(i, j).is_zero()).pattern().to_vec());
+                .then(|| poincare_model::SparseLtl::new(n, |i, j| !at(i, j).is_zero()).pattern().to_vec());
             MassShape { start: b.start(), size: b.size(), ltl }
         });
         let tape = Tape::compile(&outputs, &model.input_layout())?;

@@ -131,13 +131,13 @@ pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), CodegenError> {
 /// ```
 /// # use poincare_codegen_c::Trajectory;
 /// let tr = Trajectory { names: vec!["q".into()], t: vec![0.0, 1.0], x: vec![vec![2.0], vec![3.0]] };
-/// let jt: poincare_jit::Trajectory = tr.into();
+/// let jt: poincare_model::Trajectory = tr.into();
 /// assert_eq!(jt.len(), 2);
 /// assert_eq!(jt.last(), Some((1.0, &[3.0][..])));
 /// ```
-impl From<Trajectory> for poincare_jit::Trajectory {
+impl From<Trajectory> for poincare_model::Trajectory {
     fn from(tr: Trajectory) -> Self {
-        let mut out = poincare_jit::Trajectory::new(tr.names);
+        let mut out = poincare_model::Trajectory::new(tr.names);
         for (t, x) in tr.t.iter().zip(&tr.x) {
             out.push(*t, x);
         }

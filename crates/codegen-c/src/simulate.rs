@@ -1,6 +1,6 @@
 //! The compile-run-read-back loop for the C driver.
 
-use poincare_jit::{ClosedLoopSpec, OdeModel};
+use poincare_model::{ClosedLoopSpec, OdeModel};
 
 use crate::c_source::{CSource, emit_c};
 use crate::error::CodegenError;
@@ -94,7 +94,7 @@ fn joined(v: &[f64]) -> String {
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_c::{CodegenOptions, simulate_c};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
 /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, Some(1.0)).build().unwrap();

@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use approx::assert_relative_eq;
 use poincare_cas::{Expr, Function, Matrix, Tape};
 use poincare_codegen_c::{CodegenError, CodegenOptions, emit_c, simulate_c};
-use poincare_jit::{MassBlock, OdeModel};
+use poincare_model::{MassBlock, OdeModel};
 use rand::{Rng, SeedableRng, rngs::StdRng};
 
 /// Compiles `src` together with a harness that reads `t x... u... p...` lines on standard

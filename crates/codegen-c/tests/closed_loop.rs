@@ -6,7 +6,8 @@ mod loops;
 use std::process::Command;
 
 use poincare_codegen_c::{CodegenError, CodegenOptions, emit_closed_loop_c, simulate_closed_loop_c};
-use poincare_jit::{ClosedLoop, Method, OdeSystem, SolverOptions, simulate};
+use poincare_model::InterpretedClosedLoop;
+use poincare_model::{Method, OdeSystem, SolverOptions, simulate};
 
 fn cc_available() -> bool {
     poincare_testkit::tool("cc", "apt-get install gcc")
@@ -48,7 +49,7 @@ fn rank_loss_stops_the_driver_with_its_message() {
     let at: f64 = stderr.split("at t = ").nth(1).and_then(|s| s.split(',').next()).unwrap().parse().unwrap();
     assert!((1.0..2.0).contains(&at), "{stderr}");
     // poincare's runtime refuses the same spec.
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     let opts = SolverOptions::default();
     assert!(simulate(&mut cl, Method::Dopri5, 0.0, &[1.5, 1.0], 2.0, &opts, None).is_err());
 }
@@ -98,7 +99,7 @@ fn library_rhs_and_last_input_match_the_jit() {
     assert!(run.status.success());
     let got: Vec<f64> =
         String::from_utf8_lossy(&run.stdout).split_whitespace().map(|v| v.parse().unwrap()).collect();
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     let mut dz = [0.0; 3];
     cl.rhs(0.5, &z, &mut dz).unwrap();
     let want: Vec<f64> = dz.iter().chain(cl.last_input()).copied().collect();
@@ -140,7 +141,7 @@ fn tall_law_matches_the_jit_least_squares() {
         return;
     }
     let [t, x, u] = ["t", "x", "u"].map(poincare_cas::Expr::symbol);
-    let spec = poincare_jit::ClosedLoopSpec {
+    let spec = poincare_model::ClosedLoopSpec {
         time: t,
         states: vec![x],
         estimates: vec![],
@@ -175,7 +176,7 @@ fn a_negligible_row_is_a_rank_loss_for_both() {
     .unwrap();
     let err = simulate_closed_loop_c(&spec, &[1.5, 1.0], 1.0, &CodegenOptions::new()).unwrap_err();
     assert!(err.to_string().contains("rank loss"), "{err}");
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     assert!(cl.rhs(0.0, &[1.5, 1.0], &mut [0.0; 2]).is_err());
     // 1e-8 of the longest row is still full rank for both.
     spec.decoupling = poincare_cas::Matrix::from_rows(vec![
@@ -184,5 +185,5 @@ fn a_negligible_row_is_a_rank_loss_for_both() {
     ])
     .unwrap();
     simulate_closed_loop_c(&spec, &[1.5, 1.0], 1e-3, &CodegenOptions::new()).unwrap();
-    ClosedLoop::new(&spec).unwrap().rhs(0.0, &[1.5, 1.0], &mut [0.0; 2]).unwrap();
+    InterpretedClosedLoop::new(&spec).unwrap().rhs(0.0, &[1.5, 1.0], &mut [0.0; 2]).unwrap();
 }

@@ -11,7 +11,8 @@ use poincare_codegen_c::{
     CodegenError, CodegenOptions, emit_closed_loop_mex, fortran_available, simulate_closed_loop_c,
     simulate_closed_loop_fortran,
 };
-use poincare_jit::{ClosedLoop, OdeSystem};
+use poincare_model::InterpretedClosedLoop;
+use poincare_model::OdeSystem;
 
 #[test]
 fn the_fortran_closed_loop_runs_as_the_c_one_and_stops_at_a_rank_loss() {
@@ -87,7 +88,7 @@ fn the_closed_loop_mex_gateway_returns_the_jit_derivative_and_input() {
         .output()
         .unwrap();
     assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
-    let mut jit = ClosedLoop::new(&spec).unwrap();
+    let mut jit = InterpretedClosedLoop::new(&spec).unwrap();
     for (t, z) in [(0.3, [0.4, -0.1, 0.2]), (2.5, [-1.2, 0.7, 0.05])] {
         let args: Vec<String> = [t, z[0], z[1], z[2]].iter().map(|v| format!("{v:?}")).collect();
         let out = Command::new(dir.path().join("caller")).args(&args).output().unwrap();

@@ -11,7 +11,8 @@ use poincare_codegen_c::{
     CodegenOptions, build_closed_loop_fmu, build_fmu, emit_closed_loop_fmu_sources, emit_fmu_sources,
     simulate_c,
 };
-use poincare_jit::{ClosedLoop, Method, OdeModel, OutputTimes, SolverOptions, simulate};
+use poincare_model::InterpretedClosedLoop;
+use poincare_model::{Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn fmpy_available() -> bool {
     poincare_testkit::python_modules(&["fmpy"], "pip install fmpy")
@@ -170,7 +171,7 @@ fn fmpy_validates_and_simulates_a_closed_loop_fmu() {
     assert!(rows.len() >= 31, "{} rows", rows.len());
     let mut spec4 = spec.clone();
     spec4.parameters[1].1 = 4.0;
-    let mut cl = ClosedLoop::new(&spec4).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec4).unwrap();
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     let opts =
         SolverOptions { rtol: 1e-11, atol: 1e-13, output: OutputTimes::Grid(times), ..Default::default() };

@@ -6,7 +6,7 @@ use poincare_cas::{Expr, Function, Matrix};
 use poincare_codegen_c::{
     CodegenError, CodegenOptions, emit_fortran, fortran_available, simulate_c, simulate_fortran,
 };
-use poincare_jit::{MassBlock, OdeModel};
+use poincare_model::{MassBlock, OdeModel};
 
 fn gfortran() -> Option<CodegenOptions> {
     let opts = CodegenOptions::new();

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::error::MatlabError;
 use crate::names::{NameMap, comment, quoted};
@@ -43,7 +43,7 @@ pub fn driver_script(model: &OdeModel, tf: f64, rtol: f64, n_out: usize) -> Resu
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_matlab::{DriverSettings, driver_script_with};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x).initial(x, 1.0).build().unwrap();
@@ -91,7 +91,7 @@ pub fn driver_script_with(model: &OdeModel, settings: &DriverSettings) -> Result
 /// ```
 /// use poincare_cas::Expr;
 /// use poincare_codegen_matlab::{DriverSettings, mex_driver_script};
-/// use poincare_jit::OdeModel;
+/// use poincare_model::OdeModel;
 ///
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).name("decay").state(x, -x).initial(x, 1.0).build().unwrap();

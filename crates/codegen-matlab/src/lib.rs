@@ -12,7 +12,7 @@
 //! ```
 //! use poincare_cas::Expr;
 //! use poincare_codegen_matlab::{MatlabOptions, ode_function};
-//! use poincare_jit::OdeModel;
+//! use poincare_model::OdeModel;
 //!
 //! let (t, q, p, g) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"), Expr::symbol("g"));
 //! let model = OdeModel::builder(t).name("pendulum").state(q, p).state(p, -g * q.sin())

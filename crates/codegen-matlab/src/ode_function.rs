@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use poincare_cas::{Expr, Tape, subs_all};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;

@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use poincare_cas::{Expr, Tape};
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;

@@ -13,7 +13,7 @@
 use std::fmt::Write;
 
 use poincare_codegen_c::{CodegenOptions, emit_c};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;

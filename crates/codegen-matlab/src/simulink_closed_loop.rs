@@ -15,7 +15,7 @@
 use std::fmt::Write;
 
 use poincare_codegen_c::{CodegenError, CodegenOptions, emit_closed_loop_c};
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
@@ -35,7 +35,7 @@ use crate::simulink::{SFUNCTION_TAIL, sample_times_and_initial_conditions, sfunc
 /// ```
 /// use poincare_cas::{Expr, Matrix};
 /// use poincare_codegen_matlab::simulink_closed_loop_files;
-/// use poincare_jit::ClosedLoopSpec;
+/// use poincare_model::ClosedLoopSpec;
 ///
 /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
 /// let spec = ClosedLoopSpec {

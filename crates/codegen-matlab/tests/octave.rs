@@ -9,10 +9,8 @@ use poincare_cas::{Expr, Matrix};
 use poincare_codegen_matlab::{
     MatlabOptions, ParameterMode, closed_loop_driver, closed_loop_function, driver_script, ode_function,
 };
-use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, CompiledModel, MassBlock, Method, OdeModel, OdeSystem, OutputTimes,
-    SolverOptions, simulate,
-};
+use poincare_model::{InterpretedClosedLoop, InterpretedModel};
+use poincare_model::{ClosedLoopSpec, MassBlock, Method, OdeModel, OdeSystem, OutputTimes, SolverOptions, simulate};
 
 fn octave_available() -> bool {
     poincare_testkit::tool("octave-cli", "apt-get install octave")
@@ -52,7 +50,7 @@ fn tight(n: usize, tf: f64) -> SolverOptions {
     }
 }
 
-fn compare(octave: &[Vec<f64>], ours: &poincare_jit::Trajectory, tol: f64) {
+fn compare(octave: &[Vec<f64>], ours: &poincare_model::Trajectory, tol: f64) {
     assert_eq!(octave.len(), ours.len(), "same output times");
     for (k, row) in octave.iter().enumerate() {
         approx::assert_relative_eq!(row[0], ours.times()[k], epsilon = 1e-12);
@@ -97,7 +95,7 @@ fn van_der_pol_in_octave_matches_poincare() {
     std::fs::write(dir.join("vanderpol_run.m"), driver_script(&model, 5.0, 1e-9, 51).unwrap()).unwrap();
     let octave = run_octave(&dir, "vanderpol_run", "vanderpol_traj.csv");
 
-    let compiled = CompiledModel::new(&model, false).unwrap();
+    let compiled = InterpretedModel::new(&model, false).unwrap();
     let mut sys = compiled.bind(&[0.0], &model.parameter_values(&[]).unwrap()).unwrap();
     let x0 = model.initial_state(&[]).unwrap();
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &x0, 5.0, &tight(51, 5.0), None).unwrap();
@@ -133,7 +131,7 @@ fn mass_matrix_pendulum_with_fixed_parameters() {
                   dlmwrite('p.csv', [tt, xx], 'precision', '%.17g');";
     let octave = run_octave(&dir, script, "p.csv");
 
-    let compiled = CompiledModel::new(&model, false).unwrap();
+    let compiled = InterpretedModel::new(&model, false).unwrap();
     let mut sys = compiled.bind(&[], &model.parameter_values(&[("l", 0.7)]).unwrap()).unwrap();
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.3, 0.0], 2.0, &tight(21, 2.0), None).unwrap();
     compare(&octave, &ours, 1e-6);
@@ -173,7 +171,7 @@ fn runtime_pinv_closed_loop_in_octave_matches_poincare() {
     .unwrap();
     let octave = run_octave(&dir, "adaptive_run", "adaptive_traj.csv");
 
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     let ours = simulate(&mut cl, Method::Dopri5, 0.0, &[1.0, 0.0], 4.0, &tight(41, 4.0), None).unwrap();
     compare(&octave, &ours, 1e-6);
     // The loop really regulates: x decays while the estimate stays bounded.
@@ -215,7 +213,7 @@ fn invalid_identifiers_are_mangled_and_large_models_split() {
     files.write_to(&dir).unwrap();
     std::fs::write(dir.join("big_model_run.m"), driver_script(&model, 1.0, 1e-8, 11).unwrap()).unwrap();
     let octave = run_octave(&dir, "big_model_run", "big_model_traj.csv");
-    let compiled = CompiledModel::new(&model, false).unwrap();
+    let compiled = InterpretedModel::new(&model, false).unwrap();
     let mut sys = compiled.bind(&[], &[1e-4]).unwrap();
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.1, 1.0, 0.0], 1.0, &tight(11, 1.0), None).unwrap();
     compare(&octave, &ours, 1e-6);
@@ -255,7 +253,7 @@ fn controlled_van_der_pol_in_octave_matches_poincare() {
     )
     .unwrap();
     let octave = run_octave(&dir, "vdp_loop_run", "vdp_loop_traj.csv");
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     let ours = simulate(&mut cl, Method::Dopri5, 0.0, &[1.0, 0.5], 3.0, &tight(31, 3.0), None).unwrap();
     compare(&octave, &ours, 1e-6);
     // The linearized loop is y'' + 4y' + 4y = 0: y(t) = (1 + 2.5 t) e^{-2t} from y(0) = 1, y'(0) = 0.5.
@@ -303,7 +301,7 @@ fn steering_vehicle_from_the_dynamics_crate_in_octave_matches_poincare() {
     std::fs::write(dir.join("steering_vehicle_run.m"), driver_script(&model, 2.0, 1e-9, 21).unwrap())
         .unwrap();
     let octave = run_octave(&dir, "steering_vehicle_run", "steering_vehicle_traj.csv");
-    let compiled = CompiledModel::new(&model, false).unwrap();
+    let compiled = InterpretedModel::new(&model, false).unwrap();
     let mut sys = compiled.bind(&[], &model.parameter_values(&[]).unwrap()).unwrap();
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &x0, 2.0, &tight(21, 2.0), None).unwrap();
     compare(&octave, &ours, 1e-6);

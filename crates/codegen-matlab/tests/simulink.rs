@@ -9,7 +9,8 @@ mod loops;
 
 use poincare_cas::Expr;
 use poincare_codegen_matlab::{simulink_closed_loop_files, simulink_files};
-use poincare_jit::{ClosedLoop, CompiledModel, Method, OdeModel, OdeSystem, SolverOptions, simulate};
+use poincare_model::{InterpretedClosedLoop, InterpretedModel};
+use poincare_model::{Method, OdeModel, OdeSystem, SolverOptions, simulate};
 
 /// Just the part of the SimStruct API the generated S-function uses.
 const SIMSTRUC_H: &str = r#"
@@ -138,7 +139,7 @@ fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
     let text = String::from_utf8_lossy(&run.stdout);
     let got: Vec<f64> = text.split_whitespace().map(|v| v.parse().unwrap()).collect();
 
-    let compiled = CompiledModel::new(&model, false).unwrap();
+    let compiled = InterpretedModel::new(&model, false).unwrap();
     let mut sys = compiled.bind(&[0.3], &[9.81, 0.8, 0.25]).unwrap();
     let opts = SolverOptions { rtol: 1e-11, atol: 1e-13, ..Default::default() };
     let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.4, 0.0], 2.0, &opts, None).unwrap();
@@ -256,7 +257,7 @@ fn closed_loop_sfunction_matches_poincare_closed_loop() {
     assert_eq!(rows.len(), 5, "{rows:?}");
 
     // One evaluation at (0, z0) against the JIT closed loop.
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     let mut dz = [0.0; 3];
     cl.rhs(0.0, &z0, &mut dz).unwrap();
     let close = |got: &[f64], want: &[f64], tol: f64| {

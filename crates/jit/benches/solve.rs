@@ -8,7 +8,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use poincare_cas::Expr;
-use poincare_jit::{CompiledModel, Method, OdeModel, SolverOptions, simulate};
+use poincare_jit::CompiledModel;
+use poincare_model::{Method, OdeModel, SolverOptions, simulate};
 
 fn pendulum() -> OdeModel {
     let (t, th, w) = (Expr::symbol("t"), Expr::symbol("theta"), Expr::symbol("omega"));

@@ -4,7 +4,8 @@
 //! Prints the energy drift of each run and writes `pendulum.csv` and `pendulum.svg`.
 
 use poincare_cas::Expr;
-use poincare_jit::{CompiledModel, JitError, Method, OdeModel, OutputTimes, SolverOptions, simulate};
+use poincare_jit::{CompiledModel, JitError};
+use poincare_model::{Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn main() -> Result<(), JitError> {
     let out_dir = std::env::args().nth(1).map(std::path::PathBuf::from).unwrap_or_else(std::env::temp_dir);

@@ -2,10 +2,9 @@
 
 use rayon::prelude::*;
 
-use crate::error::JitError;
-use crate::solve::{Method, SolverOptions, simulate};
-use crate::system::CompiledModel;
-use crate::trajectory::Trajectory;
+use poincare_model::{Method, ModelError, SolverOptions, Trajectory, simulate};
+
+use crate::backend::CompiledModel;
 
 /// One case of a sweep: parameter values and initial state (in the model's order).
 #[derive(Clone, Debug, PartialEq)]
@@ -23,7 +22,8 @@ pub struct SweepCase {
 /// # Example
 /// ```
 /// # use poincare_cas::Expr;
-/// # use poincare_jit::{CompiledModel, Method, OdeModel, SolverOptions, SweepCase, sweep};
+/// # use poincare_jit::{CompiledModel, SweepCase, sweep};
+/// # use poincare_model::{Method, OdeModel, SolverOptions};
 /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
 /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, None).build().unwrap();
 /// let compiled = CompiledModel::new(&model, false).unwrap();
@@ -42,7 +42,7 @@ pub fn sweep(
     t0: f64,
     tf: f64,
     opts: &SolverOptions,
-) -> Vec<Result<Trajectory, JitError>> {
+) -> Vec<Result<Trajectory, ModelError>> {
     cases
         .par_iter()
         .map(|case| {

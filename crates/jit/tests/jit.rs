@@ -4,7 +4,8 @@ mod common;
 
 use common::{random_dag, same};
 use poincare_cas::{Expr, Function, Tape, inventory};
-use poincare_jit::{JitError, JitEvaluator, JitFunction, JitOptions};
+use poincare_jit::{JitEvaluator, JitFunction, JitOptions};
+use poincare_model::ModelError;
 use proptest::prelude::*;
 
 fn interpret(tape: &Tape, inputs: &[f64]) -> Vec<f64> {
@@ -169,11 +170,11 @@ fn wrong_lengths_are_typed_errors() {
     let mut out = [0.0];
     let mut scratch = vec![0.0; f.scratch_len()];
     let err = f.call(&[1.0], &mut out, &mut scratch).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { expected: 2, got: 1, .. }), "{err}");
+    assert!(matches!(err, ModelError::Dimension { expected: 2, got: 1, .. }), "{err}");
     let err = f.call(&[1.0, 2.0], &mut [], &mut scratch).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { expected: 1, got: 0, .. }), "{err}");
+    assert!(matches!(err, ModelError::Dimension { expected: 1, got: 0, .. }), "{err}");
     let err = f.call(&[1.0, 2.0], &mut out, &mut []).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { got: 0, .. }), "{err}");
+    assert!(matches!(err, ModelError::Dimension { got: 0, .. }), "{err}");
     f.call(&[1.0, 2.0], &mut out, &mut scratch).unwrap();
     assert_eq!(out[0], 3.0);
 }

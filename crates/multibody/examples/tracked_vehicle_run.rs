@@ -10,9 +10,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use poincare_cas::Expr;
-use poincare_jit::{
-    CompiledModel, MassBlock, Method, ModelSystem, OdeModel, OdeSystem, SolverOptions, simulate,
-};
+use poincare_jit::{CompiledModel, ModelSystem};
+use poincare_model::{MassBlock, Method, OdeModel, OdeSystem, SolverOptions, simulate};
 use poincare_multibody::models::{TRACKED_VEHICLE_VALUES, tracked_vehicle};
 use poincare_multibody::{Equations, FirstOrder, SystemKinematics, create_model_sim};
 
@@ -191,7 +190,7 @@ pub fn bump_setup(v: &Vehicle) -> Result<(ModelSystem, Vec<f64>), Box<dyn std::e
 pub fn bump_run(
     v: &Vehicle,
     rtol: f64,
-) -> Result<(poincare_jit::Trajectory, f64), Box<dyn std::error::Error>> {
+) -> Result<(poincare_model::Trajectory, f64), Box<dyn std::error::Error>> {
     let (mut sys, x0) = bump_setup(v)?;
     let opts = SolverOptions { rtol, atol: rtol * 1e-3, ..SolverOptions::default() };
     let tr = simulate(&mut sys, Method::Dopri5, 0.0, &x0, 4.0, &opts, None)?;
@@ -203,7 +202,7 @@ pub fn bump_run(
 /// Plots of the bump crossing, each as PNG and SVG in `dir`: hull bounce, pitch and roll, the
 /// ten arm angles, and the pitch rate whose peak is the reported result.
 pub fn write_plots(
-    tr: &poincare_jit::Trajectory,
+    tr: &poincare_model::Trajectory,
     dir: &Path,
     peak: f64,
 ) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {

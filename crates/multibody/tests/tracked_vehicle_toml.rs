@@ -7,7 +7,8 @@
 mod run;
 
 use poincare_cas::Expr;
-use poincare_jit::{CompiledModel, MassBlock, OdeModel, OdeSystem};
+use poincare_jit::CompiledModel;
+use poincare_model::{MassBlock, OdeModel, OdeSystem};
 use poincare_multibody::models::TRACKED_VEHICLE_VALUES;
 use poincare_multibody::{FirstOrder, create_model_sim, load_model};
 

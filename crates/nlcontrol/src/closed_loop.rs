@@ -1,5 +1,5 @@
 //! Closed loops of a system under a control law, ready for the JIT
-//! ([`poincare_jit::ClosedLoop`]) and the code generators (`poincare-codegen-c`,
+//! ([`poincare_model::ClosedLoop`]) and the code generators (`poincare-codegen-c`,
 //! `poincare-codegen-matlab`): [`closed_loop`] runs the law's design and returns the
 //! [`ClosedLoopSpec`] `x' = f(x) + g(x) u`, `u = D⁺(v − c)`, `θ̂' = update` on `z = [x; θ̂]`.
 //!
@@ -19,7 +19,7 @@
 
 use nalgebra::Complex;
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::ClosedLoopSpec;
+use poincare_model::ClosedLoopSpec;
 
 use crate::adaptive::{TrackingLaw, output_dynamics};
 use crate::analysis::Analysis;
@@ -95,7 +95,7 @@ impl std::fmt::Display for ControlLaw {
 pub struct ClosedLoopDesign {
     /// The law.
     pub law: ControlLaw,
-    /// The loop on `z = [x; θ̂]`: compile it with [`poincare_jit::ClosedLoop::new`] or generate
+    /// The loop on `z = [x; θ̂]`: compile it with [`poincare_model::ClosedLoop::new`] or generate
     /// code for it.
     pub spec: ClosedLoopSpec,
     /// What each extra state of [`ClosedLoopSpec::estimates`] estimates: the unknown `θ_k` (a
@@ -162,7 +162,8 @@ fn names(symbols: &[Expr]) -> String {
 /// # Example
 /// ```
 /// use poincare_cas::Expr;
-/// use poincare_jit::{ClosedLoop, Method, SolverOptions, simulate};
+/// use poincare_model::InterpretedClosedLoop;
+/// use poincare_model::{Method, SolverOptions, simulate};
 /// use poincare_nlcontrol::{ControlLaw, DesignOptions, closed_loop, make_system};
 /// use poincare_nlcontrol::adaptive::AdaptiveOptions;
 ///
@@ -175,7 +176,7 @@ fn names(symbols: &[Expr]) -> String {
 /// let design = closed_loop(&sys, ControlLaw::AdaptiveTracking, &opts, &[], t, &[(th, 0.5)]).unwrap();
 /// assert_eq!(design.spec.estimates, vec![Expr::symbol("thetabar1")]);
 /// assert_eq!(design.estimated, vec![Some(th)]);
-/// let mut cl = ClosedLoop::new(&design.spec).unwrap();
+/// let mut cl = InterpretedClosedLoop::new(&design.spec).unwrap();
 /// let z0 = design.initial_state(&[0.5, 0.0], &[]).unwrap();
 /// let tr = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 10.0, &SolverOptions::default(), None).unwrap();
 /// assert!(tr.last().unwrap().1[0].abs() < 1e-3);

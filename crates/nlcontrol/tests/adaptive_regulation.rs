@@ -187,7 +187,8 @@ fn the_registered_design_equals_the_function() {
 
 #[test]
 fn the_closed_loop_law_simulated_by_the_jit_regulates_as_the_rk4_run() {
-    use poincare_jit::{ClosedLoop, Method, SolverOptions, simulate};
+    use poincare_model::InterpretedClosedLoop;
+    use poincare_model::{Method, SolverOptions, simulate};
     use poincare_nlcontrol::{ControlLaw, closed_loop};
     let (sys, _, th) = ball_and_beam();
     let adaptive = AdaptiveOptions {
@@ -202,7 +203,7 @@ fn the_closed_loop_law_simulated_by_the_jit_regulates_as_the_rk4_run() {
         .unwrap();
     assert_eq!(d.estimated.len(), 5);
     assert_eq!(d.estimated[0], Some(th));
-    let mut cl = ClosedLoop::new(&d.spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&d.spec).unwrap();
     let z0 = d.initial_state(&[0.25, 0.0, 0.0, 0.0], &[]).unwrap();
     let so = SolverOptions { rtol: 1e-9, atol: 1e-12, ..Default::default() };
     let tr = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 40.0, &so, None).unwrap();

@@ -3,7 +3,8 @@
 
 use nalgebra::Complex;
 use poincare_cas::Expr;
-use poincare_jit::{ClosedLoop, Method, OdeSystem, SolverOptions, simulate};
+use poincare_model::InterpretedClosedLoop;
+use poincare_model::{Method, OdeSystem, SolverOptions, simulate};
 use poincare_nlcontrol::adaptive::AdaptiveOptions;
 use poincare_nlcontrol::{ControlLaw, DesignOptions, NlError, System, closed_loop, make_system};
 
@@ -52,7 +53,7 @@ fn every_law_gives_a_loop_whose_output_tracks_the_reference() {
         assert_eq!(names, estimates, "{law}");
         assert_eq!(d.estimated.iter().filter(|e| **e == Some(th)).count(), unknowns, "{law}");
         assert_eq!(d.spec.parameters, vec![(th, 0.5)]);
-        let mut cl = ClosedLoop::new(&d.spec).unwrap();
+        let mut cl = InterpretedClosedLoop::new(&d.spec).unwrap();
         let z0 = d.initial_state(&[0.3, 0.0], &[]).unwrap();
         let opts = SolverOptions { rtol: 1e-9, atol: 1e-11, ..SolverOptions::default() };
         let tr = simulate(&mut cl, Method::Dopri5, 0.0, &z0, 20.0, &opts, None).unwrap();

@@ -10,7 +10,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{ClosedLoop, CompiledModel, Method, OdeModel, OdeSystem, SolverOptions, simulate};
+use poincare_jit::{ClosedLoop, CompiledModel};
+use poincare_model::{Method, OdeModel, OdeSystem, SolverOptions, simulate};
 use poincare_nlcontrol::{ControlLaw, SystemFile, closed_loop};
 
 type Failure = Box<dyn std::error::Error>;

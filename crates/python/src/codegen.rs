@@ -13,7 +13,8 @@ use poincare_codegen_matlab::{
     DriverSettings, MatlabFiles, MatlabOptions, closed_loop_driver, closed_loop_function, driver_script_with,
     mex_driver_script, ode_function, simulink_closed_loop_files, simulink_files,
 };
-use poincare_jit::{ClosedLoopSpec, JitError, OdeModel};
+use poincare_jit::JitError;
+use poincare_model::{ClosedLoopSpec, OdeModel};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -119,7 +120,7 @@ fn with_initial(model: &OdeModel, name: Option<&str>, x0: &[f64]) -> Result<OdeM
     if let Some(m) = model.mass() {
         b = b.mass_block(m.clone());
     }
-    b.build()
+    Ok(b.build()?)
 }
 
 /// Code for an ODE (a model's or an open-loop system's) with its values as defaults.

@@ -3,7 +3,8 @@
 //! inputs `u` (constant in open loop, the law's `u = D⁺(v − c)` in closed loop).
 
 use poincare_cas::Expr;
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, JitError, JitEvaluator, JitFunction};
+use poincare_jit::{ClosedLoop, JitError, JitEvaluator, JitFunction};
+use poincare_model::ClosedLoopSpec;
 use poincare_nlcontrol::System;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

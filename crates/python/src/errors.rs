@@ -40,7 +40,8 @@ pub(crate) fn control(e: poincare_nlcontrol::NlError) -> PyErr {
 }
 
 /// A JIT or solver error as [`SimulationError`].
-pub(crate) fn jit(e: poincare_jit::JitError) -> PyErr {
+pub(crate) fn jit(e: impl Into<poincare_jit::JitError>) -> PyErr {
+    let e: poincare_jit::JitError = e.into();
     SimulationError::new_err(e.to_string())
 }
 

@@ -6,7 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use poincare_jit::{JitError, OdeSystem};
+use poincare_model::ModelError;
+use poincare_model::OdeSystem;
 use pyo3::prelude::*;
 
 use crate::errors::InternalError;
@@ -26,13 +27,13 @@ impl OdeSystem for Stoppable<'_> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
         if self.stop.load(Ordering::Relaxed) {
-            return Err(JitError::Output { what: "the run".into(), message: "interrupted".into() });
+            return Err(ModelError::Output { what: "the run".into(), message: "interrupted".into() });
         }
         self.inner.rhs(t, x, dx)
     }
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
         self.inner.jacobian(t, x, dfdx, dfdt)
     }
     fn state_names(&self) -> Vec<String> {

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{MassBlock, OdeModel, OdeModelBuilder};
+use poincare_model::{MassBlock, OdeModel, OdeModelBuilder};
 use poincare_multibody::{
     Equations, FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_model, load_urdf_model,
     parse_model, parse_urdf_model,

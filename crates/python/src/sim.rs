@@ -4,10 +4,8 @@ use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
 use poincare_cas::Expr;
-use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, CompiledModel, JitError, Method, ModelSystem, OdeSystem, OutputTimes,
-    SolverOptions, simulate,
-};
+use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
+use poincare_model::{ClosedLoopSpec, Method, ModelError, OdeSystem, OutputTimes, SolverOptions, simulate};
 use poincare_nlcontrol::{ControlLaw, closed_loop};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
@@ -84,17 +82,17 @@ impl OdeSystem for Interruptible<'_> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
         self.calls += 1;
         if self.calls.is_multiple_of(2000)
             && let Err(e) = Python::attach(|py| py.check_signals())
         {
             self.interrupt = Some(e);
-            return Err(JitError::Output { what: "the run".into(), message: "interrupted".into() });
+            return Err(ModelError::Output { what: "the run".into(), message: "interrupted".into() });
         }
         self.inner.rhs(t, x, dx)
     }
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
         self.inner.jacobian(t, x, dfdx, dfdt)
     }
     fn state_names(&self) -> Vec<String> {
@@ -445,7 +443,7 @@ fn run(
     Ok(result_of(&tr))
 }
 
-fn result_of(tr: &poincare_jit::Trajectory) -> SimulationResult {
+fn result_of(tr: &poincare_model::Trajectory) -> SimulationResult {
     let names = tr.names().to_vec();
     let n = names.len();
     let mut data = Vec::with_capacity(tr.len() * n);
@@ -541,7 +539,7 @@ pub fn sweep_cases(
     let opts = solver_options(t0, tf, rtol, atol, points)?;
     let stop = AtomicBool::new(false);
     let results =
-        until_interrupted(py, &stop, || -> PyResult<Vec<Result<poincare_jit::Trajectory, JitError>>> {
+        until_interrupted(py, &stop, || -> PyResult<Vec<Result<poincare_model::Trajectory, poincare_model::ModelError>>> {
             use rayon::prelude::*;
             let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
             // `poincare_jit::sweep`, with the stop flag checked at every evaluation.

@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 use poincare_cas::{Expr, Matrix, free_symbols_all};
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 use poincare_nlcontrol::adaptive::AdaptiveOptions;
 use poincare_nlcontrol::{
     DesignOptions, Generic, System, SystemFile, design_by_name, design_names, linearize, make_system,

@@ -8,9 +8,12 @@ pub enum MagbearError {
     /// The design.
     #[error(transparent)]
     Design(#[from] poincare_nlcontrol::NlError),
-    /// Compilation or simulation.
+    /// Native compilation.
     #[error(transparent)]
     Jit(#[from] poincare_jit::JitError),
+    /// Simulation and output of trajectories.
+    #[error(transparent)]
+    Model(#[from] poincare_model::ModelError),
     /// The expression engine.
     #[error(transparent)]
     Cas(#[from] poincare_cas::CasError),

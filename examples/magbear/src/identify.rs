@@ -33,7 +33,8 @@
 use std::path::Path;
 
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, Method, OutputTimes, SolverOptions, Trajectory, simulate};
+use poincare_jit::ClosedLoop;
+use poincare_model::{ClosedLoopSpec, Method, OutputTimes, SolverOptions, Trajectory, simulate};
 use poincare_nlcontrol::models::magbear::FLUX_EQ;
 
 use crate::design::Design;

@@ -3,7 +3,8 @@
 use std::path::Path;
 
 use poincare_cas::Expr;
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, Method, SolverOptions, Trajectory, simulate};
+use poincare_jit::ClosedLoop;
+use poincare_model::{ClosedLoopSpec, Method, SolverOptions, Trajectory, simulate};
 use poincare_nlcontrol::models::magbear::FLUX_EQ;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};

@@ -6,7 +6,8 @@ use std::process::Command;
 use magbear::{CONVERGED_AFTER, OUTPUT_BOUND, RunOptions, assess, design, law_outputs, simulate_bearing};
 use poincare_cas::{Expr, Tape};
 use poincare_codegen_c::{CodegenOptions, emit_c};
-use poincare_jit::{JitFunction, OdeModel};
+use poincare_jit::JitFunction;
+use poincare_model::OdeModel;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 

@@ -6,7 +6,7 @@ use std::process::Command;
 
 use magbear::{RunOptions, closed_loop, closed_loop_spec, design, initial_state};
 use poincare_codegen_matlab::{closed_loop_driver, closed_loop_function};
-use poincare_jit::{Method, OutputTimes, SolverOptions, simulate};
+use poincare_model::{Method, OutputTimes, SolverOptions, simulate};
 
 #[test]
 fn runtime_pinv_bearing_law_in_octave_matches_poincare() {

@@ -3,7 +3,7 @@
 //! n-link spatial pendulum chains), every parameter given a numeric value.
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{MassBlock, OdeModel};
+use poincare_model::{MassBlock, OdeModel};
 use poincare_multibody::{FirstOrder, create_model_sim, models};
 use poincare_nlcontrol::models::magbear;
 
@@ -162,7 +162,8 @@ pub fn model_inputs(m: &OdeModel) -> Result<Vec<f64>, String> {
 
 #[cfg(test)]
 mod tests {
-    use poincare_jit::{CompiledModel, OdeSystem};
+    use poincare_jit::CompiledModel;
+    use poincare_model::OdeSystem;
 
     use super::*;
 

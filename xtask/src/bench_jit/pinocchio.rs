@@ -3,7 +3,8 @@
 //! is timed, then the ratio of Pinocchio's time per call (a Python loop, its call overhead
 //! stated) to poincare's JIT RHS with the mass-matrix solve.
 
-use poincare_jit::{CompiledModel, OdeModel, OdeSystem};
+use poincare_jit::CompiledModel;
+use poincare_model::{OdeModel, OdeSystem};
 use serde_json::{Value, json};
 
 use super::models::link;

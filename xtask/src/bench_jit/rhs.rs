@@ -6,7 +6,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use poincare_cas::Tape;
-use poincare_jit::{CompiledModel, JitFunction, Lu, OdeModel, OdeSystem};
+use poincare_jit::{CompiledModel, JitFunction};
+use poincare_model::{Lu, OdeModel, OdeSystem};
 
 use super::models::model_inputs;
 use super::ns_per_call;

@@ -5,7 +5,8 @@
 
 use std::time::Instant;
 
-use poincare_jit::{CompiledModel, Method, OdeModel, OutputTimes, SolverOptions, Trajectory, simulate};
+use poincare_jit::CompiledModel;
+use poincare_model::{Method, OdeModel, OutputTimes, SolverOptions, Trajectory, simulate};
 use serde_json::{Value, json};
 
 use crate::c_timing::max_rel_diff;

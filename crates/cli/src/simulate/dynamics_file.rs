@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_jit::{CompiledModel, MassBlock, OdeModel};
+use poincare_jit::CompiledModel;
+use poincare_model::{MassBlock, OdeModel};
 use poincare_multibody::{
     FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_urdf_model, parse_model,
 };
@@ -196,7 +197,7 @@ pub(crate) fn plan(
     let DynamicsOde { model, states, x0, params, input_columns, settings: solver } =
         dynamics_ode(file, &source, &args.set, &args.input)?;
     let method = method(args, &solver);
-    let compiled = CompiledModel::new(&model, method == poincare_jit::Method::Rosenbrock23)
+    let compiled = CompiledModel::new(&model, method == poincare_model::Method::Rosenbrock23)
         .map_err(CliError::jit(file))?;
     let theta: Vec<f64> = params.iter().map(|p| p.1).collect();
     let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use poincare_cas::{Expr, Matrix, parse};
-use poincare_jit::{MassBlock, OdeModel};
+use poincare_model::{MassBlock, OdeModel};
 use serde::Deserialize;
 
 use super::settings::{SimulateEntry, bad, toml_error};

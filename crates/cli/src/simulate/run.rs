@@ -3,10 +3,9 @@
 //! and the trajectory written, plotted or printed.
 
 use poincare_cas::Expr;
-use poincare_jit::{
-    ClosedLoop, JitError, JitEvaluator, JitFunction, Method, OdeSystem, OutputTimes, SolverOptions,
-    Trajectory, simulate,
-};
+use poincare_jit::{ClosedLoop, JitError, JitEvaluator, JitFunction};
+use poincare_model::ModelError;
+use poincare_model::{Method, OdeSystem, OutputTimes, SolverOptions, Trajectory, simulate};
 
 use super::settings::{MethodArg, SimulateEntry, bad};
 use crate::error::CliError;
@@ -69,7 +68,7 @@ impl Columns {
         Ok(Columns { names, exprs: JitEvaluator::new(f), n_exprs: exprs.len(), args, n_x: states.len(), law })
     }
 
-    fn eval(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), JitError> {
+    fn eval(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
         self.args[0] = t;
         self.args[1..1 + self.n_x].copy_from_slice(&x[..self.n_x]);
         let (e, u) = out.split_at_mut(self.n_exprs);
@@ -81,7 +80,7 @@ impl Columns {
     }
 
     /// The trajectory with the columns appended.
-    fn extend(&mut self, tr: &Trajectory) -> Result<Trajectory, JitError> {
+    fn extend(&mut self, tr: &Trajectory) -> Result<Trajectory, ModelError> {
         let mut names = tr.names().to_vec();
         names.extend(self.names.iter().cloned());
         let mut out = Trajectory::new(names);
@@ -109,9 +108,9 @@ pub(crate) fn unique_name(label: &str, taken: &[String]) -> String {
 }
 
 /// A failed write as [`CliError::Io`], the path named once.
-fn io_error(path: &std::path::Path, e: JitError) -> CliError {
+fn io_error(path: &std::path::Path, e: ModelError) -> CliError {
     let message = match e {
-        JitError::Output { message, .. } => message,
+        ModelError::Output { message, .. } => message,
         other => other.to_string(),
     };
     CliError::Io { path: path.display().to_string(), message }
@@ -209,11 +208,11 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
         }
         Err(source) => {
             let partial = match &source {
-                JitError::NonFinite { partial, .. }
-                | JitError::BlowUp { partial, .. }
-                | JitError::StepSizeTooSmall { partial, .. }
-                | JitError::TooManySteps { partial, .. }
-                | JitError::RhsFailed { partial, .. } => Some(partial.as_ref()),
+                ModelError::NonFinite { partial, .. }
+                | ModelError::BlowUp { partial, .. }
+                | ModelError::StepSizeTooSmall { partial, .. }
+                | ModelError::TooManySteps { partial, .. }
+                | ModelError::RhsFailed { partial, .. } => Some(partial.as_ref()),
                 _ => None,
             };
             let mut written = String::new();
@@ -227,7 +226,7 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
                 }
             }
             let at = match &source {
-                JitError::RhsFailed { state, .. } => {
+                ModelError::RhsFailed { state, .. } => {
                     let values: Vec<String> =
                         state_names.iter().zip(state).map(|(n, v)| format!("{n} = {v:e}")).collect();
                     format!(" (state there: {})", values.join(", "))

@@ -7,7 +7,8 @@
 use std::path::Path;
 
 use poincare_cas::Expr;
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, CompiledModel, Method, OdeModel};
+use poincare_jit::{ClosedLoop, CompiledModel};
+use poincare_model::{ClosedLoopSpec, Method, OdeModel};
 use poincare_nlcontrol::adaptive::{parse_numbers, parse_pole_lists};
 use poincare_nlcontrol::{
     ClosedLoopDesign, ControlLaw, DesignOptions, NlError, System, SystemFile, closed_loop,
@@ -224,7 +225,7 @@ pub(crate) fn closed_loop_spec(
     Ok(ClosedLoopFile { spec: design.spec, z0, settings: p.settings.solver() })
 }
 
-type Loop = (Box<dyn poincare_jit::OdeSystem>, Columns);
+type Loop = (Box<dyn poincare_model::OdeSystem>, Columns);
 
 /// `x' = f + g u(t, x)` with the given input expressions (zero for inputs not given).
 fn open_loop(p: &Prepared, file: &str, opts: &LoopOptions<'_>, method: Method) -> Result<Loop, CliError> {

@@ -2,7 +2,7 @@
 //! default) and parameters (a value is required unless a default exists).
 
 use poincare_cas::Expr;
-use poincare_jit::JitError;
+use poincare_model::ModelError;
 
 use super::settings::bad;
 use crate::error::CliError;
@@ -69,7 +69,7 @@ pub(crate) fn resolve(
         .map(|(s, v)| {
             v.map(|v| (*s, v)).ok_or_else(|| CliError::Jit {
                 file: file.to_string(),
-                source: Box::new(JitError::MissingValue { name: s.to_string(), role: "parameter" }),
+                source: Box::new(ModelError::MissingValue { name: s.to_string(), role: "parameter" }.into()),
             })
         })
         .collect::<Result<_, _>>()?;

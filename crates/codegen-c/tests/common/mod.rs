@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use poincare_cas::Expr;
-use poincare_jit::OdeModel;
+use poincare_model::OdeModel;
 
 /// q' = p, p' = -(g/l) sin q.
 pub fn pendulum() -> OdeModel {

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, Method, SolverOptions, Trajectory, simulate};
+use poincare_model::InterpretedClosedLoop;
+use poincare_model::{ClosedLoopSpec, Method, SolverOptions, Trajectory, simulate};
 use poincare_nlcontrol::Generic;
 use poincare_nlcontrol::adaptive::{TrackingOptions, adaptive_tracking, real_poles};
 use poincare_nlcontrol::models::magbear;
@@ -85,7 +86,7 @@ pub fn magbear_z0(p: f64) -> Vec<f64> {
 
 /// poincare's own run of `spec` (JIT, Dormand–Prince) from `z0` over `[0, tf]`.
 pub fn jit_run(spec: &ClosedLoopSpec, z0: &[f64], tf: f64, rtol: f64, atol: f64) -> Trajectory {
-    let mut cl = ClosedLoop::new(spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(spec).unwrap();
     let opts = SolverOptions { rtol, atol, ..SolverOptions::default() };
     simulate(&mut cl, Method::Dopri5, 0.0, z0, tf, &opts, None).unwrap()
 }

@@ -16,6 +16,8 @@ use std::sync::Arc;
 
 use poincare_cas::{Expr, Tape};
 
+use poincare_model::ModelError;
+
 use crate::error::JitError;
 pub use module::RawFn;
 use module::{Owner, compile_tape};
@@ -137,7 +139,7 @@ impl JitFunction {
     /// Compiles `outputs` as functions of `inputs` (a [`Tape`] in between).
     ///
     /// # Errors
-    /// [`JitError::Cas`] from [`Tape::compile`] (for example a symbol that is not an input),
+    /// [`ModelError::Cas`] (as [`JitError::Model`]) from [`Tape::compile`] (for example a symbol that is not an input),
     /// then as [`JitFunction::compile`].
     ///
     /// # Example
@@ -159,11 +161,11 @@ impl JitFunction {
     /// entries (overwritten). Allocation-free.
     ///
     /// # Errors
-    /// [`JitError::Dimension`] when a length is wrong.
+    /// [`ModelError::Dimension`] when a length is wrong.
     #[inline]
-    pub fn call(&self, inputs: &[f64], out: &mut [f64], scratch: &mut [f64]) -> Result<(), JitError> {
+    pub fn call(&self, inputs: &[f64], out: &mut [f64], scratch: &mut [f64]) -> Result<(), ModelError> {
         let dim = |what: &str, expected: usize, got: usize| {
-            Err(JitError::Dimension { what: what.to_string(), expected, got })
+            Err(ModelError::Dimension { what: what.to_string(), expected, got })
         };
         if inputs.len() != self.n_inputs {
             return dim("JIT function inputs", self.n_inputs, inputs.len());
@@ -240,9 +242,9 @@ impl JitEvaluator {
     /// Evaluates into `out` (see [`JitFunction::call`]).
     ///
     /// # Errors
-    /// [`JitError::Dimension`] when `inputs` or `out` has the wrong length.
+    /// [`ModelError::Dimension`] when `inputs` or `out` has the wrong length.
     #[inline]
-    pub fn eval(&mut self, inputs: &[f64], out: &mut [f64]) -> Result<(), JitError> {
+    pub fn eval(&mut self, inputs: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
         self.f.call(inputs, out, &mut self.scratch)
     }
 

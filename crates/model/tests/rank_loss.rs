@@ -2,7 +2,8 @@
 //! state and the trajectory so far.
 
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{ClosedLoop, ClosedLoopSpec, JitError, Method, SolverOptions, simulate};
+use poincare_model::{InterpretedClosedLoop, ModelError};
+use poincare_model::{ClosedLoopSpec, Method, SolverOptions, simulate};
 
 #[test]
 fn rank_loss_during_a_run_reports_time_state_and_partial_trajectory() {
@@ -22,13 +23,13 @@ fn rank_loss_during_a_run_reports_time_state_and_partial_trajectory() {
         update: vec![],
     };
     for method in [Method::Dopri5, Method::Rosenbrock23] {
-        let mut cl = ClosedLoop::new(&spec).unwrap();
+        let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
         let err = simulate(&mut cl, method, 0.0, &[1.0], 40.0, &SolverOptions::default(), None).unwrap_err();
         match err {
-            JitError::RhsFailed { time, state, source, partial } => {
+            ModelError::RhsFailed { time, state, source, partial } => {
                 assert!(time > 20.0 && time < 30.0, "{method:?}: stopped at t = {time}");
                 assert!(state[0] > 0.0 && state[0] < 1e-8, "{method:?}: x = {}", state[0]);
-                assert!(matches!(*source, JitError::RankDeficient { .. }), "{method:?}: {source}");
+                assert!(matches!(*source, ModelError::RankDeficient { .. }), "{method:?}: {source}");
                 let (t_last, x_last) = partial.last().unwrap();
                 assert_eq!((t_last, x_last[0]), (time, state[0]));
             }

@@ -4,9 +4,8 @@
 use approx::assert_abs_diff_eq;
 use nalgebra::{DMatrix, DVector};
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{
-    ClosedLoop, ClosedLoopSpec, JitError, LeastNorm, Lu, Method, OdeSystem, SolverOptions, simulate,
-};
+use poincare_model::{InterpretedClosedLoop, ModelError};
+use poincare_model::{ClosedLoopSpec, LeastNorm, Lu, Method, OdeSystem, SolverOptions, simulate};
 use proptest::prelude::*;
 
 fn matrix(m: usize, p: usize) -> impl Strategy<Value = Vec<f64>> {
@@ -61,12 +60,12 @@ fn rank_loss_reports_the_singular_values() {
     let mut ln = LeastNorm::new(2, 3);
     let mut u = [0.0; 3];
     let err = ln.solve(&d, &[1.0, 1.0], &mut u).unwrap_err();
-    let JitError::RankDeficient { rank, required, singular_values, .. } = err else { panic!("{err}") };
+    let ModelError::RankDeficient { rank, required, singular_values, .. } = err else { panic!("{err}") };
     assert_eq!((rank, required), (1, 2));
     assert_abs_diff_eq!(singular_values[0], 2f64.sqrt() * 14f64.sqrt(), epsilon = 1e-12);
     assert!(singular_values[1] < 1e-12);
     let err = ln.solve(&d, &[1.0], &mut u).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { expected: 2, got: 1, .. }));
+    assert!(matches!(err, ModelError::Dimension { expected: 2, got: 1, .. }));
 }
 
 #[test]
@@ -112,7 +111,7 @@ fn adaptive_closed_loop_matches_a_hand_written_law() {
         reference: vec![-k1 * x1 - k2 * x2],
         update: vec![g * x1 * x1 * (x2 + x1)],
     };
-    let mut cl = ClosedLoop::new(&spec).unwrap();
+    let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     // Hand-written: least-norm of u1 + 2 u2 = w is u = (w/5, 2w/5).
     let hand = |z: &[f64]| {
         let w = -4.0 * z[0] - 3.0 * z[1] - z[2] * z[0] * z[0];
@@ -149,13 +148,13 @@ fn closed_loop_pieces_of_the_wrong_size_are_errors() {
         reference: vec![-x],
         update: vec![],
     };
-    let err = ClosedLoop::new(&spec).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { expected: 1, got: 0, .. }), "{err}");
+    let err = InterpretedClosedLoop::new(&spec).unwrap_err();
+    assert!(matches!(err, ModelError::Dimension { expected: 1, got: 0, .. }), "{err}");
 }
 
 #[test]
 fn trajectories_write_csv_json_png_and_svg() {
-    let mut tr = poincare_jit::Trajectory::new(vec!["a".into(), "b".into()]);
+    let mut tr = poincare_model::Trajectory::new(vec!["a".into(), "b".into()]);
     for k in 0..50 {
         let t = k as f64 * 0.1;
         tr.push(t, &[t.sin(), t.cos()]);
@@ -176,8 +175,8 @@ fn trajectories_write_csv_json_png_and_svg() {
     let png = std::fs::read(dir.join("plot.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     assert!(std::fs::read_to_string(dir.join("plot.svg")).unwrap().contains("<polyline"));
-    assert!(matches!(tr.plot(&["zz"], &dir.join("x.png"), (10, 10)), Err(JitError::NotDeclared { .. })));
+    assert!(matches!(tr.plot(&["zz"], &dir.join("x.png"), (10, 10)), Err(ModelError::NotDeclared { .. })));
     tr.write(&dir.join("t.csv")).unwrap();
-    assert!(matches!(tr.write(&dir.join("t.txt")), Err(JitError::Output { .. })));
+    assert!(matches!(tr.write(&dir.join("t.txt")), Err(ModelError::Output { .. })));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,9 +3,8 @@
 use approx::assert_abs_diff_eq;
 use nalgebra::Matrix3;
 use poincare_cas::{Expr, Matrix};
-use poincare_jit::{
-    CompiledModel, JitError, MassBlock, Method, ModelSystem, OdeModel, OutputTimes, SolverOptions, simulate,
-};
+use poincare_model::{Interpreter, InterpretedModel, ModelError, ModelSystem};
+use poincare_model::{MassBlock, Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn sym(s: &str) -> Expr {
     Expr::symbol(s)
@@ -22,8 +21,8 @@ fn pendulum() -> OdeModel {
         .unwrap()
 }
 
-fn bind(model: &OdeModel, jac: bool) -> ModelSystem {
-    CompiledModel::new(model, jac).unwrap().bind(&[], &model.parameter_values(&[]).unwrap()).unwrap()
+fn bind(model: &OdeModel, jac: bool) -> ModelSystem<Interpreter> {
+    InterpretedModel::new(model, jac).unwrap().bind(&[], &model.parameter_values(&[]).unwrap()).unwrap()
 }
 
 fn tight() -> SolverOptions {
@@ -159,7 +158,7 @@ fn blow_up_stops_with_the_partial_trajectory() {
         let mut sys = bind(&model, true);
         let opts = SolverOptions { max_abs: 1e6, rtol: 1e-8, atol: 1e-10, ..SolverOptions::default() };
         let err = simulate(&mut sys, method, 0.0, &[1.0], 2.0, &opts, None).unwrap_err();
-        let JitError::BlowUp { time, state, value, partial } = err else { panic!("{err}") };
+        let ModelError::BlowUp { time, state, value, partial } = err else { panic!("{err}") };
         assert_eq!(state, "x");
         assert!(value > 1e6 && time < 1.0 && time > 0.999, "{time} {value}");
         assert!(partial.len() > 5);
@@ -182,7 +181,7 @@ fn nan_stops_with_the_partial_trajectory() {
     for method in [Method::Dopri5, Method::Rosenbrock23] {
         let mut sys = bind(&model, true);
         let err = simulate(&mut sys, method, 0.0, &[1.0], 5.0, &SolverOptions::default(), None).unwrap_err();
-        let JitError::NonFinite { time, state, partial } = err else { panic!("{err}") };
+        let ModelError::NonFinite { time, state, partial } = err else { panic!("{err}") };
         assert_eq!(state, "x");
         // x(t*) = 0 at t* = 1 − 2 ln 1.5 + ... : the exact time is 2·(1 − 2 ln(3/2))·... ; check the
         // trajectory instead: it ends where x is (nearly) 0 and all values are finite.
@@ -244,9 +243,9 @@ fn singular_mass_matrix_is_a_typed_error() {
     .unwrap_err();
     // The solver reports where it stopped; the cause is the singular mass matrix.
     match &err {
-        JitError::RhsFailed { time, source, partial, .. } => {
+        ModelError::RhsFailed { time, source, partial, .. } => {
             assert_eq!(*time, 0.0, "{err}");
-            assert!(matches!(**source, JitError::Singular { .. }), "{err}");
+            assert!(matches!(**source, ModelError::Singular { .. }), "{err}");
             assert_eq!(partial.len(), 1, "the initial point is kept");
         }
         other => panic!("expected RhsFailed, got {other}"),
@@ -269,11 +268,11 @@ fn bad_options_and_sizes_are_errors() {
     let mut sys = bind(&pendulum(), false);
     let bad = SolverOptions { rtol: 0.0, ..SolverOptions::default() };
     let err = simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 1.0, &bad, None).unwrap_err();
-    assert!(matches!(err, JitError::InvalidOption { .. }));
+    assert!(matches!(err, ModelError::InvalidOption { .. }));
     let err = simulate(&mut sys, Method::Dopri5, 1.0, &[0.5, 0.0], 1.0, &SolverOptions::default(), None)
         .unwrap_err();
-    assert!(matches!(err, JitError::InvalidOption { .. }));
+    assert!(matches!(err, ModelError::InvalidOption { .. }));
     let err =
         simulate(&mut sys, Method::Dopri5, 0.0, &[0.5], 1.0, &SolverOptions::default(), None).unwrap_err();
-    assert!(matches!(err, JitError::Dimension { expected: 2, got: 1, .. }));
+    assert!(matches!(err, ModelError::Dimension { expected: 2, got: 1, .. }));
 }

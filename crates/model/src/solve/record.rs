@@ -2,7 +2,7 @@
 //! that carry the trajectory so far.
 
 use super::{OutputTimes, SolverOptions};
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::trajectory::Trajectory;
 
 /// Collects the trajectory while a solver runs.
@@ -76,28 +76,28 @@ impl Recorder {
 
     /// The blow-up error, if a state of `y` (at `t`) exceeds the bound; the step is recorded
     /// first (with every-step output it already is).
-    pub(super) fn check_blow_up(&mut self, t: f64, y: &[f64]) -> Result<(), JitError> {
+    pub(super) fn check_blow_up(&mut self, t: f64, y: &[f64]) -> Result<(), ModelError> {
         let Some(i) = y.iter().position(|v| v.is_nan() || v.abs() > self.max_abs) else { return Ok(()) };
         if self.grid.is_some() {
             self.traj.push(t, y);
         }
         let value = y[i];
         let state = self.name(i);
-        Err(JitError::BlowUp { time: t, state, value, partial: Box::new(self.take()) })
+        Err(ModelError::BlowUp { time: t, state, value, partial: Box::new(self.take()) })
     }
 
-    pub(super) fn non_finite(&mut self, t: f64, i: usize) -> JitError {
-        JitError::NonFinite { time: t, state: self.name(i), partial: Box::new(self.take()) }
+    pub(super) fn non_finite(&mut self, t: f64, i: usize) -> ModelError {
+        ModelError::NonFinite { time: t, state: self.name(i), partial: Box::new(self.take()) }
     }
 
-    pub(super) fn too_small(&mut self, t: f64, h: f64, i: usize) -> JitError {
-        JitError::StepSizeTooSmall { time: t, step: h, state: self.name(i), partial: Box::new(self.take()) }
+    pub(super) fn too_small(&mut self, t: f64, h: f64, i: usize) -> ModelError {
+        ModelError::StepSizeTooSmall { time: t, step: h, state: self.name(i), partial: Box::new(self.take()) }
     }
 
     /// A failure of the system itself (a singular mass matrix, a rank-deficient law) at the
     /// last accepted step `(t, y)`.
-    pub(super) fn rhs_failed(&mut self, t: f64, y: &[f64], source: JitError) -> JitError {
-        JitError::RhsFailed {
+    pub(super) fn rhs_failed(&mut self, t: f64, y: &[f64], source: ModelError) -> ModelError {
+        ModelError::RhsFailed {
             time: t,
             state: y.to_vec(),
             source: Box::new(source),
@@ -105,9 +105,9 @@ impl Recorder {
         }
     }
 
-    pub(super) fn too_many(&mut self, t: f64) -> JitError {
+    pub(super) fn too_many(&mut self, t: f64) -> ModelError {
         let steps = self.traj.stats.steps;
-        JitError::TooManySteps { time: t, steps, partial: Box::new(self.take()) }
+        ModelError::TooManySteps { time: t, steps, partial: Box::new(self.take()) }
     }
 
     fn take(&mut self) -> Trajectory {

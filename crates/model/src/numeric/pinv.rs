@@ -13,13 +13,13 @@
 
 use nalgebra::DMatrix;
 
-use crate::error::JitError;
+use crate::error::ModelError;
 
 /// Least-norm solver for `m × p` systems with its workspace (see the module docs).
 ///
 /// # Example
 /// ```
-/// # use poincare_jit::LeastNorm;
+/// # use poincare_model::LeastNorm;
 /// // x + y = 2: the least-norm solution is (1, 1).
 /// let mut ln = LeastNorm::new(1, 2);
 /// let mut u = [0.0; 2];
@@ -76,11 +76,11 @@ impl LeastNorm {
     /// Solves for `u` (`p` entries), `D` row-major (`m·p` entries), `b` of `m` entries.
     ///
     /// # Errors
-    /// [`JitError::Dimension`] for wrong lengths; [`JitError::RankDeficient`] with the
+    /// [`ModelError::Dimension`] for wrong lengths; [`ModelError::RankDeficient`] with the
     /// singular values when `D` has numerical rank below `min(m, p)`.
-    pub fn solve(&mut self, D: &[f64], b: &[f64], u: &mut [f64]) -> Result<(), JitError> {
+    pub fn solve(&mut self, D: &[f64], b: &[f64], u: &mut [f64]) -> Result<(), ModelError> {
         let (m, p) = (self.m, self.p);
-        let dim = |what: &str, expected, got| JitError::Dimension { what: what.into(), expected, got };
+        let dim = |what: &str, expected, got| ModelError::Dimension { what: what.into(), expected, got };
         if D.len() != m * p {
             return Err(dim("least-norm matrix entries", m * p, D.len()));
         }
@@ -235,7 +235,7 @@ impl LeastNorm {
     }
 
     /// The SVD path: reports a confirmed rank loss, or solves with the pseudoinverse.
-    fn solve_svd(&mut self, D: &[f64], b: &[f64], u: &mut [f64]) -> Result<(), JitError> {
+    fn solve_svd(&mut self, D: &[f64], b: &[f64], u: &mut [f64]) -> Result<(), ModelError> {
         let (m, p) = (self.m, self.p);
         let d = DMatrix::from_row_slice(m, p, D);
         let svd = d.svd(true, true);
@@ -245,7 +245,7 @@ impl LeastNorm {
         let rank = sv.iter().filter(|s| **s > self.rcond * smax).count();
         let required = m.min(p);
         if rank < required || !smax.is_finite() {
-            return Err(JitError::RankDeficient {
+            return Err(ModelError::RankDeficient {
                 op: "least-norm solve",
                 rank,
                 required,
@@ -253,7 +253,7 @@ impl LeastNorm {
             });
         }
         let bv = nalgebra::DVector::from_column_slice(b);
-        let x = svd.solve(&bv, self.rcond * smax).map_err(|_| JitError::RankDeficient {
+        let x = svd.solve(&bv, self.rcond * smax).map_err(|_| ModelError::RankDeficient {
             op: "least-norm solve",
             rank,
             required,

@@ -1,4 +1,4 @@
-//! [`ClosedLoop`]: a plant under a decoupling control law whose pseudoinverse is numeric.
+//! [`ClosedLoopSpec`] and [`ClosedLoop`]: a plant under a decoupling control law whose pseudoinverse is numeric.
 //!
 //! The law is `u = D(x, θ̂)⁺ (v(t, x) − c(x, θ̂))` and the estimates follow `θ̂' = g(t, x, θ̂, u)`.
 //! `D`, `c` and `v` stay symbolic and small; they are compiled together (sharing common
@@ -8,10 +8,13 @@
 
 use poincare_cas::{Expr, Matrix};
 
-use crate::error::JitError;
-use crate::jit::{JitEvaluator, JitFunction};
+use crate::backend::{Backend, Evaluate, Interpreter};
+use crate::error::ModelError;
 use crate::numeric::LeastNorm;
 use crate::system::OdeSystem;
+
+/// A closed loop evaluated by the tape interpreter.
+pub type InterpretedClosedLoop = ClosedLoop<Interpreter>;
 
 /// The symbolic pieces of a closed loop (see the module docs). All expressions may use the
 /// time, the plant states, the estimates, the inputs and the parameters.
@@ -39,17 +42,17 @@ pub struct ClosedLoopSpec {
     pub update: Vec<Expr>,
 }
 
-/// A compiled closed loop: an [`OdeSystem`] on `[x; θ̂]`.
+/// A closed loop compiled by the backend `B`: an [`OdeSystem`] on `[x; θ̂]`.
 #[derive(Clone, Debug)]
-pub struct ClosedLoop {
+pub struct ClosedLoop<B: Backend> {
     names: Vec<String>,
     n_x: usize,
     n_th: usize,
     n_u: usize,
     m: usize,
     /// `(x', θ̂')` in one function.
-    dynamics: JitEvaluator,
-    law: JitEvaluator,
+    dynamics: B::Evaluator,
+    law: B::Evaluator,
     solver: LeastNorm,
     args: Vec<f64>,
     law_buf: Vec<f64>,
@@ -57,17 +60,17 @@ pub struct ClosedLoop {
     u: Vec<f64>,
 }
 
-impl ClosedLoop {
+impl<B: Backend> ClosedLoop<B> {
     /// Checks the dimensions and compiles the pieces.
     ///
     /// # Errors
-    /// [`JitError::Dimension`] for pieces of the wrong size; [`JitError::Cas`] naming a symbol
-    /// that is none of the declared ones; compilation errors.
+    /// [`ModelError::Dimension`] for pieces of the wrong size; [`ModelError::Cas`] naming a
+    /// symbol that is none of the declared ones; compilation errors of the backend.
     ///
     /// # Example
     /// ```
     /// # use poincare_cas::{Expr, Matrix};
-    /// # use poincare_jit::{ClosedLoop, ClosedLoopSpec, OdeSystem};
+    /// # use poincare_model::{ClosedLoopSpec, InterpretedClosedLoop, OdeSystem};
     /// // x' = u1 + u2 driven to 0 by v = -x: the least-norm law splits u evenly.
     /// let (t, x, u1, u2) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("u1"), Expr::symbol("u2"));
     /// let spec = ClosedLoopSpec {
@@ -75,20 +78,20 @@ impl ClosedLoop {
     ///     plant: vec![u1 + u2], decoupling: Matrix::row(&[Expr::one(), Expr::one()]),
     ///     drift: vec![Expr::zero()], reference: vec![-x], update: vec![],
     /// };
-    /// let mut cl = ClosedLoop::new(&spec).unwrap();
+    /// let mut cl = InterpretedClosedLoop::new(&spec).unwrap();
     /// let mut dx = [0.0];
     /// cl.rhs(0.0, &[2.0], &mut dx).unwrap();
     /// assert!((dx[0] + 2.0).abs() < 1e-15);
     /// assert!(cl.last_input().iter().all(|u| (u + 1.0).abs() < 1e-15));
     /// ```
-    pub fn new(spec: &ClosedLoopSpec) -> Result<ClosedLoop, JitError> {
+    pub fn new(spec: &ClosedLoopSpec) -> Result<ClosedLoop<B>, B::Error> {
         let (n_x, n_th, n_u) = (spec.states.len(), spec.estimates.len(), spec.inputs.len());
         let m = spec.decoupling.rows();
         let dim = |what: &str, expected, got| {
             if expected == got {
                 Ok(())
             } else {
-                Err(JitError::Dimension { what: what.into(), expected, got })
+                Err(ModelError::Dimension { what: what.into(), expected, got })
             }
         };
         dim("plant right-hand sides", n_x, spec.plant.len())?;
@@ -108,8 +111,8 @@ impl ClosedLoop {
         // subexpressions, and z' is written in one call.
         let mut dynamics = spec.plant.clone();
         dynamics.extend_from_slice(&spec.update);
-        let dynamics = JitFunction::from_exprs(&dynamics, &layout)?;
-        let law = JitFunction::from_exprs(&law, &layout)?;
+        let dynamics = B::compile(&dynamics, &layout)?;
+        let law = B::compile(&law, &layout)?;
         let mut args = vec![0.0; 1 + n_x + n_th + n_u];
         args.extend(spec.parameters.iter().map(|p| p.1));
         let names = spec.states.iter().chain(&spec.estimates).map(|s| s.to_string()).collect();
@@ -119,8 +122,8 @@ impl ClosedLoop {
             n_th,
             n_u,
             m,
-            dynamics: JitEvaluator::new(dynamics),
-            law: JitEvaluator::new(law),
+            dynamics,
+            law,
             solver: LeastNorm::new(m, n_u),
             args,
             law_buf: vec![0.0; m * n_u + 2 * m],
@@ -138,10 +141,10 @@ impl ClosedLoop {
     ///
     /// # Errors
     /// As [`OdeSystem::rhs`].
-    pub fn control(&mut self, t: f64, z: &[f64], u: &mut [f64]) -> Result<(), JitError> {
+    pub fn control(&mut self, t: f64, z: &[f64], u: &mut [f64]) -> Result<(), ModelError> {
         self.compute_input(t, z)?;
         if u.len() != self.n_u {
-            return Err(JitError::Dimension {
+            return Err(ModelError::Dimension {
                 what: "control vector".into(),
                 expected: self.n_u,
                 got: u.len(),
@@ -151,10 +154,10 @@ impl ClosedLoop {
         Ok(())
     }
 
-    fn compute_input(&mut self, t: f64, z: &[f64]) -> Result<(), JitError> {
+    fn compute_input(&mut self, t: f64, z: &[f64]) -> Result<(), ModelError> {
         let nz = self.n_x + self.n_th;
         if z.len() != nz {
-            return Err(JitError::Dimension { what: "closed-loop state".into(), expected: nz, got: z.len() });
+            return Err(ModelError::Dimension { what: "closed-loop state".into(), expected: nz, got: z.len() });
         }
         self.args[0] = t;
         self.args[1..1 + nz].copy_from_slice(z);
@@ -170,15 +173,15 @@ impl ClosedLoop {
     }
 }
 
-impl OdeSystem for ClosedLoop {
+impl<B: Backend> OdeSystem for ClosedLoop<B> {
     fn dim(&self) -> usize {
         self.n_x + self.n_th
     }
 
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
         self.compute_input(t, x)?;
         if dx.len() != self.dim() {
-            return Err(JitError::Dimension {
+            return Err(ModelError::Dimension {
                 what: "derivative vector".into(),
                 expected: self.dim(),
                 got: dx.len(),

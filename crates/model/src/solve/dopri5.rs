@@ -2,7 +2,7 @@
 
 use super::record::{Recorder, first_non_finite};
 use super::{Progress, SolverOptions, error_norm, h_floor};
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
 
@@ -50,7 +50,7 @@ pub(super) fn run(
     tf: f64,
     opts: &SolverOptions,
     mut progress: Option<Progress>,
-) -> Result<Trajectory, JitError> {
+) -> Result<Trajectory, ModelError> {
     let n = x0.len();
     let mut rec = Recorder::new(sys.state_names(), t0, x0, opts);
     let mut y = x0.to_vec();

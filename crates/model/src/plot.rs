@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::output::output_error;
 use crate::trajectory::Trajectory;
 
@@ -21,13 +21,13 @@ static DEJAVU_SANS: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Registers the bundled font the first time a plot is drawn; the registry is global, so a
 /// second registration would only repeat the work.
-fn ensure_font() -> Result<(), JitError> {
+fn ensure_font() -> Result<(), ModelError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| register_font("sans-serif", FontStyle::Normal, DEJAVU_SANS).is_ok());
     if ok {
         Ok(())
     } else {
-        Err(JitError::Output {
+        Err(ModelError::Output {
             what: "assets/DejaVuSans.ttf".into(),
             message: "the bundled font is invalid".into(),
         })
@@ -40,9 +40,9 @@ impl Trajectory {
     /// as [`Trajectory::plot_with`] without title or y label.
     ///
     /// # Errors
-    /// [`JitError::NotDeclared`] for an unknown variable, [`JitError::Output`] for another
+    /// [`ModelError::NotDeclared`] for an unknown variable, [`ModelError::Output`] for another
     /// extension, an empty trajectory or a drawing failure.
-    pub fn plot(&self, vars: &[&str], path: &Path, size: (u32, u32)) -> Result<(), JitError> {
+    pub fn plot(&self, vars: &[&str], path: &Path, size: (u32, u32)) -> Result<(), ModelError> {
         self.plot_with(vars, path, size, None, None)
     }
 
@@ -58,11 +58,11 @@ impl Trajectory {
         size: (u32, u32),
         title: Option<&str>,
         y_label: Option<&str>,
-    ) -> Result<(), JitError> {
+    ) -> Result<(), ModelError> {
         let mut series = Vec::with_capacity(vars.len());
         for v in vars {
             let col =
-                self.column(v).ok_or_else(|| JitError::NotDeclared { name: v.to_string(), role: "state" })?;
+                self.column(v).ok_or_else(|| ModelError::NotDeclared { name: v.to_string(), role: "state" })?;
             series.push((*v, col));
         }
         if self.is_empty() {

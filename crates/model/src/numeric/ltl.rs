@@ -12,7 +12,7 @@
 ///
 /// # Example
 /// ```
-/// # use poincare_jit::SparseLtl;
+/// # use poincare_model::SparseLtl;
 /// // A chain-like pattern: 0 couples with 1 and 2, which do not couple with each other.
 /// let m = [4.0, 1.0, 2.0, 1.0, 3.0, 0.0, 2.0, 0.0, 5.0];
 /// let mut ltl = SparseLtl::new(3, |i, j| m[i * 3 + j] != 0.0);

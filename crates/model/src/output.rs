@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::trajectory::Trajectory;
 
 impl Trajectory {
@@ -47,8 +47,8 @@ impl Trajectory {
     /// Writes CSV (`.csv`) or JSON (`.json`), chosen by the extension of `path`.
     ///
     /// # Errors
-    /// [`JitError::Output`] for another extension or an I/O failure.
-    pub fn write(&self, path: &Path) -> Result<(), JitError> {
+    /// [`ModelError::Output`] for another extension or an I/O failure.
+    pub fn write(&self, path: &Path) -> Result<(), ModelError> {
         let text = match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => self.to_csv(),
             Some("json") => self.to_json(),
@@ -58,6 +58,6 @@ impl Trajectory {
     }
 }
 
-pub(crate) fn output_error(path: &Path, e: impl std::fmt::Display) -> JitError {
-    JitError::Output { what: path.display().to_string(), message: e.to_string() }
+pub(crate) fn output_error(path: &Path, e: impl std::fmt::Display) -> ModelError {
+    ModelError::Output { what: path.display().to_string(), message: e.to_string() }
 }

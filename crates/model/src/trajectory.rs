@@ -33,7 +33,7 @@ impl Trajectory {
     ///
     /// # Example
     /// ```
-    /// # use poincare_jit::Trajectory;
+    /// # use poincare_model::Trajectory;
     /// let mut tr = Trajectory::new(vec!["x".into()]);
     /// tr.push(0.0, &[1.0]);
     /// assert_eq!(tr.column("x").unwrap(), vec![1.0]);

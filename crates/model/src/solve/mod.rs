@@ -9,7 +9,7 @@ mod dopri5;
 mod record;
 mod rosenbrock;
 
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
 
@@ -76,8 +76,8 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
-    fn check(&self, t0: f64, tf: f64) -> Result<(), JitError> {
-        let bad = |name, detail: String| Err(JitError::InvalidOption { name, detail });
+    fn check(&self, t0: f64, tf: f64) -> Result<(), ModelError> {
+        let bad = |name, detail: String| Err(ModelError::InvalidOption { name, detail });
         if self.rtol.is_nan() || self.rtol <= 0.0 || self.atol.is_nan() || self.atol < 0.0 {
             return bad(
                 "tolerance",
@@ -101,16 +101,16 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64);
 /// Integrates `sys` from `(t0, x0)` to `tf`.
 ///
 /// # Errors
-/// [`JitError::InvalidOption`], [`JitError::Dimension`] for a wrong `x0`, and the failures of
+/// [`ModelError::InvalidOption`], [`ModelError::Dimension`] for a wrong `x0`, and the failures of
 /// the module docs (each carrying the partial trajectory), plus evaluation errors of `sys`.
 ///
 /// # Example
 /// ```
 /// # use poincare_cas::Expr;
-/// # use poincare_jit::{CompiledModel, Method, OdeModel, SolverOptions, simulate};
+/// # use poincare_model::{InterpretedModel, Method, OdeModel, SolverOptions, simulate};
 /// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
 /// let model = OdeModel::builder(t).state(x, -x).build().unwrap();
-/// let mut sys = CompiledModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
+/// let mut sys = InterpretedModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
 /// let opts = SolverOptions { rtol: 1e-9, atol: 1e-12, ..SolverOptions::default() };
 /// let tr = simulate(&mut sys, Method::Dopri5, 0.0, &[1.0], 1.0, &opts, None).unwrap();
 /// let (tf, xf) = tr.last().unwrap();
@@ -125,10 +125,10 @@ pub fn simulate(
     tf: f64,
     opts: &SolverOptions,
     progress: Option<Progress>,
-) -> Result<Trajectory, JitError> {
+) -> Result<Trajectory, ModelError> {
     opts.check(t0, tf)?;
     if x0.len() != sys.dim() {
-        return Err(JitError::Dimension { what: "initial state".into(), expected: sys.dim(), got: x0.len() });
+        return Err(ModelError::Dimension { what: "initial state".into(), expected: sys.dim(), got: x0.len() });
     }
     match method {
         Method::Dopri5 => dopri5::run(sys, t0, x0, tf, opts, progress),
@@ -164,7 +164,7 @@ fn start(
     tf: f64,
     order: i32,
     opts: &SolverOptions,
-) -> Result<f64, JitError> {
+) -> Result<f64, ModelError> {
     sys.rhs(t0, y, f0).map_err(|e| rec.rhs_failed(t0, y, e))?;
     rec.stats().rhs_evals += 1;
     if let Some(i) = record::first_non_finite(f0) {
@@ -182,7 +182,7 @@ fn next_step(
     h: f64,
     tf: f64,
     opts: &SolverOptions,
-) -> Result<f64, JitError> {
+) -> Result<f64, ModelError> {
     if rec.stats().steps >= opts.max_steps {
         return Err(rec.too_many(t));
     }
@@ -198,7 +198,7 @@ fn initial_step(
     tf: f64,
     order: i32,
     opts: &SolverOptions,
-) -> Result<f64, JitError> {
+) -> Result<f64, ModelError> {
     if let Some(h) = opts.h0 {
         return Ok(h.min(tf - t0).min(opts.h_max));
     }

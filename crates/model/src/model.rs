@@ -11,7 +11,7 @@
 use poincare_cas::{Expr, Matrix, Node};
 use rustc_hash::FxHashMap;
 
-use crate::error::JitError;
+use crate::error::ModelError;
 
 /// One block of equations in mass-matrix form: `M x'[start..start+m] = rhs[start..start+m]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,7 +28,7 @@ impl MassBlock {
     /// # Example
     /// ```
     /// # use poincare_cas::{Expr, Matrix};
-    /// # use poincare_jit::MassBlock;
+    /// # use poincare_model::MassBlock;
     /// let m = Expr::symbol("m");
     /// let block = MassBlock::new(1, Matrix::diagonal(&[m]));
     /// assert_eq!(block.range(), 1..2);
@@ -82,7 +82,7 @@ impl OdeModel {
     /// # Example
     /// ```
     /// # use poincare_cas::Expr;
-    /// # use poincare_jit::OdeModel;
+    /// # use poincare_model::OdeModel;
     /// let (t, q, p, g) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"), Expr::symbol("g"));
     /// let model = OdeModel::builder(t)
     ///     .name("pendulum")
@@ -187,18 +187,18 @@ impl OdeModel {
     /// initial values.
     ///
     /// # Errors
-    /// [`JitError::NotDeclared`] for an override naming no state, [`JitError::MissingValue`]
+    /// [`ModelError::NotDeclared`] for an override naming no state, [`ModelError::MissingValue`]
     /// for a state with no value.
-    pub fn initial_state(&self, overrides: &[(&str, f64)]) -> Result<Vec<f64>, JitError> {
+    pub fn initial_state(&self, overrides: &[(&str, f64)]) -> Result<Vec<f64>, ModelError> {
         resolve_values(&self.states, &self.initial, overrides, "initial state")
     }
 
     /// The parameter vector, with `overrides` (by name) taking precedence over the defaults.
     ///
     /// # Errors
-    /// [`JitError::NotDeclared`] for an override naming no parameter,
-    /// [`JitError::MissingValue`] for a parameter with no value.
-    pub fn parameter_values(&self, overrides: &[(&str, f64)]) -> Result<Vec<f64>, JitError> {
+    /// [`ModelError::NotDeclared`] for an override naming no parameter,
+    /// [`ModelError::MissingValue`] for a parameter with no value.
+    pub fn parameter_values(&self, overrides: &[(&str, f64)]) -> Result<Vec<f64>, ModelError> {
         resolve_values(&self.parameters, &self.defaults, overrides, "parameter")
     }
 
@@ -213,19 +213,19 @@ fn resolve_values(
     defaults: &[Option<f64>],
     overrides: &[(&str, f64)],
     role: &'static str,
-) -> Result<Vec<f64>, JitError> {
+) -> Result<Vec<f64>, ModelError> {
     let mut values = defaults.to_vec();
     for &(name, v) in overrides {
         let i = symbols
             .iter()
             .position(|s| s.as_symbol() == Some(name))
-            .ok_or_else(|| JitError::NotDeclared { name: name.to_string(), role })?;
+            .ok_or_else(|| ModelError::NotDeclared { name: name.to_string(), role })?;
         values[i] = Some(v);
     }
     values
         .iter()
         .zip(symbols)
-        .map(|(v, s)| v.ok_or_else(|| JitError::MissingValue { name: s.to_string(), role }))
+        .map(|(v, s)| v.ok_or_else(|| ModelError::MissingValue { name: s.to_string(), role }))
         .collect()
 }
 
@@ -299,27 +299,27 @@ impl OdeModelBuilder {
     /// Validates and returns the model.
     ///
     /// # Errors
-    /// [`JitError::NotASymbol`] for a variable that is not a symbol,
-    /// [`JitError::DuplicateSymbol`] for a name declared twice, [`JitError::Dimension`] for
+    /// [`ModelError::NotASymbol`] for a variable that is not a symbol,
+    /// [`ModelError::DuplicateSymbol`] for a name declared twice, [`ModelError::Dimension`] for
     /// mismatched state/rhs counts or a mass block that is not square or does not fit,
-    /// [`JitError::UnknownSymbol`] naming a free symbol of no role (and where it occurs),
-    /// [`JitError::UndefinedFunction`] for a call of an undefined function,
-    /// [`JitError::NotDeclared`] for an initial value of a non-state.
-    pub fn build(self) -> Result<OdeModel, JitError> {
+    /// [`ModelError::UnknownSymbol`] naming a free symbol of no role (and where it occurs),
+    /// [`ModelError::UndefinedFunction`] for a call of an undefined function,
+    /// [`ModelError::NotDeclared`] for an initial value of a non-state.
+    pub fn build(self) -> Result<OdeModel, ModelError> {
         if self.states.len() != self.rhs.len() {
-            return Err(JitError::Dimension {
+            return Err(ModelError::Dimension {
                 what: "right-hand sides per state".into(),
                 expected: self.states.len(),
                 got: self.rhs.len(),
             });
         }
         let mut roles: FxHashMap<Expr, &'static str> = FxHashMap::default();
-        let mut declare = |e: Expr, role: &'static str| -> Result<(), JitError> {
+        let mut declare = |e: Expr, role: &'static str| -> Result<(), ModelError> {
             if e.as_symbol().is_none() {
-                return Err(JitError::NotASymbol { role, expr: e.to_string() });
+                return Err(ModelError::NotASymbol { role, expr: e.to_string() });
             }
             if let Some(first) = roles.insert(e, role) {
-                return Err(JitError::DuplicateSymbol { name: e.to_string(), first, second: role });
+                return Err(ModelError::DuplicateSymbol { name: e.to_string(), first, second: role });
             }
             Ok(())
         };
@@ -339,10 +339,10 @@ impl OdeModelBuilder {
         if let Some(block) = &self.mass {
             let (r, c) = block.matrix.shape();
             if r != c {
-                return Err(JitError::Dimension { what: "mass matrix columns".into(), expected: r, got: c });
+                return Err(ModelError::Dimension { what: "mass matrix columns".into(), expected: r, got: c });
             }
             if block.start + r > self.states.len() {
-                return Err(JitError::Dimension {
+                return Err(ModelError::Dimension {
                     what: format!("states covered by the mass block starting at {}", block.start),
                     expected: self.states.len(),
                     got: block.start + r,
@@ -358,7 +358,7 @@ impl OdeModelBuilder {
                 .states
                 .iter()
                 .position(|x| *x == s)
-                .ok_or_else(|| JitError::NotDeclared { name: s.to_string(), role: "state" })?;
+                .ok_or_else(|| ModelError::NotDeclared { name: s.to_string(), role: "state" })?;
             initial[i] = Some(v);
         }
         let (parameters, defaults) = self.parameters.into_iter().unzip();
@@ -377,14 +377,14 @@ impl OdeModelBuilder {
 }
 
 /// Checks that every symbol of `e` has a role and that no undefined function occurs.
-fn check_expr(e: Expr, roles: &FxHashMap<Expr, &'static str>, context: &str) -> Result<(), JitError> {
+fn check_expr(e: Expr, roles: &FxHashMap<Expr, &'static str>, context: &str) -> Result<(), ModelError> {
     for n in Expr::postorder(&[e]) {
         match n.node() {
             Node::Sym(_) if !roles.contains_key(&n) => {
-                return Err(JitError::UnknownSymbol { name: n.to_string(), context: context.to_string() });
+                return Err(ModelError::UnknownSymbol { name: n.to_string(), context: context.to_string() });
             }
             Node::Undef(name, _) | Node::Deriv(name, _, _) => {
-                return Err(JitError::UndefinedFunction {
+                return Err(ModelError::UndefinedFunction {
                     name: name.to_string(),
                     context: context.to_string(),
                 });

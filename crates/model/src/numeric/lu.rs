@@ -1,13 +1,13 @@
 //! Dense LU factorization with partial pivoting on a preallocated buffer.
 
-use crate::error::JitError;
+use crate::error::ModelError;
 
 /// An `n × n` LU solver that keeps its buffers: [`Lu::factor`] and [`Lu::solve`] do not
 /// allocate.
 ///
 /// # Example
 /// ```
-/// # use poincare_jit::Lu;
+/// # use poincare_model::Lu;
 /// let mut lu = Lu::new(2);
 /// lu.factor(&[2.0, 1.0, 1.0, 3.0], "example", f64::NAN).unwrap(); // row-major
 /// let mut b = [3.0, 5.0];
@@ -35,12 +35,12 @@ impl Lu {
     /// Factors the row-major matrix `m` (`n²` entries).
     ///
     /// # Errors
-    /// [`JitError::Dimension`] for a wrong length; [`JitError::Singular`] (with `op` and
+    /// [`ModelError::Dimension`] for a wrong length; [`ModelError::Singular`] (with `op` and
     /// `time`) when a pivot is zero or not finite.
-    pub fn factor(&mut self, m: &[f64], op: &'static str, time: f64) -> Result<(), JitError> {
+    pub fn factor(&mut self, m: &[f64], op: &'static str, time: f64) -> Result<(), ModelError> {
         let n = self.n;
         if m.len() != n * n {
-            return Err(JitError::Dimension {
+            return Err(ModelError::Dimension {
                 what: format!("{op} matrix entries"),
                 expected: n * n,
                 got: m.len(),
@@ -57,7 +57,7 @@ impl Lu {
                 }
             }
             if best == 0.0 || !best.is_finite() {
-                return Err(JitError::Singular { op, time });
+                return Err(ModelError::Singular { op, time });
             }
             self.piv[k] = p;
             if p != k {

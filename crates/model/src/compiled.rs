@@ -1,75 +1,53 @@
-//! [`OdeSystem`]: what the solvers integrate, and [`ModelSystem`], an [`OdeModel`] compiled
-//! to native code with its parameter and input values bound.
+//! [`CompiledModel`]: an [`OdeModel`] compiled by a [`Backend`], and [`ModelSystem`], the same
+//! with its parameter and input values bound, an [`OdeSystem`].
 
 use poincare_cas::{Expr, Matrix};
 
-use crate::error::JitError;
-use crate::jit::{JitEvaluator, JitFunction};
+use crate::backend::{Backend, Evaluate, Interpreter};
+use crate::error::ModelError;
 use crate::model::OdeModel;
 use crate::numeric::{Lu, SparseLtl};
+use crate::system::OdeSystem;
 
-/// An explicit ODE `x' = f(t, x)` as the solvers see it.
-pub trait OdeSystem {
-    /// Number of states.
-    fn dim(&self) -> usize;
-
-    /// Writes `f(t, x)` into `dx`.
-    ///
-    /// # Errors
-    /// Whatever the evaluation reports (a singular mass matrix, a rank-deficient law, …).
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError>;
-
-    /// Writes `∂f/∂x` (row-major, `dim²`) and `∂f/∂t` (`dim`) and returns `true`, or returns
-    /// `false` when no analytic Jacobian is available (the stiff solver then uses finite
-    /// differences).
-    ///
-    /// # Errors
-    /// As [`OdeSystem::rhs`].
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
-        let _ = (t, x, dfdx, dfdt);
-        Ok(false)
-    }
-
-    /// Names of the states, for messages and output files.
-    fn state_names(&self) -> Vec<String> {
-        (0..self.dim()).map(|i| format!("x{i}")).collect()
-    }
-}
+/// An [`OdeModel`] evaluated by the tape interpreter.
+pub type InterpretedModel = CompiledModel<Interpreter>;
 
 /// An [`OdeModel`] compiled once: right-hand side, mass matrix and (on request) the Jacobian,
-/// all taking the model's [`OdeModel::input_layout`]. Cheap to clone (code is shared).
+/// all taking the model's [`OdeModel::input_layout`], by the backend `B` (the
+/// [`Interpreter`] here, native code in `poincare-jit`).
 #[derive(Clone, Debug)]
-pub struct CompiledModel {
+pub struct CompiledModel<B: Backend> {
     model: OdeModel,
-    rhs: JitFunction,
-    mass: Option<JitFunction>,
-    jacobian: Option<JitFunction>,
+    rhs: B::Evaluator,
+    mass: Option<B::Evaluator>,
+    jacobian: Option<B::Evaluator>,
 }
 
-impl CompiledModel {
+impl<B: Backend> CompiledModel<B> {
     /// Compiles the right-hand side and the mass matrix; with `jacobian`, also `∂rhs/∂x` and
     /// `∂rhs/∂t` (used by the stiff solver for models without a mass block).
     ///
     /// # Errors
-    /// Compilation errors ([`JitError::Cas`], [`JitError::Codegen`], [`JitError::Target`]).
+    /// Compilation errors of the backend (a [`ModelError::Cas`] for a symbol the model does
+    /// not declare).
     ///
     /// # Example
     /// ```
     /// # use poincare_cas::Expr;
-    /// # use poincare_jit::{CompiledModel, OdeModel};
+    /// # use poincare_model::{InterpretedModel, OdeModel};
     /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
     /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, Some(2.0)).build().unwrap();
-    /// let compiled = CompiledModel::new(&model, true).unwrap();
+    /// let compiled = InterpretedModel::new(&model, true).unwrap();
     /// let mut sys = compiled.bind(&[], &[2.0]).unwrap();
     /// let mut dx = [0.0];
-    /// poincare_jit::OdeSystem::rhs(&mut sys, 0.0, &[3.0], &mut dx).unwrap();
+    /// poincare_model::OdeSystem::rhs(&mut sys, 0.0, &[3.0], &mut dx).unwrap();
     /// assert_eq!(dx[0], -6.0);
     /// ```
-    pub fn new(model: &OdeModel, jacobian: bool) -> Result<CompiledModel, JitError> {
+    pub fn new(model: &OdeModel, jacobian: bool) -> Result<CompiledModel<B>, B::Error> {
         let layout = model.input_layout();
-        let rhs = JitFunction::from_exprs(model.rhs(), &layout)?;
+        let rhs = B::compile(model.rhs(), &layout)?;
         let mass = match model.mass() {
-            Some(b) => Some(JitFunction::from_exprs(b.matrix().as_slice(), &layout)?),
+            Some(b) => Some(B::compile(b.matrix().as_slice(), &layout)?),
             None => None,
         };
         let jacobian = if jacobian && model.mass().is_none() {
@@ -77,7 +55,7 @@ impl CompiledModel {
             let jt: Vec<Expr> = model.rhs().iter().map(|f| f.diff(model.time())).collect();
             let mut all = jx.into_vec();
             all.extend(jt);
-            Some(JitFunction::from_exprs(&all, &layout)?)
+            Some(B::compile(&all, &layout)?)
         } else {
             None
         };
@@ -90,17 +68,17 @@ impl CompiledModel {
     }
 
     /// The compiled right-hand side.
-    pub fn rhs_function(&self) -> &JitFunction {
+    pub fn rhs_evaluator(&self) -> &B::Evaluator {
         &self.rhs
     }
 
     /// Binds input and parameter values (in the model's order) into an [`OdeSystem`].
     ///
     /// # Errors
-    /// [`JitError::Dimension`] when a slice has the wrong length.
-    pub fn bind(&self, inputs: &[f64], parameters: &[f64]) -> Result<ModelSystem, JitError> {
+    /// [`ModelError::Dimension`] when a slice has the wrong length.
+    pub fn bind(&self, inputs: &[f64], parameters: &[f64]) -> Result<ModelSystem<B>, ModelError> {
         let m = &self.model;
-        let dim = |what: &str, expected, got| JitError::Dimension { what: what.into(), expected, got };
+        let dim = |what: &str, expected, got| ModelError::Dimension { what: what.into(), expected, got };
         if inputs.len() != m.n_inputs() {
             return Err(dim("input values", m.n_inputs(), inputs.len()));
         }
@@ -114,9 +92,9 @@ impl CompiledModel {
         let block = m.mass().map(|b| MassSolve::new(b.range(), b.matrix()));
         Ok(ModelSystem {
             names: m.states().iter().map(|s| s.to_string()).collect(),
-            rhs: JitEvaluator::new(self.rhs.clone()),
-            mass: self.mass.clone().map(JitEvaluator::new),
-            jacobian: self.jacobian.clone().map(JitEvaluator::new),
+            rhs: self.rhs.clone(),
+            mass: self.mass.clone(),
+            jacobian: self.jacobian.clone(),
             jac_buf: vec![0.0; if self.jacobian.is_some() { n * n + n } else { 0 }],
             block,
             args,
@@ -147,7 +125,7 @@ impl MassSolve {
     }
 
     /// Overwrites `dx[range]` with `M⁻¹ dx[range]` for the values in `self.m`.
-    fn solve(&mut self, dx: &mut [f64], t: f64) -> Result<(), JitError> {
+    fn solve(&mut self, dx: &mut [f64], t: f64) -> Result<(), ModelError> {
         let b = &mut dx[self.range.clone()];
         if let Some(ltl) = &mut self.ltl
             && ltl.factor(&self.m)
@@ -164,11 +142,11 @@ impl MassSolve {
 /// A [`CompiledModel`] with values for its inputs and parameters: an [`OdeSystem`].
 /// The mass block, if any, is solved at every call (see `MassSolve`).
 #[derive(Clone, Debug)]
-pub struct ModelSystem {
+pub struct ModelSystem<B: Backend> {
     names: Vec<String>,
-    rhs: JitEvaluator,
-    mass: Option<JitEvaluator>,
-    jacobian: Option<JitEvaluator>,
+    rhs: B::Evaluator,
+    mass: Option<B::Evaluator>,
+    jacobian: Option<B::Evaluator>,
     jac_buf: Vec<f64>,
     block: Option<MassSolve>,
     args: Vec<f64>,
@@ -176,14 +154,14 @@ pub struct ModelSystem {
     n_u: usize,
 }
 
-impl ModelSystem {
+impl<B: Backend> ModelSystem<B> {
     /// Changes the input values (in the model's order), for example between simulation runs.
     ///
     /// # Errors
-    /// [`JitError::Dimension`] when `u` has the wrong length.
-    pub fn set_inputs(&mut self, u: &[f64]) -> Result<(), JitError> {
+    /// [`ModelError::Dimension`] when `u` has the wrong length.
+    pub fn set_inputs(&mut self, u: &[f64]) -> Result<(), ModelError> {
         if u.len() != self.n_u {
-            return Err(JitError::Dimension {
+            return Err(ModelError::Dimension {
                 what: "input values".into(),
                 expected: self.n_u,
                 got: u.len(),
@@ -193,9 +171,9 @@ impl ModelSystem {
         Ok(())
     }
 
-    fn load(&mut self, t: f64, x: &[f64]) -> Result<(), JitError> {
+    fn load(&mut self, t: f64, x: &[f64]) -> Result<(), ModelError> {
         if x.len() != self.n {
-            return Err(JitError::Dimension { what: "state vector".into(), expected: self.n, got: x.len() });
+            return Err(ModelError::Dimension { what: "state vector".into(), expected: self.n, got: x.len() });
         }
         self.args[0] = t;
         self.args[1..1 + self.n].copy_from_slice(x);
@@ -203,12 +181,12 @@ impl ModelSystem {
     }
 }
 
-impl OdeSystem for ModelSystem {
+impl<B: Backend> OdeSystem for ModelSystem<B> {
     fn dim(&self) -> usize {
         self.n
     }
 
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), JitError> {
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
         self.load(t, x)?;
         self.rhs.eval(&self.args, dx)?;
         if let (Some(mass), Some(block)) = (&mut self.mass, &mut self.block) {
@@ -218,7 +196,7 @@ impl OdeSystem for ModelSystem {
         Ok(())
     }
 
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, JitError> {
+    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
         let Some(jac) = &mut self.jacobian else { return Ok(false) };
         self.args[0] = t;
         self.args[1..1 + self.n].copy_from_slice(x);

@@ -4,7 +4,7 @@
 
 use super::record::{Recorder, first_non_finite};
 use super::{Progress, SolverOptions, error_norm, h_floor};
-use crate::error::JitError;
+use crate::error::ModelError;
 use crate::numeric::Lu;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
@@ -18,7 +18,7 @@ fn fd_jacobian(
     tmp: &mut [f64],
     dfdx: &mut [f64],
     dfdt: &mut [f64],
-) -> Result<(), JitError> {
+) -> Result<(), ModelError> {
     let n = y.len();
     let sq = f64::EPSILON.sqrt();
     for j in 0..n {
@@ -48,7 +48,7 @@ pub(super) fn run(
     tf: f64,
     opts: &SolverOptions,
     mut progress: Option<Progress>,
-) -> Result<Trajectory, JitError> {
+) -> Result<Trajectory, ModelError> {
     let n = x0.len();
     let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
     let e32 = 6.0 + std::f64::consts::SQRT_2;

@@ -1,0 +1,170 @@
+//! The error type of `poincare-model`.
+
+use poincare_cas::CasError;
+use thiserror::Error;
+
+use crate::trajectory::Trajectory;
+
+/// Everything that can go wrong in `poincare-model`: model validation, tape compilation,
+/// evaluation, numeric solves, simulation and output. User mistakes are values, never panics.
+/// (Native compilation has its own error type in `poincare-jit`, which wraps this one.)
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// An error of the symbolic core (parsing, tape compilation, …).
+    #[error(transparent)]
+    Cas(#[from] CasError),
+    /// A model expression contains a symbol that is not time, a state, an input or a parameter.
+    #[error("symbol `{name}` in {context} is not the time, a state, an input or a parameter")]
+    UnknownSymbol {
+        /// The symbol.
+        name: String,
+        /// Where it occurs (for example `rhs of x2`).
+        context: String,
+    },
+    /// A model expression calls an undefined function (such as `f(t)`), which has no value.
+    #[error("undefined function `{name}` in {context} has no numeric value")]
+    UndefinedFunction {
+        /// The function name.
+        name: String,
+        /// Where it occurs.
+        context: String,
+    },
+    /// A symbol plays two roles in a model (or appears twice in one role).
+    #[error("symbol `{name}` is declared twice (as {first} and as {second})")]
+    DuplicateSymbol {
+        /// The symbol.
+        name: String,
+        /// Its first role.
+        first: &'static str,
+        /// Its second role.
+        second: &'static str,
+    },
+    /// A model variable is not a plain symbol.
+    #[error("{role} `{expr}` is not a symbol")]
+    NotASymbol {
+        /// The role (`state`, `input`, `parameter`, `time`).
+        role: &'static str,
+        /// The expression, printed.
+        expr: String,
+    },
+    /// A value is given for a name the model does not declare.
+    #[error("`{name}` is not a {role} of the model")]
+    NotDeclared {
+        /// The name.
+        name: String,
+        /// The role it was given for.
+        role: &'static str,
+    },
+    /// Two sizes that must agree do not.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    Dimension {
+        /// What was measured.
+        what: String,
+        /// The size required.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A parameter or initial value is needed but none was given.
+    #[error("no value for {role} `{name}`")]
+    MissingValue {
+        /// The name.
+        name: String,
+        /// `parameter`, `initial state`, `input`.
+        role: &'static str,
+    },
+    /// A numeric matrix lost rank where full rank is required.
+    #[error("{op}: matrix has numerical rank {rank} < {required} (singular values {singular_values:?})")]
+    RankDeficient {
+        /// The operation.
+        op: &'static str,
+        /// Numerical rank found.
+        rank: usize,
+        /// Rank required.
+        required: usize,
+        /// All singular values, descending.
+        singular_values: Vec<f64>,
+    },
+    /// A square matrix that must be invertible is numerically singular.
+    #[error("{op}: matrix is singular at t = {time}")]
+    Singular {
+        /// The operation.
+        op: &'static str,
+        /// Simulation time (NaN outside simulation).
+        time: f64,
+    },
+    /// Invalid solver settings.
+    #[error("invalid solver option {name}: {detail}")]
+    InvalidOption {
+        /// The option.
+        name: &'static str,
+        /// What is wrong.
+        detail: String,
+    },
+    /// Writing output failed.
+    #[error("cannot write {what}: {message}")]
+    Output {
+        /// What was being written.
+        what: String,
+        /// The underlying error.
+        message: String,
+    },
+    /// Integration met a NaN or infinity that shrinking the step does not cure.
+    #[error("non-finite value in the derivative of `{state}` at t = {time}")]
+    NonFinite {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The state whose derivative (or trial value) is not finite.
+        state: String,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+    /// A state exceeded the blow-up bound.
+    #[error("state `{state}` = {value:e} exceeds the blow-up bound at t = {time}")]
+    BlowUp {
+        /// Time of the step.
+        time: f64,
+        /// The state.
+        state: String,
+        /// Its value.
+        value: f64,
+        /// The trajectory up to and including the offending step.
+        partial: Box<Trajectory>,
+    },
+    /// The step size fell below the floor the arithmetic allows.
+    #[error("step size {step:e} too small at t = {time} (largest error in `{state}`)")]
+    StepSizeTooSmall {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The rejected step size.
+        step: f64,
+        /// The state with the largest scaled error in the last rejected step.
+        state: String,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+    /// The system's right-hand side failed during integration (for instance the decoupling
+    /// matrix of a closed loop lost rank): the time and state of the last accepted step, the
+    /// cause, and the trajectory so far.
+    #[error("the right-hand side failed after t = {time}: {source}")]
+    RhsFailed {
+        /// Time of the last accepted step.
+        time: f64,
+        /// The state there.
+        state: Vec<f64>,
+        /// What failed.
+        source: Box<ModelError>,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+    /// The step budget is exhausted.
+    #[error("{steps} steps taken without reaching the end time (at t = {time})")]
+    TooManySteps {
+        /// Time reached.
+        time: f64,
+        /// Steps taken.
+        steps: usize,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
+}

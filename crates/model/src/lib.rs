@@ -1,0 +1,51 @@
+//! # poincare-model
+//!
+//! What is simulated or emitted, independent of how it is compiled:
+//!
+//! - [`OdeModel`]: an ODE `x' = f(t, x, u, θ)` (optionally with a mass-matrix block) in
+//!   symbolic form, validated once; [`ClosedLoopSpec`]: a plant under a decoupling law with a
+//!   numeric pseudoinverse and an update law.
+//! - [`Backend`]: how expressions become numeric functions. The tape [`Interpreter`] is here
+//!   (`poincare-jit` adds native code); [`CompiledModel`] and [`ClosedLoop`] compile with any
+//!   backend and implement [`OdeSystem`], the right-hand side the solvers integrate.
+//! - [`LeastNorm`] (`u = D⁺ b`), [`Lu`] and [`SparseLtl`]: allocation-free numeric solves.
+//! - [`simulate`]: Dormand–Prince 5(4) with dense output and the stiff Rosenbrock 2(3) pair,
+//!   stopping on NaN, blow-up or step collapse with the partial [`Trajectory`]; CSV and JSON
+//!   output, and PNG and SVG plots with the `plot` feature.
+//!
+//! ```
+//! use poincare_cas::Expr;
+//! use poincare_model::{InterpretedModel, Method, OdeModel, SolverOptions, simulate};
+//!
+//! let (t, q, p) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"));
+//! let model = OdeModel::builder(t).state(q, p).state(p, -q).build().unwrap();
+//! let mut sys = InterpretedModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
+//! let opts = SolverOptions { rtol: 1e-10, atol: 1e-12, ..SolverOptions::default() };
+//! let tr = simulate(&mut sys, Method::Dopri5, 0.0, &[1.0, 0.0], 1.0, &opts, None).unwrap();
+//! let (_, x) = tr.last().unwrap();
+//! assert!((x[0] - 1f64.cos()).abs() < 1e-9);
+//! ```
+#![allow(non_snake_case)]
+
+mod backend;
+mod closed_loop;
+mod compiled;
+mod error;
+mod model;
+mod numeric;
+mod output;
+#[cfg(feature = "plot")]
+mod plot;
+mod solve;
+mod system;
+mod trajectory;
+
+pub use backend::{Backend, Evaluate, Interpreter};
+pub use closed_loop::{ClosedLoop, ClosedLoopSpec, InterpretedClosedLoop};
+pub use compiled::{CompiledModel, InterpretedModel, ModelSystem};
+pub use error::ModelError;
+pub use model::{MassBlock, OdeModel, OdeModelBuilder};
+pub use numeric::{LeastNorm, Lu, SparseLtl};
+pub use solve::{Method, OutputTimes, Progress, SolverOptions, simulate};
+pub use system::OdeSystem;
+pub use trajectory::{SolverStats, Trajectory};
