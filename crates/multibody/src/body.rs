@@ -3,11 +3,11 @@
 //! outboard frames affine in the deformation coordinates x. Quantities are in the body frame,
 //! whose origin is the inboard joint.
 
+use poincare_cas::fixed::{Mat3, Vec3};
 use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
 use crate::joint::check_names;
-use crate::linalg::{M3, Mat, V3};
 use crate::simplify::{is_identically_zero, simplify};
 
 /// An outboard joint or terminal node of a body: its number, and where its frame sits.
@@ -17,9 +17,9 @@ use crate::simplify::{is_identically_zero, simplify};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outboard {
     pub(crate) number: u32,
-    pub(crate) loc: Mat,
-    pub(crate) rot: Mat,
-    pub(crate) orientation: Option<M3>,
+    pub(crate) loc: Matrix,
+    pub(crate) rot: Matrix,
+    pub(crate) orientation: Option<Mat3>,
 }
 
 impl Outboard {
@@ -30,12 +30,12 @@ impl Outboard {
 
     /// `C_loc`, 3 × (1+n): location = `C_loc · [1; x]` (a 3×1 column on rigid bodies).
     pub fn location(&self) -> Matrix {
-        self.loc.to_matrix()
+        self.loc.clone()
     }
 
     /// `C_rot`, 3 × (1+n): small rotation θ = `C_rot · [1; x]` (zero on rigid bodies).
     pub fn small_rotation(&self) -> Matrix {
-        self.rot.to_matrix()
+        self.rot.clone()
     }
 
     /// The constant orientation `R₀`, if given.
@@ -47,8 +47,8 @@ impl Outboard {
 /// What differs between rigid and flexible bodies.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum BodyKind {
-    Rigid { com: V3, inertia: M3 },
-    Flexible { c_com: Mat, m: Mat, b: Mat, k: Mat, x: Vec<Expr>, v: Vec<Expr> },
+    Rigid { com: Vec3, inertia: Mat3 },
+    Flexible { c_com: Matrix, m: Matrix, b: Matrix, k: Matrix, x: Vec<Expr>, v: Vec<Expr> },
 }
 
 /// A rigid or flexible body.
@@ -129,7 +129,7 @@ impl Body {
         match &self.kind {
             BodyKind::Rigid { .. } => None,
             BodyKind::Flexible { c_com, m, b, k, .. } => {
-                Some((c_com.to_matrix(), m.to_matrix(), b.to_matrix(), k.to_matrix()))
+                Some((c_com.clone(), m.clone(), b.clone(), k.clone()))
             }
         }
     }
@@ -166,21 +166,25 @@ impl Body {
     }
 
     /// The com in the body frame as a function of x.
-    pub(crate) fn com(&self) -> V3 {
+    pub(crate) fn com(&self) -> Vec3 {
         match &self.kind {
             BodyKind::Rigid { com, .. } => *com,
             BodyKind::Flexible { c_com, .. } => {
-                let c = c_com.mul_vec(&self.affine_arg());
-                [c[0], c[1], c[2]]
+                // Ccom is 3 × (1+n), checked when the body was built.
+                let arg = self.affine_arg();
+                std::array::from_fn(|i| {
+                    let row = c_com.row_vec(i).unwrap_or_default();
+                    Expr::add_all(row.iter().zip(&arg).map(|(c, a)| *c * *a))
+                })
             }
         }
     }
 }
 
-fn check_symmetric(body: u32, what: &'static str, m: &Mat) -> Result<(), MultibodyError> {
-    for i in 0..m.rows {
-        for j in i + 1..m.cols {
-            let d = simplify(m.at(i, j) - m.at(j, i));
+fn check_symmetric(body: u32, what: &'static str, m: &Matrix) -> Result<(), MultibodyError> {
+    for i in 0..m.rows() {
+        for j in i + 1..m.cols() {
+            let d = simplify(m[(i, j)] - m[(j, i)]);
             if !d.is_zero() && !is_identically_zero(d) {
                 return Err(MultibodyError::NotSymmetric { body, what, i, j });
             }
@@ -216,9 +220,9 @@ fn check_unique_outboard(body: u32, out: &[Outboard]) -> Result<(), MultibodyErr
 #[must_use]
 pub struct RigidBodyBuilder {
     number: u32,
-    com: V3,
+    com: Vec3,
     mass: Expr,
-    inertia: M3,
+    inertia: Mat3,
     outboard: Vec<Outboard>,
 }
 
@@ -262,8 +266,8 @@ impl RigidBodyBuilder {
     ) -> Self {
         self.outboard.push(Outboard {
             number,
-            loc: Mat::column(&location),
-            rot: Mat::zeros(3, 1),
+            loc: Matrix::column(&location),
+            rot: Matrix::zeros(3, 1),
             orientation,
         });
         self
@@ -274,7 +278,7 @@ impl RigidBodyBuilder {
     /// # Errors
     /// [`MultibodyError::NotSymmetric`] or a repeated outboard number.
     pub fn build(self) -> Result<Body, MultibodyError> {
-        let i = Mat::from_fn(3, 3, |r, c| self.inertia[r][c]);
+        let i = Matrix::from_fn(3, 3, |r, c| self.inertia[r][c]);
         check_symmetric(self.number, "inertia", &i)?;
         check_unique_outboard(self.number, &self.outboard)?;
         Ok(Body {
@@ -298,7 +302,7 @@ pub struct FlexibleBodyBuilder {
     m: Matrix,
     b: Matrix,
     k: Matrix,
-    outboard: Vec<(u32, Matrix, Option<M3>)>,
+    outboard: Vec<(u32, Matrix, Option<Mat3>)>,
 }
 
 impl FlexibleBodyBuilder {
@@ -362,18 +366,17 @@ impl FlexibleBodyBuilder {
         check_shape(body, "M", &self.m, 6 + n, 6 + n)?;
         check_shape(body, "B", &self.b, n, n)?;
         check_shape(body, "K", &self.k, n, n)?;
-        let (m, b, k) = (Mat::from_matrix(&self.m), Mat::from_matrix(&self.b), Mat::from_matrix(&self.k));
+        let (m, b, k) = (self.m, self.b, self.k);
         check_symmetric(body, "M", &m)?;
         check_symmetric(body, "B", &b)?;
         check_symmetric(body, "K", &k)?;
         let mut outboard = Vec::new();
         for (number, c, orientation) in self.outboard {
             check_shape(body, &format!("C of outboard entry {number}"), &c, 6, n + 1)?;
-            let c = Mat::from_matrix(&c);
             outboard.push(Outboard {
                 number,
-                rot: Mat::from_fn(3, n + 1, |i, j| c.at(i, j)),
-                loc: Mat::from_fn(3, n + 1, |i, j| c.at(i + 3, j)),
+                rot: Matrix::from_fn(3, n + 1, |i, j| c[(i, j)]),
+                loc: Matrix::from_fn(3, n + 1, |i, j| c[(i + 3, j)]),
                 orientation,
             });
         }
@@ -382,7 +385,7 @@ impl FlexibleBodyBuilder {
             number: body,
             mass: self.mass,
             outboard,
-            kind: BodyKind::Flexible { c_com: Mat::from_matrix(&self.c_com), m, b, k, x: self.x, v: self.v },
+            kind: BodyKind::Flexible { c_com: self.c_com, m, b, k, x: self.x, v: self.v },
         })
     }
 }

@@ -9,10 +9,10 @@
 
 use std::collections::BTreeMap;
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 
 use crate::body::BodyKind;
-use crate::linalg::Mat;
+use crate::error::MultibodyError;
 use crate::se3::dot6;
 use crate::simplify::{simplify, simplify_small};
 use crate::system::MultibodySystem;
@@ -41,47 +41,47 @@ impl Accumulator {
         self.add(j, i, e);
     }
 
-    fn finish(self) -> Mat {
+    fn finish(self) -> Matrix {
         let n = self.n;
         let mut it = self.terms.into_iter();
-        Mat::from_fn(n, n, |_, _| Expr::add_all(it.next().unwrap_or_default()))
+        Matrix::from_fn(n, n, |_, _| Expr::add_all(it.next().unwrap_or_default()))
     }
 }
 
 /// The 6×6 inertia of body `b` over its frame twist (ω; v) at the frame origin.
-fn frame_inertia(sys: &MultibodySystem, b: u32) -> Mat {
+fn frame_inertia(sys: &MultibodySystem, b: u32) -> Result<Matrix, MultibodyError> {
     let body = &sys.bodies[&b];
     match &body.kind {
         BodyKind::Rigid { com, inertia } => {
             // u_com = T (ω; v) with v_com = v + ω × c = v − ĉ ω.
             let c = com;
-            let t = Mat::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
+            let t = Matrix::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
                 (true, true) | (false, false) if i % 3 == j % 3 => Expr::one(),
-                (false, true) => -crate::linalg::skew(c)[i - 3][j],
+                (false, true) => -poincare_cas::fixed::skew(c)[i - 3][j],
                 _ => Expr::zero(),
             });
             let m = body.mass;
-            let mc = Mat::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
+            let mc = Matrix::from_fn(6, 6, |i, j| match (i < 3, j < 3) {
                 (true, true) => inertia[i][j],
                 (false, false) if i == j => m,
                 _ => Expr::zero(),
             });
-            t.transpose().mul(&mc).mul(&t).map(|e| simplify(*e))
+            Ok(t.transpose().mul(&mc)?.mul(&t)?.map(simplify))
         }
-        BodyKind::Flexible { m, .. } => Mat::from_fn(6, 6, |i, j| m.at(i, j)),
+        BodyKind::Flexible { m, .. } => Ok(Matrix::from_fn(6, 6, |i, j| m[(i, j)])),
     }
 }
 
 /// `Ad_{g⁻¹}ᵀ I Ad_{g⁻¹}`: a child's inertia seen from its parent's frame.
-fn to_parent(g: &crate::se3::Transform, inertia: &Mat) -> Mat {
-    let mut out = Mat::zeros(6, 6);
+fn to_parent(g: &crate::se3::Transform, inertia: &Matrix) -> Matrix {
+    let mut out = Matrix::zeros(6, 6);
     for k in 0..6 {
         let unit: [Expr; 6] = std::array::from_fn(|i| if i == k { Expr::one() } else { Expr::zero() });
         let col = g.ad_inv(&unit);
         let wrench: [Expr; 6] =
-            std::array::from_fn(|i| Expr::add_all((0..6).map(|j| inertia.at(i, j) * col[j])));
+            std::array::from_fn(|i| Expr::add_all((0..6).map(|j| inertia[(i, j)] * col[j])));
         for (i, e) in g.wrench_to_parent(&wrench).into_iter().enumerate() {
-            out.set(i, k, simplify_small(e));
+            out[(i, k)] = simplify_small(e);
         }
     }
     out
@@ -105,15 +105,16 @@ fn carry_up(kin: &SystemKinematics, acc: &mut Accumulator, from: u32, col: usize
 }
 
 /// M(q) of the whole tree.
-pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Mat {
+pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Result<Matrix, MultibodyError> {
     let np = kin.p.len();
-    let mut composite: BTreeMap<u32, Mat> = sys.order.iter().map(|b| (*b, frame_inertia(sys, *b))).collect();
+    let mut composite: BTreeMap<u32, Matrix> =
+        sys.order.iter().map(|b| Ok((*b, frame_inertia(sys, *b)?))).collect::<Result<_, MultibodyError>>()?;
     for b in sys.order.iter().rev() {
         let link = &kin.links[b];
         if link.parent != 0 {
             let seen = to_parent(&link.g, &composite[b]);
             let p = composite.get_mut(&link.parent).expect("parent precedes child in the body order");
-            *p = p.add(&seen);
+            *p = p.add(&seen)?;
         }
     }
     let mut acc = Accumulator::new(np);
@@ -121,8 +122,8 @@ pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Mat 
         let link = &kin.links[b];
         let ic = &composite[b];
         for (i, e) in &link.local {
-            let f: [Expr; 6] = std::array::from_fn(|r| Expr::add_all((0..6).map(|k| ic.at(r, k) * e[k])))
-                .map(simplify_small);
+            let f: [Expr; 6] =
+                std::array::from_fn(|r| Expr::add_all((0..6).map(|k| ic[(r, k)] * e[k]))).map(simplify_small);
             for (i2, e2) in &link.local {
                 acc.add(*i2, *i, dot6(e2, &f));
             }
@@ -131,16 +132,16 @@ pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Mat 
         if let BodyKind::Flexible { m, x, .. } = &sys.bodies[b].kind {
             let off = kin.body_offset[b];
             for k in 0..x.len() {
-                let w: [Expr; 6] = std::array::from_fn(|r| m.at(r, 6 + k));
+                let w: [Expr; 6] = std::array::from_fn(|r| m[(r, 6 + k)]);
                 for (i, e) in &link.local {
                     acc.add_sym(*i, off + k, dot6(e, &w));
                 }
                 carry_up(kin, &mut acc, *b, off + k, w);
                 for l in 0..x.len() {
-                    acc.add(off + k, off + l, m.at(6 + k, 6 + l));
+                    acc.add(off + k, off + l, m[(6 + k, 6 + l)]);
                 }
             }
         }
     }
-    acc.finish()
+    Ok(acc.finish())
 }

@@ -10,8 +10,7 @@ use poincare_cas::{Expr, Matrix, subs_all};
 use crate::equations::{Equations, time_derivative};
 use crate::error::MultibodyError;
 use crate::joint::generic_rank;
-use crate::linalg::Mat;
-use crate::simplify::{random_points, simplify};
+use crate::simplify::{eval_finite, random_points, simplify};
 use crate::system::{Constraint, MultibodySystem};
 
 /// Equations reduced to independent quasi-velocities.
@@ -45,9 +44,9 @@ pub struct MultiplierEquations {
 }
 
 /// The constraint matrix A(q) of all constraints of the system.
-fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, MultibodyError> {
+fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Matrix, MultibodyError> {
     let np = eq.p.len();
-    let v = Mat::from_matrix(&eq.v);
+    let v = &eq.v;
     let mut rows: Vec<Vec<Expr>> = Vec::new();
     for c in &sys.constraints {
         match c {
@@ -66,8 +65,8 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, Multi
             }
             Constraint::Holonomic(phi) => {
                 for f in phi {
-                    let grad = Mat::from_fn(1, np, |_, j| f.diff(eq.q[j]));
-                    rows.push(grad.mul(&v).data.into_iter().map(simplify).collect());
+                    let grad = Matrix::from_fn(1, np, |_, j| f.diff(eq.q[j]));
+                    rows.push(grad.mul(v)?.into_vec().into_iter().map(simplify).collect());
                 }
             }
         }
@@ -75,10 +74,10 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, Multi
     if rows.is_empty() {
         return Err(MultibodyError::Constraint { detail: "the system has no constraints".into() });
     }
-    let a = Mat::from_fn(rows.len(), np, |i, j| rows[i][j]);
-    if generic_rank(&a) < a.rows {
+    let a = Matrix::from_fn(rows.len(), np, |i, j| rows[i][j]);
+    if generic_rank(&a) < a.rows() {
         return Err(MultibodyError::Constraint {
-            detail: format!("the {} constraints are not independent", a.rows),
+            detail: format!("the {} constraints are not independent", a.rows()),
         });
     }
     Ok(a)
@@ -86,9 +85,9 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Mat, Multi
 
 /// Dependent columns: pivots of a numeric elimination at a random point, scanning columns
 /// from the last (so the first quasi-velocities stay independent, as one usually orders them).
-fn dependent_columns(a: &Mat) -> Option<Vec<usize>> {
-    let pt = random_points(&a.data, 1).pop()?;
-    let mut num = a.eval(&pt)?;
+fn dependent_columns(a: &Matrix) -> Option<Vec<usize>> {
+    let pt = random_points(a.as_slice(), 1).pop()?;
+    let mut num = eval_finite(a, &pt)?;
     let (m, n) = (num.nrows(), num.ncols());
     let mut cols = Vec::new();
     let mut row = 0;
@@ -130,44 +129,36 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
     let singular = || MultibodyError::Constraint { detail: "the dependent block of A is singular".into() };
     let dep = dependent_columns(&a).ok_or_else(singular)?;
     let ind: Vec<usize> = (0..np).filter(|j| !dep.contains(j)).collect();
-    let ad = Mat::from_fn(a.rows, dep.len(), |i, k| a.at(i, dep[k]));
-    let ai = Mat::from_fn(a.rows, ind.len(), |i, k| a.at(i, ind[k]));
-    let sd = ad.inverse().ok_or_else(singular)?.mul(&ai).map(|e| simplify(-*e));
-    let mut s = Mat::zeros(np, ind.len());
+    let all_rows: Vec<usize> = (0..a.rows()).collect();
+    let ad = a.select(&all_rows, &dep)?;
+    let ai = a.select(&all_rows, &ind)?;
+    let sd = ad.inverse_by_blocks(simplify).map_err(|_| singular())?.mul(&ai)?.map(|e| simplify(-e));
+    let mut s = Matrix::zeros(np, ind.len());
     for (k, &j) in ind.iter().enumerate() {
-        s.set(j, k, Expr::one());
+        s[(j, k)] = Expr::one();
     }
     for (r, &j) in dep.iter().enumerate() {
         for k in 0..ind.len() {
-            s.set(j, k, sd.at(r, k));
+            s[(j, k)] = sd[(r, k)];
         }
     }
     let p_ind: Vec<Expr> = ind.iter().map(|&j| eq.p[j]).collect();
     let p_dep: Vec<Expr> = dep.iter().map(|&j| eq.p[j]).collect();
-    let p_of_ind = s.mul_vec(&p_ind);
+    let p_of_ind = s.mul_vec(&p_ind)?;
     let pairs: Vec<(Expr, Expr)> =
         p_dep.iter().map(|&pd| (pd, p_of_ind[eq.p.iter().position(|x| *x == pd).unwrap_or(0)])).collect();
-    let v = Mat::from_matrix(&eq.v);
-    let vs = v.mul(&s).map(|e| simplify(*e));
-    let qdot = vs.mul_vec(&p_ind);
-    let m = Mat::from_matrix(&eq.m);
+    let vs = eq.v.mul(&s)?.map(simplify);
+    let qdot = vs.mul_vec(&p_ind)?;
+    let m = &eq.m;
     let st = s.transpose();
-    let mr = st.mul(&m).mul(&s).map(|e| simplify(*e));
+    let mr = st.mul(m)?.mul(&s)?.map(simplify);
     let sdot_p: Vec<Expr> = p_of_ind.iter().map(|e| time_derivative(*e, &eq.q, &qdot)).collect();
     let rest: Vec<Expr> = eq.cp.iter().zip(&eq.f).map(|(c, f)| *c + *f).collect();
     let rest = subs_all(&rest, &pairs);
-    let inner: Vec<Expr> = m.mul_vec(&sdot_p).iter().zip(&rest).map(|(a, b)| *a + *b).collect();
-    let f = st.mul_vec(&inner).into_iter().map(simplify).collect();
-    let qf = st.mul_vec(&subs_all(&eq.q_forces, &pairs)).into_iter().map(simplify).collect();
-    Ok(ReducedEquations {
-        p_independent: p_ind,
-        p_dependent: p_dep,
-        s: s.to_matrix(),
-        v: vs.to_matrix(),
-        m: mr.to_matrix(),
-        f,
-        q_forces: qf,
-    })
+    let inner: Vec<Expr> = m.mul_vec(&sdot_p)?.iter().zip(&rest).map(|(a, b)| *a + *b).collect();
+    let f = st.mul_vec(&inner)?.into_iter().map(simplify).collect();
+    let qf = st.mul_vec(&subs_all(&eq.q_forces, &pairs))?.into_iter().map(simplify).collect();
+    Ok(ReducedEquations { p_independent: p_ind, p_dependent: p_dep, s, v: vs, m: mr, f, q_forces: qf })
 }
 
 /// The multiplier form of the constrained equations.
@@ -176,8 +167,8 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
 /// As [`reduce_constraints`] for missing or dependent constraints.
 pub fn multiplier_form(sys: &MultibodySystem, eq: &Equations) -> Result<MultiplierEquations, MultibodyError> {
     let a = constraint_matrix(sys, eq)?;
-    let qdot = Mat::from_matrix(&eq.v).mul_vec(&eq.p);
-    let a_dot_p = a.mul_vec(&eq.p).iter().map(|e| simplify(time_derivative(*e, &eq.q, &qdot))).collect();
-    let lambda = Expr::symbols("lambda", a.rows);
-    Ok(MultiplierEquations { a: a.to_matrix(), a_dot_p, lambda })
+    let qdot = eq.v.mul_vec(&eq.p)?;
+    let a_dot_p = a.mul_vec(&eq.p)?.iter().map(|e| simplify(time_derivative(*e, &eq.q, &qdot))).collect();
+    let lambda = Expr::symbols("lambda", a.rows());
+    Ok(MultiplierEquations { a, a_dot_p, lambda })
 }

@@ -71,7 +71,7 @@ fn not_a_rotation(r: &[[Expr; 3]; 3]) -> Option<String> {
 fn placements(body: u32, outboard: &[Outboard]) -> Result<(), MultibodyError> {
     for o in outboard {
         let what = format!("the placement of joint or node {}", o.number);
-        finite(body, &what, o.loc.data.iter().chain(&o.rot.data).copied())?;
+        finite(body, &what, o.loc.as_slice().iter().chain(o.rot.as_slice()).copied())?;
         if let Some(r) = &o.orientation {
             finite(body, &what, r.iter().flatten().copied())?;
             if let Some(why) = not_a_rotation(r) {
@@ -100,7 +100,7 @@ pub(crate) fn check_data(sys: &MultibodySystem) -> Result<(), MultibodyError> {
                 for (what, mat) in
                     [("Ccom", c_com), ("the mass matrix", m), ("the damping", damping), ("the stiffness", k)]
                 {
-                    finite(n, what, mat.data.iter().copied())?;
+                    finite(n, what, mat.as_slice().iter().copied())?;
                 }
             }
         }

@@ -15,13 +15,13 @@
 
 use std::collections::BTreeMap;
 
+use poincare_cas::fixed::{Vec3, add3, cross, dot, mat3_vec, scale3};
 use poincare_cas::{Differentiator, Expr, Matrix, subs_all};
 
 use crate::body::BodyKind;
 use crate::body_motion::{BodyMotion, body_motions};
 use crate::composite_inertia::mass_matrix;
 use crate::error::MultibodyError;
-use crate::linalg::{Mat, V3, add3, cross, dot, m3_vec, scale3};
 use crate::se3::{add6, dot6};
 use crate::simplify::{simplify, simplify_small};
 use crate::system::{Force, MultibodySystem};
@@ -124,36 +124,40 @@ fn body_terms(
     b: u32,
     mo: &BodyMotion,
     qdot: &[Expr],
-) -> BodyTerms {
+) -> Result<BodyTerms, MultibodyError> {
     let body = &sys.bodies[&b];
     let (u, a) = (&mo.twist, &mo.bias);
-    let w: V3 = [u[0], u[1], u[2]];
-    let aw: V3 = [a[0], a[1], a[2]];
+    let w: Vec3 = [u[0], u[1], u[2]];
+    let aw: Vec3 = [a[0], a[1], a[2]];
     match &body.kind {
         BodyKind::Rigid { com, inertia } => {
             // At the com: v_c = v + ω × c, a_c = a_v + a_ω × c (c is fixed in the body).
             let m = body.mass;
             let vc = add3(&[u[3], u[4], u[5]], &cross(&w, com));
             let avc = add3(&[a[3], a[4], a[5]], &cross(&aw, com));
-            let hw = m3_vec(inertia, &w);
+            let hw = mat3_vec(inertia, &w);
             // τ_c = I a_ω + ω × Iω, f = m a_c + ω × m v_c (v_c × m v_c vanishes).
-            let tau = add3(&m3_vec(inertia, &aw), &cross(&w, &hw));
+            let tau = add3(&mat3_vec(inertia, &aw), &cross(&w, &hw));
             let f = add3(&scale3(&avc, m), &cross(&w, &scale3(&vc, m)));
             let t0 = add3(&tau, &cross(com, &f));
             let kinetic = (dot(&w, &hw) + m * dot(&vc, &vc)) / 2;
-            BodyTerms { wrench: [t0[0], t0[1], t0[2], f[0], f[1], f[2]], deformation: Vec::new(), kinetic }
+            Ok(BodyTerms {
+                wrench: [t0[0], t0[1], t0[2], f[0], f[1], f[2]],
+                deformation: Vec::new(),
+                kinetic,
+            })
         }
         BodyKind::Flexible { m: mb, x, .. } => {
             let n = x.len();
             let off = kin.body_offset[&b];
             let uf: Vec<Expr> = u.iter().copied().chain(kin.p[off..off + n].iter().copied()).collect();
             let af: Vec<Expr> = a.iter().copied().chain(std::iter::repeat_n(Expr::zero(), n)).collect();
-            let h = mb.mul_vec(&uf);
-            let mdot_u = mb.map(|e| time_derivative(*e, &kin.q, qdot)).mul_vec(&uf);
-            let mut force: Vec<Expr> = mb.mul_vec(&af).iter().zip(&mdot_u).map(|(x, y)| *x + *y).collect();
-            let v: V3 = [u[3], u[4], u[5]];
-            let hw: V3 = [h[0], h[1], h[2]];
-            let hv: V3 = [h[3], h[4], h[5]];
+            let h = mb.mul_vec(&uf)?;
+            let mdot_u = mb.map(|e| time_derivative(e, &kin.q, qdot)).mul_vec(&uf)?;
+            let mut force: Vec<Expr> = mb.mul_vec(&af)?.iter().zip(&mdot_u).map(|(x, y)| *x + *y).collect();
+            let v: Vec3 = [u[3], u[4], u[5]];
+            let hw: Vec3 = [h[0], h[1], h[2]];
+            let hv: Vec3 = [h[3], h[4], h[5]];
             let bw = add3(&cross(&w, &hw), &cross(&v, &hv));
             let bv = cross(&w, &hv);
             for k in 0..3 {
@@ -162,11 +166,15 @@ fn body_terms(
             }
             for (i, xi) in x.iter().enumerate() {
                 let dm = mb.map(|e| e.diff(*xi));
-                let quad = Expr::add_all(dm.mul_vec(&uf).iter().zip(&uf).map(|(a, b)| *a * *b));
+                let quad = Expr::add_all(dm.mul_vec(&uf)?.iter().zip(&uf).map(|(a, b)| *a * *b));
                 force[6 + i] = force[6 + i] - quad / 2;
             }
             let kinetic = Expr::add_all(uf.iter().zip(&h).map(|(a, b)| *a * *b)) / 2;
-            BodyTerms { wrench: std::array::from_fn(|i| force[i]), deformation: force[6..].to_vec(), kinetic }
+            Ok(BodyTerms {
+                wrench: std::array::from_fn(|i| force[i]),
+                deformation: force[6..].to_vec(),
+                kinetic,
+            })
         }
     }
 }
@@ -206,25 +214,28 @@ pub(crate) fn equations_from(
     let (q, p) = (kin.q.clone(), kin.p.clone());
     let np = p.len();
     let vmat = kin.v_mat();
-    let qdot = vmat.mul_vec(&p);
+    let qdot = vmat.mul_vec(&p)?;
     let motions = body_motions(sys, kin, &qdot);
-    let terms: BTreeMap<u32, BodyTerms> =
-        sys.order.iter().map(|b| (*b, body_terms(sys, kin, *b, &motions[b], &qdot))).collect();
-    let mut m = mass_matrix(sys, kin).map(|e| simplify(*e));
+    let terms: BTreeMap<u32, BodyTerms> = sys
+        .order
+        .iter()
+        .map(|b| Ok((*b, body_terms(sys, kin, *b, &motions[b], &qdot)?)))
+        .collect::<Result<_, MultibodyError>>()?;
+    let mut m = mass_matrix(sys, kin)?.map(simplify);
     // M is symmetric; with float data its two triangles can differ by rounding (the sums are
     // accumulated in different orders), so the upper one is the lower one's mirror.
     for i in 0..np {
         for j in 0..i {
-            m.set(j, i, m.at(i, j));
+            m[(j, i)] = m[(i, j)];
         }
     }
     let cp: Vec<Expr> = velocity_products(sys, kin, &terms).into_iter().map(simplify).collect();
     // C = ½ ∂(C p)/∂p, one memoized differentiator per p_j over all rows.
-    let mut c = Mat::zeros(np, np);
+    let mut c = Matrix::zeros(np, np);
     for (j, pj) in p.iter().enumerate() {
         let mut d = Differentiator::new(*pj);
         for (i, cpi) in cp.iter().enumerate() {
-            c.set(i, j, simplify(d.diff(*cpi) / 2));
+            c[(i, j)] = simplify(d.diff(*cpi) / 2);
         }
     }
     let u_grav: Vec<Expr> = sys
@@ -240,8 +251,8 @@ pub(crate) fn equations_from(
     let (mut strain, mut diss) = (Vec::new(), Vec::new());
     for &b in &sys.order {
         if let BodyKind::Flexible { k, b: bm, x, v, .. } = &sys.bodies[&b].kind {
-            strain.push(quadratic(k, x) / 2);
-            diss.push(quadratic(bm, v) / 2);
+            strain.push(quadratic(k, x)? / 2);
+            diss.push(quadratic(bm, v)? / 2);
         }
     }
     let pot = simplify(Expr::add_all(u_grav.into_iter().chain([sys.potential]).chain(strain)));
@@ -249,7 +260,7 @@ pub(crate) fn equations_from(
     let grad: Vec<Expr> = q.iter().map(|qi| pot.diff(*qi)).collect();
     let f: Vec<Expr> = vmat
         .transpose()
-        .mul_vec(&grad)
+        .mul_vec(&grad)?
         .iter()
         .zip(&p)
         .map(|(g, pi)| simplify(*g + dissipation.diff(*pi)))
@@ -260,11 +271,11 @@ pub(crate) fn equations_from(
         q,
         p,
         v_blocks: kin.v_blocks(),
-        v: vmat.to_matrix(),
+        v: vmat,
         x: kin.joints.iter().map(|(n, j)| (*n, j.x())).collect(),
         h: kin.joints.iter().map(|(n, j)| (*n, j.h())).collect(),
-        m: m.to_matrix(),
-        c: c.to_matrix(),
+        m,
+        c,
         cp,
         f,
         q_forces,
@@ -274,8 +285,8 @@ pub(crate) fn equations_from(
     })
 }
 
-fn quadratic(k: &Mat, x: &[Expr]) -> Expr {
-    Expr::add_all(k.mul_vec(x).iter().zip(x).map(|(a, b)| *a * *b))
+fn quadratic(k: &Matrix, x: &[Expr]) -> Result<Expr, MultibodyError> {
+    Ok(Expr::add_all(k.mul_vec(x)?.iter().zip(x).map(|(a, b)| *a * *b)))
 }
 
 /// d/dt of `e(q, p)` along q' with p held fixed; only the coordinates that occur in `e` are
@@ -319,7 +330,7 @@ pub fn generalized_force(
     match force {
         Force::Wrench { node, wrench, velocity_names } => {
             let (_, jac) = kin.node_frame(sys, *node)?;
-            let tw: Vec<Expr> = jac.mul_vec(&kin.p).into_iter().map(simplify).collect();
+            let tw: Vec<Expr> = jac.mul_vec(&kin.p)?.into_iter().map(simplify).collect();
             let w: Vec<Expr> = match velocity_names {
                 Some(names) => {
                     let pairs: Vec<(Expr, Expr)> = names.iter().copied().zip(tw.iter().copied()).collect();
@@ -327,7 +338,7 @@ pub fn generalized_force(
                 }
                 None => wrench.to_vec(),
             };
-            for (o, e) in out.iter_mut().zip(jac.transpose().mul_vec(&w)) {
+            for (o, e) in out.iter_mut().zip(jac.transpose().mul_vec(&w)?) {
                 *o = *o + e;
             }
         }

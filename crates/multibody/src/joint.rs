@@ -4,8 +4,7 @@
 use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
-use crate::linalg::Mat;
-use crate::simplify::random_points;
+use crate::simplify::{eval_finite, random_points};
 
 /// A joint: `k` simple joints in series, `n = r₁ + … + r_k` degrees of freedom, coordinate
 /// names `q` and quasi-velocity names `p`.
@@ -14,7 +13,7 @@ pub struct Joint {
     pub(crate) number: u32,
     pub(crate) kind: String,
     pub(crate) r: Vec<usize>,
-    pub(crate) h: Mat,
+    pub(crate) h: Matrix,
     pub(crate) q: Vec<Expr>,
     pub(crate) p: Vec<Expr>,
 }
@@ -81,7 +80,7 @@ impl Joint {
 
     /// `H = [H₁ … H_k]`, 6 × n.
     pub fn h(&self) -> Matrix {
-        self.h.to_matrix()
+        self.h.clone()
     }
 
     /// Coordinate names.
@@ -200,27 +199,27 @@ impl JointBuilder {
                 if !self.blocks.is_empty() {
                     return Err(dims("give either r and H or simple joints, not both".into()));
                 }
-                (r, Mat::from_matrix(&h))
+                (r, h)
             }
             (None, None) => {
                 let r: Vec<usize> = self.blocks.iter().map(Matrix::cols).collect();
                 if let Some(b) = self.blocks.iter().find(|b| b.rows() != 6) {
                     return Err(MultibodyError::JointMapRows { joint, rows: b.rows() });
                 }
-                let h = self.blocks.iter().fold(Mat::zeros(6, 0), |acc, b| acc.hstack(&Mat::from_matrix(b)));
+                let h = self.blocks.iter().try_fold(Matrix::zeros(6, 0), |acc, b| acc.hstack(b))?;
                 (r, h)
             }
             _ => return Err(dims("r and H must be given together".into())),
         };
-        if h.rows != 6 {
-            return Err(MultibodyError::JointMapRows { joint, rows: h.rows });
+        if h.rows() != 6 {
+            return Err(MultibodyError::JointMapRows { joint, rows: h.rows() });
         }
         let n: usize = r.iter().sum();
         if r.is_empty() || r.contains(&0) {
             return Err(dims(format!("r = {r:?} must list at least one simple joint, each with r >= 1")));
         }
-        if n != h.cols {
-            return Err(dims(format!("r sums to {n} but H has {} columns", h.cols)));
+        if n != h.cols() {
+            return Err(dims(format!("r sums to {n} but H has {} columns", h.cols())));
         }
         if self.q.len() != n {
             return Err(dims(format!(
@@ -238,14 +237,14 @@ impl JointBuilder {
         let jt = Joint { number: joint, kind: self.kind, r, h, q: self.q, p: self.p };
         let offs = jt.offsets();
         for (k, w) in offs.windows(2).enumerate() {
-            let block = jt.h.columns(w[0], w[1] - w[0]);
+            let block = jt.h.columns(w[0], w[1] - w[0])?;
             let rank = generic_rank(&block);
-            if rank != block.cols {
+            if rank != block.cols() {
                 return Err(MultibodyError::JointMapRank {
                     joint,
                     simple: k + 1,
                     rank,
-                    expected: block.cols,
+                    expected: block.cols(),
                 });
             }
         }
@@ -269,10 +268,10 @@ pub(crate) fn check_names(owner: &str, lists: &[&[Expr]]) -> Result<(), Multibod
 
 /// Generic rank: the largest numeric rank at two random points (entries that do not evaluate
 /// count as making the block rank deficient there).
-pub(crate) fn generic_rank(m: &Mat) -> usize {
-    random_points(&m.data, 2)
+pub(crate) fn generic_rank(m: &Matrix) -> usize {
+    random_points(m.as_slice(), 2)
         .iter()
-        .filter_map(|pt| m.eval(pt))
+        .filter_map(|pt| eval_finite(m, pt))
         .map(|a| if a.nrows() == 0 || a.ncols() == 0 { 0 } else { a.rank(1e-9 * (1.0 + a.amax())) })
         .max()
         .unwrap_or(0)

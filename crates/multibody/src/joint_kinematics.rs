@@ -7,11 +7,11 @@
 //! V = W⁻¹ with W = H⁺J. A compound joint X = X₁X₂…X_k has
 //! H(q) = [Ad_{(X₂…X_k)⁻¹}H₁, …, H_k] and V = blockdiag(Vⱼ).
 
+use poincare_cas::fixed::vec3_zero;
 use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
 use crate::joint::{Joint, generic_rank};
-use crate::linalg::{Mat, v3_zero};
 use crate::se3::{Transform, is_translation, twist_exp};
 use crate::simplify::simplify;
 
@@ -19,8 +19,8 @@ use crate::simplify::simplify;
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointKinematics {
     pub(crate) x: Transform,
-    pub(crate) h: Mat,
-    pub(crate) v: Vec<Mat>,
+    pub(crate) h: Matrix,
+    pub(crate) v: Vec<Matrix>,
 }
 
 impl JointKinematics {
@@ -31,17 +31,17 @@ impl JointKinematics {
 
     /// H(q), 6 × n: the outboard frame's body twist is H(q) p.
     pub fn h(&self) -> Matrix {
-        self.h.to_matrix()
+        self.h.clone()
     }
 
     /// V(q) of each simple joint (the seed's list form).
     pub fn v_blocks(&self) -> Vec<Matrix> {
-        self.v.iter().map(Mat::to_matrix).collect()
+        self.v.clone()
     }
 
     /// V(q) of the joint, block diagonal.
     pub fn v(&self) -> Matrix {
-        Mat::block_diag(&self.v).to_matrix()
+        Matrix::block_diagonal(&self.v)
     }
 }
 
@@ -73,34 +73,35 @@ pub fn joint_kinematics(joint: &Joint) -> Result<JointKinematics, MultibodyError
     let mut vs = Vec::new();
     let mut blocks = Vec::new();
     for (k, w) in offs.windows(2).enumerate() {
-        let b = joint.h.columns(w[0], w[1] - w[0]);
+        let b = joint.h.columns(w[0], w[1] - w[0])?;
         let (x, v) = simple_joint(joint.number, k + 1, &b, &joint.q[w[0]..w[1]])?;
         xs.push(x);
         vs.push(v);
         blocks.push(b);
     }
     // H(q): block j seen from the outboard frame, through the joints after it.
-    let mut h = Mat::zeros(6, 0);
+    let mut h = Matrix::zeros(6, 0);
     for (j, b) in blocks.iter().enumerate() {
         let after = xs[j + 1..].iter().fold(Transform::identity(), |acc, x| acc.compose(x));
-        let seen = if j + 1 == xs.len() {
-            b.clone()
-        } else {
-            after.simplified().ad_inv_mat(b).map(|e| simplify(*e))
-        };
-        h = h.hstack(&seen);
+        let seen = if j + 1 == xs.len() { b.clone() } else { after.simplified().ad_inv_mat(b).map(simplify) };
+        h = h.hstack(&seen)?;
     }
     let x = xs.iter().fold(Transform::identity(), |acc, x| acc.compose(x)).simplified();
     Ok(JointKinematics { x, h, v: vs })
 }
 
 /// X(q) and V(q) of one simple joint with constant map `b`.
-fn simple_joint(joint: u32, simple: usize, b: &Mat, q: &[Expr]) -> Result<(Transform, Mat), MultibodyError> {
-    let r = b.cols;
-    let cols: Vec<Vec<Expr>> = (0..r).map(|j| b.col(j)).collect();
+fn simple_joint(
+    joint: u32,
+    simple: usize,
+    b: &Matrix,
+    q: &[Expr],
+) -> Result<(Transform, Matrix), MultibodyError> {
+    let r = b.cols();
+    let cols: Vec<Vec<Expr>> = (0..r).filter_map(|j| b.col_vec(j)).collect();
     let rot_idx: Vec<usize> = (0..r).filter(|&j| !is_translation(&cols[j])).collect();
     // Translations first, in the inboard frame.
-    let mut d = v3_zero();
+    let mut d = vec3_zero();
     for j in (0..r).filter(|j| !rot_idx.contains(j)) {
         for (i, di) in d.iter_mut().enumerate() {
             *di = *di + cols[j][3 + i] * q[j];
@@ -112,64 +113,64 @@ fn simple_joint(joint: u32, simple: usize, b: &Mat, q: &[Expr]) -> Result<(Trans
     let erot = tail(0);
     let x = Transform::translation(d).compose(&erot).simplified();
     // J(q): body twist columns.
-    let mut jac = Mat::zeros(6, r);
+    let mut jac = Matrix::zeros(6, r);
     for (j, col) in cols.iter().enumerate() {
         let c: [Expr; 6] = match rot_idx.iter().position(|&k| k == j) {
             Some(pos) => tail(pos + 1).ad_inv(col),
             None => erot.ad_inv(col),
         };
         for (i, e) in c.iter().enumerate() {
-            jac.set(i, j, simplify(*e));
+            jac[(i, j)] = simplify(*e);
         }
     }
-    if generic_rank(&b.hstack(&jac)) > r {
+    if generic_rank(&b.hstack(&jac)?) > r {
         return Err(MultibodyError::NotSimple { joint, simple });
     }
     let w = solve_in_span(b, &jac).ok_or(MultibodyError::SingularJoint { joint })?;
-    let v = w.inverse().ok_or(MultibodyError::SingularJoint { joint })?;
+    let v = w.inverse_by_blocks(simplify).map_err(|_| MultibodyError::SingularJoint { joint })?;
     Ok((x, v))
 }
 
 /// W with b W = jac, for jac in the column span of b: columns equal to a column of b map to
 /// unit vectors; the rest are solved through r rows of b chosen to be as numeric as possible.
-fn solve_in_span(b: &Mat, jac: &Mat) -> Option<Mat> {
-    let r = b.cols;
-    let mut w = Mat::zeros(r, r);
-    let mut sub_inv: Option<(Vec<usize>, Mat)> = None;
+fn solve_in_span(b: &Matrix, jac: &Matrix) -> Option<Matrix> {
+    let r = b.cols();
+    let mut w = Matrix::zeros(r, r);
+    let mut sub_inv: Option<(Vec<usize>, Matrix)> = None;
     for j in 0..r {
-        let c = jac.col(j);
-        if let Some(k) = (0..r).find(|&k| b.col(k) == c) {
-            w.set(k, j, Expr::one());
+        let c = jac.col_vec(j)?;
+        if let Some(k) = (0..r).find(|&k| b.col_vec(k).as_ref() == Some(&c)) {
+            w[(k, j)] = Expr::one();
             continue;
         }
         if sub_inv.is_none() {
             let rows = best_rows(b)?;
-            let sub = Mat::from_fn(r, r, |i, k| b.at(rows[i], k));
-            sub_inv = Some((rows, sub.inverse()?));
+            let sub = Matrix::from_fn(r, r, |i, k| b[(rows[i], k)]);
+            sub_inv = Some((rows, sub.inverse_by_blocks(simplify).ok()?));
         }
         let (rows, inv) = sub_inv.as_ref()?;
         let rhs: Vec<Expr> = rows.iter().map(|&i| c[i]).collect();
-        for (i, e) in inv.mul_vec(&rhs).into_iter().enumerate() {
-            w.set(i, j, simplify(e));
+        for (i, e) in inv.mul_vec(&rhs).ok()?.into_iter().enumerate() {
+            w[(i, j)] = simplify(e);
         }
     }
     Some(w)
 }
 
 /// The r rows of b with the fewest symbolic entries whose submatrix is nonsingular.
-fn best_rows(b: &Mat) -> Option<Vec<usize>> {
-    let r = b.cols;
+fn best_rows(b: &Matrix) -> Option<Vec<usize>> {
+    let r = b.cols();
     let mut best: Option<(usize, Vec<usize>)> = None;
     for mask in 0u32..64 {
         if mask.count_ones() as usize != r {
             continue;
         }
         let rows: Vec<usize> = (0..6).filter(|i| mask & (1 << i) != 0).collect();
-        let sub = Mat::from_fn(r, r, |i, k| b.at(rows[i], k));
+        let sub = Matrix::from_fn(r, r, |i, k| b[(rows[i], k)]);
         if generic_rank(&sub) < r {
             continue;
         }
-        let score = sub.data.iter().filter(|e| !e.is_number()).count();
+        let score = sub.as_slice().iter().filter(|e| !e.is_number()).count();
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
             best = Some((score, rows));
         }

@@ -28,9 +28,8 @@
 //! assert_eq!(eq.m[(0, 0)], m * l.powi(2));
 //! ```
 //!
-//! Joint kinds from other crates register themselves with [`register_joint_kind!`] (see
-//! [`JointKind`]); such a crate must be referenced from the final binary (`use my_joints as _;`)
-//! or the linker may drop it.
+//! Joint kinds from other crates register themselves with `inventory::submit!`; such a crate
+//! must be referenced from the final binary (`use my_joints as _;`) or the linker may drop it.
 
 #![allow(non_snake_case)]
 
@@ -47,7 +46,6 @@ mod first_order;
 mod joint;
 mod joint_kind;
 mod joint_kinematics;
-mod linalg;
 mod model_file;
 pub mod models;
 mod printed_size;
@@ -83,8 +81,6 @@ pub use urdf::{
 #[doc(hidden)]
 pub use inventory;
 
-#[doc(hidden)]
-pub use poincare_cas::__registration_site;
 /// The names most programs need.
 pub mod prelude {
     pub use crate::{

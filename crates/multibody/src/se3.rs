@@ -4,30 +4,32 @@
 
 use poincare_cas::{Expr, Matrix};
 
-use crate::linalg::{
-    M3, Mat, V3, add3, cross, dot, m3_add, m3_identity, m3_mul, m3_scale, m3_t, m3_vec, scale3, skew, v3_zero,
+use poincare_cas::fixed::{
+    Mat3, Vec3, add3, cross, dot, mat3_add, mat3_identity, mat3_mul, mat3_scale, mat3_transpose, mat3_vec,
+    rotation_about, scale3, vec3_zero,
 };
+
 use crate::simplify::{is_identically_zero, simplify};
 
 /// A rigid motion `x ↦ R x + d`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub(crate) struct Transform {
-    pub r: M3,
-    pub d: V3,
+    pub r: Mat3,
+    pub d: Vec3,
 }
 
 impl Transform {
     pub fn identity() -> Transform {
-        Transform { r: m3_identity(), d: v3_zero() }
+        Transform { r: mat3_identity(), d: vec3_zero() }
     }
 
-    pub fn translation(d: V3) -> Transform {
-        Transform { r: m3_identity(), d }
+    pub fn translation(d: Vec3) -> Transform {
+        Transform { r: mat3_identity(), d }
     }
 
     /// `self · o`.
     pub fn compose(&self, o: &Transform) -> Transform {
-        Transform { r: m3_mul(&self.r, &o.r), d: add3(&m3_vec(&self.r, &o.d), &self.d) }
+        Transform { r: mat3_mul(&self.r, &o.r), d: add3(&mat3_vec(&self.r, &o.d), &self.d) }
     }
 
     pub fn map_entries(&self, f: impl Fn(Expr) -> Expr) -> Transform {
@@ -39,37 +41,39 @@ impl Transform {
     }
 
     /// The point `R x + d`.
-    pub fn apply(&self, x: &V3) -> V3 {
-        add3(&m3_vec(&self.r, x), &self.d)
+    pub fn apply(&self, x: &Vec3) -> Vec3 {
+        add3(&mat3_vec(&self.r, x), &self.d)
     }
 
     /// `Ad_{self⁻¹}`: a twist of the parent frame seen in this (child) frame,
     /// `(ω, v) ↦ (Rᵀω, Rᵀ(v + ω × d))`.
     pub fn ad_inv(&self, tw: &[Expr]) -> [Expr; 6] {
-        let rt = m3_t(&self.r);
+        let rt = mat3_transpose(&self.r);
         let w = [tw[0], tw[1], tw[2]];
         let v = [tw[3], tw[4], tw[5]];
-        let wc = m3_vec(&rt, &w);
-        let vc = m3_vec(&rt, &add3(&v, &cross(&w, &self.d)));
+        let wc = mat3_vec(&rt, &w);
+        let vc = mat3_vec(&rt, &add3(&v, &cross(&w, &self.d)));
         [wc[0], wc[1], wc[2], vc[0], vc[1], vc[2]]
     }
 
     /// `Ad_{self⁻¹}ᵀ`: a wrench `(τ, f)` at this (child) frame's origin, in its axes, as the
     /// equivalent wrench at the parent origin in parent axes, `(Rτ + d × Rf, Rf)`.
     pub fn wrench_to_parent(&self, wr: &[Expr; 6]) -> [Expr; 6] {
-        let tau = m3_vec(&self.r, &[wr[0], wr[1], wr[2]]);
-        let f = m3_vec(&self.r, &[wr[3], wr[4], wr[5]]);
+        let tau = mat3_vec(&self.r, &[wr[0], wr[1], wr[2]]);
+        let f = mat3_vec(&self.r, &[wr[3], wr[4], wr[5]]);
         let t = add3(&tau, &cross(&self.d, &f));
         [t[0], t[1], t[2], f[0], f[1], f[2]]
     }
 
     /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix.
-    pub fn ad_inv_mat(&self, m: &Mat) -> Mat {
-        let mut out = Mat::zeros(6, m.cols);
-        for j in 0..m.cols {
-            let c = self.ad_inv(&m.col(j));
-            for (i, e) in c.iter().enumerate() {
-                out.set(i, j, *e);
+    /// Columns with other than 6 rows are read as far as they go, missing entries as zeros
+    /// (every caller passes a 6×n joint or twist map).
+    pub fn ad_inv_mat(&self, m: &Matrix) -> Matrix {
+        let mut out = Matrix::zeros(6, m.cols());
+        for j in 0..m.cols() {
+            let col: [Expr; 6] = std::array::from_fn(|i| m.get(i, j).unwrap_or_else(Expr::zero));
+            for (i, e) in self.ad_inv(&col).into_iter().enumerate() {
+                out[(i, j)] = e;
             }
         }
         out
@@ -105,16 +109,9 @@ pub(crate) fn dot6(a: &[Expr; 6], b: &[Expr; 6]) -> Expr {
     Expr::add_all((0..6).map(|i| a[i] * b[i]))
 }
 
-/// `exp(ω̂ θ)` for an axis `ω` whose norm is identically one (Rodrigues' formula).
-pub(crate) fn rotation_unit(w: &V3, theta: Expr) -> M3 {
-    let k = skew(w);
-    let k2 = m3_mul(&k, &k);
-    m3_add(&m3_add(&m3_identity(), &m3_scale(&k, theta.sin())), &m3_scale(&k2, 1 - theta.cos()))
-}
-
 /// The norm of `w`, exactly one when it is identically one (so that normalized symbolic axes
 /// such as `(−s, 0, 1)/√(1+s²)` give plain `sin`/`cos` rotations).
-fn norm(w: &V3) -> Expr {
+fn norm(w: &Vec3) -> Expr {
     let n2 = simplify(dot(w, w));
     if n2.is_one() || is_identically_zero(n2 - 1) { Expr::one() } else { n2.sqrt() }
 }
@@ -130,14 +127,14 @@ pub(crate) fn twist_exp(xi: &[Expr], q: Expr) -> Transform {
         let inv = 1 / n;
         (scale3(&w, inv), scale3(&v, inv), q * n)
     };
-    let r = rotation_unit(&wu, th);
+    let r = rotation_about(&wu, th);
     // d = (I − R)(ω × v) + ω ωᵀv θ  (unit ω).
     let wxv = cross(&wu, &vu);
     let d = if vu.iter().all(|e| e.is_zero()) {
-        v3_zero()
+        vec3_zero()
     } else {
-        let i_minus_r = m3_add(&m3_identity(), &m3_scale(&r, Expr::int(-1)));
-        add3(&m3_vec(&i_minus_r, &wxv), &scale3(&wu, dot(&wu, &vu) * th))
+        let i_minus_r = mat3_add(&mat3_identity(), &mat3_scale(&r, Expr::int(-1)));
+        add3(&mat3_vec(&i_minus_r, &wxv), &scale3(&wu, dot(&wu, &vu) * th))
     };
     Transform { r, d }
 }

@@ -1,19 +1,13 @@
-//! The cheap simplification the derivations need, and probabilistic identity tests.
+//! The simplification the derivations use, and probabilistic identity tests.
 //!
-//! [`simplify`] brings an expression to a normal form of polynomials in `sin`/`cos`: expand,
-//! rewrite `sin(a)^k` (k ≥ 2) as `sin(a)^(k mod 2)·(1 − cos(a)²)^(k div 2)`, expand again. For
-//! polynomials in the sines and cosines of independent angles this is the remainder modulo the
-//! Gröbner basis `{sin(aᵢ)² + cos(aᵢ)² − 1}`, hence unique: `cos²θ + sin²θ` becomes `1` and
-//! rotation products collapse to the entries one writes by hand. It is skipped on large
-//! expressions (where expansion could swell) and never returns something much larger than
-//! its input (then the input is kept).
-//!
-//! Inside the recursive derivations [`simplify_small`] is used instead: it normalizes only
-//! entries of a few dozen nodes (joint-level quantities, the frames of the first links).
-//! Expanding larger entries, such as products of many rotations, would trade a shared
-//! recursive DAG for an exponential number of monomials.
+//! [`simplify`] is the CAS's size-limited trigonometric normal form
+//! ([`Expr::trig_normal`]: polynomials in `sin`/`cos` reduced modulo `sin² + cos² − 1`) with
+//! the limit of the final entries; inside the recursive derivations [`simplify_small`] uses a
+//! much lower limit, so that it normalizes only entries of a few dozen nodes (joint-level
+//! quantities, the frames of the first links). Expanding larger entries, such as products of
+//! many rotations, would trade a shared recursive DAG for an exponential number of monomials.
 
-use poincare_cas::{Expr, Node};
+use poincare_cas::{Expr, Matrix};
 use rand::{Rng, SeedableRng};
 use rustc_hash::FxHashMap;
 
@@ -23,11 +17,8 @@ const SIZE_LIMIT: usize = 400;
 /// The limit of [`simplify_small`].
 const SMALL_LIMIT: usize = 40;
 
-/// Expressions whose expansion could reach this many monomials in some node are left as they
-/// are: a small DAG (a product of many rotations) can stand for an exponential expansion.
-const TERM_LIMIT: u64 = 400;
-
-/// Trigonometric normal form of `e` (see the module docs); `e` itself when that is not cheap.
+/// Trigonometric normal form of `e` as the derivations use it ([`Expr::trig_normal`] with
+/// a limit of 400 DAG nodes); `e` itself when that is not cheap.
 ///
 /// # Example
 /// ```
@@ -36,101 +27,19 @@ const TERM_LIMIT: u64 = 400;
 /// assert_eq!(poincare_multibody::simplify(t.sin().powi(2) + t.cos().powi(2)), Expr::one());
 /// ```
 pub fn simplify(e: Expr) -> Expr {
-    simplify_below(e, SIZE_LIMIT)
+    e.trig_normal(SIZE_LIMIT)
 }
 
 /// [`simplify`] restricted to expressions of at most [`SMALL_LIMIT`] nodes, for the
 /// intermediate quantities of the recursive derivations.
 pub(crate) fn simplify_small(e: Expr) -> Expr {
-    simplify_below(e, SMALL_LIMIT)
+    e.trig_normal(SMALL_LIMIT)
 }
 
-fn simplify_below(e: Expr, limit: usize) -> Expr {
-    if matches!(e.node(), Node::Num(_) | Node::Sym(_) | Node::Const(_)) {
-        return e;
-    }
-    let Some(size) = dag_size_at_most(e, limit) else {
-        return e;
-    };
-    if !expansion_is_small(e) {
-        return e;
-    }
-    let x = e.expand();
-    let y = reduce_sin_squares(x);
-    let r = if y == x { x } else { y.expand() };
-    // Keep the normal form only when it is no larger: it is then both canonical and cheaper.
-    if r.dag_size() > size { e } else { r }
-}
-
-/// The number of DAG nodes of `e` when it is at most `limit` (the walk stops early on large
-/// shared DAGs, whose full size would cost as much as the derivation itself).
-fn dag_size_at_most(e: Expr, limit: usize) -> Option<usize> {
-    let mut seen = rustc_hash::FxHashSet::default();
-    let mut stack = vec![e];
-    while let Some(x) = stack.pop() {
-        if seen.insert(x) {
-            if seen.len() > limit {
-                return None;
-            }
-            x.node().for_each_child(|c| {
-                if !seen.contains(&c) {
-                    stack.push(c);
-                }
-            });
-        }
-    }
-    Some(seen.len())
-}
-
-/// Whether no node of `e` expands to more than [`TERM_LIMIT`] monomials (an upper bound:
-/// sums add, products multiply, positive integer powers of sums raise).
-fn expansion_is_small(e: Expr) -> bool {
-    let mut terms: FxHashMap<Expr, u64> = FxHashMap::default();
-    for n in Expr::postorder(&[e]) {
-        let t = |c: &Expr| terms.get(c).copied().unwrap_or(1);
-        let count = match n.node() {
-            Node::Add(c, ts) => {
-                ts.iter().fold(u64::from(!c.is_zero()), |acc, (_, x)| acc.saturating_add(t(x)))
-            }
-            Node::Mul(_, fs) => fs.iter().fold(1u64, |acc, f| acc.saturating_mul(t(f))),
-            Node::Pow(b, k) => match k.as_number().and_then(|k| k.as_i64()) {
-                Some(k) if k > 1 => t(b).saturating_pow(u32::try_from(k).unwrap_or(u32::MAX)),
-                _ => 1,
-            },
-            _ => 1,
-        };
-        if count > TERM_LIMIT {
-            return false;
-        }
-        terms.insert(n, count);
-    }
-    true
-}
-
-/// Rewrites every `sin(a)^k`, `k ≥ 2`, through `sin² = 1 − cos²`.
-fn reduce_sin_squares(e: Expr) -> Expr {
-    let mut memo: FxHashMap<Expr, Expr> = FxHashMap::default();
-    for n in Expr::postorder(&[e]) {
-        let rebuilt = n.map_children(|c| memo.get(&c).copied().unwrap_or(c)).unwrap_or(n);
-        let out = match rebuilt.node() {
-            Node::Pow(b, k) => match (sin_arg(*b), k.as_number().and_then(|k| k.as_i64())) {
-                (Some(a), Some(k)) if k >= 2 => {
-                    (1 - a.cos().powi(2)).powi(k / 2) * if k % 2 == 1 { *b } else { Expr::one() }
-                }
-                _ => rebuilt,
-            },
-            _ => rebuilt,
-        };
-        memo.insert(n, out);
-    }
-    memo.get(&e).copied().unwrap_or(e)
-}
-
-fn sin_arg(e: Expr) -> Option<Expr> {
-    match e.node() {
-        Node::Func(id, args) if id.name() == "sin" && args.len() == 1 => Some(args[0]),
-        _ => None,
-    }
+/// The value of `m` at a point, `None` when some entry does not evaluate to a finite number.
+pub(crate) fn eval_finite(m: &Matrix, point: &FxHashMap<Expr, f64>) -> Option<nalgebra::DMatrix<f64>> {
+    let values: Vec<(Expr, f64)> = point.iter().map(|(s, v)| (*s, *v)).collect();
+    m.eval_nalgebra(&values).ok().filter(|a| a.iter().all(|v| v.is_finite()))
 }
 
 /// Random points for the identity tests: every free symbol of `exprs` gets a value in

@@ -4,13 +4,13 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use poincare_cas::Expr;
+use poincare_cas::fixed::Mat3;
+use poincare_cas::{Expr, Matrix};
 
 use crate::body::{Body, Outboard};
 use crate::error::MultibodyError;
 use crate::joint::Joint;
 use crate::joint::check_names;
-use crate::linalg::{M3, Mat};
 
 /// A generalized force.
 #[derive(Clone, Debug, PartialEq)]
@@ -213,11 +213,11 @@ impl SystemBuilder {
     }
 
     /// Places a joint on the base at `location` (default: at the base origin, base axes).
-    pub fn base_joint_location(mut self, joint: u32, location: [Expr; 3], orientation: Option<M3>) -> Self {
+    pub fn base_joint_location(mut self, joint: u32, location: [Expr; 3], orientation: Option<Mat3>) -> Self {
         self.base_outboard.push(Outboard {
             number: joint,
-            loc: Mat::column(&location),
-            rot: Mat::zeros(3, 1),
+            loc: Matrix::column(&location),
+            rot: Matrix::zeros(3, 1),
             orientation,
         });
         self

@@ -3,12 +3,14 @@
 
 use std::collections::BTreeMap;
 
+use poincare_cas::fixed::{
+    Vec3, add3, cross, mat3_add, mat3_identity, mat3_mul, mat3_transpose, mat3_vec, skew,
+};
 use poincare_cas::{Expr, Matrix};
 
 use crate::body::{Body, Outboard};
 use crate::error::MultibodyError;
 use crate::joint_kinematics::{JointKinematics, joint_kinematics};
-use crate::linalg::{Mat, V3, add3, cross, m3_add, m3_identity, m3_mul, m3_t, m3_vec, skew};
 use crate::se3::Transform;
 use crate::simplify::{simplify, simplify_small};
 use crate::system::MultibodySystem;
@@ -35,13 +37,13 @@ pub struct SystemKinematics {
     /// Body frame in the base frame.
     pub(crate) frames: BTreeMap<u32, Transform>,
     /// Body twist (body frame, at its origin) = jac · p.
-    pub(crate) jac: BTreeMap<u32, Mat>,
+    pub(crate) jac: BTreeMap<u32, Matrix>,
     /// First index in p of each joint's quasi-velocities.
     pub(crate) joint_offset: BTreeMap<u32, usize>,
     /// First index in p of each body's deformation rates.
     pub(crate) body_offset: BTreeMap<u32, usize>,
     /// V blocks in the order of q (joints, and identities for deformation coordinates).
-    pub(crate) v_blocks: Vec<Mat>,
+    pub(crate) v_blocks: Vec<Matrix>,
     /// Every body's link to its parent.
     pub(crate) links: BTreeMap<u32, Link>,
 }
@@ -80,7 +82,7 @@ impl SystemKinematics {
             body_offset.insert(*b, at);
             let n = sys.bodies[b].deformation_dof();
             if n > 0 {
-                v_blocks.push(Mat::identity(n));
+                v_blocks.push(Matrix::identity(n));
             }
             at += n;
         }
@@ -100,13 +102,13 @@ impl SystemKinematics {
             let jk = &kin.joints[&j];
             let (g_parent, j_parent, place) = if parent == 0 {
                 let place = sys.base_outboard.iter().find(|o| o.number == j);
-                let l = place.map_or_else(Transform::identity, |o| placement(o, &[Expr::one()]));
-                (Transform::identity(), Mat::zeros(6, np), (l, Mat::zeros(6, np)))
+                let l = place.map_or_else(|| Ok(Transform::identity()), |o| placement(o, &[Expr::one()]))?;
+                (Transform::identity(), Matrix::zeros(6, np), (l, Matrix::zeros(6, np)))
             } else {
                 let pb = &sys.bodies[&parent];
                 let o =
                     pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
-                (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np))
+                (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np)?)
             };
             let (l, l_rate) = place;
             let lx = l.compose(&jk.x).map_entries(simplify_small);
@@ -116,17 +118,17 @@ impl SystemKinematics {
             // Relative twist: L's own rate through X, then the joint's H(q) p.
             let mut rel = jk.x.ad_inv_mat(&l_rate);
             let off = kin.joint_offset[&j];
-            for c in 0..jk.h.cols {
+            for c in 0..jk.h.cols() {
                 for r in 0..6 {
-                    rel.set(r, off + c, rel.at(r, off + c) + jk.h.at(r, c));
+                    rel[(r, off + c)] = rel[(r, off + c)] + jk.h[(r, c)];
                 }
             }
-            let rel = rel.map(|e| simplify_small(*e));
+            let rel = rel.map(simplify_small);
             let local: Vec<(usize, [Expr; 6])> = (0..np)
-                .filter(|&c| (0..6).any(|r| !rel.at(r, c).is_zero()))
-                .map(|c| (c, std::array::from_fn(|r| rel.at(r, c))))
+                .filter(|&c| (0..6).any(|r| !rel[(r, c)].is_zero()))
+                .map(|c| (c, std::array::from_fn(|r| rel[(r, c)])))
                 .collect();
-            let jac = lx.ad_inv_mat(&j_parent).map(|e| simplify_small(*e)).add(&rel);
+            let jac = lx.ad_inv_mat(&j_parent).map(simplify_small).add(&rel)?;
             kin.frames.insert(*b, frame);
             kin.jac.insert(*b, jac);
             kin.links.insert(*b, Link { parent, g: lx, local });
@@ -136,27 +138,32 @@ impl SystemKinematics {
 
     /// The frame of outboard entry `o` of body `b` in the body frame, and the Jacobian of its
     /// own motion relative to the body (from deformation rates), in its frame.
-    fn placement_with_rate(&self, b: &Body, o: &Outboard, np: usize) -> (Transform, Mat) {
+    fn placement_with_rate(
+        &self,
+        b: &Body,
+        o: &Outboard,
+        np: usize,
+    ) -> Result<(Transform, Matrix), MultibodyError> {
         let arg = b.affine_arg();
-        let l = placement(o, &arg);
-        let mut rate = Mat::zeros(6, np);
+        let l = placement(o, &arg)?;
+        let mut rate = Matrix::zeros(6, np);
         let n = b.deformation_dof();
         if n > 0 {
             let off = self.body_offset[&b.number];
-            let rt = m3_t(&l.r);
-            let r0 = o.orientation.unwrap_or_else(m3_identity);
+            let rt = mat3_transpose(&l.r);
+            let r0 = o.orientation.unwrap_or_else(mat3_identity);
             for i in 0..n {
-                let th: V3 = [o.rot.at(0, 1 + i), o.rot.at(1, 1 + i), o.rot.at(2, 1 + i)];
-                let dl: V3 = [o.loc.at(0, 1 + i), o.loc.at(1, 1 + i), o.loc.at(2, 1 + i)];
-                let w = m3_vec(&rt, &m3_vec(&r0, &th));
-                let v = m3_vec(&rt, &dl);
+                let th: Vec3 = [o.rot[(0, 1 + i)], o.rot[(1, 1 + i)], o.rot[(2, 1 + i)]];
+                let dl: Vec3 = [o.loc[(0, 1 + i)], o.loc[(1, 1 + i)], o.loc[(2, 1 + i)]];
+                let w = mat3_vec(&rt, &mat3_vec(&r0, &th));
+                let v = mat3_vec(&rt, &dl);
                 for k in 0..3 {
-                    rate.set(k, off + i, w[k]);
-                    rate.set(3 + k, off + i, v[k]);
+                    rate[(k, off + i)] = w[k];
+                    rate[(3 + k, off + i)] = v[k];
                 }
             }
         }
-        (l, rate)
+        Ok((l, rate))
     }
 
     /// Coordinates q.
@@ -176,16 +183,16 @@ impl SystemKinematics {
 
     /// V(q) of the whole system (block diagonal, q' = V p).
     pub fn v(&self) -> Matrix {
-        self.v_mat().to_matrix()
+        self.v_mat()
     }
 
-    pub(crate) fn v_mat(&self) -> Mat {
-        Mat::block_diag(&self.v_blocks)
+    pub(crate) fn v_mat(&self) -> Matrix {
+        Matrix::block_diagonal(&self.v_blocks)
     }
 
     /// The V blocks, one per simple joint and one identity per flexible body.
     pub fn v_blocks(&self) -> Vec<Matrix> {
-        self.v_blocks.iter().map(Mat::to_matrix).collect()
+        self.v_blocks.clone()
     }
 
     /// Configuration of body `body` in the base frame, 4×4.
@@ -195,7 +202,7 @@ impl SystemKinematics {
 
     /// The 6×n Jacobian of body `body`'s twist (body frame, at the body origin) in p.
     pub fn body_jacobian(&self, body: u32) -> Option<Matrix> {
-        self.jac.get(&body).map(|j| j.map(|e| simplify(*e)).to_matrix())
+        self.jac.get(&body).map(|j| j.map(simplify))
     }
 
     /// Position in the base frame of the point `point` (body coordinates) of `body`.
@@ -206,9 +213,9 @@ impl SystemKinematics {
     /// Velocity in the base frame of the point `point` (body coordinates) of `body`.
     pub fn point_velocity(&self, body: u32, point: [Expr; 3]) -> Option<[Expr; 3]> {
         let g = self.frames.get(&body)?;
-        let tw = self.jac[&body].mul_vec(&self.p);
+        let tw = self.jac[&body].mul_vec(&self.p).ok()?;
         let (w, v) = ([tw[0], tw[1], tw[2]], [tw[3], tw[4], tw[5]]);
-        Some(m3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify))
+        Some(mat3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify))
     }
 
     /// The 3×n Jacobian in p of the base-frame velocity of the point `point` (body
@@ -216,14 +223,14 @@ impl SystemKinematics {
     pub fn point_jacobian(&self, body: u32, point: [Expr; 3]) -> Option<Matrix> {
         let g = self.frames.get(&body)?;
         let jac = &self.jac[&body];
-        let cols: Vec<[Expr; 3]> = (0..jac.cols)
+        let cols: Vec<[Expr; 3]> = (0..jac.cols())
             .map(|c| {
                 let (w, v) =
-                    ([jac.at(0, c), jac.at(1, c), jac.at(2, c)], [jac.at(3, c), jac.at(4, c), jac.at(5, c)]);
-                m3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify)
+                    ([jac[(0, c)], jac[(1, c)], jac[(2, c)]], [jac[(3, c)], jac[(4, c)], jac[(5, c)]]);
+                mat3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify)
             })
             .collect();
-        Some(Matrix::from_fn(3, jac.cols, |r, c| cols[c][r]))
+        Some(Matrix::from_fn(3, jac.cols(), |r, c| cols[c][r]))
     }
 
     /// The frame of terminal node (or outboard joint) `node` in the base frame and the 6×n
@@ -232,16 +239,16 @@ impl SystemKinematics {
         &self,
         sys: &MultibodySystem,
         node: u32,
-    ) -> Result<(Transform, Mat), MultibodyError> {
+    ) -> Result<(Transform, Matrix), MultibodyError> {
         let (body, o) = sys.find_node(node)?;
         let np = self.p.len();
         let Some(b) = body else {
-            return Ok((placement(o, &[Expr::one()]), Mat::zeros(6, np)));
+            return Ok((placement(o, &[Expr::one()])?, Matrix::zeros(6, np)));
         };
         let bd = &sys.bodies[&b];
-        let (l, rate) = self.placement_with_rate(bd, o, np);
+        let (l, rate) = self.placement_with_rate(bd, o, np)?;
         let g = self.frames[&b].compose(&l).simplified();
-        let jac = l.ad_inv_mat(&self.jac[&b]).add(&rate).map(|e| simplify(*e));
+        let jac = l.ad_inv_mat(&self.jac[&b]).add(&rate)?.map(simplify);
         Ok((g, jac))
     }
 
@@ -266,7 +273,7 @@ impl SystemKinematics {
     /// # Errors
     /// [`MultibodyError::UnknownNode`].
     pub fn node_jacobian(&self, sys: &MultibodySystem, node: u32) -> Result<Matrix, MultibodyError> {
-        Ok(self.node_frame(sys, node)?.1.to_matrix())
+        Ok(self.node_frame(sys, node)?.1)
     }
 
     /// The twist `(ω; v)` of node `node` in its own frame, as expressions in q and p.
@@ -274,18 +281,18 @@ impl SystemKinematics {
     /// # Errors
     /// [`MultibodyError::UnknownNode`].
     pub fn node_twist(&self, sys: &MultibodySystem, node: u32) -> Result<Vec<Expr>, MultibodyError> {
-        Ok(self.node_frame(sys, node)?.1.mul_vec(&self.p).into_iter().map(simplify).collect())
+        Ok(self.node_frame(sys, node)?.1.mul_vec(&self.p)?.into_iter().map(simplify).collect())
     }
 }
 
 /// `L(x) = (R₀ (I + θ̂(x)), d(x))` for an outboard entry, at the affine argument `[1; x]`.
-pub(crate) fn placement(o: &Outboard, arg: &[Expr]) -> Transform {
-    let d = o.loc.mul_vec(arg);
-    let th = o.rot.mul_vec(arg);
-    let small = m3_add(&m3_identity(), &skew(&[th[0], th[1], th[2]]));
+pub(crate) fn placement(o: &Outboard, arg: &[Expr]) -> Result<Transform, MultibodyError> {
+    let d = o.loc.mul_vec(arg)?;
+    let th = o.rot.mul_vec(arg)?;
+    let small = mat3_add(&mat3_identity(), &skew(&[th[0], th[1], th[2]]));
     let r = match &o.orientation {
-        Some(r0) => m3_mul(r0, &small),
+        Some(r0) => mat3_mul(r0, &small),
         None => small,
     };
-    Transform { r, d: [d[0], d[1], d[2]] }
+    Ok(Transform { r, d: [d[0], d[1], d[2]] })
 }

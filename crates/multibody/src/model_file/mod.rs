@@ -6,6 +6,7 @@ mod values;
 
 use std::collections::BTreeMap;
 
+use poincare_cas::fixed::{Mat3, mat3_transpose, mat3_vec};
 use poincare_cas::{Expr, Matrix, subs_all};
 use toml::de::DeTable;
 
@@ -14,7 +15,6 @@ use crate::error::MultibodyError;
 use crate::joint::check_names;
 use crate::joint_kind::{JointParams, joint_kind};
 use crate::joint_kinematics::joint_kinematics;
-use crate::linalg::{M3, m3_t, m3_vec};
 use crate::simplify::simplify;
 use crate::system::{Constraint, Force, MultibodySystem, SystemBuilder};
 use crate::system_kinematics::SystemKinematics;
@@ -398,9 +398,9 @@ impl LocatedWrench {
             });
         }
         let (g, jac) = kin.node_frame(sys, self.node)?;
-        let twist: Vec<Expr> = jac.mul_vec(kin.p()).into_iter().map(simplify).collect();
-        let turn = |r: &M3, v: &[Expr]| m3_vec(r, &[v[0], v[1], v[2]]);
-        let rt = m3_t(&g.r);
+        let twist: Vec<Expr> = jac.mul_vec(kin.p())?.into_iter().map(simplify).collect();
+        let turn = |r: &Mat3, v: &[Expr]| mat3_vec(r, &[v[0], v[1], v[2]]);
+        let rt = mat3_transpose(&g.r);
         let mut pairs = Vec::new();
         if let Some(names) = self.velocity_names {
             let values: Vec<Expr> = if self.base_frame {
