@@ -28,8 +28,9 @@
 //! assert_eq!(eq.m[(0, 0)], m * l.powi(2));
 //! ```
 //!
-//! Joint kinds from other crates register themselves with `inventory::submit!`; such a crate
-//! must be referenced from the final binary (`use my_joints as _;`) or the linker may drop it.
+//! Joint kinds from other crates register themselves with [`register_joint_kind!`] (see
+//! [`JointKind`]); such a crate must be referenced from the final binary (`use my_joints as _;`)
+//! or the linker may drop it.
 
 #![allow(non_snake_case)]
 
@@ -81,6 +82,8 @@ pub use urdf::{
 #[doc(hidden)]
 pub use inventory;
 
+#[doc(hidden)]
+pub use poincare_cas::__registration_site;
 /// The names most programs need.
 pub mod prelude {
     pub use crate::{
