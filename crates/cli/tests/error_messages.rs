@@ -1,0 +1,263 @@
+//! The one-line messages of the bad-input cases of the other test files, all in one snapshot
+//! (`tests/snapshots/error_messages__bad_input_messages.snap`): a change in the wording of an
+//! error, or in the culprit it names, shows up as a reviewed diff. Every case runs in a scratch
+//! folder with relative file names, so the messages hold on every machine.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A model file of the dynamics kind: a pendulum with the length `l` left without a value.
+const DYNAMICS_PENDULUM: &str = r#"
+name = "pendulum"
+parameters = ["m", "l", "g"]
+gravity = [0, "-g", 0]
+
+[[joints]]
+number = 1
+kind = "revolute"
+q = ["theta"]
+p = ["w"]
+
+[[bodies]]
+number = 1
+mass = "m"
+com = [0, "-l", 0]
+
+[tree]
+chains = [[[1, 1]]]
+
+[simulate]
+tf = 3.0
+points = 60
+
+[simulate.initial]
+theta = 1.2
+
+[simulate.parameters]
+m = 0.7
+g = 9.81
+"#;
+
+/// A model file of the ODE kind.
+const ODE_PENDULUM: &str = r#"
+name = "pendulum"
+
+[[state]]
+name = "theta"
+initial = 0.001
+rhs = "omega"
+
+[[state]]
+name = "omega"
+initial = 0.0
+rhs = "-(g/L)*sin(theta) + u"
+
+[parameters]
+g = 9.81
+L = 2.0
+
+[inputs]
+u = 0.0
+"#;
+
+/// Two outputs with relative degrees (2, 1) and unknown parameters `a`, `b`.
+const TWO_OUTPUTS: &str = r#"
+states = ["x1", "x2", "x3"]
+inputs = ["u1", "u2"]
+outputs = ["p", "q"]
+parameters = ["a", "b"]
+full_f = ["x2", "a*x1^2 + b*sin(x3) + (2 + cos(x1))*u1 + x3*u2", "a*x2 + (3 + b*x1^2)*u2"]
+h = ["x1", "x3"]
+"#;
+
+/// The files of the cases: copies of the repository's examples and small bad files.
+fn files() -> Vec<(&'static str, String)> {
+    let repo = |relative: &str| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(relative);
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    };
+    let systems = "crates/nlcontrol/examples/systems";
+    vec![
+        ("singular.toml", repo(&format!("{systems}/singular.toml"))),
+        ("vanderpol.toml", repo(&format!("{systems}/vanderpol.toml"))),
+        ("vehicle.toml", repo(&format!("{systems}/vehicle.toml"))),
+        ("vanishing_decoupling.toml", repo(&format!("{systems}/vanishing_decoupling.toml"))),
+        ("double_pendulum.toml", repo("docs/examples/double_pendulum.toml")),
+        ("unknown.toml", "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"-k*x + u\"]\nh = [\"x\"]\n".into()),
+        ("affine.toml", "states = [\"x\"]\ninputs = [\"u\"]\nfull_f = [\"x*u^2\"]\nh = [\"x\"]\n".into()),
+        (
+            "scalar.toml",
+            "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+             full_f = [\"x2\", \"th*x1^2 + u\"]\nh = [\"x1\"]\n"
+                .into(),
+        ),
+        (
+            "nonpoly.toml",
+            "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\nparameters = [\"th\"]\n\
+             full_f = [\"x2\", \"sin(th*x1) + u\"]\nh = [\"x1\"]\n"
+                .into(),
+        ),
+        (
+            "design_typo.toml",
+            format!("{TWO_OUTPUTS}\n[design]\nmethod = \"adaptive_tracking\"\npolse = [-1, -2, -3]\n"),
+        ),
+        ("design_none.toml", TWO_OUTPUTS.into()),
+        (
+            "design_twice.toml",
+            format!("{TWO_OUTPUTS}\n[point]\nx1 = \"1\"\n[design]\n[design.point]\nx2 = \"0\"\n"),
+        ),
+        ("design_stranger.toml", format!("{TWO_OUTPUTS}\n[design]\neta = [\"z\"]\n")),
+        ("design_bad_pole.toml", format!("{TWO_OUTPUTS}\n[design]\npoles = \"-1,fast\"\n")),
+        ("hinge.toml", "[[joints]]\nnumber = 1\nkind = \"hinge\"\nq = [\"a\"]\np = [\"w\"]\n".into()),
+        ("pendulum.toml", DYNAMICS_PENDULUM.into()),
+        (
+            "driven.toml",
+            DYNAMICS_PENDULUM.replace("[tree]", "[[forces]]\njoint = 1\nvalues = [\"T\"]\n\n[tree]"),
+        ),
+        ("bad_kind.toml", DYNAMICS_PENDULUM.replace("kind = \"revolute\"", "kind = \"hinge\"")),
+        ("typo.toml", DYNAMICS_PENDULUM.replace("points = 60", "pionts = 60")),
+        ("ode.toml", ODE_PENDULUM.into()),
+        ("ode_bad.toml", ODE_PENDULUM.replace("-(g/L)", "-(g/Lx)")),
+    ]
+}
+
+/// The bad-input command lines, each expected to end with exit code 2.
+const CASES: &[&[&str]] = &[
+    // control: system files and designs
+    &["control", "design", "singular.toml", "--method", "io_linearize"],
+    &["control", "design", "vanderpol.toml", "--method", "nope"],
+    &["control", "analyze", "unknown.toml"],
+    &["control", "analyze", "affine.toml"],
+    &["control", "analyze", "missing/system.toml"],
+    &[
+        "control",
+        "design",
+        "vanderpol.toml",
+        "--method",
+        "adaptive_tracking",
+        "--poles",
+        "-1,-2",
+        "--gain",
+        "1",
+    ],
+    &[
+        "control",
+        "design",
+        "nonpoly.toml",
+        "--method",
+        "adaptive_tracking",
+        "--poles",
+        "-1,-2",
+        "--gain",
+        "1",
+    ],
+    &["control", "design", "scalar.toml", "--method", "adaptive_tracking", "--gain", "1"],
+    &["control", "design", "scalar.toml", "--method", "adaptive_tracking", "--poles", "-1,-2"],
+    &[
+        "control",
+        "design",
+        "scalar.toml",
+        "--method",
+        "adaptive_tracking",
+        "--poles",
+        "-1,0.5",
+        "--gain",
+        "1",
+    ],
+    &["control", "design", "scalar.toml", "--method", "adaptive_tracking", "--poles", "-1", "--gain", "1"],
+    &[
+        "control",
+        "design",
+        "scalar.toml",
+        "--method",
+        "adaptive_tracking",
+        "--poles",
+        "-1,fast",
+        "--gain",
+        "1",
+    ],
+    &["control", "design", "design_typo.toml"],
+    &["control", "design", "design_none.toml", "--gain", "1"],
+    &["control", "design", "design_twice.toml", "--method", "normal_coordinates"],
+    &["control", "design", "design_stranger.toml", "--method", "normal_coordinates"],
+    &["control", "design", "design_bad_pole.toml", "--method", "adaptive_tracking"],
+    &["control", "design", "vanishing_decoupling.toml", "--method", "zero_dynamics"],
+    &["control", "design", "vanishing_decoupling.toml", "--method", "local_zero_dynamics"],
+    &["control", "design", "vehicle.toml", "--method", "local_zero_dynamics", "--order", "1000"],
+    // dynamics: model files and evaluation points
+    &["dynamics", "hinge.toml"],
+    &["dynamics", "missing/model.toml"],
+    &["dynamics", "double_pendulum.toml", "--at", "theta1=0.1,w1=0"],
+    &["dynamics", "double_pendulum.toml", "--at", "theta1=0.7,theta2=-1.1,w1=0.4,w2=-1.3,omega=1"],
+    &["dynamics", "double_pendulum.toml", "--at", "theta1=0.1,theta2=abc,w1=0,w2=0"],
+    &["dynamics", "double_pendulum.toml", "--at", "theta1=0.7,theta2=-1.1,w1=0.4,w2=-1.3", "--set", "mu=2"],
+    &[
+        "dynamics",
+        "double_pendulum.toml",
+        "--at",
+        "theta1=0.7,theta2=-1.1,w1=0.4,w2=-1.3",
+        "--set",
+        "theta1=2",
+    ],
+    &["dynamics", "double_pendulum.toml", "--set", "m1=1"],
+    // expr
+    &["expr", "series", "1/x", "--at", "x=0.0", "--order", "2"],
+    &["expr", "series", "abs(x)", "--at", "x=0", "--order", "2"],
+    &["expr", "series", "tan(x)", "--at", "x=pi/2", "--order", "2"],
+    &["expr", "series", "atan2(y, x)", "--at", "x=0,y=0", "--order", "2"],
+    &["expr", "series", "sin(x)", "--at", "x=nan", "--order", "2"],
+    &["expr", "series", "sin(x)", "--at", "x=0", "--order", "100000"],
+    &["expr", "expand", "(x+y+z+w+1)^100"],
+    &["expr", "expand", "(x+y+1)^20", "--max-terms", "10"],
+    &["expr", "simplify", "sin(x"],
+    &["expr", "series", "x", "--at", "x=0", "--order", "-3"],
+    &["expr", "frobnicate"],
+    // codegen
+    &["codegen", "c"],
+    &["codegen", "c", "ode_bad.toml", "-o", "gen"],
+    &["codegen", "java", "ode.toml", "-o", "gen"],
+    &["codegen", "c", "missing/model.toml", "-o", "gen"],
+    &["codegen", "c", "ode.toml", "-o", "ode.toml/gen"],
+    &["codegen", "matlab", "ode.toml", "-o", "ode.toml/gen"],
+    // simulate
+    &["simulate", "pendulum.toml"],
+    &["simulate", "pendulum.toml", "--set", "l=1", "--set", "z=2"],
+    &["simulate", "pendulum.toml", "--set", "l=1", "--law", "io_linearize"],
+    &["simulate", "bad_kind.toml"],
+    &["simulate", "typo.toml", "--set", "l=1"],
+    &["simulate", "driven.toml", "--set", "l=1", "--input", "T=-k*w"],
+    &["simulate", "driven.toml", "--set", "l=1", "--input", "S=1"],
+    &["simulate", "double_pendulum.toml", "--points", "100000000000000"],
+    &["simulate", "double_pendulum.toml", "--rtol", "abc"],
+    &["simulate", "missing/model.toml"],
+    &["simulate", "ode.toml", "--tf", "1", "--out", "ode.toml/traj.csv"],
+];
+
+/// A scratch folder of this test process with the case files in it.
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("poincare-error-messages-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text) in files() {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    dir
+}
+
+#[test]
+fn bad_input_messages() {
+    let dir = scratch();
+    let mut report = String::new();
+    for args in CASES {
+        let out = Command::new(env!("CARGO_BIN_EXE_poincare"))
+            .args(*args)
+            .current_dir(&dir)
+            .output()
+            .expect("run poincare");
+        let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        report.push_str(&format!("$ poincare {}\n{err}\n\n", args.join(" ")));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    insta::assert_snapshot!(report.trim_end());
+}
