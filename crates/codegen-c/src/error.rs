@@ -43,22 +43,22 @@ pub enum CodegenError {
         language: &'static str,
     },
     /// A file or directory could not be written or read.
-    #[error("{action} {}: {message}", path.display())]
+    #[error("{action} {}: {source}", path.display())]
     Io {
         /// What was being done (`write`, `read`, `create directory`).
         action: &'static str,
         /// The path.
         path: PathBuf,
-        /// The system's message.
-        message: String,
+        /// The system's error.
+        source: std::io::Error,
     },
     /// The compiler could not be started (not installed, not on `PATH`).
-    #[error("cannot run the compiler `{compiler}`: {message}")]
+    #[error("cannot run the compiler `{compiler}`: {source}")]
     CompilerMissing {
         /// The compiler command.
         compiler: String,
-        /// The system's message.
-        message: String,
+        /// The system's error.
+        source: std::io::Error,
     },
     /// The compiler rejected the generated source.
     #[error("`{command}` failed:\n{stderr}")]
@@ -85,12 +85,12 @@ pub enum CodegenError {
         detail: String,
     },
     /// Writing the FMU archive failed.
-    #[error("cannot write the FMU archive {}: {message}", path.display())]
+    #[error("cannot write the FMU archive {}: {source}", path.display())]
     Archive {
         /// The archive path.
         path: PathBuf,
-        /// The archive writer's message.
-        message: String,
+        /// The archive writer's error.
+        source: zip::result::ZipError,
     },
 }
 
@@ -98,6 +98,6 @@ impl CodegenError {
     /// An [`CodegenError::Io`] for `path`.
     pub(crate) fn io(action: &'static str, path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.to_path_buf();
-        move |e| CodegenError::Io { action, path, message: e.to_string() }
+        move |source| CodegenError::Io { action, path, source }
     }
 }

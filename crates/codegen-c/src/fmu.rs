@@ -198,19 +198,16 @@ pub(crate) fn package_fmu(
 }
 
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) -> Result<(), CodegenError> {
-    let archive = |e: &dyn std::fmt::Display| CodegenError::Archive {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
+    let archive = |source: zip::result::ZipError| CodegenError::Archive { path: path.to_path_buf(), source };
     let file = std::fs::File::create(path).map_err(CodegenError::io("create", path))?;
     let mut zip = zip::ZipWriter::new(file);
     let options =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     for (name, bytes) in entries {
-        zip.start_file(*name, options).map_err(|e| archive(&e))?;
-        zip.write_all(bytes).map_err(|e| archive(&e))?;
+        zip.start_file(*name, options).map_err(archive)?;
+        zip.write_all(bytes).map_err(|e| archive(e.into()))?;
     }
-    zip.finish().map_err(|e| archive(&e))?;
+    zip.finish().map_err(archive)?;
     Ok(())
 }
 

@@ -73,9 +73,11 @@ impl Trajectory {
 /// Runs `compiler args...` in `dir`; a nonzero exit becomes [`CodegenError::CompileFailed`]
 /// carrying the compiler's diagnostics.
 pub(crate) fn compile(compiler: &str, args: &[&str], dir: &Path) -> Result<(), CodegenError> {
-    let out = Command::new(compiler).args(args).current_dir(dir).output().map_err(|e| {
-        CodegenError::CompilerMissing { compiler: compiler.to_string(), message: e.to_string() }
-    })?;
+    let out = Command::new(compiler)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .map_err(|source| CodegenError::CompilerMissing { compiler: compiler.to_string(), source })?;
     if out.status.success() {
         return Ok(());
     }
