@@ -3,9 +3,9 @@
 //! tests built on them (controllability, observability, involutivity, feedback linearizability
 //! by the Hunt–Su–Meyer conditions).
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 
-use crate::symbolic::{dot, jacobian, mat_vec};
+use crate::symbolic::{dot, mat_vec, rows_of};
 use crate::zero_test::ZeroTest;
 
 /// The gradient `∂h/∂x` of a scalar.
@@ -18,11 +18,6 @@ use crate::zero_test::ZeroTest;
 /// ```
 pub fn gradient(h: Expr, x: &[Expr]) -> Vec<Expr> {
     x.iter().map(|&v| h.diff(v)).collect()
-}
-
-/// The Jacobian `∂f/∂x` (one row per entry of `f`).
-pub fn jacobian_of(f: &[Expr], x: &[Expr]) -> Vec<Vec<Expr>> {
-    jacobian(f, x)
 }
 
 /// The Lie derivative `L_f^k h`: `L_f^0 h = h`, `L_f^{k} h = ∂(L_f^{k-1} h)/∂x · f`.
@@ -58,8 +53,8 @@ pub fn lie_derivatives(f: &[Expr], h: Expr, x: &[Expr], k: usize) -> Vec<Expr> {
 /// assert_eq!(b, vec![-Expr::one(), Expr::zero()]);
 /// ```
 pub fn lie_bracket(f: &[Expr], g: &[Expr], x: &[Expr]) -> Vec<Expr> {
-    let a = mat_vec(&jacobian(g, x), f);
-    let b = mat_vec(&jacobian(f, x), g);
+    let a = mat_vec(&rows_of(&Matrix::jacobian(g, x)), f);
+    let b = mat_vec(&rows_of(&Matrix::jacobian(f, x)), g);
     a.into_iter().zip(b).map(|(p, q)| p - q).collect()
 }
 

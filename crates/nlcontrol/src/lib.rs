@@ -60,7 +60,7 @@ pub use from_dynamics::{
 };
 pub use geometry::{
     ad, controllability_distribution, controllability_rank, controllable, feedback_linearizable, gradient,
-    involutive, jacobian_of, lie_bracket, lie_derivative, lie_derivatives, observability_codistribution,
+    involutive, lie_bracket, lie_derivative, lie_derivatives, observability_codistribution,
     observability_rank, observable,
 };
 pub use linear::{

@@ -1,9 +1,9 @@
 //! Small symbolic linear algebra on row lists (`Vec<Vec<Expr>>`), the form the designs work in:
-//! products, Jacobians, the inverse (the CAS's determinant and adjugate, with the caller's zero
+//! products, the inverse (the CAS's determinant and adjugate, with the caller's zero
 //! test deciding singularity), and numeric evaluation into `nalgebra`.
 
 use nalgebra::DMatrix;
-use poincare_cas::{Expr, Matrix, diff_all};
+use poincare_cas::{Expr, Matrix};
 use rustc_hash::FxHashMap;
 
 use crate::error::NlError;
@@ -18,12 +18,6 @@ pub fn rows_of(m: &Matrix) -> Vec<Vec<Expr>> {
 pub fn matrix_of(rows: &[Vec<Expr>], cols: usize) -> Matrix {
     let r = rows.len();
     Matrix::from_fn(r, cols, |i, j| rows[i][j])
-}
-
-/// The Jacobian `∂exprs/∂vars`, one row per expression.
-pub fn jacobian(exprs: &[Expr], vars: &[Expr]) -> Vec<Vec<Expr>> {
-    let cols: Vec<Vec<Expr>> = vars.iter().map(|&v| diff_all(exprs, v)).collect();
-    (0..exprs.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect()
 }
 
 /// `Σ a[i] b[i]`.

@@ -20,7 +20,7 @@ use crate::analysis::Analysis;
 use crate::design::io_linearize::{PseudoInverse, SYMBOLIC_INVERSE_LIMIT};
 use crate::design::{Design, DesignOptions, DesignRegistration};
 use crate::error::NlError;
-use crate::symbolic::{dot, inverse, jacobian, mat_mul, mat_vec, matrix_of, transpose};
+use crate::symbolic::{dot, inverse, mat_mul, mat_vec, matrix_of, transpose};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -110,8 +110,8 @@ impl YSymbols {
 /// Differentiates an input-free relation `ζ = φ`.
 fn differentiate(sys: &System, ys: &YSymbols, zeta: Expr, phi: Expr, output: usize) -> Relation {
     let (x, f, gcols) = (sys.x(), sys.f(), sys.g_columns());
-    let dphi: Vec<Expr> = jacobian(&[phi], x).remove(0);
-    let dzeta: Vec<Expr> = jacobian(&[zeta], x).remove(0);
+    let dphi: Vec<Expr> = Matrix::jacobian(&[phi], x).into_vec();
+    let dzeta: Vec<Expr> = Matrix::jacobian(&[zeta], x).into_vec();
     let diff: Vec<Expr> = dphi.iter().zip(&dzeta).map(|(&a, &b)| a - b).collect();
     Relation {
         zeta: ys.time_derivative(zeta),
@@ -183,7 +183,7 @@ fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<Inve
     let z: Vec<Expr> = kept.iter().map(|r| r.zeta).collect();
     let yall = ys.all();
     let used: Vec<Expr> = yall.iter().copied().filter(|s| z.iter().any(|e| e.depends_on(*s))).collect();
-    let k_rows = jacobian(&z, &used);
+    let k = Matrix::jacobian(&z, &used);
     let rhs: Vec<Expr> = z.iter().zip(&c).map(|(&a, &b)| a - b).collect();
     let (kind, law) = if q == 0 || q > SYMBOLIC_INVERSE_LIMIT {
         (PseudoInverse::NumericAtRunTime, None)
@@ -198,7 +198,7 @@ fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<Inve
         method: if allow_reduction { "singh" } else { "hirschorn" }.into(),
         D: matrix_of(&d_rows, m),
         c,
-        K: matrix_of(&k_rows, used.len()),
+        K: k,
         z,
         y_derivatives: used,
         row_outputs: kept.iter().map(|r| sys.y()[r.output].clone()).collect(),

@@ -10,12 +10,11 @@
 //! as any analytic matrix may). When no point of the manifold is found the test says nothing.
 
 use nalgebra::DMatrix;
-use poincare_cas::{Expr, eval_all, free_symbols_all};
+use poincare_cas::{Expr, Matrix, eval_all, free_symbols_all};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rustc_hash::FxHashMap;
 
-use crate::symbolic::jacobian;
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -50,7 +49,7 @@ pub(crate) fn singular_on_manifold(sys: &System, xi: &[Expr], d: &[Vec<Expr>]) -
     let mut all: Vec<Expr> = xi.to_vec();
     all.extend_from_slice(&flat);
     let others: Vec<Expr> = free_symbols_all(&all).into_iter().filter(|s| !x.contains(s)).collect();
-    let jac: Vec<Expr> = jacobian(xi, x).into_iter().flatten().collect();
+    let jac: Vec<Expr> = Matrix::jacobian(xi, x).into_vec();
     let mut rng = StdRng::seed_from_u64(0x2e40_d1a6);
     let mut found: Vec<(DMatrix<f64>, FxHashMap<Expr, f64>)> = Vec::new();
     for _ in 0..STARTS {

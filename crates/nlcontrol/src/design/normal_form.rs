@@ -4,14 +4,14 @@
 //! is given (state symbols or any expressions of the states, parameters and constants) or
 //! chosen among the state coordinates.
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, DesignRegistration};
 use crate::error::NlError;
 use crate::geometry::lie_derivatives;
-use crate::symbolic::jacobian;
+use crate::symbolic::rows_of;
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
@@ -42,8 +42,7 @@ pub(crate) fn point_subs(sys: &System, point: &[(Expr, Expr)]) -> Vec<(Expr, Exp
 
 /// Rank of `∂map/∂x` at the operating point; symbols left (parameters) are sampled.
 fn rank_at(map: &[Expr], sys: &System, at: &[(Expr, Expr)]) -> usize {
-    let j = jacobian(map, sys.x());
-    let j: Vec<Vec<Expr>> = j.iter().map(|r| r.iter().map(|e| e.subs(at)).collect()).collect();
+    let j = rows_of(&Matrix::jacobian(map, sys.x()).map(|e| e.subs(at)));
     Generic::default().rank(&j)
 }
 

@@ -20,7 +20,7 @@ use crate::design::{
     Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates,
 };
 use crate::error::NlError;
-use crate::symbolic::{dot, jacobian, mat_vec, matrix_of, rows_of};
+use crate::symbolic::{dot, mat_vec, matrix_of, rows_of};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -120,7 +120,7 @@ fn zero_dynamics_and_decoupling(
     let u_star: Vec<Expr> = law.iter().map(|e| e.subs(&v0)).collect();
     let closed: Vec<Expr> =
         sys.f().iter().zip(sys.g_rows()).map(|(&fi, gi)| fi + dot(&gi, &u_star)).collect();
-    let eta_dot = nc.eta.iter().map(|&e| dot(&jacobian(&[e], sys.x())[0], &closed)).collect();
+    let eta_dot = nc.eta.iter().map(|&e| dot(Matrix::jacobian(&[e], sys.x()).as_slice(), &closed)).collect();
     Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot }, d_rows))
 }
 
@@ -203,10 +203,9 @@ pub fn local_zero_dynamics(
         )
         .collect();
     let x_unknown: Vec<Expr> = unknown.iter().map(|&i| sys.x()[i]).collect();
-    let jac0: Vec<Vec<Expr>> =
-        jacobian(&equations, &x_unknown).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
+    let jac0 = Matrix::jacobian(&equations, &x_unknown).map(|e| e.subs(&at));
     let inverse = if equations.len() == unknown.len() {
-        matrix_of(&jac0, unknown.len()).inverse()
+        jac0.inverse()
     } else {
         Err(CasError::Singular { op: "local_zero_dynamics" })
     };
@@ -215,8 +214,7 @@ pub fn local_zero_dynamics(
         Err(CasError::TooLarge { detail, .. }) => return Err(na(detail)),
         Err(_) => {
             let map: Vec<Expr> = zd.constraints.iter().chain(&zd.eta).copied().collect();
-            let full: Vec<Vec<Expr>> =
-                jacobian(&map, sys.x()).iter().map(|r| r.iter().map(|e| e.subs(&at)).collect()).collect();
+            let full = rows_of(&Matrix::jacobian(&map, sys.x()).map(|e| e.subs(&at)));
             return Err(na(format!(
                 "(xi, eta) is not a local diffeomorphism at the operating point: its Jacobian has rank \
                  {} < n = {n}",
@@ -253,8 +251,7 @@ pub fn local_zero_dynamics(
         });
     }
     let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
-    let lin: Vec<Vec<Expr>> =
-        jacobian(&w_dot, &w).iter().map(|r| r.iter().map(|e| e.subs(&zero).expand()).collect()).collect();
+    let lin = rows_of(&Matrix::jacobian(&w_dot, &w).map(|e| e.subs(&zero).expand()));
     Ok(LocalZeroDynamics {
         order,
         w: w.clone(),

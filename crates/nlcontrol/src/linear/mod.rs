@@ -11,7 +11,7 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::error::NlError;
-use crate::symbolic::{eval_rows, jacobian, matrix_of, point_map, rows_of};
+use crate::symbolic::{eval_rows, point_map, rows_of};
 use crate::system::System;
 
 pub use lqr::{Lqr, care_residual, lqr};
@@ -67,14 +67,12 @@ pub fn linearize(sys: &System, point: &[(Expr, Expr)]) -> LinearModel {
         .map(|&s| (s, point.iter().find(|(k, _)| *k == s).map_or(Expr::zero(), |(_, v)| *v)))
         .collect();
     let rhs = sys.rhs();
-    let sub = |rows: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
-        rows.iter().map(|r| r.iter().map(|e| e.subs(&at).expand()).collect()).collect()
-    };
-    let (n, m, p) = (sys.n(), sys.m(), sys.h().len());
+    let sub = |m: Matrix| m.map(|e| e.subs(&at).expand());
+    let (p, m) = (sys.h().len(), sys.m());
     LinearModel {
-        A: matrix_of(&sub(jacobian(&rhs, sys.x())), n),
-        B: matrix_of(&sub(jacobian(&rhs, sys.u())), m),
-        C: matrix_of(&sub(jacobian(sys.h(), sys.x())), n),
+        A: sub(Matrix::jacobian(&rhs, sys.x())),
+        B: sub(Matrix::jacobian(&rhs, sys.u())),
+        C: sub(Matrix::jacobian(sys.h(), sys.x())),
         D: Matrix::zeros(p, m),
         point: at,
     }
