@@ -262,14 +262,19 @@ impl Expr {
         }
     }
 
-    /// Whether a minus sign can be pulled out (negative number or negative coefficient).
+    /// Whether a minus sign can be pulled out: a negative number, a negative coefficient, or a
+    /// sum whose first term (terms are ordered independently of their coefficients; NaN
+    /// coefficients are skipped, and with no term left the constant decides) is negative. For every nonzero `a` exactly one of `a` and `-a` has it, so the odd and even
+    /// functions' sign rules (`sin(-a) = -sin(a)`) give one form however a value was built.
     pub fn has_negative_sign(self) -> bool {
         match self.node() {
             Node::Num(n) => n.is_negative(),
             Node::Mul(c, _) => c.is_negative(),
-            Node::Add(c, terms) => {
-                terms.first().is_some_and(|(k, _)| k.is_negative()) && (c.is_zero() || c.is_negative())
-            }
+            // A NaN coefficient has no sign: the first term with one decides, else the constant.
+            Node::Add(c, terms) => terms
+                .iter()
+                .find(|(k, _)| !matches!(k, Number::Float(x) if x.is_nan()))
+                .map_or(c.is_negative(), |(k, _)| k.is_negative()),
             _ => false,
         }
     }

@@ -102,9 +102,9 @@ impl<'de> Deserialize<'de> for Expr {
 /// # use poincare_cas::{Expr, to_shared_json, from_shared_json};
 /// let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
 /// let s = (x * y + 1).cos();
-/// let doc = to_shared_json(&vec![s * x, s * y]).unwrap();
-/// assert_eq!(doc, r#"{"intermediates":[["_s1","cos(x*y + 1)"]],"value":["_s1*x","_s1*y"]}"#);
-/// assert_eq!(from_shared_json::<Vec<Expr>>(&doc).unwrap(), vec![s * x, s * y]);
+/// let doc = to_shared_json(&vec![s * x, s * y, s + 2]).unwrap();
+/// assert_eq!(doc, r#"{"intermediates":[["_1","cos(x*y + 1)"]],"value":["_1*x","_1*y","_1 + 2"]}"#);
+/// assert_eq!(from_shared_json::<Vec<Expr>>(&doc).unwrap(), vec![s * x, s * y, s + 2]);
 /// ```
 pub fn to_shared_json<T: Serialize + ?Sized>(value: &T) -> Result<String, serde_json::Error> {
     shared_document(value).and_then(|doc| serde_json::to_string(&doc))

@@ -2,14 +2,20 @@
 //! intermediate, written once; outputs and later intermediates refer to it by name.
 //!
 //! A DAG of n nodes printed as trees can be exponentially long (the equations of a 20-link
-//! chain print to 10¹³ bytes); written this way its length is linear in n. The names are
-//! `_s1`, `_s2`, … (more underscores in front if the expressions already use such a symbol),
-//! symbols that [`crate::parse`] and SymPy's `parse_expr` read as they are.
+//! chain print to 10¹³ bytes); written this way its length is linear in n. The names are `_`
+//! and a base-36 serial, `_1`, …, `_9`, `_a`, …, `_z`, `_10`, … (short, since a document is
+//! mostly references to them; more underscores in front if the expressions already use such a
+//! symbol), symbols that [`crate::parse`] and SymPy's `parse_expr` read as they are.
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use crate::error::CasError;
+use crate::number::Number;
 use crate::store::{Expr, Node};
+
+mod names;
+
+use names::{FloatNames, atom_len, digits, serial_name, worth_a_name};
 
 /// Expressions rewritten over named intermediates.
 #[derive(Clone, Debug, PartialEq)]
@@ -21,21 +27,31 @@ pub struct Shared {
 }
 
 impl Shared {
-    /// Names the compound nodes used more than once in the DAG of `roots` (counting a root as a
-    /// use) and rewrites everything over those names. Nodes whose rewritten form is a tree of
-    /// at most three nodes are repeated instead, so a document is at most a constant factor
-    /// longer than its DAG.
+    /// Names what is cheaper to write once than at every use, and rewrites everything over
+    /// those names: a compound node used more than once (counting a root as a use), and a float
+    /// printed more than once (model data such as `0.23632206349619692`, written as a
+    /// coefficient in many products). Each is named when naming it makes the document shorter:
+    /// `(u − 1)·L > (u + 1)·l + 7` for `u` uses of an `L`-byte form and an `l`-byte name, the
+    /// 7 bytes being the definition's punctuation. So small shared nodes (`cos(q1)`, `-x`)
+    /// are repeated unless used very often, and a document is at most a constant factor
+    /// longer than its DAG (plus its floats).
     ///
     /// # Example
     /// ```
     /// # use poincare_cas::{Expr, Shared};
     /// let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
     /// let s = (x + y).sin();
-    /// let shared = Shared::new(&[s * x, s * y]);
-    /// assert_eq!(shared.intermediates.len(), 1);
-    /// assert_eq!(shared.intermediates[0].1.to_string(), "sin(x + y)");
-    /// assert_eq!(shared.outputs[0].to_string(), "_s1*x");
-    /// assert_eq!(shared.expand_all().unwrap(), vec![s * x, s * y]);
+    /// let k = 0.23632206349619692;
+    /// let roots = [s * x, s * y, s * 2.5, k * x, k * y];
+    /// let shared = Shared::new(&roots);
+    /// // `sin(x + y)`, used three times, is named; so is the float written twice. The cheap
+    /// // `2.5` stays where it is.
+    /// assert_eq!(shared.intermediates.len(), 2);
+    /// assert_eq!(shared.intermediates[0].1.to_string(), "0.23632206349619692");
+    /// assert_eq!(shared.intermediates[1].1.to_string(), "sin(x + y)");
+    /// assert_eq!(shared.outputs[0].to_string(), "_2*x");
+    /// assert_eq!(shared.outputs[3].to_string(), "_1*x");
+    /// assert_eq!(shared.expand_all().unwrap(), roots.to_vec());
     /// ```
     pub fn new(roots: &[Expr]) -> Shared {
         let order = Expr::postorder(roots);
@@ -47,23 +63,36 @@ impl Shared {
             *uses.entry(r).or_default() += 1;
         }
         let prefix = name_prefix(roots);
-        let mut short: FxHashMap<Expr, Expr> = FxHashMap::default();
         let mut intermediates = Vec::new();
-        let mut sizes: FxHashMap<Expr, u64> = FxHashMap::default();
+        let floats = FloatNames::new(&order, &uses, &prefix, &mut intermediates);
+        let mut short: FxHashMap<Expr, Expr> = FxHashMap::default();
+        // Printed length of what each node is written as (its name, or its rewritten form).
+        let mut len: FxHashMap<Expr, u64> = FxHashMap::default();
         for &e in &order {
+            if let Node::Num(Number::Float(x)) = e.node()
+                && let Some(name) = floats.name(*x)
+            {
+                len.insert(e, name.len);
+                short.insert(e, name.signed(*x < 0.0));
+                continue;
+            }
             if is_atom(e) {
+                len.insert(e, atom_len(e));
                 continue;
             }
             // Rebuilding over symbols is value-preserving; on the (unreachable) failure of a
             // constructor the node is kept as it is.
-            let rebuilt = e.map_children(|c| short.get(&c).copied().unwrap_or(c)).unwrap_or(e);
-            // Small shared nodes (`cos(q1)`, `-x`, `s^2`) are cheaper to repeat than to name.
-            if uses.get(&e).copied().unwrap_or(0) >= 2 && tree_size(rebuilt, &mut sizes) > INLINE_NODES {
-                let name = Expr::symbol(&format!("{prefix}{}", intermediates.len() + 1));
+            let rebuilt = floats.rebuild(e, |c| short.get(&c).copied().unwrap_or(c)).unwrap_or(e);
+            let l = floats.form_len(e, &len);
+            let name_len = (prefix.len() + digits(intermediates.len() + 1)) as u64;
+            if worth_a_name(uses.get(&e).copied().unwrap_or(0), l, name_len) {
+                let name = serial_name(&prefix, intermediates.len() + 1);
                 intermediates.push((name, rebuilt));
                 short.insert(e, name);
+                len.insert(e, name_len);
             } else {
                 short.insert(e, rebuilt);
+                len.insert(e, l);
             }
         }
         let outputs = roots.iter().map(|r| short.get(r).copied().unwrap_or(*r)).collect();
@@ -104,35 +133,22 @@ pub(crate) fn resolve(e: Expr, values: &FxHashMap<Expr, Expr>) -> Result<Expr, C
     Ok(memo.get(&e).copied().unwrap_or(e))
 }
 
-/// Shared nodes whose rewritten tree has at most this many nodes are written out at each use.
-const INLINE_NODES: u64 = 3;
-
-/// The number of nodes of `e` printed as a tree (names count one), memoized.
-fn tree_size(e: Expr, sizes: &mut FxHashMap<Expr, u64>) -> u64 {
-    if let Some(n) = sizes.get(&e) {
-        return *n;
-    }
-    let mut n = 1u64;
-    e.node().for_each_child(|c| n = n.saturating_add(tree_size(c, sizes)));
-    sizes.insert(e, n);
-    n
-}
-
 fn is_atom(e: Expr) -> bool {
     matches!(e.node(), Node::Num(_) | Node::Const(_) | Node::Sym(_))
 }
 
-/// `_s`, with more underscores in front while a symbol of the expressions has that form.
+/// `_`, with more underscores in front while a symbol of the expressions has the form of a
+/// name (the prefix and lower-case base-36 digits).
 fn name_prefix(roots: &[Expr]) -> String {
     let taken: FxHashSet<String> = crate::free_symbols_all(roots)
         .into_iter()
         .filter_map(|s| s.as_symbol().map(str::to_string))
         .collect();
-    let mut prefix = String::from("_s");
-    while taken
-        .iter()
-        .any(|t| t.strip_prefix(prefix.as_str()).is_some_and(|n| n.chars().all(|c| c.is_ascii_digit())))
-    {
+    let mut prefix = String::from("_");
+    while taken.iter().any(|t| {
+        t.strip_prefix(prefix.as_str())
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit() || b.is_ascii_lowercase()))
+    }) {
         prefix.insert(0, '_');
     }
     prefix

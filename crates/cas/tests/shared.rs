@@ -45,13 +45,29 @@ fn plain_documents_and_bad_intermediates() {
 fn names_avoid_the_symbols_in_use() {
     let s = Expr::symbol("_s1");
     let e = (s * Expr::symbol("x") + 1).sin();
-    let shared = Shared::new(&[e * 2, e * 3]);
-    assert_eq!(shared.intermediates[0].0, Expr::symbol("__s1"));
-    assert_eq!(shared.expand_all().unwrap(), vec![e * 2, e * 3]);
+    let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
+    let roots = [e * 2, e * 3, e * x, e * y];
+    let shared = Shared::new(&roots);
+    assert_eq!(shared.intermediates[0].0, Expr::symbol("__1"));
+    assert_eq!(shared.expand_all().unwrap(), roots.to_vec());
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Exactly one of `a` and `-a` reads as negated, so `sin(-a)` and `-sin(a)` are one node
+    /// and substituting names for subexpressions (as shared output does) and back rebuilds
+    /// the same odd and even function nodes.
+    #[test]
+    fn odd_and_even_functions_have_one_form(a in expr_with_floats()) {
+        // A NaN coefficient has no sign.
+        let printed = a.to_string();
+        prop_assume!(a.as_number().is_none_or(|n| !n.is_zero()));
+        prop_assume!(!printed.contains("nan") && !printed.contains("inf"));
+        prop_assert_ne!(a.has_negative_sign(), (-a).has_negative_sign());
+        prop_assert_eq!((-a).sin(), -a.sin());
+        prop_assert_eq!((-a).cos(), a.cos());
+    }
 
     #[test]
     fn intermediates_rebuild_the_inputs(a in expr_with_floats(), b in expr_with_floats()) {

@@ -42,7 +42,7 @@ fn json_keeps_shared_subexpressions_as_named_intermediates() {
     assert_eq!(code, 0, "{err}");
     // One compact object, intermediates first, then the fields in their documented order.
     assert!(!out.contains('\n'), "not compact");
-    assert!(out.starts_with(r#"{"intermediates":[["_s1",""#), "{}", &out[..200]);
+    assert!(out.starts_with(r#"{"intermediates":[["_1",""#), "{}", &out[..200]);
     let positions: Vec<usize> = KEYS
         .iter()
         .map(|k| out.find(&format!("\"{k}\":")).unwrap_or_else(|| panic!("{k} missing from\n{out}")))
@@ -50,9 +50,10 @@ fn json_keeps_shared_subexpressions_as_named_intermediates() {
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "{KEYS:?} at {positions:?}");
     assert!(out.contains(r#""q":["theta","x","y","delta"]"#), "{out}");
     assert!(out.contains(r#""p":["wth","vx","vy","wdel"]"#), "{out}");
-    // Small shared nodes are written out at each use, not named.
-    assert!(out.contains(r#""V":[["1","0","0","0"],["0","cos(theta)","-sin(theta)","0"],"#), "{out}");
-    assert!(out.contains(r#"["_s2","1/sqrt(_s1)"]"#), "{out}");
+    // Nodes are named where that is shorter: `sin(theta)` at its many uses, not `-_4`.
+    assert!(out.contains(r#"["_4","sin(theta)"],["_5","cos(theta)"]"#), "{out}");
+    assert!(out.contains(r#""V":[["1","0","0","0"],["0","_5","-_4","0"],"#), "{out}");
+    assert!(out.contains(r#"["_2","1/sqrt(_1 + 1)"]"#), "{out}");
 
     // Every string (names included) is an expression the CAS parser reads on its own.
     let strings: Vec<&str> = out.split('"').skip(1).step_by(2).collect();
@@ -64,7 +65,7 @@ fn json_keeps_shared_subexpressions_as_named_intermediates() {
     }
     assert!(values > 200, "{values} strings");
     let m_field = &out[out.find("\"M\":").unwrap()..out.find("\"C\":").unwrap()];
-    assert!(m_field.contains("_s"), "M refers to intermediates: {m_field}");
+    assert!(m_field.contains("\"_") || m_field.contains("*_"), "M refers to intermediates: {m_field}");
 
     // Resolved, the document is over the model's own symbols only.
     let doc: Resolved = from_shared_json(&out).expect("the document reads back");
@@ -107,22 +108,35 @@ fn text_and_latex_list_the_same_intermediates() {
     assert_eq!(code, 0);
     let (code, out, _) = poincare(&["dynamics", &vehicle()]);
     assert_eq!(code, 0);
-    assert!(out.starts_with("where\n  _s1 = s^2 + 1\n  _s2 = 1/sqrt(_s1)\n"), "{out}");
+    assert!(out.starts_with("where\n  _1 = s^2\n  _2 = 1/sqrt(_1 + 1)\n"), "{out}");
     let lines: Vec<&str> = out.lines().collect();
-    let defs: Vec<&str> = lines[1..].iter().take_while(|l| l.starts_with("  _s")).copied().collect();
+    let defs: Vec<&str> = lines[1..].iter().take_while(|l| l.starts_with("  _")).copied().collect();
     // The same pairs as the JSON, in the same order.
     for (k, line) in defs.iter().enumerate() {
         let (name, def) = line.trim().split_once(" = ").expect("name = definition");
-        assert_eq!(name, format!("_s{}", k + 1));
+        assert_eq!(usize::from_str_radix(name.trim_start_matches('_'), 36), Ok(k + 1), "{name}");
         assert!(json.contains(&format!("[\"{name}\",\"{def}\"]")), "{line}");
     }
-    assert!(!json.contains(&format!("[\"_s{}\",\"", defs.len() + 1)), "the text lists them all");
+    let next = defs.len() + 1;
+    let next = format!(
+        "_{}",
+        char::from_digit((next % 36) as u32, 36).map_or(String::new(), |c| {
+            // Base 36: at most two digits for this model.
+            let high = next / 36;
+            if high == 0 {
+                c.to_string()
+            } else {
+                format!("{}{c}", char::from_digit(high as u32, 36).unwrap_or('?'))
+            }
+        })
+    );
+    assert!(!json.contains(&format!("[\"{next}\",\"")), "the text lists them all, {next} is not in the JSON");
     assert_eq!(lines[1 + defs.len()], "q = [theta, x, y, delta]");
     assert!(out.contains("\nM =\n  [") && out.contains("\nC p = [") && out.contains("\nQ = ["), "{out}");
 
     let (code, out, _) = poincare(&["dynamics", &vehicle(), "--emit", "latex"]);
     assert_eq!(code, 0);
-    assert!(out.starts_with("\\begin{aligned}\n\\mathrm{\\_s}_{1} &= "), "{out}");
+    assert!(out.starts_with("\\begin{aligned}\n\\underline{s}_{1} &= "), "{out}");
     assert_eq!(out.matches(" &= ").count(), defs.len(), "one aligned row per intermediate");
     assert!(out.contains("\\end{aligned}") && out.contains("\\begin{bmatrix}"), "{out}");
 }

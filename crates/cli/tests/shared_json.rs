@@ -114,18 +114,18 @@ fn names(s: &str) -> impl Iterator<Item = &str> {
         .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
 }
 
-/// The intermediates are `_s1, _s2, …` (one prefix), each definition refers to earlier
-/// names only, and every name is used by a later definition or an output. Returns the count.
+/// The intermediates are `_1, _2, …, _a, …` (one prefix of underscores, a base-36 serial),
+/// each definition refers to earlier names only, and every name is used by a later definition
+/// or an output. Returns the count.
 fn check_intermediates(raw: &Raw) -> usize {
     let list = &raw.raw_intermediates;
     let Some((first, _)) = list.first() else { return 0 };
-    let prefix = first.trim_end_matches(|c: char| c.is_ascii_digit());
-    assert!(prefix.starts_with('_') && prefix.ends_with("_s"), "{first}");
+    let prefix = &first[..first.len() - first.trim_start_matches('_').len()];
+    assert!(!prefix.is_empty(), "{first}");
     let index = |name: &str| -> Option<usize> {
         name.strip_prefix(prefix)
-            .filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))?
-            .parse()
-            .ok()
+            .filter(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit() || b.is_ascii_lowercase()))
+            .and_then(|k| usize::from_str_radix(k, 36).ok())
     };
     let mut used = vec![0usize; list.len() + 1];
     for (i, (name, def)) in list.iter().enumerate() {

@@ -1,5 +1,5 @@
 //! The equations as a document: JSON (plain-syntax strings), text, or LaTeX. Expressions keep
-//! the DAG shared: common subexpressions are named intermediates (`_s1`, `_s2`, …) written
+//! the DAG shared: common subexpressions are named intermediates (`_1`, `_2`, …) written
 //! once, and the matrices refer to them, so a document grows with the DAG.
 
 use std::collections::BTreeMap;

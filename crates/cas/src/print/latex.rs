@@ -198,8 +198,16 @@ const GREEK: [&str; 40] = [
     "Omega",
 ];
 
-/// `theta12` → `\theta_{12}`, `x_dot` → `x_{dot}`, `vel` → `\mathrm{vel}`.
+/// `theta12` → `\theta_{12}`, `x_dot` → `x_{dot}`, `vel` → `\mathrm{vel}`; the names of
+/// shared intermediates (`_1f`, see [`crate::Shared`]) → `\underline{s}_{1f}`.
 fn symbol(name: &str) -> String {
+    let serial = name.trim_start_matches('_');
+    if serial.len() < name.len()
+        && !serial.is_empty()
+        && serial.bytes().all(|b| b.is_ascii_digit() || b.is_ascii_lowercase())
+    {
+        return format!("\\underline{{s}}_{{{serial}}}");
+    }
     if let Some((base, sub)) = name.split_once('_').filter(|(b, s)| !b.is_empty() && !s.is_empty()) {
         return format!("{}_{{{}}}", symbol(base), symbol(sub));
     }
