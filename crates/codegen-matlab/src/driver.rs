@@ -54,8 +54,8 @@ pub fn driver_script_with(model: &OdeModel, settings: &DriverSettings) -> Result
     let DriverSettings { tf, rtol, atol, n_out } = *settings;
     let mut names = NameMap::with_reserved(RESERVED);
     let fname = names.get(model.name());
-    let x0 = model.initial_state(&[]).map_err(|e| MatlabError::MissingInitial { name: e.to_string() })?;
-    let p = model.parameter_values(&[]).map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
+    let x0 = model.initial_state(&[])?;
+    let p = model.parameter_values(&[])?;
     let mut s = format!(
         "% Simulates `{}` with ode45 and plots its states (written by poincare).\n",
         comment(model.name())
@@ -105,8 +105,8 @@ pub fn mex_driver_script(
     settings: &DriverSettings,
 ) -> Result<String, MatlabError> {
     let DriverSettings { tf, rtol, atol, n_out } = *settings;
-    let x0 = model.initial_state(&[]).map_err(|e| MatlabError::MissingInitial { name: e.to_string() })?;
-    let p = model.parameter_values(&[]).map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
+    let x0 = model.initial_state(&[])?;
+    let p = model.parameter_values(&[])?;
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join("; ");
     let mut s = format!(
         "% Simulates `{}` with ode45 through the MEX gateway {gateway} (written by poincare).\n",

@@ -20,6 +20,9 @@ pub enum MatlabError {
         /// The state.
         name: String,
     },
+    /// A value the model cannot supply: an override naming no parameter of the model.
+    #[error(transparent)]
+    Model(poincare_model::ModelError),
     /// The C back end refused (for the Simulink S-function).
     #[error(transparent)]
     Codegen(#[from] poincare_codegen_c::CodegenError),
@@ -31,4 +34,21 @@ pub enum MatlabError {
         /// The system's error.
         source: std::io::Error,
     },
+}
+
+impl From<poincare_model::ModelError> for MatlabError {
+    /// A missing initial value or parameter value becomes [`MatlabError::MissingInitial`] or
+    /// [`MatlabError::MissingParameter`] naming the state or parameter; other errors of the
+    /// model stay as they are ([`MatlabError::Model`]).
+    fn from(e: poincare_model::ModelError) -> MatlabError {
+        match e {
+            poincare_model::ModelError::MissingValue { name, role: "initial state" } => {
+                MatlabError::MissingInitial { name }
+            }
+            poincare_model::ModelError::MissingValue { name, role: "parameter" } => {
+                MatlabError::MissingParameter { name }
+            }
+            e => MatlabError::Model(e),
+        }
+    }
 }

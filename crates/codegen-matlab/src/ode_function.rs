@@ -35,7 +35,8 @@ pub(crate) const RESERVED: &[&str] = &["t", "x", "u", "params", "xdot", "s", "in
 /// for very large models).
 ///
 /// # Errors
-/// [`MatlabError::MissingParameter`] when fixing a parameter that has no value;
+/// [`MatlabError::MissingParameter`] when fixing a parameter that has no value,
+/// [`MatlabError::Model`] for an override naming no parameter;
 /// [`MatlabError::Cas`] when the tape cannot be built (an undefined function).
 pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFiles, MatlabError> {
     let mut names = NameMap::with_reserved(RESERVED);
@@ -61,9 +62,7 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
         }
         ParameterMode::Fixed(overrides) => {
             let ov: Vec<(&str, f64)> = overrides.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-            let values = model
-                .parameter_values(&ov)
-                .map_err(|e| MatlabError::MissingParameter { name: e.to_string() })?;
+            let values = model.parameter_values(&ov)?;
             let pairs: Vec<(Expr, Expr)> =
                 model.parameters().iter().zip(&values).map(|(p, v)| (*p, Expr::float(*v))).collect();
             exprs = subs_all(&exprs, &pairs);

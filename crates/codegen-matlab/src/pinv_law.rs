@@ -4,6 +4,7 @@
 use std::fmt::Write;
 
 use poincare_cas::{Expr, Tape};
+use poincare_codegen_c::CodegenError;
 use poincare_model::ClosedLoopSpec;
 
 use crate::error::MatlabError;
@@ -89,7 +90,8 @@ pub fn closed_loop_function(spec: &ClosedLoopSpec, name: &str) -> Result<MatlabF
 /// `<name>_traj.csv`; plots unless `POINCARE_NO_PLOT` is set.
 ///
 /// # Errors
-/// [`MatlabError::MissingInitial`] when `z0` does not have one value per state and estimate.
+/// [`MatlabError::Codegen`] ([`CodegenError::Dimension`]) when `z0` does not have one value
+/// per state and estimate.
 pub fn closed_loop_driver(
     spec: &ClosedLoopSpec,
     name: &str,
@@ -102,9 +104,7 @@ pub fn closed_loop_driver(
     let fname = names.get(name);
     let n = spec.states.len() + spec.estimates.len();
     if z0.len() != n {
-        return Err(MatlabError::MissingInitial {
-            name: format!("z0 has {} values for {n} states", z0.len()),
-        });
+        return Err(CodegenError::Dimension { what: "initial state z0", expected: n, got: z0.len() }.into());
     }
     let mut s = format!(
         "% Simulates the closed loop `{}` with ode45 (written by poincare).\nparams = struct();\n",

@@ -91,3 +91,28 @@ fn closed_loop_simulink_block() {
         insta::assert_snapshot!(format!("simulink-{}", f.name), f.contents);
     }
 }
+
+/// A missing value is named by the error: the state without an initial value, the parameter
+/// without a value, and an override naming no parameter.
+#[test]
+fn missing_values_are_named() {
+    let [t, q, k] = ["t", "q", "k"].map(Expr::symbol);
+    let no_initial =
+        OdeModel::builder(t).name("decay").state(q, -k * q).parameter(k, Some(1.0)).build().unwrap();
+    let e = driver_script(&no_initial, 1.0, 1e-6, 11).unwrap_err();
+    assert_eq!(e.to_string(), "state `q` has no initial value");
+    let no_value = OdeModel::builder(t)
+        .name("decay")
+        .state(q, -k * q)
+        .initial(q, 1.0)
+        .parameter(k, None)
+        .build()
+        .unwrap();
+    let e = driver_script(&no_value, 1.0, 1e-6, 11).unwrap_err();
+    assert_eq!(e.to_string(), "parameter `k` has no value to fix");
+    let opts = MatlabOptions { parameters: ParameterMode::Fixed(vec![("mu".into(), 1.0)]) };
+    let e = ode_function(&no_value, &opts).unwrap_err();
+    assert!(e.to_string().contains("`mu`"), "{e}");
+    let e = closed_loop_driver(&loops::wide(), "wide_loop", &[0.5], 4.0, 1e-8, 81).unwrap_err();
+    assert_eq!(e.to_string(), "initial state z0: expected 3 values, got 1");
+}
