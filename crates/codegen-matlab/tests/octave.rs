@@ -9,8 +9,10 @@ use poincare_cas::{Expr, Matrix};
 use poincare_codegen_matlab::{
     MatlabOptions, ParameterMode, closed_loop_driver, closed_loop_function, driver_script, ode_function,
 };
+use poincare_model::{
+    ClosedLoopSpec, MassBlock, Method, OdeModel, OdeSystem, OutputTimes, SolverOptions, simulate,
+};
 use poincare_model::{InterpretedClosedLoop, InterpretedModel};
-use poincare_model::{ClosedLoopSpec, MassBlock, Method, OdeModel, OdeSystem, OutputTimes, SolverOptions, simulate};
 
 fn octave_available() -> bool {
     poincare_testkit::tool("octave-cli", "apt-get install octave")
