@@ -222,12 +222,12 @@ pub enum MultibodyError {
     #[error("the inertia matrix is singular at this state: the forward dynamics are undefined")]
     SingularMass,
     /// A model file could not be read.
-    #[error("cannot read {path}: {message}")]
+    #[error("cannot read {}: {source}", path.display())]
     Io {
-        /// The path.
-        path: String,
-        /// The system's message.
-        message: String,
+        /// The file.
+        path: std::path::PathBuf,
+        /// The system's error.
+        source: crate::IoError,
     },
 }
 

@@ -44,6 +44,7 @@ mod equations;
 mod error;
 mod evaluate;
 mod first_order;
+mod io_error;
 mod joint;
 mod joint_kind;
 mod joint_kinematics;
@@ -63,6 +64,7 @@ pub use equations::{Equations, Model, create_model, create_model_sim, generalize
 pub use error::MultibodyError;
 pub use evaluate::PointValues;
 pub use first_order::{FirstOrder, replace_function_all};
+pub use io_error::IoError;
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
     JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds,

@@ -29,7 +29,7 @@ pub type LoadedModel = (MultibodySystem, Vec<Expr>);
 /// [`MultibodyError::Io`], or any error of [`parse_model`].
 pub fn load_model(path: &std::path::Path) -> Result<LoadedModel, MultibodyError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| MultibodyError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        .map_err(|e| MultibodyError::Io { path: path.to_path_buf(), source: e.into() })?;
     parse_model(&text)
 }
 

@@ -84,7 +84,7 @@ pub fn parse_urdf(text: &str, options: &UrdfOptions) -> Result<LoadedModel, Mult
 /// As [`load_urdf`].
 pub fn load_urdf_model(path: &Path, options: &UrdfOptions) -> Result<UrdfModel, MultibodyError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| MultibodyError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        .map_err(|e| MultibodyError::Io { path: path.to_path_buf(), source: e.into() })?;
     parse_urdf_model(&text, options)
 }
 
