@@ -143,7 +143,7 @@ fn read_system_file(path: &Path) -> Result<SystemFile, CliError> {
 pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
     match cmd {
         ControlCommand::Methods => {
-            let names = design_names().map_err(control_error(Path::new("methods")))?;
+            let names = design_names();
             let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
             let lines: Vec<String> = names
                 .iter()
@@ -158,6 +158,9 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             let sf = read_system_file(&file)?;
             let mut sys = sf.system().map_err(control_error(&file))?;
             let opts = sf.design_options(None).map_err(control_error(&file))?;
+            // The table's keys beyond the shared ones must be options of its method.
+            let method = sf.design_method().and_then(|m| design_by_name(m).ok());
+            opts.check_own_options(method).map_err(control_error(&file))?;
             let report = analyze(&mut sys, &opts, zero_test(zt).as_ref());
             if json { report.to_json().map_err(control_error(&file)) } else { Ok(report.summary()) }
         }
@@ -177,6 +180,7 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             adaptive.apply_to(&mut opts.adaptive)?;
             let design = design_by_name(&method)
                 .map_err(|e| CliError::BadArgument { arg: method.clone(), why: e.to_string() })?;
+            opts.check_own_options(Some(design)).map_err(control_error(&file))?;
             let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(design_error(&file))?;
             result.to_design_json(&method).map_err(control_error(&file))
         }

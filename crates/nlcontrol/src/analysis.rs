@@ -7,7 +7,7 @@ use crate::adaptive::{
 };
 use crate::design::{
     DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
-    StateLinearization, ZeroDynamics,
+    PluginResult, StateLinearization, ZeroDynamics,
 };
 use crate::error::NlError;
 use crate::linear::LinearModel;
@@ -48,6 +48,9 @@ pub enum Analysis {
     ApproximateAdaptiveRegulation(Box<ApproximateAdaptiveRegulation>),
     /// Adaptive backstepping after Kanellakopoulos, Kokotović and Morse.
     AdaptiveBackstepping(Box<AdaptiveBackstepping>),
+    /// The result of a design plugin of its own kind (`{ "kind": "plugin", "design": …,
+    /// "value": … }`).
+    Plugin(PluginResult),
 }
 
 /// What `poincare control design` writes: the method name and its result.

@@ -301,7 +301,9 @@ fn adaptive(
     t: Expr,
 ) -> Result<Pieces, NlError> {
     let zt: &dyn ZeroTest = &Generic::default();
-    let analysis = design_by_name(law.name())?.run(sys, opts, zt)?;
+    let design = design_by_name(law.name())?;
+    opts.check_own_options(Some(design))?;
+    let analysis = design.run(sys, opts, zt)?;
     match analysis {
         Analysis::AdaptiveTracking(at) => {
             let estimated = at.theta.iter().map(|&th| Some(th)).collect();

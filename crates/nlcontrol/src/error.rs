@@ -135,14 +135,22 @@ pub enum NlError {
         known: String,
     },
     /// Two design plugins registered under one name.
-    #[error("design method `{name}` is registered twice ({first} and {second})")]
+    #[error("design method `{name}` is registered twice: by {} and by {}", registrants[0], registrants[1])]
     DuplicateDesign {
         /// The name.
         name: String,
-        /// Description of the first registration.
-        first: String,
-        /// Description of the second registration.
-        second: String,
+        /// The two registrants, in the registry's order (boxed to keep the error small).
+        registrants: Box<[poincare_cas::Site; 2]>,
+    },
+    /// A key of the `[design]` table that the design does not read.
+    #[error("unknown field `{option}` in [design] for {method}, expected one of {known}")]
+    UnknownOption {
+        /// The key as written.
+        option: String,
+        /// The design method.
+        method: String,
+        /// The keys allowed, quoted and comma separated.
+        known: String,
     },
     /// A design that does not apply to this system, with the reason.
     #[error("{method} does not apply: {reason}")]

@@ -12,6 +12,9 @@
 //!   linearization, Hirschorn's and Singh's inversion, dynamic extension, and the adaptive
 //!   designs of [`adaptive`] (adaptive tracking, approximate adaptive tracking, adaptive
 //!   backstepping), whose parameters are [`DesignOptions::adaptive`] ([`apply_design`]);
+//!   designs from other crates register with [`register_design!`], may return their own kind
+//!   of result ([`PluginResult`]) and read their own `[design]` options
+//!   ([`DesignOptions::own_options`]);
 //! - linear tools: [`linearize`], controllability/observability matrices, [`eigenvalues`],
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
 //! - systems from multibody equations of motion ([`system_from_dynamics`]);
@@ -48,9 +51,10 @@ mod zero_test;
 pub use analysis::Analysis;
 pub use closed_loop::{ClosedLoopDesign, ControlLaw, closed_loop};
 pub use design::{
-    DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DynamicExtension, ExtensionRound,
-    InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS, MAX_ZERO_DYNAMICS_ORDER,
-    NormalCoordinates, PseudoInverse, SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design,
+    DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DesignResult, DynamicExtension,
+    ExtensionRound, InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS,
+    MAX_ZERO_DYNAMICS_ORDER, NormalCoordinates, PluginResult, PseudoInverse, SHARED_DESIGN_KEYS,
+    SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design, read_result,
     design_by_name, design_names, dynamic_extension, hirschorn, io_linearize, local_zero_dynamics,
     normal_coordinates, singh, state_linearize, state_linearize_with_degree, zero_dynamics,
 };
@@ -76,6 +80,8 @@ pub use zero_test::{Exact, Generic, ZeroTest, numeric_rank};
 
 #[doc(hidden)]
 pub use inventory;
+#[doc(hidden)]
+pub use poincare_cas::__registration_site;
 
 /// The names most programs need.
 pub mod prelude {

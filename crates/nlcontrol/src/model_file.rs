@@ -102,9 +102,11 @@ fn numbers_or_text<'de, D: serde::Deserializer<'de>>(d: D) -> Result<BTreeMap<St
 }
 
 /// The `[design]` table of a system file: a method and the options of [`DesignOptions`], the
-/// adaptive parameters written next to the others (`poles`, not `adaptive.poles`).
+/// adaptive parameters written next to the others (`poles`, not `adaptive.poles`), and any
+/// other key in [`DesignTable::own`] for a design's own options (refused by the designs that
+/// do not read them, see [`DesignOptions::check_own_options`]).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct DesignTable {
     /// The registered design name (`poincare control methods`).
     pub method: Option<String>,
@@ -127,6 +129,9 @@ pub struct DesignTable {
     pub gain: Vec<f64>,
     /// Backstepping gains, as [`AdaptiveOptions::step_gains`].
     pub step_gains: Vec<f64>,
+    /// The other keys: a plugin design's own options ([`DesignOptions::own`]).
+    #[serde(flatten)]
+    pub own: BTreeMap<String, toml::Value>,
 }
 
 impl DesignTable {
@@ -315,7 +320,16 @@ impl SystemFile {
             }
             eta.push(e);
         }
-        Ok(DesignOptions { order: order.or(table.order), point, eta, adaptive: table.adaptive() })
+        let own = table
+            .own
+            .iter()
+            .map(|(k, v)| {
+                serde_json::to_value(v)
+                    .map(|v| (k.clone(), v))
+                    .map_err(|e| NlError::ModelFile { detail: format!("design.{k}: {e}") })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(DesignOptions { order: order.or(table.order), point, eta, adaptive: table.adaptive(), own })
     }
 }
 

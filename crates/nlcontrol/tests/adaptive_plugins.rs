@@ -39,7 +39,7 @@ fn poles(p: &[&[f64]]) -> Vec<Vec<Complex<f64>>> {
 
 #[test]
 fn the_three_designs_are_registered_with_descriptions() {
-    let names = design_names().unwrap();
+    let names = design_names();
     for m in ["adaptive_tracking", "approximate_adaptive_tracking", "adaptive_backstepping"] {
         assert!(names.contains(&m), "{m} missing from {names:?}");
         let d = design_by_name(m).unwrap();

@@ -119,7 +119,7 @@ fn normal_coordinates_form_a_local_diffeomorphism() {
 
 #[test]
 fn plugins_are_listed_and_results_stored_by_name() {
-    let names = design_names().unwrap();
+    let names = design_names();
     for n in [
         "dynamic_extension",
         "hirschorn",

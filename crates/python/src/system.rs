@@ -293,7 +293,7 @@ impl PySystem {
 #[pyfunction]
 pub fn designs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    for name in design_names().map_err(control)? {
+    for name in design_names() {
         let design = design_by_name(name).map_err(control)?;
         d.set_item(name, design.description())?;
     }

@@ -7,7 +7,7 @@ use poincare_cas::Expr;
 
 use crate::adaptive::{approximate, backstepping, regulation, tracking};
 use crate::analysis::Analysis;
-use crate::design::{Design, DesignOptions, DesignRegistration};
+use crate::design::{Design, DesignOptions};
 use crate::error::NlError;
 use crate::system::System;
 use crate::zero_test::ZeroTest;
@@ -102,7 +102,7 @@ fn numeric_point(point: &[(Expr, Expr)], method: &str) -> Result<Vec<(Expr, f64)
         .collect()
 }
 
-inventory::submit! { DesignRegistration { name: TRACKING, constructor: || Box::new(Tracking) } }
-inventory::submit! { DesignRegistration { name: APPROXIMATE, constructor: || Box::new(Approximate) } }
-inventory::submit! { DesignRegistration { name: REGULATION, constructor: || Box::new(Regulation) } }
-inventory::submit! { DesignRegistration { name: BACKSTEPPING, constructor: || Box::new(Backstepping) } }
+crate::register_design!(Tracking);
+crate::register_design!(Approximate);
+crate::register_design!(Regulation);
+crate::register_design!(Backstepping);

@@ -17,7 +17,7 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
-use crate::design::{Design, DesignOptions, DesignRegistration, fresh_symbols};
+use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
 use crate::symbolic::{matrix_of, rows_of};
 use crate::system::{System, make_system};
@@ -255,4 +255,4 @@ impl Design for DynExt {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "dynamic_extension", constructor: || Box::new(DynExt) } }
+crate::register_design!(DynExt);

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::design::io_linearize::{PseudoInverse, SYMBOLIC_INVERSE_LIMIT};
-use crate::design::{Design, DesignOptions, DesignRegistration};
+use crate::design::{Design, DesignOptions};
 use crate::error::NlError;
 use crate::symbolic::{dot, inverse, mat_mul, mat_vec, matrix_of, transpose};
 use crate::system::System;
@@ -251,5 +251,5 @@ impl Design for Hirschorn {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "singh", constructor: || Box::new(Singh) } }
-inventory::submit! { DesignRegistration { name: "hirschorn", constructor: || Box::new(Hirschorn) } }
+crate::register_design!(Singh);
+crate::register_design!(Hirschorn);

@@ -5,7 +5,7 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
-use crate::design::{Design, DesignOptions, DesignRegistration, fresh_symbols};
+use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
 use crate::relative_degree::dependent_outputs;
 use crate::symbolic::{inverse, mat_mul, mat_vec, rows_of, transpose};
@@ -109,4 +109,4 @@ impl Design for IoLinearize {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "io_linearize", constructor: || Box::new(IoLinearize) } }
+crate::register_design!(IoLinearize);

@@ -8,7 +8,7 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
-use crate::design::{Design, DesignOptions, DesignRegistration};
+use crate::design::{Design, DesignOptions};
 use crate::error::NlError;
 use crate::geometry::lie_derivatives;
 use crate::symbolic::rows_of;
@@ -125,4 +125,4 @@ impl Design for Normal {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "normal_coordinates", constructor: || Box::new(Normal) } }
+crate::register_design!(Normal);

@@ -20,7 +20,7 @@ use poincare_cas::Expr;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
-use crate::design::{Design, DesignOptions, DesignRegistration, fresh_symbols};
+use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
 use crate::geometry::{controllability_distribution, feedback_linearizable, gradient, lie_derivatives};
 use crate::symbolic::dot;
@@ -183,4 +183,4 @@ impl Design for StateLin {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "state_linearize", constructor: || Box::new(StateLin) } }
+crate::register_design!(StateLin);

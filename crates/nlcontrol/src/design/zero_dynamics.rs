@@ -16,9 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::Analysis;
 use crate::design::manifold::{singular_at_point, singular_on_manifold};
 use crate::design::normal_form::point_subs;
-use crate::design::{
-    Design, DesignOptions, DesignRegistration, fresh_symbols, io_linearize, normal_coordinates,
-};
+use crate::design::{Design, DesignOptions, fresh_symbols, io_linearize, normal_coordinates};
 use crate::error::NlError;
 use crate::symbolic::{dot, mat_vec, matrix_of, rows_of};
 use crate::system::System;
@@ -303,5 +301,5 @@ impl Design for LocalZero {
     }
 }
 
-inventory::submit! { DesignRegistration { name: "zero_dynamics", constructor: || Box::new(Zero) } }
-inventory::submit! { DesignRegistration { name: "local_zero_dynamics", constructor: || Box::new(LocalZero) } }
+crate::register_design!(Zero);
+crate::register_design!(LocalZero);
