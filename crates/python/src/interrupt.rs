@@ -33,7 +33,13 @@ impl OdeSystem for Stoppable<'_> {
         }
         self.inner.rhs(t, x, dx)
     }
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut [f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, ModelError> {
         self.inner.jacobian(t, x, dfdx, dfdt)
     }
     fn state_names(&self) -> Vec<String> {

@@ -92,7 +92,13 @@ impl OdeSystem for Interruptible<'_> {
         }
         self.inner.rhs(t, x, dx)
     }
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut [f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, ModelError> {
         self.inner.jacobian(t, x, dfdx, dfdt)
     }
     fn state_names(&self) -> Vec<String> {
@@ -538,8 +544,10 @@ pub fn sweep_cases(
     }
     let opts = solver_options(t0, tf, rtol, atol, points)?;
     let stop = AtomicBool::new(false);
-    let results =
-        until_interrupted(py, &stop, || -> PyResult<Vec<Result<poincare_model::Trajectory, poincare_model::ModelError>>> {
+    let results = until_interrupted(
+        py,
+        &stop,
+        || -> PyResult<Vec<Result<poincare_model::Trajectory, poincare_model::ModelError>>> {
             use rayon::prelude::*;
             let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
             // `poincare_jit::sweep`, with the stop flag checked at every evaluation.
@@ -551,7 +559,8 @@ pub fn sweep_cases(
                     simulate(&mut run, method, t0, &case.initial, tf, &opts, None)
                 })
                 .collect())
-        })??;
+        },
+    )??;
     results
         .into_iter()
         .map(|r| match r {
