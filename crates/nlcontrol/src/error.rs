@@ -174,6 +174,32 @@ pub enum NlError {
         /// What is wrong, with the key or line.
         detail: String,
     },
+    /// A system file that cannot be read from disk.
+    #[error("model file: {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The system's error.
+        source: poincare_multibody::IoError,
+    },
+    /// A system file that is not valid TOML or does not have the fields of a system.
+    #[error("model file: {}", one_line(source))]
+    Toml {
+        /// The TOML reader's error.
+        #[from]
+        source: toml::de::Error,
+    },
+    /// A multibody model file, named by a system file's `dynamics`, that does not read or derive.
+    #[error("model file: dynamics model {}: {source}", path.display())]
+    DynamicsModel {
+        /// The multibody model file.
+        path: std::path::PathBuf,
+        /// The multibody error.
+        source: poincare_multibody::MultibodyError,
+    },
+    /// Equations that cannot be derived from a multibody system.
+    #[error("model file: {0}")]
+    Multibody(#[from] poincare_multibody::MultibodyError),
     /// A design option that the method needs and that has no default.
     #[error("{method} needs the option `{option}`: {what}")]
     MissingOption {
@@ -194,4 +220,9 @@ pub enum NlError {
         /// Why it is wrong.
         reason: String,
     },
+}
+
+/// A multi-line message (the TOML reader's points at the line) on one line.
+fn one_line(e: &impl std::fmt::Display) -> String {
+    e.to_string().trim().replace('\n', " ")
 }

@@ -118,22 +118,21 @@ pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<Syste
 /// [`system_from_dynamics`] of the equations derived from a multibody system.
 ///
 /// # Errors
-/// [`NlError::ModelFile`] when the equations cannot be derived, and every error of
+/// [`NlError::Multibody`] when the equations cannot be derived, and every error of
 /// [`system_from_dynamics`].
 pub fn system_from_multibody(mb: &MultibodySystem, spec: &DynamicsSpec) -> Result<System, NlError> {
-    let eq = create_model_sim(mb).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    let eq = create_model_sim(mb)?;
     system_from_dynamics(&eq, spec)
 }
 
 /// [`system_from_dynamics`] of the model in a multibody model file (`docs/model-format.md`).
 ///
 /// # Errors
-/// [`NlError::ModelFile`] naming the file when it cannot be read or derived, and every error of
+/// [`NlError::DynamicsModel`] naming the file when it cannot be read or derived, and every error of
 /// [`system_from_dynamics`].
 pub fn system_from_model_file(path: &Path, spec: &DynamicsSpec) -> Result<System, NlError> {
-    let located = |e: poincare_multibody::MultibodyError| NlError::ModelFile {
-        detail: format!("dynamics model {}: {e}", path.display()),
-    };
+    let located =
+        |source: poincare_multibody::MultibodyError| NlError::DynamicsModel { path: path.to_path_buf(), source };
     let (mb, _) = load_model(path).map_err(located)?;
     let eq = create_model_sim(&mb).map_err(located)?;
     system_from_dynamics(&eq, spec)

@@ -158,7 +158,7 @@ impl SystemFile {
     /// Reads the TOML text.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] with the TOML parser's message.
+    /// [`NlError::Toml`] with the TOML reader's error.
     ///
     /// # Example
     /// ```
@@ -168,18 +168,17 @@ impl SystemFile {
     /// assert_eq!(file.system().unwrap().n(), 1);
     /// ```
     pub fn from_toml(text: &str) -> Result<SystemFile, NlError> {
-        toml::from_str(text)
-            .map_err(|e| NlError::ModelFile { detail: e.to_string().trim().replace('\n', " ") })
+        Ok(toml::from_str(text)?)
     }
 
     /// Reads a system file; a `dynamics` path in it is then relative to the file's directory.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] naming the file when it cannot be read, and every error of
+    /// [`NlError::Io`] naming the file when it cannot be read, and every error of
     /// [`SystemFile::from_toml`].
     pub fn load(path: &Path) -> Result<SystemFile, NlError> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| NlError::ModelFile { detail: format!("{}: {e}", path.display()) })?;
+            .map_err(|e| NlError::Io { path: path.to_path_buf(), source: e.into() })?;
         let mut file = SystemFile::from_toml(&text)?;
         file.base_dir = path.parent().map(Path::to_path_buf);
         Ok(file)

@@ -135,7 +135,7 @@ vx = "Vd"
     assert_eq!(opts.eta, [sym("delta"), sym("wdel"), sym("vy")]);
     let missing = SystemFile::from_toml(&text.replace("vehicle.toml", "nowhere.toml")).unwrap();
     assert!(
-        matches!(missing.system(), Err(NlError::ModelFile { detail }) if detail.contains("nowhere.toml"))
+        matches!(missing.system(), Err(NlError::DynamicsModel { path, .. }) if path.ends_with("nowhere.toml"))
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -176,8 +176,7 @@ pub fn dynamics_spec(straight: bool) -> DynamicsSpec {
 /// assert_eq!((sys.n(), sys.m(), sys.h().len()), (5, 2, 2));
 /// ```
 pub fn from_dynamics(straight: bool) -> Result<System, NlError> {
-    let mb = poincare_multibody::models::steering_vehicle()
-        .map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    let mb = poincare_multibody::models::steering_vehicle()?;
     system_from_multibody(&mb, &dynamics_spec(straight))
 }
 
@@ -202,8 +201,7 @@ pub fn dynamics_spec_with_slope(straight: bool) -> DynamicsSpec {
 /// assert!(sys.constants().contains(&Expr::symbol("s")));
 /// ```
 pub fn from_dynamics_with_slope(straight: bool) -> Result<System, NlError> {
-    let mb = poincare_multibody::models::steering_vehicle()
-        .map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+    let mb = poincare_multibody::models::steering_vehicle()?;
     system_from_multibody(&mb, &dynamics_spec_with_slope(straight))
 }
 
