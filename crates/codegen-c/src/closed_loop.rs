@@ -4,14 +4,13 @@
 use std::fmt::Write as _;
 
 use poincare_cas::{Expr, Tape};
-use poincare_model::ClosedLoopSpec;
+use poincare_model::{ClosedLoopSpec, Trajectory};
 
 use crate::c_source::{CSource, DRIVER, DriverTables, c_prologue, driver_tables};
 use crate::c_tape::{CFunctionShape, print_function};
 use crate::error::CodegenError;
 use crate::lower::{Lowered, lower};
 use crate::options::CodegenOptions;
-use crate::run::Trajectory;
 use crate::simulate::{RunValues, compile_and_run};
 
 const LEAST_NORM: &str = include_str!("c/least_norm.c");
@@ -291,7 +290,7 @@ pub fn emit_closed_loop_c(spec: &ClosedLoopSpec, opts: &CodegenOptions) -> Resul
 ///     drift: vec![Expr::zero()], reference: vec![-x], update: vec![],
 /// };
 /// let tr = simulate_closed_loop_c(&spec, &[2.0], 1.0, &CodegenOptions::new().n_output(2)).unwrap();
-/// assert!((tr.x[2][0] - 2.0 * (-1.0f64).exp()).abs() < 1e-7);
+/// assert!((tr.state(2).unwrap()[0] - 2.0 * (-1.0f64).exp()).abs() < 1e-7);
 /// ```
 pub fn simulate_closed_loop_c(
     spec: &ClosedLoopSpec,

@@ -4,14 +4,14 @@
 
 use std::fmt::Write as _;
 
-use poincare_model::ClosedLoopSpec;
+use poincare_model::{ClosedLoopSpec, Trajectory};
 
 use crate::closed_loop::{CLOSED_LOOP_IDENT, PreparedLoop};
 use crate::error::CodegenError;
 use crate::f90_source::{DRIVER, FortranSource, HELPERS, header_subroutine};
 use crate::f90_tape::{F90Shape, print_subroutines};
 use crate::options::CodegenOptions;
-use crate::run::{Trajectory, compile, read_text, run_program, temp_dir, write_text};
+use crate::run::{compile, read_text, read_trajectory, run_program, temp_dir, write_text};
 use crate::simulate::RunValues;
 
 const LEAST_NORM: &str = include_str!("f90/least_norm.f90");
@@ -194,7 +194,7 @@ pub fn emit_closed_loop_fortran(
 /// let opts = CodegenOptions::new().n_output(2);
 /// if fortran_available(&opts) {
 ///     let tr = simulate_closed_loop_fortran(&spec, &[2.0], 1.0, &opts).unwrap();
-///     assert!((tr.x[2][0] - 2.0 * (-1.0f64).exp()).abs() < 1e-7);
+///     assert!((tr.state(2).unwrap()[0] - 2.0 * (-1.0f64).exp()).abs() < 1e-7);
 /// }
 /// ```
 pub fn simulate_closed_loop_fortran(
@@ -213,7 +213,7 @@ pub fn simulate_closed_loop_fortran(
         &fortran_input(0.0, values.tf, &values.times, &values.x0, &values.params, opts),
     )?;
     run_program(&dir.path().join(CLOSED_LOOP_IDENT), &["input.txt", "trajectory.csv"], dir.path())?;
-    Trajectory::from_csv(&read_text(&dir.path().join("trajectory.csv"))?)
+    read_trajectory(&read_text(&dir.path().join("trajectory.csv"))?)
 }
 
 /// The input file of a generated Fortran driver without inputs (a closed loop's): `t0 tf rtol

@@ -3,13 +3,13 @@
 
 use std::fmt::Write as _;
 
-use poincare_model::OdeModel;
+use poincare_model::{OdeModel, Trajectory};
 
 use crate::error::CodegenError;
 use crate::f90_tape::{F90Shape, print_subroutines};
 use crate::options::CodegenOptions;
 use crate::prepare::{InputSource, Prepared};
-use crate::run::{Trajectory, compile, read_text, run_program, temp_dir, write_text};
+use crate::run::{compile, read_text, read_trajectory, run_program, temp_dir, write_text};
 use crate::simulate::RunValues;
 
 /// The numeric helpers (`poincare_sign`, `poincare_powi`, `poincare_pow`, LU solve).
@@ -152,7 +152,7 @@ pub fn fortran_available(opts: &CodegenOptions) -> bool {
 /// let opts = CodegenOptions::new().n_output(2);
 /// if fortran_available(&opts) {
 ///     let tr = simulate_fortran(&model, &[1.0], &[], 1.0, &opts).unwrap();
-///     assert!((tr.x[2][0] - (-1f64).exp()).abs() < 1e-7);
+///     assert!((tr.state(2).unwrap()[0] - (-1f64).exp()).abs() < 1e-7);
 /// }
 /// ```
 pub fn simulate_fortran(
@@ -177,5 +177,5 @@ pub fn simulate_fortran(
     }
     write_text(&dir.path().join("input.txt"), &input)?;
     run_program(&dir.path().join("model"), &["input.txt", "trajectory.csv"], dir.path())?;
-    Trajectory::from_csv(&read_text(&dir.path().join("trajectory.csv"))?)
+    read_trajectory(&read_text(&dir.path().join("trajectory.csv"))?)
 }

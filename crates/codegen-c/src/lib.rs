@@ -29,7 +29,7 @@
 //! let (t, q, p) = (Expr::symbol("t"), Expr::symbol("q"), Expr::symbol("p"));
 //! let model = OdeModel::builder(t).name("oscillator").state(q, p).state(p, -q).build().unwrap();
 //! let tr = simulate_c(&model, &[1.0, 0.0], &[], 1.0, &CodegenOptions::new()).unwrap();
-//! assert!((tr.x.last().unwrap()[0] - 1f64.cos()).abs() < 1e-7);
+//! assert!((tr.last().unwrap().1[0] - 1f64.cos()).abs() < 1e-7);
 //! ```
 #![allow(non_snake_case)]
 
@@ -58,5 +58,5 @@ pub use f90_source::{FortranSource, emit_fortran, fortran_available, simulate_fo
 pub use fmu::{FmuSources, build_fmu, emit_fmu_sources};
 pub use mex::{emit_closed_loop_mex, emit_mex};
 pub use options::CodegenOptions;
-pub use run::Trajectory;
+pub use run::read_trajectory;
 pub use simulate::simulate_c;

@@ -1,11 +1,11 @@
 //! The compile-run-read-back loop for the C driver.
 
-use poincare_model::{ClosedLoopSpec, OdeModel};
+use poincare_model::{ClosedLoopSpec, OdeModel, Trajectory};
 
 use crate::c_source::{CSource, emit_c};
 use crate::error::CodegenError;
 use crate::options::CodegenOptions;
-use crate::run::{Trajectory, compile, read_text, run_program, temp_dir, write_text};
+use crate::run::{compile, read_text, read_trajectory, run_program, temp_dir, write_text};
 
 /// The numeric values of one run, checked against the model's dimensions.
 pub(crate) struct RunValues {
@@ -99,8 +99,8 @@ fn joined(v: &[f64]) -> String {
 /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
 /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, Some(1.0)).build().unwrap();
 /// let tr = simulate_c(&model, &[1.0], &[2.0], 1.0, &CodegenOptions::new().n_output(4)).unwrap();
-/// assert_eq!(tr.t.len(), 5);
-/// assert!((tr.x[4][0] - (-2.0f64).exp()).abs() < 1e-7);
+/// assert_eq!(tr.len(), 5);
+/// assert!((tr.state(4).unwrap()[0] - (-2.0f64).exp()).abs() < 1e-7);
 /// ```
 pub fn simulate_c(
     model: &OdeModel,
@@ -148,5 +148,5 @@ pub(crate) fn compile_and_run(
     input.push_str("out=trajectory.csv\n");
     write_text(&dir.path().join("input.txt"), &input)?;
     run_program(&dir.path().join("model"), &["file=input.txt"], dir.path())?;
-    Trajectory::from_csv(&read_text(&dir.path().join("trajectory.csv"))?)
+    read_trajectory(&read_text(&dir.path().join("trajectory.csv"))?)
 }

@@ -99,15 +99,15 @@ fn pendulum_driver_matches_small_angle_closed_form() {
     let (g, l, q0) = (9.81, 0.7, 1e-3);
     let opts = CodegenOptions::new().rtol(1e-11).atol(1e-15).n_output(50);
     let tr = simulate_c(&model, &[q0, 0.0], &[g, l], 5.0, &opts).unwrap();
-    assert_eq!(tr.names, ["q", "p"]);
-    assert_eq!(tr.t.len(), 51);
+    assert_eq!(tr.names(), ["q", "p"]);
+    assert_eq!(tr.len(), 51);
     let w = (g / l).sqrt();
-    for (t, x) in tr.t.iter().zip(&tr.x) {
+    for (t, x) in tr.rows() {
         // The small-angle solution is exact up to O(q0^3) (about 1e-10 here).
         assert!((x[0] - q0 * (w * t).cos()).abs() < 2e-9, "t={t}: q={} vs {}", x[0], q0 * (w * t).cos());
         assert!((x[1] + q0 * w * (w * t).sin()).abs() < 2e-8, "t={t}: p={}", x[1]);
     }
-    assert_relative_eq!(tr.t[50], 5.0);
+    assert_relative_eq!(tr.times()[50], 5.0);
 }
 
 #[test]
@@ -253,10 +253,10 @@ fn driver_reads_the_command_line_and_input_files() {
     let out = run(&["file=in.txt", "x.q=0.002", "rtol=1e-10", "atol=1e-14"]).unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
-    let tr = poincare_codegen_c::Trajectory::from_csv(&text).unwrap();
-    assert_eq!(tr.t, vec![0.0, 0.5, 1.0, 1.5, 2.0]);
+    let tr = poincare_codegen_c::read_trajectory(&text).unwrap();
+    assert_eq!(tr.times(), vec![0.0, 0.5, 1.0, 1.5, 2.0]);
     let w = (9.81f64 / 2.0).sqrt();
-    assert!((tr.x[4][0] - 0.002 * (w * 2.0).cos()).abs() < 1e-8);
+    assert!((tr.state(4).unwrap()[0] - 0.002 * (w * 2.0).cos()).abs() < 1e-8);
     // Unknown keys and missing values exit with status 2 and say why.
     let bad = run(&["x.nope=1"]).unwrap();
     assert_eq!(bad.status.code(), Some(2));
@@ -278,7 +278,7 @@ fn driver_integrates_a_mass_matrix_model() {
         .unwrap();
     let opts = CodegenOptions::new().rtol(1e-11).atol(1e-14).n_output(10);
     let tr = simulate_c(&model, &[0.5, 0.0], &[4.0, 9.0], 3.0, &opts).unwrap();
-    for (t, row) in tr.t.iter().zip(&tr.x) {
+    for (t, row) in tr.rows() {
         assert!((row[0] - 0.5 * (1.5 * t).cos()).abs() < 1e-9, "t={t}");
     }
 }
@@ -298,7 +298,7 @@ fn a_symmetric_mass_matrix_that_is_not_positive_definite_falls_back_to_lu() {
     assert!(src.code.contains("poincare_ltl_solve"), "a symmetric block is tried by L^T L first");
     let opts = CodegenOptions::new().rtol(1e-11).atol(1e-14).n_output(4);
     let tr = simulate_c(&model, &[0.0, 0.0], &[], 1.0, &opts).unwrap();
-    let last = tr.x.last().unwrap();
+    let last = tr.last().unwrap().1;
     assert!((last[0] + 1.0 / 3.0).abs() < 1e-12 && (last[1] - 2.0 / 3.0).abs() < 1e-12, "{last:?}");
 }
 

@@ -22,19 +22,19 @@ fn wide_law_matches_the_jit_closed_loop() {
     let z0 = [0.4, 0.0, 0.2];
     let opts = CodegenOptions::new().rtol(1e-10).atol(1e-12).n_output(20);
     let c = simulate_closed_loop_c(&spec, &z0, 4.0, &opts).unwrap();
-    assert_eq!(c.names, ["x", "w", "ah"]);
-    assert_eq!(c.t.len(), 21);
+    assert_eq!(c.names(), ["x", "w", "ah"]);
+    assert_eq!(c.len(), 21);
     let jit = loops::jit_run(&spec, &z0, 4.0, 1e-10, 1e-12);
     let (tf, last) = jit.last().unwrap();
     assert_eq!(tf, 4.0);
-    let worst = loops::worst_relative(c.x.last().unwrap(), last, &[1e-3; 3]);
+    let worst = loops::worst_relative(c.last().unwrap().1, last, &[1e-3; 3]);
     println!("wide law, C vs JIT at t = 4: worst relative difference {worst:e}");
     // Two adaptive Dormand-Prince runs at rtol 1e-10 on the same equations (measured: ~1e-12).
-    assert!(worst < 1e-9, "C {:?} vs JIT {last:?}: {worst:e}", c.x.last());
+    assert!(worst < 1e-9, "C {:?} vs JIT {last:?}: {worst:e}", c.last());
     // The loop tracks sin t (the error shrinks while â adapts), and w integrates u1 - u2 (nonzero: the inputs are not split evenly).
-    let e: Vec<f64> = c.t.iter().zip(&c.x).map(|(t, x)| x[0] - t.sin()).collect();
+    let e: Vec<f64> = c.rows().map(|(t, x)| x[0] - t.sin()).collect();
     assert!(e.last().unwrap().abs() < 0.25 * e[0].abs(), "tracking errors {e:?}");
-    assert!(c.x.last().unwrap()[1].abs() > 1e-3);
+    assert!(c.last().unwrap().1[1].abs() > 1e-3);
 }
 
 #[test]
@@ -122,7 +122,7 @@ fn magnetic_bearing_closed_loop_matches_the_jit() {
     let c = simulate_closed_loop_c(&spec, &z0, tf, &opts).unwrap();
     let jit = loops::jit_run(&spec, &z0, tf, 1e-9, 1e-13);
     let (_, last) = jit.last().unwrap();
-    let got = c.x.last().unwrap();
+    let got = c.last().unwrap().1;
     // Scales: gaps 1e-4, rates 1e-1, fluxes and estimates by their own size.
     let mut scale = vec![1e-4; 5];
     scale.extend([1e-1; 5]);
@@ -156,8 +156,8 @@ fn tall_law_matches_the_jit_least_squares() {
     let opts = CodegenOptions::new().rtol(1e-10).atol(1e-12).n_output(4);
     let c = simulate_closed_loop_c(&spec, &[0.8], 2.0, &opts).unwrap();
     let jit = loops::jit_run(&spec, &[0.8], 2.0, 1e-10, 1e-12);
-    let worst = loops::worst_relative(c.x.last().unwrap(), jit.last().unwrap().1, &[1e-3]);
-    assert!(worst < 1e-9, "C {:?} vs JIT {:?}: {worst:e}", c.x.last(), jit.last());
+    let worst = loops::worst_relative(c.last().unwrap().1, jit.last().unwrap().1, &[1e-3]);
+    assert!(worst < 1e-9, "C {:?} vs JIT {:?}: {worst:e}", c.last(), jit.last());
 }
 
 /// A row negligible against the others (1e-12 of the longest) is a rank loss for both the C

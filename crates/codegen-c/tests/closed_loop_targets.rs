@@ -24,10 +24,10 @@ fn the_fortran_closed_loop_runs_as_the_c_one_and_stops_at_a_rank_loss() {
     let z0 = [0.4, 0.0, 0.0];
     let c = simulate_closed_loop_c(&spec, &z0, 4.0, &opts).unwrap();
     let f = simulate_closed_loop_fortran(&spec, &z0, 4.0, &opts).unwrap();
-    assert_eq!(f.names, c.names);
-    assert_eq!(f.t, c.t);
+    assert_eq!(f.names(), c.names());
+    assert_eq!(f.times(), c.times());
     // The same tapes, least-norm solve and driver: the same numbers.
-    for (a, b) in f.x.iter().zip(&c.x) {
+    for (a, b) in f.rows().map(|r| r.1).zip(c.rows().map(|r| r.1)) {
         for (p, q) in a.iter().zip(b) {
             assert!((p - q).abs() <= 1e-14 * q.abs().max(1.0), "{a:?} vs {b:?}");
         }

@@ -103,7 +103,7 @@ fn fmpy_validates_and_simulates_the_pendulum_fmu() {
         &CodegenOptions::new().rtol(1e-11).atol(1e-13).output_times(times.clone()),
     )
     .unwrap();
-    for (row, xc) in rows.iter().zip(&c.x) {
+    for (row, xc) in rows.iter().zip(c.rows().map(|r| r.1)) {
         // CVode at rtol 1e-10 against Dormand-Prince at 1e-11 and an independent RK4.
         assert!((row[1] - xc[0]).abs() < 1e-6, "t={}: FMPy {} vs C {}", row[0], row[1], xc[0]);
         assert!((row[2] - xc[1]).abs() < 1e-6, "t={}: FMPy {} vs C {}", row[0], row[2], xc[1]);

@@ -20,10 +20,10 @@ fn fortran_pendulum_matches_small_angle_closed_form() {
     let (g, l, q0) = (9.81, 1.3, 1e-3);
     let opts = opts.rtol(1e-11).atol(1e-15).n_output(40);
     let tr = simulate_fortran(&common::pendulum(), &[q0, 0.0], &[g, l], 4.0, &opts).unwrap();
-    assert_eq!(tr.names, ["q", "p"]);
-    assert_eq!(tr.t.len(), 41);
+    assert_eq!(tr.names(), ["q", "p"]);
+    assert_eq!(tr.len(), 41);
     let w = (g / l).sqrt();
-    for (t, x) in tr.t.iter().zip(&tr.x) {
+    for (t, x) in tr.rows() {
         assert!((x[0] - q0 * (w * t).cos()).abs() < 2e-9, "t={t}");
     }
 }
@@ -46,8 +46,8 @@ fn fortran_and_c_agree_on_a_mass_matrix_model_with_every_function() {
     let x0 = [0.4, 0.0, 0.2];
     let f = simulate_fortran(&model, &x0, &[1.5], 3.0, &opts).unwrap();
     let c = simulate_c(&model, &x0, &[1.5], 3.0, &opts).unwrap();
-    assert_eq!(f.t.len(), c.t.len());
-    for (xf, xc) in f.x.iter().zip(&c.x) {
+    assert_eq!(f.len(), c.len());
+    for (xf, xc) in f.rows().map(|r| r.1).zip(c.rows().map(|r| r.1)) {
         for (a, b) in xf.iter().zip(xc) {
             // Same method and step control: only rounding (and libm) separates the two.
             assert!((a - b).abs() < 1e-8, "{a} vs {b}");

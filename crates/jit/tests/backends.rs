@@ -4,8 +4,8 @@
 use poincare_cas::{Expr, Matrix};
 use poincare_jit::{ClosedLoop, CompiledModel};
 use poincare_model::{
-    ClosedLoopSpec, InterpretedClosedLoop, InterpretedModel, MassBlock, Method, OdeModel, OdeSystem, SolverOptions,
-    Trajectory, simulate,
+    ClosedLoopSpec, InterpretedClosedLoop, InterpretedModel, MassBlock, Method, OdeModel, OdeSystem,
+    SolverOptions, Trajectory, simulate,
 };
 
 fn run(sys: &mut dyn OdeSystem, method: Method, x0: &[f64]) -> Trajectory {
@@ -41,7 +41,10 @@ fn models_with_mass_blocks_and_jacobians_match_the_interpreter() {
     let stiff = OdeModel::builder(t).state(q, -Expr::float(1e4) * (q - t.sin())).build().unwrap();
     let mut jit = CompiledModel::new(&stiff, true).unwrap().bind(&[], &[]).unwrap();
     let mut interp = InterpretedModel::new(&stiff, true).unwrap().bind(&[], &[]).unwrap();
-    assert_same(&run(&mut jit, Method::Rosenbrock23, &[1.0]), &run(&mut interp, Method::Rosenbrock23, &[1.0]));
+    assert_same(
+        &run(&mut jit, Method::Rosenbrock23, &[1.0]),
+        &run(&mut interp, Method::Rosenbrock23, &[1.0]),
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 mod common;
 
 use common::{random_dag, same};
-use poincare_cas::{Expr, Function, Tape, inventory};
+use poincare_cas::{Expr, Function, Tape};
 use poincare_jit::{JitEvaluator, JitFunction, JitOptions};
 use poincare_model::ModelError;
 use proptest::prelude::*;
@@ -194,8 +194,8 @@ fn hypot_deriv(args: &[Expr], i: usize) -> Expr {
     args[i] / Expr::call("jit_test_hypot", args).unwrap()
 }
 
-inventory::submit! { Function::new("jit_test_cube", 1, |a| a[0] * a[0] * a[0] + 0.5, cube_deriv) }
-inventory::submit! { Function::new("jit_test_hypot", 2, |a| a[0].hypot(a[1]), hypot_deriv) }
+poincare_cas::register_function!(Function::new("jit_test_cube", 1, |a| a[0] * a[0] * a[0] + 0.5, cube_deriv));
+poincare_cas::register_function!(Function::new("jit_test_hypot", 2, |a| a[0].hypot(a[1]), hypot_deriv));
 
 #[test]
 fn plugin_functions_are_called_through_their_eval() {

@@ -157,7 +157,11 @@ impl<B: Backend> ClosedLoop<B> {
     fn compute_input(&mut self, t: f64, z: &[f64]) -> Result<(), ModelError> {
         let nz = self.n_x + self.n_th;
         if z.len() != nz {
-            return Err(ModelError::Dimension { what: "closed-loop state".into(), expected: nz, got: z.len() });
+            return Err(ModelError::Dimension {
+                what: "closed-loop state".into(),
+                expected: nz,
+                got: z.len(),
+            });
         }
         self.args[0] = t;
         self.args[1..1 + nz].copy_from_slice(z);

@@ -173,7 +173,11 @@ impl<B: Backend> ModelSystem<B> {
 
     fn load(&mut self, t: f64, x: &[f64]) -> Result<(), ModelError> {
         if x.len() != self.n {
-            return Err(ModelError::Dimension { what: "state vector".into(), expected: self.n, got: x.len() });
+            return Err(ModelError::Dimension {
+                what: "state vector".into(),
+                expected: self.n,
+                got: x.len(),
+            });
         }
         self.args[0] = t;
         self.args[1..1 + self.n].copy_from_slice(x);
@@ -196,7 +200,13 @@ impl<B: Backend> OdeSystem for ModelSystem<B> {
         Ok(())
     }
 
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut [f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, ModelError> {
         let Some(jac) = &mut self.jacobian else { return Ok(false) };
         self.args[0] = t;
         self.args[1..1 + self.n].copy_from_slice(x);

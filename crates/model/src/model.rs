@@ -339,7 +339,11 @@ impl OdeModelBuilder {
         if let Some(block) = &self.mass {
             let (r, c) = block.matrix.shape();
             if r != c {
-                return Err(ModelError::Dimension { what: "mass matrix columns".into(), expected: r, got: c });
+                return Err(ModelError::Dimension {
+                    what: "mass matrix columns".into(),
+                    expected: r,
+                    got: c,
+                });
             }
             if block.start + r > self.states.len() {
                 return Err(ModelError::Dimension {

@@ -61,8 +61,9 @@ impl Trajectory {
     ) -> Result<(), ModelError> {
         let mut series = Vec::with_capacity(vars.len());
         for v in vars {
-            let col =
-                self.column(v).ok_or_else(|| ModelError::NotDeclared { name: v.to_string(), role: "state" })?;
+            let col = self
+                .column(v)
+                .ok_or_else(|| ModelError::NotDeclared { name: v.to_string(), role: "state" })?;
             series.push((*v, col));
         }
         if self.is_empty() {

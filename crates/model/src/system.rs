@@ -20,7 +20,13 @@ pub trait OdeSystem {
     ///
     /// # Errors
     /// As [`OdeSystem::rhs`].
-    fn jacobian(&mut self, t: f64, x: &[f64], dfdx: &mut [f64], dfdt: &mut [f64]) -> Result<bool, ModelError> {
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut [f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, ModelError> {
         let _ = (t, x, dfdx, dfdt);
         Ok(false)
     }

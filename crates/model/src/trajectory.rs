@@ -81,6 +81,22 @@ impl Trajectory {
         Some((self.times[k], self.state(k)?))
     }
 
+    /// The recorded `(time, state)` pairs in order.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_model::Trajectory;
+    /// let mut tr = Trajectory::new(vec!["x".into(), "y".into()]);
+    /// tr.push(0.0, &[1.0, 2.0]);
+    /// tr.push(0.5, &[3.0, 4.0]);
+    /// let rows: Vec<(f64, &[f64])> = tr.rows().collect();
+    /// assert_eq!(rows, [(0.0, &[1.0, 2.0][..]), (0.5, &[3.0, 4.0][..])]);
+    /// ```
+    pub fn rows(&self) -> impl Iterator<Item = (f64, &[f64])> + '_ {
+        let n = self.names.len();
+        self.times.iter().enumerate().map(move |(k, t)| (*t, &self.values[k * n..(k + 1) * n]))
+    }
+
     /// All values of the state named `name`.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.names.iter().position(|n| n == name)?;

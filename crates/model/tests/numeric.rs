@@ -4,8 +4,8 @@
 use approx::assert_abs_diff_eq;
 use nalgebra::{DMatrix, DVector};
 use poincare_cas::{Expr, Matrix};
-use poincare_model::{InterpretedClosedLoop, ModelError};
 use poincare_model::{ClosedLoopSpec, LeastNorm, Lu, Method, OdeSystem, SolverOptions, simulate};
+use poincare_model::{InterpretedClosedLoop, ModelError};
 use proptest::prelude::*;
 
 fn matrix(m: usize, p: usize) -> impl Strategy<Value = Vec<f64>> {

@@ -2,8 +2,8 @@
 //! state and the trajectory so far.
 
 use poincare_cas::{Expr, Matrix};
-use poincare_model::{InterpretedClosedLoop, ModelError};
 use poincare_model::{ClosedLoopSpec, Method, SolverOptions, simulate};
+use poincare_model::{InterpretedClosedLoop, ModelError};
 
 #[test]
 fn rank_loss_during_a_run_reports_time_state_and_partial_trajectory() {

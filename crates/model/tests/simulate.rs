@@ -3,7 +3,7 @@
 use approx::assert_abs_diff_eq;
 use nalgebra::Matrix3;
 use poincare_cas::{Expr, Matrix};
-use poincare_model::{Interpreter, InterpretedModel, ModelError, ModelSystem};
+use poincare_model::{InterpretedModel, Interpreter, ModelError, ModelSystem};
 use poincare_model::{MassBlock, Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 fn sym(s: &str) -> Expr {

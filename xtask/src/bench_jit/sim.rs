@@ -127,7 +127,7 @@ pub fn sim_table(cases: &[(OdeModel, f64)]) -> Result<(), String> {
         let c = poincare_codegen_c::simulate_c(m, &x0, &p, *tf, &copts);
         let c_time = t.elapsed().as_secs_f64();
         let (c_cell, c_diff) = match c {
-            Ok(ct) => (fmt_secs(c_time), final_diff(&ct.x.last().cloned().unwrap_or_default(), &jit.traj)),
+            Ok(ct) => (fmt_secs(c_time), final_diff(ct.last().map(|l| l.1).unwrap_or_default(), &jit.traj)),
             Err(e) => (format!("C unavailable: {e}"), "-".into()),
         };
         let peer = scipy_cells(&answer, m.name(), &jit);

@@ -128,7 +128,11 @@ pub fn simulate(
 ) -> Result<Trajectory, ModelError> {
     opts.check(t0, tf)?;
     if x0.len() != sys.dim() {
-        return Err(ModelError::Dimension { what: "initial state".into(), expected: sys.dim(), got: x0.len() });
+        return Err(ModelError::Dimension {
+            what: "initial state".into(),
+            expected: sys.dim(),
+            got: x0.len(),
+        });
     }
     match method {
         Method::Dopri5 => dopri5::run(sys, t0, x0, tf, opts, progress),
