@@ -103,8 +103,8 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     if crate::codegen_model::is_urdf(&args.model) {
         return crate::codegen_model::run(&args, None);
     }
-    let text = std::fs::read_to_string(&args.model)
-        .map_err(|e| CliError::Io { path: file.clone(), message: e.to_string() })?;
+    let text =
+        std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;
     let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
     if crate::codegen_model::is_model(&top) {
         return crate::codegen_model::run(&args, Some((&text, &top)));

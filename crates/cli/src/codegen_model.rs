@@ -128,7 +128,7 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
 fn write(dir: &Path, name: &str, contents: &str) -> Result<PathBuf, CliError> {
     let path = dir.join(name);
     std::fs::write(&path, contents)
-        .map_err(|e| CliError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        .map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
     Ok(path)
 }
 

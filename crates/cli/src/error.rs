@@ -22,12 +22,20 @@ pub enum CliError {
         why: String,
     },
     /// A file that cannot be read or written.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Io {
-        /// The file.
+        /// The file, as given.
         path: String,
-        /// The system's message.
-        message: String,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// A trajectory or a plot that cannot be written.
+    #[error("{path}: {}", output_reason(source))]
+    Output {
+        /// The file, as given.
+        path: String,
+        /// The writer's error.
+        source: Box<poincare_model::ModelError>,
     },
     /// A multibody model file that does not read or derive (the error names the line).
     #[error("{file}: {source}")]
@@ -119,5 +127,13 @@ impl CliError {
     /// Wraps a multibody error with the name of the model file.
     pub fn model(file: &str) -> impl Fn(poincare_multibody::MultibodyError) -> CliError + '_ {
         move |source| CliError::Model { file: file.to_string(), source: Box::new(source) }
+    }
+}
+
+/// Why an output could not be written, without the path [`CliError::Output`] already names.
+fn output_reason(e: &poincare_model::ModelError) -> String {
+    match e {
+        poincare_model::ModelError::Output { message, .. } => message.clone(),
+        other => other.to_string(),
     }
 }

@@ -100,8 +100,8 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
         let plan = dynamics_file::plan(&args.model, "", None, &args)?;
         return run::execute(&file, plan, &args);
     }
-    let text = std::fs::read_to_string(&args.model)
-        .map_err(|e| CliError::Io { path: file.clone(), message: e.to_string() })?;
+    let text =
+        std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;
     let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
     let plan = match kind(&file, &top)? {
         FileKind::Ode => {

@@ -67,8 +67,8 @@ pub(crate) struct Loaded {
 /// Reads an ODE model file (docs/simulate-format.md).
 pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Io { path: shown.clone(), message: e.to_string() })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| CliError::Io { path: shown.clone(), source })?;
     parse_ode_file(&shown, &text)
 }
 

@@ -107,13 +107,9 @@ pub(crate) fn unique_name(label: &str, taken: &[String]) -> String {
     name
 }
 
-/// A failed write as [`CliError::Io`], the path named once.
+/// A failed write as [`CliError::Output`], the path named once.
 fn io_error(path: &std::path::Path, e: ModelError) -> CliError {
-    let message = match e {
-        ModelError::Output { message, .. } => message,
-        other => other.to_string(),
-    };
-    CliError::Io { path: path.display().to_string(), message }
+    CliError::Output { path: path.display().to_string(), source: Box::new(e) }
 }
 
 fn write_outputs(
@@ -143,7 +139,7 @@ pub(crate) const MAX_POINTS: usize = 10_000_000;
 /// # Errors
 /// [`CliError::BadArgument`] for options that do not fit (no end time, unknown plot
 /// variables), [`CliError::Simulation`] for a run that stops early (after writing the partial
-/// trajectory), [`CliError::Io`] for files that cannot be written.
+/// trajectory), [`CliError::Output`] for files that cannot be written.
 pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result<String, CliError> {
     let settings = &plan.settings;
     let t0 = args.t0.or(settings.t0).unwrap_or(0.0);
