@@ -319,7 +319,10 @@ fn latex_of_a_double_pendulum() {
         ("E", energy),
         ("dE/dtheta1", energy.diff(th1)),
         ("omega0", (g / l1).sqrt()),
-        ("cos(theta1 - theta2) to order 4 at 0", c12.series(&[th1, th2], &[Expr::zero(), Expr::zero()], 4).unwrap()),
+        (
+            "cos(theta1 - theta2) to order 4 at 0",
+            c12.series(&[th1, th2], &[Expr::zero(), Expr::zero()], 4).unwrap(),
+        ),
         ("atan2", (l2 * th2.sin()).atan2(l1 + l2 * th2.cos()) / (2 * Expr::pi())),
     ];
     let text: Vec<String> = lines.iter().map(|(name, e)| format!("{name}: {}", to_latex(*e))).collect();

@@ -131,8 +131,10 @@ pub fn system_from_multibody(mb: &MultibodySystem, spec: &DynamicsSpec) -> Resul
 /// [`NlError::DynamicsModel`] naming the file when it cannot be read or derived, and every error of
 /// [`system_from_dynamics`].
 pub fn system_from_model_file(path: &Path, spec: &DynamicsSpec) -> Result<System, NlError> {
-    let located =
-        |source: poincare_multibody::MultibodyError| NlError::DynamicsModel { path: path.to_path_buf(), source };
+    let located = |source: poincare_multibody::MultibodyError| NlError::DynamicsModel {
+        path: path.to_path_buf(),
+        source,
+    };
     let (mb, _) = load_model(path).map_err(located)?;
     let eq = create_model_sim(&mb).map_err(located)?;
     system_from_dynamics(&eq, spec)
