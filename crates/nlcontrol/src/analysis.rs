@@ -6,8 +6,8 @@ use crate::adaptive::{
     AdaptiveBackstepping, AdaptiveTracking, ApproximateAdaptiveRegulation, ApproximateAdaptiveTracking,
 };
 use crate::design::{
-    DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates,
-    PluginResult, StateLinearization, ZeroDynamics,
+    DynamicExtension, InversionResults, IoLinearization, LocalZeroDynamics, NormalCoordinates, PluginResult,
+    StateLinearization, ZeroDynamics,
 };
 use crate::error::NlError;
 use crate::linear::LinearModel;

@@ -54,9 +54,9 @@ pub use design::{
     DEFAULT_ANSATZ_DEGREE, Design, DesignOptions, DesignRegistration, DesignResult, DynamicExtension,
     ExtensionRound, InversionResults, IoLinearization, LocalZeroDynamics, MAX_ANSATZ_TERMS,
     MAX_ZERO_DYNAMICS_ORDER, NormalCoordinates, PluginResult, PseudoInverse, SHARED_DESIGN_KEYS,
-    SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design, read_result,
-    design_by_name, design_names, dynamic_extension, hirschorn, io_linearize, local_zero_dynamics,
-    normal_coordinates, singh, state_linearize, state_linearize_with_degree, zero_dynamics,
+    SYMBOLIC_INVERSE_LIMIT, StateLinearization, ZeroDynamics, apply_design, design_by_name, design_names,
+    dynamic_extension, hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, read_result, singh,
+    state_linearize, state_linearize_with_degree, zero_dynamics,
 };
 pub use error::NlError;
 pub use from_dynamics::{
