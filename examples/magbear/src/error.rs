@@ -5,9 +5,9 @@ use thiserror::Error;
 /// Everything that can fail in the bearing example.
 #[derive(Debug, Error)]
 pub enum MagbearError {
-    /// The design.
+    /// The design (boxed: the design error is several times larger than the others).
     #[error(transparent)]
-    Design(#[from] poincare_nlcontrol::NlError),
+    Design(Box<poincare_nlcontrol::NlError>),
     /// Native compilation.
     #[error(transparent)]
     Jit(#[from] poincare_jit::JitError),
@@ -34,4 +34,10 @@ pub enum MagbearError {
         /// What differs.
         what: String,
     },
+}
+
+impl From<poincare_nlcontrol::NlError> for MagbearError {
+    fn from(e: poincare_nlcontrol::NlError) -> MagbearError {
+        MagbearError::Design(Box::new(e))
+    }
 }
