@@ -143,10 +143,12 @@ pub enum NlError {
         registrants: Box<[poincare_cas::Site; 2]>,
     },
     /// A key of the `[design]` table that the design does not read.
-    #[error("unknown field `{option}` in [design] for {method}, expected one of {known}")]
+    #[error("unknown field `{option}` in [design]{} for {method}, expected one of {known}", at_line(*.line))]
     UnknownOption {
         /// The key as written.
         option: String,
+        /// Its line in the system file, when it came from one.
+        line: Option<usize>,
         /// The design method.
         method: String,
         /// The keys allowed, quoted and comma separated.
@@ -225,4 +227,9 @@ pub enum NlError {
 /// A multi-line message (the TOML reader's points at the line) on one line.
 fn one_line(e: &impl std::fmt::Display) -> String {
     e.to_string().trim().replace('\n', " ")
+}
+
+/// ` (line 11)` for a known line, nothing otherwise.
+fn at_line(line: Option<usize>) -> String {
+    line.map(|l| format!(" (line {l})")).unwrap_or_default()
 }

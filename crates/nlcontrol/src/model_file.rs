@@ -132,6 +132,9 @@ pub struct DesignTable {
     /// The other keys: a plugin design's own options ([`DesignOptions::own`]).
     #[serde(flatten)]
     pub own: BTreeMap<String, toml::Value>,
+    /// The line of each key of the table in its file (set by [`SystemFile::from_toml`]).
+    #[serde(skip)]
+    pub lines: BTreeMap<String, usize>,
 }
 
 impl DesignTable {
@@ -144,6 +147,23 @@ impl DesignTable {
             step_gains: self.step_gains.clone(),
         }
     }
+}
+
+/// The 1-based line of each `key = …` of the table `[name]` of a TOML text (bare or quoted
+/// keys; what TOML reads is checked by the parser, this only locates keys for messages).
+fn table_key_lines(text: &str, name: &str) -> BTreeMap<String, usize> {
+    let mut lines = BTreeMap::new();
+    let mut inside = false;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            inside = line.trim_start_matches('[').trim_end_matches(']').trim() == name;
+        } else if inside && let Some((key, _)) = line.split_once('=') {
+            let key = key.trim().trim_matches('"');
+            lines.entry(key.to_string()).or_insert(i + 1);
+        }
+    }
+    lines
 }
 
 fn parse_at(src: &str, key: &str) -> Result<Expr, NlError> {
@@ -168,7 +188,11 @@ impl SystemFile {
     /// assert_eq!(file.system().unwrap().n(), 1);
     /// ```
     pub fn from_toml(text: &str) -> Result<SystemFile, NlError> {
-        Ok(toml::from_str(text)?)
+        let mut file: SystemFile = toml::from_str(text)?;
+        if let Some(design) = file.design.as_mut() {
+            design.lines = table_key_lines(text, "design");
+        }
+        Ok(file)
     }
 
     /// Reads a system file; a `dynamics` path in it is then relative to the file's directory.
@@ -328,7 +352,15 @@ impl SystemFile {
                     .map_err(|e| NlError::ModelFile { detail: format!("design.{k}: {e}") })
             })
             .collect::<Result<_, _>>()?;
-        Ok(DesignOptions { order: order.or(table.order), point, eta, adaptive: table.adaptive(), own })
+        let own_lines = table.lines.clone();
+        Ok(DesignOptions {
+            order: order.or(table.order),
+            point,
+            eta,
+            adaptive: table.adaptive(),
+            own,
+            own_lines,
+        })
     }
 }
 

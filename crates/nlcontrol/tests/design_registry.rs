@@ -129,7 +129,7 @@ fn own_options_are_checked_by_name() {
     let mut typo = with_pole(1.0);
     typo.own.insert("pol".into(), 1.0.into());
     let e = apply_design(&mut first_order(), "place_first_order", &typo).unwrap_err();
-    let NlError::UnknownOption { option, method, known } = &e else { panic!("{e}") };
+    let NlError::UnknownOption { option, method, known, .. } = &e else { panic!("{e}") };
     assert_eq!((option.as_str(), method.as_str()), ("pol", "place_first_order"));
     assert!(known.contains("`pole`") && known.contains("`poles`"), "{known}");
     // A built-in design refuses keys it does not read.

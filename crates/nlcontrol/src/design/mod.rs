@@ -20,6 +20,7 @@ mod plugin_result;
 mod state_linearize;
 mod zero_dynamics;
 
+use std::collections::BTreeMap;
 use std::sync::LazyLock;
 
 use poincare_cas::{Entry, Expr, Registry, RegistryError, Site};
@@ -64,6 +65,9 @@ pub struct DesignOptions {
     /// The keys of the `[design]` table beyond the options above: a plugin design's own
     /// options ([`Design::own_options`]), read with [`DesignOptions::own_options`].
     pub own: serde_json::Map<String, serde_json::Value>,
+    /// The line of each key of [`DesignOptions::own`] in its system file, for error messages.
+    #[serde(skip)]
+    pub own_lines: BTreeMap<String, usize>,
 }
 
 /// The keys of the `[design]` table that every design shares.
@@ -107,6 +111,7 @@ impl DesignOptions {
             None => Ok(()),
             Some(key) => Err(NlError::UnknownOption {
                 option: key.clone(),
+                line: self.own_lines.get(key).copied(),
                 method: design.map_or_else(|| "the design".to_string(), |d| d.name().to_string()),
                 known: SHARED_DESIGN_KEYS
                     .iter()
