@@ -56,5 +56,5 @@ fn mistakes_are_one_line_with_exit_code_2() {
     assert!(err.contains("switching_gain"), "{err}");
     let (code, _, err) = run(&["control", "design", "--method", "io_linearize", &pendulum()]);
     assert_eq!((code, err.lines().count()), (2, 1), "{err}");
-    assert!(err.contains("unknown field `boundary_layer` in [design] for io_linearize"), "{err}");
+    assert!(err.contains("unknown field `boundary_layer` in [design] (line 12) for io_linearize"), "{err}");
 }
