@@ -79,5 +79,5 @@ pub(crate) fn until_interrupted<T: Send>(
     if let Some(e) = signal {
         return Err(e);
     }
-    result.map_err(|_| InternalError::new_err("internal error: a sweep panicked"))
+    result.map_err(|_| InternalError::new_err("internal error: the solver panicked"))
 }

@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
-use poincare_model::{ClosedLoopSpec, Method, ModelError, OdeSystem, OutputTimes, SolverOptions, simulate};
+use poincare_model::{ClosedLoopSpec, Method, OdeSystem, OutputTimes, SolverOptions, simulate};
 use poincare_nlcontrol::{ControlLaw, closed_loop};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
@@ -67,42 +67,6 @@ impl CompiledRhs {
     /// The number of states.
     fn __len__(&self) -> usize {
         self.names.len()
-    }
-}
-
-/// Stops the solver when Python has a pending signal (Ctrl-C), checked every 2000 right-hand
-/// side evaluations.
-struct Interruptible<'a> {
-    inner: &'a mut dyn OdeSystem,
-    calls: usize,
-    interrupt: Option<PyErr>,
-}
-
-impl OdeSystem for Interruptible<'_> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
-        self.calls += 1;
-        if self.calls.is_multiple_of(2000)
-            && let Err(e) = Python::attach(|py| py.check_signals())
-        {
-            self.interrupt = Some(e);
-            return Err(ModelError::Output { what: "the run".into(), message: "interrupted".into() });
-        }
-        self.inner.rhs(t, x, dx)
-    }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        dfdx: &mut [f64],
-        dfdt: &mut [f64],
-    ) -> Result<bool, ModelError> {
-        self.inner.jacobian(t, x, dfdx, dfdt)
-    }
-    fn state_names(&self) -> Vec<String> {
-        self.inner.state_names()
     }
 }
 
@@ -433,18 +397,11 @@ fn run(
     tf: f64,
     opts: &SolverOptions,
 ) -> PyResult<SimulationResult> {
-    let (tr, interrupt) = py
-        .detach(|| {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                let mut run = Interruptible { inner: sys, calls: 0, interrupt: None };
-                let r = simulate(&mut run, method, t0, x0, tf, opts, None);
-                (r, run.interrupt)
-            }))
-        })
-        .map_err(|_| crate::errors::InternalError::new_err("internal error: the solver panicked"))?;
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
+    let stop = AtomicBool::new(false);
+    let tr = until_interrupted(py, &stop, || {
+        let mut run = Stoppable { inner: sys, stop: &stop };
+        simulate(&mut run, method, t0, x0, tf, opts, None)
+    })?;
     let tr = tr.map_err(jit)?;
     Ok(result_of(&tr))
 }
