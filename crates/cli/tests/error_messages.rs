@@ -7,36 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// A model file of the dynamics kind: a pendulum with the length `l` left without a value.
-const DYNAMICS_PENDULUM: &str = r#"
-name = "pendulum"
-parameters = ["m", "l", "g"]
-gravity = [0, "-g", 0]
-
-[[joints]]
-number = 1
-kind = "revolute"
-q = ["theta"]
-p = ["w"]
-
-[[bodies]]
-number = 1
-mass = "m"
-com = [0, "-l", 0]
-
-[tree]
-chains = [[[1, 1]]]
-
-[simulate]
-tf = 3.0
-points = 60
-
-[simulate.initial]
-theta = 1.2
-
-[simulate.parameters]
-m = 0.7
-g = 9.81
-"#;
+const DYNAMICS_PENDULUM: &str = include_str!("models/pendulum.toml");
 
 /// A model file of the ODE kind.
 const ODE_PENDULUM: &str = r#"

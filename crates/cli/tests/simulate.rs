@@ -212,36 +212,7 @@ fn mass_matrix_ode_files_are_accepted() {
 // ---------------------------------------------------------------- dynamics model files
 
 /// A point mass `m` on a massless rod of length `l`, hanging along −y under gravity `g`.
-const PENDULUM: &str = r#"
-name = "pendulum"
-parameters = ["m", "l", "g"]
-gravity = [0, "-g", 0]
-
-[[joints]]
-number = 1
-kind = "revolute"
-q = ["theta"]
-p = ["w"]
-
-[[bodies]]
-number = 1
-mass = "m"
-com = [0, "-l", 0]
-
-[tree]
-chains = [[[1, 1]]]
-
-[simulate]
-tf = 3.0
-points = 60
-
-[simulate.initial]
-theta = 1.2
-
-[simulate.parameters]
-m = 0.7
-g = 9.81
-"#;
+const PENDULUM: &str = include_str!("models/pendulum.toml");
 
 /// θ'' = −(g/l) sin θ by classical RK4 with step `h`, from (θ0, 0) to `tf`.
 fn rk4_pendulum(g_over_l: f64, theta0: f64, tf: f64, h: f64) -> (f64, f64) {
