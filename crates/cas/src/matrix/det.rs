@@ -9,7 +9,7 @@
 //! `O(n²·2ⁿ)` products at worst.
 //!
 //! Larger systems belong to the numeric route: evaluate with [`Matrix::eval_nalgebra`] or
-//! [`Matrix::eval_faer`] and factor there.
+//! `Matrix::eval_faer` (feature `faer`) and factor there.
 
 use rustc_hash::FxHashMap;
 

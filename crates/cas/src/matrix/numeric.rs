@@ -1,5 +1,5 @@
-//! The numeric route: evaluating a matrix of expressions into `nalgebra` or `faer` matrices,
-//! in one pass that shares the common sub-expressions of all entries.
+//! The numeric route: evaluating a matrix of expressions into `nalgebra` or (with the `faer`
+//! feature) `faer` matrices, in one pass that shares the common sub-expressions of all entries.
 
 use rustc_hash::FxHashMap;
 
@@ -34,7 +34,7 @@ impl Matrix {
         Ok(nalgebra::DMatrix::from_row_slice(self.rows, self.cols, &v))
     }
 
-    /// Evaluates into a `faer` matrix.
+    /// Evaluates into a `faer` matrix (with the `faer` feature).
     ///
     /// # Errors
     /// As [`Matrix::eval_nalgebra`].
@@ -46,6 +46,7 @@ impl Matrix {
     /// let m = Matrix::row(&[x, x + 1]).eval_faer(&[(x, 2.0)]).unwrap();
     /// assert_eq!(m[(0, 1)], 3.0);
     /// ```
+    #[cfg(feature = "faer")]
     pub fn eval_faer(&self, values: &[(Expr, f64)]) -> Result<faer::Mat<f64>, CasError> {
         let v = self.eval_entries(values)?;
         let cols = self.cols;
