@@ -34,6 +34,7 @@
 
 #![allow(non_snake_case)]
 
+mod articulated;
 mod body;
 mod body_motion;
 mod builtin_joints;
@@ -58,6 +59,7 @@ mod system;
 mod system_kinematics;
 mod urdf;
 
+pub use articulated::{ForwardDynamics, forward_dynamics};
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
 pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
