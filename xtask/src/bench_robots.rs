@@ -6,15 +6,18 @@
 //! (`models::rotated_chain(n, 1)`). Mimic joints are independent joints, as Pinocchio reads
 //! them by default.
 //!
-//! Columns: the derivation (`create_model_sim`, loading included; cold, and warm median of
-//! [`REPEATS`]), DAG nodes of (M, C p, F, Q), bytes of the JSON report; the forward-dynamics
-//! ODE in the states (q, p), built as `poincare simulate` builds a model file's
-//! (`q' = V p`, `M p' = Q − C p − F`, the actuator torques `tau_*` parameters at random
-//! values): its JIT compile time, its JIT right-hand side per call (p' by an LU solve of M at
-//! run time) over random states, and the generated C's (`cc -O2`); Pinocchio's `aba`, `crba`
-//! and `rnea` per call timed in C++ by `xtask/peers/pinocchio_bench.cpp`, built once per run
-//! against the pip `pin` package with g++ (cached under `target/`); and the ratios of the JIT
-//! and C forward dynamics to `aba`.
+//! Columns: the derivation of the equations (`create_model_sim`, loading included; cold, and
+//! warm median of [`REPEATS`]), DAG nodes of (M, C p, F, Q), bytes of the JSON report; the
+//! derivation of the articulated-body forward dynamics (`forward_dynamics`, loading included,
+//! cold and warm) and its DAG nodes; the forward-dynamics ODE in the states (q, p),
+//! `q' = V p`, `p' = forward_dynamics` (plain expressions, no solve at run time; the actuator
+//! torques `tau_*` parameters at random values): its JIT compile time, its JIT right-hand side
+//! per call over random states, and the generated C's (`cc -O2`); for reference the JIT
+//! right-hand side of the M-solve form `poincare simulate` builds from the equations
+//! (`M p' = Q − C p − F`, sparse `LᵀL` at run time); Pinocchio's `aba`, `crba` and `rnea` per
+//! call timed in C++ by `xtask/peers/pinocchio_bench.cpp`, built once per run against the pip
+//! `pin` package with g++ (cached under `target/`); and the ratios of the JIT and C forward
+//! dynamics to `aba`.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -26,8 +29,8 @@ use poincare_cas::{Expr, free_symbols_all};
 use poincare_jit::CompiledModel;
 use poincare_model::{MassBlock, OdeModel, OdeSystem};
 use poincare_multibody::{
-    Emit, Equations, EquationsReport, FirstOrder, MultibodyError, MultibodySystem, UrdfOptions, load_urdf,
-    models,
+    Emit, Equations, EquationsReport, FirstOrder, ForwardDynamics, MultibodyError, MultibodySystem,
+    UrdfOptions, forward_dynamics, load_urdf, models,
 };
 use serde_json::{Value, json};
 
@@ -80,9 +83,13 @@ struct Row {
     warm_s: f64,
     nodes: usize,
     json: usize,
+    aba_cold_s: f64,
+    aba_warm_s: f64,
+    aba_nodes: usize,
     compile_s: f64,
     jit_ns: f64,
     c_ns: Result<f64, String>,
+    msolve_ns: f64,
     pin: Result<Pin, String>,
 }
 
@@ -145,15 +152,17 @@ pub fn run() -> Result<(), String> {
     println!(
         "\nDerivation: `create_model_sim` with loading the URDF (or building the chain), the first run (cold) and \
          the median of {REPEATS} more (warm). DAG nodes: distinct nodes of M, C p, F and Q together. JSON: bytes of \
-         `EquationsReport::render(Emit::Json)` (the shared document of `poincare dynamics --emit json`). JIT \
-         compile: `CompiledModel::new` of the forward-dynamics ODE (states q, p; q' = V p; M p' = Q − C p − F, \
-         the actuator torques tau_* parameters at random values), median of 3. JIT and C: ns per call of its \
-         right-hand side with the LU solve of M (JIT: `ModelSystem::rhs` cycling over {STATES} random states; C: \
-         `emit_c` compiled with `cc -O2`, at one of them with ulp-sized steps; both medians of 5 batches of \
-         about 0.1 s). Pinocchio: `aba(q, v, tau)`, `crba(q)` and `rnea(q, v, a)` in C++ (the library's \
-         explicit instantiations, harness built with g++ -O2), cycling over {STATES} random states, median of 5 \
-         batches. Ratios below 1: poincare is faster than aba. nv: Pinocchio's velocity count, which must equal \
-         the DOF."
+         `EquationsReport::render(Emit::Json)` (the shared document of `poincare dynamics --emit json`). ABA \
+         derivation: `forward_dynamics` (the articulated-body algorithm traced over expressions) with loading, \
+         cold / warm as above; ABA DAG nodes: distinct nodes of q' and p'. JIT compile: `CompiledModel::new` of the \
+         forward-dynamics ODE (states q, p; q' = V p; p' from `forward_dynamics`, no solve at run time; the \
+         actuator torques tau_* parameters at random values), median of 3. JIT and C: ns per call of its \
+         right-hand side (JIT: `ModelSystem::rhs` cycling over {STATES} random states; C: `emit_c` compiled with \
+         `cc -O2`, at one of them with ulp-sized steps; both medians of 5 batches of about 0.1 s). JIT M solve: \
+         the same for the M-solve ODE (`M p' = Q − C p − F` with sparse LᵀL at run time), which must agree to \
+         {C_TOL:.0e}. Pinocchio: `aba(q, v, tau)`, `crba(q)` and `rnea(q, v, a)` in C++ (the library's explicit \
+         instantiations, harness built with g++ -O2), cycling over {STATES} random states, median of 5 batches. \
+         Ratios below 1: poincare is faster than aba. nv: Pinocchio's velocity count, which must equal the DOF."
     );
     let measured: Vec<&Row> = rows.iter().filter_map(|r| r.as_ref().ok()).collect();
     println!("\n{}", targets(&measured));
@@ -174,14 +183,17 @@ fn measure(
     pin: Result<Pin, String>,
 ) -> Result<Row, String> {
     eprintln!("deriving {name}");
-    let (cold_s, warm_s, eq) = derive(build).map_err(|e| format!("{name}: {e}"))?;
+    let (cold_s, warm_s, eq) = derive(&build).map_err(|e| format!("{name}: {e}"))?;
     let mut all: Vec<Expr> = eq.m.as_slice().to_vec();
     all.extend(&eq.cp);
     all.extend(&eq.f);
     all.extend(&eq.q_forces);
     let nodes = Expr::dag_size_all(&all);
     let json = EquationsReport::new(&eq, &[]).render(Emit::Json).len();
-    let model = forward_dynamics(name, &eq)?;
+    eprintln!("articulated-body forward dynamics, {name}");
+    let (aba_cold_s, aba_warm_s, fd) = derive_aba(&build).map_err(|e| format!("{name}: {e}"))?;
+    let aba_nodes = Expr::dag_size_all(&fd.rhs());
+    let model = aba_model(name, &fd)?;
     let e = |x: poincare_jit::JitError| format!("{name}: {x}");
     let m = |x: poincare_model::ModelError| format!("{name}: {x}");
     eprintln!("JIT compile, {name}");
@@ -201,15 +213,20 @@ fn measure(
     let mut dx = vec![0.0; nx];
     sys.rhs(0.0, &states[0], &mut dx).map_err(m)?;
     let dx0 = dx.clone();
-    let (mut k, mut ok) = (0usize, true);
-    let jit_ns = ns_per_call(|| {
-        k = (k + 1) % STATES;
-        ok &= sys.rhs(0.0, black_box(&states[k]), &mut dx).is_ok();
-        black_box(&dx);
-    });
-    if !ok {
-        return Err(format!("{name}: JIT RHS failed"));
+    let jit_ns = time_rhs(&mut sys, &states, nx).ok_or(format!("{name}: JIT RHS failed"))?;
+    // The M-solve form, for reference; it must give the same derivatives.
+    let msolve = msolve_model(name, &eq, &model)?;
+    let msolve_compiled = CompiledModel::new(&msolve, false).map_err(e)?;
+    let mut msys = msolve_compiled.bind(&[], &theta).map_err(m)?;
+    let mut dx_m = vec![0.0; nx];
+    msys.rhs(0.0, &states[0], &mut dx_m).map_err(m)?;
+    let d = max_rel_diff(&dx_m, &dx0);
+    if d > C_TOL {
+        return Err(format!(
+            "{name}: the M solve differs from the articulated-body forward dynamics by {d:.1e}"
+        ));
     }
+    let msolve_ns = time_rhs(&mut msys, &states, nx).ok_or(format!("{name}: M-solve RHS failed"))?;
     eprintln!("C, {name}");
     let mut args = vec![0.0];
     args.extend(&states[0]);
@@ -222,27 +239,79 @@ fn measure(
     let pin = pin.and_then(|p| {
         if p.nv == dof { Ok(p) } else { Err(format!("Pinocchio has nv = {}, not {dof}", p.nv)) }
     });
-    Ok(Row { name: name.to_string(), dof, cold_s, warm_s, nodes, json, compile_s, jit_ns, c_ns, pin })
+    Ok(Row {
+        name: name.to_string(),
+        dof,
+        cold_s,
+        warm_s,
+        nodes,
+        json,
+        aba_cold_s,
+        aba_warm_s,
+        aba_nodes,
+        compile_s,
+        jit_ns,
+        c_ns,
+        msolve_ns,
+        pin,
+    })
 }
 
-/// The forward-dynamics ODE of `eq` as `poincare simulate` builds a model file's: states
-/// `(q, p)`, `q' = V p`, the mass block `M` with right-hand side `Q − C p − F`; every other
-/// symbol (the actuator torques) a parameter with a random value in [-1, 1].
-fn forward_dynamics(name: &str, eq: &Equations) -> Result<OdeModel, String> {
-    let fo = FirstOrder::new(eq);
+/// ns per call of `sys`'s right-hand side cycling over `states`; `None` when a call fails.
+fn time_rhs(sys: &mut impl OdeSystem, states: &[Vec<f64>], nx: usize) -> Option<f64> {
+    let mut dx = vec![0.0; nx];
+    let (mut k, mut ok) = (0usize, true);
+    let ns = ns_per_call(|| {
+        k = (k + 1) % states.len();
+        ok &= sys.rhs(0.0, black_box(&states[k]), &mut dx).is_ok();
+        black_box(&dx);
+    });
+    ok.then_some(ns)
+}
+
+/// Cold and warm (median of [`REPEATS`]) times of `forward_dynamics`, building the system
+/// included.
+fn derive_aba(
+    build: impl Fn() -> Result<MultibodySystem, MultibodyError>,
+) -> Result<(f64, f64, ForwardDynamics), String> {
+    let e = |x: MultibodyError| x.to_string();
+    let t = Instant::now();
+    let fd = forward_dynamics(&build().map_err(e)?).map_err(e)?;
+    let cold = t.elapsed().as_secs_f64();
+    let mut warm = Vec::new();
+    for _ in 0..REPEATS {
+        let t = Instant::now();
+        forward_dynamics(&build().map_err(e)?).map_err(e)?;
+        warm.push(t.elapsed().as_secs_f64());
+    }
+    Ok((cold, median(&mut warm), fd))
+}
+
+/// The articulated-body forward-dynamics ODE: states `(q, p)`, `q' = V p`, `p'` explicit;
+/// every other symbol (the actuator torques) a parameter with a random value in [-1, 1].
+fn aba_model(name: &str, fd: &ForwardDynamics) -> Result<OdeModel, String> {
     let t = Expr::symbol("t");
-    let mut states = fo.q.clone();
-    states.extend_from_slice(&fo.p);
-    let mut all = fo.q_dot.clone();
-    all.extend_from_slice(&fo.rhs);
-    all.extend_from_slice(fo.m.as_slice());
+    let mut states = fd.q.clone();
+    states.extend_from_slice(&fd.p);
     let symbols: Vec<Expr> =
-        free_symbols_all(&all).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
+        free_symbols_all(&fd.rhs()).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
     let values = random_state(symbols.len(), 0x7A0);
-    let mut b = OdeModel::builder(t).name("robot").states(&fo.q, &fo.q_dot).states(&fo.p, &fo.rhs);
-    b = b.mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
+    let mut b = OdeModel::builder(t).name("robot").states(&fd.q, &fd.q_dot).states(&fd.p, &fd.p_dot);
     for (s, v) in symbols.iter().zip(values) {
         b = b.parameter(*s, Some(v));
+    }
+    b.build().map_err(|e| format!("{name}: {e}"))
+}
+
+/// The M-solve ODE of `eq` with the parameters of `like` (same order and values).
+fn msolve_model(name: &str, eq: &Equations, like: &OdeModel) -> Result<OdeModel, String> {
+    let fo = FirstOrder::new(eq);
+    let t = Expr::symbol("t");
+    let mut b = OdeModel::builder(t).name("robot").states(&fo.q, &fo.q_dot).states(&fo.p, &fo.rhs);
+    b = b.mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
+    let values = like.parameter_defaults();
+    for (s, v) in like.parameters().iter().zip(values) {
+        b = b.parameter(*s, *v);
     }
     b.build().map_err(|e| format!("{name}: {e}"))
 }
@@ -405,9 +474,9 @@ fn table(rows: &[Result<Row, (&str, String)>], version: Option<&str>) -> String 
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "| model | DOF | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes (M, Cp, F, Q) | JSON bytes | JIT compile | JIT fwd dynamics | C -O2 fwd dynamics | {pin} aba | crba | rnea | nv | JIT / aba | C / aba |"
+        "| model | DOF | derivation (cold) | derivation (warm, median of {REPEATS}) | DAG nodes (M, Cp, F, Q) | JSON bytes | ABA derivation (cold / warm) | ABA DAG nodes | JIT compile | JIT fwd dynamics | C -O2 fwd dynamics | JIT M solve (reference) | {pin} aba | crba | rnea | nv | JIT / aba | C / aba |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let ns = |x: f64| fmt_secs(x * 1e-9);
     for r in rows {
         let r = match r {
@@ -415,7 +484,7 @@ fn table(rows: &[Result<Row, (&str, String)>], version: Option<&str>) -> String 
             Err((name, msg)) => {
                 let _ = writeln!(
                     t,
-                    "| {name} | - | not run: {msg} | - | - | - | - | - | - | - | - | - | - | - | - |"
+                    "| {name} | - | not run: {msg} | - | - | - | - | - | - | - | - | - | - | - | - | - | - | - |"
                 );
                 continue;
             }
@@ -437,21 +506,25 @@ fn table(rows: &[Result<Row, (&str, String)>], version: Option<&str>) -> String 
         };
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {c} | {pin_cells} |",
+            "| {} | {} | {} | {} | {} | {} | {} / {} | {} | {} | {} | {c} | {} | {pin_cells} |",
             r.name,
             r.dof,
             fmt_secs(r.cold_s),
             fmt_secs(r.warm_s),
             r.nodes,
             r.json,
+            fmt_secs(r.aba_cold_s),
+            fmt_secs(r.aba_warm_s),
+            r.aba_nodes,
             fmt_secs(r.compile_s),
             ns(r.jit_ns),
+            ns(r.msolve_ns),
         );
     }
     t
 }
 
-/// The targets: derivation (UR5 < 50 ms, Talos < 2 s), Talos's JSON < 5 MB and JIT compile
+/// The targets: derivation (UR5 < 50 ms, Talos < 2 s, the equations and the ABA), Talos's JSON < 5 MB and JIT compile
 /// < 1 s, forward dynamics ≤ aba (≤ 1.5x on Talos).
 fn targets(rows: &[&Row]) -> String {
     let yes = |b: bool| if b { "yes" } else { "no" };
@@ -470,6 +543,14 @@ fn targets(rows: &[&Row]) -> String {
         }
     }
     if let Some(r) = find("Talos full") {
+        let _ = writeln!(
+            t,
+            "- Talos full ABA derivation < 2 s: cold {} ({}), warm {} ({})",
+            fmt_secs(r.aba_cold_s),
+            yes(r.aba_cold_s < 2.0),
+            fmt_secs(r.aba_warm_s),
+            yes(r.aba_warm_s < 2.0)
+        );
         let _ = writeln!(t, "- Talos full JSON < 5 MB: {} bytes ({})", r.json, yes(r.json < 5_000_000));
         let _ = writeln!(
             t,
