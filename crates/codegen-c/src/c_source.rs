@@ -8,7 +8,7 @@ use poincare_model::OdeModel;
 use crate::c_tape::{CFunctionShape, c_literal, print_function};
 use crate::error::CodegenError;
 use crate::options::CodegenOptions;
-use crate::prepare::{InputSource, Prepared, c_comment, c_string};
+use crate::prepare::{InputSource, LtlPattern, Prepared, c_comment, c_string};
 
 const PRELUDE: &str = include_str!("c/prelude.c");
 const LU: &str = include_str!("c/lu.c");
@@ -179,21 +179,15 @@ pub(crate) fn c_prologue(dims: &[(&str, usize)]) -> String {
 }
 
 /// `poincare_ltl_start` (m + 1 offsets) and `poincare_ltl_cols`: the sparse factor's pattern.
-fn ltl_tables(pattern: &[Vec<usize>]) -> String {
-    let mut start = vec![0usize];
-    let mut cols = Vec::new();
-    for row in pattern {
-        cols.extend(row.iter().copied());
-        start.push(cols.len());
-    }
+fn ltl_tables(pattern: &LtlPattern) -> String {
     let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
     // An empty pattern (a diagonal M) still needs one element to be valid C.
-    let cols_text = if cols.is_empty() { "0".to_string() } else { list(&cols) };
+    let cols_text = if pattern.cols.is_empty() { "0".to_string() } else { list(&pattern.cols) };
     format!(
         "static const int poincare_ltl_start[{}] = {{{}}};\nstatic const int poincare_ltl_cols[{}] = {{{}}};\n",
-        start.len(),
-        list(&start),
-        cols.len().max(1),
+        pattern.start.len(),
+        list(&pattern.start),
+        pattern.cols.len().max(1),
         cols_text
     )
 }

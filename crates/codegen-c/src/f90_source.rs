@@ -14,6 +14,8 @@ use crate::simulate::RunValues;
 
 /// The numeric helpers (`poincare_sign`, `poincare_powi`, `poincare_pow`, LU solve).
 pub(crate) const HELPERS: &str = include_str!("f90/helpers.f90");
+/// The sparse `Lᵀ L` solve of a symmetric mass block (`poincare_ltl_solve`).
+const LTL: &str = include_str!("f90/ltl.f90");
 /// The Dormand–Prince driver program, up to its `write_header` subroutine.
 pub(crate) const DRIVER: &str = include_str!("f90/driver.f90");
 
@@ -28,7 +30,9 @@ pub struct FortranSource {
 
 /// Generates one Fortran 90 file for `model`: module `poincare_model` with
 /// `subroutine rhs(t, x, u, p, dx)` (same tape, same operation order as the C code; a mass
-/// block solved by LU with partial pivoting) and program `poincare_driver`, an adaptive
+/// block solved as the C code solves it: by sparse `Lᵀ L` over the pattern of a symmetric
+/// matrix, by LU with partial pivoting where that matrix is not positive definite or the matrix
+/// is not symmetric) and program `poincare_driver`, an adaptive
 /// Dormand–Prince 5(4) integrator run as `./model INPUT OUTPUT.csv` (the input layout is
 /// described at the top of the program).
 ///
@@ -68,6 +72,10 @@ pub fn emit_fortran(model: &OdeModel, opts: &CodegenOptions) -> Result<FortranSo
     );
     s.push_str(HELPERS);
     s.push('\n');
+    if prep.mass.as_ref().is_some_and(|m| m.ltl.is_some()) {
+        s.push_str(LTL);
+        s.push('\n');
+    }
     let input = |i: u32| match prep.input_source(i) {
         InputSource::Time => "t".to_string(),
         InputSource::State(k) => format!("x({})", k + 1),
@@ -105,28 +113,72 @@ fn rhs_subroutine(prep: &Prepared<'_>) -> String {
     s.push_str("  ! x' = f(t, x, u, p): dx receives nx derivatives.\n");
     s.push_str("  subroutine rhs(t, x, u, p, dx)\n    real(dp), intent(in) :: t, x(*), u(*), p(*)\n");
     s.push_str("    real(dp), intent(inout) :: dx(*)\n");
-    match &prep.mass {
-        None => s.push_str("    call poincare_model_eval(t, x, u, p, dx)\n"),
-        Some(m) => {
-            let (k, m) = (m.start, m.size);
+    let Some(mass) = &prep.mass else {
+        s.push_str("    call poincare_model_eval(t, x, u, p, dx)\n  end subroutine rhs\n");
+        return s;
+    };
+    let (k1, k2, m, mm) = (mass.start + 1, mass.start + mass.size, mass.size, mass.size * mass.size);
+    let lu = |indent: &str| {
+        format!(
+            "{indent}a = transpose(reshape(buf(nx + 1:nx + {mm}), [{m}, {m}]))\n\
+             {indent}call poincare_lu_solve({m}, a, dx({k1}:{k2}), info)\n\
+             {indent}if (info /= 0) dx({k1}:{k2}) = ieee_value(0.0_dp, ieee_quiet_nan)\n"
+        )
+    };
+    match &mass.ltl {
+        None => {
             let _ = write!(
                 s,
-                "    ! M x'({k1}:{k2}) = f({k1}:{k2}), solved numerically at every call.\n    \
-                 real(dp) :: buf(nx + {mm}), a({m}, {m}), b({m})\n    integer :: info\n    \
+                "    ! M x'({k1}:{k2}) = f({k1}:{k2}), solved numerically at every call by LU.\n    \
+                 real(dp) :: buf(nx + {mm}), a({m}, {m})\n    integer :: info\n    \
                  call poincare_model_eval(t, x, u, p, buf)\n    \
+                 dx(1:nx) = buf(1:nx)\n{}",
+                lu("    ")
+            );
+        }
+        Some(pattern) => {
+            // The tape writes M row-major, which Fortran reads as its transpose: column k of
+            // the mass part of buf is row k of M, the layout poincare_ltl_solve works in.
+            let _ = writeln!(
+                s,
+                "    ! M x'({k1}:{k2}) = f({k1}:{k2}), solved numerically at every call: by sparse L^T L\n    \
+                 ! over the pattern of M, or, where M is not positive definite, evaluated again and\n    \
+                 ! solved by LU.\n    \
+                 integer, save :: ltl_start({}), ltl_cols({})\n    \
+                 real(dp) :: buf(nx + {mm}), a({m}, {m})\n    integer :: info",
+                pattern.start.len(),
+                pattern.cols.len().max(1),
+            );
+            let one_based: Vec<usize> = pattern.start.iter().map(|i| i + 1).collect();
+            s.push_str(&f90_data("ltl_start", &one_based));
+            // A diagonal M has no entries below the diagonal; the table still needs one.
+            let cols: Vec<usize> =
+                if pattern.cols.is_empty() { vec![0] } else { pattern.cols.iter().map(|i| i + 1).collect() };
+            s.push_str(&f90_data("ltl_cols", &cols));
+            let _ = write!(
+                s,
+                "    call poincare_model_eval(t, x, u, p, buf)\n    \
                  dx(1:nx) = buf(1:nx)\n    \
-                 a = transpose(reshape(buf(nx + 1:nx + {mm}), [{m}, {m}]))\n    \
-                 b = buf({k1}:{k2})\n    \
-                 call poincare_lu_solve({m}, a, b, info)\n    \
-                 if (info /= 0) then\n      dx({k1}:{k2}) = ieee_value(0.0_dp, ieee_quiet_nan)\n    \
-                 else\n      dx({k1}:{k2}) = b\n    end if\n",
-                k1 = k + 1,
-                k2 = k + m,
-                mm = m * m,
+                 call poincare_ltl_solve({m}, ltl_start, ltl_cols, buf(nx + 1:nx + {mm}), dx({k1}:{k2}), info)\n    \
+                 if (info /= 0) then\n      \
+                 call poincare_model_eval(t, x, u, p, buf)\n{}    end if\n",
+                lu("      ")
             );
         }
     }
     s.push_str("  end subroutine rhs\n");
+    s
+}
+
+/// `data` statements giving the integer array `name` the values `v`, a few per statement so
+/// that lines stay short and no statement needs continuation lines, whose number is limited.
+fn f90_data(name: &str, v: &[usize]) -> String {
+    let mut s = String::new();
+    for (k, chunk) in v.chunks(12).enumerate() {
+        let first = 12 * k + 1;
+        let list = chunk.iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
+        let _ = writeln!(s, "    data {name}({first}:{}) / {list} /", first + chunk.len() - 1);
+    }
     s
 }
 

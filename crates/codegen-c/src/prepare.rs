@@ -13,9 +13,36 @@ use crate::options::CodegenOptions;
 pub(crate) struct MassShape {
     pub start: usize,
     pub size: usize,
-    /// For a symmetric matrix, the sparse `Lᵀ L` pattern (row k's columns below the diagonal,
-    /// fill included) that the C code factors over; `None`: LU only.
-    pub ltl: Option<Vec<Vec<usize>>>,
+    /// For a symmetric matrix, the sparse `Lᵀ L` pattern that the generated C and Fortran
+    /// factor over; `None`: LU only.
+    pub ltl: Option<LtlPattern>,
+}
+
+/// The structural pattern of the `Lᵀ L` factor of a mass block in compressed rows, 0-based:
+/// row k's columns below the diagonal (fill included, in decreasing order, as
+/// [`poincare_model::SparseLtl::pattern`] gives them) are `cols[start[k]..start[k + 1]]`.
+/// Computed once here so that every language eliminates over the same entries.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct LtlPattern {
+    /// `size + 1` offsets into `cols`.
+    pub start: Vec<usize>,
+    /// The column indices of all rows, row after row.
+    pub cols: Vec<usize>,
+}
+
+impl LtlPattern {
+    /// The pattern of the factor of a symmetric `n × n` matrix whose entry (i, j), i > j, may
+    /// be nonzero where `nonzero(i, j)`.
+    fn new(n: usize, nonzero: impl Fn(usize, usize) -> bool) -> LtlPattern {
+        let ltl = poincare_model::SparseLtl::new(n, nonzero);
+        let mut start = vec![0];
+        let mut cols = Vec::with_capacity(ltl.nonzeros());
+        for row in ltl.pattern() {
+            cols.extend_from_slice(row);
+            start.push(cols.len());
+        }
+        LtlPattern { start, cols }
+    }
 }
 
 /// A model ready for printing in any language.
@@ -50,8 +77,7 @@ impl<'m> Prepared<'m> {
             let at = |i: usize, j: usize| m.get(i, j).unwrap_or_default();
             let n = b.size();
             let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
-            let ltl = symmetric
-                .then(|| poincare_model::SparseLtl::new(n, |i, j| !at(i, j).is_zero()).pattern().to_vec());
+            let ltl = symmetric.then(|| LtlPattern::new(n, |i, j| !at(i, j).is_zero()));
             MassShape { start: b.start(), size: b.size(), ltl }
         });
         let tape = Tape::compile(&outputs, &model.input_layout())?;
