@@ -250,6 +250,44 @@ fn inverse_is_exact_as_checked_by_the_generic_zero_test() {
 }
 
 #[test]
+fn inverse_with_takes_the_callers_zero_test() {
+    let e = exact_entries();
+    let a = Matrix::new(3, 3, e[1..10].to_vec()).unwrap();
+    // Any test that keeps a nonzero determinant gives the inverse of `inverse`.
+    assert_eq!(a.inverse_with(|d| d.simplify().is_zero()).unwrap(), a.inverse().unwrap());
+    // A determinant zero only through sin² + cos² = 1: the canonical form misses it, the
+    // simplifying test sees it and the matrix is refused as singular.
+    let x = Expr::symbol("x");
+    let one = x.sin().powi(2) + x.cos().powi(2);
+    let s = Matrix::from_rows(vec![vec![one, x], vec![Expr::one(), x]]).unwrap();
+    assert!(s.inverse_with(Expr::is_zero).is_ok());
+    assert_eq!(
+        s.inverse_with(|d| d.simplify().is_zero()),
+        Err(CasError::Singular { op: "Matrix::inverse_with" })
+    );
+    assert!(matches!(Matrix::zeros(2, 3).inverse_with(|_| false), Err(CasError::Dimension { .. })));
+    assert!(matches!(Matrix::identity(9).inverse_with(|_| false), Err(CasError::TooLarge { .. })));
+    assert_eq!(Matrix::zeros(0, 0).inverse_with(|_| false).unwrap(), Matrix::zeros(0, 0));
+}
+
+#[test]
+fn row_and_column_exchanges_are_shape_checked() {
+    let e = exact_entries();
+    let m = Matrix::new(2, 3, e[..6].to_vec()).unwrap();
+    let mut r = m.clone();
+    r.swap_rows(0, 1).unwrap();
+    assert_eq!(r, m.select(&[1, 0], &[0, 1, 2]).unwrap());
+    let mut c = m.clone();
+    c.swap_columns(2, 0).unwrap();
+    assert_eq!(c, m.select(&[0, 1], &[2, 1, 0]).unwrap());
+    assert!(matches!(r.swap_rows(0, 2), Err(CasError::Dimension { .. })));
+    assert!(matches!(c.swap_columns(3, 0), Err(CasError::Dimension { .. })));
+    assert_eq!(m.without_row(0), m.select(&[1], &[0, 1, 2]).unwrap());
+    assert_eq!(m.without_row(2), m);
+    assert_eq!(Matrix::zeros(1, 0).without_row(0).shape(), (0, 0));
+}
+
+#[test]
 fn dimension_errors_are_values() {
     let (a, b) = (Matrix::zeros(2, 3), Matrix::zeros(3, 3));
     assert!(matches!(a.add(&b), Err(CasError::Dimension { .. })));

@@ -1,5 +1,5 @@
 //! Sub-matrices and block assembly: column ranges, selections of rows and columns, block
-//! diagonals.
+//! diagonals; entry, row and column exchanges.
 
 use crate::error::CasError;
 use crate::matrix::{Matrix, shape};
@@ -100,13 +100,88 @@ impl Matrix {
     /// assert!(m.set(2, 0, Expr::one()).is_err());
     /// ```
     pub fn set(&mut self, i: usize, j: usize, e: Expr) -> Result<(), CasError> {
+        self.check_entry("Matrix::set", i, j)?;
+        self.data[i * self.cols + j] = e;
+        Ok(())
+    }
+
+    /// Exchanges rows `a` and `b` (the elimination step of a pivot search).
+    ///
+    /// # Errors
+    /// [`CasError::Dimension`] when either row is out of range.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let mut m = Matrix::column(&[Expr::int(1), Expr::int(2)]);
+    /// m.swap_rows(0, 1).unwrap();
+    /// assert_eq!(m, Matrix::column(&[Expr::int(2), Expr::int(1)]));
+    /// assert!(m.swap_rows(0, 2).is_err());
+    /// ```
+    pub fn swap_rows(&mut self, a: usize, b: usize) -> Result<(), CasError> {
+        let bad = [a, b].into_iter().find(|&i| i >= self.rows);
+        if let Some(i) = bad {
+            return Err(CasError::Dimension {
+                op: "Matrix::swap_rows",
+                detail: format!("row {i} of a {}", shape(self.rows, self.cols)),
+            });
+        }
+        for j in 0..self.cols {
+            self.data.swap(a * self.cols + j, b * self.cols + j);
+        }
+        Ok(())
+    }
+
+    /// Exchanges columns `a` and `b`.
+    ///
+    /// # Errors
+    /// [`CasError::Dimension`] when either column is out of range.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let mut m = Matrix::row(&[Expr::int(1), Expr::int(2)]);
+    /// m.swap_columns(0, 1).unwrap();
+    /// assert_eq!(m, Matrix::row(&[Expr::int(2), Expr::int(1)]));
+    /// assert!(m.swap_columns(2, 0).is_err());
+    /// ```
+    pub fn swap_columns(&mut self, a: usize, b: usize) -> Result<(), CasError> {
+        let bad = [a, b].into_iter().find(|&j| j >= self.cols);
+        if let Some(j) = bad {
+            return Err(CasError::Dimension {
+                op: "Matrix::swap_columns",
+                detail: format!("column {j} of a {}", shape(self.rows, self.cols)),
+            });
+        }
+        for i in 0..self.rows {
+            self.data.swap(i * self.cols + a, i * self.cols + b);
+        }
+        Ok(())
+    }
+
+    /// The matrix without row `i` (`i` out of range leaves it whole).
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let m = Matrix::identity(3).without_row(1);
+    /// assert_eq!(m.shape(), (2, 3));
+    /// assert_eq!(m[(1, 2)], Expr::one());
+    /// ```
+    pub fn without_row(&self, i: usize) -> Matrix {
+        let rows = if i < self.rows { self.rows - 1 } else { self.rows };
+        let keep = (0..self.rows).filter(|&k| k != i);
+        let data = keep.flat_map(|k| self.data[k * self.cols..(k + 1) * self.cols].iter().copied()).collect();
+        Matrix { rows, cols: self.cols, data }
+    }
+
+    fn check_entry(&self, op: &'static str, i: usize, j: usize) -> Result<(), CasError> {
         if i >= self.rows || j >= self.cols {
             return Err(CasError::Dimension {
-                op: "Matrix::set",
+                op,
                 detail: format!("entry ({i}, {j}) of a {}", shape(self.rows, self.cols)),
             });
         }
-        self.data[i * self.cols + j] = e;
         Ok(())
     }
 }

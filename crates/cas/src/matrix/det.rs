@@ -151,10 +151,55 @@ impl Matrix {
     /// assert!(Matrix::zeros(2, 2).inverse().is_err());
     /// ```
     pub fn inverse(&self) -> Result<Matrix, CasError> {
-        self.check_small_square("Matrix::inverse")?;
-        let (det, adj) = (self.det()?, self.adjugate()?);
-        let inv_det = nonzero_inverse(det, "Matrix::inverse")?;
+        self.inverse_checked("Matrix::inverse", Expr::is_zero_generic)
+    }
+
+    /// The inverse `adj(A) / det(A)`, with the caller's test `is_zero` deciding whether the
+    /// determinant vanishes (an exact canonical form, a sampled test with its own seed, …).
+    ///
+    /// # Errors
+    /// [`CasError::Singular`] when `is_zero(det(A))`; otherwise as [`Matrix::det`].
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// let x = Expr::symbol("x");
+    /// let m = Matrix::from_rows(vec![vec![Expr::one(), x], vec![Expr::zero(), Expr::int(2)]]).unwrap();
+    /// let inv = m.inverse_with(|d| d.simplify().is_zero()).unwrap();
+    /// assert_eq!(inv[(0, 1)].eval(&[(x, 3.0)]).unwrap(), -1.5);
+    /// // The determinant sin(x)² + cos(x)² − 1 is zero only for a test that knows the identity.
+    /// let one = x.sin().powi(2) + x.cos().powi(2);
+    /// let s = Matrix::from_rows(vec![vec![one, Expr::one()], vec![Expr::one(), Expr::one()]]).unwrap();
+    /// assert!(s.inverse_with(|d| d.is_zero()).is_ok());
+    /// assert!(s.inverse_with(|d| d.simplify().is_zero()).is_err());
+    /// ```
+    pub fn inverse_with(&self, is_zero: impl Fn(Expr) -> bool) -> Result<Matrix, CasError> {
+        self.inverse_checked("Matrix::inverse_with", is_zero)
+    }
+
+    /// Determinant and adjugate from one memo of minors, the determinant checked by `is_zero`.
+    fn inverse_checked(&self, op: &'static str, is_zero: impl Fn(Expr) -> bool) -> Result<Matrix, CasError> {
+        let (det, adj) = self.det_and_adjugate(op)?;
+        if is_zero(det) {
+            return Err(CasError::Singular { op });
+        }
+        let inv_det = det.try_pow(Expr::int(-1)).map_err(|_| CasError::Singular { op })?;
         Ok(adj.scale(inv_det))
+    }
+
+    /// `(det A, adj A)`: the cofactors are minors of the determinant's expansion, so one memo
+    /// serves both.
+    fn det_and_adjugate(&self, op: &'static str) -> Result<(Expr, Matrix), CasError> {
+        self.check_small_square(op)?;
+        let mut minors = self.minors();
+        let full = minors.full();
+        let det = minors.minor(full, full);
+        let adj = if self.rows == 0 {
+            Matrix::zeros(0, 0)
+        } else {
+            Matrix::from_fn(self.rows, self.cols, |i, j| minors.cofactor(j, i))
+        };
+        Ok((det, adj))
     }
 
     /// Solves `A · X = B` for `X` (`B` with as many rows as `A`, any number of columns), as
@@ -173,25 +218,21 @@ impl Matrix {
     /// assert_eq!(x, Matrix::column(&[a.powi(-1), Expr::one()]));
     /// ```
     pub fn solve(&self, b: &Matrix) -> Result<Matrix, CasError> {
-        self.check_small_square("Matrix::solve")?;
+        const OP: &str = "Matrix::solve";
+        self.check_small_square(OP)?;
         if b.rows != self.rows {
             return Err(CasError::Dimension {
-                op: "Matrix::solve",
+                op: OP,
                 detail: format!("{} and {}", shape(self.rows, self.cols), shape(b.rows, b.cols)),
             });
         }
-        let det = self.det()?;
-        let inv_det = nonzero_inverse(det, "Matrix::solve")?;
-        Ok(self.adjugate()?.mul(b)?.scale(inv_det))
+        let (det, adj) = self.det_and_adjugate(OP)?;
+        if det.is_zero_generic() {
+            return Err(CasError::Singular { op: OP });
+        }
+        let inv_det = det.try_pow(Expr::int(-1)).map_err(|_| CasError::Singular { op: OP })?;
+        Ok(adj.mul(b)?.scale(inv_det))
     }
-}
-
-/// `1/det`, or [`CasError::Singular`] when `det` is generically zero.
-fn nonzero_inverse(det: Expr, op: &'static str) -> Result<Expr, CasError> {
-    if det.is_zero_generic() {
-        return Err(CasError::Singular { op });
-    }
-    det.try_pow(Expr::int(-1)).map_err(|_| CasError::Singular { op })
 }
 
 #[cfg(test)]
