@@ -32,6 +32,7 @@ mod closed_loop;
 mod compiled;
 mod error;
 mod model;
+mod named_values;
 mod numeric;
 mod output;
 #[cfg(feature = "plot")]
@@ -45,6 +46,7 @@ pub use closed_loop::{ClosedLoop, ClosedLoopSpec, InterpretedClosedLoop};
 pub use compiled::{CompiledModel, InterpretedModel, ModelSystem};
 pub use error::ModelError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
+pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
 pub use solve::{Method, OutputTimes, Progress, SolverOptions, simulate};
 pub use system::OdeSystem;

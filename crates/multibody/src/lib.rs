@@ -51,6 +51,7 @@ mod joint_kind;
 mod joint_kinematics;
 mod model_file;
 pub mod models;
+mod multibody_ode;
 mod printed_size;
 mod report;
 mod se3;
@@ -73,6 +74,7 @@ pub use joint_kind::{
 };
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
 pub use model_file::{LoadedModel, load_model, parse_model};
+pub use multibody_ode::{MultibodyOde, OdeError, OdeSpec, equations_ode, multibody_ode};
 pub use printed_size::printed_len_all;
 pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;

@@ -3,11 +3,11 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use poincare_cas::{Expr, free_symbols_all};
-use poincare_model::{MassBlock, OdeModel, OdeModelBuilder};
+use poincare_cas::Expr;
+use poincare_model::{NamedValue, OdeModel, OdeModelBuilder, ValueError, ValueSource};
 use poincare_multibody::{
-    Equations, FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_model, load_urdf_model,
-    parse_model, parse_urdf_model,
+    Equations, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim, equations_ode, load_model,
+    load_urdf_model, parse_model, parse_urdf_model,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -159,45 +159,37 @@ impl PyModel {
         Ok(eq.q.iter().chain(&eq.p).copied().collect())
     }
 
-    /// `q' = V p`, `M p' = Q − C p − F` as an ODE in `(q, p)`; every other symbol is a
-    /// parameter taken from `params`, except that symbols of `Q` the file does not declare as
-    /// parameters (inputs) are 0 unless given, as `poincare simulate` reads them.
+    /// `q' = V p`, `M p' = Q − C p − F` as an ODE in `(q, p)` ([`equations_ode`]); every other
+    /// symbol is a parameter taken from `params`, except that symbols of `Q` the file does not
+    /// declare as parameters (inputs) are 0 unless given, as `poincare simulate` reads them.
     pub(crate) fn ode(&self, py: Python<'_>, params: &[(Expr, f64)]) -> PyResult<Ode> {
         let eq = self.eqs(py)?;
-        if !self.system.constraints().is_empty() {
-            return Err(ModelError::new_err(
-                "models with constraints are not simulated (reduce them to independent coordinates first)",
-            ));
-        }
-        let name = self.name.clone();
-        detached(py, move || {
-            let fo = FirstOrder::new(eq);
-            let t = Expr::symbol("t");
-            let states: Vec<Expr> = fo.q.iter().chain(&fo.p).copied().collect();
-            let mut all: Vec<Expr> = fo.q_dot.clone();
-            all.extend_from_slice(&fo.rhs);
-            all.extend_from_slice(fo.m.as_slice());
-            let symbols: Vec<Expr> =
-                free_symbols_all(&all).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
-            let q_symbols = free_symbols_all(&eq.q_forces);
-            for (k, _) in params {
-                if !symbols.contains(k) && !self.declared.contains(k) {
-                    let known: Vec<String> = symbols.iter().map(|s| s.to_string()).collect();
-                    return Err(PyValueError::new_err(format!(
-                        "params: `{k}` is not a parameter of the model (known: {})",
-                        known.join(", ")
-                    )));
-                }
-            }
-            let b = OdeModel::builder(t)
-                .name(&name)
-                .states(&fo.q, &fo.q_dot)
-                .states(&fo.p, &fo.rhs)
-                .mass_block(MassBlock::new(fo.q.len(), fo.m.clone()));
-            // Symbols of Q that the file does not declare are inputs, 0 unless given.
-            let input = |s: &Expr| q_symbols.contains(s) && !self.declared.contains(s);
-            Ode::with_parameters(b, &symbols, params, input, ModelError::new_err)
-        })
+        let spec = OdeSpec {
+            name: self.name.clone(),
+            declared: self.declared.clone(),
+            inputs: Vec::new(),
+            values: params
+                .iter()
+                .map(|(k, v)| NamedValue::new(k.to_string(), *v, ValueSource::Parameters))
+                .collect(),
+        };
+        let sys = &self.system;
+        let ode = detached(py, move || equations_ode(sys, eq, &spec).map_err(ode_error))?;
+        let theta = ode.parameters.iter().map(|p| p.1).collect();
+        Ok(Ode { model: ode.model, theta })
+    }
+}
+
+/// The Python exception for a model that does not make an ODE.
+fn ode_error(e: OdeError) -> PyErr {
+    match e {
+        OdeError::Values(ValueError::NotAParameter { name, known }) => PyValueError::new_err(format!(
+            "params: `{name}` is not a parameter of the model (known: {})",
+            known.join(", ")
+        )),
+        OdeError::Derive(e) => model(e),
+        OdeError::Model(e) => jit(e),
+        other => ModelError::new_err(other.to_string()),
     }
 }
 

@@ -4,16 +4,16 @@
 
 use std::path::Path;
 
-use poincare_cas::{Expr, free_symbols_all};
+use poincare_cas::Expr;
 use poincare_jit::CompiledModel;
-use poincare_model::{MassBlock, OdeModel};
+use poincare_model::OdeModel;
 use poincare_multibody::{
-    FirstOrder, MultibodySystem, UrdfOptions, create_model_sim, load_urdf_model, parse_model,
+    MultibodySystem, OdeError, OdeSpec, UrdfOptions, load_urdf_model, multibody_ode, parse_model,
 };
 
 use super::run::{Columns, Plan, method, unique_name};
-use super::settings::{ModelSimulate, SimulateEntry, check_symbols, expressions, set_values};
-use super::values::{Given, resolve};
+use super::settings::{ModelSimulate, SimulateEntry, bad, expressions};
+use super::values::{given_values, value_error};
 use crate::error::CliError;
 use crate::simulate_cmd::SimulateArgs;
 
@@ -78,7 +78,8 @@ pub(crate) fn read_urdf(path: &Path) -> Result<DynamicsSource, CliError> {
     Ok(DynamicsSource { system: m.system, declared: m.parameters, settings: ModelSimulate::default(), name })
 }
 
-/// Derives the equations of a dynamics model and forms the ODE with the given values.
+/// Derives the equations of a dynamics model and forms the ODE with the given values
+/// ([`poincare_multibody::multibody_ode`]).
 ///
 /// Symbols of the generalized forces `Q` that the file does not list in `parameters` are
 /// inputs: zero unless given (`--set T=1`, or an expression of `t`, `q` and `p` by
@@ -90,91 +91,48 @@ pub(crate) fn dynamics_ode(
     set: &[String],
     input: &[String],
 ) -> Result<DynamicsOde, CliError> {
-    let DynamicsSource { system: sys, declared, settings, name } = source;
-    if !sys.constraints().is_empty() {
-        return Err(CliError::Unsupported {
-            file: file.to_string(),
-            what: "models with constraints are not simulated (reduce them to independent coordinates first)"
-                .into(),
-        });
-    }
-    let eq = create_model_sim(sys).map_err(CliError::model(file))?;
-    if eq.q.is_empty() {
-        return Err(super::settings::bad(file, "the model has no coordinates to simulate"));
-    }
-    let fo = FirstOrder::new(&eq);
-    let t = Expr::symbol("t");
-    let mut states = fo.q.clone();
-    states.extend_from_slice(&fo.p);
-
-    // Symbols of Q may be replaced by input expressions.
-    let q_symbols: Vec<Expr> =
-        free_symbols_all(&eq.q_forces).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
+    let DynamicsSource { system, declared, settings, name } = source;
     let inputs = expressions(input, &settings.inputs, "--input", file, "inputs")?;
-    let mut all: Vec<Expr> = fo.q_dot.clone();
-    all.extend_from_slice(&fo.rhs);
-    all.extend_from_slice(fo.m.as_slice());
-    let symbols: Vec<Expr> =
-        free_symbols_all(&all).into_iter().filter(|s| !states.contains(s) && *s != t).collect();
-    let mut substitution = Vec::new();
-    let mut input_columns = Vec::new();
-    for (name, what, _) in &inputs {
-        let s = Expr::symbol(name);
-        if !q_symbols.contains(&s) {
-            let known: Vec<String> = q_symbols.iter().map(Expr::to_string).collect();
-            return Err(super::settings::bad(
-                what,
-                format!("`{name}` is not a symbol of the generalized forces (known: {})", known.join(", ")),
-            ));
-        }
-    }
-    // Parameters: every remaining symbol; undeclared symbols of Q default to zero.
-    let params: Vec<(Expr, Option<f64>)> = symbols
-        .iter()
-        .filter(|s| inputs.iter().all(|(n, _, _)| s.as_symbol() != Some(n.as_str())))
-        .map(|s| (*s, (q_symbols.contains(s) && !declared.contains(s)).then_some(0.0)))
-        .collect();
-    let param_symbols: Vec<Expr> = params.iter().map(|p| p.0).collect();
-    let mut allowed = vec![t];
-    allowed.extend_from_slice(&states);
-    allowed.extend_from_slice(&param_symbols);
-    for (name, what, e) in &inputs {
-        check_symbols(*e, &allowed, what, "t, the coordinates, the velocities and the parameters")?;
-        substitution.push((Expr::symbol(name), *e));
-        input_columns.push((name.clone(), *e));
-    }
-
-    let initial = ModelSimulate::table_values(&settings.initial, file, "initial")?;
-    let parameters = ModelSimulate::table_values(&settings.parameters, file, "parameters")?;
-    // A listed parameter the equations do not use takes any value without effect.
-    let mut set = set_values(set)?;
-    set.retain(|(n, _)| {
-        let s = Expr::symbol(n);
-        !declared.contains(&s) || symbols.contains(&s)
-    });
-    let given = Given { initial: &initial, parameters: &parameters, set: &set };
-    let values = resolve(file, &states, &params, &given)?;
-
-    let q_dot: Vec<Expr> = fo.q_dot.iter().map(|e| e.subs(&substitution)).collect();
-    let rhs: Vec<Expr> = fo.rhs.iter().map(|e| e.subs(&substitution)).collect();
-    let m = fo.m.subs(&substitution);
-    let mut b = OdeModel::builder(t).name(name).states(&fo.q, &q_dot).states(&fo.p, &rhs);
-    b = b.mass_block(MassBlock::new(fo.q.len(), m));
-    for (s, v) in states.iter().zip(&values.x0) {
-        b = b.initial(*s, *v);
-    }
-    for (s, v) in &values.params {
-        b = b.parameter(*s, Some(*v));
-    }
-    let model = b.build().map_err(CliError::jit(file))?;
+    let spec = OdeSpec {
+        name: name.clone(),
+        declared: declared.clone(),
+        inputs: inputs.iter().map(|(n, _, e)| (n.clone(), *e)).collect(),
+        values: given_values(file, settings, set)?,
+    };
+    let ode = multibody_ode(system, &spec).map_err(|e| ode_error(file, &inputs, e))?;
+    let input_columns = ode.inputs.iter().map(|(s, e)| (s.to_string(), *e)).collect();
     Ok(DynamicsOde {
-        model,
-        states,
-        x0: values.x0,
-        params: values.params,
+        model: ode.model,
+        states: ode.states,
+        x0: ode.x0,
+        params: ode.parameters,
         input_columns,
         settings: settings.solver(),
     })
+}
+
+/// The command line's message for a model that does not make an ODE.
+fn ode_error(file: &str, inputs: &[(String, String, Expr)], e: OdeError) -> CliError {
+    let what = |name: &str| {
+        inputs.iter().find(|(n, _, _)| n == name).map_or_else(|| file.to_string(), |(_, w, _)| w.clone())
+    };
+    match e {
+        OdeError::Constrained => CliError::Unsupported { file: file.to_string(), what: e.to_string() },
+        OdeError::NoCoordinates => bad(file, e),
+        OdeError::NotAForce { name, known } => bad(
+            what(&name),
+            format!("`{name}` is not a symbol of the generalized forces (known: {})", known.join(", ")),
+        ),
+        OdeError::InputSymbol { name, symbol } => bad(
+            what(&name),
+            format!(
+                "unknown symbol `{symbol}` (allowed: t, the coordinates, the velocities and the parameters)"
+            ),
+        ),
+        OdeError::Values(v) => value_error(file, v),
+        OdeError::Derive(m) => CliError::model(file)(m),
+        OdeError::Model(m) => CliError::jit(file)(m),
+    }
 }
 
 /// Derives the equations of a dynamics model (a TOML file parsed as `top`, or a URDF file)

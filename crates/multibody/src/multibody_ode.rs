@@ -1,0 +1,203 @@
+//! The equations of motion as the ODE that integrators and code generators take: states
+//! `(q, p)`, `q' = V p` and `M p' = Q − C p − F` with `M` a mass block (solved numerically at
+//! every step), every parameter bound to a value. Symbols of `Q` the model does not declare
+//! as parameters are inputs: zero unless given, and any symbol of `Q` may be replaced by an
+//! expression of `t`, `q`, `p` and the parameters.
+
+use poincare_cas::{Expr, free_symbols_all};
+use poincare_model::{MassBlock, ModelError, NamedValue, OdeModel, ValueError, ValueSource, resolve_values};
+use thiserror::Error;
+
+use crate::equations::{Equations, create_model_sim};
+use crate::error::MultibodyError;
+use crate::first_order::FirstOrder;
+use crate::system::MultibodySystem;
+
+/// What the ODE of a multibody model is made of besides its equations.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct OdeSpec {
+    /// The model's name (the ODE's name).
+    pub name: String,
+    /// The parameters the model declares: symbols of `Q` among them need a value like every
+    /// other parameter, the other symbols of `Q` are inputs that default to zero.
+    pub declared: Vec<Expr>,
+    /// Symbols of `Q` replaced by expressions of `t`, the coordinates, the velocities and the
+    /// parameters, by name.
+    pub inputs: Vec<(String, Expr)>,
+    /// Initial states and parameter values by name. A parameter value (or an override) for a
+    /// declared parameter that the equations do not use is accepted and has no effect.
+    pub values: Vec<NamedValue>,
+}
+
+/// The ODE of a multibody model with its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MultibodyOde {
+    /// `q' = V p`, `M p' = Q − C p − F`, every state's initial value and every parameter's value
+    /// its default.
+    pub model: OdeModel,
+    /// The states, `q` then `p`.
+    pub states: Vec<Expr>,
+    /// The initial state (zero where not given).
+    pub x0: Vec<f64>,
+    /// Every parameter with its value, in the model's order.
+    pub parameters: Vec<(Expr, f64)>,
+    /// The inputs replaced by expressions: each symbol and its expression.
+    pub inputs: Vec<(Expr, Expr)>,
+}
+
+/// Why a multibody model does not make an ODE.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum OdeError {
+    /// A model with constraints (its coordinates are not independent).
+    #[error("models with constraints are not simulated (reduce them to independent coordinates first)")]
+    Constrained,
+    /// A model without coordinates.
+    #[error("the model has no coordinates to simulate")]
+    NoCoordinates,
+    /// An input given for a name that is no symbol of the generalized forces.
+    #[error("input `{name}`: not a symbol of the generalized forces (known: {})", known.join(", "))]
+    NotAForce {
+        /// The name given.
+        name: String,
+        /// The symbols of `Q`.
+        known: Vec<String>,
+    },
+    /// An input expression with a symbol that is not the time, a state or a parameter.
+    #[error(
+        "input `{name}`: unknown symbol `{symbol}` (allowed: t, the coordinates, the velocities and the parameters)"
+    )]
+    InputSymbol {
+        /// The input.
+        name: String,
+        /// The stranger.
+        symbol: String,
+    },
+    /// A value that names nothing it may name, or a parameter without a value.
+    #[error(transparent)]
+    Values(#[from] ValueError),
+    /// Equations that do not derive.
+    #[error(transparent)]
+    Derive(#[from] MultibodyError),
+    /// An ODE that does not validate.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// Derives the equations of `sys` and forms its ODE: [`equations_ode`] after
+/// [`create_model_sim`].
+///
+/// # Errors
+/// [`OdeError::Constrained`] for a model with constraints, [`OdeError::Derive`] for equations
+/// that do not derive, and those of [`equations_ode`].
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// use poincare_model::{NamedValue, ValueError, ValueSource};
+/// use poincare_multibody::{Body, Joint, MultibodySystem, OdeError, OdeSpec, multibody_ode};
+///
+/// // A pendulum in the x-y plane under gravity -g·y: q' = w, m l² w' = -g l m cos(a).
+/// let (m, l, g) = (Expr::symbol("m"), Expr::symbol("l"), Expr::symbol("g"));
+/// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+/// let body = Body::rigid(1).mass(m).com([l, 0.into(), 0.into()]).build().unwrap();
+/// let sys = MultibodySystem::builder().joint(joint).body(body).chain(&[(1, 1)])
+///     .gravity([0.into(), -g, 0.into()]).build().unwrap();
+///
+/// let mut spec = OdeSpec { name: "pendulum".into(), ..OdeSpec::default() };
+/// let Err(OdeError::Values(ValueError::Missing { names })) = multibody_ode(&sys, &spec) else { panic!() };
+/// assert_eq!(names, ["g", "l", "m"]);
+///
+/// for (name, v) in [("g", 9.81), ("l", 2.0), ("m", 1.0)] {
+///     spec.values.push(NamedValue::new(name, v, ValueSource::Parameters));
+/// }
+/// spec.values.push(NamedValue::new("a", 0.5, ValueSource::Initial));
+/// let ode = multibody_ode(&sys, &spec).unwrap();
+/// assert_eq!(ode.states, [Expr::symbol("a"), Expr::symbol("w")]);
+/// assert_eq!(ode.x0, [0.5, 0.0]);
+/// assert_eq!(ode.model.mass().map(|b| b.range()), Some(1..2));
+/// ```
+pub fn multibody_ode(sys: &MultibodySystem, spec: &OdeSpec) -> Result<MultibodyOde, OdeError> {
+    if !sys.constraints().is_empty() {
+        return Err(OdeError::Constrained);
+    }
+    let eq = create_model_sim(sys)?;
+    equations_ode(sys, &eq, spec)
+}
+
+/// The ODE of the equations `eq` of `sys` (derived by [`create_model_sim`]) with the inputs
+/// and values of `spec`.
+///
+/// # Errors
+/// [`OdeError::Constrained`], [`OdeError::NoCoordinates`], [`OdeError::NotAForce`] and
+/// [`OdeError::InputSymbol`] naming the input, [`OdeError::Values`] naming a value that fits
+/// nothing or the parameters without a value, and [`OdeError::Model`] when the ODE does not
+/// validate.
+pub fn equations_ode(
+    sys: &MultibodySystem,
+    eq: &Equations,
+    spec: &OdeSpec,
+) -> Result<MultibodyOde, OdeError> {
+    if !sys.constraints().is_empty() {
+        return Err(OdeError::Constrained);
+    }
+    if eq.q.is_empty() {
+        return Err(OdeError::NoCoordinates);
+    }
+    let fo = FirstOrder::new(eq);
+    let t = Expr::symbol("t");
+    let states: Vec<Expr> = fo.q.iter().chain(&fo.p).copied().collect();
+    let free = |exprs: &[Expr]| -> Vec<Expr> {
+        free_symbols_all(exprs).into_iter().filter(|s| !states.contains(s) && *s != t).collect()
+    };
+    let forces = free(&eq.q_forces);
+    let mut all = fo.q_dot.clone();
+    all.extend_from_slice(&fo.rhs);
+    all.extend_from_slice(fo.m.as_slice());
+    let symbols = free(&all);
+
+    for (name, _) in &spec.inputs {
+        if !forces.contains(&Expr::symbol(name)) {
+            let known = forces.iter().map(Expr::to_string).collect();
+            return Err(OdeError::NotAForce { name: name.clone(), known });
+        }
+    }
+    let replaced = |s: &Expr| spec.inputs.iter().any(|(n, _)| s.as_symbol() == Some(n.as_str()));
+    // Every remaining symbol is a parameter; undeclared symbols of Q default to zero.
+    let parameters: Vec<(Expr, Option<f64>)> = symbols
+        .iter()
+        .filter(|s| !replaced(s))
+        .map(|s| (*s, (forces.contains(s) && !spec.declared.contains(s)).then_some(0.0)))
+        .collect();
+    let mut allowed = vec![t];
+    allowed.extend_from_slice(&states);
+    allowed.extend(parameters.iter().map(|p| p.0));
+    let mut inputs = Vec::new();
+    for (name, e) in &spec.inputs {
+        if let Some(s) = e.free_symbols().into_iter().find(|s| !allowed.contains(s)) {
+            return Err(OdeError::InputSymbol { name: name.clone(), symbol: s.to_string() });
+        }
+        inputs.push((Expr::symbol(name), *e));
+    }
+
+    // A declared parameter the equations do not use takes any value without effect.
+    let unused = |v: &NamedValue| {
+        let s = Expr::symbol(&v.name);
+        v.source != ValueSource::Initial && spec.declared.contains(&s) && !symbols.contains(&s)
+    };
+    let given: Vec<NamedValue> = spec.values.iter().filter(|v| !unused(v)).cloned().collect();
+    let values = resolve_values(&states, &parameters, &given)?;
+
+    let q_dot: Vec<Expr> = fo.q_dot.iter().map(|e| e.subs(&inputs)).collect();
+    let rhs: Vec<Expr> = fo.rhs.iter().map(|e| e.subs(&inputs)).collect();
+    let m = fo.m.subs(&inputs);
+    let mut b = OdeModel::builder(t).name(&spec.name).states(&fo.q, &q_dot).states(&fo.p, &rhs);
+    b = b.mass_block(MassBlock::new(fo.q.len(), m));
+    for (s, v) in states.iter().zip(&values.x0) {
+        b = b.initial(*s, *v);
+    }
+    for (s, v) in &values.parameters {
+        b = b.parameter(*s, Some(*v));
+    }
+    let model = b.build()?;
+    Ok(MultibodyOde { model, states, x0: values.x0, parameters: values.parameters, inputs })
+}
