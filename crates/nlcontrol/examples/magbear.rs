@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use poincare_cas::Expr;
 use poincare_nlcontrol::models::magbear;
-use poincare_nlcontrol::{Generic, NlError, eval_rows, io_linearize, numeric_rank, point_map, rows_of};
+use poincare_nlcontrol::{Generic, NlError, io_linearize, numeric_rank};
 
 fn main() -> Result<(), NlError> {
     let t0 = Instant::now();
@@ -18,7 +18,7 @@ fn main() -> Result<(), NlError> {
     let elapsed = t0.elapsed();
     println!("vector relative degree: {:?}", io.r);
     println!("decoupling matrix: {}x{}, inverse: {:?}", io.D.rows(), io.D.cols(), io.inverse);
-    let d_eq = eval_rows(&rows_of(&io.D), &point_map(&magbear::equilibrium(1.0e4)))?;
+    let d_eq = io.D.eval_nalgebra(&magbear::equilibrium(1.0e4))?;
     println!("rank at the equilibrium: {}", numeric_rank(&d_eq, 1e-9));
     println!("D at the equilibrium:\n{d_eq:.4e}");
     let mut exprs: Vec<Expr> = io.D.as_slice().to_vec();

@@ -6,9 +6,7 @@
 
 use poincare_cas::Expr;
 use poincare_nlcontrol::models::vehicle;
-use poincare_nlcontrol::{
-    DesignOptions, Generic, NlError, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of,
-};
+use poincare_nlcontrol::{DesignOptions, Generic, NlError, eigenvalues, local_zero_dynamics};
 
 fn main() -> Result<(), NlError> {
     let sys = vehicle::system(true)?;
@@ -37,7 +35,7 @@ fn main() -> Result<(), NlError> {
         (s("kappa"), k),
         (s("Vd"), vd),
     ];
-    let lin = eval_rows(&rows_of(&lz.linear), &point_map(&vals))?;
+    let lin = lz.linear.eval_nalgebra(&vals)?;
     println!("eigenvalues for a = b = {a}: {:?}", eigenvalues(&lin));
     println!("expected: {}, ±{}", -2.0 * k / (m1 * vd), (a * k / izz).sqrt());
     Ok(())

@@ -44,7 +44,6 @@ mod model_file;
 pub mod models;
 mod relative_degree;
 mod series;
-mod symbolic;
 mod system;
 mod zero_test;
 
@@ -74,7 +73,6 @@ pub use linear::{
 pub use model_file::{AnalysisReport, DesignTable, SystemFile, analyze};
 pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};
 pub use series::taylor;
-pub use symbolic::{eval_rows, inverse, matrix_of, point_map, rows_of};
 pub use system::{System, SystemBuilder, make_system};
 pub use zero_test::{Exact, Generic, ZeroTest, numeric_rank};
 

@@ -4,8 +4,7 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::error::NlError;
-use crate::geometry::{self, gradient};
-use crate::symbolic::{dot, matrix_of};
+use crate::geometry;
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -66,8 +65,13 @@ impl System {
 
     /// The row `L_g φ = (L_{g_1} φ, …, L_{g_m} φ)`.
     pub fn lg_row(&self, phi: Expr) -> Vec<Expr> {
-        let d = gradient(phi, self.x());
-        self.g_columns().iter().map(|gj| dot(&d, gj)).collect()
+        self.lg_rows(&[phi]).into_vec()
+    }
+
+    /// The matrix `L_g φ_i` (one row per `φ_i`): `∂φ/∂x · g`, `phis.len() × m`.
+    pub fn lg_rows(&self, phis: &[Expr]) -> Matrix {
+        // ∂φ/∂x has one column per state and g one row per state (checked by the builder).
+        Matrix::jacobian(phis, self.x()).mul(self.g()).unwrap_or_else(|_| Matrix::zeros(phis.len(), self.m()))
     }
 
     /// Relative degree of the output `i` (0-based): the least `r ≤ n` with
@@ -105,32 +109,34 @@ impl System {
     pub fn decoupling(&self, zt: &dyn ZeroTest) -> Result<Decoupling, NlError> {
         let rd = self.vector_relative_degree(zt);
         let mut r = Vec::new();
-        let mut rows = Vec::new();
+        let mut phis = Vec::new();
         let mut c = Vec::new();
         for (i, d) in rd.degrees.iter().enumerate() {
             let ri =
                 d.ok_or_else(|| NlError::NoRelativeDegree { output: self.y()[i].clone(), bound: self.n() })?;
             let phi = self.lie_derivative(self.h()[i], ri - 1);
-            rows.push(self.lg_row(phi));
+            phis.push(phi);
             c.push(self.lie_derivative(phi, 1));
             r.push(ri);
         }
-        let rank = zt.rank(&rows);
-        Ok(Decoupling { r, D: matrix_of(&rows, self.m()), c, rank, zero_test: zt.name().into() })
+        let D = self.lg_rows(&phis);
+        let rank = zt.rank(&D);
+        Ok(Decoupling { r, D, c, rank, zero_test: zt.name().into() })
     }
 
     /// The controllability/observability/involutivity report.
     pub fn structure(&self, zt: &dyn ZeroTest) -> Structure {
-        let (f, x, g) = (self.f(), self.x(), self.g_columns());
-        let controllability_rank = geometry::controllability_rank(f, &g, x, zt).0;
+        let (f, x, g) = (self.f(), self.x(), self.g());
+        // The builder checked the shapes (f and g have one row per state), so these cannot fail.
+        let controllability_rank = geometry::controllability_rank(f, g, x, zt).map_or(0, |(r, _)| r);
         let observability_rank = geometry::observability_rank(f, self.h(), x, zt);
         Structure {
             controllability_rank,
             controllable: controllability_rank == self.n(),
             observability_rank,
             observable: observability_rank == self.n(),
-            input_distribution_involutive: geometry::involutive(&g, x, zt),
-            feedback_linearizable: geometry::feedback_linearizable(f, &g, x, zt),
+            input_distribution_involutive: geometry::involutive(g, x, zt).unwrap_or(false),
+            feedback_linearizable: geometry::feedback_linearizable(f, g, x, zt).unwrap_or(false),
             zero_test: zt.name().into(),
         }
     }
@@ -139,13 +145,8 @@ impl System {
 /// The outputs whose decoupling rows take part in a linear dependency: removing such a row
 /// leaves the rank unchanged.
 pub fn dependent_outputs(sys: &System, d: &Decoupling, zt: &dyn ZeroTest) -> Vec<String> {
-    let rows = crate::symbolic::rows_of(&d.D);
-    (0..rows.len())
-        .filter(|&i| {
-            let rest: Vec<Vec<Expr>> =
-                rows.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, r)| r.clone()).collect();
-            zt.rank(&rest) == d.rank
-        })
-        .map(|i| sys.y()[i].clone())
+    (0..d.D.rows())
+        .filter(|&i| zt.rank(&d.D.without_row(i)) == d.rank)
+        .filter_map(|i| sys.y().get(i).cloned())
         .collect()
 }

@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::error::NlError;
-use crate::symbolic::rows_of;
 
 /// A control-affine system with its stored analyses. Made by [`make_system`]; every field is
 /// validated (dimensions agree, every symbol is declared), so the accessors can be trusted.
@@ -283,14 +282,6 @@ impl System {
     pub fn g(&self) -> &Matrix {
         &self.g
     }
-    /// The columns of `g`, one vector field per input.
-    pub fn g_columns(&self) -> Vec<Vec<Expr>> {
-        (0..self.g.cols()).map(|j| self.g.col_vec(j).unwrap_or_default()).collect()
-    }
-    /// The rows of `g`.
-    pub fn g_rows(&self) -> Vec<Vec<Expr>> {
-        rows_of(&self.g)
-    }
     /// The outputs `h`.
     pub fn h(&self) -> &[Expr] {
         &self.h
@@ -325,8 +316,9 @@ impl System {
     }
     /// The closed right-hand side `f + g u` in terms of the input symbols.
     pub fn rhs(&self) -> Vec<Expr> {
-        let rows = self.g_rows();
-        self.f.iter().zip(rows).map(|(&fi, gi)| fi + crate::symbolic::dot(&gi, &self.u)).collect()
+        // g has one column per input (checked by the builder), so the product cannot fail.
+        let gu = self.g.mul_vec(&self.u).unwrap_or_else(|_| vec![Expr::zero(); self.f.len()]);
+        self.f.iter().zip(gu).map(|(&fi, gui)| fi + gui).collect()
     }
 
     /// Stores a result under `name`, replacing an earlier one of that name.
@@ -363,8 +355,8 @@ impl System {
         for (i, fi) in self.f.iter().enumerate() {
             let _ = writeln!(s, "  f[{i}] = {fi}");
         }
-        for (i, row) in self.g_rows().iter().enumerate() {
-            let _ = writeln!(s, "  g[{i}] = [{}]", list(row));
+        for i in 0..self.g.rows() {
+            let _ = writeln!(s, "  g[{i}] = [{}]", list(self.g.row_vec(i).unwrap_or_default()));
         }
         for (name, hi) in self.y.iter().zip(&self.h) {
             let _ = writeln!(s, "  {name} = {hi}");

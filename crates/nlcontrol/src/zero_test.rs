@@ -6,7 +6,7 @@
 //! functions but are probabilistic. Every result that depends on the choice records its name.
 
 use nalgebra::DMatrix;
-use poincare_cas::{Expr, Node, free_symbols_all};
+use poincare_cas::{Expr, Matrix, Node, free_symbols_all};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rustc_hash::FxHashMap;
@@ -17,8 +17,8 @@ pub trait ZeroTest: Send + Sync + std::fmt::Debug {
     fn name(&self) -> &'static str;
     /// Whether `e` is identically zero.
     fn is_zero(&self, e: Expr) -> bool;
-    /// The rank of the matrix with these rows (all rows the same length).
-    fn rank(&self, rows: &[Vec<Expr>]) -> usize;
+    /// The rank of `m`.
+    fn rank(&self, m: &Matrix) -> usize;
     /// A boxed copy (so that `Box<dyn ZeroTest>` is `Clone`).
     fn clone_box(&self) -> Box<dyn ZeroTest>;
 }
@@ -51,8 +51,8 @@ impl ZeroTest for Exact {
         e.is_zero() || e.simplify().is_zero()
     }
 
-    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
-        exact_rank(self, rows)
+    fn rank(&self, m: &Matrix) -> usize {
+        exact_rank(self, m)
     }
 
     fn clone_box(&self) -> Box<dyn ZeroTest> {
@@ -61,22 +61,23 @@ impl ZeroTest for Exact {
 }
 
 /// Fraction-free Gaussian elimination with the exact test deciding pivots.
-fn exact_rank(zt: &Exact, rows: &[Vec<Expr>]) -> usize {
-    let mut m: Vec<Vec<Expr>> = rows.iter().map(|r| r.iter().map(|e| e.expand()).collect()).collect();
-    let cols = m.first().map_or(0, Vec::len);
+fn exact_rank(zt: &Exact, m: &Matrix) -> usize {
+    let mut m = m.expand();
+    let (rows, cols) = m.shape();
     let mut rank = 0;
     for c in 0..cols {
-        let Some(p) = (rank..m.len()).find(|&i| !zt.is_zero(m[i][c])) else { continue };
-        m.swap(rank, p);
-        let pivot = m[rank][c];
-        for i in rank + 1..m.len() {
-            let k = m[i][c];
+        let Some(p) = (rank..rows).find(|&i| !zt.is_zero(m[(i, c)])) else { continue };
+        if m.swap_rows(rank, p).is_err() {
+            break;
+        }
+        let pivot = m[(rank, c)];
+        for i in rank + 1..rows {
+            let k = m[(i, c)];
             if zt.is_zero(k) {
                 continue;
             }
-            let pivot_row = m[rank].clone();
-            for (e, &pj) in m[i].iter_mut().zip(&pivot_row).skip(c) {
-                *e = (pivot * *e - k * pj).expand();
+            for j in c..cols {
+                m[(i, j)] = (pivot * m[(i, j)] - k * m[(rank, j)]).expand();
             }
         }
         rank += 1;
@@ -136,15 +137,13 @@ fn value_and_scale(e: Expr, point: &FxHashMap<Expr, f64>) -> Option<(f64, f64)> 
 
 impl Generic {
     /// The numeric matrix at one random point, or `None` if it is not finite there.
-    fn sample(rows: &[Vec<Expr>], rng: &mut StdRng) -> Option<DMatrix<f64>> {
-        let flat: Vec<Expr> = rows.iter().flatten().copied().collect();
-        let point = random_point(&flat, rng);
-        let vals = poincare_cas::eval_all(&flat, &point).ok()?;
+    fn sample(m: &Matrix, rng: &mut StdRng) -> Option<DMatrix<f64>> {
+        let point = random_point(m.as_slice(), rng);
+        let vals = poincare_cas::eval_all(m.as_slice(), &point).ok()?;
         if vals.iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let cols = rows.first().map_or(0, Vec::len);
-        Some(DMatrix::from_row_slice(rows.len(), cols, &vals))
+        Some(DMatrix::from_row_slice(m.rows(), m.cols(), &vals))
     }
 }
 
@@ -163,12 +162,10 @@ impl ZeroTest for Generic {
         e.is_zero_generic_with(&mut StdRng::seed_from_u64(self.seed))
     }
 
-    fn rank(&self, rows: &[Vec<Expr>]) -> usize {
-        let cols = rows.first().map_or(0, Vec::len);
-        let m = crate::symbolic::matrix_of(rows, cols);
+    fn rank(&self, m: &Matrix) -> usize {
         match m.rank_generic_with(&mut StdRng::seed_from_u64(self.seed)) {
             Ok(report) => report.rank,
-            Err(_) => self.sampled_rank(rows),
+            Err(_) => self.sampled_rank(m),
         }
     }
 
@@ -204,13 +201,13 @@ impl Generic {
     }
 
     /// The maximum numeric rank over the sampled points of the box (the fallback sampler).
-    pub fn sampled_rank(&self, rows: &[Vec<Expr>]) -> usize {
+    pub fn sampled_rank(&self, m: &Matrix) -> usize {
         let mut rng = StdRng::seed_from_u64(self.seed);
         let mut best = 0;
         let mut seen = 0;
         for _ in 0..self.points * 4 {
-            let Some(m) = Self::sample(rows, &mut rng) else { continue };
-            best = best.max(numeric_rank(&m, self.tol));
+            let Some(values) = Self::sample(m, &mut rng) else { continue };
+            best = best.max(numeric_rank(&values, self.tol));
             seen += 1;
             if seen == self.points {
                 break;

@@ -4,8 +4,7 @@
 use poincare_cas::{Expr, Matrix, eval_all};
 use poincare_nlcontrol::{
     Analysis, DesignOptions, Generic, NlError, PseudoInverse, ZeroTest, apply_design, design_names,
-    dynamic_extension, hirschorn, io_linearize, make_system, normal_coordinates, rows_of, singh,
-    state_linearize,
+    dynamic_extension, hirschorn, io_linearize, make_system, normal_coordinates, singh, state_linearize,
 };
 use rustc_hash::FxHashMap;
 
@@ -29,10 +28,13 @@ fn singh_row_reduces_and_differentiates_further() {
     let [y1d1, y1d2, y2d2] = ["y1_d1", "y1_d2", "y2_d2"].map(Expr::symbol);
     assert_eq!(res.z, vec![y1d1, y2d2 - y1d2]);
     assert_eq!(res.y_derivatives, vec![y1d1, y1d2, y2d2]);
-    let k = rows_of(&res.K);
     assert_eq!(
-        k,
-        vec![vec![Expr::one(), Expr::zero(), Expr::zero()], vec![Expr::zero(), -Expr::one(), Expr::one()]]
+        res.K,
+        Matrix::from_rows(vec![
+            vec![Expr::one(), Expr::zero(), Expr::zero()],
+            vec![Expr::zero(), -Expr::one(), Expr::one()]
+        ])
+        .unwrap()
     );
     // The inverse: u1 = y1', u2 = y2'' − y1'' (checked numerically).
     let law = res.law.unwrap();

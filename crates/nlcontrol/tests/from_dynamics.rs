@@ -12,11 +12,12 @@ use poincare_cas::{Expr, eval_all};
 use poincare_multibody::{Body, Joint, MultibodySystem, create_model_sim};
 use poincare_nlcontrol::models::vehicle;
 use poincare_nlcontrol::{
-    DynamicsSpec, Generic, NlError, System, SystemFile, eigenvalues, eval_rows, local_zero_dynamics,
-    point_map, rows_of, system_from_dynamics, system_from_model_file,
+    DynamicsSpec, Generic, NlError, System, SystemFile, eigenvalues, local_zero_dynamics,
+    system_from_dynamics, system_from_model_file,
 };
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rustc_hash::FxHashMap;
 
 mod vehicle_support;
 use vehicle_support::{options, params, sym};
@@ -37,7 +38,8 @@ fn derived_vehicle_has_the_hand_written_states_and_right_hand_side() {
     assert_eq!(sys.u(), hand.u());
     let mut rng = StdRng::seed_from_u64(7);
     for _ in 0..5 {
-        let mut vals = point_map(&params(rng.random_range(0.5..2.0), rng.random_range(0.5..2.0)));
+        let mut vals: FxHashMap<Expr, f64> =
+            params(rng.random_range(0.5..2.0), rng.random_range(0.5..2.0)).into_iter().collect();
         for name in ["T", "F", "g", "R", "Jxx", "Jyy", "Ixx", "Iyy"] {
             vals.insert(sym(name), rng.random_range(0.5..2.0));
         }
@@ -71,9 +73,9 @@ fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
     let ours = local_zero_dynamics(&derived(), &options(1), &g).unwrap();
     let hand = local_zero_dynamics(&vehicle::system(true).unwrap(), &options(1), &g).unwrap();
     for (a, b) in [(1.2, 1.5), (1.4, 1.1)] {
-        let vals = point_map(&params(a, b));
-        let lin = eval_rows(&rows_of(&ours.linear), &vals).unwrap();
-        let lin_hand = eval_rows(&rows_of(&hand.linear), &vals).unwrap();
+        let vals = params(a, b);
+        let lin = ours.linear.eval_nalgebra(&vals).unwrap();
+        let lin_hand = hand.linear.eval_nalgebra(&vals).unwrap();
         let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
         let seed = [
             [0.0, 1.0, 0.0],
@@ -93,7 +95,7 @@ fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
 fn derived_eigenvalues_for_equal_axle_distances() {
     let lz = local_zero_dynamics(&derived(), &options(1), &Generic::default()).unwrap();
     let a = 1.3;
-    let lin = eval_rows(&rows_of(&lz.linear), &point_map(&params(a, a))).unwrap();
+    let lin = lz.linear.eval_nalgebra(&params(a, a)).unwrap();
     let ev = eigenvalues(&lin);
     let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
     let mut expected = [-(a * k / izz).sqrt(), -2.0 * k / (m1 * vd), (a * k / izz).sqrt()];
@@ -170,7 +172,7 @@ fn pendulum_matches_the_closed_form() {
             rng.random_range(1.0..10.0),
             rng.random_range(-1.0..1.0),
         );
-        let vals = point_map(&[
+        let vals: FxHashMap<Expr, f64> = FxHashMap::from_iter([
             (sym("a"), a),
             (sym("w"), w),
             (sym("m"), m),

@@ -129,7 +129,7 @@ fn lie_derivatives_and_brackets_match_dual_numbers() {
         let he = h.expr(&x);
         let l1 = lie_derivative(&fe, he, &x, 1);
         let l2 = lie_derivative(&fe, he, &x, 2);
-        let br = lie_bracket(&fe, &ge, &x);
+        let br = lie_bracket(&fe, &ge, &x).unwrap();
         for _ in 0..4 {
             let p: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
             let v = vals(&x, &p);

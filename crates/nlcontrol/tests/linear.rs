@@ -3,11 +3,11 @@
 
 use approx::assert_relative_eq;
 use nalgebra::{Complex, DMatrix};
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use poincare_nlcontrol::models::vanderpol;
 use poincare_nlcontrol::{
     ackermann, care_residual, characteristic_polynomial, controllability_matrix, eigenvalues, linearize, lqr,
-    observability_matrix, place, rank, rows_of,
+    observability_matrix, place, rank,
 };
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -38,8 +38,7 @@ fn characteristic_polynomial_vanishes_at_the_eigenvalues() {
     let s = Expr::symbol("s");
     for n in 2..6 {
         let a = random(&mut rng, n, n);
-        let rows: Vec<Vec<Expr>> = (0..n).map(|i| (0..n).map(|j| Expr::float(a[(i, j)])).collect()).collect();
-        let p = characteristic_polynomial(&rows, s).unwrap();
+        let p = characteristic_polynomial(&Matrix::from_nalgebra(&a), s).unwrap();
         for ev in eigenvalues(&a) {
             // Evaluate p at a complex point by Horner on the coefficients p(s) = Σ c_k s^k.
             let coeffs: Vec<f64> = (0..=n)
@@ -107,5 +106,4 @@ fn lqr_solves_the_riccati_equation_and_stabilizes() {
     .unwrap();
     let p = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
     assert_relative_eq!(sol.P[(0, 0)], p, max_relative = 1e-10);
-    let _ = rows_of;
 }

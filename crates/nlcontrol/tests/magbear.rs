@@ -3,12 +3,13 @@
 
 use poincare_cas::{Expr, eval_all};
 use poincare_nlcontrol::models::magbear;
-use poincare_nlcontrol::{Generic, PseudoInverse, eval_rows, io_linearize, numeric_rank, point_map, rows_of};
+use poincare_nlcontrol::{Generic, PseudoInverse, io_linearize, numeric_rank};
+use rustc_hash::FxHashMap;
 
 #[test]
 fn equilibrium_is_an_equilibrium() {
     let sys = magbear::system().unwrap();
-    let mut point = point_map(&magbear::equilibrium(1.0e4));
+    let mut point = magbear::equilibrium(1.0e4).into_iter().collect::<FxHashMap<Expr, f64>>();
     for &u in sys.u() {
         point.insert(u, 0.0);
     }
@@ -24,14 +25,14 @@ fn vector_relative_degree_and_decoupling_rank() {
     assert_eq!(dec.r, vec![3; 5]);
     assert_eq!(dec.D.shape(), (5, 8));
     assert_eq!(dec.rank, 5);
-    let d_eq = eval_rows(&rows_of(&dec.D), &point_map(&magbear::equilibrium(1.0e4))).unwrap();
+    let d_eq = dec.D.eval_nalgebra(&magbear::equilibrium(1.0e4)).unwrap();
     assert_eq!(numeric_rank(&d_eq, 1e-9), 5);
     // Row i of D at the equilibrium by finite differences of x_i''' in the inputs: x_i''' is
     // d/dt of the (affine-in-flux) x_i'' along f + g u, so ∂x_i'''/∂u_j = Σ_k ∂x_i''/∂x_k g_kj,
     // and only fluxes carry g = 1/N.
     let rhs = magbear::rhs(&magbear::Params::default());
     let x = magbear::states();
-    let eq = point_map(&magbear::equilibrium(1.0e4));
+    let eq = magbear::equilibrium(1.0e4).into_iter().collect::<FxHashMap<Expr, f64>>();
     for i in 0..5 {
         let acc = rhs[5 + i];
         for j in 0..8 {

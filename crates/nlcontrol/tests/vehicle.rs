@@ -8,7 +8,7 @@
 use approx::assert_relative_eq;
 use poincare_cas::{Expr, eval_all};
 use poincare_nlcontrol::models::vehicle;
-use poincare_nlcontrol::{Generic, eigenvalues, eval_rows, local_zero_dynamics, point_map, rows_of};
+use poincare_nlcontrol::{Generic, eigenvalues, local_zero_dynamics};
 use rustc_hash::FxHashMap;
 
 mod vehicle_support;
@@ -28,8 +28,7 @@ fn linearized_zero_dynamics_match_the_seed() {
     let lz = local_zero_dynamics(&sys, &options(1), &Generic::default()).unwrap();
     assert_eq!(lz.w.len(), 3);
     for (a, b) in [(1.2, 1.5), (1.4, 1.1)] {
-        let vals = point_map(&params(a, b));
-        let lin = eval_rows(&rows_of(&lz.linear), &vals).unwrap();
+        let lin = lz.linear.eval_nalgebra(&params(a, b)).unwrap();
         let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
         let seed = [
             [0.0, 1.0, 0.0],
@@ -49,7 +48,7 @@ fn eigenvalues_for_equal_axle_distances() {
     let sys = vehicle::system(true).unwrap();
     let lz = local_zero_dynamics(&sys, &options(1), &Generic::default()).unwrap();
     let a = 1.3;
-    let lin = eval_rows(&rows_of(&lz.linear), &point_map(&params(a, a))).unwrap();
+    let lin = lz.linear.eval_nalgebra(&params(a, a)).unwrap();
     let ev = eigenvalues(&lin);
     let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
     let mut expected = [-(a * k / izz).sqrt(), -2.0 * k / (m1 * vd), (a * k / izz).sqrt()];
@@ -86,7 +85,7 @@ fn local_zero_dynamics_series_converges_at_the_right_order() {
     let (a, b) = (1.2, 1.5);
     let err = |eps: f64| -> f64 {
         let w = [0.7 * eps, -0.4 * eps, 2.0 * eps];
-        let mut vals: FxHashMap<Expr, f64> = point_map(&params(a, b));
+        let mut vals: FxHashMap<Expr, f64> = params(a, b).into_iter().collect();
         for (s, v) in lz.w.iter().zip(w) {
             vals.insert(*s, v);
         }
@@ -122,7 +121,7 @@ fn third_order_zero_dynamics_equal_the_seed_polynomial() {
     let lz = local_zero_dynamics(&sys, &options(3), &Generic::default()).unwrap();
     let (a, b) = (1.2, 1.5);
     for w in [[0.1, -0.3, 0.7], [-0.5, 0.2, 2.0], [0.05, 1.0, -1.5]] {
-        let mut vals: FxHashMap<Expr, f64> = point_map(&params(a, b));
+        let mut vals: FxHashMap<Expr, f64> = params(a, b).into_iter().collect();
         for (s, v) in lz.w.iter().zip(w) {
             vals.insert(*s, v);
         }

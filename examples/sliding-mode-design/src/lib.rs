@@ -146,10 +146,10 @@ pub fn sliding_mode(
         return Err(not_applicable("the output has no finite relative degree".into()));
     };
     let (x, f, h) = (sys.x(), sys.f(), sys.h()[0]);
-    let g = &sys.g_columns()[0];
+    let g = sys.g().col_vec(0).unwrap_or_default();
     // y^(i) = L_f^i h for i < r, and L_f^r h.
     let lf: Vec<Expr> = (0..=r).map(|i| lie_derivative(f, h, x, i)).collect();
-    let decoupling = lie_derivative(g, lf[r - 1], x, 1);
+    let decoupling = lie_derivative(&g, lf[r - 1], x, 1);
     let lambda = Expr::float(opts.lambda);
     let coefficient =
         |i: usize| Expr::int(binomial(r - 1, i)) * lambda.powi(i64::try_from(r - 1 - i).unwrap_or(0));

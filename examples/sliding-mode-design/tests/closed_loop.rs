@@ -33,7 +33,7 @@ fn simulate(
     dt: f64,
 ) -> Vec<(f64, Vec<f64>)> {
     let n = sys.x().len();
-    let g = &sys.g_columns()[0];
+    let g = sys.g().col_vec(0).unwrap_or_default();
     let rhs: Vec<Expr> = (0..n).map(|i| sys.f()[i] + g[i] * law).collect();
     let field = |t: f64, x: &[f64]| -> Vec<f64> {
         let at: Vec<(Expr, f64)> = sys.x().iter().copied().zip(x.iter().copied()).collect();

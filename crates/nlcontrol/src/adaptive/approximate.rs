@@ -3,7 +3,7 @@
 //! algorithm is described in the docs of [`crate::adaptive`].
 
 use nalgebra::Complex;
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::error_dynamics::ErrorDynamics;
@@ -13,7 +13,6 @@ use crate::adaptive::tracking::{
 };
 use crate::error::NlError;
 use crate::relative_degree::{Decoupling, dependent_outputs};
-use crate::symbolic::matrix_of;
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
@@ -211,7 +210,7 @@ pub(crate) fn robust_chain(
         })
         .collect();
     let mut neglected = Vec::new();
-    let (mut r, mut derivs, mut d_rows) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut r, mut derivs, mut d) = (Vec::new(), Vec::new(), Matrix::zeros(0, m));
     for (i, &h) in sys.h().iter().enumerate() {
         let mut chain = vec![h];
         let mut found = None;
@@ -235,13 +234,13 @@ pub(crate) fn robust_chain(
             found.ok_or_else(|| NlError::NoRelativeDegree { output: sys.y()[i].clone(), bound: sys.n() })?;
         r.push(ri);
         derivs.push(chain);
-        d_rows.push(row);
+        d = d.vstack(&Matrix::row(&row))?;
     }
-    let rank = zt.rank(&d_rows);
+    let rank = zt.rank(&d);
     if rank < p {
         let dec = Decoupling {
             r: r.clone(),
-            D: matrix_of(&d_rows, m),
+            D: d,
             c: derivs.iter().zip(&r).map(|(c, &ri): (&Vec<Expr>, &usize)| c[ri]).collect(),
             rank,
             zero_test: zt.name().into(),
@@ -252,7 +251,7 @@ pub(crate) fn robust_chain(
             involved: dependent_outputs(sys, &dec, zt),
         });
     }
-    Ok((Chain { r, derivs, d_rows }, neglected))
+    Ok((Chain { r, derivs, d }, neglected))
 }
 
 impl ApproximateAdaptiveTracking {

@@ -12,7 +12,6 @@ use crate::adaptive::reference::TrackingLaw;
 use crate::adaptive::tracking::{Gain, fresh, output_dynamics, rows, symbolic_law};
 use crate::design::PseudoInverse;
 use crate::error::NlError;
-use crate::symbolic::{dot, matrix_of};
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
@@ -127,18 +126,16 @@ pub(crate) fn design(
     let (ch, neglected) = robust_chain(sys, point, zt, METHOD)?;
     let dyns = output_dynamics(sys, &ch.r, poles, "poles")?;
     let obs = output_dynamics(sys, &ch.r, observer_poles, "observer poles")?;
-    let (p, m, q) = (ch.r.len(), sys.m(), th.len());
+    let (p, q) = (ch.r.len(), th.len());
     let gamma = gain.resolve(q)?;
     let est = fresh(sys, |pfx| (1..=q).map(|k| format!("{pfx}{k}")).collect(), "thetabar");
     let to_est: Vec<(Expr, Expr)> = th.iter().copied().zip(est.iter().copied()).collect();
     let hat = |e: Expr| e.subs(&to_est);
     let c_true: Vec<Expr> = (0..p).map(|i| ch.derivs[i][ch.r[i]]).collect();
     let c: Vec<Expr> = c_true.iter().map(|&e| hat(e)).collect();
-    let d_hat: Vec<Vec<Expr>> = ch.d_rows.iter().map(|row| row.iter().map(|&e| hat(e)).collect()).collect();
-    let regressor = Matrix::from_fn(p, q, |i, k| {
-        let y_r = c_true[i] + dot(&ch.d_rows[i], sys.u());
-        hat(y_r.diff(th[k]))
-    });
+    let d_hat = ch.d.subs(&to_est);
+    let du = ch.d.mul_vec(sys.u())?;
+    let regressor = Matrix::from_fn(p, q, |i, k| hat((c_true[i] + du[i]).diff(th[k])));
     let errors: Vec<Vec<Expr>> =
         (0..p).map(|i| ch.derivs[i][..ch.r[i]].iter().map(|&e| hat(e)).collect()).collect();
     let v: Vec<Expr> = (0..p)
@@ -156,7 +153,7 @@ pub(crate) fn design(
         neglected,
         parameters: th.to_vec(),
         estimates: est,
-        D: matrix_of(&d_hat, m),
+        D: d_hat,
         c,
         regressor,
         errors,

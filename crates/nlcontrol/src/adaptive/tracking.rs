@@ -13,7 +13,6 @@ use crate::design::{PseudoInverse, SYMBOLIC_INVERSE_LIMIT};
 use crate::error::NlError;
 use crate::geometry::lie_derivatives;
 use crate::relative_degree::{Decoupling, dependent_outputs};
-use crate::symbolic::{dot, inverse, matrix_of};
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
@@ -230,11 +229,12 @@ pub fn adaptive_tracking(
     })
 }
 
-/// The output-derivative chain `L_f^j h_i`, `j = 0..=r_i`, with the decoupling rows.
+/// The output-derivative chain `L_f^j h_i`, `j = 0..=r_i`, with the decoupling matrix.
 pub(crate) struct Chain {
     pub r: Vec<usize>,
     pub derivs: Vec<Vec<Expr>>,
-    pub d_rows: Vec<Vec<Expr>>,
+    /// `D`, `p × m`: row `i` is `L_g L_f^{r_i − 1} h_i`.
+    pub d: Matrix,
 }
 
 /// Relative degrees, derivative chains and the decoupling matrix, checked to have full row rank.
@@ -249,19 +249,20 @@ pub(crate) fn chain(sys: &System, zt: &dyn ZeroTest, method: &str) -> Result<Cha
     let rd = sys.vector_relative_degree(zt);
     let mut r = Vec::with_capacity(p);
     let mut derivs = Vec::with_capacity(p);
-    let mut d_rows = Vec::with_capacity(p);
+    let mut phis = Vec::with_capacity(p);
     for (i, d) in rd.degrees.iter().enumerate() {
         let ri = d.ok_or_else(|| NlError::NoRelativeDegree { output: sys.y()[i].clone(), bound: sys.n() })?;
         let ch = lie_derivatives(sys.f(), sys.h()[i], sys.x(), ri);
-        d_rows.push(sys.lg_row(ch[ri - 1]));
+        phis.push(ch[ri - 1]);
         derivs.push(ch);
         r.push(ri);
     }
-    let rank = zt.rank(&d_rows);
+    let d = sys.lg_rows(&phis);
+    let rank = zt.rank(&d);
     if rank < p {
         let dec = Decoupling {
             r: r.clone(),
-            D: matrix_of(&d_rows, m),
+            D: d,
             c: derivs.iter().zip(&r).map(|(ch, &ri)| ch[ri]).collect(),
             rank,
             zero_test: zt.name().into(),
@@ -272,7 +273,7 @@ pub(crate) fn chain(sys: &System, zt: &dyn ZeroTest, method: &str) -> Result<Cha
             involved: dependent_outputs(sys, &dec, zt),
         });
     }
-    Ok(Chain { r, derivs, d_rows })
+    Ok(Chain { r, derivs, d })
 }
 
 /// Checks `poles` against the relative degrees and builds each output's error dynamics; a
@@ -405,7 +406,7 @@ pub(crate) fn build(
         let ri = ch.r[i];
         let name = &sys.y()[i];
         c_split.push(split_monomials(ch.derivs[i][ri], th, method, &format!("c of output {name}"))?);
-        for (j, &d) in ch.d_rows[i].iter().enumerate() {
+        for (j, &d) in ch.d.row_vec(i).unwrap_or_default().iter().enumerate() {
             d_split.push(split_monomials(d, th, method, &format!("D[{i}][{j}]"))?);
         }
         for k in 0..ri {
@@ -428,10 +429,10 @@ pub(crate) fn build(
     let D_theta: Vec<Matrix> =
         monos.iter().map(|a| Matrix::from_fn(p, m, |i, j| coeff(&d_split[i * m + j], a))).collect();
     let c: Vec<Expr> = c_split.iter().map(|s| with_estimates(s, &monos, &est)).collect();
-    let d_hat: Vec<Vec<Expr>> =
-        (0..p).map(|i| (0..m).map(|j| with_estimates(&d_split[i * m + j], &monos, &est)).collect()).collect();
-    let regressor =
-        Matrix::from_fn(p, q, |i, k| W[(i, k)] + dot(D_theta[k].row_vec(i).unwrap_or(&[]), sys.u()));
+    let d_hat = Matrix::from_fn(p, m, |i, j| with_estimates(&d_split[i * m + j], &monos, &est));
+    // The (∂D/∂θ_k · u)_i: D_theta[k] is p × m, so the products cannot fail.
+    let du = D_theta.iter().map(|dk| dk.mul_vec(sys.u())).collect::<Result<Vec<_>, _>>()?;
+    let regressor = Matrix::from_fn(p, q, |i, k| W[(i, k)] + du[k][i]);
     let yd = desired_symbols(sys, &ch.r);
     let mut it = y_split.iter();
     let y_derivatives: Vec<Vec<Expr>> =
@@ -459,7 +460,7 @@ pub(crate) fn build(
         parameters: th.to_vec(),
         theta: monos.iter().map(|a| monomial_expr(th, a)).collect(),
         estimates: est,
-        D: matrix_of(&d_hat, m),
+        D: d_hat,
         c,
         c0,
         W,
@@ -489,27 +490,26 @@ pub(crate) fn rows(p: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..p.nrows()).map(|i| (0..p.ncols()).map(|j| p[(i, j)]).collect()).collect()
 }
 
-/// `u = D⁻¹(v − c)` or `Dᵀ(DDᵀ)⁻¹(v − c)` for small `D`; numeric at run time otherwise.
+/// `u = D⁻¹(v − c)` or `Dᵀ(DDᵀ)⁻¹(v − c)` for small `D` (the zero test deciding
+/// singularity); numeric at run time otherwise.
 pub(crate) fn symbolic_law(
-    d: &[Vec<Expr>],
+    d: &Matrix,
     c: &[Expr],
     v: &[Expr],
     zt: &dyn ZeroTest,
 ) -> Result<(PseudoInverse, Option<Vec<Expr>>), NlError> {
-    let p = d.len();
-    let m = d.first().map_or(0, Vec::len);
+    let (p, m) = d.shape();
     let rhs: Vec<Expr> = v.iter().zip(c).map(|(&a, &b)| a - b).collect();
     if p > SYMBOLIC_INVERSE_LIMIT {
         return Ok((PseudoInverse::NumericAtRunTime, None));
     }
-    let mv = |a: &[Vec<Expr>], x: &[Expr]| a.iter().map(|row| dot(row, x)).collect::<Vec<_>>();
+    let is_zero = |e: Expr| zt.is_zero(e);
     if p == m {
-        return Ok((PseudoInverse::Inverse, Some(mv(&inverse(d, zt)?, &rhs))));
+        return Ok((PseudoInverse::Inverse, Some(d.inverse_with(is_zero)?.mul_vec(&rhs)?)));
     }
-    let dt: Vec<Vec<Expr>> = (0..m).map(|j| d.iter().map(|r| r[j]).collect()).collect();
-    let ddt: Vec<Vec<Expr>> = d.iter().map(|ri| d.iter().map(|rk| dot(ri, rk)).collect()).collect();
-    let w = mv(&inverse(&ddt, zt)?, &rhs);
-    Ok((PseudoInverse::LeastNorm, Some(mv(&dt, &w))))
+    let dt = d.transpose();
+    let w = d.mul(&dt)?.inverse_with(is_zero)?.mul_vec(&rhs)?;
+    Ok((PseudoInverse::LeastNorm, Some(dt.mul_vec(&w)?)))
 }
 
 impl AdaptiveTracking {

@@ -19,7 +19,6 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
-use crate::symbolic::{matrix_of, rows_of};
 use crate::system::{System, make_system};
 use crate::zero_test::ZeroTest;
 
@@ -90,33 +89,22 @@ fn extend(
 ) -> Result<(System, Vec<Expr>, Vec<Expr>), NlError> {
     let zeta = fresh(sys, avoid, &format!("zeta{round}_"), which.len());
     let w = fresh(sys, avoid, &format!("w{round}_"), which.len());
-    let n = sys.n();
-    let g = sys.g_columns();
+    let (n, m) = (sys.n(), sys.m());
+    let g = sys.g();
     let mut f: Vec<Expr> = sys.f().to_vec();
     for (k, &j) in which.iter().enumerate() {
-        for (fi, gij) in f.iter_mut().zip(&g[j]) {
-            *fi = *fi + *gij * zeta[k];
+        for (i, fi) in f.iter_mut().enumerate() {
+            *fi = *fi + g[(i, j)] * zeta[k];
         }
     }
     f.extend(std::iter::repeat_n(Expr::zero(), which.len()));
-    let ne = n + which.len();
-    let mut cols: Vec<Vec<Expr>> = Vec::new();
-    let mut inputs = Vec::new();
-    for k in 0..which.len() {
-        let mut c = vec![Expr::zero(); ne];
-        c[n + k] = Expr::one();
-        cols.push(c);
-        inputs.push(w[k]);
-    }
-    for (j, gj) in g.iter().enumerate() {
-        if !which.contains(&j) {
-            let mut c = gj.clone();
-            c.extend(std::iter::repeat_n(Expr::zero(), which.len()));
-            cols.push(c);
-            inputs.push(sys.u()[j]);
-        }
-    }
-    let gm = Matrix::from_fn(ne, cols.len(), |i, j| cols[j][i]);
+    // Input matrix: the integrators' unit columns, then the undelayed columns of g.
+    let kept: Vec<usize> = (0..m).filter(|j| !which.contains(j)).collect();
+    let integrators = Matrix::zeros(n, which.len()).vstack(&Matrix::identity(which.len()))?;
+    let undelayed =
+        g.select(&(0..n).collect::<Vec<_>>(), &kept)?.vstack(&Matrix::zeros(which.len(), kept.len()))?;
+    let gm = integrators.hstack(&undelayed)?;
+    let inputs: Vec<Expr> = w.iter().copied().chain(kept.iter().map(|&j| sys.u()[j])).collect();
     let mut x = sys.x().to_vec();
     x.extend(&zeta);
     let ext = rebuild(sys, &x, &inputs, &f, gm)?;
@@ -193,11 +181,11 @@ pub fn dynamic_extension(sys: &System, zt: &dyn ZeroTest) -> Result<DynamicExten
         if round == sys.n() {
             break;
         }
-        let red = reduce_columns(&rows_of(&dec.D), current.m(), zt);
+        let red = reduce_columns(&dec.D, zt)?;
         let rho = red.pivot_rows.len();
         // Transformed inputs appearing in a dependent row come too early: delay them.
         let delay: Vec<usize> = (0..rho)
-            .filter(|&k| (0..p).any(|i| !red.pivot_rows.contains(&i) && !zt.is_zero(red.reduced[i][k])))
+            .filter(|&k| (0..p).any(|i| !red.pivot_rows.contains(&i) && !zt.is_zero(red.reduced[(i, k)])))
             .collect();
         if delay.is_empty() {
             return Err(na(format!(
@@ -210,16 +198,12 @@ pub fn dynamic_extension(sys: &System, zt: &dyn ZeroTest) -> Result<DynamicExten
             Some(perm) => perm.iter().map(|&i| current.u()[i]).collect(),
             None => fresh(&current, sys.u(), &format!("ut{round}_"), m),
         };
-        let beta = matrix_of(&red.beta, m);
+        let beta = red.beta;
         let tilde = rebuild(&current, current.x(), &transformed, current.f(), current.g().mul(&beta)?)?;
         let (ext, zeta, w) = extend(&tilde, &delay, round, sys.u())?;
         // The original inputs: u = β ũ, then ũ_k = ζ_k for the delayed ones.
-        let u_of_tilde: Vec<(Expr, Expr)> = current
-            .u()
-            .iter()
-            .zip(&red.beta)
-            .map(|(&u, row)| (u, Expr::add_all(row.iter().zip(&transformed).map(|(&b, &t)| b * t))))
-            .collect();
+        let u_of_tilde: Vec<(Expr, Expr)> =
+            current.u().iter().copied().zip(beta.mul_vec(&transformed)?).collect();
         let delayed: Vec<Expr> = delay.iter().map(|&k| transformed[k]).collect();
         let tilde_to_zeta: Vec<(Expr, Expr)> = delayed.iter().copied().zip(zeta.iter().copied()).collect();
         input_map = input_map.iter().map(|e| e.subs(&u_of_tilde).subs(&tilde_to_zeta)).collect();

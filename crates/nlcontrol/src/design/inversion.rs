@@ -20,7 +20,6 @@ use crate::analysis::Analysis;
 use crate::design::io_linearize::{PseudoInverse, SYMBOLIC_INVERSE_LIMIT};
 use crate::design::{Design, DesignOptions};
 use crate::error::NlError;
-use crate::symbolic::{dot, inverse, mat_mul, mat_vec, matrix_of, transpose};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -108,27 +107,31 @@ impl YSymbols {
 }
 
 /// Differentiates an input-free relation `ζ = φ`.
-fn differentiate(sys: &System, ys: &YSymbols, zeta: Expr, phi: Expr, output: usize) -> Relation {
-    let (x, f, gcols) = (sys.x(), sys.f(), sys.g_columns());
-    let dphi: Vec<Expr> = Matrix::jacobian(&[phi], x).into_vec();
-    let dzeta: Vec<Expr> = Matrix::jacobian(&[zeta], x).into_vec();
-    let diff: Vec<Expr> = dphi.iter().zip(&dzeta).map(|(&a, &b)| a - b).collect();
-    Relation {
+fn differentiate(
+    sys: &System,
+    ys: &YSymbols,
+    zeta: Expr,
+    phi: Expr,
+    output: usize,
+) -> Result<Relation, NlError> {
+    let x = sys.x();
+    // ∂(φ − ζ)/∂x as a row, times f (its one entry) and times g (the new row of D).
+    let diff = Matrix::jacobian(&[phi], x).sub(&Matrix::jacobian(&[zeta], x))?;
+    let along_f = Expr::add_all(diff.mul_vec(sys.f())?);
+    Ok(Relation {
         zeta: ys.time_derivative(zeta),
-        phi: dot(&diff, f) + ys.time_derivative(phi),
-        d: gcols.iter().map(|g| dot(&diff, g)).collect(),
+        phi: along_f + ys.time_derivative(phi),
+        d: diff.mul(sys.g())?.into_vec(),
         output,
-    }
+    })
 }
 
 /// Solves `kᵀ S = d` for a row `d` in the row space of `S` (`S` of full row rank):
 /// `kᵀ = d Sᵀ (S Sᵀ)⁻¹`.
-fn combination(sel: &[Vec<Expr>], d: &[Expr], zt: &dyn ZeroTest) -> Result<Vec<Expr>, NlError> {
-    let m = d.len();
-    let sst = mat_mul(sel, &transpose(sel, m));
-    let inv = inverse(&sst, zt)?;
-    let ds: Vec<Expr> = sel.iter().map(|row| dot(d, row)).collect();
-    Ok(mat_vec(&transpose(&inv, sel.len()), &ds))
+fn combination(sel: &Matrix, d: &[Expr], zt: &dyn ZeroTest) -> Result<Vec<Expr>, NlError> {
+    let inv = sel.mul(&sel.transpose())?.inverse_with(|e| zt.is_zero(e))?;
+    let ds = sel.mul_vec(d)?;
+    Ok(inv.transpose().mul_vec(&ds)?)
 }
 
 fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<InversionResults, NlError> {
@@ -136,36 +139,38 @@ fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<Inve
     let ys = YSymbols::new(sys, n + 1);
     let mut pending: Vec<(Expr, Expr, usize)> =
         sys.h().iter().enumerate().map(|(i, &h)| (ys.table[i][0], h, i)).collect();
+    let m = sys.m();
     let mut kept: Vec<Relation> = Vec::new();
+    // The rows `d` of `kept`, as the decoupling matrix so far.
+    let mut kept_d = Matrix::zeros(0, m);
     for _step in 0..n {
         if pending.is_empty() {
             break;
         }
         let mut next = Vec::new();
         for (zeta, phi, out) in pending.drain(..) {
-            let rel = differentiate(sys, &ys, zeta, phi, out);
+            let rel = differentiate(sys, &ys, zeta, phi, out)?;
             if rel.d.iter().all(|&e| zt.is_zero(e)) {
                 next.push((rel.zeta, rel.phi, out));
                 continue;
             }
-            let mut rows: Vec<Vec<Expr>> = kept.iter().map(|r| r.d.clone()).collect();
-            rows.push(rel.d.clone());
-            if zt.rank(&rows) == rows.len() {
+            let rows = kept_d.vstack(&Matrix::row(&rel.d))?;
+            if zt.rank(&rows) == rows.rows() {
                 kept.push(rel);
+                kept_d = rows;
                 continue;
             }
             if !allow_reduction {
                 let mut involved: Vec<String> = kept.iter().map(|r| sys.y()[r.output].clone()).collect();
                 involved.push(sys.y()[out].clone());
                 return Err(NlError::SingularDecoupling {
-                    rank: rows.len() - 1,
+                    rank: kept_d.rows(),
                     outputs: sys.h().len(),
                     involved,
                 });
             }
             // Row-reduce: the dependent combination is input-free and is differentiated again.
-            let sel: Vec<Vec<Expr>> = kept.iter().map(|r| r.d.clone()).collect();
-            let k = combination(&sel, &rel.d, zt)?;
+            let k = combination(&kept_d, &rel.d, zt)?;
             let zeta = rel.zeta - Expr::add_all(k.iter().zip(&kept).map(|(&ki, r)| ki * r.zeta));
             let phi = rel.phi - Expr::add_all(k.iter().zip(&kept).map(|(&ki, r)| ki * r.phi));
             if zt.is_zero(zeta - phi) {
@@ -177,26 +182,25 @@ fn invert(sys: &System, zt: &dyn ZeroTest, allow_reduction: bool) -> Result<Inve
     }
     let unresolved: Vec<String> = pending.iter().map(|(_, _, o)| sys.y()[*o].clone()).collect();
     let q = kept.len();
-    let m = sys.m();
-    let d_rows: Vec<Vec<Expr>> = kept.iter().map(|r| r.d.clone()).collect();
     let c: Vec<Expr> = kept.iter().map(|r| r.phi).collect();
     let z: Vec<Expr> = kept.iter().map(|r| r.zeta).collect();
     let yall = ys.all();
     let used: Vec<Expr> = yall.iter().copied().filter(|s| z.iter().any(|e| e.depends_on(*s))).collect();
     let k = Matrix::jacobian(&z, &used);
     let rhs: Vec<Expr> = z.iter().zip(&c).map(|(&a, &b)| a - b).collect();
+    let is_zero = |e: Expr| zt.is_zero(e);
     let (kind, law) = if q == 0 || q > SYMBOLIC_INVERSE_LIMIT {
         (PseudoInverse::NumericAtRunTime, None)
     } else if q == m {
-        (PseudoInverse::Inverse, Some(mat_vec(&inverse(&d_rows, zt)?, &rhs)))
+        (PseudoInverse::Inverse, Some(kept_d.inverse_with(is_zero)?.mul_vec(&rhs)?))
     } else {
-        let dt = transpose(&d_rows, m);
-        let pinv = mat_mul(&dt, &inverse(&mat_mul(&d_rows, &dt), zt)?);
-        (PseudoInverse::LeastNorm, Some(mat_vec(&pinv, &rhs)))
+        let dt = kept_d.transpose();
+        let pinv = dt.mul(&kept_d.mul(&dt)?.inverse_with(is_zero)?)?;
+        (PseudoInverse::LeastNorm, Some(pinv.mul_vec(&rhs)?))
     };
     Ok(InversionResults {
         method: if allow_reduction { "singh" } else { "hirschorn" }.into(),
-        D: matrix_of(&d_rows, m),
+        D: kept_d,
         c,
         K: k,
         z,

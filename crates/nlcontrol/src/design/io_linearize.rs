@@ -8,7 +8,6 @@ use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
 use crate::relative_degree::dependent_outputs;
-use crate::symbolic::{inverse, mat_mul, mat_vec, rows_of, transpose};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -73,16 +72,16 @@ pub fn io_linearize(sys: &System, zt: &dyn ZeroTest) -> Result<IoLinearization, 
     }
     let v = fresh_symbols(sys, "v", p);
     let rhs: Vec<Expr> = v.iter().zip(&dec.c).map(|(&vi, &ci)| vi - ci).collect();
-    let D = rows_of(&dec.D);
+    let D = &dec.D;
+    let is_zero = |e: Expr| zt.is_zero(e);
     let (inverse_kind, law) = if p > SYMBOLIC_INVERSE_LIMIT {
         (PseudoInverse::NumericAtRunTime, None)
     } else if p == m {
-        (PseudoInverse::Inverse, Some(mat_vec(&inverse(&D, zt)?, &rhs)))
+        (PseudoInverse::Inverse, Some(D.inverse_with(is_zero)?.mul_vec(&rhs)?))
     } else {
-        let Dt = transpose(&D, m);
-        let DDt = mat_mul(&D, &Dt);
-        let pinv = mat_mul(&Dt, &inverse(&DDt, zt)?);
-        (PseudoInverse::LeastNorm, Some(mat_vec(&pinv, &rhs)))
+        let Dt = D.transpose();
+        let pinv = Dt.mul(&D.mul(&Dt)?.inverse_with(is_zero)?)?;
+        (PseudoInverse::LeastNorm, Some(pinv.mul_vec(&rhs)?))
     };
     Ok(IoLinearization {
         r: dec.r,

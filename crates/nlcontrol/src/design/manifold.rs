@@ -39,15 +39,15 @@ pub(crate) struct RankDrop {
 
 /// Whether `D` is rank deficient at every point of `{ξ = 0}` found (see the module docs);
 /// `None` when it has full row rank at one of them, or when no point is found.
-pub(crate) fn singular_on_manifold(sys: &System, xi: &[Expr], d: &[Vec<Expr>]) -> Option<RankDrop> {
-    let p = d.len();
+pub(crate) fn singular_on_manifold(sys: &System, xi: &[Expr], d: &Matrix) -> Option<RankDrop> {
+    let (p, m) = d.shape();
     if p == 0 {
         return None;
     }
     let x = sys.x();
-    let flat: Vec<Expr> = d.iter().flatten().copied().collect();
+    let flat = d.as_slice();
     let mut all: Vec<Expr> = xi.to_vec();
-    all.extend_from_slice(&flat);
+    all.extend_from_slice(flat);
     let others: Vec<Expr> = free_symbols_all(&all).into_iter().filter(|s| !x.contains(s)).collect();
     let jac: Vec<Expr> = Matrix::jacobian(xi, x).into_vec();
     let mut rng = StdRng::seed_from_u64(0x2e40_d1a6);
@@ -58,15 +58,14 @@ pub(crate) fn singular_on_manifold(sys: &System, xi: &[Expr], d: &[Vec<Expr>]) -
         for &s in x {
             vals.insert(s, rng.random_range(-1.0..1.0));
         }
-        let Ok(d_off) = eval_all(&flat, &vals) else { continue };
+        let Ok(d_off) = eval_all(flat, &vals) else { continue };
         if !on_manifold(xi, &jac, x, &mut vals) {
             continue;
         }
-        let Ok(d_on) = eval_all(&flat, &vals) else { continue };
+        let Ok(d_on) = eval_all(flat, &vals) else { continue };
         if d_on.iter().chain(&d_off).any(|v| !v.is_finite()) {
             continue;
         }
-        let m = d.first().map_or(0, Vec::len);
         let mut dm = DMatrix::from_row_slice(p, m, &d_on);
         for i in 0..p {
             let off = (0..m).map(|j| d_off[i * m + j].powi(2)).sum::<f64>().sqrt();
@@ -132,18 +131,15 @@ fn rank(m: &DMatrix<f64>) -> usize {
 /// The rank of `D` at the operating point (symbolically substituted, decided by `zt`), with the
 /// outputs whose rows vanish or depend on the others there; `None` at full row rank.
 pub(crate) fn singular_at_point(
-    d: &[Vec<Expr>],
+    d: &Matrix,
     at: &[(Expr, Expr)],
     zt: &dyn ZeroTest,
 ) -> Option<(usize, Vec<usize>)> {
-    let p = d.len();
-    let d0: Vec<Vec<Expr>> = d.iter().map(|row| row.iter().map(|e| e.subs(at)).collect()).collect();
+    let p = d.rows();
+    let d0 = d.subs(at);
     let r = zt.rank(&d0);
     if r == p {
         return None;
     }
-    let without = |i: usize| -> Vec<Vec<Expr>> {
-        d0.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, row)| row.clone()).collect()
-    };
-    Some((r, (0..p).filter(|&i| zt.rank(&without(i)) == r).collect()))
+    Some((r, (0..p).filter(|&i| zt.rank(&d0.without_row(i)) == r).collect()))
 }

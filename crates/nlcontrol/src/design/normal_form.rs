@@ -11,7 +11,6 @@ use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions};
 use crate::error::NlError;
 use crate::geometry::lie_derivatives;
-use crate::symbolic::rows_of;
 use crate::system::System;
 use crate::zero_test::{Generic, ZeroTest};
 
@@ -42,8 +41,7 @@ pub(crate) fn point_subs(sys: &System, point: &[(Expr, Expr)]) -> Vec<(Expr, Exp
 
 /// Rank of `∂map/∂x` at the operating point; symbols left (parameters) are sampled.
 fn rank_at(map: &[Expr], sys: &System, at: &[(Expr, Expr)]) -> usize {
-    let j = rows_of(&Matrix::jacobian(map, sys.x()).map(|e| e.subs(at)));
-    Generic::default().rank(&j)
+    Generic::default().rank(&Matrix::jacobian(map, sys.x()).subs(at))
 }
 
 /// Every symbol of the given `η` must be a state, a parameter or a constant.

@@ -16,14 +16,13 @@
 
 mod ansatz;
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::design::{Design, DesignOptions, fresh_symbols};
 use crate::error::NlError;
-use crate::geometry::{controllability_distribution, feedback_linearizable, gradient, lie_derivatives};
-use crate::symbolic::dot;
+use crate::geometry::{controllability_distribution, feedback_linearizable, lie_derivative, lie_derivatives};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -64,7 +63,7 @@ pub struct StateLinearization {
 ///
 /// # Example
 /// ```
-/// # use poincare_cas::Expr;
+/// # use poincare_cas::{Expr, Matrix};
 /// use poincare_nlcontrol::{Generic, make_system, state_linearize};
 /// // z = (x1 + x2², x2) turns this system into z1' = z2, z2' = u.
 /// let [x1, x2, u] = ["x1", "x2", "u"].map(Expr::symbol);
@@ -92,25 +91,28 @@ pub fn state_linearize_with_degree(
     if sys.m() != 1 {
         return Err(na("exact state linearization is implemented for single-input systems".into()));
     }
-    let (f, x, g) = (sys.f(), sys.x(), sys.g_columns());
-    if !feedback_linearizable(f, &g, x, zt) {
+    let (f, x, g) = (sys.f(), sys.x(), sys.g());
+    if !feedback_linearizable(f, g, x, zt)? {
         return Err(na(
             "the controllability distribution is not of rank n with an involutive (n-1)-part".into()
         ));
     }
     let n = sys.n();
-    let dist = controllability_distribution(f, &g, x);
+    let dist = controllability_distribution(f, g, x)?;
+    // dλ along every field: zero along Δ (the first n − 1 columns), not along ad_f^{n−1} g.
     let works = |lambda: Expr| {
-        let d = gradient(lambda, x);
-        dist[..n - 1].iter().all(|v| zt.is_zero(dot(&d, v))) && !zt.is_zero(dot(&d, &dist[n - 1]))
+        let Ok(along) = Matrix::jacobian(&[lambda], x).mul(&dist) else { return false };
+        let Some((last, delta)) = along.as_slice().split_last() else { return false };
+        delta.iter().all(|&e| zt.is_zero(e)) && !zt.is_zero(*last)
     };
+    let delta = dist.columns(0, n.saturating_sub(1))?;
     let named = sys.y().iter().map(|y| format!("output {y}")).zip(sys.h().iter().copied());
     let states = x.iter().map(|s| (format!("state {s}"), *s));
     if let Some((how, lambda)) = named.chain(states).find(|&(_, l)| works(l)) {
         return law(sys, lambda, how);
     }
     let mut fg: Vec<Expr> = f.to_vec();
-    fg.extend(g.iter().flatten());
+    fg.extend(g.as_slice());
     let functions = ansatz::function_terms(&fg, x);
     let listed: Vec<String> = functions.iter().map(Expr::to_string).collect();
     // Polynomials first, so that polynomial outputs are preferred; then with function terms.
@@ -127,7 +129,7 @@ pub fn state_linearize_with_degree(
             tried = tried.max(degree);
             let mut basis = ansatz::monomials(x, degree);
             basis.extend(extra);
-            for lambda in ansatz::annihilating_combinations(&basis, &dist[..n - 1], x, zt) {
+            for lambda in ansatz::annihilating_combinations(&basis, &delta, x, zt)? {
                 if works(lambda) {
                     let how = if extra.is_empty() {
                         format!("polynomial ansatz of degree {degree} ({terms} terms)")
@@ -162,7 +164,7 @@ fn law(sys: &System, lambda: Expr, found_by: String) -> Result<StateLinearizatio
     let (n, x, f) = (sys.n(), sys.x(), sys.f());
     let transform = lie_derivatives(f, lambda, x, n);
     let a = transform[n];
-    let b = dot(&gradient(transform[n - 1], x), &sys.g_columns()[0]);
+    let b = lie_derivative(&sys.g().col_vec(0).unwrap_or_default(), transform[n - 1], x, 1);
     let v = fresh_symbols(sys, "v", 1)[0];
     let law = (v - a).try_div(b)?;
     Ok(StateLinearization { output: lambda, transform: transform[..n].to_vec(), a, b, v, law, found_by })

@@ -18,7 +18,6 @@ use crate::design::manifold::{singular_at_point, singular_on_manifold};
 use crate::design::normal_form::point_subs;
 use crate::design::{Design, DesignOptions, fresh_symbols, io_linearize, normal_coordinates};
 use crate::error::NlError;
-use crate::symbolic::{dot, mat_vec, matrix_of, rows_of};
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
@@ -87,12 +86,12 @@ pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> R
     zero_dynamics_and_decoupling(sys, opts, zt).map(|(zd, _)| zd)
 }
 
-/// [`zero_dynamics`] with the rows of the decoupling matrix.
+/// [`zero_dynamics`] with the decoupling matrix.
 fn zero_dynamics_and_decoupling(
     sys: &System,
     opts: &DesignOptions,
     zt: &dyn ZeroTest,
-) -> Result<(ZeroDynamics, Vec<Vec<Expr>>), NlError> {
+) -> Result<(ZeroDynamics, Matrix), NlError> {
     let nc = normal_coordinates(sys, opts, zt)?;
     let io = io_linearize(sys, zt)?;
     let Some(law) = io.law else {
@@ -104,22 +103,21 @@ fn zero_dynamics_and_decoupling(
             ),
         });
     };
-    let d_rows = rows_of(&io.D);
-    if let Some(drop) = singular_on_manifold(sys, &nc.xi, &d_rows) {
+    if let Some(drop) = singular_on_manifold(sys, &nc.xi, &io.D) {
         return Err(NlError::SingularOnManifold {
             manifold: nc.xi.iter().map(|c| format!("{c} = 0")).collect::<Vec<_>>().join(", "),
             point: drop.point,
             rank: drop.rank,
-            outputs: d_rows.len(),
+            outputs: io.D.rows(),
             involved: drop.involved.iter().map(|&i| sys.y()[i].clone()).collect(),
         });
     }
     let v0: Vec<(Expr, Expr)> = io.v.iter().map(|&v| (v, Expr::zero())).collect();
     let u_star: Vec<Expr> = law.iter().map(|e| e.subs(&v0)).collect();
-    let closed: Vec<Expr> =
-        sys.f().iter().zip(sys.g_rows()).map(|(&fi, gi)| fi + dot(&gi, &u_star)).collect();
-    let eta_dot = nc.eta.iter().map(|&e| dot(Matrix::jacobian(&[e], sys.x()).as_slice(), &closed)).collect();
-    Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot }, d_rows))
+    let g_u = sys.g().mul_vec(&u_star)?;
+    let closed: Vec<Expr> = sys.f().iter().zip(g_u).map(|(&fi, gu)| fi + gu).collect();
+    let eta_dot = Matrix::jacobian(&nc.eta, sys.x()).mul_vec(&closed)?;
+    Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot }, io.D))
 }
 
 /// The local zero dynamics through total degree `order` (default 3) around `opts.point`,
@@ -161,7 +159,7 @@ pub fn local_zero_dynamics(
             ),
         });
     }
-    let (zd, d_rows) = zero_dynamics_and_decoupling(sys, opts, zt)?;
+    let (zd, d) = zero_dynamics_and_decoupling(sys, opts, zt)?;
     let na = |reason: String| NlError::NotApplicable { method: "local_zero_dynamics".into(), reason };
     let at = point_subs(sys, &opts.point);
     for (i, c) in zd.constraints.iter().enumerate() {
@@ -171,11 +169,11 @@ pub fn local_zero_dynamics(
             )));
         }
     }
-    if let Some((rank, involved)) = singular_at_point(&d_rows, &at, zt) {
+    if let Some((rank, involved)) = singular_at_point(&d, &at, zt) {
         return Err(NlError::SingularAtPoint {
             point: at.iter().map(|(s, v)| format!("{s} = {v}")).collect::<Vec<_>>().join(", "),
             rank,
-            outputs: d_rows.len(),
+            outputs: d.rows(),
             involved: involved.iter().map(|&i| sys.y()[i].clone()).collect(),
         });
     }
@@ -201,18 +199,18 @@ pub fn local_zero_dynamics(
         )
         .collect();
     let x_unknown: Vec<Expr> = unknown.iter().map(|&i| sys.x()[i]).collect();
-    let jac0 = Matrix::jacobian(&equations, &x_unknown).map(|e| e.subs(&at));
+    let jac0 = Matrix::jacobian(&equations, &x_unknown).subs(&at);
     let inverse = if equations.len() == unknown.len() {
         jac0.inverse()
     } else {
         Err(CasError::Singular { op: "local_zero_dynamics" })
     };
     let jinv = match inverse {
-        Ok(m) => rows_of(&m),
+        Ok(m) => m,
         Err(CasError::TooLarge { detail, .. }) => return Err(na(detail)),
         Err(_) => {
             let map: Vec<Expr> = zd.constraints.iter().chain(&zd.eta).copied().collect();
-            let full = rows_of(&Matrix::jacobian(&map, sys.x()).map(|e| e.subs(&at)));
+            let full = Matrix::jacobian(&map, sys.x()).subs(&at);
             return Err(na(format!(
                 "(xi, eta) is not a local diffeomorphism at the operating point: its Jacobian has rank \
                  {} < n = {n}",
@@ -236,7 +234,7 @@ pub fn local_zero_dynamics(
     for _ in 0..order {
         let s = state_of(&delta);
         let resid: Vec<Expr> = equations.iter().map(|c| c.subs(&s)).collect();
-        let step = mat_vec(&jinv, &resid);
+        let step = jinv.mul_vec(&resid)?;
         delta = delta.iter().zip(step).map(|(&d, st)| series(d - st)).collect::<Result<_, _>>()?;
     }
     let s = state_of(&delta);
@@ -249,16 +247,8 @@ pub fn local_zero_dynamics(
         });
     }
     let zero: Vec<(Expr, Expr)> = w.iter().map(|&s| (s, Expr::zero())).collect();
-    let lin = rows_of(&Matrix::jacobian(&w_dot, &w).map(|e| e.subs(&zero).expand()));
-    Ok(LocalZeroDynamics {
-        order,
-        w: w.clone(),
-        eta: zd.eta,
-        eta_at_point: eta0,
-        x_of_w,
-        w_dot,
-        linear: matrix_of(&lin, w.len()),
-    })
+    let linear = Matrix::jacobian(&w_dot, &w).subs(&zero).expand();
+    Ok(LocalZeroDynamics { order, w: w.clone(), eta: zd.eta, eta_at_point: eta0, x_of_w, w_dot, linear })
 }
 
 /// Whether the node itself carries a NaN or infinite number (as a constant, a coefficient of a

@@ -11,7 +11,6 @@ use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::error::NlError;
-use crate::symbolic::{eval_rows, point_map, rows_of};
 use crate::system::System;
 
 pub use lqr::{Lqr, care_residual, lqr};
@@ -84,13 +83,7 @@ impl LinearModel {
     /// # Errors
     /// [`NlError::Cas`] naming an unbound symbol.
     pub fn numeric(&self, values: &[(Expr, f64)]) -> Result<NumericLinearModel, NlError> {
-        let map = point_map(values);
-        let ev = |m: &Matrix| -> Result<DMatrix<f64>, NlError> {
-            if m.rows() == 0 || m.cols() == 0 {
-                return Ok(DMatrix::zeros(m.rows(), m.cols()));
-            }
-            eval_rows(&rows_of(m), &map)
-        };
+        let ev = |m: &Matrix| -> Result<DMatrix<f64>, NlError> { Ok(m.eval_nalgebra(values)?) };
         Ok(NumericLinearModel { A: ev(&self.A)?, B: ev(&self.B)?, C: ev(&self.C)?, D: ev(&self.D)? })
     }
 }

@@ -7,7 +7,7 @@
 //! (seeded) if the check fails, so a returned gain always places the poles to tolerance.
 
 use nalgebra::{Complex, DMatrix, DVector};
-use poincare_cas::{Expr, Number};
+use poincare_cas::{Expr, Matrix, Number};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -22,29 +22,34 @@ use crate::linear::matrices::{controllability_matrix, eigenvalues, rank};
 ///
 /// # Example
 /// ```
-/// # use poincare_cas::Expr;
+/// # use poincare_cas::{Expr, Matrix};
 /// let (k, s) = (Expr::symbol("k"), Expr::symbol("s"));
-/// let a = vec![vec![Expr::zero(), Expr::one()], vec![-k, Expr::zero()]];
+/// let a = Matrix::from_rows(vec![vec![Expr::zero(), Expr::one()], vec![-k, Expr::zero()]]).unwrap();
 /// let p = poincare_nlcontrol::characteristic_polynomial(&a, s).unwrap();
 /// assert_eq!(p, s.powi(2) + k);
+/// assert!(poincare_nlcontrol::characteristic_polynomial(&Matrix::zeros(2, 3), s).is_err());
 /// ```
-pub fn characteristic_polynomial(a: &[Vec<Expr>], s: Expr) -> Result<Expr, NlError> {
-    let n = a.len();
-    if let Some(r) = a.iter().find(|r| r.len() != n) {
-        return Err(NlError::Dimension { what: "row of a square matrix".into(), expected: n, got: r.len() });
+pub fn characteristic_polynomial(a: &Matrix, s: Expr) -> Result<Expr, NlError> {
+    let n = a.rows();
+    if !a.is_square() {
+        return Err(NlError::Dimension {
+            what: "columns of a square matrix".into(),
+            expected: n,
+            got: a.cols(),
+        });
     }
     let mut coeffs = vec![Expr::zero(); n + 1];
     coeffs[n] = Expr::one();
-    let mut mk: Vec<Vec<Expr>> = vec![vec![Expr::zero(); n]; n];
+    let mut mk = Matrix::zeros(n, n);
     for k in 1..=n {
         // M_k = A M_{k−1} + c_{n−k+1} I; c_{n−k} = −tr(A M_k) / k.
-        let mut next = crate::symbolic::mat_mul(a, &mk);
-        for (i, row) in next.iter_mut().enumerate() {
-            row[i] = row[i] + coeffs[n - k + 1];
+        let mut next = a.mul(&mk)?;
+        for i in 0..n {
+            next[(i, i)] = next[(i, i)] + coeffs[n - k + 1];
         }
         mk = next;
-        let am = crate::symbolic::mat_mul(a, &mk);
-        let tr = Expr::add_all((0..n).map(|i| am[i][i]));
+        let am = a.mul(&mk)?;
+        let tr = Expr::add_all((0..n).map(|i| am[(i, i)]));
         coeffs[n - k] = (-tr).scale(&Number::rational(1, k as i64).unwrap_or(Number::ONE)).expand();
     }
     Ok(Expr::add_all(coeffs.iter().enumerate().map(|(k, &c)| c * s.powi(k as i64))))

@@ -13,10 +13,9 @@
 
 use std::collections::BTreeMap;
 
-use poincare_cas::{Expr, Node, Number};
+use poincare_cas::{Expr, Matrix, Node, Number};
 
-use crate::geometry::gradient;
-use crate::symbolic::dot;
+use crate::error::NlError;
 use crate::zero_test::ZeroTest;
 
 /// A monomial in the states and in the non-polynomial terms: `(base, exponent)` pairs sorted
@@ -123,68 +122,77 @@ fn normalize(e: Expr) -> Expr {
     if e.is_number() { e } else { e.simplify() }
 }
 
-/// A basis of the nullspace of the matrix with these rows (`cols` columns), by Gauss–Jordan
-/// elimination with pivots decided by `zt`. The basis vector of a free column `j` has a 1 in
-/// column `j` and zeros in the other free columns; its support lies in columns `≤ j`.
-pub(super) fn nullspace(rows: &[Vec<Expr>], cols: usize, zt: &dyn ZeroTest) -> Vec<Vec<Expr>> {
-    let mut a: Vec<Vec<Expr>> = rows.to_vec();
+/// A basis of the nullspace of `a`, by Gauss–Jordan elimination with pivots decided by `zt`.
+/// The basis vector of a free column `j` has a 1 in column `j` and zeros in the other free
+/// columns; its support lies in columns `≤ j`.
+pub(super) fn nullspace(a: &Matrix, zt: &dyn ZeroTest) -> Result<Vec<Vec<Expr>>, NlError> {
+    let mut a = a.clone();
+    let (rows, cols) = a.shape();
     let mut pivots: Vec<usize> = Vec::new();
     let mut r = 0;
     for c in 0..cols {
-        let Some(p) = (r..a.len()).find(|&i| !zt.is_zero(a[i][c])) else { continue };
-        a.swap(r, p);
-        let Ok(inv) = Expr::one().try_div(a[r][c]) else { continue };
-        a[r] = a[r].iter().map(|&e| normalize(e * inv)).collect();
-        for i in 0..a.len() {
-            if i == r || a[i][c].is_zero() {
+        let Some(p) = (r..rows).find(|&i| !zt.is_zero(a[(i, c)])) else { continue };
+        a.swap_rows(r, p)?;
+        let Ok(inv) = Expr::one().try_div(a[(r, c)]) else { continue };
+        for j in 0..cols {
+            a[(r, j)] = normalize(a[(r, j)] * inv);
+        }
+        for i in 0..rows {
+            if i == r || a[(i, c)].is_zero() {
                 continue;
             }
-            let k = a[i][c];
-            let pivot_row = a[r].clone();
-            a[i] = a[i].iter().zip(&pivot_row).map(|(&e, &p)| normalize(e - k * p)).collect();
+            let k = a[(i, c)];
+            for j in 0..cols {
+                a[(i, j)] = normalize(a[(i, j)] - k * a[(r, j)]);
+            }
         }
         pivots.push(c);
         r += 1;
-        if r == a.len() {
+        if r == rows {
             break;
         }
     }
-    (0..cols)
+    Ok((0..cols)
         .filter(|c| !pivots.contains(c))
         .map(|free| {
             let mut v = vec![Expr::zero(); cols];
             v[free] = Expr::one();
             for (row, &pc) in pivots.iter().enumerate() {
-                v[pc] = normalize(-a[row][free]);
+                v[pc] = normalize(-a[(row, free)]);
             }
             v
         })
-        .collect()
+        .collect())
 }
 
-/// The solutions `λ = Σ c_α m_α` (over `basis`) of `dλ · v ≡ 0` for every `v` in `fields`, as
-/// a nullspace basis ordered by the lowest monomial each one frees, each scaled so that its
-/// first monomial has coefficient 1.
+/// The solutions `λ = Σ c_α m_α` (over `basis`) of `dλ · v ≡ 0` for every column `v` of
+/// `fields`, as a nullspace basis ordered by the lowest monomial each one frees, each scaled so
+/// that its first monomial has coefficient 1.
+///
+/// # Errors
+/// [`NlError::Cas`] when `fields` has not one row per state.
 pub(super) fn annihilating_combinations(
     basis: &[Expr],
-    fields: &[Vec<Expr>],
+    fields: &Matrix,
     x: &[Expr],
     zt: &dyn ZeroTest,
-) -> Vec<Expr> {
+) -> Result<Vec<Expr>, NlError> {
     // One equation per (field, monomial of the expanded condition).
     let mut eqs: BTreeMap<(usize, MonomialKey), Vec<Expr>> = BTreeMap::new();
-    let fields: Vec<Vec<Expr>> = fields.iter().map(|v| v.iter().map(|e| e.expand()).collect()).collect();
+    let fields = fields.expand();
     for (a, &m) in basis.iter().enumerate() {
-        let dm = gradient(m, x);
-        for (k, v) in fields.iter().enumerate() {
-            for (key, c) in split_monomials(dot(&dm, v).expand(), x) {
+        // dm · v for every field v, as one row.
+        let along = Matrix::jacobian(&[m], x).mul(&fields)?;
+        for (k, &dv) in along.as_slice().iter().enumerate() {
+            for (key, c) in split_monomials(dv.expand(), x) {
                 let row = eqs.entry((k, key)).or_insert_with(|| vec![Expr::zero(); basis.len()]);
                 row[a] = row[a] + c;
             }
         }
     }
     let rows: Vec<Vec<Expr>> = eqs.into_values().map(|r| r.into_iter().map(normalize).collect()).collect();
-    nullspace(&rows, basis.len(), zt)
+    let equations = if rows.is_empty() { Matrix::zeros(0, basis.len()) } else { Matrix::from_rows(rows)? };
+    Ok(nullspace(&equations, zt)?
         .into_iter()
         .map(|c| {
             // Scaled so that the first monomial present has coefficient 1.
@@ -192,7 +200,7 @@ pub(super) fn annihilating_combinations(
             let scale = Expr::one().try_div(lead).unwrap_or(Expr::one());
             Expr::add_all(c.iter().zip(basis).map(|(&ci, &m)| normalize(ci * scale) * m))
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]
@@ -223,8 +231,8 @@ mod tests {
     fn nullspace_of_a_rational_matrix() {
         // x + 2y − z = 0, 2x + 4y − 2z = 0: two free columns.
         let i = Expr::int;
-        let rows = vec![vec![i(1), i(2), i(-1)], vec![i(2), i(4), i(-2)]];
-        let ns = nullspace(&rows, 3, &Exact);
+        let rows = Matrix::from_rows(vec![vec![i(1), i(2), i(-1)], vec![i(2), i(4), i(-2)]]).unwrap();
+        let ns = nullspace(&rows, &Exact).unwrap();
         assert_eq!(ns, vec![vec![i(-2), i(1), i(0)], vec![i(1), i(0), i(1)]]);
     }
 
