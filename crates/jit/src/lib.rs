@@ -30,6 +30,6 @@ mod jit;
 mod sweep;
 
 pub use backend::{ClosedLoop, CompiledModel, Jit, ModelSystem};
-pub use error::JitError;
+pub use error::{CraneliftError, JitError};
 pub use jit::{JitEvaluator, JitFunction, JitOptions, RawFn, poincare_sign};
 pub use sweep::{SweepCase, sweep};

@@ -17,7 +17,7 @@ use super::JitOptions;
 use super::lower::{ChunkRole, Import, Imports, lower_chunk};
 use super::plan::plan;
 use super::symbols::{all_symbols, symbol_arity};
-use crate::error::JitError;
+use crate::error::{CraneliftError, JitError};
 
 /// The entry point of compiled code: `fn(inputs, out, scratch)`.
 pub type RawFn = unsafe extern "C" fn(*const f64, *mut f64, *mut f64);
@@ -42,9 +42,9 @@ impl Drop for Owner {
 }
 
 /// The host ISA with the settings of `optimize` (see [`JitOptions::optimize`]).
-fn make_isa(optimize: bool) -> Result<OwnedTargetIsa, String> {
+fn make_isa(optimize: bool) -> Result<OwnedTargetIsa, CraneliftError> {
     let mut flags = settings::builder();
-    let set = |f: &mut settings::Builder, k: &str, v: &str| f.set(k, v).map_err(|e| e.to_string());
+    let set = |f: &mut settings::Builder, k: &str, v: &str| f.set(k, v).map_err(CraneliftError::new);
     set(&mut flags, "use_colocated_libcalls", "false")?;
     set(&mut flags, "is_pic", "false")?;
     // `speed` in both cases: `none` saves little or no compile time and gives slower code.
@@ -52,20 +52,31 @@ fn make_isa(optimize: bool) -> Result<OwnedTargetIsa, String> {
     set(&mut flags, "regalloc_algorithm", if optimize { "backtracking" } else { "single_pass" })?;
     // The IR verifier costs almost a fifth of the compile time: debug builds only.
     set(&mut flags, "enable_verifier", if cfg!(debug_assertions) { "true" } else { "false" })?;
-    let isa = cranelift_native::builder().map_err(|m| m.to_string())?;
-    isa.finish(settings::Flags::new(flags)).map_err(|e| e.to_string())
+    let isa = cranelift_native::builder().map_err(|reason| CraneliftError::new(UnsupportedHost(reason)))?;
+    isa.finish(settings::Flags::new(flags)).map_err(CraneliftError::new)
 }
 
-static ISA_OPTIMIZED: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(true));
-static ISA_QUICK: LazyLock<Result<OwnedTargetIsa, String>> = LazyLock::new(|| make_isa(false));
+/// `cranelift_native`'s reason for not supporting the host, as an error.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct UnsupportedHost(&'static str);
+
+/// Cranelift's refusal of a function, printed in full: the `Display` of its error drops the
+/// details (the verifier's list of errors, for one) that its `Debug` shows.
+#[derive(Debug, thiserror::Error)]
+#[error("{0:?}")]
+struct FunctionRefused(cranelift::codegen::CodegenError);
+
+static ISA_OPTIMIZED: LazyLock<Result<OwnedTargetIsa, CraneliftError>> = LazyLock::new(|| make_isa(true));
+static ISA_QUICK: LazyLock<Result<OwnedTargetIsa, CraneliftError>> = LazyLock::new(|| make_isa(false));
 
 fn isa(optimize: bool) -> Result<OwnedTargetIsa, JitError> {
     let cell = if optimize { &ISA_OPTIMIZED } else { &ISA_QUICK };
-    (**cell).clone().map_err(|message| JitError::Target { message })
+    (**cell).clone().map_err(|source| JitError::Target { source })
 }
 
-fn codegen(e: impl std::fmt::Display) -> JitError {
-    JitError::Codegen { message: e.to_string() }
+fn codegen(e: impl std::error::Error + Send + Sync + 'static) -> JitError {
+    JitError::Codegen { source: CraneliftError::new(e) }
 }
 
 /// The result of [`compile_tape`].
@@ -112,7 +123,7 @@ impl Worker {
         let code = self
             .ctx
             .compile(isa, &mut ControlPlane::default())
-            .map_err(|e| codegen(format!("{:?}", e.inner)))?;
+            .map_err(|e| codegen(FunctionRefused(e.inner)))?;
         let alignment = u64::from(code.buffer.alignment);
         let bytes = code.code_buffer().to_vec();
         let relocs = code.buffer.relocs().to_vec();
