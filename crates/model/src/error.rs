@@ -157,6 +157,20 @@ pub enum ModelError {
         /// The trajectory up to `time`.
         partial: Box<Trajectory>,
     },
+    /// An implicit method of diffsol gave up (repeated Newton or error-test failures, a step
+    /// size below its floor): the method, the time reached, diffsol's reason and the
+    /// trajectory so far.
+    #[error("the {method} solver failed at t = {time}: {reason}")]
+    SolverFailed {
+        /// The method (`bdf`, `sdirk`).
+        method: &'static str,
+        /// Time of the last accepted step.
+        time: f64,
+        /// diffsol's message.
+        reason: String,
+        /// The trajectory up to `time`.
+        partial: Box<Trajectory>,
+    },
     /// The step budget is exhausted.
     #[error("{steps} steps taken without reaching the end time (at t = {time})")]
     TooManySteps {

@@ -9,9 +9,10 @@
 //!   (`poincare-jit` adds native code); [`CompiledModel`] and [`ClosedLoop`] compile with any
 //!   backend and implement [`OdeSystem`], the right-hand side the solvers integrate.
 //! - [`LeastNorm`] (`u = D⁺ b`), [`Lu`] and [`SparseLtl`]: allocation-free numeric solves.
-//! - [`simulate`]: Dormand–Prince 5(4) with dense output and the stiff Rosenbrock 2(3) pair,
-//!   stopping on NaN, blow-up or step collapse with the partial [`Trajectory`]; CSV and JSON
-//!   output, and PNG and SVG plots with the `plot` feature.
+//! - [`simulate`]: Dormand–Prince 5(4) with dense output, the stiff Rosenbrock 2(3) pair and,
+//!   with the `stiff` feature, diffsol's BDF and ESDIRK3(4); stopping on NaN, blow-up or step
+//!   collapse with the partial [`Trajectory`], or at the located zero crossing of a
+//!   [`StopWhen`] condition; CSV and JSON output, and PNG and SVG plots with the `plot` feature.
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -48,6 +49,6 @@ pub use error::ModelError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
-pub use solve::{Method, OutputTimes, Progress, SolverOptions, simulate};
+pub use solve::{Crossing, Method, OutputTimes, Progress, SolverOptions, StopWhen, simulate};
 pub use system::OdeSystem;
-pub use trajectory::{SolverStats, Trajectory};
+pub use trajectory::{SolverStats, StopEvent, Trajectory};

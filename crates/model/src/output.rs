@@ -27,7 +27,8 @@ impl Trajectory {
     }
 
     /// The trajectory as JSON: `{"names": [...], "t": [...], "states": {name: [...]},
-    /// "stats": {...}}` (non-finite values become `null`).
+    /// "stats": {...}}` (non-finite values become `null`), with `"event": {"time": ...,
+    /// "state": [...]}` when the run stopped at its stop condition.
     pub fn to_json(&self) -> String {
         let states: serde_json::Map<String, serde_json::Value> = self
             .names()
@@ -35,12 +36,15 @@ impl Trajectory {
             .enumerate()
             .map(|(i, n)| (n.clone(), serde_json::json!(self.column_at(i))))
             .collect();
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "names": self.names(),
             "t": self.times(),
             "states": states,
             "stats": self.stats,
         });
+        if let Some(e) = &self.event {
+            v["event"] = serde_json::json!(e);
+        }
         v.to_string()
     }
 

@@ -17,6 +17,16 @@ pub struct SolverStats {
     pub factorizations: usize,
 }
 
+/// Where a run stopped at the zero crossing of its stop condition
+/// ([`SolverOptions::stop_when`](crate::SolverOptions::stop_when)).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StopEvent {
+    /// The located time of the crossing.
+    pub time: f64,
+    /// The state there (also the last row of the trajectory).
+    pub state: Vec<f64>,
+}
+
 /// States at a sequence of increasing times.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trajectory {
@@ -26,6 +36,8 @@ pub struct Trajectory {
     values: Vec<f64>,
     /// Solver counters.
     pub stats: SolverStats,
+    /// The event the run stopped at, if it stopped at one.
+    pub event: Option<StopEvent>,
 }
 
 impl Trajectory {
@@ -39,7 +51,13 @@ impl Trajectory {
     /// assert_eq!(tr.column("x").unwrap(), vec![1.0]);
     /// ```
     pub fn new(names: Vec<String>) -> Trajectory {
-        Trajectory { names, times: Vec::new(), values: Vec::new(), stats: SolverStats::default() }
+        Trajectory {
+            names,
+            times: Vec::new(),
+            values: Vec::new(),
+            stats: SolverStats::default(),
+            event: None,
+        }
     }
 
     /// Appends the state `x` at time `t` (`x` has one entry per name).

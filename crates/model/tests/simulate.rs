@@ -64,11 +64,11 @@ fn dopri5_on_a_linear_system_matches_the_matrix_exponential() {
         (0..3).map(|i| Expr::add_all((0..3).map(|j| Expr::float(a[(i, j)]) * xs[j]))).collect();
     let model = OdeModel::builder(t).states(&xs, &rows).build().unwrap();
     let x0 = nalgebra::Vector3::new(1.0, -0.5, 2.0);
-    for method in [Method::Dopri5, Method::Rosenbrock23] {
+    for method in [Method::Dopri5, Method::Rosenbrock23, Method::Bdf, Method::Sdirk] {
         let mut sys = bind(&model, true);
         let opts = match method {
             Method::Dopri5 => SolverOptions { output: OutputTimes::linspace(0.0, 5.0, 37), ..tight() },
-            Method::Rosenbrock23 => SolverOptions {
+            _ => SolverOptions {
                 rtol: 1e-8,
                 atol: 1e-11,
                 output: OutputTimes::linspace(0.0, 5.0, 37),

@@ -52,7 +52,7 @@ pub(super) fn run(
     mut progress: Option<Progress>,
 ) -> Result<Trajectory, ModelError> {
     let n = x0.len();
-    let mut rec = Recorder::new(sys.state_names(), t0, x0, opts);
+    let mut rec = Recorder::new(sys.state_names(), t0, x0, opts)?;
     let mut y = x0.to_vec();
     let [mut k1, mut k2, mut k3, mut k4, mut k5, mut k6, mut k7, mut yt, mut ynew, mut err] =
         std::array::from_fn(|_| vec![0.0; n]);
@@ -108,8 +108,11 @@ pub(super) fn run(
                         + th * (rcont[1][i] + th1 * (rcont[2][i] + th * (rcont[3][i] + th1 * rcont[4][i])));
                 }
             };
-            rec.step(t, t_new, &ynew, &mut interp);
+            let stopped = rec.step(t, t_new, &ynew, &mut interp)?;
             rec.stats().steps += 1;
+            if stopped {
+                return Ok(rec.finish());
+            }
             t = if t_new >= tf { tf } else { t_new };
             std::mem::swap(&mut y, &mut ynew);
             std::mem::swap(&mut k1, &mut k7);

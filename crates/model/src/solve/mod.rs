@@ -1,13 +1,21 @@
-//! ODE solvers: Dormand–Prince 5(4) with dense output (as `ode45`) and the stiff
-//! Rosenbrock 2(3) method of `ode23s`, sharing options, output handling and failure checks.
+//! ODE solvers: Dormand–Prince 5(4) with dense output (as `ode45`), the stiff Rosenbrock 2(3)
+//! method of `ode23s`, and (feature `stiff`) diffsol's variable-order BDF and ESDIRK3(4),
+//! sharing options, output handling, event location and failure checks.
 //!
 //! A run stops with an error on a NaN or infinity that step reduction does not cure, on a
 //! state beyond [`SolverOptions::max_abs`], on a collapsed step size or an exhausted step
-//! budget; the error carries the time, the offending state and the trajectory so far.
+//! budget; the error carries the time, the offending state and the trajectory so far. With
+//! [`SolverOptions::stop_when`] it also stops, successfully, at the zero crossing of an
+//! expression of the time and the states.
 
 mod dopri5;
+mod event;
+#[cfg(feature = "stiff")]
+mod implicit;
 mod record;
 mod rosenbrock;
+
+use poincare_cas::Expr;
 
 use crate::error::ModelError;
 use crate::system::OdeSystem;
@@ -22,6 +30,65 @@ pub enum Method {
     /// The linearly implicit Rosenbrock 2(3) pair of `ode23s` (L-stable), for stiff systems;
     /// uses the system's Jacobian or finite differences.
     Rosenbrock23,
+    /// diffsol's variable-order (1–5) BDF with Newton iterations on the system's Jacobian (or
+    /// finite differences), for stiff systems. Needs the `stiff` feature.
+    Bdf,
+    /// diffsol's singly diagonally implicit Runge–Kutta method ESDIRK3(4) (L-stable, order 4
+    /// with an embedded order-3 estimate), for stiff systems. Needs the `stiff` feature.
+    Sdirk,
+}
+
+impl Method {
+    /// Whether the method uses `∂f/∂x`: compile models with their Jacobian for these.
+    pub fn uses_jacobian(self) -> bool {
+        !matches!(self, Method::Dopri5)
+    }
+
+    /// The method's name as the command line spells it (`dopri5`, `rosenbrock`, `bdf`, `sdirk`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Rosenbrock23 => "rosenbrock",
+            Method::Bdf => "bdf",
+            Method::Sdirk => "sdirk",
+        }
+    }
+}
+
+/// Which zero crossings of a stop condition count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Crossing {
+    /// From negative to zero or positive.
+    Rising,
+    /// From positive to zero or negative.
+    Falling,
+    /// Either way.
+    #[default]
+    Either,
+}
+
+/// Stop the run where `expr`, an expression of the time and the states, crosses zero.
+///
+/// The sign of `expr` is checked after every accepted step; a crossing is located on the
+/// method's dense output to within `tol` in time, the trajectory ends there and records the
+/// event in [`Trajectory::event`]. A zero at the initial time does not count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StopWhen {
+    /// The condition `g(t, x)`; its symbols are the time and the states (by their names).
+    pub expr: Expr,
+    /// The time symbol of `expr` (`t` by default).
+    pub time: Expr,
+    /// Which crossings count.
+    pub direction: Crossing,
+    /// Width of the final bracket in time (default 1e-12).
+    pub tol: f64,
+}
+
+impl StopWhen {
+    /// Stop where `expr` crosses zero in `direction`, time named `t`, tolerance 1e-12.
+    pub fn new(expr: Expr, direction: Crossing) -> StopWhen {
+        StopWhen { expr, time: Expr::symbol("t"), direction, tol: 1e-12 }
+    }
 }
 
 /// Where the trajectory is recorded.
@@ -59,6 +126,8 @@ pub struct SolverOptions {
     pub max_abs: f64,
     /// Output times.
     pub output: OutputTimes,
+    /// Stop at the zero crossing of an expression (none by default).
+    pub stop_when: Option<StopWhen>,
 }
 
 impl Default for SolverOptions {
@@ -71,6 +140,7 @@ impl Default for SolverOptions {
             max_steps: 10_000_000,
             max_abs: 1e15,
             output: OutputTimes::Steps,
+            stop_when: None,
         }
     }
 }
@@ -101,8 +171,10 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64);
 /// Integrates `sys` from `(t0, x0)` to `tf`.
 ///
 /// # Errors
-/// [`ModelError::InvalidOption`], [`ModelError::Dimension`] for a wrong `x0`, and the failures of
-/// the module docs (each carrying the partial trajectory), plus evaluation errors of `sys`.
+/// [`ModelError::InvalidOption`], [`ModelError::Dimension`] for a wrong `x0`,
+/// [`ModelError::UnknownSymbol`] for a stop condition naming neither the time nor a state, the
+/// failures of the module docs (each carrying the partial trajectory), plus evaluation errors
+/// of `sys`.
 ///
 /// # Example
 /// ```
@@ -137,7 +209,37 @@ pub fn simulate(
     match method {
         Method::Dopri5 => dopri5::run(sys, t0, x0, tf, opts, progress),
         Method::Rosenbrock23 => rosenbrock::run(sys, t0, x0, tf, opts, progress),
+        Method::Bdf | Method::Sdirk => stiff(sys, method, t0, x0, tf, opts, progress),
     }
+}
+
+#[cfg(feature = "stiff")]
+fn stiff(
+    sys: &mut dyn OdeSystem,
+    method: Method,
+    t0: f64,
+    x0: &[f64],
+    tf: f64,
+    opts: &SolverOptions,
+    progress: Option<Progress>,
+) -> Result<Trajectory, ModelError> {
+    implicit::run(sys, method, t0, x0, tf, opts, progress)
+}
+
+#[cfg(not(feature = "stiff"))]
+fn stiff(
+    _: &mut dyn OdeSystem,
+    method: Method,
+    _: f64,
+    _: &[f64],
+    _: f64,
+    _: &SolverOptions,
+    _: Option<Progress>,
+) -> Result<Trajectory, ModelError> {
+    Err(ModelError::InvalidOption {
+        name: "method",
+        detail: format!("`{}` needs poincare-model built with the `stiff` feature", method.name()),
+    })
 }
 
 /// The scaled RMS norm of an error vector.

@@ -1,9 +1,10 @@
-//! Recording output (every step, or a grid by dense output) and building the failure errors
-//! that carry the trajectory so far.
+//! Recording output (every step, or a grid by dense output), stopping at an event, and
+//! building the failure errors that carry the trajectory so far.
 
+use super::event::Locator;
 use super::{OutputTimes, SolverOptions};
 use crate::error::ModelError;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{StopEvent, Trajectory};
 
 /// Collects the trajectory while a solver runs.
 pub(super) struct Recorder {
@@ -12,10 +13,27 @@ pub(super) struct Recorder {
     next: usize,
     buf: Vec<f64>,
     max_abs: f64,
+    event: Option<Locator>,
+    x_event: Vec<f64>,
 }
 
 impl Recorder {
-    pub(super) fn new(names: Vec<String>, t0: f64, x0: &[f64], opts: &SolverOptions) -> Recorder {
+    /// # Errors
+    /// The stop condition's: a symbol that is neither the time nor a state, a bad tolerance,
+    /// or its evaluation at the initial point.
+    pub(super) fn new(
+        names: Vec<String>,
+        t0: f64,
+        x0: &[f64],
+        opts: &SolverOptions,
+    ) -> Result<Recorder, ModelError> {
+        let mut event = match &opts.stop_when {
+            Some(stop) => Some(Locator::new(stop, &names)?),
+            None => None,
+        };
+        if let Some(e) = &mut event {
+            e.start(t0, x0)?;
+        }
         let mut traj = Trajectory::new(names);
         let grid = match &opts.output {
             OutputTimes::Steps => {
@@ -24,7 +42,16 @@ impl Recorder {
             }
             OutputTimes::Grid(g) => Some(g.clone()),
         };
-        let mut rec = Recorder { traj, grid, next: 0, buf: vec![0.0; x0.len()], max_abs: opts.max_abs };
+        let n = x0.len();
+        let mut rec = Recorder {
+            traj,
+            grid,
+            next: 0,
+            buf: vec![0.0; n],
+            max_abs: opts.max_abs,
+            event,
+            x_event: vec![0.0; n],
+        };
         if let Some(g) = &rec.grid {
             while rec.next < g.len() && g[rec.next] <= t0 {
                 if g[rec.next] == t0 {
@@ -33,18 +60,51 @@ impl Recorder {
                 rec.next += 1;
             }
         }
-        rec
+        Ok(rec)
     }
 
     /// Records the accepted step from `t_old` to `t_new` (state `y_new`); `interp(θ, out)`
-    /// gives the state at `t_old + θ (t_new − t_old)`.
+    /// gives the state at `t_old + θ (t_new − t_old)`. Returns `true` when the stop condition
+    /// crossed zero in the step: the trajectory then ends at the located event (recorded in
+    /// [`Trajectory::event`]) and the solver stops.
+    ///
+    /// # Errors
+    /// An evaluation failure of the stop condition, with the trajectory so far.
     pub(super) fn step(
         &mut self,
         t_old: f64,
         t_new: f64,
         y_new: &[f64],
         interp: &mut dyn FnMut(f64, &mut [f64]),
-    ) {
+    ) -> Result<bool, ModelError> {
+        if let Some(ev) = &mut self.event {
+            let found = ev.check(t_old, t_new, y_new, interp, &mut self.x_event);
+            match found {
+                Ok(Some(te)) => {
+                    let xe = std::mem::take(&mut self.x_event);
+                    if let Some(g) = &self.grid {
+                        while self.next < g.len() && g[self.next] < te {
+                            interp((g[self.next] - t_old) / (t_new - t_old), &mut self.buf);
+                            self.traj.push(g[self.next], &self.buf);
+                            self.next += 1;
+                        }
+                    }
+                    self.traj.push(te, &xe);
+                    self.traj.event = Some(StopEvent { time: te, state: xe });
+                    return Ok(true);
+                }
+                Ok(None) => {}
+                Err(e) => {
+                    let y = y_new.to_vec();
+                    return Err(self.rhs_failed(t_new, &y, e));
+                }
+            }
+        }
+        self.record(t_old, t_new, y_new, interp);
+        Ok(false)
+    }
+
+    fn record(&mut self, t_old: f64, t_new: f64, y_new: &[f64], interp: &mut dyn FnMut(f64, &mut [f64])) {
         match &self.grid {
             None => self.traj.push(t_new, y_new),
             Some(g) => {
@@ -103,6 +163,11 @@ impl Recorder {
             source: Box::new(source),
             partial: Box::new(self.take()),
         }
+    }
+
+    #[cfg(feature = "stiff")]
+    pub(super) fn solver_failed(&mut self, method: &'static str, t: f64, reason: String) -> ModelError {
+        ModelError::SolverFailed { method, time: t, reason, partial: Box::new(self.take()) }
     }
 
     pub(super) fn too_many(&mut self, t: f64) -> ModelError {

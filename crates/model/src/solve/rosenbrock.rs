@@ -10,7 +10,7 @@ use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
 
 /// Finite-difference Jacobian `∂f/∂x` (row-major) and `∂f/∂t` at `(t, y)` with `f0 = f(t, y)`.
-fn fd_jacobian(
+pub(super) fn fd_jacobian(
     sys: &mut dyn OdeSystem,
     t: f64,
     y: &mut [f64],
@@ -52,7 +52,7 @@ pub(super) fn run(
     let n = x0.len();
     let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
     let e32 = 6.0 + std::f64::consts::SQRT_2;
-    let mut rec = Recorder::new(sys.state_names(), t0, x0, opts);
+    let mut rec = Recorder::new(sys.state_names(), t0, x0, opts)?;
     let mut y = x0.to_vec();
     let [mut f0, mut f1, mut f2, mut k1, mut k2, mut k3, mut ynew, mut err, mut tmp, mut dfdt] =
         std::array::from_fn(|_| vec![0.0; n]);
@@ -124,8 +124,11 @@ pub(super) fn run(
                     out[i] = y[i] + h * (p1 * k1[i] + p2 * k2[i]);
                 }
             };
-            rec.step(t, t_new, &ynew, &mut interp);
+            let stopped = rec.step(t, t_new, &ynew, &mut interp)?;
             rec.stats().steps += 1;
+            if stopped {
+                return Ok(rec.finish());
+            }
             t = if t_new >= tf { tf } else { t_new };
             std::mem::swap(&mut y, &mut ynew);
             std::mem::swap(&mut f0, &mut f2);

@@ -1,0 +1,122 @@
+//! Stopping at the zero crossing of an expression: event times against closed forms for every
+//! method, directions, grid output up to the event, and the errors that name the culprit.
+
+use poincare_cas::{Expr, parse};
+use poincare_model::{Crossing, InterpretedModel, Interpreter, ModelError, ModelSystem, StopWhen};
+use poincare_model::{Method, OdeModel, OutputTimes, SolverOptions, simulate};
+
+const METHODS: [Method; 4] = [Method::Dopri5, Method::Rosenbrock23, Method::Bdf, Method::Sdirk];
+
+fn sym(s: &str) -> Expr {
+    Expr::symbol(s)
+}
+
+fn bind(model: &OdeModel) -> ModelSystem<Interpreter> {
+    InterpretedModel::new(model, true).unwrap().bind(&[], &model.parameter_values(&[]).unwrap()).unwrap()
+}
+
+/// A ball dropped from rest: `h' = v, v' = −g`.
+fn ball() -> OdeModel {
+    let (t, h, v) = (sym("t"), sym("h"), sym("v"));
+    OdeModel::builder(t).state(h, v).state(v, Expr::float(-9.81)).build().unwrap()
+}
+
+/// The small-angle pendulum `θ'' = −ω² θ` with ω = 3.
+fn oscillator() -> OdeModel {
+    let (t, th, w) = (sym("t"), sym("theta"), sym("omega"));
+    OdeModel::builder(t).state(th, w).state(w, Expr::float(-9.0) * th).build().unwrap()
+}
+
+fn opts(stop: StopWhen) -> SolverOptions {
+    SolverOptions { rtol: 1e-10, atol: 1e-12, stop_when: Some(stop), ..SolverOptions::default() }
+}
+
+#[test]
+fn the_ball_hits_the_ground_at_the_closed_form_time_with_every_method() {
+    let model = ball();
+    let exact = (2.0 * 10.0 / 9.81f64).sqrt();
+    for method in METHODS {
+        let o = opts(StopWhen::new(sym("h"), Crossing::Falling));
+        let tr = simulate(&mut bind(&model), method, 0.0, &[10.0, 0.0], 5.0, &o, None).unwrap();
+        let ev = tr.event.as_ref().unwrap_or_else(|| panic!("{method:?}: no event"));
+        // The motion is quadratic in t: every method's dense output is exact up to rounding
+        // and the tolerance of the location.
+        assert!((ev.time - exact).abs() < 1e-9, "{method:?}: {} vs {exact}", ev.time);
+        assert!(ev.state[0].abs() < 1e-8, "{method:?}: h = {}", ev.state[0]);
+        assert!((ev.state[1] + 9.81 * exact).abs() < 1e-7, "{method:?}: v = {}", ev.state[1]);
+        assert_eq!(tr.last().unwrap().0, ev.time, "{method:?}: the run ends at the event");
+    }
+}
+
+#[test]
+fn the_oscillator_crosses_zero_at_a_quarter_period() {
+    let model = oscillator();
+    let exact = std::f64::consts::PI / 6.0;
+    for method in METHODS {
+        let o = opts(StopWhen::new(sym("theta"), Crossing::Either));
+        let tr = simulate(&mut bind(&model), method, 0.0, &[0.1, 0.0], 10.0, &o, None).unwrap();
+        let ev = tr.event.unwrap();
+        // Bounded by the dense output's accuracy at rtol = 1e-10 (order 2 for Rosenbrock).
+        let tol = if method == Method::Rosenbrock23 { 1e-6 } else { 1e-7 };
+        assert!((ev.time - exact).abs() < tol, "{method:?}: {} vs {exact}", ev.time);
+    }
+}
+
+#[test]
+fn a_direction_that_never_happens_runs_to_the_end_and_rising_waits_for_the_way_back() {
+    let model = oscillator();
+    for method in METHODS {
+        // θ = 0.1 cos 3t: θ − 0.2 never crosses.
+        let o = opts(StopWhen::new(parse("theta - 0.2").unwrap(), Crossing::Either));
+        let tr = simulate(&mut bind(&model), method, 0.0, &[0.1, 0.0], 3.0, &o, None).unwrap();
+        assert!(tr.event.is_none(), "{method:?}");
+        assert_eq!(tr.last().unwrap().0, 3.0);
+        // θ rises through zero at 3π/6 (the first crossing, at π/6, falls).
+        let o = opts(StopWhen::new(sym("theta"), Crossing::Rising));
+        let tr = simulate(&mut bind(&model), method, 0.0, &[0.1, 0.0], 3.0, &o, None).unwrap();
+        let t = tr.event.unwrap().time;
+        assert!((t - std::f64::consts::PI / 2.0).abs() < 1e-6, "{method:?}: {t}");
+    }
+}
+
+#[test]
+fn time_can_appear_in_the_condition_and_a_grid_is_recorded_up_to_the_event() {
+    let model = oscillator();
+    for method in METHODS {
+        let o = SolverOptions {
+            output: OutputTimes::linspace(0.0, 2.0, 20),
+            ..opts(StopWhen::new(parse("t - 0.95").unwrap(), Crossing::Rising))
+        };
+        let tr = simulate(&mut bind(&model), method, 0.0, &[0.1, 0.0], 2.0, &o, None).unwrap();
+        let times = tr.times();
+        // Grid points 0, 0.1, …, 0.9, then the event.
+        assert_eq!(times.len(), 11, "{method:?}: {times:?}");
+        assert!((times[10] - 0.95).abs() < 1e-11, "{method:?}: {}", times[10]);
+        assert!((times[9] - 0.9).abs() < 1e-15);
+        let expected = 0.1 * (3.0 * 0.95f64).cos();
+        assert!((tr.state(10).unwrap()[0] - expected).abs() < 1e-7, "{method:?}");
+    }
+}
+
+#[test]
+fn an_unknown_symbol_in_the_condition_is_named() {
+    let model = ball();
+    for method in METHODS {
+        let o = opts(StopWhen::new(parse("h - height").unwrap(), Crossing::Falling));
+        let err = simulate(&mut bind(&model), method, 0.0, &[10.0, 0.0], 5.0, &o, None).unwrap_err();
+        match &err {
+            ModelError::UnknownSymbol { name, context } => {
+                assert_eq!(name, "height");
+                assert!(context.contains("h - height"), "{context}");
+            }
+            other => panic!("{method:?}: {other}"),
+        }
+        assert!(err.to_string().contains("`height`"));
+    }
+    let bad = SolverOptions {
+        stop_when: Some(StopWhen { tol: 0.0, ..StopWhen::new(sym("h"), Crossing::Either) }),
+        ..SolverOptions::default()
+    };
+    let err = simulate(&mut bind(&model), Method::Dopri5, 0.0, &[10.0, 0.0], 5.0, &bad, None).unwrap_err();
+    assert!(matches!(err, ModelError::InvalidOption { name: "stop_when tolerance", .. }), "{err}");
+}
