@@ -14,6 +14,11 @@
 //! 3. outward: `aᵢ = Ad aₚ + cᵢ` from the base acceleration `−g`, `pᵢ' = Dᵢ⁻¹ (uᵢ − Uᵢᵀ aᵢ)`,
 //!    `aᵢ += Sᵢ pᵢ'`.
 //!
+//! Float data are taken as given except for rounding residue: an entry of a placement,
+//! centre of mass, inertia or joint axis smaller than 1e-10 times the largest entry of its
+//! vector or matrix is taken as zero (robot descriptions write right angles as rounded
+//! radians, which leaves entries such as `4.9e-12` in their rotations).
+//!
 //! `Dᵢ` is 1×1 for one-degree-of-freedom joints and is solved by a symbolic `LDLᵀ` for joints
 //! with more (6×6 for a free joint). The result is the solution of `M p' = Q − C p − F` of
 //! [`create_model_sim`](crate::create_model_sim) (tests compare the two, and Pinocchio's
@@ -155,10 +160,12 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
             let o = pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
             placement(o, &[Expr::one()])?
         };
+        let place = snap_transform(&place);
         let off = kin.joint_offset[&j];
         let dof = jk.h.cols();
-        let s: Vec<V6> =
-            (0..dof).map(|c| std::array::from_fn(|r| jk.h.get(r, c).unwrap_or_else(Expr::zero))).collect();
+        let s: Vec<V6> = (0..dof)
+            .map(|c| snap(std::array::from_fn(|r| jk.h.get(r, c).unwrap_or_else(Expr::zero))))
+            .collect();
         let mut rel = zero6;
         let mut rate = zero6;
         for (c, col) in s.iter().enumerate() {
@@ -175,6 +182,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
             unreachable!("flexible bodies are refused above")
         };
         let mass = sys.bodies[b].mass;
+        let (com, inertia) = (&snap(*com), &snap_rows(inertia));
         let h = rigid_momentum(mass, com, inertia, &v);
         let bias = force_cross(&v, &h);
         bodies.insert(
@@ -199,7 +207,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
     for f in &sys.forces {
         if let Force::Wrench { node, wrench, velocity_names } = f {
             let (Some(b), o) = sys.find_node(*node)? else { continue };
-            let l = placement(o, &[Expr::one()])?;
+            let l = snap_transform(&placement(o, &[Expr::one()])?);
             let t = bodies.get_mut(&b).expect("every body was traced");
             let w: Vec<Expr> = match velocity_names {
                 Some(names) => {
@@ -300,6 +308,35 @@ struct Trace {
     u_mat: Vec<V6>,
     d_ldl: Option<Ldl>,
     u: Vec<Expr>,
+}
+
+/// Float entries smaller than this fraction of the largest magnitude of their vector or
+/// matrix are taken as zero (see [`snap`]).
+const SNAP: f64 = 1e-10;
+
+/// `v` with the rounding residue of float data cleared: float entries of magnitude at most
+/// [`SNAP`] times the largest numeric magnitude in `v` become exact zeros. Robot descriptions
+/// write right angles as rounded radians, so their rotations carry entries such as
+/// `4.9e-12` where the exact value is 0; clearing them changes the data by less than their own
+/// rounding and lets the zeros fold, which halves the work on such robots.
+fn snap<const N: usize>(v: [Expr; N]) -> [Expr; N] {
+    let mag = |e: &Expr| e.as_number().map_or(0.0, |n| n.to_f64().abs());
+    let scale = v.iter().map(mag).fold(0.0, f64::max);
+    v.map(|e| match e.as_number() {
+        Some(n) if !n.is_exact() && n.to_f64().abs() <= SNAP * scale => Expr::zero(),
+        _ => e,
+    })
+}
+
+/// [`snap`] over a 3×3 matrix as a whole.
+fn snap_rows(m: &Mat3) -> Mat3 {
+    let flat = snap([m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]]);
+    std::array::from_fn(|r| std::array::from_fn(|c| flat[3 * r + c]))
+}
+
+/// [`snap`] over the rotation and the translation of a placement.
+fn snap_transform(t: &Transform) -> Transform {
+    Transform { r: snap_rows(&t.r), d: snap(t.d) }
 }
 
 /// A twist of the parent frame seen in the body frame `L·X`: `Ad_{X⁻¹} Ad_{L⁻¹}`.

@@ -1,7 +1,8 @@
 //! Translation of a [`Tape`] into Cranelift IR, one function per chunk of instructions.
 //!
-//! Slot values are SSA values within a chunk; [`super::plan`] decides which ones are also
-//! stored to the shared scratch buffer, for later chunks to load. Chunks are small enough that
+//! The instructions are those of the [`Plan`] (the tape in depth-first order, one SSA value
+//! per instruction); values are SSA values within a chunk, and the plan decides which ones are
+//! also stored to the shared scratch buffer, for later chunks to load. Chunks are small enough that
 //! Cranelift's cost per function stays bounded, so the total compile time is linear in the
 //! tape length.
 
@@ -65,7 +66,8 @@ impl<'a> Imports<'a> {
 pub(crate) struct ChunkRole<'a> {
     /// Instruction range.
     pub range: Range<usize>,
-    /// The output slots when this is the last chunk (it writes `out`), else `None`.
+    /// The tape's output slots when this is the last chunk (it writes `out`, the outputs'
+    /// values as the plan names them), else `None`.
     pub outputs: Option<&'a [u32]>,
 }
 
@@ -93,7 +95,7 @@ fn store(b: &mut FunctionBuilder, v: Value, base: Value, index: u32) {
 /// Emits the body of one chunk function `fn(inputs, out, scratch)` into `b`.
 pub(crate) fn lower_chunk(
     b: &mut FunctionBuilder,
-    tape: &Tape,
+    _tape: &Tape,
     plan: &Plan,
     role: &ChunkRole,
     imports: &mut Imports,
@@ -104,13 +106,13 @@ pub(crate) fn lower_chunk(
     b.switch_to_block(block);
     let params = b.block_params(block).to_vec();
     let (inputs, out, scratch) = (params[0], params[1], params[2]);
-    // Current SSA value of each slot in this chunk; slots written by earlier chunks are loaded
-    // on first use. A dense table: slots are few (the tape reuses them by liveness).
-    let mut vals: Vec<Option<Value>> = vec![None; tape.scratch_len()];
+    // The Cranelift value of each plan value used in this chunk; values of earlier chunks are
+    // loaded from their scratch locations on first use.
+    let mut vals: Vec<Option<Value>> = vec![None; plan.instrs.len()];
     let get = |b: &mut FunctionBuilder, vals: &mut [Option<Value>], s: u32| -> Value {
-        *vals[s as usize].get_or_insert_with(|| load(b, scratch, s))
+        *vals[s as usize].get_or_insert_with(|| load(b, scratch, plan.loc[s as usize]))
     };
-    let instrs = tape.instrs();
+    let instrs = &plan.instrs;
     for i in role.range.clone() {
         let op = instrs[i];
         let v = match op {
@@ -186,12 +188,12 @@ pub(crate) fn lower_chunk(
             }
         };
         vals[op.dst() as usize] = Some(v);
-        if plan.store[i] {
-            store(b, v, scratch, op.dst());
+        if plan.loc[i] != u32::MAX {
+            store(b, v, scratch, plan.loc[i]);
         }
     }
-    if let Some(outputs) = role.outputs {
-        for (k, &s) in outputs.iter().enumerate() {
+    if role.outputs.is_some() {
+        for (k, &s) in plan.outputs.iter().enumerate() {
             let v = get(b, &mut vals, s);
             store(b, v, out, k as u32);
         }

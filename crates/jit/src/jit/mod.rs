@@ -130,7 +130,12 @@ impl JitFunction {
             raw: compiled.raw,
             n_inputs: tape.n_inputs(),
             n_outputs: tape.n_outputs(),
-            scratch_len: if compiled.n_chunks > 1 { tape.scratch_len() } else { 0 },
+            // The plan is cheap next to the compile; recomputing it gives its scratch size.
+            scratch_len: if compiled.n_chunks > 1 {
+                plan::plan(tape, options.chunk_size).scratch_len
+            } else {
+                0
+            },
             n_chunks: compiled.n_chunks,
             _owner: Arc::new(compiled.owner),
         })
