@@ -19,7 +19,8 @@
 //!   [`characteristic_polynomial`], [`place`], [`lqr`];
 //! - systems from multibody equations of motion ([`system_from_dynamics`]);
 //! - closed loops under a control law ([`closed_loop`], [`ControlLaw`]), ready for the JIT and
-//!   the code generators;
+//!   the code generators, and the runs of a system or a system file with values by name
+//!   ([`system_loop`], [`loop_from_file`]);
 //! - model files ([`SystemFile`]) and worked models ([`models`]).
 //!
 //! ```
@@ -40,6 +41,8 @@ mod error;
 mod from_dynamics;
 mod geometry;
 mod linear;
+mod loop_from_file;
+mod loop_request;
 mod model_file;
 pub mod models;
 mod relative_degree;
@@ -70,6 +73,8 @@ pub use linear::{
     LinearModel, Lqr, NumericLinearModel, ackermann, care_residual, characteristic_polynomial,
     controllability_matrix, eigenvalues, linearize, lqr, observability_matrix, place, rank,
 };
+pub use loop_from_file::{FileLoop, loop_from_file, system_loop};
+pub use loop_request::{ClosedLoopRun, LawOptions, LoopError, LoopRequest, OpenLoopRun, SystemLoop};
 pub use model_file::{AnalysisReport, DesignTable, SystemFile, analyze};
 pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};
 pub use series::taylor;

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use poincare_cas::Expr;
-use poincare_model::{NamedValue, OdeModel, OdeModelBuilder, ValueError, ValueSource};
+use poincare_model::{NamedValue, OdeModel, ValueError, ValueSource};
 use poincare_multibody::{
     Equations, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim, equations_ode, load_model,
     load_urdf_model, parse_model, parse_urdf_model,
@@ -109,36 +109,6 @@ pub(crate) struct Ode {
     pub model: OdeModel,
     /// The parameter values in the model's order.
     pub theta: Vec<f64>,
-}
-
-impl Ode {
-    /// Builds the ODE with every symbol of `symbols` as a parameter: its value from `values`, or
-    /// 0 where `zero_by_default` holds (inputs); symbols without a value are named in the
-    /// `missing` error.
-    pub(crate) fn with_parameters(
-        mut b: OdeModelBuilder,
-        symbols: &[Expr],
-        values: &[(Expr, f64)],
-        zero_by_default: impl Fn(&Expr) -> bool,
-        missing_error: fn(String) -> PyErr,
-    ) -> PyResult<Ode> {
-        let mut missing = Vec::new();
-        let mut theta = Vec::new();
-        for s in symbols {
-            let v = values.iter().find(|(k, _)| k == s).map(|p| p.1);
-            match v.or_else(|| zero_by_default(s).then_some(0.0)) {
-                Some(v) => {
-                    b = b.parameter(*s, Some(v));
-                    theta.push(v);
-                }
-                None => missing.push(s.to_string()),
-            }
-        }
-        if !missing.is_empty() {
-            return Err(missing_error(format!("no value for parameter {}", missing.join(", "))));
-        }
-        Ok(Ode { model: b.build().map_err(jit)?, theta })
-    }
 }
 
 impl PyModel {

@@ -6,13 +6,16 @@ use std::sync::atomic::AtomicBool;
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
 use poincare_model::{ClosedLoopSpec, Method, OdeSystem, OutputTimes, SolverOptions, simulate};
-use poincare_nlcontrol::{ControlLaw, closed_loop};
+use poincare_model::{NamedValue, ValueSource};
+use poincare_nlcontrol::{
+    ClosedLoopRun, ControlLaw, DesignOptions, LoopRequest, System, SystemLoop, system_loop,
+};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::columns::{Columns, given_references};
-use crate::errors::{SimulationError, control, detached, jit};
+use crate::errors::{SimulationError, detached, jit};
 use crate::expr::to_values;
 use crate::interrupt::{Stoppable, until_interrupted};
 use crate::matrix::{check_len, numpy_array};
@@ -355,13 +358,18 @@ pub(crate) fn design_loop(
     let references = crate::system::references(s, given.reference)?;
     let x0 = state_values(given.x0, s.sys.x(), "x0")?;
     let estimates = to_values(given.estimates, "estimates")?;
+    let request = crate::system::loop_request(&s.sys, law, &x0, &estimates, &references, values);
     let sys = &s.sys;
-    let refs = &references;
-    let design = detached(py, move || {
-        closed_loop(sys, law, &opts_design, refs, Expr::symbol("t"), values).map_err(control)
-    })?;
-    let z0 = design.initial_state(&x0, &estimates).map_err(control)?;
-    Ok((design.spec, z0, references))
+    let run = detached(py, move || closed_run(sys, &opts_design, &request))?;
+    Ok((run.design.spec, run.z0, references))
+}
+
+/// The closed loop of `request` on `sys`.
+fn closed_run(sys: &System, design: &DesignOptions, request: &LoopRequest) -> PyResult<ClosedLoopRun> {
+    match system_loop(sys, design, request).map_err(crate::system::loop_error)? {
+        SystemLoop::Closed(run) => Ok(run),
+        SystemLoop::Open(_) => Err(PyValueError::new_err("a closed loop needs a control law (law=...)")),
+    }
 }
 
 fn solver_options(
@@ -582,38 +590,27 @@ fn closed_loop_sweep(
     })?;
     let design_opts = crate::system::design_options(py, &s.file.design, options)?;
     let references = crate::system::references(s, reference)?;
-    let states = s.sys.x().to_vec();
-    let x_base = state_values(x0, &states, "x0")?;
+    let x_base = state_values(x0, s.sys.x(), "x0")?;
     let est_base = to_values(estimates, "estimates")?;
-    // Each case: its initial state, estimates and parameter values.
-    let mut runs = Vec::with_capacity(cases.len());
-    for case in cases {
-        let mut x = x_base.clone();
-        let mut est = est_base.clone();
-        let mut values: Vec<(Expr, f64)> = base.to_vec();
-        for (k, v) in case {
-            if let Some(j) = states.iter().position(|s| s == k) {
-                x[j] = *v;
-            } else if k.as_symbol().is_some_and(|n| n.starts_with("thetabar")) {
-                est.retain(|(e, _)| e != k);
-                est.push((*k, *v));
-            } else {
-                values.retain(|(e, _)| e != k);
-                values.push((*k, *v));
-            }
-        }
-        runs.push((x, est, values));
-    }
+    let base = crate::system::loop_request(&s.sys, law, &x_base, &est_base, &references, base);
+    // Each case's values override the base: states, parameters or estimates by name.
+    let runs: Vec<LoopRequest> = cases
+        .iter()
+        .map(|case| {
+            let mut r = base.clone();
+            r.values
+                .extend(case.iter().map(|(k, v)| NamedValue::new(k.to_string(), *v, ValueSource::Override)));
+            r
+        })
+        .collect();
     let sys = &s.sys;
     let given = given_references(sys.y(), reference)?;
     let stop = AtomicBool::new(false);
     let results: Vec<Result<SimulationResult, PyErr>> = until_interrupted(py, &stop, || {
         runs.par_iter()
-            .map(|(x, est, values)| {
+            .map(|request| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    let design = closed_loop(sys, law, &design_opts, &references, Expr::symbol("t"), values)
-                        .map_err(control)?;
-                    let z0 = design.initial_state(x, est).map_err(control)?;
+                    let ClosedLoopRun { design, z0, .. } = closed_run(sys, &design_opts, request)?;
                     let mut cl = ClosedLoop::new(&design.spec).map_err(jit)?;
                     let mut run = Stoppable { inner: &mut cl, stop: &stop };
                     let tr = simulate(&mut run, method, t0, &z0, tf, opts, None).map_err(jit)?;

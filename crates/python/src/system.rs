@@ -1,12 +1,12 @@
 //! `poincare.System`: a control-affine system `x' = f(x; θ) + g(x; θ) u`, `y = h(x)`.
 
 use nalgebra::DMatrix;
-use poincare_cas::{Expr, Matrix, free_symbols_all};
-use poincare_model::OdeModel;
+use poincare_cas::{Expr, Matrix};
+use poincare_model::{NamedValue, ValueError, ValueSource};
 use poincare_nlcontrol::adaptive::AdaptiveOptions;
 use poincare_nlcontrol::{
-    DesignOptions, Generic, System, SystemFile, design_by_name, design_names, linearize, make_system,
-    zero_dynamics,
+    ControlLaw, DesignOptions, Generic, LoopError, LoopRequest, System, SystemFile, SystemLoop,
+    design_by_name, design_names, linearize, make_system, system_loop, zero_dynamics,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -39,18 +39,67 @@ fn numpy_of(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyAny>> {
 }
 
 impl PySystem {
-    /// The open loop `x' = f + g u` as an ODE: inputs and parameters take constant values
-    /// from `values` (inputs default to 0).
+    /// The open loop `x' = f + g u` as an ODE ([`system_loop`] without a law): inputs and
+    /// parameters take constant values from `values` (inputs default to 0).
     pub(crate) fn ode(&self, py: Python<'_>, values: &[(Expr, f64)]) -> PyResult<Ode> {
+        let request = LoopRequest {
+            values: values
+                .iter()
+                .map(|(k, v)| NamedValue::new(k.to_string(), *v, ValueSource::Override))
+                .collect(),
+            ..LoopRequest::default()
+        };
         let sys = &self.sys;
         detached(py, move || {
-            let t = Expr::symbol("t");
-            let rhs = sys.rhs();
-            let symbols: Vec<Expr> =
-                free_symbols_all(&rhs).into_iter().filter(|s| !sys.x().contains(s) && *s != t).collect();
-            let b = OdeModel::builder(t).name("system").states(sys.x(), &rhs);
-            Ode::with_parameters(b, &symbols, values, |s| sys.u().contains(s), ControlError::new_err)
+            match system_loop(sys, &DesignOptions::default(), &request).map_err(loop_error)? {
+                SystemLoop::Open(run) => {
+                    Ok(Ode { model: run.model, theta: run.parameters.iter().map(|p| p.1).collect() })
+                }
+                SystemLoop::Closed(_) => {
+                    Err(ControlError::new_err("the open loop of a system has no control law"))
+                }
+            }
         })
+    }
+}
+
+/// The request of a closed loop under `law`: the plant's initial state `x0`, the initial
+/// estimates, one reference per output and the parameters' values.
+pub(crate) fn loop_request(
+    sys: &System,
+    law: ControlLaw,
+    x0: &[f64],
+    estimates: &[(Expr, f64)],
+    references: &[Expr],
+    values: &[(Expr, f64)],
+) -> LoopRequest {
+    let initial =
+        sys.x().iter().zip(x0).map(|(s, v)| NamedValue::new(s.to_string(), *v, ValueSource::Initial));
+    let parameters = values.iter().map(|(k, v)| NamedValue::new(k.to_string(), *v, ValueSource::Parameters));
+    LoopRequest {
+        law: Some(law),
+        values: initial.chain(parameters).collect(),
+        estimates: estimates.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        references: sys.y().iter().cloned().zip(references.iter().copied()).collect(),
+        ..LoopRequest::default()
+    }
+}
+
+/// The Python exception for a loop that cannot be built.
+pub(crate) fn loop_error(e: LoopError) -> PyErr {
+    match e {
+        LoopError::Values(ValueError::NotAParameter { name, known }) => {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "params: `{name}` is not a parameter of the system (known: {})",
+                known.join(", ")
+            ))
+        }
+        LoopError::Values(ValueError::Unknown { name, .. }) => pyo3::exceptions::PyValueError::new_err(
+            format!("`{name}` is neither a state nor a parameter of the system (nor one of its inputs)"),
+        ),
+        LoopError::System(e) | LoopError::Design { source: e, .. } => control(e),
+        LoopError::Model(e) => crate::errors::jit(e),
+        other => ControlError::new_err(other.to_string()),
     }
 }
 

@@ -2,6 +2,7 @@
 //! file kind, each producing a [`run::Plan`] that [`run::execute`] integrates.
 
 pub(crate) mod dynamics_file;
+mod law_options;
 pub(crate) mod ode_file;
 pub(crate) mod run;
 pub(crate) mod settings;
