@@ -183,3 +183,17 @@ fn a_failing_right_hand_side_stops_the_implicit_methods_with_the_cause_and_the_p
         }
     }
 }
+
+#[test]
+fn the_implicit_methods_keep_the_largest_step() {
+    let model = robertson();
+    for method in [Method::Bdf, Method::Sdirk] {
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-10, h_max: 0.5, ..SolverOptions::default() };
+        let tr = simulate(&mut bind(&model, true), method, 0.0, &[1.0, 0.0, 0.0], 40.0, &opts, None).unwrap();
+        let widest = tr.times().windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+        assert!(widest <= 0.5 * (1.0 + 1e-12), "{method:?}: step {widest}");
+        assert!(tr.stats.steps >= 80, "{method:?}: {} steps", tr.stats.steps);
+        assert_eq!(tr.last().unwrap().0, 40.0);
+        assert!(max_rel(tr.last().unwrap().1, &ROBERTSON_40) < 1e-4, "{method:?}");
+    }
+}

@@ -236,12 +236,6 @@ pub(super) fn run(
     opts: &SolverOptions,
     mut progress: Option<Progress>,
 ) -> Result<Trajectory, ModelError> {
-    if opts.h_max.is_finite() {
-        return Err(ModelError::InvalidOption {
-            name: "step",
-            detail: format!("h_max is not supported by `{}` (diffsol has no step bound)", method.name()),
-        });
-    }
     let n = x0.len();
     let rec = Recorder::new(sys.state_names(), t0, x0, opts)?;
     let core = Core {
@@ -270,12 +264,14 @@ pub(super) fn run(
     };
     problem.ode_options.max_number_timesteps = opts.max_steps;
     let result = match method {
-        Method::Bdf => {
-            problem.bdf::<LS>().map_err(Stop::Diffsol).and_then(|s| drive(s, &mut at, tf, &mut progress))
-        }
-        _ => {
-            problem.esdirk34::<LS>().map_err(Stop::Diffsol).and_then(|s| drive(s, &mut at, tf, &mut progress))
-        }
+        Method::Bdf => problem
+            .bdf::<LS>()
+            .map_err(Stop::Diffsol)
+            .and_then(|s| drive(s, &mut at, tf, opts.h_max, &mut progress)),
+        _ => problem
+            .esdirk34::<LS>()
+            .map_err(Stop::Diffsol)
+            .and_then(|s| drive(s, &mut at, tf, opts.h_max, &mut progress)),
     };
     let mut core = problem.eqn.core.borrow_mut();
     at.rec.stats().rhs_evals = core.rhs_evals;
@@ -310,11 +306,14 @@ enum Stop {
     Model(ModelError),
 }
 
-/// Steps `solver` to `tf`, recording every accepted step through the dense output.
+/// Steps `solver` to `tf`, recording every accepted step through the dense output. diffsol
+/// has no largest step: `h_max` is kept by moving its stop time to `t + h_max` after every
+/// step (a step ends at the stop time at the latest).
 fn drive<'a, 's: 'a, S>(
     mut solver: S,
     at: &mut Progressed,
     tf: f64,
+    h_max: f64,
     progress: &mut Option<Progress>,
 ) -> Result<(), Stop>
 where
@@ -323,7 +322,8 @@ where
     let n = at.y.len();
     let mut y_new = vec![0.0; n];
     let mut buf = V::zeros(n, NalgebraContext::default());
-    solver.set_stop_time(tf).map_err(Stop::Diffsol)?;
+    let stop_after = |t: f64| if t + h_max < tf { t + h_max } else { tf };
+    solver.set_stop_time(stop_after(at.t)).map_err(Stop::Diffsol)?;
     loop {
         let reason = solver.step();
         {
@@ -363,8 +363,11 @@ where
         if let Some(p) = progress.as_mut() {
             p(at.t);
         }
-        if matches!(reason, OdeSolverStopReason::TstopReached) || at.t >= tf {
+        if at.t >= tf {
             return Ok(());
+        }
+        if h_max.is_finite() || matches!(reason, OdeSolverStopReason::TstopReached) {
+            solver.set_stop_time(stop_after(at.t)).map_err(Stop::Diffsol)?;
         }
     }
 }
