@@ -3,12 +3,15 @@
 //! - `bench-cas`: the CAS benchmarks (W1–W4) against SymPy and SymEngine, as one table.
 //! - `bench-robots`: example-robot-data URDFs and rotated chains, derivation to forward dynamics,
 //!   against Pinocchio in C++.
+//! - `bench-stiff`: stiff solvers on Robertson, HIRES and the tracked vehicle against SciPy's
+//!   BDF/Radau and FMPy's CVode.
 
 mod bench_cas;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
 mod bench_robots;
+mod bench_stiff;
 mod c_timing;
 mod cas_workloads;
 mod magbear;
@@ -25,8 +28,13 @@ fn main() -> ExitCode {
         Some("bench-jit") => bench_jit::run(),
         Some("bench-magbear") => bench_magbear::run(),
         Some("bench-robots") => bench_robots::run(),
+        Some("bench-stiff") => bench_stiff::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),
-        _ => Err(format!("usage: cargo xtask <command>\ncommands:\n  bench-cas   {}", bench_cas::ABOUT)),
+        _ => Err(format!(
+            "usage: cargo xtask <command>\ncommands:\n  bench-cas   {}\n  bench-stiff {}",
+            bench_cas::ABOUT,
+            bench_stiff::ABOUT
+        )),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
