@@ -91,13 +91,9 @@ fn the_ode_is_the_equations_solved_for_p_dot_with_the_input_substituted() {
             assert!((got - want).abs() <= 1e-10 * (1.0 + want.abs()), "p'[{i}] = {got}, expected {want}");
         }
         // q' = V p with V evaluated on its own.
-        for r in 0..2 {
+        for (r, got) in dx[..2].iter().enumerate() {
             let want: f64 = (0..2).map(|c| eq.v[(r, c)].eval(&point).unwrap() * x[2 + c]).sum();
-            assert!(
-                (dx[r] - want).abs() <= 1e-12 * (1.0 + want.abs()),
-                "q'[{r}] = {}, expected {want}",
-                dx[r]
-            );
+            assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "q'[{r}] = {got}, expected {want}");
         }
     }
 }
