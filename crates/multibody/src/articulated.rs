@@ -254,11 +254,13 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
             t.d_ldl = Some(ldl);
             t.u = u;
             let tp = bodies.get_mut(&parent).expect("parent precedes child in the body order");
-            for r in 0..6 {
-                for c in 0..6 {
-                    tp.ia[r][c] = tp.ia[r][c] + ia_up[r][c];
+            for (row, up) in tp.ia.iter_mut().zip(&ia_up) {
+                for (e, u) in row.iter_mut().zip(up) {
+                    *e = *e + *u;
                 }
-                tp.pa[r] = tp.pa[r] + pa_up[r];
+            }
+            for (e, u) in tp.pa.iter_mut().zip(&pa_up) {
+                *e = *e + *u;
             }
         } else {
             t.u_mat = u_mat;
@@ -281,8 +283,8 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         let mut a = a;
         for (i, e) in pd.iter().enumerate() {
             p_dot[t.off + i] = *e;
-            for r in 0..6 {
-                a[r] = a[r] + t.s[i][r] * *e;
+            for (ar, sr) in a.iter_mut().zip(&t.s[i]) {
+                *ar = *ar + *sr * *e;
             }
         }
         acc.insert(*b, a);
