@@ -37,7 +37,7 @@ mod serde_impl;
 pub use serde_impl::{from_shared_json, to_shared_json, to_shared_json_pretty};
 pub use shared::Shared;
 // Expansion, coefficients, series and simplification are methods of `Expr`.
-pub use matrix::{Matrix, NUMERIC_RANK_TOL, RankMethod, RankReport, fixed};
+pub use matrix::{Matrix, NUMERIC_RANK_TOL, RankMethod, RankReport, fixed, matrix_rows};
 pub use tape::{Instr, Tape, TapeEvaluator, powi_f64};
 
 #[doc(hidden)]

@@ -287,6 +287,27 @@ fn row_and_column_exchanges_are_shape_checked() {
     assert_eq!(Matrix::zeros(1, 0).without_row(0).shape(), (0, 0));
 }
 
+#[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+struct ByRows {
+    #[serde(with = "poincare_cas::matrix_rows")]
+    m: Matrix,
+}
+
+#[test]
+fn the_list_of_rows_form_round_trips_plain_and_shared() {
+    let e = exact_entries();
+    let v = ByRows { m: Matrix::new(2, 3, e[..6].to_vec()).unwrap() };
+    let plain = serde_json::to_value(&v).unwrap();
+    let rows = plain["m"].as_array().unwrap();
+    assert_eq!((rows.len(), rows[0].as_array().unwrap().len()), (2, 3));
+    assert_eq!(serde_json::from_value::<ByRows>(plain).unwrap(), v);
+    let shared = poincare_cas::to_shared_json(&v).unwrap();
+    assert_eq!(poincare_cas::from_shared_json::<ByRows>(&shared).unwrap(), v);
+    let columns = ByRows { m: Matrix::zeros(3, 0) };
+    assert_eq!(serde_json::from_value::<ByRows>(serde_json::to_value(&columns).unwrap()).unwrap(), columns);
+    assert!(serde_json::from_str::<ByRows>(r#"{"m": [["1", "2"], ["3"]]}"#).is_err());
+}
+
 #[test]
 fn dimension_errors_are_values() {
     let (a, b) = (Matrix::zeros(2, 3), Matrix::zeros(3, 3));

@@ -329,7 +329,7 @@ fn approximate_tracking_and_backstepping_from_the_command_line() {
         adaptive_backstepping(&system_of(text), &[1.0, 2.0], 3.0.into()).unwrap();
     let mut rng = Rng(7);
     let mut syms: Vec<Expr> = vec![Expr::symbol("x1"), Expr::symbol("x2")];
-    syms.extend(direct.estimates.iter().flatten());
+    syms.extend_from_slice(direct.estimates.as_slice());
     syms.extend_from_slice(&direct.y_desired);
     for _ in 0..10 {
         let pt: Vec<(Expr, f64)> = syms.iter().map(|&s| (s, rng.uniform(-1.0, 1.0))).collect();

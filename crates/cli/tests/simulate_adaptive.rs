@@ -209,9 +209,9 @@ fn every_adaptive_law_records_its_estimates_and_matches_the_loop_built_from_its_
     }
     let u = subs_all(&[bs.control], &rules)[0];
     let mut states = sys.x().to_vec();
-    states.extend(bs.estimates.concat());
+    states.extend_from_slice(bs.estimates.as_slice());
     let mut rhs: Vec<Expr> = sys.rhs().iter().map(|f| f.subs(&[(sys.u()[0], u)])).collect();
-    rhs.extend(subs_all(&bs.update.concat(), &rules));
+    rhs.extend(subs_all(bs.update.as_slice(), &rules));
     let model = OdeModel::builder(t).states(&states, &rhs).parameter(th, Some(0.5)).build().unwrap();
     let mut ode = CompiledModel::new(&model, false).unwrap().bind(&[], &[0.5]).unwrap();
     let tr = simulate(&mut ode, Method::Dopri5, 0.0, &[0.5, 0.0, 0.0, 0.1], TF, &opts, None).unwrap();

@@ -325,13 +325,15 @@ fn adaptive(
             let sub = |v: &[Expr]| poincare_cas::subs_all(v, &rules);
             let n = sys.n();
             let alpha = bs.alpha.last().copied().unwrap_or_else(Expr::zero);
-            let estimated = bs.estimates.iter().flat_map(|_| bs.theta.iter().map(|&th| Some(th))).collect();
+            // Each row of the estimates is one step's estimate of θ: θ repeats once per row.
+            let estimated =
+                (0..bs.estimates.rows()).flat_map(|_| bs.theta.iter().map(|&th| Some(th))).collect();
             let law = TrackingLaw {
-                estimates: bs.estimates.concat(),
+                estimates: bs.estimates.as_slice().to_vec(),
                 decoupling: Matrix::row(&[sys.g()[(n - 1, 0)]]),
                 drift: vec![Expr::zero()],
                 reference: sub(&[alpha]),
-                update: sub(&bs.update.concat()),
+                update: sub(bs.update.as_slice()),
                 errors: Vec::new(),
             };
             Ok(Pieces { law, estimated })

@@ -34,8 +34,9 @@ fn v_and_rate(sys: &System, bs: &AdaptiveBackstepping, th: Expr) -> (Expr, Expr)
     let q = bs.theta.len();
     assert_eq!(q, 1);
     let mut v = Expr::add_all(bs.z.iter().map(|&z| z.powi(2) / 2));
-    for est in &bs.estimates {
-        v = v + (th - est[0]).powi(2) / (2.0 * GAMMA);
+    // One unknown: the estimates and update laws are n x 1.
+    for &est in bs.estimates.as_slice() {
+        v = v + (th - est).powi(2) / (2.0 * GAMMA);
     }
     let u = sys.u()[0];
     let closed: Vec<Expr> = sys.rhs().iter().map(|f| f.subs(&[(u, bs.control)])).collect();
@@ -43,8 +44,8 @@ fn v_and_rate(sys: &System, bs: &AdaptiveBackstepping, th: Expr) -> (Expr, Expr)
     for (&xi, &fi) in sys.x().iter().zip(&closed) {
         rate.push(v.diff(xi) * fi);
     }
-    for (est, upd) in bs.estimates.iter().zip(&bs.update) {
-        rate.push(v.diff(est[0]) * upd[0]);
+    for (&est, &upd) in bs.estimates.as_slice().iter().zip(bs.update.as_slice()) {
+        rate.push(v.diff(est) * upd);
     }
     for k in 0..bs.y_desired.len() - 1 {
         rate.push(v.diff(bs.y_desired[k]) * bs.y_desired[k + 1]);
@@ -60,7 +61,7 @@ proptest! {
         let bs = adaptive_backstepping(&sys, &C, GAMMA.into()).unwrap();
         let (_, rate) = v_and_rate(&sys, &bs, th);
         let mut pt: Vec<(Expr, f64)> = x.iter().copied().zip(vals[..3].iter().copied()).collect();
-        pt.extend(bs.estimates.iter().map(|e| e[0]).zip(vals[3..6].iter().copied()));
+        pt.extend(bs.estimates.as_slice().iter().copied().zip(vals[3..6].iter().copied()));
         pt.extend(bs.y_desired.iter().copied().zip(vals[6..10].iter().copied()));
         pt.push((th, vals[10]));
         let want: f64 = bs.z.iter().zip(C).map(|(z, c)| -c * z.eval(&pt).unwrap().powi(2)).sum();
@@ -85,11 +86,11 @@ fn tracks_a_sine_with_unknown_theta() {
     let theta = 0.8;
     let mut exprs: Vec<Expr> =
         sys.rhs().iter().map(|f| f.subs(&[(u, bs.control), (th, Expr::float(theta))])).collect();
-    exprs.extend(bs.update.iter().map(|w| w[0]));
+    exprs.extend_from_slice(bs.update.as_slice());
     let exprs = poincare_cas::subs_all(&exprs, &rules);
     let mut layout = vec![t];
     layout.extend_from_slice(&x);
-    layout.extend(bs.estimates.iter().map(|e| e[0]));
+    layout.extend_from_slice(bs.estimates.as_slice());
     let mut f = Eval::new(&exprs, &layout);
     let mut zs = Eval::new(&poincare_cas::subs_all(&bs.z, &rules), &layout);
     let mut last_v = f64::INFINITY;
@@ -157,7 +158,7 @@ fn first_step_matches_the_hand_derivation() {
     // α₁ = −c₁ z₁ − θ̂₁ x1² + y_r', z₁ = x1 − y_r.
     let (sys, x, _) = chain3();
     let bs = adaptive_backstepping(&sys, &C, GAMMA.into()).unwrap();
-    let pt = [(x[0], 0.4), (bs.estimates[0][0], 1.3), (bs.y_desired[0], 0.1), (bs.y_desired[1], -0.2)];
+    let pt = [(x[0], 0.4), (bs.estimates[(0, 0)], 1.3), (bs.y_desired[0], 0.1), (bs.y_desired[1], -0.2)];
     assert_relative_eq!(bs.alpha[0].eval(&pt).unwrap(), -C[0] * 0.3 - 1.3 * 0.16 - 0.2, max_relative = 1e-12);
-    assert_relative_eq!(bs.update[0][0].eval(&pt).unwrap(), GAMMA * 0.16 * 0.3, max_relative = 1e-12);
+    assert_relative_eq!(bs.update[(0, 0)].eval(&pt).unwrap(), GAMMA * 0.16 * 0.3, max_relative = 1e-12);
 }

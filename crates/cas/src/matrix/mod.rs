@@ -2,7 +2,8 @@
 //! `ops`, sub-matrices and block diagonals in `blocks`, Jacobians in `calculus`, determinants
 //! and inverses in `det` (block-wise in `block_inverse`), 3-vectors and 3×3 helpers in `fixed`,
 //! generic rank in `rank`,
-//! and evaluation into `nalgebra`/`faer` in `numeric`.
+//! evaluation into `nalgebra`/`faer` in `numeric`, and the list-of-rows serde form in
+//! `matrix_rows`.
 //!
 //! Fallible operations (anything with a shape condition) are methods returning
 //! `Result<_, CasError>`; only the operations that cannot fail (negation) are operators.
@@ -14,6 +15,7 @@ mod det;
 mod exact_point;
 pub mod fixed;
 mod float_point;
+pub mod matrix_rows;
 mod numeric;
 mod ops;
 mod rank;

@@ -15,7 +15,7 @@
 //! and `u = α_n / β`. Then `z_i' = −z_{i−1} − c_i z_i + z_{i+1} + w_iᵀ (θ − ϑ_i)` and
 //! `V = ½ Σ z_i² + ½ Σ (θ − ϑ_i)ᵀ Γ⁻¹ (θ − ϑ_i)` has `V' = −Σ c_i z_i²`.
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::parameters::{Split, monomial_expr, split_monomials, summands};
@@ -32,18 +32,21 @@ const METHOD: &str = "adaptive backstepping";
 pub struct AdaptiveBackstepping {
     /// The unknowns (monomials of the system's parameters).
     pub theta: Vec<Expr>,
-    /// `ϑ_i`: one estimate vector per step (`n × q` symbols).
-    pub estimates: Vec<Vec<Expr>>,
+    /// `ϑ_i`: one estimate vector per step, row `i` (`n × q` symbols; a list of rows in JSON).
+    #[serde(with = "poincare_cas::matrix_rows")]
+    pub estimates: Matrix,
     /// Reference symbols `y_r^(0..=n)`.
     pub y_desired: Vec<Expr>,
     /// Error coordinates `z_1..z_n`.
     pub z: Vec<Expr>,
     /// Stabilizing functions `α_1..α_n` (`u = α_n / β`).
     pub alpha: Vec<Expr>,
-    /// Regressors `w_i`.
-    pub regressors: Vec<Vec<Expr>>,
-    /// Update laws `ϑ_i' = Γ w_i z_i`.
-    pub update: Vec<Vec<Expr>>,
+    /// Regressors `w_i`, row `i` (`n × q`; a list of rows in JSON).
+    #[serde(with = "poincare_cas::matrix_rows")]
+    pub regressors: Matrix,
+    /// Update laws `ϑ_i' = Γ w_i z_i`, row `i` (`n × q`; a list of rows in JSON).
+    #[serde(with = "poincare_cas::matrix_rows")]
+    pub update: Matrix,
     /// The control `u`.
     pub control: Expr,
     /// The gains `c_i`.
@@ -115,14 +118,14 @@ fn strict_feedback(sys: &System, zt: &dyn ZeroTest) -> Result<(Vec<Row>, Expr), 
 ///
 /// # Example
 /// ```
-/// use poincare_cas::Expr;
+/// use poincare_cas::{Expr, Matrix};
 /// use poincare_nlcontrol::make_system;
 /// use poincare_nlcontrol::adaptive::adaptive_backstepping;
 /// let [x1, x2, u, th] = ["x1", "x2", "u", "th"].map(Expr::symbol);
 /// let sys = make_system().states(&[x1, x2]).inputs(&[u]).parameters(&[th])
 ///     .full_f(&[x2 + th * x1.powi(2), u]).h(&[x1]).build().unwrap();
 /// let bs = adaptive_backstepping(&sys, &[1.0, 1.0], 1.0.into()).unwrap();
-/// assert_eq!(bs.estimates.len(), 2);
+/// assert_eq!(bs.estimates.shape(), (2, 1));
 /// let bad = make_system().states(&[x1, x2]).inputs(&[u]).parameters(&[th])
 ///     .full_f(&[x2 + th * x2.powi(2), u]).h(&[x1]).build().unwrap();
 /// assert!(adaptive_backstepping(&bad, &[1.0, 1.0], 1.0.into()).unwrap_err().to_string().contains("x2^2"));
@@ -169,26 +172,24 @@ pub(crate) fn design(
         |p| (1..=n).flat_map(|i| (1..=q).map(move |k| format!("{p}{i}_{k}"))).collect(),
         "vartheta",
     );
-    let est: Vec<Vec<Expr>> = flat.chunks(q).map(<[Expr]>::to_vec).collect();
+    let est = Matrix::new(n, q, flat)?;
     let yr = fresh(sys, |p| (0..=n).map(|k| format!("{p}_d{k}")).collect(), "yr");
-    let phi: Vec<Vec<Expr>> = rows
-        .iter()
-        .map(|r| monos.iter().map(|a| r.phi.get(a).copied().unwrap_or(Expr::zero())).collect())
-        .collect();
-    let (mut z, mut alpha, mut w, mut update) = (Vec::new(), Vec::new(), Vec::new(), Vec::<Vec<Expr>>::new());
+    let phi = Matrix::from_fn(n, q, |i, l| rows[i].phi.get(&monos[l]).copied().unwrap_or(Expr::zero()));
+    let (mut z, mut alpha) = (Vec::new(), Vec::new());
+    let (mut w, mut update) = (Matrix::zeros(n, q), Matrix::zeros(n, q));
     let mut prev_alpha = yr[0];
     for i in 0..n {
         let zi = x[i] - prev_alpha;
         let dax: Vec<Expr> = (0..i).map(|k| prev_alpha.diff(x[k])).collect();
         let wi: Vec<Expr> =
-            (0..q).map(|l| phi[i][l] - Expr::add_all((0..i).map(|k| dax[k] * phi[k][l]))).collect();
+            (0..q).map(|l| phi[(i, l)] - Expr::add_all((0..i).map(|k| dax[k] * phi[(k, l)]))).collect();
         let mut drift = Vec::new();
         for k in 0..i {
             drift.push(dax[k] * (x[k + 1] + rows[k].known));
         }
         for j in 0..i {
             for l in 0..q {
-                drift.push(prev_alpha.diff(est[j][l]) * update[j][l]);
+                drift.push(prev_alpha.diff(est[(j, l)]) * update[(j, l)]);
             }
         }
         // α_{i−1} depends on y_r^(0..i−1): with 0-based `i` that is `yr[0..=i]`.
@@ -199,11 +200,13 @@ pub(crate) fn design(
         let ai = -z_prev
             - Expr::float(c[i]) * zi
             - rows[i].known
-            - Expr::add_all(wi.iter().zip(&est[i]).map(|(&a, &b)| a * b))
+            - Expr::add_all(wi.iter().zip(est.row_vec(i).unwrap_or_default()).map(|(&a, &b)| a * b))
             + Expr::add_all(drift);
-        update.push((0..q).map(|l| Expr::float(gamma[l]) * wi[l] * zi).collect());
+        for (l, &wil) in wi.iter().enumerate() {
+            update[(i, l)] = Expr::float(gamma[l]) * wil * zi;
+            w[(i, l)] = wil;
+        }
         z.push(zi);
-        w.push(wi);
         alpha.push(ai);
         prev_alpha = ai;
     }
