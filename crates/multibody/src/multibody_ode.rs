@@ -132,6 +132,27 @@ pub fn multibody_ode(sys: &MultibodySystem, spec: &OdeSpec) -> Result<MultibodyO
 /// [`OdeError::InputSymbol`] naming the input, [`OdeError::Values`] naming a value that fits
 /// nothing or the parameters without a value, and [`OdeError::Model`] when the ODE does not
 /// validate.
+///
+/// # Example
+/// ```
+/// use poincare_cas::Expr;
+/// use poincare_model::{NamedValue, ValueSource};
+/// use poincare_multibody::{OdeSpec, create_model_sim, equations_ode, models};
+///
+/// // Equations derived once serve several ODEs, here for two values of the gravity.
+/// let sys = models::pendulum_chain(1).unwrap();
+/// let eq = create_model_sim(&sys).unwrap();
+/// for g in [9.81, 1.62] {
+///     let mut values: Vec<NamedValue> = ["m1", "l1", "Iy1"]
+///         .iter()
+///         .map(|n| NamedValue::new(*n, 1.0, ValueSource::Override))
+///         .collect();
+///     values.push(NamedValue::new("g", g, ValueSource::Parameters));
+///     let spec = OdeSpec { name: "pendulum".into(), values, ..OdeSpec::default() };
+///     let ode = equations_ode(&sys, &eq, &spec).unwrap();
+///     assert!(ode.parameters.contains(&(Expr::symbol("g"), g)));
+/// }
+/// ```
 pub fn equations_ode(
     sys: &MultibodySystem,
     eq: &Equations,
