@@ -71,8 +71,8 @@ pub enum CodegenError {
     /// The compiled program failed (bad arguments, integration failure).
     #[error("the compiled program exited with {status}:\n{stderr}")]
     RunFailed {
-        /// Its exit status, as printed by the system.
-        status: String,
+        /// Its exit status.
+        status: std::process::ExitStatus,
         /// Its standard error.
         stderr: String,
     },

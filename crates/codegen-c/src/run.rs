@@ -79,7 +79,7 @@ pub(crate) fn run_program(program: &Path, args: &[&str], dir: &Path) -> Result<S
         .map_err(CodegenError::io("run", program))?;
     if !out.status.success() {
         return Err(CodegenError::RunFailed {
-            status: out.status.to_string(),
+            status: out.status,
             stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
         });
     }

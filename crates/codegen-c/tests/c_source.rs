@@ -222,8 +222,17 @@ fn integration_failures_are_surfaced_with_the_programs_message() {
     let [t, x] = ["t", "x"].map(Expr::symbol);
     let model = OdeModel::builder(t).state(x, x * x).build().unwrap();
     let err = simulate_c(&model, &[1.0], &[], 2.0, &CodegenOptions::new()).unwrap_err();
+    let message = err.to_string();
     match err {
-        CodegenError::RunFailed { stderr, .. } => assert!(stderr.contains("error:"), "{stderr}"),
+        CodegenError::RunFailed { status, stderr } => {
+            assert!(stderr.contains("error:"), "{stderr}");
+            // The driver's exit status for an integration failure, printed as the system does.
+            assert_eq!(status.code(), Some(3));
+            assert!(
+                message.starts_with(&format!("the compiled program exited with {status}:\n")),
+                "{message}"
+            );
+        }
         other => panic!("expected a run failure, got {other}"),
     }
 }

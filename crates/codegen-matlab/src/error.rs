@@ -27,10 +27,10 @@ pub enum MatlabError {
     #[error(transparent)]
     Codegen(#[from] poincare_codegen_c::CodegenError),
     /// Writing the files failed.
-    #[error("cannot write `{path}`: {source}")]
+    #[error("cannot write `{}`: {source}", path.display())]
     Io {
-        /// The file.
-        path: String,
+        /// The file or directory.
+        path: std::path::PathBuf,
         /// The system's error.
         source: std::io::Error,
     },

@@ -41,7 +41,7 @@ impl MatlabFiles {
     /// [`MatlabError::Io`] naming the file that could not be written.
     pub fn write_to(&self, dir: &Path) -> Result<(), MatlabError> {
         let io = |path: &Path| {
-            let path = path.display().to_string();
+            let path = path.to_path_buf();
             move |source| MatlabError::Io { path, source }
         };
         std::fs::create_dir_all(dir).map_err(io(dir))?;
