@@ -188,7 +188,12 @@ impl JointKind for Custom {
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["r", "H"])?;
         let rows = p.matrix(self.name(), "H")?;
-        let h = Matrix::from_rows(rows).map_err(|e| p.error(self.name(), "H", e.to_string()))?;
+        let h = Matrix::from_rows(rows).map_err(|source| MultibodyError::JointParameterMatrix {
+            joint: p.number,
+            kind: self.name(),
+            param: "H",
+            source: Box::new(source),
+        })?;
         let r = match p.values.get("r") {
             Some(_) => p
                 .vector(self.name(), "r", vector_len(p, "r"))?

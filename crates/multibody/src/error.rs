@@ -94,6 +94,18 @@ pub enum MultibodyError {
         /// What is wrong.
         why: String,
     },
+    /// A joint kind's matrix parameter whose rows do not form a matrix.
+    #[error("joint {joint} ({kind}): parameter `{param}`: {source}")]
+    JointParameterMatrix {
+        /// Joint number.
+        joint: u32,
+        /// The joint kind.
+        kind: &'static str,
+        /// The parameter.
+        param: &'static str,
+        /// The matrix constructor's error (boxed to keep the error small).
+        source: Box<poincare_cas::CasError>,
+    },
     /// A body's data is malformed (shape of com, inertia, C matrices, …).
     #[error("body {body}: {detail}")]
     BodyData {
@@ -182,6 +194,15 @@ pub enum MultibodyError {
         /// The parser's message.
         message: String,
     },
+    /// A model file that is not TOML.
+    #[error("line {line}: {}", source.message())]
+    Toml {
+        /// 1-based line of the mistake.
+        line: usize,
+        /// The TOML parser's error (its message is printed; its own `Display` quotes the
+        /// offending text over several lines), boxed to keep the error small.
+        source: Box<toml::de::Error>,
+    },
     /// An expression in a model file does not parse.
     #[error("line {line}: `{text}`: {source}")]
     Expression {
@@ -211,6 +232,14 @@ pub enum MultibodyError {
         subject: String,
         /// What is wrong.
         detail: String,
+    },
+    /// A URDF file that is not well-formed XML.
+    #[error("line {line}: robot: not XML: {source}")]
+    UrdfXml {
+        /// 1-based line where the parser stopped.
+        line: usize,
+        /// The XML parser's error.
+        source: roxmltree::Error,
     },
     /// Numeric evaluation needs a value for these symbols.
     #[error("no value for {}", names.join(", "))]
@@ -245,6 +274,8 @@ impl MultibodyError {
         match self {
             MultibodyError::At { line, .. }
             | MultibodyError::Syntax { line, .. }
+            | MultibodyError::Toml { line, .. }
+            | MultibodyError::UrdfXml { line, .. }
             | MultibodyError::Expression { line, .. }
             | MultibodyError::Urdf { line, .. } => Some(*line),
             _ => None,

@@ -152,8 +152,32 @@ fn bad_expressions_keys_and_syntax_name_the_line() {
     assert!(e.to_string().contains("unknown key `mas`"), "{e}");
     let text = GOOD.replace("[tree]", "[tree");
     let e = err(&text);
-    assert!(matches!(e, MultibodyError::Syntax { .. }), "{e}");
+    // The TOML parser's error is the source; the message is its first line, located.
+    let MultibodyError::Toml { source, .. } = &e else { panic!("not a TOML error: {e}") };
+    assert_eq!(e.to_string(), format!("line {}: {}", line_of(&text, "[tree"), source.message()));
+    let chained = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<Box<toml::de::Error>>());
+    assert_eq!(chained.map(|s| s.message()), Some(source.message()));
     assert_eq!(e.line(), Some(line_of(&text, "[tree")));
+}
+
+#[test]
+fn a_ragged_joint_matrix_keeps_the_matrix_error_as_its_source() {
+    // A model file refuses ragged rows itself; a joint kind built in code meets the matrix
+    // constructor's error.
+    let rows = [vec![0], vec![1, 0], vec![0], vec![0], vec![0], vec![0]];
+    let params = poincare_multibody::JointParams::new(2, &["b"], &["wb"]).with_matrix(
+        "H",
+        rows.iter().map(|r| r.iter().map(|&v| poincare_cas::Expr::int(v)).collect()).collect(),
+    );
+    let e = poincare_multibody::joint_kind("custom", 2).unwrap().build(&params).unwrap_err();
+    let MultibodyError::JointParameterMatrix { joint: 2, kind, param, source } = &e else {
+        panic!("not a joint matrix error: {e}")
+    };
+    assert_eq!((*kind, *param), ("custom", "H"));
+    assert!(matches!(**source, poincare_cas::CasError::Dimension { .. }), "{source}");
+    assert_eq!(e.to_string(), format!("joint 2 (custom): parameter `H`: {source}"));
+    let chained = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<Box<poincare_cas::CasError>>());
+    assert_eq!(chained, Some(source));
 }
 
 #[test]

@@ -549,7 +549,9 @@ fn joint_names_are_sanitized() {
 fn not_xml() {
     let text = GOOD.replace("<link name=\"tool\">", "<link name=\"tool\"");
     let e = parse_urdf(&text, &UrdfOptions::default()).unwrap_err();
-    assert!(matches!(e, MultibodyError::Urdf { kind: UrdfErrorKind::Xml, .. }), "{e}");
+    let MultibodyError::UrdfXml { source, .. } = &e else { panic!("not an XML error: {e}") };
+    assert!(e.to_string().ends_with(&format!(": robot: not XML: {source}")), "{e}");
+    assert!(std::error::Error::source(&e).is_some_and(|s| s.is::<roxmltree::Error>()));
     assert!(e.line().is_some_and(|l| l >= line_of(&text, "<link name=\"tool\"")), "{e}");
 }
 

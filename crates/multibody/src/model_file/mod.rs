@@ -60,9 +60,9 @@ pub fn load_model(path: &std::path::Path) -> Result<LoadedModel, MultibodyError>
 /// ```
 pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
     let src = Source::new(text);
-    let doc = DeTable::parse(text).map_err(|e| MultibodyError::Syntax {
+    let doc = DeTable::parse(text).map_err(|e| MultibodyError::Toml {
         line: e.span().map_or(1, |s| src.line(s.start)),
-        message: e.message().to_string(),
+        source: Box::new(e),
     })?;
     let top = src.entries(
         doc.get_ref(),
@@ -293,7 +293,7 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
         t.get(key)
             .map(|m| {
                 let rows = src.matrix(m, key)?;
-                Matrix::from_rows(rows).map_err(|e| src.err(m, e.to_string()))
+                Matrix::from_rows(rows).map_err(|e| src.at(m, e.into()))
             })
             .transpose()
     };
@@ -355,7 +355,7 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
                 let ot = src.table(o, "an outboard entry", Some(&["joint", "C", "orientation"]))?;
                 let j = src.uint(need(src, &ot, o, "joint")?, "joint")?;
                 let cv = need(src, &ot, o, "C")?;
-                let c = Matrix::from_rows(src.matrix(cv, "C")?).map_err(|e| src.err(cv, e.to_string()))?;
+                let c = Matrix::from_rows(src.matrix(cv, "C")?).map_err(|e| src.at(cv, e.into()))?;
                 let ori = ot.get("orientation").map(|x| src.matrix3(x, "orientation")).transpose()?;
                 b = b.outboard_oriented(j, c, ori);
             }

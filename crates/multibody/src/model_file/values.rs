@@ -40,6 +40,11 @@ impl Source<'_> {
         MultibodyError::Syntax { line: self.line_of(v), message: message.into() }
     }
 
+    /// `e` located at the line of `v`.
+    pub fn at(&self, v: &Value<'_>, e: MultibodyError) -> MultibodyError {
+        MultibodyError::At { line: self.line_of(v), source: Box::new(e) }
+    }
+
     /// A table's entries by key, refusing keys outside `allowed`.
     pub fn table<'v, 'i>(
         &self,

@@ -3,11 +3,10 @@
 
 use crate::error::MultibodyError;
 
-/// What is wrong with a URDF file (see [`MultibodyError::Urdf`]).
+/// What is wrong with a URDF file (see [`MultibodyError::Urdf`]; text that is not XML is
+/// [`MultibodyError::UrdfXml`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum UrdfErrorKind {
-    /// The text is not well-formed XML.
-    Xml,
     /// The XML is not a URDF robot, or an element lacks a required attribute or child, or a
     /// name is used twice.
     Malformed,

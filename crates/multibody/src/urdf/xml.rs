@@ -51,7 +51,7 @@ pub(super) struct RobotElem {
 /// Parses the text.
 pub(super) fn read_robot(text: &str, options: &UrdfOptions) -> Result<RobotElem, MultibodyError> {
     let doc = Document::parse(text)
-        .map_err(|e| urdf_error(K::Xml, e.pos().row as usize, Subject::Robot, format!("not XML: {e}")))?;
+        .map_err(|e| MultibodyError::UrdfXml { line: e.pos().row as usize, source: e })?;
     let r = Reader { doc: &doc };
     let root = doc.root_element();
     if root.tag_name().name() != "robot" {
