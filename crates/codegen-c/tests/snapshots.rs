@@ -7,12 +7,12 @@
 mod common;
 mod loops;
 
-use poincare_cas::Expr;
+use poincare_cas::{Expr, Matrix};
 use poincare_codegen_c::{
     CodegenOptions, emit_c, emit_closed_loop_c, emit_closed_loop_fmu_sources, emit_closed_loop_fortran,
     emit_closed_loop_mex, emit_fmu_sources, emit_fortran, emit_mex,
 };
-use poincare_model::OdeModel;
+use poincare_model::{MassBlock, OdeModel};
 
 /// `[x, w, â](0)` of [`loops::wide`].
 const WIDE_Z0: [f64; 3] = [0.5, 0.0, 0.2];
@@ -28,6 +28,33 @@ fn pendulum_c() {
 fn pendulum_fortran() {
     let src = emit_fortran(&common::pendulum(), &CodegenOptions::new()).unwrap();
     assert_eq!(src.file_name, "pendulum.f90");
+    insta::assert_snapshot!(src.code);
+}
+
+/// `M(a) [a', b', c']ᵀ = f` with the symmetric pattern of a tree whose root `a` carries two
+/// uncoupled branches `b` and `c`: the sparse `Lᵀ L` tables and its LU fallback.
+#[test]
+fn tree_mass_fortran() {
+    let [t, a, b, c, k] = ["t", "a", "b", "c", "k"].map(Expr::symbol);
+    let z = Expr::zero();
+    let mm = Matrix::from_rows(vec![
+        vec![Expr::int(3) + a.cos(), a.cos() * 0.5, a.sin() * 0.2],
+        vec![a.cos() * 0.5, Expr::int(2), z],
+        vec![a.sin() * 0.2, z, Expr::int(1)],
+    ])
+    .unwrap();
+    let model = OdeModel::builder(t)
+        .name("tree mass")
+        .states(&[a, b, c], &[-(k * a), b.sin(), -c])
+        .parameter(k, Some(2.0))
+        .mass_block(MassBlock::new(0, mm))
+        .initial(a, 0.1)
+        .initial(b, 0.0)
+        .initial(c, 0.0)
+        .build()
+        .unwrap();
+    let src = emit_fortran(&model, &CodegenOptions::new()).unwrap();
+    assert!(src.code.contains("integer, save :: ltl_start(4), ltl_cols(2)"));
     insta::assert_snapshot!(src.code);
 }
 
