@@ -28,7 +28,7 @@ use crate::timing::{fmt_secs, median};
 
 #[path = "../../crates/multibody/examples/tracked_vehicle_run.rs"]
 #[allow(dead_code, missing_docs)]
-mod tracked_run;
+pub(crate) mod tracked_run;
 
 const SYMPY_HINT: &str = "peer not installed (pip install sympy)";
 /// Time limit of one SymPy derivation.

@@ -24,12 +24,9 @@ use poincare_jit::CompiledModel;
 use poincare_model::{MassBlock, Method, OdeModel, OdeSystem, SolverOptions, SolverStats, simulate};
 use serde_json::{Value, json};
 
+use crate::bench_dynamics::tracked_run;
 use crate::peers::{peers_dir, run_python};
 use crate::timing::{fmt_secs, median};
-
-#[path = "../../crates/multibody/examples/tracked_vehicle_run.rs"]
-#[allow(dead_code, missing_docs)]
-mod tracked_run;
 
 /// The first line of `cargo xtask` help.
 pub const ABOUT: &str =

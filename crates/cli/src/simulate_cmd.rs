@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 pub(crate) use crate::simulate::ode_file::{Loaded, load};
-pub use crate::simulate::settings::MethodArg;
+pub use crate::simulate::settings::{DirectionArg, MethodArg};
 use crate::simulate::settings::{bad, toml_error};
 use crate::simulate::{dynamics_file, ode_file, run, system_file};
 
@@ -33,6 +33,13 @@ pub struct SimulateArgs {
     /// Integration method.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
+    /// Stop at the zero crossing of this expression of the time and the states (located on
+    /// the dense output; the last row is the event).
+    #[arg(long, allow_hyphen_values = true)]
+    pub stop_when: Option<String>,
+    /// Which crossings of `--stop-when` count (default either).
+    #[arg(long, value_enum)]
+    pub stop_direction: Option<DirectionArg>,
     /// Record at this many equal intervals (by dense output) instead of at every step.
     #[arg(long, allow_negative_numbers = true)]
     pub points: Option<usize>,
@@ -128,7 +135,8 @@ fn pairs(v: &[(String, f64)]) -> Vec<(&str, f64)> {
 
 /// An ODE model file compiled with its values and the `--set` overrides.
 fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, CliError> {
-    let Loaded { model, inputs, settings } = ode_file::parse_ode_file(file, text)?;
+    let Loaded { model, inputs, mut settings } = ode_file::parse_ode_file(file, text)?;
+    settings.time = Some(model.time().to_string());
     let (mut params, mut states) = (Vec::new(), Vec::new());
     for (name, v) in crate::simulate::settings::set_values(&args.set)? {
         if model.state_index(&name).is_some() {
@@ -145,8 +153,8 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
     let theta = model.parameter_values(&pairs(&params)).map_err(CliError::jit(file))?;
     let x0 = model.initial_state(&pairs(&states)).map_err(CliError::jit(file))?;
     let method = run::method(args, &settings);
-    let compiled = poincare_jit::CompiledModel::new(&model, method == poincare_model::Method::Rosenbrock23)
-        .map_err(CliError::jit(file))?;
+    let compiled =
+        poincare_jit::CompiledModel::new(&model, method.uses_jacobian()).map_err(CliError::jit(file))?;
     let system = compiled.bind(&inputs, &theta).map_err(CliError::jit(file))?;
     Ok(run::Plan {
         name: model.name().to_string(),

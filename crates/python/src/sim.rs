@@ -41,7 +41,7 @@ impl CompiledRhs {
 
 fn bind(py: Python<'_>, ode: &Ode, method: Method) -> PyResult<ModelSystem> {
     detached(py, || {
-        let c = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
+        let c = CompiledModel::new(&ode.model, method.uses_jacobian()).map_err(jit)?;
         c.bind(&[], &ode.theta).map_err(jit)
     })
 }
@@ -256,7 +256,8 @@ impl SimulationResult {
 
 /// Integrates a model (states `q` then `p`) or a system (open loop, constant inputs) from `t0`
 /// to `tf`. `x0` is a sequence or a dict by name (missing states 0); `params` a dict of the
-/// parameter values (inputs of a system too); `method` `"dopri5"` or `"rosenbrock"`; `points`
+/// parameter values (inputs of a system too); `method` `"dopri5"`, `"rosenbrock"`, `"bdf"` or
+/// `"sdirk"`; `points`
 /// records at that many equal intervals instead of every step.
 #[pyfunction]
 #[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None))]
@@ -514,7 +515,7 @@ pub fn sweep_cases(
         &stop,
         || -> PyResult<Vec<Result<poincare_model::Trajectory, poincare_model::ModelError>>> {
             use rayon::prelude::*;
-            let compiled = CompiledModel::new(&ode.model, method == Method::Rosenbrock23).map_err(jit)?;
+            let compiled = CompiledModel::new(&ode.model, method.uses_jacobian()).map_err(jit)?;
             // `poincare_jit::sweep`, with the stop flag checked at every evaluation.
             Ok(runs
                 .par_iter()
@@ -539,7 +540,11 @@ fn method_of(method: &str) -> PyResult<Method> {
     match method {
         "dopri5" => Ok(Method::Dopri5),
         "rosenbrock" | "rosenbrock23" => Ok(Method::Rosenbrock23),
-        other => Err(PyValueError::new_err(format!("method: `{other}` is not dopri5 or rosenbrock"))),
+        "bdf" => Ok(Method::Bdf),
+        "sdirk" => Ok(Method::Sdirk),
+        other => {
+            Err(PyValueError::new_err(format!("method: `{other}` is not dopri5, rosenbrock, bdf or sdirk")))
+        }
     }
 }
 

@@ -5,9 +5,11 @@
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, JitError, JitEvaluator, JitFunction};
 use poincare_model::ModelError;
-use poincare_model::{Method, OdeSystem, OutputTimes, SolverOptions, Trajectory, simulate};
+use poincare_model::{
+    Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopWhen, Trajectory, simulate,
+};
 
-use super::settings::{MethodArg, SimulateEntry, bad};
+use super::settings::{DirectionArg, MethodArg, SimulateEntry, bad, check_symbols};
 use crate::error::CliError;
 use crate::simulate_cmd::SimulateArgs;
 
@@ -32,7 +34,42 @@ pub(crate) fn method(args: &SimulateArgs, settings: &SimulateEntry) -> Method {
     match args.method.or(settings.method).unwrap_or(MethodArg::Dopri5) {
         MethodArg::Dopri5 => Method::Dopri5,
         MethodArg::Rosenbrock => Method::Rosenbrock23,
+        MethodArg::Bdf => Method::Bdf,
+        MethodArg::Sdirk => Method::Sdirk,
     }
+}
+
+/// The stop condition of `--stop-when` (or `simulate.stop_when`): an expression of the time
+/// and the states, checked here so that the message names the option.
+fn stop_condition(
+    args: &SimulateArgs,
+    settings: &SimulateEntry,
+    states: &[String],
+) -> Result<Option<StopWhen>, CliError> {
+    let (text, what) = match (&args.stop_when, &settings.stop_when) {
+        (Some(t), _) => (t, "--stop-when"),
+        (None, Some(t)) => (t, "simulate.stop_when"),
+        (None, None) => {
+            if args.stop_direction.is_some() {
+                return Err(bad("--stop-direction", "needs --stop-when (or simulate.stop_when)"));
+            }
+            return Ok(None);
+        }
+    };
+    let expr = poincare_cas::parse(text).map_err(CliError::cas(format!("{what} {text}")))?;
+    let time = Expr::symbol(settings.time.as_deref().unwrap_or("t"));
+    let mut known = vec![time];
+    known.extend(states.iter().map(|s| Expr::symbol(s)));
+    let roles = format!("the time {time} and the states {}", states.join(", "));
+    check_symbols(expr, &known, &format!("{what} {text}"), &roles)?;
+    // A condition from the command line does not take the file's direction.
+    let file_direction = if args.stop_when.is_some() { None } else { settings.stop_direction };
+    let direction = match args.stop_direction.or(file_direction).unwrap_or(DirectionArg::Either) {
+        DirectionArg::Rising => Crossing::Rising,
+        DirectionArg::Falling => Crossing::Falling,
+        DirectionArg::Either => Crossing::Either,
+    };
+    Ok(Some(StopWhen { time, ..StopWhen::new(expr, direction) }))
 }
 
 /// Functions of `(t, x)` recorded as extra trajectory columns: expressions compiled over
@@ -93,6 +130,7 @@ impl Columns {
             out.push(tr.times()[k], &row);
         }
         out.stats = tr.stats.clone();
+        out.event = tr.event.clone();
         Ok(out)
     }
 }
@@ -154,6 +192,7 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
         opts.output = OutputTimes::linspace(t0, tf, n);
     }
     let state_names = plan.system.state_names();
+    opts.stop_when = stop_condition(args, settings, &state_names)?;
     let mut names = state_names.clone();
     if let Some(c) = &plan.columns {
         names.extend(c.names.iter().cloned());
@@ -208,6 +247,7 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
                 | ModelError::BlowUp { partial, .. }
                 | ModelError::StepSizeTooSmall { partial, .. }
                 | ModelError::TooManySteps { partial, .. }
+                | ModelError::SolverFailed { partial, .. }
                 | ModelError::RhsFailed { partial, .. } => Some(partial.as_ref()),
                 _ => None,
             };
@@ -244,6 +284,9 @@ fn summary(name: &str, tr: &Trajectory, method: Method, notes: &[String]) -> Str
         s.rhs_evals,
         tr.len()
     );
+    if let Some(e) = &tr.event {
+        out.push_str(&format!("\nstopped at the zero crossing of the stop condition at t = {:.12e}", e.time));
+    }
     if let Some((_, x)) = tr.last() {
         let finals: Vec<String> = tr.names().iter().zip(x).map(|(n, v)| format!("{n} = {v:.10e}")).collect();
         out.push_str(&format!("\nfinal: {}", finals.join(", ")));

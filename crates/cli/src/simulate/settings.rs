@@ -14,6 +14,22 @@ pub enum MethodArg {
     Dopri5,
     /// Rosenbrock 2(3) (stiff; like ode23s).
     Rosenbrock,
+    /// Variable-order BDF of diffsol (stiff; like ode15s or CVODE).
+    Bdf,
+    /// ESDIRK3(4) of diffsol (stiff, L-stable, one-step).
+    Sdirk,
+}
+
+/// Which zero crossings of `--stop-when` count.
+#[derive(Clone, Copy, Debug, clap::ValueEnum, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum DirectionArg {
+    /// From negative to zero or positive.
+    Rising,
+    /// From positive to zero or negative.
+    Falling,
+    /// Either way.
+    Either,
 }
 
 /// Solver settings of a `[simulate]` table (the ODE file's whole table).
@@ -27,6 +43,13 @@ pub(crate) struct SimulateEntry {
     pub(crate) method: Option<MethodArg>,
     pub(crate) points: Option<usize>,
     pub(crate) plot: Option<Vec<String>>,
+    /// Stop at the zero crossing of this expression of the time and the states.
+    pub(crate) stop_when: Option<String>,
+    /// Which crossings of `stop_when` count (default either).
+    pub(crate) stop_direction: Option<DirectionArg>,
+    /// The time symbol's name when the file renames it (ODE files' `time`), for `stop_when`.
+    #[serde(skip)]
+    pub(crate) time: Option<String>,
 }
 
 /// The `[simulate]` table of a dynamics model file or a control-system file: the solver
@@ -41,6 +64,8 @@ pub(crate) struct ModelSimulate {
     method: Option<MethodArg>,
     points: Option<usize>,
     plot: Option<Vec<String>>,
+    stop_when: Option<String>,
+    stop_direction: Option<DirectionArg>,
     /// A control law (`io_linearize`) for control-system files.
     pub(crate) law: Option<String>,
     /// Closed-loop poles.
@@ -81,6 +106,9 @@ impl ModelSimulate {
             method: self.method,
             points: self.points,
             plot: self.plot.clone(),
+            stop_when: self.stop_when.clone(),
+            stop_direction: self.stop_direction,
+            time: None,
         }
     }
 

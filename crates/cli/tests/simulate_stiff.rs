@@ -1,0 +1,135 @@
+//! `poincare simulate --method bdf|sdirk` and `--stop-when` end to end, and their mistakes.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn poincare(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).trim().to_string(),
+        String::from_utf8_lossy(&out.stderr).trim().to_string(),
+    )
+}
+
+/// A file in a fresh directory of the system's temporary folder.
+fn file(tag: &str, text: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("poincare-stiff-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join("model.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const BALL: &str = r#"
+name = "ball"
+time = "tau"
+[[state]]
+name = "h"
+initial = 10.0
+rhs = "v"
+[[state]]
+name = "v"
+initial = 0.0
+rhs = "-g"
+[parameters]
+g = 9.81
+[simulate]
+tf = 5.0
+rtol = 1e-10
+atol = 1e-12
+stop_when = "h"
+stop_direction = "falling"
+"#;
+
+const ROBERTSON: &str = r#"
+name = "robertson"
+[[state]]
+name = "y1"
+initial = 1.0
+rhs = "-0.04*y1 + 1e4*y2*y3"
+[[state]]
+name = "y2"
+initial = 0.0
+rhs = "0.04*y1 - 1e4*y2*y3 - 3e7*y2^2"
+[[state]]
+name = "y3"
+initial = 0.0
+rhs = "3e7*y2^2"
+[simulate]
+tf = 40.0
+rtol = 1e-8
+atol = 1e-14
+"#;
+
+fn last_row(csv: &str) -> Vec<f64> {
+    csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect()
+}
+
+#[test]
+fn the_file_stop_condition_ends_the_run_where_the_ball_lands_with_every_method() {
+    let path = file("ball", BALL);
+    let exact = (2.0 * 10.0 / 9.81f64).sqrt();
+    for method in ["dopri5", "rosenbrock", "bdf", "sdirk"] {
+        let (code, out, err) = poincare(&["simulate", path.to_str().unwrap(), "--method", method]);
+        assert_eq!(code, 0, "{method}: {err}");
+        let row = last_row(&out);
+        assert!((row[0] - exact).abs() < 1e-9, "{method}: {row:?}");
+        assert!(row[1].abs() < 1e-8, "{method}: {row:?}");
+    }
+    // The command line overrides the file: stop when the ball has fallen 5 m, in the file's
+    // time symbol.
+    let (code, out, err) =
+        poincare(&["simulate", path.to_str().unwrap(), "--stop-when", "h - 5", "--stop-direction", "either"]);
+    assert_eq!(code, 0, "{err}");
+    let row = last_row(&out);
+    assert!((row[0] - (10.0 / 9.81f64).sqrt()).abs() < 1e-9, "{row:?}");
+    let (code, out, err) = poincare(&["simulate", path.to_str().unwrap(), "--stop-when", "tau - 0.5"]);
+    assert_eq!(code, 0, "{err}");
+    assert!((last_row(&out)[0] - 0.5).abs() < 1e-11);
+}
+
+#[test]
+fn the_summary_names_the_event_and_json_records_it() {
+    let path = file("ball-json", BALL);
+    let json = path.with_file_name("ball.json");
+    let (code, out, err) = poincare(&["simulate", path.to_str().unwrap(), "--out", json.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("stopped at the zero crossing of the stop condition at t = 1.4278"), "{out}");
+    let text = std::fs::read_to_string(&json).unwrap();
+    let at = text.find("\"event\":{").expect("an event entry");
+    let rest = &text[at..];
+    let time = &rest[rest.find("\"time\":").unwrap() + 7..];
+    let t: f64 = time[..time.find([',', '}']).unwrap()].parse().unwrap();
+    assert!((t - (2.0 * 10.0 / 9.81f64).sqrt()).abs() < 1e-9, "{rest}");
+}
+
+#[test]
+fn bdf_and_sdirk_integrate_robertson_to_the_reference() {
+    let path = file("robertson", ROBERTSON);
+    for method in ["bdf", "sdirk"] {
+        let (code, out, err) = poincare(&["simulate", path.to_str().unwrap(), "--method", method]);
+        assert_eq!(code, 0, "{method}: {err}");
+        let row = last_row(&out);
+        assert_eq!(row[0], 40.0);
+        for (x, r) in row[1..].iter().zip([0.7158270687, 9.185534764e-6, 0.2841637457]) {
+            assert!(((x - r) / r).abs() < 1e-5, "{method}: {row:?}");
+        }
+    }
+}
+
+#[test]
+fn a_stop_condition_with_an_unknown_symbol_is_one_line_naming_it() {
+    let path = file("bad", BALL);
+    let (code, _, err) = poincare(&["simulate", path.to_str().unwrap(), "--stop-when", "h - height"]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("--stop-when h - height") && err.contains("`height`"), "{err}");
+    let (code, _, err) = poincare(&["simulate", path.to_str().unwrap(), "--stop-when", "h +* 2"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--stop-when"), "{err}");
+    let robertson = file("nostop", ROBERTSON);
+    let (code, _, err) = poincare(&["simulate", robertson.to_str().unwrap(), "--stop-direction", "rising"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--stop-direction") && err.contains("needs --stop-when"), "{err}");
+}
