@@ -114,8 +114,10 @@ fn tape_of_a_hundred_thousand_instructions() {
     let fs = [true, false].map(|optimize| {
         JitFunction::compile_with(&tape, &JitOptions { optimize, ..JitOptions::default() }).unwrap()
     });
+    let chunks = tape.instrs().len().div_ceil(JitOptions::default().chunk_size);
     for f in &fs {
-        assert!(f.n_chunks() >= 25);
+        assert!(chunks >= 6);
+        assert_eq!(f.n_chunks(), chunks);
         for seed in 0..3 {
             let inputs: Vec<f64> = (0..8).map(|i| ((i * 7 + seed * 3) as f64 * 0.37).sin()).collect();
             assert_same(&interpret(&tape, &inputs), &jit(f, &inputs));

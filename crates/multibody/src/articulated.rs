@@ -20,7 +20,12 @@
 //! radians, which leaves entries such as `4.9e-12` in their rotations).
 //!
 //! `Dᵢ` is 1×1 for one-degree-of-freedom joints and is solved by a symbolic `LDLᵀ` for joints
-//! with more (6×6 for a free joint). The result is the solution of `M p' = Q − C p − F` of
+//! with more (6×6 for a free joint). When every body's mass and inertia are numbers forming a
+//! positive semidefinite spatial inertia (URDF robots), the pivots `dᵢ` are nonnegative and
+//! their reciprocals are written `|1/dᵢ|`: a power `dᵢ⁻¹` among the factors of a product is
+//! lowered to a division of that product, so each of the dozens of products that scale by it
+//! would divide, while the absolute value is computed once and multiplied. With symbolic (or
+//! indefinite) data the reciprocals stay `1/dᵢ`. The result is the solution of `M p' = Q − C p − F` of
 //! [`create_model_sim`](crate::create_model_sim) (tests compare the two, and Pinocchio's
 //! `aba`), at a cost linear in the number of bodies.
 //!
@@ -144,6 +149,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
     }
     let tau: Vec<Expr> = tau.into_iter().map(Expr::add_all).collect();
 
+    let positive = sys.order.iter().all(|b| numerically_psd(&sys.bodies[b]));
     let zero6: V6 = [Expr::zero(); 6];
     let mut bodies: BTreeMap<u32, Trace> = BTreeMap::new();
     // Pass 1: velocities, bias accelerations, rigid-body inertias and bias forces.
@@ -229,7 +235,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         let u_mat: Vec<V6> = t.s.iter().map(|s| m6_vec(&t.ia, s)).collect();
         let d: Vec<Vec<Expr>> = (0..k).map(|i| (0..k).map(|j| dot6(&t.s[i], &u_mat[j])).collect()).collect();
         let u: Vec<Expr> = (0..k).map(|i| tau[t.off + i] - dot6(&t.s[i], &t.pa)).collect();
-        let ldl = Ldl::new(&d);
+        let ldl = Ldl::new(&d, positive);
         if t.parent != 0 {
             // W = U D⁻¹ (6×k), by rows: D wᵣ = Uᵣ for the r-th row of U.
             let w_rows: Vec<Vec<Expr>> =
@@ -290,6 +296,31 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         acc.insert(*b, a);
     }
     Ok(ForwardDynamics { q: kin.q.clone(), p: kin.p.clone(), q_dot, p_dot })
+}
+
+/// Whether the body's mass and inertia are numbers making a positive semidefinite spatial
+/// inertia (mass ≥ 0, every principal minor of the inertia about the com ≥ 0). When every body's
+/// is, the articulated inertias are too, and the pivots `Sᵀ Iᴬ S` are nonnegative.
+fn numerically_psd(body: &crate::body::Body) -> bool {
+    let BodyKind::Rigid { inertia, .. } = &body.kind else { return false };
+    let num = |e: Expr| e.as_number().map(|n| n.to_f64()).filter(|v| v.is_finite());
+    let Some(m) = num(body.mass) else { return false };
+    let mut i = [[0.0; 3]; 3];
+    for (r, row) in inertia.iter().enumerate() {
+        for (c, e) in row.iter().enumerate() {
+            let Some(v) = num(*e) else { return false };
+            i[r][c] = v;
+        }
+    }
+    let minor = |a: usize, b: usize| i[a][a] * i[b][b] - i[a][b] * i[b][a];
+    let det = i[0][0] * minor(1, 2) - i[0][1] * (i[1][0] * i[2][2] - i[1][2] * i[2][0])
+        + i[0][2] * (i[1][0] * i[2][1] - i[1][1] * i[2][0]);
+    m >= 0.0
+        && (0..3).all(|k| i[k][k] >= 0.0)
+        && minor(0, 1) >= 0.0
+        && minor(0, 2) >= 0.0
+        && minor(1, 2) >= 0.0
+        && det >= 0.0
 }
 
 /// What the passes keep per body.
@@ -446,19 +477,21 @@ fn inertia_to_parent(t: &Transform, i: &M6) -> M6 {
 struct Ldl {
     /// Strictly lower factor, by rows.
     l: Vec<Vec<Expr>>,
-    /// `1 / dᵢ`.
+    /// `|1 / dᵢ|` (see the module docs).
     dinv: Vec<Expr>,
 }
 
 impl Ldl {
-    fn new(a: &[Vec<Expr>]) -> Ldl {
+    /// Factors `a`; with `positive` (pivots known to be positive) the reciprocals are written
+    /// `|1/dᵢ|`.
+    fn new(a: &[Vec<Expr>], positive: bool) -> Ldl {
         let n = a.len();
         let mut l = vec![vec![Expr::zero(); n]; n];
         let mut d = vec![Expr::zero(); n];
         let mut dinv = vec![Expr::zero(); n];
         for j in 0..n {
             d[j] = a[j][j] - Expr::add_all((0..j).map(|k| l[j][k] * l[j][k] * d[k]));
-            dinv[j] = 1 / d[j];
+            dinv[j] = if positive { (1 / d[j]).abs() } else { 1 / d[j] };
             for i in j + 1..n {
                 let s = a[i][j] - Expr::add_all((0..j).map(|k| l[i][k] * l[j][k] * d[k]));
                 l[i][j] = s * dinv[j];

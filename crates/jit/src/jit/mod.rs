@@ -30,8 +30,10 @@ pub use symbols::poincare_sign;
 /// [`JitOptions::optimize`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct JitOptions {
-    /// Largest number of tape instructions per generated function (default 4096). Values
-    /// crossing a chunk boundary pass through the scratch buffer.
+    /// Largest number of tape instructions per generated function (default 16384). Values
+    /// crossing a chunk boundary pass through the scratch buffer; larger functions run faster
+    /// (the robots' forward dynamics of `cargo xtask bench-robots`, 6k to 23k instructions, by
+    /// about 15 % against chunks of 4096) and compile in parallel less.
     pub chunk_size: usize,
     /// Build and compile the chunks on the rayon pool (default `true`).
     pub parallel: bool,
@@ -44,7 +46,7 @@ pub struct JitOptions {
 
 impl Default for JitOptions {
     fn default() -> Self {
-        JitOptions { chunk_size: 4096, parallel: true, optimize: true }
+        JitOptions { chunk_size: 16384, parallel: true, optimize: true }
     }
 }
 
