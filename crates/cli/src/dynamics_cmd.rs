@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
-use poincare_cas::{Expr, free_symbols_all};
+use poincare_cas::{Expr, Tape, free_symbols_all};
 use poincare_multibody::{
     Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, UrdfOptions, create_model_sim,
-    load_model, load_urdf,
+    forward_dynamics, load_model, load_urdf,
 };
 
 use crate::error::CliError;
@@ -80,7 +80,7 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
     let eq = create_model_sim(&sys)
         .map_err(|e| CliError::BadArgument { arg: args.model.display().to_string(), why: e.to_string() })?;
     if let Some(at) = &args.at {
-        return at_point(&eq, &params, at, &args.set);
+        return at_point(&sys, &eq, &params, at, &args.set);
     }
     if !args.set.is_empty() {
         return Err(CliError::BadArgument { arg: "--set".into(), why: "is used with --at".into() });
@@ -93,8 +93,16 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
     Ok(EquationsReport::new(&eq, &params).render(emit))
 }
 
-/// `--at` and `--set`: the state and parameters by name, checked, then evaluated.
-fn at_point(eq: &Equations, declared: &[Expr], at: &str, set: &[String]) -> Result<String, CliError> {
+/// `--at` and `--set`: the state and parameters by name, checked, then evaluated. `pdot` comes
+/// from the articulated-body forward dynamics where they apply (trees of rigid bodies without
+/// constraints), else from the M solve.
+fn at_point(
+    sys: &MultibodySystem,
+    eq: &Equations,
+    declared: &[Expr],
+    at: &str,
+    set: &[String],
+) -> Result<String, CliError> {
     let states: Vec<Expr> = eq.q.iter().chain(&eq.p).copied().collect();
     let mut values: Vec<(Expr, f64)> = Vec::new();
     for item in at.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -148,7 +156,22 @@ fn at_point(eq: &Equations, declared: &[Expr], at: &str, set: &[String]) -> Resu
             values.push((s, 0.0));
         }
     }
-    let point =
+    let mut point =
         eq.at_point(&values).map_err(|e| CliError::BadArgument { arg: "--at".into(), why: e.to_string() })?;
+    if let Some(pdot) = articulated_pdot(sys, &values) {
+        point.pdot = pdot;
+    }
     Ok(point.to_json())
+}
+
+/// `p'` at `values` by [`forward_dynamics`], or `None` where it does not apply (flexible bodies,
+/// constraints) or is not finite.
+fn articulated_pdot(sys: &MultibodySystem, values: &[(Expr, f64)]) -> Option<Vec<f64>> {
+    let fd = forward_dynamics(sys).ok()?;
+    let inputs: Vec<Expr> = values.iter().map(|v| v.0).collect();
+    let tape = Tape::compile(&fd.p_dot, &inputs).ok()?;
+    let x: Vec<f64> = values.iter().map(|v| v.1).collect();
+    let (mut scratch, mut out) = (vec![0.0; tape.scratch_len()], vec![0.0; fd.p_dot.len()]);
+    tape.eval(&x, &mut scratch, &mut out).ok()?;
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
