@@ -133,3 +133,29 @@ fn a_stop_condition_with_an_unknown_symbol_is_one_line_naming_it() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--stop-direction") && err.contains("needs --stop-when"), "{err}");
 }
+
+#[test]
+fn a_system_file_stops_on_a_recorded_output_by_its_name() {
+    // y = k x2 with x2' = x1 u under io_linearize and pole −1: y = 0.5 k e^{−t} reaches 0.25 k at
+    // t = ln 2. The output's expression holds a parameter, which takes its value.
+    let path = file(
+        "output",
+        "states = [\"x1\", \"x2\"]\ninputs = [\"u\"]\noutputs = [\"y\"]\nconstants = [\"k\"]\n\
+         f = [\"1\", \"0\"]\ng = [[\"0\"], [\"x1\"]]\nh = [\"k*x2\"]\n",
+    );
+    let p = path.to_str().unwrap();
+    let run = ["simulate", p, "--tf", "3", "--law", "io_linearize", "--poles", "-1", "--set", "x1=1"];
+    let mut args = run.to_vec();
+    args.extend(["--set", "x2=0.5", "--set", "k=2", "--rtol", "1e-10", "--atol", "1e-12"]);
+    args.extend(["--stop-when", "y - 0.5"]);
+    let (code, out, err) = poincare(&args);
+    assert_eq!(code, 0, "{err}");
+    let last = last_row(&out);
+    assert!((last[0] - 2f64.ln()).abs() < 1e-7, "{last:?}");
+    // An unknown name lists the recorded outputs next to the time and the states.
+    let mut args = run.to_vec();
+    args.extend(["--set", "x2=0.5", "--set", "k=2", "--stop-when", "z - 1"]);
+    let (code, _, err) = poincare(&args);
+    assert_eq!(code, 2);
+    assert!(err.contains("`z`") && err.contains("the recorded outputs y"), "{err}");
+}

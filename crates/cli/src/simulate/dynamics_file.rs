@@ -155,7 +155,7 @@ pub(crate) fn plan(
     let DynamicsOde { model, states, x0, params, input_columns, settings: solver } =
         dynamics_ode(file, &source, &args.set, &args.input)?;
     let method = method(args, &solver);
-    let compiled = CompiledModel::new(&model, method == poincare_model::Method::Rosenbrock23)
+    let compiled = CompiledModel::new(&model, method.uses_jacobian())
         .map_err(CliError::jit(file))?;
     let theta: Vec<f64> = params.iter().map(|p| p.1).collect();
     let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;

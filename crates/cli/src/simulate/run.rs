@@ -39,12 +39,14 @@ pub(crate) fn method(args: &SimulateArgs, settings: &SimulateEntry) -> Method {
     }
 }
 
-/// The stop condition of `--stop-when` (or `simulate.stop_when`): an expression of the time
-/// and the states, checked here so that the message names the option.
+/// The stop condition of `--stop-when` (or `simulate.stop_when`): an expression of the time,
+/// the states and the `recorded` output columns, checked here so that the message names the
+/// option.
 fn stop_condition(
     args: &SimulateArgs,
     settings: &SimulateEntry,
     states: &[String],
+    recorded: &[(Expr, Expr)],
 ) -> Result<Option<StopWhen>, CliError> {
     let (text, what) = match (&args.stop_when, &settings.stop_when) {
         (Some(t), _) => (t, "--stop-when"),
@@ -56,11 +58,17 @@ fn stop_condition(
             return Ok(None);
         }
     };
-    let expr = poincare_cas::parse(text).map_err(CliError::cas(format!("{what} {text}")))?;
+    let parsed = poincare_cas::parse(text).map_err(CliError::cas(format!("{what} {text}")))?;
+    // Recorded outputs (`y1`, `u_ref`…) stand for their expressions of the time and the states.
+    let expr = parsed.subs(recorded);
     let time = Expr::symbol(settings.time.as_deref().unwrap_or("t"));
     let mut known = vec![time];
     known.extend(states.iter().map(|s| Expr::symbol(s)));
-    let roles = format!("the time {time} and the states {}", states.join(", "));
+    let mut roles = format!("the time {time} and the states {}", states.join(", "));
+    if !recorded.is_empty() {
+        let names: Vec<String> = recorded.iter().map(|(n, _)| n.to_string()).collect();
+        roles = format!("{roles}, or the recorded outputs {}", names.join(", "));
+    }
     check_symbols(expr, &known, &format!("{what} {text}"), &roles)?;
     // A condition from the command line does not take the file's direction.
     let file_direction = if args.stop_when.is_some() { None } else { settings.stop_direction };
@@ -81,6 +89,9 @@ pub(crate) struct Columns {
     args: Vec<f64>,
     n_x: usize,
     law: Option<ClosedLoop>,
+    /// Each expression column's name with its expression of `(t, x)`, parameters replaced by
+    /// their values: the names a stop condition may use.
+    definitions: Vec<(Expr, Expr)>,
 }
 
 impl Columns {
@@ -102,7 +113,18 @@ impl Columns {
         let f = JitFunction::from_exprs(exprs, &layout)?;
         let mut args = vec![0.0; 1 + states.len()];
         args.extend(params.iter().map(|p| p.1));
-        Ok(Columns { names, exprs: JitEvaluator::new(f), n_exprs: exprs.len(), args, n_x: states.len(), law })
+        let values: Vec<(Expr, Expr)> = params.iter().map(|(p, v)| (*p, Expr::float(*v))).collect();
+        let definitions =
+            names.iter().zip(exprs).map(|(n, e)| (Expr::symbol(n), e.subs(&values))).collect();
+        Ok(Columns {
+            names,
+            exprs: JitEvaluator::new(f),
+            n_exprs: exprs.len(),
+            args,
+            n_x: states.len(),
+            law,
+            definitions,
+        })
     }
 
     fn eval(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
@@ -192,7 +214,8 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
         opts.output = OutputTimes::linspace(t0, tf, n);
     }
     let state_names = plan.system.state_names();
-    opts.stop_when = stop_condition(args, settings, &state_names)?;
+    let recorded = plan.columns.as_ref().map_or(&[][..], |c| &c.definitions[..]);
+    opts.stop_when = stop_condition(args, settings, &state_names, recorded)?;
     let mut names = state_names.clone();
     if let Some(c) = &plan.columns {
         names.extend(c.names.iter().cloned());
