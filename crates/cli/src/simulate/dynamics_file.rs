@@ -155,8 +155,7 @@ pub(crate) fn plan(
     let DynamicsOde { model, states, x0, params, input_columns, settings: solver } =
         dynamics_ode(file, &source, &args.set, &args.input)?;
     let method = method(args, &solver);
-    let compiled = CompiledModel::new(&model, method.uses_jacobian())
-        .map_err(CliError::jit(file))?;
+    let compiled = CompiledModel::new(&model, method.uses_jacobian()).map_err(CliError::jit(file))?;
     let theta: Vec<f64> = params.iter().map(|p| p.1).collect();
     let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
     let columns = if input_columns.is_empty() {
