@@ -3,7 +3,7 @@
 //! the magbear demo's run, and the bearing's generated C, Fortran, MEX, MATLAB and FMU closed
 //! loops against `simulate`.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

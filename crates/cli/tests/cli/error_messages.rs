@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// A model file of the dynamics kind: a pendulum with the length `l` left without a value.
-const DYNAMICS_PENDULUM: &str = include_str!("models/pendulum.toml");
+const DYNAMICS_PENDULUM: &str = include_str!("../models/pendulum.toml");
 
 /// A model file of the ODE kind.
 const ODE_PENDULUM: &str = r#"

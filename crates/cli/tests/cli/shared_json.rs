@@ -12,7 +12,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-mod common;
+use crate::common;
 
 use common::{Resolved, Rng, poincare, repo};
 use poincare_cas::{Expr, free_symbols_all, from_shared_json};

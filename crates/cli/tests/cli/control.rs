@@ -13,7 +13,7 @@ use poincare_nlcontrol::adaptive::{
 };
 use poincare_nlcontrol::{Analysis, System, SystemFile};
 
-mod common;
+use crate::common;
 
 use common::Rng;
 

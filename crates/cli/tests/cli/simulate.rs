@@ -212,7 +212,7 @@ fn mass_matrix_ode_files_are_accepted() {
 // ---------------------------------------------------------------- dynamics model files
 
 /// A point mass `m` on a massless rod of length `l`, hanging along −y under gravity `g`.
-const PENDULUM: &str = include_str!("models/pendulum.toml");
+const PENDULUM: &str = include_str!("../models/pendulum.toml");
 
 /// θ'' = −(g/l) sin θ by classical RK4 with step `h`, from (θ0, 0) to `tf`.
 fn rk4_pendulum(g_over_l: f64, theta0: f64, tf: f64, h: f64) -> (f64, f64) {

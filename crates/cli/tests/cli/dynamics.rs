@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-mod common;
+use crate::common;
 
 use common::{Resolved, poincare, repo};
 use poincare_cas::{Expr, ParseOptions, free_symbols_all, from_shared_json, parse, parse_with, subs_all};

@@ -4,7 +4,7 @@
 //! `[simulate]` settings and compared with `poincare simulate` at every output time; a URDF
 //! robot to C; and the mistakes that are refused.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

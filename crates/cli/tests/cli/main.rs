@@ -1,0 +1,13 @@
+//! The integration tests of `cli` in one binary: one link instead of one per file.
+
+mod common;
+mod codegen;
+mod codegen_model;
+mod control;
+mod dynamics;
+mod error_messages;
+mod expr;
+mod shared_json;
+mod simulate;
+mod simulate_adaptive;
+mod simulate_stiff;

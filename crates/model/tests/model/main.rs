@@ -1,0 +1,8 @@
+//! The integration tests of `model` in one binary: one link instead of one per file.
+
+mod events;
+mod model;
+mod numeric;
+mod rank_loss;
+mod simulate;
+mod stiff;
