@@ -4,8 +4,8 @@
 //! fails on a mismatch, and never writes new snapshots, when `CI` is set). The numbers these
 //! files compute are checked by running them in the other test files.
 
-mod common;
-mod loops;
+use crate::common;
+use crate::loops;
 
 use poincare_cas::{Expr, Matrix};
 use poincare_codegen_c::{

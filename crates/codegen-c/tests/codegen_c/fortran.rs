@@ -1,6 +1,6 @@
 //! The Fortran 90 program, compiled with gfortran when installed.
 
-mod common;
+use crate::common;
 
 use poincare_cas::{Expr, Function, Matrix};
 use poincare_codegen_c::{

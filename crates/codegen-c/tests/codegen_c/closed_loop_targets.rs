@@ -2,8 +2,8 @@
 //! and the JIT, and the rank-loss stop. The gateway is compiled against a stand-in `mex.h`
 //! (the few C Matrix API functions it uses).
 
-mod loops;
-mod standin_mex;
+use crate::loops;
+use crate::standin_mex;
 
 use std::process::Command;
 

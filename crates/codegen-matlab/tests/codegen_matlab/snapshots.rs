@@ -3,7 +3,7 @@
 //! are the reviewed output (`insta` fails on a mismatch, and writes nothing, when `CI` is set);
 //! what the files compute is checked by running them in `octave.rs` and `simulink.rs`.
 
-#[path = "../../codegen-c/tests/loops/mod.rs"]
+#[path = "../../../codegen-c/tests/codegen_c/loops/mod.rs"]
 mod loops;
 
 use poincare_cas::Expr;

@@ -1,8 +1,8 @@
 //! The MEX gateway, compiled and run against a stand-in `mex.h` (MATLAB is not available
 //! here; the stand-in implements the few C Matrix API functions the gateway uses).
 
-mod common;
-mod standin_mex;
+use crate::common;
+use crate::standin_mex;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Closed loops in generated C: compiled and run, compared with poincare's JIT closed loop on
 //! the same spec; a rank loss of `D` stops the driver with its message.
 
-mod loops;
+use crate::loops;
 
 use std::process::Command;
 

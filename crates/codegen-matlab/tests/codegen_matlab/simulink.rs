@@ -4,7 +4,7 @@
 
 use std::process::Command;
 
-#[path = "../../codegen-c/tests/loops/mod.rs"]
+#[path = "../../../codegen-c/tests/codegen_c/loops/mod.rs"]
 mod loops;
 
 use poincare_cas::Expr;

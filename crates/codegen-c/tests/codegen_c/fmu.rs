@@ -1,8 +1,8 @@
 //! FMI 2.0 Model Exchange FMUs: archive layout, and validation and simulation by FMPy when
 //! it is importable.
 
-mod common;
-mod loops;
+use crate::common;
+use crate::loops;
 
 use std::process::Command;
 

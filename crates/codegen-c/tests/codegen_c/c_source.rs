@@ -1,7 +1,7 @@
 //! The generated C file: compiled and run, checked against closed forms and the tape
 //! interpreter.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
