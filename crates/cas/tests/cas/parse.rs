@@ -1,7 +1,7 @@
 //! Parser tests: precedence, numbers, errors with their columns, and the round trip
 //! `parse(print(e)) == e` on random expressions.
 
-mod common;
+use crate::common;
 
 use poincare_cas::{CasError, Expr, Node, Number, ParseOptions, parse, parse_with};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! numeric agreement with `Expr::eval` of the C output (compiled with the system `cc`), of the
 //! plain output read by SymPy, and of the MATLAB output run by Octave.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -6,7 +6,7 @@
 //! points where the expression is well conditioned (the tape's divisions and shared
 //! coefficient products round differently from `eval`'s `y * x^-1` and `(c*a)*b`).
 
-mod common;
+use crate::common;
 
 use common::{close, eval_at, expr, point, symbols};
 use poincare_cas::{CasError, Expr, Instr, Node, Tape, TapeEvaluator, eval_all, pow_f64, powi_f64};

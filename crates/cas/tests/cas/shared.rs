@@ -1,7 +1,7 @@
 //! Shared output: intermediates rebuild the very expressions they came from, documents stay
 //! linear in the DAG, and JSON documents read back to the same expressions.
 
-mod common;
+use crate::common;
 
 use common::{expr_with_floats, symbols};
 use poincare_cas::{Expr, Shared, from_shared_json, to_shared_json};

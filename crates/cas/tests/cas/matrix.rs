@@ -2,7 +2,7 @@
 //! products of the evaluated factors, Jacobians against central differences, determinants and
 //! inverses against `nalgebra`, generic ranks of matrices of known rank.
 
-mod common;
+use crate::common;
 
 use common::{close, expr, point, symbols};
 use nalgebra::DMatrix;

@@ -1,7 +1,7 @@
 //! Expansion, coefficients, series and simplification: exact examples and value-preservation
 //! properties on random expressions.
 
-mod common;
+use crate::common;
 
 use common::{close, eval_at, expr, point, symbols};
 use poincare_cas::{CasError, Expr, Node};
