@@ -48,7 +48,8 @@ fn sub_col(m: &mut Matrix, j: usize, k: usize, c: Expr) {
 /// Column-reduces `d` (`p × m`), rows visited in order.
 ///
 /// # Errors
-/// None for the indices this elimination forms; a [`CasError`] would be a bug in it.
+/// [`CasError::Dimension`] only for a column exchange out of range, which the loop bounds
+/// (`k ≤ j < m`) rule out.
 pub(super) fn reduce_columns(d: &Matrix, zt: &dyn ZeroTest) -> Result<ColumnReduction, CasError> {
     let (p, m) = d.shape();
     let mut reduced = d.clone();
