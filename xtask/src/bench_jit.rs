@@ -96,7 +96,7 @@ fn random_dag(inputs: &[Expr], n: usize) -> Vec<Expr> {
 }
 
 fn compile_table() -> Result<(), String> {
-    println!("## JIT compile time against tape size (chunks of 16384 instructions)\n");
+    println!("## JIT compile time against tape size (chunks of 8192 instructions)\n");
     println!(
         "Default options (`JitOptions::for_tape`: the single-pass register allocator above {} instructions); \
          the last compile column forces the backtracking allocator.\n",

@@ -30,10 +30,11 @@ pub use symbols::poincare_sign;
 /// [`JitOptions::optimize`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct JitOptions {
-    /// Largest number of tape instructions per generated function (default 16384). Values
-    /// crossing a chunk boundary pass through the scratch buffer; larger functions run faster
-    /// (the robots' forward dynamics of `cargo xtask bench-robots`, 6k to 23k instructions, by
-    /// about 15 % against chunks of 4096) and compile in parallel less.
+    /// Largest number of tape instructions per generated function (default 8192). Values
+    /// crossing a chunk boundary pass through the scratch buffer. Measured on 2 cores: the
+    /// robots' forward dynamics of `cargo xtask bench-robots` (6k to 23k instructions) ran
+    /// about 15 % faster in chunks of 16384 than of 4096, the magnetic bearing's closed loop of
+    /// `cargo xtask bench-magbear` about 20 % slower; 8192 is in between.
     pub chunk_size: usize,
     /// Build and compile the chunks on the rayon pool (default `true`).
     pub parallel: bool,
@@ -46,7 +47,7 @@ pub struct JitOptions {
 
 impl Default for JitOptions {
     fn default() -> Self {
-        JitOptions { chunk_size: 16384, parallel: true, optimize: true }
+        JitOptions { chunk_size: 8192, parallel: true, optimize: true }
     }
 }
 
