@@ -5,7 +5,9 @@ use std::sync::atomic::AtomicBool;
 
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
-use poincare_model::{ClosedLoopSpec, Method, OdeSystem, OutputTimes, SolverOptions, simulate};
+use poincare_model::{
+    ClosedLoopSpec, Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopWhen, simulate,
+};
 use poincare_model::{NamedValue, ValueSource};
 use poincare_nlcontrol::{
     ClosedLoopRun, ControlLaw, DesignOptions, LoopRequest, System, SystemLoop, system_loop,
@@ -87,6 +89,8 @@ pub struct SimulationResult {
     rhs_evals: usize,
     extra_names: Vec<String>,
     extra: Vec<f64>,
+    /// The time of the zero crossing the run stopped at (`stop_when`), if it stopped there.
+    event: Option<f64>,
 }
 
 impl SimulationResult {
@@ -154,6 +158,13 @@ impl SimulationResult {
         self.extra_names.clone()
     }
 
+    /// The time where the run stopped at the zero crossing of `stop_when` (its state is the
+    /// last row), or `None`.
+    #[getter]
+    fn event_time(&self) -> Option<f64> {
+        self.event
+    }
+
     /// Solver statistics: accepted and rejected steps, right-hand side evaluations.
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -188,7 +199,10 @@ impl SimulationResult {
     fn __reduce__(
         &self,
         py: Python<'_>,
-    ) -> PyResult<(Py<PyAny>, (Vec<f64>, Vec<f64>, Vec<String>, [usize; 3], Vec<String>, Vec<f64>))> {
+    ) -> PyResult<(
+        Py<PyAny>,
+        (Vec<f64>, Vec<f64>, Vec<String>, [usize; 3], Vec<String>, Vec<f64>, Option<f64>),
+    )> {
         let f = py.import("poincare._core")?.getattr("_result_from")?.unbind();
         Ok((
             f,
@@ -199,6 +213,7 @@ impl SimulationResult {
                 [self.steps, self.rejected, self.rhs_evals],
                 self.extra_names.clone(),
                 self.extra.clone(),
+                self.event,
             ),
         ))
     }
@@ -258,9 +273,11 @@ impl SimulationResult {
 /// to `tf`. `x0` is a sequence or a dict by name (missing states 0); `params` a dict of the
 /// parameter values (inputs of a system too); `method` `"dopri5"`, `"rosenbrock"`, `"bdf"` or
 /// `"sdirk"`; `points`
-/// records at that many equal intervals instead of every step.
+/// records at that many equal intervals instead of every step; `stop_when` ends the run at the
+/// zero crossing of an expression of `t`, the states and a system's outputs (`stop_direction`
+/// `"rising"`, `"falling"` or `"either"`).
 #[pyfunction]
-#[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None))]
+#[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None, stop_when = None, stop_direction = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_model(
     py: Python<'_>,
@@ -277,8 +294,11 @@ pub fn simulate_model(
     reference: Option<&Bound<'_, PyAny>>,
     estimates: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyDict>>,
+    stop_when: Option<&str>,
+    stop_direction: Option<&str>,
 ) -> PyResult<SimulationResult> {
     let method = method_of(method)?;
+    let stop = StopGiven::new(stop_when, stop_direction)?;
     let values = to_values(params, "params")?;
     if law.is_none() && (reference.is_some_and(|r| !r.is_none()) || estimates.is_some_and(|e| !e.is_none())) {
         return Err(PyValueError::new_err("reference and estimates need a control law (law=...)"));
@@ -286,13 +306,14 @@ pub fn simulate_model(
     if law.is_none() && options.is_some_and(|o| !o.is_empty()) {
         return Err(PyValueError::new_err("design options need a control law (law=...)"));
     }
-    let opts = solver_options(t0, tf, rtol, atol, points)?;
+    let mut opts = solver_options(t0, tf, rtol, atol, points)?;
     if let Some(law) = law {
         let given = LoopGiven { law, options, reference, x0, estimates };
         let (spec, z0, references) = design_loop(py, model, "simulate", &given, &values)?;
+        let sys = &model.cast::<PySystem>()?.get().sys;
+        opts.stop_when = stop.condition(Some(sys), &spec.parameters)?;
         let mut cl = detached(py, || ClosedLoop::new(&spec).map_err(jit))?;
         let mut r = run(py, &mut cl, method, t0, &z0, tf, &opts)?;
-        let sys = &model.cast::<PySystem>()?.get().sys;
         let recorded = given_references(sys.y(), reference)?;
         r.add_columns(py, || Columns::closed_loop(sys, &spec, &references, &recorded, cl.clone()))?;
         return Ok(r);
@@ -309,11 +330,13 @@ pub fn simulate_model(
         ));
     };
     let x0 = state_values(x0, &states, "x0")?;
+    let params: Vec<(Expr, f64)> =
+        ode.model.parameters().iter().copied().zip(ode.theta.iter().copied()).collect();
+    let system = model.cast::<PySystem>().ok();
+    opts.stop_when = stop.condition(system.as_ref().map(|s| &s.get().sys), &params)?;
     let mut sys = bind(py, &ode, method)?;
     let mut r = run(py, &mut sys, method, t0, &x0, tf, &opts)?;
-    if let Ok(s) = model.cast::<PySystem>() {
-        let params: Vec<(Expr, f64)> =
-            ode.model.parameters().iter().copied().zip(ode.theta.iter().copied()).collect();
+    if let Some(s) = system {
         let sys = &s.get().sys;
         r.add_columns(py, || Columns::open_loop(sys, &params))?;
     }
@@ -370,6 +393,50 @@ fn closed_run(sys: &System, design: &DesignOptions, request: &LoopRequest) -> Py
     match system_loop(sys, design, request).map_err(crate::system::loop_error)? {
         SystemLoop::Closed(run) => Ok(run),
         SystemLoop::Open(_) => Err(PyValueError::new_err("a closed loop needs a control law (law=...)")),
+    }
+}
+
+/// `stop_when` and `stop_direction` as given, checked before anything is compiled.
+struct StopGiven {
+    expr: Option<Expr>,
+    direction: Crossing,
+}
+
+impl StopGiven {
+    fn new(text: Option<&str>, direction: Option<&str>) -> PyResult<StopGiven> {
+        let direction = match direction {
+            None | Some("either") => Crossing::Either,
+            Some("rising") => Crossing::Rising,
+            Some("falling") => Crossing::Falling,
+            Some(other) => {
+                return Err(PyValueError::new_err(format!(
+                    "stop_direction: `{other}` is not rising, falling or either"
+                )));
+            }
+        };
+        let expr = text
+            .map(|t| poincare_cas::parse(t).map_err(|e| PyValueError::new_err(format!("stop_when {t}: {e}"))))
+            .transpose()?;
+        if expr.is_none() && direction != Crossing::Either {
+            return Err(PyValueError::new_err("stop_direction needs stop_when"));
+        }
+        Ok(StopGiven { expr, direction })
+    }
+
+    /// The condition with a system's outputs replaced by their expressions `h(x)` at the
+    /// parameters' values (the solver names any symbol left that is no time or state).
+    fn condition(&self, sys: Option<&System>, params: &[(Expr, f64)]) -> PyResult<Option<StopWhen>> {
+        let Some(expr) = self.expr else { return Ok(None) };
+        let expr = match sys {
+            Some(sys) => {
+                let values: Vec<(Expr, Expr)> = params.iter().map(|(p, v)| (*p, Expr::float(*v))).collect();
+                let outputs: Vec<(Expr, Expr)> =
+                    sys.y().iter().zip(sys.h()).map(|(y, h)| (Expr::symbol(y), h.subs(&values))).collect();
+                expr.subs(&outputs)
+            }
+            None => expr,
+        };
+        Ok(Some(StopWhen::new(expr, self.direction)))
     }
 }
 
@@ -431,6 +498,7 @@ fn result_of(tr: &poincare_model::Trajectory) -> SimulationResult {
         rhs_evals: tr.stats.rhs_evals,
         extra_names: Vec::new(),
         extra: Vec::new(),
+        event: tr.event.as_ref().map(|e| e.time),
     }
 }
 
@@ -550,7 +618,7 @@ fn method_of(method: &str) -> PyResult<Method> {
 
 /// A result from pickled numbers.
 #[pyfunction(name = "_result_from")]
-#[pyo3(signature = (times, data, names, stats, extra_names = Vec::new(), extra = Vec::new()))]
+#[pyo3(signature = (times, data, names, stats, extra_names = Vec::new(), extra = Vec::new(), event = None))]
 pub fn result_from(
     times: Vec<f64>,
     data: Vec<f64>,
@@ -558,12 +626,13 @@ pub fn result_from(
     stats: [usize; 3],
     extra_names: Vec<String>,
     extra: Vec<f64>,
+    event: Option<f64>,
 ) -> PyResult<SimulationResult> {
     if data.len() != times.len() * names.len() || extra.len() != times.len() * extra_names.len() {
         return Err(PyValueError::new_err("a simulation result of inconsistent size"));
     }
     let [steps, rejected, rhs_evals] = stats;
-    Ok(SimulationResult { times, data, names, steps, rejected, rhs_evals, extra_names, extra })
+    Ok(SimulationResult { times, data, names, steps, rejected, rhs_evals, extra_names, extra, event })
 }
 
 /// A sweep of closed loops: every case designs, compiles and runs its own loop (the plant's

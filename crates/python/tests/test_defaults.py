@@ -109,3 +109,17 @@ def test_constant_inputs_of_a_table_are_used_and_expressions_named(tmp_path):
     path.write_text(text + '\n[simulate]\ntf = 2.0\n[simulate.inputs]\nu = "-x1"\n' + values)
     with pytest.raises(ValueError, match=r"\[simulate.inputs\] u = '-x1'"):
         pc.simulate(pc.load_system(path))
+
+
+def test_the_tables_stop_condition_is_a_default_that_a_keyword_replaces(tmp_path):
+    # x' = 1 from 0 (the input does not act): the table stops where y = x rises through 2.
+    path = tmp_path / "ramp.toml"
+    path.write_text(
+        'states = ["x"]\ninputs = ["u"]\noutputs = ["y"]\nf = ["1"]\ng = [["0"]]\nh = ["x"]\n'
+        '[simulate]\ntf = 3.0\nstop_when = "y - 2"\nstop_direction = "rising"\n'
+    )
+    s = pc.load_system(path)
+    assert abs(pc.simulate(s).event_time - 2.0) < 1e-9
+    # A condition in the call replaces the table's, direction included (either here).
+    assert abs(pc.simulate(s, stop_when="1 - x").event_time - 1.0) < 1e-9
+    assert pc.simulate(s, stop_when="x - 1", stop_direction="falling").event_time is None

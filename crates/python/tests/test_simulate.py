@@ -178,3 +178,26 @@ def test_the_bearings_adaptive_loop_equals_the_command_line():
     assert abs(r["x1"][-1]) < 1e-9
     f = s.compile(sim["parameters"])
     assert f(0.0, np.zeros(18)).shape == (18,)
+
+
+def test_stop_when_ends_the_run_at_the_located_crossing():
+    h, v, g, k = pc.symbols("h v g k")
+    ball = pc.System([h, v], [], [v, -g], [], [k * h], params=[g, k])
+    values = {"g": 9.81, "k": 2.0}
+    tight = dict(rtol=1e-10, atol=1e-12)
+    r = pc.simulate(ball, 5.0, x0=[10.0, 0.0], params=values, stop_when="h", stop_direction="falling", **tight)
+    assert abs(r.event_time - (2 * 10 / 9.81) ** 0.5) < 1e-9
+    assert r.t[-1] == r.event_time and abs(r["h"][-1]) < 1e-9
+    # The output y1 = k h by its label, the parameter at its value: y1 = 10 when h = 5.
+    for method in ("dopri5", "bdf", "sdirk"):
+        r = pc.simulate(ball, 5.0, x0=[10.0, 0.0], params=values, method=method, stop_when="y1 - 10", **tight)
+        assert abs(r.event_time - (2 * 5 / 9.81) ** 0.5) < 1e-7, method
+    # No crossing: the run reaches tf and has no event.
+    r = pc.simulate(ball, 0.5, x0=[10.0, 0.0], params=values, stop_when="h")
+    assert r.event_time is None and r.t[-1] == 0.5
+    with pytest.raises(ValueError, match="stop_direction"):
+        pc.simulate(ball, 1.0, x0=[10.0, 0.0], params=values, stop_when="h", stop_direction="down")
+    with pytest.raises(ValueError, match="stop_direction needs stop_when"):
+        pc.simulate(ball, 1.0, x0=[10.0, 0.0], params=values, stop_direction="rising")
+    with pytest.raises(pc.Error, match="height"):
+        pc.simulate(ball, 1.0, x0=[10.0, 0.0], params=values, stop_when="h - height")

@@ -89,6 +89,8 @@ def simulate(
     law=None,
     reference=None,
     estimates=None,
+    stop_when=None,
+    stop_direction=None,
     **options,
 ):
     """Integrates a :class:`Model` (states ``q`` then ``p``) or a :class:`System` from ``t0``
@@ -96,8 +98,11 @@ def simulate(
 
     ``x0`` is a sequence or a dict by state name (missing states are 0); ``params`` a dict by
     symbol or name (a system's inputs too, constant, default 0, when there is no law);
-    ``method`` is ``"dopri5"`` or ``"rosenbrock"``; ``points`` records at that many equal
-    intervals instead of at every step.
+    ``method`` is ``"dopri5"``, ``"rosenbrock"``, ``"bdf"`` or ``"sdirk"``; ``points`` records
+    at that many equal intervals instead of at every step. ``stop_when`` ends the run at the
+    zero crossing of an expression of ``t``, the states and a system's outputs (by label);
+    ``stop_direction`` is ``"rising"``, ``"falling"`` or ``"either"`` (the default), and the
+    result's ``event_time`` is the located time.
 
     A system runs in closed loop under ``law`` (``"io_linearize"``, ``"adaptive_tracking"``,
     ``"approximate_adaptive_tracking"``, ``"adaptive_backstepping"``,
@@ -119,12 +124,14 @@ def simulate(
     a = _defaults.apply(model, dict(
         tf=tf, x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
         law=law, reference=reference, estimates=estimates, options=options,
+        stop_when=stop_when, stop_direction=stop_direction,
     ))
     if a["tf"] is None:
         raise TypeError("simulate: tf is not given and the model has no [simulate] tf")
     return _core.simulate_model(
         model, a["tf"], a["x0"], a["params"], a["t0"], a["rtol"], a["atol"], a["method"], a["points"],
-        a["law"], a["reference"], a["estimates"], a["options"] or None,
+        a["law"], a["reference"], a["estimates"], a["options"] or None, a["stop_when"],
+        a["stop_direction"],
     )
 
 

@@ -30,6 +30,11 @@ def apply(model, call):
     for key, fallback in _SETTINGS.items():
         if out.get(key) is None:
             out[key] = table.get(key, fallback)
+    # A stop condition given in the call replaces the table's, direction included.
+    if "stop_when" in out and out["stop_when"] is None:
+        out["stop_when"] = table.get("stop_when")
+        if out.get("stop_direction") is None:
+            out["stop_direction"] = table.get("stop_direction")
     if not known:
         return out
     if out.get("law") is None:
