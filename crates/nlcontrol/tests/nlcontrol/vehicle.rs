@@ -11,7 +11,7 @@ use poincare_nlcontrol::models::vehicle;
 use poincare_nlcontrol::{Generic, eigenvalues, local_zero_dynamics};
 use rustc_hash::FxHashMap;
 
-mod vehicle_support;
+use crate::vehicle_support;
 use vehicle_support::{options, params};
 
 #[test]

@@ -1,7 +1,7 @@
 //! Adaptive tracking checked against a closed-form solution, an independent Lyapunov check, and
 //! its error reports.
 
-mod adaptive_support;
+use crate::adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use approx::assert_relative_eq;

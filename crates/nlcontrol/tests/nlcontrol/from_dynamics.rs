@@ -19,7 +19,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rustc_hash::FxHashMap;
 
-mod vehicle_support;
+use crate::vehicle_support;
 use vehicle_support::{options, params, sym};
 
 fn model_path() -> PathBuf {

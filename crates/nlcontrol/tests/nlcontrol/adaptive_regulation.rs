@@ -3,7 +3,7 @@
 //! design refuses it). The closed loop, simulated by a fixed-step RK4 against a plant written
 //! out here, drives the ball to rest at the centre.
 
-mod adaptive_support;
+use crate::adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use poincare_cas::Expr;

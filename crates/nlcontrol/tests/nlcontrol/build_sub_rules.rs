@@ -3,7 +3,7 @@
 //! substituted by the rules), they are what the adaptive designs use for their tracking errors,
 //! and their misuse is reported.
 
-mod adaptive_support;
+use crate::adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use poincare_cas::Expr;

@@ -2,7 +2,7 @@
 //! exact input–output linearization is ill-conditioned (the input's coefficient in `y'''`
 //! vanishes at rest), with an unknown beam friction.
 
-mod adaptive_support;
+use crate::adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use poincare_cas::Expr;

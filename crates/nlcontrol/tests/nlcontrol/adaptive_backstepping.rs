@@ -1,7 +1,7 @@
 //! Adaptive backstepping: the Lyapunov identity `V' = −Σ c_i z_i²` checked at random points
 //! with a derivative computed here, tracking in simulation, and the strict-feedback check.
 
-mod adaptive_support;
+use crate::adaptive_support;
 
 use adaptive_support::{Eval, rk4};
 use approx::assert_relative_eq;
