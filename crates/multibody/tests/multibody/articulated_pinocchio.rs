@@ -2,13 +2,7 @@
 //! example-robot-data (UR5, Panda, Solo12, ANYmal C, Talos full) agree with Pinocchio's `aba`
 //! at random states, relative error below 1e-9.
 //!
-//! The comparisons run `tests/peers/pinocchio_urdf.py`, as `tests/urdf.rs` does; without
-//! Pinocchio and example-robot-data they print that they skip, unless
-//! `POINCARE_REQUIRE_PEERS=1`.
-
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
+//! The comparisons run the Pinocchio peer (`pinocchio.rs`), as `urdf.rs` does.
 
 use poincare_cas::{Expr, Tape};
 use poincare_multibody::{
@@ -18,46 +12,7 @@ use poincare_multibody::{
 use rand::{Rng, SeedableRng};
 use serde_json::{Value, json};
 
-const PEER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/pinocchio_urdf.py");
-
-fn peer(request: &Value) -> Value {
-    let mut child = Command::new("python3")
-        .arg(PEER)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run python3");
-    child.stdin.take().expect("stdin").write_all(request.to_string().as_bytes()).expect("write request");
-    let out = child.wait_with_output().expect("wait for python3");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON from the peer");
-    if let Some(e) = v.get("error") {
-        panic!("Pinocchio peer: {e}");
-    }
-    v
-}
-
-/// The robot file, or `None` (after saying so) when Pinocchio or example-robot-data is missing.
-fn robot_file(relative: &str) -> Option<PathBuf> {
-    let have = Command::new("python3")
-        .args(["-c", "import pinocchio, numpy"])
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !have {
-        poincare_testkit::missing("Pinocchio", "pip install pin example-robot-data");
-        return None;
-    }
-    let v = peer(&json!({"action": "locate", "files": [relative]}));
-    let path = PathBuf::from(v["paths"][0].as_str().expect("a path"));
-    if path.is_file() {
-        Some(path)
-    } else {
-        poincare_testkit::missing(&path.display().to_string(), "pip install pin example-robot-data");
-        None
-    }
-}
+use crate::pinocchio::{peer, robot_file};
 
 fn rel(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();

@@ -1,6 +1,6 @@
 //! The JIT against the tape interpreter.
 
-mod common;
+use crate::common;
 
 use common::{random_dag, same};
 use poincare_cas::{Expr, Function, Tape};

@@ -2,12 +2,9 @@
 //! the imported robots of example-robot-data (UR5, Panda, Solo12, ANYmal C, Talos) agree with
 //! Pinocchio's crba, rnea, computeGeneralizedGravity and aba at random states.
 //!
-//! The Pinocchio checks run `tests/peers/pinocchio_urdf.py`; without Pinocchio and
-//! example-robot-data they print that they skip, unless `POINCARE_REQUIRE_PEERS=1`.
+//! The Pinocchio checks run the peer of `pinocchio.rs`.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
@@ -19,59 +16,10 @@ use poincare_multibody::{
 use rand::{Rng, SeedableRng};
 use serde_json::{Value, json};
 
+use crate::pinocchio::{have_pinocchio, peer, robot_file};
+
 // ---------------------------------------------------------------------------------------------
 // Pinocchio
-
-const PEER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/pinocchio_urdf.py");
-
-/// Runs the peer script on one request.
-fn peer(request: &Value) -> Value {
-    let mut child = Command::new("python3")
-        .arg(PEER)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run python3");
-    child.stdin.take().expect("stdin").write_all(request.to_string().as_bytes()).expect("write request");
-    let out = child.wait_with_output().expect("wait for python3");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON from the peer");
-    if let Some(e) = v.get("error") {
-        panic!("Pinocchio peer: {e}");
-    }
-    v
-}
-
-/// Whether Pinocchio can be run; `false` after saying so (a failure under
-/// `POINCARE_REQUIRE_PEERS=1`).
-fn have_pinocchio() -> bool {
-    let have = Command::new("python3")
-        .args(["-c", "import pinocchio, numpy"])
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !have {
-        poincare_testkit::missing("Pinocchio", "pip install pin example-robot-data");
-    }
-    have
-}
-
-/// The robot file under example-robot-data's robots folder, or `None` (after saying so) when
-/// Pinocchio or example-robot-data is missing.
-fn robot_file(relative: &str) -> Option<PathBuf> {
-    if !have_pinocchio() {
-        return None;
-    }
-    let v = peer(&json!({"action": "locate", "files": [relative]}));
-    let path = PathBuf::from(v["paths"][0].as_str().expect("a path"));
-    if path.is_file() {
-        Some(path)
-    } else {
-        poincare_testkit::missing(&path.display().to_string(), "pip install pin example-robot-data");
-        None
-    }
-}
 
 /// Our equations compiled into one tape: outputs M (row-major), C p, F, Q; inputs q, p, inputs.
 struct Compiled {

@@ -2,7 +2,7 @@
 //! dynamics M p' + C p + F against a numeric recursive Newton–Euler, at random states. The
 //! numeric side (tests/common) reads only the input data and shares no derivation code.
 
-mod common;
+use crate::common;
 
 use common::{NumSystem, ev_m, ev_v, random_state};
 use nalgebra::DVector;

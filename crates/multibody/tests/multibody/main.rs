@@ -1,0 +1,17 @@
+//! The integration tests of `multibody` in one binary: one link instead of one per file.
+
+mod articulated;
+mod articulated_pinocchio;
+mod common;
+mod constraints;
+mod flexible_beam;
+mod kinematics;
+mod model_errors;
+mod multibody_ode;
+mod newton_euler;
+mod pinocchio;
+mod steering_vehicle;
+mod sympy_mechanics;
+mod tracked_vehicle_run;
+mod tracked_vehicle_toml;
+mod urdf;
