@@ -9,7 +9,7 @@
 //!
 //! The seed prints `C p` with the opposite sign; the sign here is the one of the body-frame
 //! Newton equations and of the multibody crate's derivation from the seed's joint and body data
-//! (checked in `tests/vehicle_multibody.rs`). On the zero dynamics `ωθ = 0`, so the seed's zero
+//! (checked in `tests/nlcontrol/vehicle_multibody.rs`). On the zero dynamics `ωθ = 0`, so the seed's zero
 //! dynamics do not depend on it.
 //!
 //! The heading and position `(θ, x, y)` enter neither the velocity equations nor the outputs,
