@@ -1,7 +1,7 @@
 //! The integration tests of `cas` in one binary: one link instead of one per file.
 
-mod common;
 mod algebra;
+mod common;
 mod floats;
 mod matrix;
 mod parse;

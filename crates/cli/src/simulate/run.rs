@@ -114,8 +114,7 @@ impl Columns {
         let mut args = vec![0.0; 1 + states.len()];
         args.extend(params.iter().map(|p| p.1));
         let values: Vec<(Expr, Expr)> = params.iter().map(|(p, v)| (*p, Expr::float(*v))).collect();
-        let definitions =
-            names.iter().zip(exprs).map(|(n, e)| (Expr::symbol(n), e.subs(&values))).collect();
+        let definitions = names.iter().zip(exprs).map(|(n, e)| (Expr::symbol(n), e.subs(&values))).collect();
         Ok(Columns {
             names,
             exprs: JitEvaluator::new(f),

@@ -237,8 +237,7 @@ fn column_names(sys: &System, states: &[Expr], extra: impl IntoIterator<Item = S
 
 /// `x' = f + g u(t, x)` compiled, recording `y` and `u` after the states.
 fn open(sys: &System, file: &str, run: &OpenLoopRun, method: Method) -> Result<Loop, CliError> {
-    let compiled =
-        CompiledModel::new(&run.model, method.uses_jacobian()).map_err(CliError::jit(file))?;
+    let compiled = CompiledModel::new(&run.model, method.uses_jacobian()).map_err(CliError::jit(file))?;
     let theta: Vec<f64> = run.parameters.iter().map(|p| p.1).collect();
     let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
     let names = column_names(sys, sys.x(), run.inputs.iter().map(|(u, _)| u.to_string()));

@@ -1,8 +1,8 @@
 //! The integration tests of `cli` in one binary: one link instead of one per file.
 
-mod common;
 mod codegen;
 mod codegen_model;
+mod common;
 mod control;
 mod dynamics;
 mod error_messages;

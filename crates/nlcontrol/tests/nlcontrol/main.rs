@@ -1,11 +1,10 @@
 //! The integration tests of `nlcontrol` in one binary: one link instead of one per file.
 
-mod adaptive_support;
-mod vehicle_support;
 mod adaptive_approximate;
 mod adaptive_backstepping;
 mod adaptive_plugins;
 mod adaptive_regulation;
+mod adaptive_support;
 mod adaptive_tracking;
 mod build_sub_rules;
 mod closed_loop;
@@ -25,4 +24,5 @@ mod vanderpol;
 mod vehicle;
 mod vehicle_multibody;
 mod vehicle_slope;
+mod vehicle_support;
 mod zero_dynamics_defined;
