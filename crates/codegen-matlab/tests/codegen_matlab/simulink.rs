@@ -4,8 +4,7 @@
 
 use std::process::Command;
 
-#[path = "../../../codegen-c/tests/codegen_c/loops/mod.rs"]
-mod loops;
+use crate::loops;
 
 use poincare_cas::Expr;
 use poincare_codegen_matlab::{simulink_closed_loop_files, simulink_files};

@@ -3,8 +3,7 @@
 //! are the reviewed output (`insta` fails on a mismatch, and writes nothing, when `CI` is set);
 //! what the files compute is checked by running them in `octave.rs` and `simulink.rs`.
 
-#[path = "../../../codegen-c/tests/codegen_c/loops/mod.rs"]
-mod loops;
+use crate::loops;
 
 use poincare_cas::Expr;
 use poincare_codegen_matlab::{
