@@ -10,6 +10,9 @@ mod model_errors;
 mod multibody_ode;
 mod newton_euler;
 mod pinocchio;
+// The tracked vehicle's run, shared with the example of the same name.
+#[path = "../../examples/tracked_vehicle_run.rs"]
+mod run;
 mod steering_vehicle;
 mod sympy_mechanics;
 mod tracked_vehicle_run;

@@ -1,8 +1,7 @@
 //! The tracked-vehicle run: energy is conserved without contact damping on a flat road, and the
 //! bump crossing completes with a finite, nonzero peak pitch rate.
 
-#[path = "../../examples/tracked_vehicle_run.rs"]
-mod run;
+use crate::run;
 
 #[test]
 fn energy_is_conserved_without_contact_damping() {

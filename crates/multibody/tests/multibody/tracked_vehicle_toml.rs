@@ -3,8 +3,7 @@
 //! times, and its `[simulate]` table starts at the flat-ground equilibrium with the front wheels
 //! 0.5 m before the bump.
 
-#[path = "../../examples/tracked_vehicle_run.rs"]
-mod run;
+use crate::run;
 
 use poincare_cas::Expr;
 use poincare_jit::CompiledModel;
