@@ -4,7 +4,6 @@
 //! These tests need the `control` subcommand wired into `main.rs`.
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use poincare_cas::Expr;
 use poincare_nlcontrol::adaptive::{
@@ -15,16 +14,8 @@ use poincare_nlcontrol::{Analysis, System, SystemFile};
 
 use crate::common;
 
+use crate::common::poincare;
 use common::Rng;
-
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
 
 fn system_file(name: &str) -> String {
     let p: PathBuf =

@@ -1,15 +1,7 @@
 //! `poincare expr …` end to end: outputs and the one-line, exit-code-2 error contract.
 
+use crate::common::poincare;
 use std::process::Command;
-
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
 
 #[test]
 fn diff_prints_the_derivative() {

@@ -1,18 +1,8 @@
 //! `poincare simulate` end to end: ODE model files, dynamics model files and control-system
 //! files (open and closed loop), checked against closed forms and an independent integration.
 
+use crate::common::poincare;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-/// Runs the binary: exit code, standard output, standard error.
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
 
 /// Runs `poincare simulate FILE ARGS…`, expecting success; returns standard output.
 fn simulate_ok(file: &Path, args: &[&str]) -> String {

@@ -1,16 +1,7 @@
 //! `poincare simulate --method bdf|sdirk` and `--stop-when` end to end, and their mistakes.
 
+use crate::common::poincare;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn poincare(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_poincare")).args(args).output().expect("run poincare");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).trim().to_string(),
-        String::from_utf8_lossy(&out.stderr).trim().to_string(),
-    )
-}
 
 /// A file in a fresh directory of the system's temporary folder.
 fn file(tag: &str, text: &str) -> PathBuf {
