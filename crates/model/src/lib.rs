@@ -12,7 +12,8 @@
 //! - [`simulate`]: Dormand–Prince 5(4) with dense output, the stiff Rosenbrock 2(3) pair and,
 //!   with the `stiff` feature, diffsol's BDF and ESDIRK3(4); stopping on NaN, blow-up or step
 //!   collapse with the partial [`Trajectory`], or at the located zero crossing of a
-//!   [`StopWhen`] condition; CSV and JSON output, and PNG and SVG plots with the `plot` feature.
+//!   [`StopWhen`] condition (written with parameters and outputs by name through
+//!   [`StopWhen::resolve`]); CSV and JSON output, and PNG and SVG plots with the `plot` feature.
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -49,6 +50,8 @@ pub use error::ModelError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
-pub use solve::{Crossing, Method, OutputTimes, Progress, SolverOptions, StopWhen, simulate};
+pub use solve::{
+    Crossing, Method, OutputTimes, Progress, SolverOptions, StopError, StopNames, StopWhen, simulate,
+};
 pub use system::OdeSystem;
 pub use trajectory::{SolverStats, StopEvent, Trajectory};

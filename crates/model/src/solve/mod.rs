@@ -6,7 +6,8 @@
 //! state beyond [`SolverOptions::max_abs`], on a collapsed step size or an exhausted step
 //! budget; the error carries the time, the offending state and the trajectory so far. With
 //! [`SolverOptions::stop_when`] it also stops, successfully, at the zero crossing of an
-//! expression of the time and the states.
+//! expression of the time and the states ([`StopWhen::resolve`] writes one from the names of
+//! parameters and outputs).
 
 mod dopri5;
 mod event;
@@ -14,12 +15,15 @@ mod event;
 mod implicit;
 mod record;
 mod rosenbrock;
+mod stop;
 
 use poincare_cas::Expr;
 
 use crate::error::ModelError;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
+
+pub use stop::{StopError, StopNames};
 
 /// The integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -72,9 +76,13 @@ pub enum Crossing {
 /// The sign of `expr` is checked after every accepted step; a crossing is located on the
 /// method's dense output to within `tol` in time, the trajectory ends there and records the
 /// event in [`Trajectory::event`]. A zero at the initial time does not count.
+///
+/// A condition written with the names of parameters or outputs (`h - h_stop`, `y1 - 0.5`)
+/// becomes one of the time and the states by [`StopWhen::resolve`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct StopWhen {
-    /// The condition `g(t, x)`; its symbols are the time and the states (by their names).
+    /// The condition `g(t, x)`; its symbols are the time and the states (by their names;
+    /// [`StopWhen::resolve`] replaces parameters and outputs).
     pub expr: Expr,
     /// The time symbol of `expr` (`t` by default).
     pub time: Expr,

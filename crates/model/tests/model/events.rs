@@ -2,7 +2,7 @@
 //! method, directions, grid output up to the event, and the errors that name the culprit.
 
 use poincare_cas::{Expr, parse};
-use poincare_model::{Crossing, InterpretedModel, Interpreter, ModelError, ModelSystem, StopWhen};
+use poincare_model::{Crossing, InterpretedModel, Interpreter, ModelError, ModelSystem, StopNames, StopWhen};
 use poincare_model::{Method, OdeModel, OutputTimes, SolverOptions, simulate};
 
 const METHODS: [Method; 4] = [Method::Dopri5, Method::Rosenbrock23, Method::Bdf, Method::Sdirk];
@@ -119,4 +119,77 @@ fn an_unknown_symbol_in_the_condition_is_named() {
     };
     let err = simulate(&mut bind(&model), Method::Dopri5, 0.0, &[10.0, 0.0], 5.0, &bad, None).unwrap_err();
     assert!(matches!(err, ModelError::InvalidOption { name: "stop_when tolerance", .. }), "{err}");
+}
+
+/// A ball falling under the parameter `g`: `h' = v, v' = −g`.
+fn ball_with_parameters() -> OdeModel {
+    let [t, h, v, g] = ["t", "h", "v", "g"].map(sym);
+    OdeModel::builder(t).state(h, v).state(v, -g).parameter(g, None).build().unwrap()
+}
+
+#[test]
+fn a_condition_naming_parameters_and_outputs_stops_at_the_closed_form_time() {
+    let model = ball_with_parameters();
+    let [h, v, g, k, floor, y] = ["h", "v", "g", "k", "floor", "y"].map(sym);
+    let parameters = [(g, 4.0), (k, 2.0), (floor, 3.0)];
+    let outputs = [(y, k * h)];
+    let names = StopNames { states: &[h, v], parameters: &parameters, outputs: &outputs };
+    // y = 2 h falls to 2·floor = 6 when h = 3: from 11 m under g = 4, t = sqrt(2 · 8 / 4) = 2.
+    let stop = StopWhen { tol: 1e-13, ..StopWhen::new(parse("y - 2*floor").unwrap(), Crossing::Falling) };
+    let resolved = stop.resolve(&names).unwrap();
+    assert_eq!((resolved.direction, resolved.tol, resolved.time), (Crossing::Falling, 1e-13, sym("t")));
+    assert!(resolved.expr.free_symbols().iter().all(|s| *s == h), "{}", resolved.expr);
+    for method in METHODS {
+        let mut sys = InterpretedModel::new(&model, true).unwrap().bind(&[], &[4.0]).unwrap();
+        let tr = simulate(&mut sys, method, 0.0, &[11.0, 0.0], 5.0, &opts(resolved.clone()), None).unwrap();
+        let ev = tr.event.unwrap_or_else(|| panic!("{method:?}: no event"));
+        assert!((ev.time - 2.0).abs() < 1e-9, "{method:?}: {}", ev.time);
+        assert!((ev.state[0] - 3.0).abs() < 1e-8, "{method:?}: h = {}", ev.state[0]);
+    }
+}
+
+#[test]
+fn resolving_names_the_unknown_symbol_and_lists_what_is_allowed() {
+    let [h, v, g, y, tau] = ["h", "v", "g", "y", "tau"].map(sym);
+    let stop = |text: &str| StopWhen::new(parse(text).unwrap(), Crossing::Either);
+    let parameters = [(g, 9.81)];
+    let outputs = [(y, Expr::float(2.0) * h)];
+    let names = StopNames { states: &[h, v], parameters: &parameters, outputs: &outputs };
+    let err = stop("height - y").resolve(&names).unwrap_err();
+    assert_eq!((err.symbol, err.condition), (sym("height"), parse("height - y").unwrap()));
+    assert_eq!(
+        (err.time, &err.states[..], &err.parameters[..], &err.outputs[..]),
+        (sym("t"), &[h, v][..], &[g][..], &[y][..])
+    );
+    assert_eq!(
+        err.to_string(),
+        "unknown symbol `height` in the stop condition `height - y` \
+         (allowed: the time t and the states h, v, the parameters g, or the outputs y)"
+    );
+    assert_eq!(
+        err.allowed("recorded outputs"),
+        "the time t and the states h, v, the parameters g, or the recorded outputs y"
+    );
+    // Only the parts that have names are listed.
+    let bare = StopNames { states: &[h, v], ..StopNames::default() };
+    assert_eq!(
+        stop("h - g").resolve(&bare).unwrap_err().allowed("outputs"),
+        "the time t and the states h, v"
+    );
+    let no_outputs = StopNames { outputs: &[], ..names };
+    assert_eq!(
+        stop("q").resolve(&no_outputs).unwrap_err().allowed("outputs"),
+        "the time t and the states h, v, or the parameters g"
+    );
+    // An output whose expression holds a stranger is named by that stranger.
+    let odd = [(y, h * sym("w"))];
+    let err = stop("y").resolve(&StopNames { outputs: &odd, ..names }).unwrap_err();
+    assert_eq!(err.symbol, sym("w"));
+    // The time symbol is the condition's own: `t` is unknown where the time is `tau`.
+    let renamed = StopWhen { time: tau, ..stop("tau - 1") };
+    assert!(renamed.resolve(&names).is_ok());
+    assert_eq!(StopWhen { time: tau, ..stop("t - 1") }.resolve(&names).unwrap_err().symbol, sym("t"));
+    // As a model error, for callers that collect those.
+    let err: ModelError = stop("h - height").resolve(&names).unwrap_err().into();
+    assert!(matches!(&err, ModelError::UnknownSymbol { name, .. } if name == "height"), "{err}");
 }
