@@ -1,8 +1,11 @@
 //! Parameter and initial-condition sweeps, run in parallel on the rayon pool.
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
-use poincare_model::{Method, ModelError, SolverOptions, Trajectory, simulate};
+use poincare_cas::Expr;
+use poincare_model::{Method, ModelError, SolverOptions, StopNames, Trajectory, simulate};
 
 use crate::backend::CompiledModel;
 
@@ -19,11 +22,18 @@ pub struct SweepCase {
 /// results are in the order of `cases`, each its own `Result` (a failed case does not stop
 /// the others).
 ///
+/// A stop condition in `opts.stop_when` may name the model's parameters besides the time and
+/// the states: each case takes its own values ([`StopWhen::resolve`]), so each case stops at
+/// its own crossing and its trajectory records that event ([`Trajectory::event`]). A symbol
+/// that is none of these fails every case with [`ModelError::UnknownSymbol`].
+///
+/// [`StopWhen::resolve`]: poincare_model::StopWhen::resolve
+///
 /// # Example
 /// ```
-/// # use poincare_cas::Expr;
+/// # use poincare_cas::{Expr, parse};
 /// # use poincare_jit::{CompiledModel, SweepCase, sweep};
-/// # use poincare_model::{Method, OdeModel, SolverOptions};
+/// # use poincare_model::{Crossing, Method, OdeModel, SolverOptions, StopWhen};
 /// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
 /// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, None).build().unwrap();
 /// let compiled = CompiledModel::new(&model, false).unwrap();
@@ -33,6 +43,16 @@ pub struct SweepCase {
 /// assert_eq!(results.len(), 4);
 /// let x_end = results[1].as_ref().unwrap().last().unwrap().1[0];
 /// assert!((x_end - (-2f64).exp()).abs() < 1e-5);
+///
+/// // Stop where x = e^{−kt} falls to 1/2 − k/10: each case at its own time.
+/// let stop = StopWhen::new(parse("x - (0.5 - k/10)").unwrap(), Crossing::Falling);
+/// let opts = SolverOptions { rtol: 1e-10, atol: 1e-12, stop_when: Some(stop), ..SolverOptions::default() };
+/// let results = sweep(&compiled, &[], &cases, Method::Dopri5, 0.0, 5.0, &opts);
+/// for (case, r) in cases.iter().zip(&results) {
+///     let k = case.parameters[0];
+///     let event = r.as_ref().unwrap().event.as_ref().unwrap();
+///     assert!((event.time + (0.5 - k / 10.0).ln() / k).abs() < 1e-8);
+/// }
 /// ```
 pub fn sweep(
     model: &CompiledModel,
@@ -47,7 +67,23 @@ pub fn sweep(
         .par_iter()
         .map(|case| {
             let mut sys = model.bind(inputs, &case.parameters)?;
-            simulate(&mut sys, method, t0, &case.initial, tf, opts, None)
+            let opts = case_options(model, case, opts)?;
+            simulate(&mut sys, method, t0, &case.initial, tf, &opts, None)
         })
         .collect()
+}
+
+/// `opts` with its stop condition written for the parameter values of `case`.
+fn case_options<'a>(
+    model: &CompiledModel,
+    case: &SweepCase,
+    opts: &'a SolverOptions,
+) -> Result<Cow<'a, SolverOptions>, ModelError> {
+    let Some(stop) = &opts.stop_when else { return Ok(Cow::Borrowed(opts)) };
+    let ode = model.model();
+    let parameters: Vec<(Expr, f64)> =
+        ode.parameters().iter().copied().zip(case.parameters.iter().copied()).collect();
+    let names = StopNames { states: ode.states(), parameters: &parameters, outputs: &[] };
+    let stop_when = Some(stop.resolve(&names)?);
+    Ok(Cow::Owned(SolverOptions { stop_when, ..opts.clone() }))
 }
