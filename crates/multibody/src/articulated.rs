@@ -39,12 +39,12 @@
 use std::collections::BTreeMap;
 
 use poincare_cas::fixed::{Mat3, Vec3, add3, cross, mat3_mul, mat3_transpose, mat3_vec, scale3, skew};
-use poincare_cas::{Expr, subs_all};
+use poincare_cas::{Expr, Matrix, subs_all};
 
 use crate::body::BodyKind;
 use crate::equations::time_derivative;
 use crate::error::MultibodyError;
-use crate::se3::{Transform, add6, bracket};
+use crate::se3::{Transform, add6, bracket, twist_columns};
 use crate::system::{Force, MultibodySystem};
 use crate::system_kinematics::{SystemKinematics, placement};
 
@@ -131,7 +131,8 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         (0..kin.q.len()).map(|r| Expr::add_all((0..np).map(|c| vmat[(r, c)] * kin.p[c]))).collect();
 
     // Generalized forces on the quasi-velocities: actuators, minus the user potential's
-    // gradient F = Vᵀ ∂U/∂q (gravity enters as the base acceleration).
+    // gradient F = Vᵀ ∂U/∂q (gravity enters as the base acceleration), as the terms of each
+    // quasi-velocity's sum (as many as there are sources), added once.
     let mut tau: Vec<Vec<Expr>> = vec![Vec::new(); np];
     if !sys.potential.is_zero() {
         let grad: Vec<Expr> = kin.q.iter().map(|qi| sys.potential.diff(*qi)).collect();
@@ -168,10 +169,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         };
         let place = snap_transform(&place);
         let off = kin.joint_offset[&j];
-        let dof = jk.h.cols();
-        let s: Vec<V6> = (0..dof)
-            .map(|c| snap(std::array::from_fn(|r| jk.h.get(r, c).unwrap_or_else(Expr::zero))))
-            .collect();
+        let s: Vec<V6> = twist_columns(&jk.h).into_iter().map(snap).collect();
         let mut rel = zero6;
         let mut rate = zero6;
         for (c, col) in s.iter().enumerate() {
@@ -233,25 +231,23 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         let t = bodies.get_mut(b).expect("every body was traced");
         let k = t.s.len();
         let u_mat: Vec<V6> = t.s.iter().map(|s| m6_vec(&t.ia, s)).collect();
-        let d: Vec<Vec<Expr>> = (0..k).map(|i| (0..k).map(|j| dot6(&t.s[i], &u_mat[j])).collect()).collect();
+        let d = Matrix::from_fn(k, k, |i, j| dot6(&t.s[i], &u_mat[j]));
         let u: Vec<Expr> = (0..k).map(|i| tau[t.off + i] - dot6(&t.s[i], &t.pa)).collect();
         let ldl = Ldl::new(&d, positive);
         if t.parent != 0 {
-            // W = U D⁻¹ (6×k), by rows: D wᵣ = Uᵣ for the r-th row of U.
-            let w_rows: Vec<Vec<Expr>> =
-                (0..6).map(|r| ldl.solve(&(0..k).map(|c| u_mat[c][r]).collect::<Vec<_>>())).collect();
+            // W = U D⁻¹ (6×k), U with the columns u_mat.
+            let w = ldl.right_solve(&Matrix::from_fn(6, k, |r, c| u_mat[c][r]));
             let mut ia = t.ia;
             for r in 0..6 {
                 for c in r..6 {
-                    let e = ia[r][c] - Expr::add_all((0..k).map(|m| w_rows[r][m] * u_mat[m][c]));
+                    let e = ia[r][c] - Expr::add_all((0..k).map(|m| w[(r, m)] * u_mat[m][c]));
                     ia[r][c] = e;
                     ia[c][r] = e;
                 }
             }
             let ia_c = m6_vec(&ia, &t.c);
-            let pa: V6 = std::array::from_fn(|r| {
-                t.pa[r] + ia_c[r] + Expr::add_all((0..k).map(|m| w_rows[r][m] * u[m]))
-            });
+            let pa: V6 =
+                std::array::from_fn(|r| t.pa[r] + ia_c[r] + Expr::add_all((0..k).map(|m| w[(r, m)] * u[m])));
             let (parent, place, x) = (t.parent, t.place.clone(), t.x.clone());
             let ia_up = inertia_to_parent(&place, &inertia_to_parent(&x, &ia));
             let pa_up = place.wrench_to_parent(&x.wrench_to_parent(&pa));
@@ -475,8 +471,8 @@ fn inertia_to_parent(t: &Transform, i: &M6) -> M6 {
 /// A symbolic `LDLᵀ` factorization of a small symmetric matrix (no pivoting: the joint-space
 /// articulated inertias `D = Sᵀ Iᴬ S` are positive definite).
 struct Ldl {
-    /// Strictly lower factor, by rows.
-    l: Vec<Vec<Expr>>,
+    /// The unit lower factor; only its strictly lower part is used.
+    l: Matrix,
     /// `|1 / dᵢ|` (see the module docs).
     dinv: Vec<Expr>,
 }
@@ -484,34 +480,46 @@ struct Ldl {
 impl Ldl {
     /// Factors `a`; with `positive` (pivots known to be positive) the reciprocals are written
     /// `|1/dᵢ|`.
-    fn new(a: &[Vec<Expr>], positive: bool) -> Ldl {
-        let n = a.len();
-        let mut l = vec![vec![Expr::zero(); n]; n];
+    fn new(a: &Matrix, positive: bool) -> Ldl {
+        let n = a.rows();
+        let mut l = Matrix::zeros(n, n);
         let mut d = vec![Expr::zero(); n];
         let mut dinv = vec![Expr::zero(); n];
         for j in 0..n {
-            d[j] = a[j][j] - Expr::add_all((0..j).map(|k| l[j][k] * l[j][k] * d[k]));
+            d[j] = a[(j, j)] - Expr::add_all((0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]));
             dinv[j] = if positive { (1 / d[j]).abs() } else { 1 / d[j] };
             for i in j + 1..n {
-                let s = a[i][j] - Expr::add_all((0..j).map(|k| l[i][k] * l[j][k] * d[k]));
-                l[i][j] = s * dinv[j];
+                let s = a[(i, j)] - Expr::add_all((0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]));
+                l[(i, j)] = s * dinv[j];
             }
         }
         Ldl { l, dinv }
     }
 
+    /// `x` with `D x = b`.
     fn solve(&self, b: &[Expr]) -> Vec<Expr> {
         let n = b.len();
         let mut y = b.to_vec();
         for i in 0..n {
-            y[i] = y[i] - Expr::add_all((0..i).map(|k| self.l[i][k] * y[k]));
+            y[i] = y[i] - Expr::add_all((0..i).map(|k| self.l[(i, k)] * y[k]));
         }
         for (yi, di) in y.iter_mut().zip(&self.dinv) {
             *yi = *yi * *di;
         }
         for i in (0..n).rev() {
-            y[i] = y[i] - Expr::add_all((i + 1..n).map(|k| self.l[k][i] * y[k]));
+            y[i] = y[i] - Expr::add_all((i + 1..n).map(|k| self.l[(k, i)] * y[k]));
         }
         y
+    }
+
+    /// `B D⁻¹` (`D` is symmetric), row by row: `D wᵣ = bᵣ` for each row `bᵣ` of `b`.
+    fn right_solve(&self, b: &Matrix) -> Matrix {
+        let mut w = Matrix::zeros(b.rows(), b.cols());
+        for r in 0..b.rows() {
+            for (c, e) in self.solve(b.row_vec(r).unwrap_or_default()).into_iter().enumerate() {
+                w[(r, c)] = e;
+            }
+        }
+        w
     }
 }

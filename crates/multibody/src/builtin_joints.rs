@@ -6,6 +6,7 @@
 //! identically one (such as the seed's `(−s, 0, 1)/√(1+s²)`) is kept as given and gives plain
 //! `sin`/`cos` rotations.
 
+use poincare_cas::fixed::Vec3;
 use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
@@ -13,18 +14,20 @@ use crate::joint::{Joint, JointBuilder};
 use crate::joint_kind::{JointKind, JointParams};
 use crate::simplify::{is_identically_zero, simplify};
 
-fn unit(i: usize) -> Vec<Expr> {
-    (0..3).map(|k| if k == i { Expr::one() } else { Expr::zero() }).collect()
+fn unit(i: usize) -> Vec3 {
+    std::array::from_fn(|k| if k == i { Expr::one() } else { Expr::zero() })
 }
 
-/// A rotation column `(axis; 0)`.
-fn rot(axis: &[Expr]) -> Vec<Expr> {
-    axis.iter().copied().chain(std::iter::repeat_n(Expr::zero(), 3)).collect()
-}
-
-/// A translation column `(0; axis)`.
-fn trans(axis: &[Expr]) -> Vec<Expr> {
-    std::iter::repeat_n(Expr::zero(), 3).chain(axis.iter().copied()).collect()
+/// The map H of a simple joint that turns about the 3-vectors `rotations` and slides along
+/// the 3-vectors `translations`: columns `(axis; 0)` for the rotations, then `(0; axis)` for the
+/// translations.
+fn motion_map<A: AsRef<[Expr]>>(rotations: &[A], translations: &[A]) -> Matrix {
+    let r = rotations.len();
+    Matrix::from_fn(6, r + translations.len(), |i, j| match (i < 3, j < r) {
+        (true, true) => rotations[j].as_ref()[i],
+        (false, false) => translations[j - r].as_ref()[i - 3],
+        _ => Expr::zero(),
+    })
 }
 
 /// `axis / |axis|` (unchanged when its norm is identically one); a zero axis is an error.
@@ -56,10 +59,6 @@ fn independent(
     Ok(())
 }
 
-fn columns(cols: &[Vec<Expr>]) -> Matrix {
-    Matrix::from_fn(6, cols.len(), |i, j| cols[j][i])
-}
-
 fn builder(p: &JointParams, kind: &str) -> JointBuilder {
     JointBuilder::new(p.number).kind(kind).q(p.q.clone()).p(p.p.clone())
 }
@@ -73,7 +72,7 @@ impl JointKind for Revolute {
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
         let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(2))?)?;
-        builder(p, self.name()).simple(columns(&[rot(&axis)])).build()
+        builder(p, self.name()).simple(motion_map(&[axis], &[])).build()
     }
 }
 
@@ -86,7 +85,7 @@ impl JointKind for Prismatic {
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
         let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(0))?)?;
-        builder(p, self.name()).simple(columns(&[trans(&axis)])).build()
+        builder(p, self.name()).simple(motion_map(&[], &[axis])).build()
     }
 }
 
@@ -99,7 +98,7 @@ impl JointKind for Cylindrical {
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["axis"])?;
         let axis = normalized(p, self.name(), "axis", p.vector_or(self.name(), "axis", &unit(2))?)?;
-        builder(p, self.name()).simple(columns(&[rot(&axis), trans(&axis)])).build()
+        builder(p, self.name()).simple(motion_map(&[&axis], &[&axis])).build()
     }
 }
 
@@ -115,7 +114,7 @@ impl JointKind for Universal {
         let a1 = normalized(p, self.name(), "axis1", p.vector_or(self.name(), "axis1", &unit(0))?)?;
         let a2 = normalized(p, self.name(), "axis2", p.vector_or(self.name(), "axis2", &unit(1))?)?;
         independent(p, self.name(), ("axis1", &a1), ("axis2", &a2))?;
-        builder(p, self.name()).simple(columns(&[rot(&a1)])).simple(columns(&[rot(&a2)])).build()
+        builder(p, self.name()).simple(motion_map(&[a1], &[])).simple(motion_map(&[a2], &[])).build()
     }
 }
 
@@ -132,16 +131,16 @@ impl JointKind for Planar {
         let u = normalized(p, self.name(), "u", p.vector_or(self.name(), "u", &unit(0))?)?;
         let w = normalized(p, self.name(), "w", p.vector_or(self.name(), "w", &unit(1))?)?;
         independent(p, self.name(), ("u", &u), ("w", &w))?;
-        builder(p, self.name()).simple(columns(&[rot(&n), trans(&u), trans(&w)])).build()
+        builder(p, self.name()).simple(motion_map(&[n], &[u, w])).build()
     }
 }
 
 /// The three body axes of an Euler `sequence` word such as `"zyx"`.
-fn euler_axes(p: &JointParams, kind: &str) -> Result<Vec<Vec<Expr>>, MultibodyError> {
+fn euler_axes(p: &JointParams, kind: &str) -> Result<[Vec3; 3], MultibodyError> {
     let seq = p.word_or(kind, "sequence", "xyz")?;
     let axes: Option<Vec<usize>> = seq.chars().map(|c| "xyz".find(c.to_ascii_lowercase())).collect();
     match axes {
-        Some(a) if a.len() == 3 && a[0] != a[1] && a[1] != a[2] => Ok(a.into_iter().map(unit).collect()),
+        Some(a) if a.len() == 3 && a[0] != a[1] && a[1] != a[2] => Ok([unit(a[0]), unit(a[1]), unit(a[2])]),
         _ => Err(p.error(
             kind,
             "sequence",
@@ -159,8 +158,7 @@ impl JointKind for Spherical {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["sequence"])?;
-        let cols: Vec<Vec<Expr>> = euler_axes(p, self.name())?.iter().map(|a| rot(a)).collect();
-        builder(p, self.name()).simple(columns(&cols)).build()
+        builder(p, self.name()).simple(motion_map(&euler_axes(p, self.name())?, &[])).build()
     }
 }
 
@@ -173,9 +171,8 @@ impl JointKind for Free {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["sequence"])?;
-        let mut cols: Vec<Vec<Expr>> = euler_axes(p, self.name())?.iter().map(|a| rot(a)).collect();
-        cols.extend((0..3).map(|i| trans(&unit(i))));
-        builder(p, self.name()).simple(columns(&cols)).build()
+        let body_axes = [unit(0), unit(1), unit(2)];
+        builder(p, self.name()).simple(motion_map(&euler_axes(p, self.name())?, &body_axes)).build()
     }
 }
 
@@ -187,13 +184,7 @@ impl JointKind for Custom {
     }
     fn build(&self, p: &JointParams) -> Result<Joint, MultibodyError> {
         p.only(self.name(), &["r", "H"])?;
-        let rows = p.matrix(self.name(), "H")?;
-        let h = Matrix::from_rows(rows).map_err(|source| MultibodyError::JointParameterMatrix {
-            joint: p.number,
-            kind: self.name(),
-            param: "H",
-            source: Box::new(source),
-        })?;
+        let h = p.matrix(self.name(), "H")?;
         let r = match p.values.get("r") {
             Some(_) => p
                 .vector(self.name(), "r", vector_len(p, "r"))?

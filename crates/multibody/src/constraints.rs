@@ -47,34 +47,35 @@ pub struct MultiplierEquations {
 fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Matrix, MultibodyError> {
     let np = eq.p.len();
     let v = &eq.v;
-    let mut rows: Vec<Vec<Expr>> = Vec::new();
+    // A, row-major: the rows of every constraint in turn.
+    let (mut n, mut entries) = (0, Vec::new());
     for c in &sys.constraints {
         match c {
             Constraint::Pfaffian(a) => {
-                for row in a {
-                    if row.len() != np {
-                        return Err(MultibodyError::Constraint {
-                            detail: format!(
-                                "a Pfaffian row has {} entries, the system has {np} quasi-velocities",
-                                row.len()
-                            ),
-                        });
-                    }
-                    rows.push(row.clone());
+                if a.rows() > 0 && a.cols() != np {
+                    return Err(MultibodyError::Constraint {
+                        detail: format!(
+                            "a Pfaffian row has {} entries, the system has {np} quasi-velocities",
+                            a.cols()
+                        ),
+                    });
                 }
+                n += a.rows();
+                entries.extend_from_slice(a.as_slice());
             }
             Constraint::Holonomic(phi) => {
                 for f in phi {
                     let grad = Matrix::from_fn(1, np, |_, j| f.diff(eq.q[j]));
-                    rows.push(grad.mul(v)?.into_vec().into_iter().map(simplify).collect());
+                    n += 1;
+                    entries.extend(grad.mul(v)?.into_vec().into_iter().map(simplify));
                 }
             }
         }
     }
-    if rows.is_empty() {
+    if n == 0 {
         return Err(MultibodyError::Constraint { detail: "the system has no constraints".into() });
     }
-    let a = Matrix::from_fn(rows.len(), np, |i, j| rows[i][j]);
+    let a = Matrix::new(n, np, entries)?;
     if generic_rank(&a) < a.rows() {
         return Err(MultibodyError::Constraint {
             detail: format!("the {} constraints are not independent", a.rows()),

@@ -108,14 +108,15 @@ pub(crate) fn check_data(sys: &MultibodySystem) -> Result<(), MultibodyError> {
     }
     let np = sys.p().len();
     for (i, c) in sys.constraints().iter().enumerate() {
-        if let Constraint::Pfaffian(rows) = c
-            && let Some(row) = rows.iter().find(|r| r.len() != np)
+        if let Constraint::Pfaffian(a) = c
+            && a.rows() > 0
+            && a.cols() != np
         {
             return Err(MultibodyError::Constraint {
                 detail: format!(
                     "constraint {}: a Pfaffian row has {} entries, the system has {np} quasi-velocities",
                     i + 1,
-                    row.len()
+                    a.cols()
                 ),
             });
         }

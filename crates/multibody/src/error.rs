@@ -94,18 +94,6 @@ pub enum MultibodyError {
         /// What is wrong.
         why: String,
     },
-    /// A joint kind's matrix parameter whose rows do not form a matrix.
-    #[error("joint {joint} ({kind}): parameter `{param}`: {source}")]
-    JointParameterMatrix {
-        /// Joint number.
-        joint: u32,
-        /// The joint kind.
-        kind: &'static str,
-        /// The parameter.
-        param: &'static str,
-        /// The matrix constructor's error (boxed to keep the error small).
-        source: Box<poincare_cas::CasError>,
-    },
     /// A body's data is malformed (shape of com, inertia, C matrices, …).
     #[error("body {body}: {detail}")]
     BodyData {

@@ -30,20 +30,20 @@
 use std::collections::BTreeMap;
 use std::sync::LazyLock;
 
-use poincare_cas::{Entry, Expr, Registry, RegistryError, Site};
+use poincare_cas::{Entry, Expr, Matrix, Registry, RegistryError, Site};
 
 use crate::error::MultibodyError;
 use crate::joint::Joint;
 
-/// A parameter value from a model file: an expression, a list, or a list of lists.
+/// A parameter value from a model file: an expression, a list, or a matrix (a list of rows).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {
     /// A single expression (numbers included).
     Scalar(Expr),
     /// A list of expressions.
     Vector(Vec<Expr>),
-    /// A list of rows.
-    Matrix(Vec<Vec<Expr>>),
+    /// A matrix, written in a model file as a list of rows of one length.
+    Matrix(Matrix),
     /// A word (for example an Euler sequence `"zyx"`).
     Word(String),
 }
@@ -103,9 +103,18 @@ impl JointParams {
     }
 
     /// Adds a matrix parameter.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// # use poincare_multibody::JointParams;
+    /// let h = Matrix::column(&[0, 0, 1, 0, 0, 0].map(Expr::int));
+    /// let p = JointParams::new(1, &["a"], &["wa"]).with_matrix("H", h.clone());
+    /// assert_eq!(p.matrix("custom", "H").unwrap(), h);
+    /// ```
     #[must_use]
-    pub fn with_matrix(mut self, name: &str, rows: Vec<Vec<Expr>>) -> JointParams {
-        self.values.insert(name.into(), ParamValue::Matrix(rows));
+    pub fn with_matrix(mut self, name: &str, m: Matrix) -> JointParams {
+        self.values.insert(name.into(), ParamValue::Matrix(m));
         self
     }
 
@@ -155,14 +164,14 @@ impl JointParams {
         }
     }
 
-    /// A matrix parameter (rows of expressions).
+    /// A matrix parameter; an empty list is the `0x0` matrix.
     ///
     /// # Errors
-    /// [`MultibodyError::JointParameter`] when missing or not a list of lists.
-    pub fn matrix(&self, kind: &str, name: &str) -> Result<Vec<Vec<Expr>>, MultibodyError> {
+    /// [`MultibodyError::JointParameter`] when missing or not a matrix.
+    pub fn matrix(&self, kind: &str, name: &str) -> Result<Matrix, MultibodyError> {
         match self.values.get(name) {
             Some(ParamValue::Matrix(m)) => Ok(m.clone()),
-            Some(ParamValue::Vector(v)) if v.is_empty() => Ok(Vec::new()),
+            Some(ParamValue::Vector(v)) if v.is_empty() => Ok(Matrix::zeros(0, 0)),
             Some(_) => Err(self.error(kind, name, "expected a list of rows")),
             None => Err(self.error(kind, name, "missing")),
         }

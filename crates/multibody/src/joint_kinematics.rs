@@ -12,7 +12,7 @@ use poincare_cas::{Expr, Matrix};
 
 use crate::error::MultibodyError;
 use crate::joint::{Joint, generic_rank};
-use crate::se3::{Transform, is_translation, twist_exp};
+use crate::se3::{Transform, is_translation, twist_columns, twist_exp};
 use crate::simplify::simplify;
 
 /// The kinematics of one joint.
@@ -98,7 +98,7 @@ fn simple_joint(
     q: &[Expr],
 ) -> Result<(Transform, Matrix), MultibodyError> {
     let r = b.cols();
-    let cols: Vec<Vec<Expr>> = (0..r).filter_map(|j| b.col_vec(j)).collect();
+    let cols = twist_columns(b);
     let rot_idx: Vec<usize> = (0..r).filter(|&j| !is_translation(&cols[j])).collect();
     // Translations first, in the inboard frame.
     let mut d = vec3_zero();

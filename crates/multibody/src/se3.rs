@@ -65,14 +65,11 @@ impl Transform {
         [t[0], t[1], t[2], f[0], f[1], f[2]]
     }
 
-    /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix.
-    /// Columns with other than 6 rows are read as far as they go, missing entries as zeros
-    /// (every caller passes a 6×n joint or twist map).
+    /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix (read as [`twist_columns`]).
     pub fn ad_inv_mat(&self, m: &Matrix) -> Matrix {
         let mut out = Matrix::zeros(6, m.cols());
-        for j in 0..m.cols() {
-            let col: [Expr; 6] = std::array::from_fn(|i| m.get(i, j).unwrap_or_else(Expr::zero));
-            for (i, e) in self.ad_inv(&col).into_iter().enumerate() {
+        for (j, col) in twist_columns(m).iter().enumerate() {
+            for (i, e) in self.ad_inv(col).into_iter().enumerate() {
                 out[(i, j)] = e;
             }
         }
@@ -137,6 +134,12 @@ pub(crate) fn twist_exp(xi: &[Expr], q: Expr) -> Transform {
         add3(&mat3_vec(&i_minus_r, &wxv), &scale3(&wu, dot(&wu, &vu) * th))
     };
     Transform { r, d }
+}
+
+/// The columns of a 6×n joint or twist map as twists `(ω; v)`. A matrix with other than 6
+/// rows is read as far as it goes, missing entries as zeros (every caller passes a 6×n map).
+pub(crate) fn twist_columns(m: &Matrix) -> Vec<[Expr; 6]> {
+    (0..m.cols()).map(|j| std::array::from_fn(|i| m.get(i, j).unwrap_or_else(Expr::zero))).collect()
 }
 
 /// Whether the rotation part of a twist is exactly zero (a pure translation).

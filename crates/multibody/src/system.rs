@@ -41,8 +41,9 @@ pub enum Force {
 pub enum Constraint {
     /// Holonomic `φ(q) = 0` (closed loops); differentiated to `(∂φ/∂q) V(q) p = 0`.
     Holonomic(Vec<Expr>),
-    /// Nonholonomic Pfaffian `A(q) p = 0`, one row per constraint over all quasi-velocities.
-    Pfaffian(Vec<Vec<Expr>>),
+    /// Nonholonomic Pfaffian `A(q) p = 0`: one row per constraint, one column per
+    /// quasi-velocity of the system (checked when the system is built).
+    Pfaffian(Matrix),
 }
 
 /// The validated system.

@@ -290,12 +290,7 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
         None => &[],
     };
     let matrix = |key: &str| -> Result<Option<Matrix>, MultibodyError> {
-        t.get(key)
-            .map(|m| {
-                let rows = src.matrix(m, key)?;
-                Matrix::from_rows(rows).map_err(|e| src.at(m, e.into()))
-            })
-            .transpose()
+        t.get(key).map(|m| src.matrix(m, key)).transpose()
     };
     match kind.as_str() {
         "rigid" => {
@@ -355,7 +350,7 @@ fn read_body(src: &Source<'_>, v: &Value<'_>, lines: &mut Lines) -> Result<Body,
                 let ot = src.table(o, "an outboard entry", Some(&["joint", "C", "orientation"]))?;
                 let j = src.uint(need(src, &ot, o, "joint")?, "joint")?;
                 let cv = need(src, &ot, o, "C")?;
-                let c = Matrix::from_rows(src.matrix(cv, "C")?).map_err(|e| src.at(cv, e.into()))?;
+                let c = src.matrix(cv, "C")?;
                 let ori = ot.get("orientation").map(|x| src.matrix3(x, "orientation")).transpose()?;
                 b = b.outboard_oriented(j, c, ori);
             }

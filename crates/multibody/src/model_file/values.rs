@@ -2,7 +2,8 @@
 
 use std::collections::BTreeMap;
 
-use poincare_cas::{Expr, ParseOptions, parse_with};
+use poincare_cas::fixed::Mat3;
+use poincare_cas::{Expr, Matrix, ParseOptions, parse_with};
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
@@ -143,24 +144,20 @@ impl Source<'_> {
         Ok([l[0], l[1], l[2]])
     }
 
-    /// Rows of expressions (all rows of one length).
-    pub fn matrix(&self, v: &Value<'_>, what: &str) -> Result<Vec<Vec<Expr>>, MultibodyError> {
+    /// A matrix written as a list of rows of expressions, all of one length (an empty list is
+    /// the `0x0` matrix).
+    pub fn matrix(&self, v: &Value<'_>, what: &str) -> Result<Matrix, MultibodyError> {
         let rows: Vec<Vec<Expr>> =
             self.array(v, what)?.iter().map(|r| self.expr_list(r, what, None)).collect::<Result<_, _>>()?;
-        if let Some(r) = rows.iter().find(|r| r.len() != rows[0].len()) {
-            return Err(
-                self.err(v, format!("{what}: rows of different lengths ({} and {})", rows[0].len(), r.len()))
-            );
+        let cols = rows.first().map_or(0, Vec::len);
+        if let Some(r) = rows.iter().find(|r| r.len() != cols) {
+            return Err(self.err(v, format!("{what}: rows of different lengths ({cols} and {})", r.len())));
         }
-        Ok(rows)
+        Matrix::from_rows(rows).map_err(|e| self.at(v, e.into()))
     }
 
-    pub fn matrix3(&self, v: &Value<'_>, what: &str) -> Result<[[Expr; 3]; 3], MultibodyError> {
-        let m = self.matrix(v, what)?;
-        if m.len() != 3 || m[0].len() != 3 {
-            return Err(self.err(v, format!("{what} must be 3x3")));
-        }
-        Ok(std::array::from_fn(|i| std::array::from_fn(|j| m[i][j])))
+    pub fn matrix3(&self, v: &Value<'_>, what: &str) -> Result<Mat3, MultibodyError> {
+        self.matrix(v, what)?.to_mat3().map_err(|_| self.err(v, format!("{what} must be 3x3")))
     }
 
     pub fn symbols(&self, v: &Value<'_>, what: &str) -> Result<Vec<Expr>, MultibodyError> {

@@ -6,7 +6,7 @@
 //! subspaces that depend on q). Flexible bodies and constraints are refused.
 
 use nalgebra::{DMatrix, DVector};
-use poincare_cas::{Expr, Tape, free_symbols_all};
+use poincare_cas::{Expr, Matrix, Tape, free_symbols_all};
 use poincare_multibody::models::{TRACKED_VEHICLE_VALUES, rotated_chain, steering_vehicle, tracked_vehicle};
 use poincare_multibody::{
     Body, Constraint, FirstOrder, Force, JointParams, MultibodyError, MultibodySystem, ParamValue,
@@ -184,7 +184,7 @@ fn flexible_bodies_and_constraints_are_refused() {
         .joint(j)
         .body(b)
         .chain(&[(1, 1)])
-        .constraint(Constraint::Pfaffian(vec![vec![Expr::one()]]))
+        .constraint(Constraint::Pfaffian(Matrix::row(&[Expr::one()])))
         .build()
         .unwrap();
     assert!(matches!(forward_dynamics(&sys), Err(MultibodyError::Constraint { .. })));

@@ -34,7 +34,7 @@ fn chaplygin_sled() {
         .joint(j)
         .body(body)
         .chain(&[(1, 1)])
-        .constraint(Constraint::Pfaffian(vec![vec![z, z, o]]))
+        .constraint(Constraint::Pfaffian(Matrix::row(&[z, z, o])))
         .build()
         .unwrap();
     let eq = create_model_sim(&sys).unwrap();

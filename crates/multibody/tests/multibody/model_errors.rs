@@ -161,23 +161,41 @@ fn bad_expressions_keys_and_syntax_name_the_line() {
 }
 
 #[test]
-fn a_ragged_joint_matrix_keeps_the_matrix_error_as_its_source() {
-    // A model file refuses ragged rows itself; a joint kind built in code meets the matrix
-    // constructor's error.
-    let rows = [vec![0], vec![1, 0], vec![0], vec![0], vec![0], vec![0]];
-    let params = poincare_multibody::JointParams::new(2, &["b"], &["wb"]).with_matrix(
-        "H",
-        rows.iter().map(|r| r.iter().map(|&v| poincare_cas::Expr::int(v)).collect()).collect(),
+fn a_ragged_matrix_names_the_parameter_and_its_line() {
+    // Rows of different lengths are refused where the file gives them, with both lengths.
+    let text = GOOD.replace("H = [[0], [1], [0], [0], [0], [0]]", "H = [[0], [1, 0], [0], [0], [0], [0]]");
+    let e = err(&text);
+    assert_eq!(
+        e.to_string(),
+        format!("line {}: H: rows of different lengths (1 and 2)", line_of(&text, "H = "))
     );
+    assert!(matches!(e, MultibodyError::Syntax { .. }), "{e:?}");
+    let text = format!("{GOOD}\n[[constraints]]\npfaffian = [[1, 0], [1]]\n");
+    let e = err(&text);
+    assert_eq!(
+        e.to_string(),
+        format!("line {}: pfaffian: rows of different lengths (2 and 1)", line_of(&text, "pfaffian = "))
+    );
+}
+
+#[test]
+fn an_inertia_that_is_not_3x3_is_refused_at_its_line() {
+    let text = GOOD.replace("inertia = [\"I1\", \"I1\", \"J1\"]", "inertia = [[1, 0], [0, 1]]");
+    let e = err(&text);
+    assert_eq!(e.to_string(), format!("line {}: inertia must be 3x3", line_of(&text, "inertia = ")));
+}
+
+#[test]
+fn a_joint_matrix_given_in_code_is_the_joint_map() {
+    let h = poincare_cas::Matrix::column(&[0, 1, 0, 0, 0, 0].map(poincare_cas::Expr::int));
+    let params = poincare_multibody::JointParams::new(2, &["b"], &["wb"]).with_matrix("H", h.clone());
+    let j = poincare_multibody::joint_kind("custom", 2).unwrap().build(&params).unwrap();
+    assert_eq!(j.h(), h);
+    // A vector where a matrix belongs names the joint, its kind and the parameter.
+    let params = poincare_multibody::JointParams::new(2, &["b"], &["wb"])
+        .with_vector("H", &[poincare_cas::Expr::one()]);
     let e = poincare_multibody::joint_kind("custom", 2).unwrap().build(&params).unwrap_err();
-    let MultibodyError::JointParameterMatrix { joint: 2, kind, param, source } = &e else {
-        panic!("not a joint matrix error: {e}")
-    };
-    assert_eq!((*kind, *param), ("custom", "H"));
-    assert!(matches!(**source, poincare_cas::CasError::Dimension { .. }), "{source}");
-    assert_eq!(e.to_string(), format!("joint 2 (custom): parameter `H`: {source}"));
-    let chained = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<Box<poincare_cas::CasError>>());
-    assert_eq!(chained, Some(source));
+    assert_eq!(e.to_string(), "joint 2 (custom): parameter `H`: expected a list of rows");
 }
 
 #[test]
@@ -336,6 +354,24 @@ fn a_pfaffian_row_must_span_every_quasi_velocity() {
     let e = err(&format!("{GOOD}\n[[constraints]]\npfaffian = [[1, 0, 3]]\n"));
     assert!(matches!(e.innermost(), MultibodyError::Constraint { .. }), "{e}");
     assert!(e.to_string().contains("3 entries") && e.to_string().contains("2 quasi-velocities"), "{e}");
+    // Built in code, the error names the constraint by its number.
+    let (sys, _) = parse_model(GOOD).unwrap();
+    let mut b = poincare_multibody::MultibodySystem::builder().gravity(sys.gravity());
+    for &k in sys.body_order() {
+        b = b.joint(sys.joint(k).unwrap().clone()).body(sys.body(k).unwrap().clone());
+    }
+    let wide = poincare_cas::Matrix::row(&[poincare_cas::Expr::one(); 3]);
+    let b = b
+        .chain(&[(1, 1), (2, 2)])
+        .constraint(poincare_multibody::Constraint::Holonomic(vec![poincare_cas::Expr::symbol("a")]))
+        .constraint(poincare_multibody::Constraint::Pfaffian(wide));
+    let e = b.build().unwrap_err();
+    assert_eq!(
+        e,
+        MultibodyError::Constraint {
+            detail: "constraint 2: a Pfaffian row has 3 entries, the system has 2 quasi-velocities".into()
+        }
+    );
 }
 
 #[test]
