@@ -38,7 +38,7 @@ use crate::bench_dynamics::{REPEATS, derive};
 use crate::bench_jit::ns_per_call;
 use crate::bench_jit::pinocchio::random_state;
 use crate::c_timing::{c_rhs_per_call, max_rel_diff};
-use crate::timing::{fmt_secs, median};
+use crate::timing::{fmt_secs, load_average, machine_line, median};
 
 const PIN_HINT: &str = "peer not installed (apt-get install libeigen3-dev liburdfdom-headers-dev; pip install pin example-robot-data)";
 /// The script the URDF tests locate example-robot-data's files with.
@@ -142,12 +142,9 @@ pub fn run() -> Result<(), String> {
         };
         rows.push(Ok(row));
     }
-    let load_after = load_average();
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let machine = machine_line(&load_before);
     println!("# bench-robots\n");
-    println!(
-        "Machine: {cores} cores; load average (1, 5, 15 min) {load_before} before, {load_after} after the run.\n"
-    );
+    println!("{machine}\n");
     print!("{}", table(&rows, version.as_deref()));
     println!(
         "\nDerivation: `create_model_sim` with loading the URDF (or building the chain), the first run (cold) and \
@@ -167,13 +164,6 @@ pub fn run() -> Result<(), String> {
     let measured: Vec<&Row> = rows.iter().filter_map(|r| r.as_ref().ok()).collect();
     println!("\n{}", targets(&measured));
     Ok(())
-}
-
-/// `/proc/loadavg`'s three averages, or why not.
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg").map_or("unknown (no /proc/loadavg)".into(), |s| {
-        s.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
-    })
 }
 
 /// Derives, sizes, compiles and times one model.

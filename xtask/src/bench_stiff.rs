@@ -26,7 +26,7 @@ use serde_json::{Value, json};
 
 use crate::bench_dynamics::tracked_run;
 use crate::peers::{peers_dir, run_python};
-use crate::timing::{fmt_secs, median};
+use crate::timing::{fmt_secs, load_average, machine_line, median};
 
 /// The first line of `cargo xtask` help.
 pub const ABOUT: &str =
@@ -213,13 +213,6 @@ fn peer_row(p: &Problem, solver: &str, label: &str, v: &Value) -> Row {
         error,
         note,
     }
-}
-
-/// `/proc/loadavg`'s three averages, or why not.
-fn load_average() -> String {
-    std::fs::read_to_string("/proc/loadavg").map_or("unknown (no /proc/loadavg)".into(), |s| {
-        s.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
-    })
 }
 
 /// The model with its initial state and parameter defaults replaced (an FMU takes both as
@@ -424,12 +417,11 @@ pub fn run() -> Result<(), String> {
         }
         println!("{}", table(p, rows));
     }
-    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     println!(
         "Peers: {versions}. SciPy runs on numpy right-hand sides (Robertson, HIRES) and on the vehicle FMU's \
          fmi2GetDerivatives; FMPy's CVode on the FMUs (BDF, absolute tolerance = rtol × nominal 1 and largest step tf/50 as simulate_fmu sets them, 0.01 s for the vehicle).\n\
-         Machine: {cores} cores; load average (1, 5, 15 min) {load_before} before, {} after the run.",
-        load_average()
+         {}",
+        machine_line(&load_before)
     );
     Ok(())
 }

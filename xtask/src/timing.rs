@@ -24,6 +24,24 @@ pub fn median(xs: &mut [f64]) -> f64 {
     if n % 2 == 1 { xs[n / 2] } else { (xs[n / 2 - 1] + xs[n / 2]) / 2.0 }
 }
 
+/// `/proc/loadavg`'s three averages (1, 5, 15 min), or why not: wall times on a loaded machine
+/// are longer, so the benchmarks print them below their tables.
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg").map_or("unknown (no /proc/loadavg)".into(), |s| {
+        s.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+    })
+}
+
+/// The machine line printed below a benchmark's tables: cores, and the load average taken
+/// before the run (`load_before`, from [`load_average`]) and now.
+pub fn machine_line(load_before: &str) -> String {
+    let cores = std::thread::available_parallelism().map_or(0, usize::from);
+    format!(
+        "Machine: {cores} cores; load average (1, 5, 15 min) {load_before} before, {} after the run.",
+        load_average()
+    )
+}
+
 /// A duration in seconds with a unit chosen for 3–4 significant digits.
 pub fn fmt_secs(s: f64) -> String {
     if !s.is_finite() {
