@@ -10,6 +10,13 @@
 //! A second table derives chains with random rotated joint placements and float data
 //! (`models::rotated_chain`, as real robot descriptions are) and reports the JSON document
 //! `poincare dynamics --emit json` writes: its bytes, with the DAG kept shared.
+//!
+//! `cargo xtask bench-dynamics --derive-only` prints the two derivation tables alone, without
+//! SymPy and the simulation: a quick check of derivation times and DAG sizes after a change.
+//! Every derivation of a table runs in the one process, so the warm figures are repeats in an
+//! expression store that already holds the models derived before. Wall times grow with the
+//! machine's load (printed below the tables); to compare two versions of the code, compare
+//! instruction counts (`valgrind --tool=callgrind`) or run them alternately.
 
 use std::fmt::Write as _;
 use std::process::{Command, Stdio};
@@ -24,12 +31,14 @@ use poincare_multibody::{
 use serde_json::Value;
 
 use crate::peers::peers_dir;
-use crate::timing::{fmt_secs, median};
+use crate::timing::{fmt_secs, load_average, machine_line, median};
 
 #[path = "../../crates/multibody/examples/tracked_vehicle_run.rs"]
 #[allow(dead_code, missing_docs)]
 pub(crate) mod tracked_run;
 
+/// One-line description for the usage text.
+pub const ABOUT: &str = "[--derive-only] multibody derivations against SymPy and the tracked vehicle's 4 s run; --derive-only: the derivation tables alone";
 const SYMPY_HINT: &str = "peer not installed (pip install sympy)";
 /// Time limit of one SymPy derivation.
 const PEER_LIMIT: Duration = Duration::from_secs(120);
@@ -133,8 +142,17 @@ fn sympy_chain(n: usize) -> Result<(f64, String), String> {
 /// Runs the benchmark and prints the table.
 ///
 /// # Errors
-/// A message when a derivation, the equilibrium or the simulation fails.
-pub fn run() -> Result<(), String> {
+/// A message when an option is unknown (the only one is `--derive-only`) or a derivation, the
+/// equilibrium or the simulation fails.
+pub fn run(args: &[String]) -> Result<(), String> {
+    let mut derive_only = false;
+    for a in args {
+        match a.as_str() {
+            "--derive-only" => derive_only = true,
+            other => return Err(format!("bench-dynamics: unknown option {other} (known: --derive-only)")),
+        }
+    }
+    let load_before = load_average();
     let s = |x: Box<dyn std::error::Error>| x.to_string();
     let mut rows = Vec::new();
     let (cold, warm, eq) = derive(models::tracked_vehicle)?;
@@ -156,7 +174,9 @@ pub fn run() -> Result<(), String> {
         let (cold, warm, eq) = derive(|| models::pendulum_chain(n))?;
         eprintln!("sizing the {n}-link chain");
         let (nodes, bytes) = size(&eq);
-        let (peer, ratio) = if PEER_CHAINS.contains(&n) {
+        let (peer, ratio) = if derive_only {
+            (Some("not run (--derive-only)".into()), None)
+        } else if PEER_CHAINS.contains(&n) {
             eprintln!("SymPy, {n}-link chain");
             match sympy_chain(n) {
                 Ok((secs, v)) => {
@@ -185,26 +205,34 @@ pub fn run() -> Result<(), String> {
         });
     }
     // The 4 s crossing: compile and equilibrium outside the timing, DOPRI5 at rtol 1e-6.
-    let v = tracked_run::vehicle().map_err(s)?;
-    let (sys, x0) = tracked_run::bump_setup(&v).map_err(s)?;
-    let opts = SolverOptions { rtol: 1e-6, atol: 1e-9, ..SolverOptions::default() };
-    let mut times = Vec::new();
-    let mut steps = 0;
-    for _ in 0..3 {
-        let mut run = sys.clone();
-        let t = Instant::now();
-        let tr = simulate(&mut run, Method::Dopri5, 0.0, &x0, 4.0, &opts, None).map_err(|e| e.to_string())?;
-        times.push(t.elapsed().as_secs_f64());
-        steps = tr.len();
-    }
-    let sim = median(&mut times);
+    let crossing = if derive_only {
+        None
+    } else {
+        let v = tracked_run::vehicle().map_err(s)?;
+        let (sys, x0) = tracked_run::bump_setup(&v).map_err(s)?;
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-9, ..SolverOptions::default() };
+        let mut times = Vec::new();
+        let mut steps = 0;
+        for _ in 0..3 {
+            let mut run = sys.clone();
+            let t = Instant::now();
+            let tr =
+                simulate(&mut run, Method::Dopri5, 0.0, &x0, 4.0, &opts, None).map_err(|e| e.to_string())?;
+            times.push(t.elapsed().as_secs_f64());
+            steps = tr.len();
+        }
+        Some((median(&mut times), steps))
+    };
     let rotated = rotated_table()?;
     print!("{}", table(&rows, version.as_deref()));
     print!("\n{rotated}");
-    println!(
-        "\ntracked vehicle 4 s bump crossing (DOPRI5, rtol 1e-6, atol 1e-9): {} (median of 3, {steps} outputs; compile and equilibrium excluded)",
-        fmt_secs(sim)
-    );
+    if let Some((sim, steps)) = crossing {
+        println!(
+            "\ntracked vehicle 4 s bump crossing (DOPRI5, rtol 1e-6, atol 1e-9): {} (median of 3, {steps} outputs; compile and equilibrium excluded)",
+            fmt_secs(sim)
+        );
+    }
+    println!("\n{}", machine_line(&load_before));
     Ok(())
 }
 

@@ -1,6 +1,9 @@
 //! Developer commands: `cargo xtask <command>`.
 //!
 //! - `bench-cas`: the CAS benchmarks (W1–W4) against SymPy and SymEngine, as one table.
+//! - `bench-dynamics [--derive-only]`: multibody derivations (tracked vehicle, pendulum and
+//!   rotated chains) against SymPy, and the tracked vehicle's 4 s run; `--derive-only` prints the
+//!   derivation tables alone.
 //! - `bench-robots`: example-robot-data URDFs and rotated chains, derivation to forward dynamics,
 //!   against Pinocchio in C++.
 //! - `bench-stiff`: stiff solvers on Robertson, HIRES and the tracked vehicle against SciPy's
@@ -24,15 +27,16 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("bench-cas") => bench_cas::run(),
-        Some("bench-dynamics") => bench_dynamics::run(),
+        Some("bench-dynamics") => bench_dynamics::run(&args[1..]),
         Some("bench-jit") => bench_jit::run(),
         Some("bench-magbear") => bench_magbear::run(),
         Some("bench-robots") => bench_robots::run(),
         Some("bench-stiff") => bench_stiff::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),
         _ => Err(format!(
-            "usage: cargo xtask <command>\ncommands:\n  bench-cas   {}\n  bench-stiff {}",
+            "usage: cargo xtask <command>\ncommands:\n  bench-cas   {}\n  bench-dynamics {}\n  bench-stiff {}",
             bench_cas::ABOUT,
+            bench_dynamics::ABOUT,
             bench_stiff::ABOUT
         )),
     };
