@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
 use poincare_model::{
-    ClosedLoopSpec, Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopWhen, simulate,
+    ClosedLoopSpec, Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen, simulate,
 };
 use poincare_model::{NamedValue, ValueSource};
 use poincare_nlcontrol::{
@@ -274,8 +274,8 @@ impl SimulationResult {
 /// parameter values (inputs of a system too); `method` `"dopri5"`, `"rosenbrock"`, `"bdf"` or
 /// `"sdirk"`; `points`
 /// records at that many equal intervals instead of every step; `stop_when` ends the run at the
-/// zero crossing of an expression of `t`, the states and a system's outputs (`stop_direction`
-/// `"rising"`, `"falling"` or `"either"`).
+/// zero crossing of an expression of `t`, the states, the parameters (at their values) and a
+/// system's outputs (`stop_direction` `"rising"`, `"falling"` or `"either"`).
 #[pyfunction]
 #[pyo3(signature = (model, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None, stop_when = None, stop_direction = None))]
 #[allow(clippy::too_many_arguments)]
@@ -311,7 +311,7 @@ pub fn simulate_model(
         let given = LoopGiven { law, options, reference, x0, estimates };
         let (spec, z0, references) = design_loop(py, model, "simulate", &given, &values)?;
         let sys = &model.cast::<PySystem>()?.get().sys;
-        opts.stop_when = stop.condition(Some(sys), &spec.parameters)?;
+        opts.stop_when = stop.condition(spec.time, &loop_states(&spec), Some(sys), &spec.parameters)?;
         let mut cl = detached(py, || ClosedLoop::new(&spec).map_err(jit))?;
         let mut r = run(py, &mut cl, method, t0, &z0, tf, &opts)?;
         let recorded = given_references(sys.y(), reference)?;
@@ -333,7 +333,8 @@ pub fn simulate_model(
     let params: Vec<(Expr, f64)> =
         ode.model.parameters().iter().copied().zip(ode.theta.iter().copied()).collect();
     let system = model.cast::<PySystem>().ok();
-    opts.stop_when = stop.condition(system.as_ref().map(|s| &s.get().sys), &params)?;
+    let sys = system.as_ref().map(|s| &s.get().sys);
+    opts.stop_when = stop.condition(ode.model.time(), &states, sys, &params)?;
     let mut sys = bind(py, &ode, method)?;
     let mut r = run(py, &mut sys, method, t0, &x0, tf, &opts)?;
     if let Some(s) = system {
@@ -423,21 +424,30 @@ impl StopGiven {
         Ok(StopGiven { expr, direction })
     }
 
-    /// The condition with a system's outputs replaced by their expressions `h(x)` at the
-    /// parameters' values (the solver names any symbol left that is no time or state).
-    fn condition(&self, sys: Option<&System>, params: &[(Expr, f64)]) -> PyResult<Option<StopWhen>> {
+    /// The condition over the time `time` and `states`, with the parameters at the values of
+    /// `params` and a system's outputs by label ([`StopWhen::resolve`]); an unknown name is a
+    /// `SimulationError` listing the names allowed.
+    fn condition(
+        &self,
+        time: Expr,
+        states: &[Expr],
+        sys: Option<&System>,
+        params: &[(Expr, f64)],
+    ) -> PyResult<Option<StopWhen>> {
         let Some(expr) = self.expr else { return Ok(None) };
-        let expr = match sys {
-            Some(sys) => {
-                let values: Vec<(Expr, Expr)> = params.iter().map(|(p, v)| (*p, Expr::float(*v))).collect();
-                let outputs: Vec<(Expr, Expr)> =
-                    sys.y().iter().zip(sys.h()).map(|(y, h)| (Expr::symbol(y), h.subs(&values))).collect();
-                expr.subs(&outputs)
-            }
-            None => expr,
-        };
-        Ok(Some(StopWhen::new(expr, self.direction)))
+        let outputs: Vec<(Expr, Expr)> = sys
+            .map(|sys| sys.y().iter().zip(sys.h()).map(|(y, h)| (Expr::symbol(y), *h)).collect())
+            .unwrap_or_default();
+        let names = StopNames { states, parameters: params, outputs: &outputs };
+        let stop = StopWhen { time, ..StopWhen::new(expr, self.direction) };
+        let stop = stop.resolve(&names).map_err(|e| SimulationError::new_err(e.to_string()))?;
+        Ok(Some(stop))
     }
+}
+
+/// The states of a closed loop: the plant's, then the estimates.
+fn loop_states(spec: &ClosedLoopSpec) -> Vec<Expr> {
+    spec.states.iter().chain(&spec.estimates).copied().collect()
 }
 
 fn solver_options(
@@ -504,10 +514,13 @@ fn result_of(tr: &poincare_model::Trajectory) -> SimulationResult {
 
 /// Runs every case of a sweep in parallel on Rust threads (without the GIL), one compilation
 /// for all: `cases` is a list of dicts giving states and parameters by name over `x0` and
-/// `params`. Returns one `SimulationResult` per case in order, or the `poincare.Error` of a
-/// case that failed (not raised: the other cases are kept).
+/// `params`. `stop_when` and `stop_direction` are those of `simulate`: each case stops at its
+/// own crossing, with its own parameter values, and its result's `event_time` is that time.
+/// Returns one `SimulationResult` per case in order, or the `poincare.Error` of a case that
+/// failed (not raised: the other cases are kept; a stop condition naming an unknown symbol is
+/// raised before any case runs, except in closed loop, where each case reports it).
 #[pyfunction]
-#[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None))]
+#[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None, stop_when = None, stop_direction = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_cases(
     py: Python<'_>,
@@ -525,8 +538,11 @@ pub fn sweep_cases(
     reference: Option<&Bound<'_, PyAny>>,
     estimates: Option<&Bound<'_, PyAny>>,
     options: Option<&Bound<'_, PyDict>>,
+    stop_when: Option<&str>,
+    stop_direction: Option<&str>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let method = method_of(method)?;
+    let stop = StopGiven::new(stop_when, stop_direction)?;
     let base = to_values(params, "params")?;
     let cases: Vec<Vec<(Expr, f64)>> = cases
         .try_iter()
@@ -536,21 +552,20 @@ pub fn sweep_cases(
         .collect::<PyResult<_>>()?;
     if let Some(law) = law {
         let opts = solver_options(t0, tf, rtol, atol, points)?;
-        return closed_loop_sweep(
-            py, model, &cases, &base, x0, law, reference, estimates, options, method, t0, tf, &opts,
-        );
+        let given = LoopGiven { law, options, reference, x0, estimates };
+        return closed_loop_sweep(py, model, &cases, &base, &given, &stop, method, t0, tf, &opts);
     }
     let first: Vec<(Expr, f64)> = base.iter().chain(cases.first().into_iter().flatten()).copied().collect();
-    let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
+    let (ode, states, sys) = if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
         let states = m.states(py)?;
         let first: Vec<(Expr, f64)> = first.into_iter().filter(|(k, _)| !states.contains(k)).collect();
-        (m.ode(py, &first)?, states)
+        (m.ode(py, &first)?, states, None)
     } else if let Ok(s) = model.cast::<PySystem>() {
         let s = s.get();
         let states = s.sys.x().to_vec();
         let first: Vec<(Expr, f64)> = first.into_iter().filter(|(k, _)| !states.contains(k)).collect();
-        (s.ode(py, &first)?, states)
+        (s.ode(py, &first)?, states, Some(&s.sys))
     } else {
         return Err(pyo3::exceptions::PyTypeError::new_err(
             "sweep: expected a poincare.Model or poincare.System",
@@ -577,29 +592,38 @@ pub fn sweep_cases(
         runs.push(poincare_jit::SweepCase { parameters, initial });
     }
     let opts = solver_options(t0, tf, rtol, atol, points)?;
-    let stop = AtomicBool::new(false);
-    let results = until_interrupted(
-        py,
-        &stop,
-        || -> PyResult<Vec<Result<poincare_model::Trajectory, poincare_model::ModelError>>> {
+    // Each case's stop condition with its own parameter values (the outputs' too).
+    let time = ode.model.time();
+    let case_options = |case: &poincare_jit::SweepCase| -> PyResult<SolverOptions> {
+        let params: Vec<(Expr, f64)> = names.iter().copied().zip(case.parameters.iter().copied()).collect();
+        let stop_when = stop.condition(time, &states, sys, &params)?;
+        Ok(SolverOptions { stop_when, ..opts.clone() })
+    };
+    // A name the condition may not use is the caller's mistake, raised once.
+    if let Some(case) = runs.first() {
+        case_options(case)?;
+    }
+    let interrupt = AtomicBool::new(false);
+    let results =
+        until_interrupted(py, &interrupt, || -> PyResult<Vec<PyResult<poincare_model::Trajectory>>> {
             use rayon::prelude::*;
             let compiled = CompiledModel::new(&ode.model, method.uses_jacobian()).map_err(jit)?;
-            // `poincare_jit::sweep`, with the stop flag checked at every evaluation.
+            // `poincare_jit::sweep`, with the interrupt flag checked at every evaluation.
             Ok(runs
                 .par_iter()
                 .map(|case| {
-                    let mut sys = compiled.bind(&[], &case.parameters)?;
-                    let mut run = Stoppable { inner: &mut sys, stop: &stop };
-                    simulate(&mut run, method, t0, &case.initial, tf, &opts, None)
+                    let opts = case_options(case)?;
+                    let mut sys = compiled.bind(&[], &case.parameters).map_err(jit)?;
+                    let mut run = Stoppable { inner: &mut sys, stop: &interrupt };
+                    simulate(&mut run, method, t0, &case.initial, tf, &opts, None).map_err(jit)
                 })
                 .collect())
-        },
-    )??;
+        })??;
     results
         .into_iter()
         .map(|r| match r {
             Ok(tr) => Ok(Py::new(py, result_of(&tr))?.into_any()),
-            Err(e) => Ok(jit(e).into_value(py).into_any()),
+            Err(e) => Ok(e.into_value(py).into_any()),
         })
         .collect()
 }
@@ -644,11 +668,8 @@ fn closed_loop_sweep(
     model: &Bound<'_, PyAny>,
     cases: &[Vec<(Expr, f64)>],
     base: &[(Expr, f64)],
-    x0: Option<&Bound<'_, PyAny>>,
-    law: &str,
-    reference: Option<&Bound<'_, PyAny>>,
-    estimates: Option<&Bound<'_, PyAny>>,
-    options: Option<&Bound<'_, PyDict>>,
+    given: &LoopGiven<'_, '_>,
+    stop_given: &StopGiven,
     method: Method,
     t0: f64,
     tf: f64,
@@ -659,6 +680,8 @@ fn closed_loop_sweep(
         pyo3::exceptions::PyTypeError::new_err("sweep: a control law needs a poincare.System")
     })?;
     let s = s.get();
+    let (law, options, reference) = (given.law, given.options, given.reference);
+    let (x0, estimates) = (given.x0, given.estimates);
     let law = ControlLaw::from_name(law).ok_or_else(|| {
         PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
     })?;
@@ -685,9 +708,14 @@ fn closed_loop_sweep(
             .map(|request| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     let ClosedLoopRun { design, z0, .. } = closed_run(sys, &design_opts, request)?;
-                    let mut cl = ClosedLoop::new(&design.spec).map_err(jit)?;
+                    let spec = &design.spec;
+                    // The case's stop condition, with the loop's states and parameter values.
+                    let stop_when =
+                        stop_given.condition(spec.time, &loop_states(spec), Some(sys), &spec.parameters)?;
+                    let opts = SolverOptions { stop_when, ..opts.clone() };
+                    let mut cl = ClosedLoop::new(spec).map_err(jit)?;
                     let mut run = Stoppable { inner: &mut cl, stop: &stop };
-                    let tr = simulate(&mut run, method, t0, &z0, tf, opts, None).map_err(jit)?;
+                    let tr = simulate(&mut run, method, t0, &z0, tf, &opts, None).map_err(jit)?;
                     // The columns `simulate` records: outputs, references given, inputs.
                     let mut c = Columns::closed_loop(sys, &design.spec, &references, &given, cl.clone())
                         .map_err(jit)?;

@@ -86,3 +86,55 @@ def test_dask_sweeps_on_two_worker_processes_equal_the_local_sweeps():
             np.testing.assert_array_equal(a.t, b.t)
             np.testing.assert_array_equal(a.x, b.x)
             assert a.names == b.names
+
+
+def test_each_case_of_a_sweep_stops_at_its_own_crossing():
+    h, v, g, k, floor = pc.symbols("h v g k floor")
+    ball = pc.System([h, v], [], [v, -g], [], [k * h], params=[g, k, floor])
+    base = {"g": 9.81, "k": 2.0, "floor": 0.0}
+    tight = dict(rtol=1e-10, atol=1e-12)
+    cases = [{"h": 1.0 + i, "g": 9.81 - 1.1 * i, "floor": 0.1 * i, "k": 1.0 + i} for i in range(6)]
+    # A falling ball from different heights under different gravities: t = sqrt(2 h / g).
+    runs = pc.sweep(ball, cases, 10.0, x0=[1.0, 0.0], params=base, stop_when="h", stop_direction="falling", **tight)
+    for case, r in zip(cases, runs):
+        assert r.event_time == pytest.approx((2 * case["h"] / case["g"]) ** 0.5, abs=1e-9)
+        assert r.t[-1] == r.event_time and abs(r["h"][-1]) < 1e-8
+    # The condition names a parameter and an output, each at the case's value: y1 = k h
+    # falls to k floor where h = floor, t = sqrt(2 (h - floor) / g).
+    by_stop = {}
+    for stop in ("h - floor", "y1 - k*floor"):
+        by_stop[stop] = runs = pc.sweep(ball, cases, 10.0, x0=[1.0, 0.0], params=base, stop_when=stop, **tight)
+        for case, r in zip(cases, runs):
+            exact = (2 * (case["h"] - case["floor"]) / case["g"]) ** 0.5
+            assert r.event_time == pytest.approx(exact, abs=1e-9), stop
+    # One run per case gives the same event.
+    c = cases[3]
+    one = pc.simulate(ball, 10.0, x0=[c["h"], 0.0], params=dict(base, g=c["g"], k=c["k"], floor=c["floor"]),
+                      stop_when="h - floor", **tight)
+    assert one.event_time == by_stop["h - floor"][3].event_time
+    # A case that does not cross before tf has no event; the others keep theirs.
+    runs = pc.sweep(ball, [{"h": 1.0}, {"h": 1000.0}], 1.0, params=base, stop_when="h")
+    assert runs[0].event_time == pytest.approx((2 / 9.81) ** 0.5, abs=1e-6)
+    assert runs[1].event_time is None and runs[1].t[-1] == 1.0
+    # A name that is no state, parameter or output is raised before any case runs.
+    with pytest.raises(pc.SimulationError, match="unknown symbol `height`.*the parameters g, k, floor, or the outputs y1"):
+        pc.sweep(ball, cases, 1.0, params=base, stop_when="h - height")
+    with pytest.raises(ValueError, match="stop_direction needs stop_when"):
+        pc.sweep(ball, cases, 1.0, params=base, stop_direction="rising")
+
+
+def test_a_closed_loop_sweep_stops_each_case_at_its_own_output_crossing():
+    # y = k x2 with x2' = x1 u under io_linearize and pole -1: y = k a e^{-t} from x2(0) = a
+    # reaches k/4 at t = ln(4 a), whatever k.
+    x1, x2, u, k = pc.symbols("x1 x2 u k")
+    s = pc.System([x1, x2], [u], [1, 0], [[0], [x1]], [k * x2], params=[k])
+    cases = [{"x2": a, "k": kk} for a, kk in ((0.5, 1.0), (1.0, 2.0), (2.0, 3.0))]
+    runs = pc.sweep(s, cases, 5.0, x0=[1.0, 0.5], law="io_linearize", poles=[-1], stop_when="y1 - k/4",
+                    rtol=1e-10, atol=1e-12)
+    for case, r in zip(cases, runs):
+        assert isinstance(r, pc.SimulationResult), r
+        assert r.event_time == pytest.approx(np.log(4 * case["x2"]), abs=1e-7)
+        assert r.outputs[-1][0] == pytest.approx(case["k"] / 4, abs=1e-7)
+    # In closed loop an unknown name comes back as each case's error.
+    runs = pc.sweep(s, cases[:2], 1.0, x0=[1.0, 0.5], law="io_linearize", poles=[-1], stop_when="y1 - z")
+    assert all(isinstance(r, pc.SimulationError) and "`z`" in str(r) for r in runs)

@@ -100,7 +100,8 @@ def simulate(
     symbol or name (a system's inputs too, constant, default 0, when there is no law);
     ``method`` is ``"dopri5"``, ``"rosenbrock"``, ``"bdf"`` or ``"sdirk"``; ``points`` records
     at that many equal intervals instead of at every step. ``stop_when`` ends the run at the
-    zero crossing of an expression of ``t``, the states and a system's outputs (by label);
+    zero crossing of an expression of ``t``, the states, the parameters (at their values) and
+    a system's outputs (by label);
     ``stop_direction`` is ``"rising"``, ``"falling"`` or ``"either"`` (the default), and the
     result's ``event_time`` is the located time.
 
@@ -151,6 +152,8 @@ def sweep(
     law=None,
     reference=None,
     estimates=None,
+    stop_when=None,
+    stop_direction=None,
     **options,
 ):
     """Simulates ``model`` (a :class:`Model` or an open-loop :class:`System`) once per case.
@@ -163,14 +166,20 @@ def sweep(
     chunk. With ``law`` (and the design options as keywords, ``reference`` and ``estimates``
     as in :func:`simulate`) a system runs in closed loop; each case then designs and compiles
     its own loop, since the plant's parameter values enter it, and a case may also give
-    initial estimates (``thetabar1``, ...). Results come back in the order of ``cases``: a :class:`SimulationResult`, or the
-    :class:`Error` of a case that failed (returned, not raised; a chunk whose worker died
-    gives that error for each of its cases, and the other cases are kept). The file's
-    ``[simulate]`` table gives the defaults as in :func:`simulate`.
+    initial estimates (``thetabar1``, ...). ``stop_when`` and ``stop_direction`` are those of
+    :func:`simulate`: each case stops at the zero crossing of the condition with its own
+    states and parameter values, and its result's ``event_time`` is that time (``None`` for a
+    case that does not cross before ``tf``). Results come back in the order of ``cases``: a
+    :class:`SimulationResult`, or the :class:`Error` of a case that failed (returned, not
+    raised; a chunk whose worker died gives that error for each of its cases, and the other
+    cases are kept). A stop condition naming an unknown symbol is raised before a local
+    open-loop sweep runs; in closed loop and on Dask workers each case returns that error. The file's ``[simulate]`` table gives the
+    defaults as in :func:`simulate`, ``stop_when`` and ``stop_direction`` included.
     """
     a = _defaults.apply(model, dict(
         tf=tf, x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
         law=law, reference=reference, estimates=estimates, options=options,
+        stop_when=stop_when, stop_direction=stop_direction,
     ))
     if a["law"] is None and (a["options"] or a["reference"] is not None or a["estimates"] is not None):
         raise ValueError("reference, estimates and design options need a control law (law=...)")
