@@ -123,3 +123,17 @@ def test_the_tables_stop_condition_is_a_default_that_a_keyword_replaces(tmp_path
     # A condition in the call replaces the table's, direction included (either here).
     assert abs(pc.simulate(s, stop_when="1 - x").event_time - 1.0) < 1e-9
     assert pc.simulate(s, stop_when="x - 1", stop_direction="falling").event_time is None
+
+
+def test_a_sweep_takes_the_tables_stop_condition_for_every_case(tmp_path):
+    # x' = 1 from x(0) = a: the table's condition y - 2 = x - 2 rises through 0 at t = 2 - a.
+    path = tmp_path / "ramp.toml"
+    path.write_text(
+        'states = ["x"]\ninputs = ["u"]\noutputs = ["y"]\nf = ["1"]\ng = [["0"]]\nh = ["x"]\n'
+        '[simulate]\ntf = 3.0\nstop_when = "y - 2"\nstop_direction = "rising"\n'
+    )
+    runs = pc.sweep(pc.load_system(path), [{"x": a} for a in (0.0, 0.5, 1.5)])
+    assert [r.event_time for r in runs] == pytest.approx([2.0, 1.5, 0.5], abs=1e-9)
+    # The call's condition replaces it.
+    runs = pc.sweep(pc.load_system(path), [{"x": 0.0}], stop_when="x - 1")
+    assert runs[0].event_time == pytest.approx(1.0, abs=1e-9)
