@@ -72,34 +72,34 @@ impl Analysis {
     /// (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] if serialization fails.
+    /// [`NlError::Json`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(NlError::json("the analysis"))
     }
 
     /// JSON `{ "intermediates": …, "method": …, "result": … }` (see
     /// [`poincare_cas::to_shared_json`]).
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] if serialization fails.
+    /// [`NlError::Json`] if serialization fails.
     pub fn to_design_json(&self, method: &str) -> Result<String, NlError> {
         poincare_cas::to_shared_json_pretty(&DesignReport { method, result: self })
-            .map_err(|e| NlError::ModelFile { detail: e.to_string() })
+            .map_err(NlError::json(format!("the design report of {method}")))
     }
 
     /// Reads a result written by [`Analysis::to_json`].
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] with the parser's message.
+    /// [`NlError::Json`] with the parser's error as the source.
     pub fn from_json(text: &str) -> Result<Analysis, NlError> {
-        poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::from_shared_json(text).map_err(NlError::json("the analysis"))
     }
 
     /// Reads `{ "method": …, "result": … }` written by [`Analysis::to_design_json`] (what
     /// `poincare control design` prints) into the method name and the result.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] with the parser's message.
+    /// [`NlError::Json`] with the parser's error as the source.
     ///
     /// # Example
     /// ```
@@ -113,7 +113,7 @@ impl Analysis {
     /// ```
     pub fn from_design_json(text: &str) -> Result<(String, Analysis), NlError> {
         let r: OwnedDesignReport =
-            poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })?;
+            poincare_cas::from_shared_json(text).map_err(NlError::json("the design report"))?;
         Ok((r.method, r.result))
     }
 }

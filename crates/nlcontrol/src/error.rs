@@ -1,5 +1,7 @@
 //! The error type of the crate.
 
+use std::sync::Arc;
+
 use poincare_cas::CasError;
 use thiserror::Error;
 
@@ -170,11 +172,28 @@ pub enum NlError {
         /// What happened.
         detail: String,
     },
-    /// A model file that cannot be read.
+    /// A model file that cannot be read: a rule of the file format that it breaks.
     #[error("model file: {detail}")]
     ModelFile {
         /// What is wrong, with the key or line.
         detail: String,
+    },
+    /// An expression of a system file that does not parse.
+    #[error("model file: {key}: {source}")]
+    Expression {
+        /// The key of the file that holds it, e.g. `h[0]` or `design.point.x1`.
+        key: String,
+        /// The parser's error.
+        source: CasError,
+    },
+    /// JSON that cannot be written or read: a result, a system, a report, or a `[design]` value
+    /// of a system file.
+    #[error("JSON of {what}: {source}")]
+    Json {
+        /// What was being written or read, e.g. `the analysis` or `design.gain`.
+        what: String,
+        /// The JSON reader's or writer's error.
+        source: JsonError,
     },
     /// A system file that cannot be read from disk.
     #[error("model file: {}: {source}", path.display())]
@@ -222,6 +241,48 @@ pub enum NlError {
         /// Why it is wrong.
         reason: String,
     },
+}
+
+/// An error of `serde_json`, shared so that [`NlError`] stays `Clone`. It prints and chains as
+/// the error it holds; two are equal when their messages are.
+///
+/// # Example
+/// ```
+/// use poincare_nlcontrol::JsonError;
+///
+/// let e = JsonError::from(serde_json::from_str::<f64>("").unwrap_err());
+/// assert!(e.get().is_eof(), "{e}");
+/// assert_eq!(e.clone(), e);
+/// ```
+#[derive(Debug, Clone, Error)]
+#[error(transparent)]
+pub struct JsonError(Arc<serde_json::Error>);
+
+impl JsonError {
+    /// The error itself.
+    pub fn get(&self) -> &serde_json::Error {
+        &self.0
+    }
+}
+
+impl From<serde_json::Error> for JsonError {
+    fn from(e: serde_json::Error) -> JsonError {
+        JsonError(Arc::new(e))
+    }
+}
+
+impl PartialEq for JsonError {
+    fn eq(&self, other: &JsonError) -> bool {
+        self.0.to_string() == other.0.to_string()
+    }
+}
+
+impl NlError {
+    /// Wraps a JSON error with what was being written or read.
+    pub(crate) fn json(what: impl Into<String>) -> impl FnOnce(serde_json::Error) -> NlError {
+        let what = what.into();
+        move |e| NlError::Json { what, source: e.into() }
+    }
 }
 
 /// A multi-line message (the TOML reader's points at the line) on one line.

@@ -60,7 +60,7 @@ pub use design::{
     dynamic_extension, hirschorn, io_linearize, local_zero_dynamics, normal_coordinates, read_result, singh,
     state_linearize, state_linearize_with_degree, zero_dynamics,
 };
-pub use error::NlError;
+pub use error::{JsonError, NlError};
 pub use from_dynamics::{
     DYNAMICS_INVERSE_LIMIT, DynamicsSpec, system_from_dynamics, system_from_model_file, system_from_multibody,
 };

@@ -167,7 +167,7 @@ fn table_key_lines(text: &str, name: &str) -> BTreeMap<String, usize> {
 }
 
 fn parse_at(src: &str, key: &str) -> Result<Expr, NlError> {
-    parse(src).map_err(|e| NlError::ModelFile { detail: format!("{key}: {e}") })
+    parse(src).map_err(|source| NlError::Expression { key: key.to_string(), source })
 }
 
 fn parse_list(list: &[String], key: &str) -> Result<Vec<Expr>, NlError> {
@@ -211,8 +211,9 @@ impl SystemFile {
     /// Builds and validates the system.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] for an unreadable expression or a `dynamics` file given together
-    /// with `states`, `f`, `full_f` or `g`, and every error of [`crate::SystemBuilder::build`]
+    /// [`NlError::Expression`] for an unreadable expression, [`NlError::ModelFile`] for a
+    /// `dynamics` file given together with `states`, `f`, `full_f` or `g` or a substitution that
+    /// is neither a number nor an expression, and every error of [`crate::SystemBuilder::build`]
     /// and of [`crate::system_from_dynamics`].
     pub fn system(&self) -> Result<System, NlError> {
         if let Some(model) = &self.dynamics {
@@ -297,9 +298,10 @@ impl SystemFile {
     /// given, replaces the table's.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] for an unreadable value or `point`/`eta` given both at the top
-    /// level and in `[design]`, [`NlError::UnknownSymbol`] for a point or `eta` entry that is
-    /// not a state; with `dynamics`, every error of [`SystemFile::system`].
+    /// [`NlError::Expression`] for an unreadable value, [`NlError::ModelFile`] for
+    /// `point`/`eta` given both at the top level and in `[design]`, [`NlError::Json`] for a
+    /// `[design]` value that has no JSON form, [`NlError::UnknownSymbol`] for a point or `eta`
+    /// entry that is not a state; with `dynamics`, every error of [`SystemFile::system`].
     ///
     /// # Example
     /// ```
@@ -347,9 +349,7 @@ impl SystemFile {
             .own
             .iter()
             .map(|(k, v)| {
-                serde_json::to_value(v)
-                    .map(|v| (k.clone(), v))
-                    .map_err(|e| NlError::ModelFile { detail: format!("design.{k}: {e}") })
+                serde_json::to_value(v).map(|v| (k.clone(), v)).map_err(NlError::json(format!("design.{k}")))
             })
             .collect::<Result<_, _>>()?;
         let own_lines = table.lines.clone();
@@ -381,8 +381,10 @@ fn one_of<'a, T>(
     }
 }
 
-/// What `poincare control analyze` reports.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// What `poincare control analyze` reports. Its JSON ([`AnalysisReport::to_json`]) writes the
+/// reason for absent zero dynamics as its message; it is not read back, since the error it
+/// holds cannot be rebuilt from that text.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AnalysisReport {
     /// Relative degree of every output.
     pub relative_degrees: RelativeDegrees,
@@ -392,8 +394,17 @@ pub struct AnalysisReport {
     pub structure: Structure,
     /// The zero dynamics, when the decoupling matrix allows them.
     pub zero_dynamics: Option<ZeroDynamics>,
-    /// Why the zero dynamics are absent.
-    pub zero_dynamics_error: Option<String>,
+    /// Why the zero dynamics are absent: the error of [`crate::zero_dynamics`].
+    #[serde(serialize_with = "message")]
+    pub zero_dynamics_error: Option<NlError>,
+}
+
+/// An error as its message (what the report's JSON holds).
+fn message<S: serde::Serializer>(e: &Option<NlError>, s: S) -> Result<S::Ok, S::Error> {
+    match e {
+        Some(e) => s.serialize_some(&e.to_string()),
+        None => s.serialize_none(),
+    }
 }
 
 /// Runs the standard analyses, stores them on `sys` and returns the report.
@@ -403,7 +414,7 @@ pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Ana
     let structure = sys.structure(zt);
     let (zero_dynamics, zero_dynamics_error) = match zero_dynamics(sys, opts, zt) {
         Ok(z) => (Some(z), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(e)),
     };
     sys.store("vector_relative_degree", Analysis::VectorRelativeDegree(relative_degrees.clone()));
     sys.store("structure", Analysis::Structure(structure.clone()));
@@ -427,9 +438,9 @@ impl AnalysisReport {
     /// (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] if serialization fails.
+    /// [`NlError::Json`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(NlError::json("the analysis report"))
     }
 
     /// A readable summary, one fact per line.

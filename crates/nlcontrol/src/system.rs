@@ -373,16 +373,17 @@ impl System {
     /// intermediates (see [`poincare_cas::to_shared_json_pretty`]).
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] if serialization fails.
+    /// [`NlError::Json`] if serialization fails.
     pub fn to_json(&self) -> Result<String, NlError> {
-        poincare_cas::to_shared_json_pretty(self).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::to_shared_json_pretty(self).map_err(NlError::json("the system"))
     }
 
     /// Reads a system written by [`System::to_json`], validating it.
     ///
     /// # Errors
-    /// [`NlError::ModelFile`] naming the problem.
+    /// [`NlError::Json`] with the parser's error (which names the line and column) as the
+    /// source.
     pub fn from_json(text: &str) -> Result<System, NlError> {
-        poincare_cas::from_shared_json(text).map_err(|e| NlError::ModelFile { detail: e.to_string() })
+        poincare_cas::from_shared_json(text).map_err(NlError::json("the system"))
     }
 }

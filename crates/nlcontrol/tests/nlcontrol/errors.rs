@@ -1,7 +1,11 @@
 //! Bad input gives typed errors naming the culprit.
 
-use poincare_cas::{Expr, Matrix};
-use poincare_nlcontrol::{Generic, NlError, SystemFile, make_system};
+use std::error::Error;
+
+use poincare_cas::{CasError, Expr, Matrix};
+use poincare_nlcontrol::{
+    Analysis, DesignOptions, Generic, JsonError, NlError, System, SystemFile, analyze, make_system,
+};
 
 #[test]
 fn non_affine_input_names_input_and_term() {
@@ -95,4 +99,55 @@ fn model_file_errors_name_the_key() {
             .unwrap();
     let e = file.system().unwrap_err();
     assert!(e.to_string().starts_with("model file: full_f[0]: parse error"), "{e}");
+    // The parser's error is the source, not a copy of its text.
+    let NlError::Expression { key, source } = &e else { panic!("{e:?}") };
+    assert_eq!(key, "full_f[0]");
+    let cause = e.source().and_then(|s| s.downcast_ref::<CasError>()).expect("the parser's error");
+    assert_eq!(cause, source);
+    assert!(matches!(cause, CasError::Parse { .. }), "{cause:?}");
+}
+
+/// The `serde_json` error at the end of the chain of `e`.
+fn json_cause(e: &NlError) -> &serde_json::Error {
+    e.source().and_then(|s| s.downcast_ref::<JsonError>()).map(JsonError::get).expect("a JSON source")
+}
+
+#[test]
+fn malformed_json_keeps_the_parser_error_as_its_source() {
+    let e = Analysis::from_json("{\"VectorRelativeDegree\": ").unwrap_err();
+    assert!(matches!(&e, NlError::Json { what, .. } if what == "the analysis"), "{e:?}");
+    assert!(json_cause(&e).is_eof(), "{e}");
+    assert!(e.to_string().starts_with("JSON of the analysis: EOF while parsing"), "{e}");
+
+    let e = Analysis::from_design_json("[1, 2]").unwrap_err();
+    assert!(matches!(&e, NlError::Json { what, .. } if what == "the design report"), "{e:?}");
+    assert!(json_cause(&e).is_data(), "{e}");
+
+    let e = System::from_json("{ nope").unwrap_err();
+    assert!(matches!(&e, NlError::Json { what, .. } if what == "the system"), "{e:?}");
+    let cause = json_cause(&e);
+    assert!(cause.is_syntax() && (cause.line(), cause.column()) == (1, 3), "{cause}");
+    // The error stays comparable and cloneable with its source inside.
+    assert_eq!(e.clone(), e);
+}
+
+#[test]
+fn the_analysis_report_keeps_why_the_zero_dynamics_are_absent() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/systems/vanishing_decoupling.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let mut sys = SystemFile::from_toml(&text).unwrap().system().unwrap();
+    let report = analyze(&mut sys, &DesignOptions::default(), &Generic::default());
+    let why = report.zero_dynamics_error.as_ref().expect("no zero dynamics");
+    assert!(matches!(why, NlError::SingularOnManifold { rank: 0, outputs: 1, .. }), "{why:?}");
+    // The JSON report and the summary carry its message.
+    let json: serde_json::Value = serde_json::from_str(&report.to_json().unwrap()).unwrap();
+    assert_eq!(json["zero_dynamics_error"], serde_json::Value::String(why.to_string()));
+    assert!(
+        report.summary().contains(&format!("zero dynamics: not computed ({why})")),
+        "{}",
+        report.summary()
+    );
 }
