@@ -70,8 +70,19 @@ pub struct CodegenArgs {
     pub set: Vec<String>,
 }
 
-fn bad(arg: &Path, why: impl std::fmt::Display) -> CliError {
-    CliError::BadArgument { arg: arg.display().to_string(), why: why.to_string() }
+/// A file of ours that cannot be created or written.
+fn unwritable(path: &Path) -> impl FnOnce(std::io::Error) -> CliError + '_ {
+    move |source| CliError::Unwritable { path: path.display().to_string(), source }
+}
+
+/// The C generator's error, charged to the model file.
+fn codegen_error(model: &Path) -> impl Fn(poincare_codegen_c::CodegenError) -> CliError + Copy + '_ {
+    move |source| CliError::CodegenArgument { arg: model.display().to_string(), source: Box::new(source) }
+}
+
+/// The MATLAB generator's error, charged to the model file.
+fn matlab_error(model: &Path) -> impl Fn(poincare_codegen_matlab::MatlabError) -> CliError + Copy + '_ {
+    move |source| CliError::MatlabArgument { arg: model.display().to_string(), source: Box::new(source) }
 }
 
 /// The generator options from a file's `[simulate]` settings (defaults where absent).
@@ -95,9 +106,11 @@ pub(crate) fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> Codeg
 ///
 /// # Errors
 /// [`CliError::Io`] for a file that cannot be read, [`CliError::Cas`] for an expression that
-/// does not parse, [`CliError::BadArgument`] for a malformed model file, options that do not
-/// fit the file or the target, a file that cannot be written, or a compiler failure (FMU), and
-/// the errors of `poincare simulate` for a closed loop that cannot be formed.
+/// does not parse, [`CliError::BadArgument`] for a malformed model file or options that do not
+/// fit the file or the target, [`CliError::CodegenArgument`] and [`CliError::MatlabArgument`]
+/// for code that cannot be generated or written or a compiler failure (FMU),
+/// [`CliError::Unwritable`] for an output directory or file that cannot be written, and the
+/// errors of `poincare simulate` for a closed loop that cannot be formed.
 pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     let file = args.model.display().to_string();
     if crate::codegen_model::is_urdf(&args.model) {
@@ -128,8 +141,8 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
 fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
     let model = &loaded.model;
     let opts = codegen_options(&loaded.settings, args.max_ops).inputs(loaded.inputs.clone());
-    std::fs::create_dir_all(&args.out).map_err(|e| bad(&args.out, e))?;
-    let model_err = |e| bad(&args.model, e);
+    std::fs::create_dir_all(&args.out).map_err(unwritable(&args.out))?;
+    let model_err = codegen_error(&args.model);
     let written = match args.target {
         CodegenTarget::C => {
             let src = emit_c(model, &opts).map_err(model_err)?;
@@ -145,7 +158,7 @@ fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
         CodegenTarget::Fortran => {
             let src = emit_fortran(model, &opts).map_err(model_err)?;
             let path = args.out.join(&src.file_name);
-            std::fs::write(&path, &src.code).map_err(|e| bad(&path, e))?;
+            std::fs::write(&path, &src.code).map_err(unwritable(&path))?;
             let exe = src.file_name.trim_end_matches(".f90");
             format!("wrote {} (build: gfortran -O2 {} -o {exe})", path.display(), src.file_name)
         }
@@ -155,14 +168,14 @@ fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
         }
         CodegenTarget::Matlab => {
             let mut files =
-                ode_function(model, &MatlabOptions::default()).map_err(|e| bad(&args.model, e))?;
+                ode_function(model, &MatlabOptions::default()).map_err(matlab_error(&args.model))?;
             // `points` counts intervals; the driver takes the number of output times.
             let settings =
                 DriverSettings { tf: opts.tf, rtol: opts.rtol, atol: opts.atol, n_out: opts.n_output + 1 };
-            let script = driver_script_with(model, &settings).map_err(|e| bad(&args.model, e))?;
+            let script = driver_script_with(model, &settings).map_err(matlab_error(&args.model))?;
             files.push(format!("{}_run.m", files.files()[0].name.trim_end_matches(".m")), script);
             if args.simulink {
-                files.extend(simulink_files(model, opts.tf, opts.rtol).map_err(|e| bad(&args.model, e))?);
+                files.extend(simulink_files(model, opts.tf, opts.rtol).map_err(matlab_error(&args.model))?);
             }
             write_matlab(&files, args)?
         }
@@ -172,7 +185,7 @@ fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
 
 /// Writes MATLAB files and says which.
 fn write_matlab(files: &MatlabFiles, args: &CodegenArgs) -> Result<String, CliError> {
-    files.write_to(&args.out).map_err(|e| bad(&args.model, e))?;
+    files.write_to(&args.out).map_err(matlab_error(&args.model))?;
     let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
     Ok(format!(
         "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",
@@ -188,13 +201,13 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
     let opts = codegen_options(&settings, args.max_ops);
     let t0 = settings.t0.unwrap_or(0.0);
     if t0 != 0.0 && matches!(args.target, CodegenTarget::Fmu | CodegenTarget::Matlab) {
-        return Err(bad(
-            &args.model,
-            format!("[simulate] t0 = {t0}: the closed-loop FMU and MATLAB driver start at t = 0"),
-        ));
+        return Err(CliError::BadArgument {
+            arg: args.model.display().to_string(),
+            why: format!("[simulate] t0 = {t0}: the closed-loop FMU and MATLAB driver start at t = 0"),
+        });
     }
-    std::fs::create_dir_all(&args.out).map_err(|e| bad(&args.out, e))?;
-    let spec_err = |e| bad(&args.model, e);
+    std::fs::create_dir_all(&args.out).map_err(unwritable(&args.out))?;
+    let spec_err = codegen_error(&args.model);
     match args.target {
         CodegenTarget::C => {
             let src = emit_closed_loop_c(&spec, &opts).map_err(spec_err)?;
@@ -203,7 +216,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
             let args_name = format!("{exe}.args");
             let args_path = args.out.join(&args_name);
             std::fs::write(&args_path, driver_arguments(file, exe, &args_name, &z0, settings.t0))
-                .map_err(|e| bad(&args_path, e))?;
+                .map_err(unwritable(&args_path))?;
             Ok(format!(
                 "wrote {} and {} (build: cc -O2 -std=c99 {} -o {exe} -lm; run: ./{exe} file={args_name})",
                 path.display(),
@@ -214,7 +227,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
         CodegenTarget::Fortran => {
             let src = emit_closed_loop_fortran(&spec, &opts).map_err(spec_err)?;
             let path = args.out.join(&src.file_name);
-            std::fs::write(&path, &src.code).map_err(|e| bad(&path, e))?;
+            std::fs::write(&path, &src.code).map_err(unwritable(&path))?;
             let exe = src.file_name.trim_end_matches(".f90");
             let input_name = format!("{exe}.input");
             let input_path = args.out.join(&input_name);
@@ -222,7 +235,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
                 (0..=opts.n_output).map(|k| t0 + (opts.tf - t0) * k as f64 / opts.n_output as f64).collect();
             let params: Vec<f64> = spec.parameters.iter().map(|p| p.1).collect();
             let input = fortran_input(t0, opts.tf, &times, &z0, &params, &opts);
-            std::fs::write(&input_path, input).map_err(|e| bad(&input_path, e))?;
+            std::fs::write(&input_path, input).map_err(unwritable(&input_path))?;
             Ok(format!(
                 "wrote {} and {} (build: gfortran -O2 {} -o {exe}; run: ./{exe} {input_name} {exe}.csv)",
                 path.display(),
@@ -235,7 +248,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
             let path = src.write_to(&args.out).map_err(spec_err)?;
             let values_path = args.out.join("closed_loop_values.m");
             std::fs::write(&values_path, mex_values(file, &spec, &z0, t0, &opts))
-                .map_err(|e| bad(&values_path, e))?;
+                .map_err(unwritable(&values_path))?;
             Ok(format!(
                 "wrote {} and {} (build: mex {} in MATLAB or mkoctfile --mex {} in Octave; then \
                  closed_loop_values; [t, z] = ode45(@(t, z) closed_loop_mex(t, z, p), [t0 tf], z0))",
@@ -251,7 +264,7 @@ fn closed_loop(args: &CodegenArgs, file: &str, text: &str, top: &toml::Table) ->
         }
         CodegenTarget::Matlab => {
             let name = args.model.file_stem().and_then(|s| s.to_str()).unwrap_or("closed_loop");
-            let matlab_err = |e| bad(&args.model, e);
+            let matlab_err = matlab_error(&args.model);
             let mut files = closed_loop_function(&spec, name).map_err(matlab_err)?;
             // `points` counts intervals; the driver takes the number of output times.
             let script = closed_loop_driver(&spec, name, &z0, opts.tf, opts.rtol, opts.n_output + 1)

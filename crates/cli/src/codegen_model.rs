@@ -26,8 +26,9 @@ pub(crate) fn is_model(top: &toml::Table) -> bool {
         && ["joints", "bodies", "tree"].iter().any(|k| top.contains_key(*k))
 }
 
-fn bad(arg: impl std::fmt::Display, why: impl std::fmt::Display) -> CliError {
-    CliError::BadArgument { arg: arg.to_string(), why: why.to_string() }
+/// An option that does not fit a model file, with our reason.
+fn bad(arg: impl std::fmt::Display, why: impl Into<String>) -> CliError {
+    CliError::BadArgument { arg: arg.to_string(), why: why.into() }
 }
 
 /// Writes the code of a multibody model: a TOML file (its text and parsed table) or, with
@@ -36,9 +37,11 @@ fn bad(arg: impl std::fmt::Display, why: impl std::fmt::Display) -> CliError {
 ///
 /// # Errors
 /// [`CliError::BadArgument`] for options that do not apply to a model file (a control law and
-/// its options, `--simulink` with a target other than `matlab`), a start time
-/// other than 0, or a file that cannot be written; the errors of `poincare simulate` for a
-/// model that does not read, derive or take its values.
+/// its options, `--simulink` with a target other than `matlab`) or a start time other than 0;
+/// [`CliError::CodegenArgument`] for `[simulate]` settings the generator refuses and, with
+/// [`CliError::MatlabArgument`], for code that cannot be generated or written;
+/// [`CliError::Unwritable`] for an output directory that cannot be created; the errors of
+/// `poincare simulate` for a model that does not read, derive or take its values.
 pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Result<String, CliError> {
     let file = args.model.display().to_string();
     if let Some(flag) = args.control.first_given() {
@@ -63,14 +66,19 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
         ));
     }
     let opts = codegen_options(&settings, args.max_ops);
-    opts.validate().map_err(|e| bad(format!("{file} [simulate]"), e))?;
-    std::fs::create_dir_all(&args.out).map_err(|e| bad(args.out.display(), e))?;
-    let gen_err = |e: &dyn std::fmt::Display| bad(&file, e);
+    opts.validate().map_err(|source| CliError::CodegenArgument {
+        arg: format!("{file} [simulate]"),
+        source: Box::new(source),
+    })?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|source| CliError::Unwritable { path: args.out.display().to_string(), source })?;
+    let gen_err = |source| CliError::CodegenArgument { arg: file.clone(), source: Box::new(source) };
+    let matlab_err = |source| CliError::MatlabArgument { arg: file.clone(), source: Box::new(source) };
     let driver = DriverSettings { tf: opts.tf, rtol: opts.rtol, atol: opts.atol, n_out: opts.n_output + 1 };
     match args.target {
         CodegenTarget::C => {
-            let src = emit_c(&model, &opts).map_err(|e| gen_err(&e))?;
-            let path = src.write_to(&args.out).map_err(|e| gen_err(&e))?;
+            let src = emit_c(&model, &opts).map_err(gen_err)?;
+            let path = src.write_to(&args.out).map_err(gen_err)?;
             let exe = src.file_name.trim_end_matches(".c");
             Ok(format!(
                 "wrote {} (build: cc -O2 -std=c99 {} -o {exe} -lm; run: ./{exe} [tf=… x.NAME=… p.NAME=… out=traj.csv])",
@@ -79,7 +87,7 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
             ))
         }
         CodegenTarget::Fortran => {
-            let src = emit_fortran(&model, &opts).map_err(|e| gen_err(&e))?;
+            let src = emit_fortran(&model, &opts).map_err(gen_err)?;
             let exe = src.file_name.trim_end_matches(".f90").to_string();
             let path = write(&args.out, &src.file_name, &src.code)?;
             let input_name = format!("{exe}_input.txt");
@@ -92,10 +100,10 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
             ))
         }
         CodegenTarget::Mex => {
-            let src = emit_mex(&model, &opts).map_err(|e| gen_err(&e))?;
-            let path = src.write_to(&args.out).map_err(|e| gen_err(&e))?;
+            let src = emit_mex(&model, &opts).map_err(gen_err)?;
+            let path = src.write_to(&args.out).map_err(gen_err)?;
             let gateway = src.file_name.trim_end_matches(".c");
-            let script = mex_driver_script(&model, gateway, &driver).map_err(|e| gen_err(&e))?;
+            let script = mex_driver_script(&model, gateway, &driver).map_err(matlab_err)?;
             let script_name = format!("{gateway}_run.m");
             let script_path = write(&args.out, &script_name, &script)?;
             Ok(format!(
@@ -108,16 +116,16 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
             ))
         }
         CodegenTarget::Fmu => {
-            let path = build_fmu(&model, &opts, &args.out).map_err(|e| gen_err(&e))?;
+            let path = build_fmu(&model, &opts, &args.out).map_err(gen_err)?;
             Ok(format!("wrote {} (FMI 2.0 Model Exchange)", path.display()))
         }
         CodegenTarget::Matlab => {
-            let mut files = ode_function(&model, &MatlabOptions::default()).map_err(|e| gen_err(&e))?;
-            let script = driver_script_with(&model, &driver).map_err(|e| gen_err(&e))?;
+            let mut files = ode_function(&model, &MatlabOptions::default()).map_err(matlab_err)?;
+            let script = driver_script_with(&model, &driver).map_err(matlab_err)?;
             let function = files.files()[0].name.trim_end_matches(".m").to_string();
             files.push(format!("{function}_run.m"), script);
             if args.simulink {
-                files.extend(simulink_files(&model, opts.tf, opts.rtol).map_err(|e| gen_err(&e))?);
+                files.extend(simulink_files(&model, opts.tf, opts.rtol).map_err(matlab_err)?);
             }
             write_matlab(&files, &args.out, &file)
         }
@@ -155,7 +163,9 @@ fn fortran_input(model: &OdeModel, opts: &CodegenOptions) -> Result<String, CliE
 
 /// Writes MATLAB files and says which.
 fn write_matlab(files: &MatlabFiles, out: &Path, file: &str) -> Result<String, CliError> {
-    files.write_to(out).map_err(|e| bad(file, e))?;
+    files
+        .write_to(out)
+        .map_err(|source| CliError::MatlabArgument { arg: file.to_string(), source: Box::new(source) })?;
     let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
     Ok(format!(
         "wrote {} in {} (run the *_run.m script in MATLAB or Octave)",

@@ -92,19 +92,14 @@ fn parsed<T>(
     flag: &str,
     parse: impl Fn(&str) -> Result<T, NlError>,
 ) -> Result<Option<T>, CliError> {
-    text.as_deref().map(|t| parse(t).map_err(bad(flag))).transpose()
-}
-
-/// An option's error, charged to its flag.
-fn bad(flag: &str) -> impl Fn(NlError) -> CliError + '_ {
-    move |e| CliError::BadArgument { arg: flag.into(), why: e.to_string() }
+    text.as_deref().map(|t| parse(t).map_err(CliError::system_argument(flag))).transpose()
 }
 
 /// A design's error; a missing option (in neither the flags nor `[design]`) is charged to its flag.
 fn design_error(file: &Path) -> impl Fn(NlError) -> CliError + '_ {
     move |e| match &e {
         NlError::MissingOption { option, .. } => {
-            CliError::BadArgument { arg: format!("--{}", option.replace('_', "-")), why: e.to_string() }
+            CliError::system_argument(format!("--{}", option.replace('_', "-")))(e)
         }
         _ => control_error(file)(e),
     }
@@ -126,8 +121,9 @@ fn zero_test(kind: ZeroTestKind) -> Box<dyn ZeroTest> {
     }
 }
 
-fn control_error(what: &Path) -> impl Fn(NlError) -> CliError + '_ {
-    move |e| CliError::BadArgument { arg: what.display().to_string(), why: e.to_string() }
+/// A control error, charged to the system file.
+fn control_error(file: &Path) -> impl FnOnce(NlError) -> CliError {
+    CliError::system_argument(file.display().to_string())
 }
 
 /// Reads a system file; a `dynamics = "…"` path in it is relative to the file.
@@ -139,7 +135,8 @@ fn read_system_file(path: &Path) -> Result<SystemFile, CliError> {
 ///
 /// # Errors
 /// An unreadable file, a malformed system or a design that does not apply, as
-/// [`CliError::BadArgument`] naming the file.
+/// [`CliError::SystemArgument`] naming the file (or the flag of a missing or unreadable
+/// option, or the unknown method); [`CliError::BadArgument`] without a design method.
 pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
     match cmd {
         ControlCommand::Methods => {
@@ -178,8 +175,7 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             let sys = sf.system().map_err(control_error(&file))?;
             let mut opts = sf.design_options(order).map_err(control_error(&file))?;
             adaptive.apply_to(&mut opts.adaptive)?;
-            let design = design_by_name(&method)
-                .map_err(|e| CliError::BadArgument { arg: method.clone(), why: e.to_string() })?;
+            let design = design_by_name(&method).map_err(CliError::system_argument(method.as_str()))?;
             opts.check_own_options(Some(design)).map_err(control_error(&file))?;
             let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(design_error(&file))?;
             result.to_design_json(&method).map_err(control_error(&file))

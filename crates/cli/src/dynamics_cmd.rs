@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use poincare_cas::{Expr, Tape, free_symbols_all};
 use poincare_multibody::{
-    Emit, Equations, EquationsReport, MultibodyError, MultibodySystem, UrdfOptions, create_model_sim,
-    forward_dynamics, load_model, load_urdf,
+    Emit, Equations, EquationsReport, MultibodySystem, UrdfOptions, create_model_sim, forward_dynamics,
+    load_model, load_urdf,
 };
 
 use crate::error::CliError;
@@ -52,8 +52,6 @@ pub enum EmitFormat {
 
 /// Reads a TOML or URDF model file.
 pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
-    let bad =
-        |e: MultibodyError| CliError::BadArgument { arg: path.display().to_string(), why: e.to_string() };
     let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
     if !is_urdf && (urdf.floating_base || urdf.mimic_as_independent) {
         return Err(CliError::BadArgument {
@@ -61,15 +59,17 @@ pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, 
             why: "applies to URDF files; a TOML model says its joints' kinds itself".into(),
         });
     }
+    let bad = CliError::model_argument(path.display().to_string());
     if is_urdf { load_urdf(path, urdf).map_err(bad) } else { load_model(path).map_err(bad) }
 }
 
 /// Derives the equations of the model file and renders them, or their values at `--at`.
 ///
 /// # Errors
-/// [`CliError::BadArgument`] naming the file, with the model error (which names the joint or
-/// body and the line) as the reason; for `--at`, one naming the missing, unknown or
-/// non-numeric coordinate.
+/// [`CliError::ModelArgument`] naming the file, with the model error (which names the joint or
+/// body and the line) as the source; for `--at`, [`CliError::BadArgument`] naming the missing,
+/// unknown or non-numeric coordinate, or [`CliError::ModelArgument`] for equations that do
+/// not evaluate there.
 pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
     let urdf = UrdfOptions {
         floating_base: args.floating_base,
@@ -77,8 +77,7 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
         ..UrdfOptions::default()
     };
     let (sys, params) = load(&args.model, &urdf)?;
-    let eq = create_model_sim(&sys)
-        .map_err(|e| CliError::BadArgument { arg: args.model.display().to_string(), why: e.to_string() })?;
+    let eq = create_model_sim(&sys).map_err(CliError::model_argument(args.model.display().to_string()))?;
     if let Some(at) = &args.at {
         return at_point(&sys, &eq, &params, at, &args.set);
     }
@@ -156,8 +155,7 @@ fn at_point(
             values.push((s, 0.0));
         }
     }
-    let mut point =
-        eq.at_point(&values).map_err(|e| CliError::BadArgument { arg: "--at".into(), why: e.to_string() })?;
+    let mut point = eq.at_point(&values).map_err(CliError::model_argument("--at"))?;
     if let Some(pdot) = articulated_pdot(sys, &values) {
         point.pdot = pdot;
     }

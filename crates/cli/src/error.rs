@@ -21,6 +21,57 @@ pub enum CliError {
         /// Why it is wrong.
         why: String,
     },
+    /// A file or flag whose value the control library refuses (an option that does not read,
+    /// a system file that does not read or a design that does not apply to it).
+    #[error("bad argument `{arg}`: {source}")]
+    SystemArgument {
+        /// The argument as given: the system file or the flag.
+        arg: String,
+        /// The control error.
+        source: Box<poincare_nlcontrol::NlError>,
+    },
+    /// A multibody model file, or the state `--at` gives, that the multibody library refuses.
+    #[error("bad argument `{arg}`: {source}")]
+    ModelArgument {
+        /// The argument as given: the model file or `--at`.
+        arg: String,
+        /// The multibody error (which names the joint or body and the line).
+        source: Box<poincare_multibody::MultibodyError>,
+    },
+    /// A model file whose code cannot be generated or written, or `[simulate]` settings the C
+    /// generator refuses.
+    #[error("bad argument `{arg}`: {source}")]
+    CodegenArgument {
+        /// The argument as given: the model file, or the file and its `[simulate]` table.
+        arg: String,
+        /// The generator's error.
+        source: Box<poincare_codegen_c::CodegenError>,
+    },
+    /// A model file whose MATLAB code cannot be generated or written.
+    #[error("bad argument `{arg}`: {source}")]
+    MatlabArgument {
+        /// The model file as given.
+        arg: String,
+        /// The generator's error.
+        source: Box<poincare_codegen_matlab::MatlabError>,
+    },
+    /// An output directory or file, given on the command line or inside it, that cannot be
+    /// created or written.
+    #[error("bad argument `{path}`: {source}")]
+    Unwritable {
+        /// The directory or file.
+        path: String,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// A multibody model that does not make an ODE to simulate (constraints, no coordinates).
+    #[error("{file}: {source}")]
+    Ode {
+        /// The model file.
+        file: String,
+        /// Why it does not.
+        source: Box<poincare_multibody::OdeError>,
+    },
     /// A file that cannot be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -124,6 +175,20 @@ impl CliError {
         move |source| CliError::System { file: file.to_string(), source: Box::new(source) }
     }
 
+    /// Charges a control error to the argument (a file or a flag) whose value it refuses.
+    pub fn system_argument(arg: impl Into<String>) -> impl FnOnce(poincare_nlcontrol::NlError) -> CliError {
+        let arg = arg.into();
+        move |source| CliError::SystemArgument { arg, source: Box::new(source) }
+    }
+
+    /// Charges a multibody error to the argument (a model file or `--at`) it refuses.
+    pub fn model_argument(
+        arg: impl Into<String>,
+    ) -> impl FnOnce(poincare_multibody::MultibodyError) -> CliError {
+        let arg = arg.into();
+        move |source| CliError::ModelArgument { arg, source: Box::new(source) }
+    }
+
     /// Wraps a multibody error with the name of the model file.
     pub fn model(file: &str) -> impl Fn(poincare_multibody::MultibodyError) -> CliError + '_ {
         move |source| CliError::Model { file: file.to_string(), source: Box::new(source) }
@@ -135,5 +200,77 @@ fn output_reason(e: &poincare_model::ModelError) -> String {
     match e {
         poincare_model::ModelError::Output { message, .. } => message.clone(),
         other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error;
+    use std::path::PathBuf;
+
+    use clap::Parser;
+    use poincare_multibody::MultibodyError;
+    use poincare_nlcontrol::NlError;
+
+    use super::CliError;
+
+    /// A file of the repository, by its path from the root.
+    fn repo(relative: &str) -> String {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+        root.join(relative).display().to_string()
+    }
+
+    /// The error of the command line `args` (after the program name).
+    fn error_of(args: &[&str]) -> CliError {
+        let cli = crate::Cli::try_parse_from(std::iter::once("poincare").chain(args.iter().copied()))
+            .unwrap_or_else(|e| panic!("{args:?}: {e}"));
+        match crate::dispatch(cli) {
+            Ok(out) => panic!("{args:?} succeeded: {out}"),
+            Err(e) => e,
+        }
+    }
+
+    /// The source of `e`, as a `T` (held as it is or boxed).
+    fn source_of<T: Error + 'static>(e: &CliError) -> &T {
+        let source = e.source().unwrap_or_else(|| panic!("no source: {e:?}"));
+        let boxed = source.downcast_ref::<Box<T>>().map(|b| &**b);
+        boxed.or_else(|| source.downcast_ref::<T>()).unwrap_or_else(|| panic!("{e:?}"))
+    }
+
+    #[test]
+    fn a_refused_design_or_option_keeps_the_control_error_as_its_source() {
+        let vdp = repo("crates/nlcontrol/examples/systems/vanderpol.toml");
+        let e = error_of(&["control", "design", &vdp, "--method", "nope"]);
+        assert!(matches!(&e, CliError::SystemArgument { arg, .. } if arg == "nope"), "{e:?}");
+        let source: &NlError = source_of(&e);
+        assert!(matches!(source, NlError::UnknownDesign { name, .. } if name == "nope"), "{source:?}");
+        assert_eq!(e.to_string(), format!("bad argument `nope`: {source}"));
+
+        let e = error_of(&["control", "design", &vdp, "--method", "adaptive_tracking", "--poles", "-1,fast"]);
+        assert!(matches!(&e, CliError::SystemArgument { arg, .. } if arg == "--poles"), "{e:?}");
+        assert!(matches!(source_of::<NlError>(&e), NlError::InvalidOption { .. }), "{e:?}");
+
+        let missing = repo("crates/cli/no/such/system.toml");
+        let e = error_of(&["control", "analyze", &missing]);
+        let NlError::Io { source: io, .. } = source_of::<NlError>(&e) else { panic!("{e:?}") };
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+    }
+
+    #[test]
+    fn a_refused_model_file_keeps_the_multibody_error_as_its_source() {
+        let missing = repo("crates/cli/no/such/model.toml");
+        let e = error_of(&["dynamics", &missing]);
+        assert!(matches!(&e, CliError::ModelArgument { arg, .. } if *arg == missing), "{e:?}");
+        assert!(matches!(source_of::<MultibodyError>(&e), MultibodyError::Io { .. }), "{e:?}");
+    }
+
+    #[test]
+    fn an_unwritable_output_directory_keeps_the_system_error_as_its_source() {
+        let model = repo("docs/examples/double_pendulum.toml");
+        let out = format!("{}/Cargo.toml/gen", env!("CARGO_MANIFEST_DIR"));
+        let e = error_of(&["codegen", "c", &model, "-o", &out]);
+        assert!(matches!(&e, CliError::Unwritable { path, .. } if *path == out), "{e:?}");
+        let io: &std::io::Error = source_of(&e);
+        assert_eq!(e.to_string(), format!("bad argument `{out}`: {io}"));
     }
 }

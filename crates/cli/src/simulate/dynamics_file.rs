@@ -117,8 +117,9 @@ fn ode_error(file: &str, inputs: &[(String, String, Expr)], e: OdeError) -> CliE
         inputs.iter().find(|(n, _, _)| n == name).map_or_else(|| file.to_string(), |(_, w, _)| w.clone())
     };
     match e {
-        OdeError::Constrained => CliError::Unsupported { file: file.to_string(), what: e.to_string() },
-        OdeError::NoCoordinates => bad(file, e),
+        OdeError::Constrained | OdeError::NoCoordinates => {
+            CliError::Ode { file: file.to_string(), source: Box::new(e) }
+        }
         OdeError::NotAForce { name, known } => bad(
             what(&name),
             format!("`{name}` is not a symbol of the generalized forces (known: {})", known.join(", ")),

@@ -3,16 +3,14 @@
 //! [`LawOptions`]; a value that does not read names its flag.
 
 use poincare_nlcontrol::LawOptions;
-use poincare_nlcontrol::NlError;
 use poincare_nlcontrol::adaptive::{parse_numbers, parse_pole_lists};
 
-use super::settings::bad;
 use crate::error::CliError;
 use crate::law_args::LawArgs;
 
 /// The law options of the flags, `--poles` before `poles` of `[simulate]` (`table_poles`).
 pub(crate) fn law_options(control: &LawArgs, table_poles: &[f64]) -> Result<LawOptions, CliError> {
-    let flag = |f: &'static str| move |e: NlError| bad(f, e.to_string());
+    let flag = |f: &'static str| CliError::system_argument(f);
     let poles = if !control.poles.is_empty() {
         Some(parse_pole_lists(&control.poles.join(","), "poles").map_err(flag("--poles"))?)
     } else if !table_poles.is_empty() {

@@ -157,7 +157,7 @@ fn loop_error(file: &str, origins: &Origins, e: LoopError) -> CliError {
         }
         LoopError::Design { law, source } => match source {
             NlError::MissingOption { ref option, .. } => {
-                bad(format!("--{}", option.replace('_', "-")), source.to_string())
+                CliError::system_argument(format!("--{}", option.replace('_', "-")))(source)
             }
             NlError::InvalidOption { option, value, .. } if option == "poles" => {
                 CliError::Pole { pole: value }
