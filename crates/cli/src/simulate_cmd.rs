@@ -33,8 +33,9 @@ pub struct SimulateArgs {
     /// Integration method.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
-    /// Stop at the zero crossing of this expression of the time and the states (located on
-    /// the dense output; the last row is the event).
+    /// Stop at the zero crossing of this expression of the time, the states, the parameters
+    /// (their values after `--set`) and the recorded outputs (located on the dense output; the
+    /// last row is the event).
     #[arg(long, allow_hyphen_values = true)]
     pub stop_when: Option<String>,
     /// Which crossings of `--stop-when` count (default either).
@@ -151,6 +152,7 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
         }
     }
     let theta = model.parameter_values(&pairs(&params)).map_err(CliError::jit(file))?;
+    settings.parameters = model.parameters().iter().copied().zip(theta.iter().copied()).collect();
     let x0 = model.initial_state(&pairs(&states)).map_err(CliError::jit(file))?;
     let method = run::method(args, &settings);
     let compiled =

@@ -6,10 +6,10 @@ use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, JitError, JitEvaluator, JitFunction};
 use poincare_model::ModelError;
 use poincare_model::{
-    Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopWhen, Trajectory, simulate,
+    Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen, Trajectory, simulate,
 };
 
-use super::settings::{DirectionArg, MethodArg, SimulateEntry, bad, check_symbols};
+use super::settings::{DirectionArg, MethodArg, SimulateEntry, bad};
 use crate::error::CliError;
 use crate::simulate_cmd::SimulateArgs;
 
@@ -39,14 +39,13 @@ pub(crate) fn method(args: &SimulateArgs, settings: &SimulateEntry) -> Method {
     }
 }
 
-/// The stop condition of `--stop-when` (or `simulate.stop_when`): an expression of the time,
-/// the states and the `recorded` output columns, checked here so that the message names the
-/// option.
+/// The stop condition of `--stop-when` (or `simulate.stop_when`): an expression of the time and
+/// the `names` (states, parameters at their values, recorded output columns), resolved by
+/// [`StopWhen::resolve`]; an unknown name is reported against the option.
 fn stop_condition(
     args: &SimulateArgs,
     settings: &SimulateEntry,
-    states: &[String],
-    recorded: &[(Expr, Expr)],
+    names: &StopNames<'_>,
 ) -> Result<Option<StopWhen>, CliError> {
     let (text, what) = match (&args.stop_when, &settings.stop_when) {
         (Some(t), _) => (t, "--stop-when"),
@@ -58,18 +57,7 @@ fn stop_condition(
             return Ok(None);
         }
     };
-    let parsed = poincare_cas::parse(text).map_err(CliError::cas(format!("{what} {text}")))?;
-    // Recorded outputs (`y1`, `u_ref`…) stand for their expressions of the time and the states.
-    let expr = parsed.subs(recorded);
-    let time = Expr::symbol(settings.time.as_deref().unwrap_or("t"));
-    let mut known = vec![time];
-    known.extend(states.iter().map(|s| Expr::symbol(s)));
-    let mut roles = format!("the time {time} and the states {}", states.join(", "));
-    if !recorded.is_empty() {
-        let names: Vec<String> = recorded.iter().map(|(n, _)| n.to_string()).collect();
-        roles = format!("{roles}, or the recorded outputs {}", names.join(", "));
-    }
-    check_symbols(expr, &known, &format!("{what} {text}"), &roles)?;
+    let expr = poincare_cas::parse(text).map_err(CliError::cas(format!("{what} {text}")))?;
     // A condition from the command line does not take the file's direction.
     let file_direction = if args.stop_when.is_some() { None } else { settings.stop_direction };
     let direction = match args.stop_direction.or(file_direction).unwrap_or(DirectionArg::Either) {
@@ -77,7 +65,14 @@ fn stop_condition(
         DirectionArg::Falling => Crossing::Falling,
         DirectionArg::Either => Crossing::Either,
     };
-    Ok(Some(StopWhen { time, ..StopWhen::new(expr, direction) }))
+    let time = Expr::symbol(settings.time.as_deref().unwrap_or("t"));
+    let stop = StopWhen { time, ..StopWhen::new(expr, direction) }.resolve(names).map_err(|e| {
+        bad(
+            format!("{what} {text}"),
+            format!("unknown symbol `{}` (allowed: {})", e.symbol, e.allowed("recorded outputs")),
+        )
+    })?;
+    Ok(Some(stop))
 }
 
 /// Functions of `(t, x)` recorded as extra trajectory columns: expressions compiled over
@@ -89,9 +84,12 @@ pub(crate) struct Columns {
     args: Vec<f64>,
     n_x: usize,
     law: Option<ClosedLoop>,
-    /// Each expression column's name with its expression of `(t, x)`, parameters replaced by
-    /// their values: the names a stop condition may use.
+    /// Each expression column's name with its expression of `(t, x)` and the parameters: the
+    /// outputs a stop condition may name.
     definitions: Vec<(Expr, Expr)>,
+    /// The parameters' values the columns were compiled with (which a stop condition may
+    /// name too).
+    parameters: Vec<(Expr, f64)>,
 }
 
 impl Columns {
@@ -113,8 +111,7 @@ impl Columns {
         let f = JitFunction::from_exprs(exprs, &layout)?;
         let mut args = vec![0.0; 1 + states.len()];
         args.extend(params.iter().map(|p| p.1));
-        let values: Vec<(Expr, Expr)> = params.iter().map(|(p, v)| (*p, Expr::float(*v))).collect();
-        let definitions = names.iter().zip(exprs).map(|(n, e)| (Expr::symbol(n), e.subs(&values))).collect();
+        let definitions = names.iter().zip(exprs).map(|(n, e)| (Expr::symbol(n), *e)).collect();
         Ok(Columns {
             names,
             exprs: JitEvaluator::new(f),
@@ -123,6 +120,7 @@ impl Columns {
             n_x: states.len(),
             law,
             definitions,
+            parameters: params.to_vec(),
         })
     }
 
@@ -214,7 +212,14 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
     }
     let state_names = plan.system.state_names();
     let recorded = plan.columns.as_ref().map_or(&[][..], |c| &c.definitions[..]);
-    opts.stop_when = stop_condition(args, settings, &state_names, recorded)?;
+    // An ODE file's parameters come with its settings, the other files' with their columns.
+    let parameters = match &plan.columns {
+        Some(c) if settings.parameters.is_empty() => &c.parameters[..],
+        _ => &settings.parameters[..],
+    };
+    let states: Vec<Expr> = state_names.iter().map(|s| Expr::symbol(s)).collect();
+    let names = StopNames { states: &states, parameters, outputs: recorded };
+    opts.stop_when = stop_condition(args, settings, &names)?;
     let mut names = state_names.clone();
     if let Some(c) = &plan.columns {
         names.extend(c.names.iter().cloned());

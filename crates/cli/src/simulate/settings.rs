@@ -43,13 +43,18 @@ pub(crate) struct SimulateEntry {
     pub(crate) method: Option<MethodArg>,
     pub(crate) points: Option<usize>,
     pub(crate) plot: Option<Vec<String>>,
-    /// Stop at the zero crossing of this expression of the time and the states.
+    /// Stop at the zero crossing of this expression of the time, the states, the parameters
+    /// and the recorded outputs.
     pub(crate) stop_when: Option<String>,
     /// Which crossings of `stop_when` count (default either).
     pub(crate) stop_direction: Option<DirectionArg>,
     /// The time symbol's name when the file renames it (ODE files' `time`), for `stop_when`.
     #[serde(skip)]
     pub(crate) time: Option<String>,
+    /// The parameters' values after the overrides, which `stop_when` may name (set by the
+    /// ODE-file plan; the other plans give theirs with the recorded columns).
+    #[serde(skip)]
+    pub(crate) parameters: Vec<(Expr, f64)>,
 }
 
 /// The `[simulate]` table of a dynamics model file or a control-system file: the solver
@@ -109,6 +114,7 @@ impl ModelSimulate {
             stop_when: self.stop_when.clone(),
             stop_direction: self.stop_direction,
             time: None,
+            parameters: Vec::new(),
         }
     }
 
@@ -205,12 +211,4 @@ pub(crate) fn expressions(
         }
     }
     Ok(out)
-}
-
-/// Checks that every free symbol of `e` is one of `known`, naming the first stranger.
-pub(crate) fn check_symbols(e: Expr, known: &[Expr], what: &str, roles: &str) -> Result<(), CliError> {
-    match e.free_symbols().into_iter().find(|s| !known.contains(s)) {
-        Some(s) => Err(bad(what, format!("unknown symbol `{s}` (allowed: {roles})"))),
-        None => Ok(()),
-    }
 }

@@ -143,10 +143,82 @@ fn a_system_file_stops_on_a_recorded_output_by_its_name() {
     assert_eq!(code, 0, "{err}");
     let last = last_row(&out);
     assert!((last[0] - 2f64.ln()).abs() < 1e-7, "{last:?}");
-    // An unknown name lists the recorded outputs next to the time and the states.
+    // The file's constant `k` by name, at the value of `--set`: y = e^{−t} falls to k/4 = 0.5
+    // at t = ln 2.
+    let mut args = run.to_vec();
+    args.extend(["--set", "x2=0.5", "--set", "k=2", "--rtol", "1e-10", "--atol", "1e-12"]);
+    args.extend(["--stop-when", "y - k/4"]);
+    let (code, out, err) = poincare(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!((last_row(&out)[0] - 2f64.ln()).abs() < 1e-7, "{out}");
+    // An unknown name lists the parameters and the recorded outputs next to the time and the
+    // states.
     let mut args = run.to_vec();
     args.extend(["--set", "x2=0.5", "--set", "k=2", "--stop-when", "z - 1"]);
     let (code, _, err) = poincare(&args);
     assert_eq!(code, 2);
-    assert!(err.contains("`z`") && err.contains("the recorded outputs y"), "{err}");
+    assert!(
+        err.contains(
+            "unknown symbol `z` (allowed: the time t and the states x1, x2, the parameters k, \
+                      or the recorded outputs y"
+        ) && err.contains("--stop-when z - 1"),
+        "{err}"
+    );
+}
+
+/// The ball of [`BALL`] stopping at a floor height given as a parameter.
+const BALL_FLOOR: &str = r#"
+name = "ball_floor"
+[[state]]
+name = "h"
+initial = 10.0
+rhs = "v"
+[[state]]
+name = "v"
+initial = 0.0
+rhs = "-g"
+[parameters]
+g = 9.81
+floor = 2.0
+[simulate]
+tf = 5.0
+rtol = 1e-10
+atol = 1e-12
+stop_when = "h - floor"
+stop_direction = "falling"
+"#;
+
+#[test]
+fn a_stop_condition_names_a_parameter_of_the_file_at_its_value_after_set() {
+    let path = file("floor", BALL_FLOOR);
+    let p = path.to_str().unwrap();
+    // From 10 m to the floor at 2 m: t = sqrt(2 · 8 / 9.81).
+    let (code, out, err) = poincare(&["simulate", p]);
+    assert_eq!(code, 0, "{err}");
+    let row = last_row(&out);
+    assert!((row[0] - (16.0 / 9.81f64).sqrt()).abs() < 1e-9, "{row:?}");
+    assert!((row[1] - 2.0).abs() < 1e-8, "{row:?}");
+    // `--set` moves the floor and changes gravity: t = sqrt(2 (10 − 5) / 1.62).
+    for method in ["dopri5", "rosenbrock", "bdf", "sdirk"] {
+        let (code, out, err) =
+            poincare(&["simulate", p, "--set", "floor=5", "--set", "g=1.62", "--method", method]);
+        assert_eq!(code, 0, "{method}: {err}");
+        let row = last_row(&out);
+        assert!((row[0] - (10.0 / 1.62f64).sqrt()).abs() < 1e-9, "{method}: {row:?}");
+    }
+    // On the command line too, with the parameter inside a larger expression.
+    let (code, out, err) = poincare(&["simulate", p, "--stop-when", "h - 2*floor", "--set", "floor=1.5"]);
+    assert_eq!(code, 0, "{err}");
+    assert!((last_row(&out)[0] - (14.0 / 9.81f64).sqrt()).abs() < 1e-9, "{out}");
+    // An unknown name now lists the parameters as allowed.
+    let (code, _, err) = poincare(&["simulate", p, "--stop-when", "h - ceiling"]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "bad argument `--stop-when h - ceiling`: unknown symbol `ceiling` (allowed: the time t and \
+             the states h, v, or the parameters floor, g)"
+        ),
+        "{err}"
+    );
 }
