@@ -105,9 +105,9 @@ pub(crate) fn dynamics_ode(
         model: ode.model,
         states: ode.states,
         x0: ode.x0,
+        settings: SimulateEntry { parameters: ode.parameters.clone(), ..settings.solver() },
         params: ode.parameters,
         input_columns,
-        settings: settings.solver(),
     })
 }
 

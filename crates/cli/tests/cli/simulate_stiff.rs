@@ -222,3 +222,25 @@ fn a_stop_condition_names_a_parameter_of_the_file_at_its_value_after_set() {
         "{err}"
     );
 }
+
+/// The time of the last row `simulate` prints for the dynamics pendulum with these arguments
+/// (the event's, when a stop condition ends the run before `tf` = 3 s).
+fn pendulum_event(extra: &[&str]) -> f64 {
+    let path = file("pendulum-stop", include_str!("../models/pendulum.toml"));
+    let mut args = vec!["simulate", path.to_str().unwrap(), "--set", "l=0.5"];
+    args.extend_from_slice(extra);
+    let (code, out, err) = poincare(&args);
+    assert_eq!(code, 0, "{extra:?}: {err}");
+    last_row(&out)[0]
+}
+
+#[test]
+fn a_dynamics_model_stop_condition_names_its_parameters_at_their_values() {
+    // theta = 1.2 swings down through g l / 9.81 = 0.5 (l = 0.5 after --set) and through 0.
+    let named = pendulum_event(&["--stop-when", "theta - g*l/9.81"]);
+    let written = pendulum_event(&["--stop-when", "theta - 0.5"]);
+    assert!(named > 0.0 && (named - written).abs() < 1e-10, "{named} {written}");
+    let moved = pendulum_event(&["--stop-when", "theta - g*l/9.81", "--set", "g=19.62"]);
+    let bottom = pendulum_event(&["--stop-when", "theta"]);
+    assert!(0.0 < moved && moved < named && named < bottom && bottom < 3.0, "{moved} {named} {bottom}");
+}
