@@ -181,4 +181,12 @@ pub enum ModelError {
         /// The trajectory up to `time`.
         partial: Box<Trajectory>,
     },
+    /// The run was stopped from outside before it finished (a cancellation check such as
+    /// Ctrl-C, for example in a sweep of `poincare-jit`); `time` is the time reached, the
+    /// start time for a run that never began.
+    #[error("interrupted at t = {time}")]
+    Interrupted {
+        /// The time reached (the last accepted step, or the start time).
+        time: f64,
+    },
 }
