@@ -8,7 +8,8 @@
 //! - [`Jit`]: the [`poincare_model::Backend`] built on it; [`CompiledModel`], [`ModelSystem`]
 //!   and [`ClosedLoop`] are the model crate's compiled models and closed loops with native
 //!   code, integrated by `poincare_model::simulate`.
-//! - [`sweep`]: parameter and initial-condition sweeps in parallel.
+//! - [`sweep`]: parameter and initial-condition sweeps in parallel; [`sweep_with`] stops one
+//!   early on a cancellation check (such as Ctrl-C), which [`Interruptible`] puts into any run.
 //!
 //! ```
 //! use poincare_cas::Expr;
@@ -32,4 +33,4 @@ mod sweep;
 pub use backend::{ClosedLoop, CompiledModel, Jit, ModelSystem};
 pub use error::{CraneliftError, JitError};
 pub use jit::{JitEvaluator, JitFunction, JitOptions, RawFn, poincare_sign};
-pub use sweep::{SweepCase, sweep};
+pub use sweep::{Interruptible, SweepCase, sweep, sweep_with};

@@ -1,11 +1,12 @@
-//! Parameter and initial-condition sweeps, run in parallel on the rayon pool.
+//! Parameter and initial-condition sweeps, run in parallel on the rayon pool, and the
+//! cancellation check that stops them (or any run) early.
 
 use std::borrow::Cow;
 
 use rayon::prelude::*;
 
 use poincare_cas::Expr;
-use poincare_model::{Method, ModelError, SolverOptions, StopNames, Trajectory, simulate};
+use poincare_model::{Method, ModelError, OdeSystem, SolverOptions, StopNames, Trajectory, simulate};
 
 use crate::backend::CompiledModel;
 
@@ -63,14 +64,126 @@ pub fn sweep(
     tf: f64,
     opts: &SolverOptions,
 ) -> Vec<Result<Trajectory, ModelError>> {
+    sweep_with(model, inputs, cases, method, t0, tf, opts, &|| false)
+}
+
+/// [`sweep`] that stops early once `stop` returns `true` (for example on Ctrl-C): `stop` is
+/// checked before each case starts and at every right-hand-side evaluation of the cases
+/// running ([`Interruptible`]). The results stay one per case, in the order of `cases`: the
+/// cases finished before are complete, the others report [`ModelError::Interrupted`] (with
+/// the time they reached, `t0` for a case that never started).
+///
+/// # Example
+/// ```
+/// # use std::sync::atomic::{AtomicBool, Ordering};
+/// # use poincare_cas::Expr;
+/// # use poincare_jit::{CompiledModel, SweepCase, sweep_with};
+/// # use poincare_model::{Method, ModelError, OdeModel, SolverOptions};
+/// let (t, x, k) = (Expr::symbol("t"), Expr::symbol("x"), Expr::symbol("k"));
+/// let model = OdeModel::builder(t).state(x, -k * x).parameter(k, None).build().unwrap();
+/// let compiled = CompiledModel::new(&model, false).unwrap();
+/// let cases: Vec<SweepCase> =
+///     (1..=4).map(|i| SweepCase { parameters: vec![i as f64], initial: vec![1.0] }).collect();
+/// let opts = SolverOptions::default();
+///
+/// // A flag raised before the sweep (as a Ctrl-C handler would raise it): no case runs.
+/// let cancelled = AtomicBool::new(true);
+/// let stop = || cancelled.load(Ordering::Relaxed);
+/// let results = sweep_with(&compiled, &[], &cases, Method::Dopri5, 0.0, 1.0, &opts, &stop);
+/// assert_eq!(results.len(), 4);
+/// assert!(results.iter().all(|r| matches!(r, Err(ModelError::Interrupted { time: 0.0 }))));
+///
+/// // Never raised: the sweep of `sweep`.
+/// cancelled.store(false, Ordering::Relaxed);
+/// let results = sweep_with(&compiled, &[], &cases, Method::Dopri5, 0.0, 1.0, &opts, &stop);
+/// assert!(results.iter().all(Result::is_ok));
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_with(
+    model: &CompiledModel,
+    inputs: &[f64],
+    cases: &[SweepCase],
+    method: Method,
+    t0: f64,
+    tf: f64,
+    opts: &SolverOptions,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Vec<Result<Trajectory, ModelError>> {
     cases
         .par_iter()
         .map(|case| {
+            if stop() {
+                return Err(ModelError::Interrupted { time: t0 });
+            }
             let mut sys = model.bind(inputs, &case.parameters)?;
             let opts = case_options(model, case, opts)?;
-            simulate(&mut sys, method, t0, &case.initial, tf, &opts, None)
+            let mut run = Interruptible { inner: &mut sys, stop };
+            simulate(&mut run, method, t0, &case.initial, tf, &opts, None).map_err(interrupted)
         })
         .collect()
+}
+
+/// An [`OdeSystem`] that fails with [`ModelError::Interrupted`] as soon as `stop` returns
+/// `true`, checked at every right-hand-side evaluation: [`simulate`] then ends the run there
+/// ([`ModelError::RhsFailed`] with that cause). [`sweep_with`] stops its running cases so.
+///
+/// # Example
+/// ```
+/// # use poincare_cas::Expr;
+/// # use poincare_jit::{CompiledModel, Interruptible};
+/// # use poincare_model::{Method, ModelError, OdeModel, SolverOptions, simulate};
+/// let (t, x) = (Expr::symbol("t"), Expr::symbol("x"));
+/// let model = OdeModel::builder(t).state(x, -x).build().unwrap();
+/// let mut sys = CompiledModel::new(&model, false).unwrap().bind(&[], &[]).unwrap();
+/// let mut run = Interruptible { inner: &mut sys, stop: &|| true };
+/// let err = simulate(&mut run, Method::Dopri5, 0.0, &[1.0], 1.0, &SolverOptions::default(), None)
+///     .unwrap_err();
+/// let ModelError::RhsFailed { source, .. } = err else { panic!("{err}") };
+/// assert!(matches!(*source, ModelError::Interrupted { .. }));
+/// ```
+pub struct Interruptible<'a> {
+    /// The system integrated.
+    pub inner: &'a mut dyn OdeSystem,
+    /// The cancellation check: `true` stops the run.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+impl OdeSystem for Interruptible<'_> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
+        if (self.stop)() {
+            return Err(ModelError::Interrupted { time: t });
+        }
+        self.inner.rhs(t, x, dx)
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dfdx: &mut [f64],
+        dfdt: &mut [f64],
+    ) -> Result<bool, ModelError> {
+        self.inner.jacobian(t, x, dfdx, dfdt)
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        self.inner.state_names()
+    }
+}
+
+/// A run that [`Interruptible`] ended, as [`ModelError::Interrupted`] at the last step it
+/// accepted; any other error unchanged.
+fn interrupted(e: ModelError) -> ModelError {
+    match e {
+        ModelError::RhsFailed { time, source, .. } if matches!(*source, ModelError::Interrupted { .. }) => {
+            ModelError::Interrupted { time }
+        }
+        e => e,
+    }
 }
 
 /// `opts` with its stop condition written for the parameter values of `case`.

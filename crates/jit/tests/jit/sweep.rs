@@ -1,7 +1,10 @@
-//! Sweeps that stop each case at its own zero crossing: event times against closed forms.
+//! Sweeps that stop each case at its own zero crossing: event times against closed forms;
+//! sweeps stopped early by a cancellation check.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use poincare_cas::{Expr, parse};
-use poincare_jit::{CompiledModel, SweepCase, sweep};
+use poincare_jit::{CompiledModel, SweepCase, sweep, sweep_with};
 use poincare_model::{Crossing, Method, ModelError, OdeModel, SolverOptions, StopWhen};
 
 /// A ball falling under gravity `g`: `h' = v, v' = −g`, and a floor height `floor`.
@@ -70,6 +73,54 @@ fn a_stop_condition_naming_no_symbol_of_the_model_fails_every_case_naming_it() {
                 assert_eq!(context, "the stop condition `ceiling - h`");
             }
             other => panic!("expected an unknown symbol, got {other:?}"),
+        }
+    }
+}
+
+/// How many times a sweep of `case` alone calls its cancellation check (once before the case,
+/// once per right-hand-side evaluation).
+fn checks(compiled: &CompiledModel, case: &SweepCase, o: &SolverOptions) -> usize {
+    let n = AtomicUsize::new(0);
+    let count = || {
+        n.fetch_add(1, Ordering::Relaxed);
+        false
+    };
+    let r = sweep_with(compiled, &[], std::slice::from_ref(case), Method::Dopri5, 0.0, 10.0, o, &count);
+    assert!(r[0].is_ok());
+    n.into_inner()
+}
+
+#[test]
+fn a_sweep_stopped_after_some_cases_keeps_them_whole_and_reports_the_rest_interrupted() {
+    let compiled = CompiledModel::new(&ball(), false).unwrap();
+    let o = opts("h - floor");
+    let runs: Vec<SweepCase> = (0..6)
+        .map(|i| SweepCase { parameters: vec![9.81, 0.1 * i as f64], initial: vec![1.0 + i as f64, 0.0] })
+        .collect();
+    let full = sweep(&compiled, &[], &runs, Method::Dopri5, 0.0, 10.0, &o);
+    let per_case: Vec<usize> = runs.iter().map(|c| checks(&compiled, c, &o)).collect();
+    // One thread runs the cases one after another, in order: a check that trips after the
+    // checks of the first cases stops the sweep right there.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    for (done, extra) in [(3, 0), (1, 5)] {
+        let limit = per_case[..done].iter().sum::<usize>() + extra;
+        let n = AtomicUsize::new(0);
+        let stop = || n.fetch_add(1, Ordering::Relaxed) >= limit;
+        let results =
+            pool.install(|| sweep_with(&compiled, &[], &runs, Method::Dopri5, 0.0, 10.0, &o, &stop));
+        assert_eq!(results.len(), runs.len());
+        for (i, r) in results.iter().enumerate() {
+            match r {
+                Ok(tr) if i < done => assert_eq!(Ok(tr), full[i].as_ref(), "case {i}"),
+                // Tripped during case `done`'s integration: interrupted after a few steps.
+                Err(ModelError::Interrupted { time }) if i == done && extra > 0 => {
+                    let end = full[i].as_ref().unwrap().last().unwrap().0;
+                    assert!(*time >= 0.0 && *time < end, "case {i}: interrupted at {time}");
+                }
+                // Never started.
+                Err(ModelError::Interrupted { time }) if i >= done => assert_eq!(*time, 0.0, "case {i}"),
+                other => panic!("{done} cases done, case {i}: {other:?}"),
+            }
         }
     }
 }
