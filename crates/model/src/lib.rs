@@ -36,6 +36,7 @@ mod error;
 mod model;
 mod named_values;
 mod numeric;
+mod ode_file;
 mod output;
 #[cfg(feature = "plot")]
 mod plot;
@@ -50,6 +51,7 @@ pub use error::ModelError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
+pub use ode_file::{OdeFile, OdeFileError};
 pub use solve::{
     Crossing, Method, OutputTimes, Progress, SolverOptions, StopError, StopNames, StopWhen, simulate,
 };

@@ -3,6 +3,7 @@
 mod events;
 mod model;
 mod numeric;
+mod ode_file;
 mod rank_loss;
 mod simulate;
 mod stiff;

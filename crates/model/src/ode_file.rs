@@ -1,0 +1,344 @@
+//! ODE model files: `[[state]]` tables with a right-hand side each, `[parameters]` and
+//! `[inputs]` with their values, an optional `[mass]` block and a `[simulate]` table
+//! (docs/simulate-format.md), read into an [`OdeModel`].
+
+use std::path::{Path, PathBuf};
+
+use poincare_cas::{CasError, Expr, Matrix, parse};
+use serde::Deserialize;
+use thiserror::Error;
+
+use crate::error::ModelError;
+use crate::model::{MassBlock, OdeModel};
+
+/// The file as TOML gives it; the field order is the order TOML's "expected one of" lists.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModelFile {
+    name: Option<String>,
+    time: Option<String>,
+    #[serde(default)]
+    state: Vec<StateEntry>,
+    #[serde(default)]
+    parameters: toml::Table,
+    #[serde(default)]
+    inputs: toml::Table,
+    mass: Option<MassEntry>,
+    #[serde(default)]
+    simulate: toml::Table,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateEntry {
+    name: String,
+    initial: f64,
+    rhs: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MassEntry {
+    first: String,
+    matrix: Vec<Vec<String>>,
+}
+
+/// Why an ODE model file does not read; each variant names the key or value at fault.
+/// (The file itself is named by the caller, except by [`OdeFileError::Io`].)
+#[derive(Debug, Error)]
+pub enum OdeFileError {
+    /// The file cannot be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// The text is not TOML, or not the tables of an ODE file: a syntax error, an unknown key
+    /// (`unknown field …, expected one of …`), a missing or mistyped entry.
+    #[error("{}{}", at(*line, *column), source.message())]
+    Toml {
+        /// The line of the error (from 1), when TOML locates it.
+        line: Option<usize>,
+        /// The column of the error (from 1, in bytes), when TOML locates it.
+        column: Option<usize>,
+        /// TOML's error.
+        source: toml::de::Error,
+    },
+    /// The file has no `[[state]]` entries.
+    #[error("the model has no [[state]] entries")]
+    NoStates,
+    /// A state, parameter, input or time name that does not parse.
+    #[error("{role}: {source}")]
+    NameSyntax {
+        /// `state name`, `parameter name`, `input name` or `time`.
+        role: &'static str,
+        /// The name as written.
+        name: String,
+        /// The parser's error.
+        source: CasError,
+    },
+    /// A state, parameter, input or time name that parses but is not a plain name (`2*x`).
+    #[error("`{name}`: {role} must be a plain name")]
+    NotAName {
+        /// `state name`, `parameter name`, `input name` or `time`.
+        role: &'static str,
+        /// The name as written.
+        name: String,
+    },
+    /// The right-hand side of a state does not parse.
+    #[error("rhs of {state}: {source}")]
+    Rhs {
+        /// The state's name.
+        state: String,
+        /// The parser's error.
+        source: CasError,
+    },
+    /// An entry of `mass.matrix` does not parse.
+    #[error("mass matrix entry (row {row}, column {column}): {source}")]
+    MassEntry {
+        /// The row, from 1.
+        row: usize,
+        /// The column, from 1.
+        column: usize,
+        /// The parser's error.
+        source: CasError,
+    },
+    /// The rows of `mass.matrix` do not make a matrix (their lengths differ).
+    #[error("mass matrix: {source}")]
+    MassMatrix {
+        /// The matrix error.
+        source: CasError,
+    },
+    /// `mass.first` names no state.
+    #[error("mass.first = {name}: not a state")]
+    MassFirst {
+        /// The name given.
+        name: String,
+    },
+    /// A parameter or input value that is not a number.
+    #[error("{role} {name}: expected a number, found `{found}`")]
+    NotANumber {
+        /// `parameter` or `input`.
+        role: &'static str,
+        /// The key.
+        name: String,
+        /// The value as TOML prints it.
+        found: String,
+    },
+    /// The equations do not make a model (a symbol of no role, a name declared twice, a mass
+    /// block that does not fit).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// `line L, column C: ` when both are known.
+fn at(line: Option<usize>, column: Option<usize>) -> String {
+    match (line, column) {
+        (Some(l), Some(c)) => format!("line {l}, column {c}: "),
+        _ => String::new(),
+    }
+}
+
+/// TOML's error located in `text`.
+fn toml_error(text: &str, source: toml::de::Error) -> OdeFileError {
+    let (line, column) = match source.span() {
+        Some(s) => {
+            let before = &text[..s.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            (Some(line), Some(column))
+        }
+        None => (None, None),
+    };
+    OdeFileError::Toml { line, column, source }
+}
+
+/// A plain name in `role`.
+fn symbol(name: &str, role: &'static str) -> Result<Expr, OdeFileError> {
+    let e =
+        parse(name).map_err(|source| OdeFileError::NameSyntax { role, name: name.to_string(), source })?;
+    if e.as_symbol().is_none() {
+        return Err(OdeFileError::NotAName { role, name: name.to_string() });
+    }
+    Ok(e)
+}
+
+/// The number under `key` (an integer is read as a float).
+fn number(table: &toml::Table, key: &str, role: &'static str) -> Result<f64, OdeFileError> {
+    match &table[key] {
+        toml::Value::Float(x) => Ok(*x),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        other => Err(OdeFileError::NotANumber { role, name: key.to_string(), found: other.to_string() }),
+    }
+}
+
+/// An ODE model file read and validated (docs/simulate-format.md): the [`OdeModel`] (named by
+/// the file's `name`, default `model`; its time by `time`, default `t`; each state with its
+/// initial value, each parameter with its value as default), the values of its inputs in the
+/// model's input order, and the `[simulate]` table, which the front end interprets.
+///
+/// # Example
+/// ```
+/// use poincare_model::{OdeFile, OdeFileError};
+///
+/// let file = OdeFile::parse(
+///     r#"
+///     name = "ball"
+///     [[state]]
+///     name = "h"
+///     initial = 10.0
+///     rhs = "v"
+///     [[state]]
+///     name = "v"
+///     initial = 0.0
+///     rhs = "-g + u"
+///     [parameters]
+///     g = 9.81
+///     [inputs]
+///     u = 0.5
+///     [simulate]
+///     tf = 1.0
+///     "#,
+/// )
+/// .unwrap();
+/// assert_eq!(file.model().name(), "ball");
+/// assert_eq!(file.model().initial_values(), &[Some(10.0), Some(0.0)]);
+/// assert_eq!(file.model().parameter_defaults(), &[Some(9.81)]);
+/// assert_eq!(file.inputs(), &[0.5]);
+/// assert_eq!(file.simulate()["tf"].as_float(), Some(1.0));
+///
+/// let err = OdeFile::parse("[[state]]\nname = \"x\"\ninitial = 0\nrhs = \"1 +\"\n").unwrap_err();
+/// assert!(matches!(err, OdeFileError::Rhs { ref state, .. } if state == "x"));
+/// ```
+#[derive(Debug, Clone)]
+pub struct OdeFile {
+    model: OdeModel,
+    inputs: Vec<f64>,
+    simulate: toml::Table,
+}
+
+impl OdeFile {
+    /// Reads the ODE model file at `path`.
+    ///
+    /// # Errors
+    /// [`OdeFileError::Io`] naming the file when it cannot be read; otherwise those of
+    /// [`OdeFile::parse`].
+    pub fn read(path: &Path) -> Result<OdeFile, OdeFileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| OdeFileError::Io { path: path.to_path_buf(), source })?;
+        OdeFile::parse(&text)
+    }
+
+    /// Reads the text of an ODE model file. The checks run in the file's order: the TOML, the
+    /// states (the time name, then each state's name and right-hand side), the parameters, the
+    /// inputs, the mass block, and last the model as a whole.
+    ///
+    /// # Errors
+    /// [`OdeFileError::Toml`] (with its line and column) for text that is no TOML, an unknown
+    /// key or a missing or mistyped entry; [`OdeFileError::NoStates`];
+    /// [`OdeFileError::NameSyntax`] and [`OdeFileError::NotAName`] for a name that is not a
+    /// plain name; [`OdeFileError::Rhs`], [`OdeFileError::MassEntry`] and
+    /// [`OdeFileError::MassMatrix`] for expressions that do not parse or fit;
+    /// [`OdeFileError::MassFirst`] for a mass block starting at no state;
+    /// [`OdeFileError::NotANumber`] for a parameter or input value; [`OdeFileError::Model`]
+    /// for equations that do not make a model.
+    pub fn parse(text: &str) -> Result<OdeFile, OdeFileError> {
+        let file: ModelFile = toml::from_str(text).map_err(|e| toml_error(text, e))?;
+        if file.state.is_empty() {
+            return Err(OdeFileError::NoStates);
+        }
+        let t = symbol(file.time.as_deref().unwrap_or("t"), "time")?;
+        let mut b = OdeModel::builder(t).name(file.name.as_deref().unwrap_or("model"));
+        for s in &file.state {
+            let x = symbol(&s.name, "state name")?;
+            let rhs = parse(&s.rhs).map_err(|source| OdeFileError::Rhs { state: s.name.clone(), source })?;
+            b = b.state(x, rhs).initial(x, s.initial);
+        }
+        for key in file.parameters.keys() {
+            let v = number(&file.parameters, key, "parameter")?;
+            b = b.parameter(symbol(key, "parameter name")?, Some(v));
+        }
+        let mut inputs = Vec::new();
+        for key in file.inputs.keys() {
+            inputs.push(number(&file.inputs, key, "input")?);
+            b = b.input(symbol(key, "input name")?);
+        }
+        if let Some(m) = &file.mass {
+            let first = file
+                .state
+                .iter()
+                .position(|s| s.name == m.first)
+                .ok_or_else(|| OdeFileError::MassFirst { name: m.first.clone() })?;
+            let rows = m
+                .matrix
+                .iter()
+                .enumerate()
+                .map(|(i, row)| {
+                    row.iter()
+                        .enumerate()
+                        .map(|(j, e)| {
+                            parse(e).map_err(|source| OdeFileError::MassEntry {
+                                row: i + 1,
+                                column: j + 1,
+                                source,
+                            })
+                        })
+                        .collect()
+                })
+                .collect::<Result<Vec<Vec<Expr>>, OdeFileError>>()?;
+            let matrix = Matrix::from_rows(rows).map_err(|source| OdeFileError::MassMatrix { source })?;
+            b = b.mass_block(MassBlock::new(first, matrix));
+        }
+        let model = b.build()?;
+        Ok(OdeFile { model, inputs, simulate: file.simulate })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &OdeModel {
+        &self.model
+    }
+
+    /// The values of the `[inputs]`, in the order of [`OdeModel::inputs`].
+    pub fn inputs(&self) -> &[f64] {
+        &self.inputs
+    }
+
+    /// The `[simulate]` table as written (empty without one).
+    pub fn simulate(&self) -> &toml::Table {
+        &self.simulate
+    }
+
+    /// The model, the input values and the `[simulate]` table.
+    pub fn into_parts(self) -> (OdeModel, Vec<f64>, toml::Table) {
+        (self.model, self.inputs, self.simulate)
+    }
+
+    /// The model with its inputs held at their values as parameters: the inputs follow the
+    /// parameters, each with its value from `[inputs]` as default, so that one parameter vector
+    /// sets both (the model has no inputs left).
+    ///
+    /// # Errors
+    /// None in practice (the model validated once already); [`ModelError`] if it did not
+    /// validate again.
+    pub fn with_constant_inputs(&self) -> Result<OdeModel, ModelError> {
+        let m = &self.model;
+        let mut b = OdeModel::builder(m.time()).name(m.name()).states(m.states(), m.rhs());
+        for (&x, v) in m.states().iter().zip(m.initial_values()) {
+            if let Some(v) = v {
+                b = b.initial(x, *v);
+            }
+        }
+        for (&p, v) in m.parameters().iter().zip(m.parameter_defaults()) {
+            b = b.parameter(p, *v);
+        }
+        for (&u, v) in m.inputs().iter().zip(&self.inputs) {
+            b = b.parameter(u, Some(*v));
+        }
+        if let Some(mass) = m.mass() {
+            b = b.mass_block(mass.clone());
+        }
+        b.build()
+    }
+}
