@@ -317,24 +317,31 @@ impl OdeFile {
 
     /// The model with its inputs held at their values as parameters: the inputs follow the
     /// parameters, each with its value from `[inputs]` as default, so that one parameter vector
-    /// sets both (the model has no inputs left).
+    /// sets both (the model has no inputs left). `overrides` replace defaults by name (a
+    /// parameter's or an input's).
     ///
     /// # Errors
-    /// None in practice (the model validated once already); [`ModelError`] if it did not
-    /// validate again.
-    pub fn with_constant_inputs(&self) -> Result<OdeModel, ModelError> {
+    /// [`ModelError::NotDeclared`] for an override that names neither a parameter nor an input.
+    pub fn with_constant_inputs(&self, overrides: &[(&str, f64)]) -> Result<OdeModel, ModelError> {
         let m = &self.model;
+        let names: Vec<Expr> = m.parameters().iter().chain(m.inputs()).copied().collect();
+        let mut values: Vec<Option<f64>> =
+            m.parameter_defaults().iter().copied().chain(self.inputs.iter().map(|v| Some(*v))).collect();
+        for &(name, v) in overrides {
+            let i = names
+                .iter()
+                .position(|p| p.as_symbol() == Some(name))
+                .ok_or_else(|| ModelError::NotDeclared { name: name.to_string(), role: "parameter" })?;
+            values[i] = Some(v);
+        }
         let mut b = OdeModel::builder(m.time()).name(m.name()).states(m.states(), m.rhs());
         for (&x, v) in m.states().iter().zip(m.initial_values()) {
             if let Some(v) = v {
                 b = b.initial(x, *v);
             }
         }
-        for (&p, v) in m.parameters().iter().zip(m.parameter_defaults()) {
-            b = b.parameter(p, *v);
-        }
-        for (&u, v) in m.inputs().iter().zip(&self.inputs) {
-            b = b.parameter(u, Some(*v));
+        for (p, v) in names.into_iter().zip(values) {
+            b = b.parameter(p, v);
         }
         if let Some(mass) = m.mass() {
             b = b.mass_block(mass.clone());

@@ -57,12 +57,16 @@ fn the_ball_falls_as_its_closed_form() {
 #[test]
 fn constant_inputs_become_parameters_after_the_file_s() {
     let file = OdeFile::parse(BALL).unwrap();
-    let m = file.with_constant_inputs().unwrap();
+    let m = file.with_constant_inputs(&[]).unwrap();
     assert!(m.inputs().is_empty());
     assert_eq!(m.parameters(), &[Expr::symbol("g"), Expr::symbol("u")]);
     assert_eq!(m.parameter_defaults(), &[Some(9.81), Some(1.0)]);
     assert_eq!(m.initial_values(), file.model().initial_values());
     assert_eq!(m.rhs(), file.model().rhs());
+    let m = file.with_constant_inputs(&[("u", 2.0), ("g", 10.0)]).unwrap();
+    assert_eq!(m.parameter_defaults(), &[Some(10.0), Some(2.0)]);
+    let e = file.with_constant_inputs(&[("h", 1.0)]).unwrap_err();
+    assert_eq!(e, ModelError::NotDeclared { name: "h".into(), role: "parameter" });
 }
 
 #[test]
