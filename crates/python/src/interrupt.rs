@@ -1,13 +1,12 @@
 //! Ctrl-C during work that runs on Rust threads: the calling (main) thread waits without the
 //! GIL and checks Python's signals every few milliseconds; on a signal it raises a stop flag
-//! that every integration checks at each right-hand-side evaluation.
+//! that every integration checks at each right-hand-side evaluation
+//! ([`poincare_jit::Interruptible`]) and a sweep before each case ([`poincare_jit::sweep_with`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use poincare_model::ModelError;
-use poincare_model::OdeSystem;
 use pyo3::prelude::*;
 
 use crate::errors::InternalError;
@@ -15,36 +14,10 @@ use crate::errors::InternalError;
 /// How often the waiting thread checks for signals.
 const POLL: Duration = Duration::from_millis(10);
 
-/// An ODE that fails as soon as `stop` is raised.
-pub(crate) struct Stoppable<'a> {
-    /// The system integrated.
-    pub inner: &'a mut dyn OdeSystem,
-    /// Raised by [`until_interrupted`] on Ctrl-C.
-    pub stop: &'a AtomicBool,
-}
-
-impl OdeSystem for Stoppable<'_> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ModelError> {
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(ModelError::Output { what: "the run".into(), message: "interrupted".into() });
-        }
-        self.inner.rhs(t, x, dx)
-    }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        dfdx: &mut [f64],
-        dfdt: &mut [f64],
-    ) -> Result<bool, ModelError> {
-        self.inner.jacobian(t, x, dfdx, dfdt)
-    }
-    fn state_names(&self) -> Vec<String> {
-        self.inner.state_names()
-    }
+/// The cancellation check of [`poincare_jit::sweep_with`] and [`poincare_jit::Interruptible`]:
+/// whether [`until_interrupted`] has raised `stop`.
+pub(crate) fn raised(stop: &AtomicBool) -> impl Fn() -> bool + Sync + '_ {
+    move || stop.load(Ordering::Relaxed)
 }
 
 /// Runs `work` on a helper thread (its parallel parts on the rayon pool) while this thread

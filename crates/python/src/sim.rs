@@ -4,7 +4,7 @@ use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
 use poincare_cas::Expr;
-use poincare_jit::{ClosedLoop, CompiledModel, JitError, ModelSystem};
+use poincare_jit::{ClosedLoop, CompiledModel, Interruptible, JitError, ModelSystem, SweepCase, sweep_with};
 use poincare_model::{
     ClosedLoopSpec, Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen, simulate,
 };
@@ -19,7 +19,7 @@ use pyo3::types::PyDict;
 use crate::columns::{Columns, given_references};
 use crate::errors::{SimulationError, detached, jit};
 use crate::expr::to_values;
-use crate::interrupt::{Stoppable, until_interrupted};
+use crate::interrupt::{raised, until_interrupted};
 use crate::matrix::{check_len, numpy_array};
 use crate::model::{Ode, PyModel, floats, state_values};
 use crate::system::PySystem;
@@ -435,14 +435,26 @@ impl StopGiven {
         params: &[(Expr, f64)],
     ) -> PyResult<Option<StopWhen>> {
         let Some(expr) = self.expr else { return Ok(None) };
-        let outputs: Vec<(Expr, Expr)> = sys
-            .map(|sys| sys.y().iter().zip(sys.h()).map(|(y, h)| (Expr::symbol(y), *h)).collect())
-            .unwrap_or_default();
+        let outputs = outputs_of(sys);
         let names = StopNames { states, parameters: params, outputs: &outputs };
         let stop = StopWhen { time, ..StopWhen::new(expr, self.direction) };
         let stop = stop.resolve(&names).map_err(|e| SimulationError::new_err(e.to_string()))?;
         Ok(Some(stop))
     }
+
+    /// The condition over the time `time` with a system's outputs replaced by their
+    /// expressions and the parameters left by name, for [`sweep_with`] to give each case its
+    /// values (the names are checked by [`StopGiven::condition`]).
+    fn with_outputs(&self, time: Expr, sys: Option<&System>) -> Option<StopWhen> {
+        let expr = self.expr?.subs(&outputs_of(sys));
+        Some(StopWhen { time, ..StopWhen::new(expr, self.direction) })
+    }
+}
+
+/// A system's outputs by label, with their expressions (none for a model).
+fn outputs_of(sys: Option<&System>) -> Vec<(Expr, Expr)> {
+    sys.map(|sys| sys.y().iter().zip(sys.h()).map(|(y, h)| (Expr::symbol(y), *h)).collect())
+        .unwrap_or_default()
 }
 
 /// The states of a closed loop: the plant's, then the estimates.
@@ -485,7 +497,7 @@ fn run(
 ) -> PyResult<SimulationResult> {
     let stop = AtomicBool::new(false);
     let tr = until_interrupted(py, &stop, || {
-        let mut run = Stoppable { inner: sys, stop: &stop };
+        let mut run = Interruptible { inner: sys, stop: &raised(&stop) };
         simulate(&mut run, method, t0, x0, tf, opts, None)
     })?;
     let tr = tr.map_err(jit)?;
@@ -513,12 +525,15 @@ fn result_of(tr: &poincare_model::Trajectory) -> SimulationResult {
 }
 
 /// Runs every case of a sweep in parallel on Rust threads (without the GIL), one compilation
-/// for all: `cases` is a list of dicts giving states and parameters by name over `x0` and
-/// `params`. `stop_when` and `stop_direction` are those of `simulate`: each case stops at its
-/// own crossing, with its own parameter values, and its result's `event_time` is that time.
-/// Returns one `SimulationResult` per case in order, or the `poincare.Error` of a case that
-/// failed (not raised: the other cases are kept; a stop condition naming an unknown symbol is
-/// raised before any case runs, except in closed loop, where each case reports it).
+/// of the model for all (`poincare_jit::sweep_with`, stopped by Ctrl-C): `cases` is a list of
+/// dicts giving states and parameters by name over `x0` and `params`. `stop_when` and
+/// `stop_direction` are those of `simulate`: each case stops at its own crossing, with its own
+/// parameter values, and its result's `event_time` is that time. A system's results record
+/// the columns of `simulate` (its outputs and inputs at the case's values; in closed loop the
+/// references given too). Returns one `SimulationResult` per case in order, or the
+/// `poincare.Error` of a case that failed (not raised: the other cases are kept; a stop
+/// condition naming an unknown symbol is raised before any case runs, except in closed loop,
+/// where each case reports it).
 #[pyfunction]
 #[pyo3(signature = (model, cases, tf, x0 = None, params = None, t0 = 0.0, rtol = None, atol = None, method = "dopri5", points = None, law = None, reference = None, estimates = None, options = None, stop_when = None, stop_direction = None))]
 #[allow(clippy::too_many_arguments)]
@@ -589,40 +604,40 @@ pub fn sweep_cases(
             }
         }
         check_len(&initial, states.len(), &format!("cases[{i}] initial state"))?;
-        runs.push(poincare_jit::SweepCase { parameters, initial });
+        runs.push(SweepCase { parameters, initial });
     }
     let opts = solver_options(t0, tf, rtol, atol, points)?;
-    // Each case's stop condition with its own parameter values (the outputs' too).
     let time = ode.model.time();
-    let case_options = |case: &poincare_jit::SweepCase| -> PyResult<SolverOptions> {
-        let params: Vec<(Expr, f64)> = names.iter().copied().zip(case.parameters.iter().copied()).collect();
-        let stop_when = stop.condition(time, &states, sys, &params)?;
-        Ok(SolverOptions { stop_when, ..opts.clone() })
+    let values = |case: &SweepCase| -> Vec<(Expr, f64)> {
+        names.iter().copied().zip(case.parameters.iter().copied()).collect()
     };
     // A name the condition may not use is the caller's mistake, raised once.
     if let Some(case) = runs.first() {
-        case_options(case)?;
+        stop.condition(time, &states, sys, &values(case))?;
     }
+    // The outputs written out; `sweep_with` gives each case its own parameter values.
+    let opts = SolverOptions { stop_when: stop.with_outputs(time, sys), ..opts };
     let interrupt = AtomicBool::new(false);
-    let results =
-        until_interrupted(py, &interrupt, || -> PyResult<Vec<PyResult<poincare_model::Trajectory>>> {
-            use rayon::prelude::*;
-            let compiled = CompiledModel::new(&ode.model, method.uses_jacobian()).map_err(jit)?;
-            // `poincare_jit::sweep`, with the interrupt flag checked at every evaluation.
-            Ok(runs
-                .par_iter()
-                .map(|case| {
-                    let opts = case_options(case)?;
-                    let mut sys = compiled.bind(&[], &case.parameters).map_err(jit)?;
-                    let mut run = Stoppable { inner: &mut sys, stop: &interrupt };
-                    simulate(&mut run, method, t0, &case.initial, tf, &opts, None).map_err(jit)
-                })
-                .collect())
-        })??;
+    let results = until_interrupted(py, &interrupt, || -> PyResult<Vec<PyResult<SimulationResult>>> {
+        use rayon::prelude::*;
+        let compiled = CompiledModel::new(&ode.model, method.uses_jacobian()).map_err(jit)?;
+        let trajectories = sweep_with(&compiled, &[], &runs, method, t0, tf, &opts, &raised(&interrupt));
+        // A system's results record the columns of `simulate`: its outputs and inputs.
+        Ok(runs
+            .par_iter()
+            .zip(trajectories)
+            .map(|(case, tr)| {
+                let r = result_of(&tr.map_err(jit)?);
+                let Some(sys) = sys else { return Ok(r) };
+                let mut columns = Columns::open_loop(sys, &values(case)).map_err(jit)?;
+                r.with_columns(&mut columns).map_err(jit)
+            })
+            .collect())
+    })??;
     results
         .into_iter()
         .map(|r| match r {
-            Ok(tr) => Ok(Py::new(py, result_of(&tr))?.into_any()),
+            Ok(r) => Ok(Py::new(py, r)?.into_any()),
             Err(e) => Ok(e.into_value(py).into_any()),
         })
         .collect()
@@ -714,7 +729,7 @@ fn closed_loop_sweep(
                         stop_given.condition(spec.time, &loop_states(spec), Some(sys), &spec.parameters)?;
                     let opts = SolverOptions { stop_when, ..opts.clone() };
                     let mut cl = ClosedLoop::new(spec).map_err(jit)?;
-                    let mut run = Stoppable { inner: &mut cl, stop: &stop };
+                    let mut run = Interruptible { inner: &mut cl, stop: &raised(&stop) };
                     let tr = simulate(&mut run, method, t0, &z0, tf, &opts, None).map_err(jit)?;
                     // The columns `simulate` records: outputs, references given, inputs.
                     let mut c = Columns::closed_loop(sys, &design.spec, &references, &given, cl.clone())

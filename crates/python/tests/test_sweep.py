@@ -31,6 +31,23 @@ def test_a_failed_case_is_reported_and_the_others_kept():
         pc.sweep(s, [{"q": 1.0}], 1.0, x0=[1.0], params={"k": 1.0})
 
 
+def test_an_open_loop_sweep_of_a_system_records_the_columns_of_simulate():
+    vdp = pc.load_system(ROOT / "crates/nlcontrol/examples/systems/vanderpol.toml")
+    base = {"omega": 1.0, "xi": -0.5, "mu": 1.0, "u": 0.2}
+    cases = [{"x1": 0.2 * i, "mu": 0.5 + 0.1 * i, "u": 0.1 * i - 0.2} for i in range(6)]
+    runs = pc.sweep(vdp, cases, 3.0, x0=[1.0, 0.0], params=base, points=15)
+    for case, r in zip(cases, runs):
+        values = dict(base, mu=case["mu"], u=case["u"])
+        one = pc.simulate(vdp, 3.0, x0=[case["x1"], 0.0], params=values, points=15)
+        assert r.output_names == one.output_names == ["y", "u"]
+        np.testing.assert_array_equal(r.x, one.x)
+        np.testing.assert_allclose(r.outputs, one.outputs, rtol=0, atol=1e-12)
+        assert np.all(r["u"] == case["u"])
+    # A model has no such columns.
+    m = pc.load_model(PENDULUM)
+    assert pc.sweep(m, CASES[:2], 0.1, params=PARAMS)[0].output_names == []
+
+
 def bearing_cases():
     import tomllib
 

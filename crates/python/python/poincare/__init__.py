@@ -160,21 +160,26 @@ def sweep(
 
     ``cases`` is a list of dicts giving states and parameters by name over ``x0`` and
     ``params``. Without ``client`` the cases run on all local cores in Rust threads (the GIL
-    released, one compilation). With ``client=dask.distributed.Client(...)`` they are split
-    into ``chunks`` (default: twice the number of workers) sent to the workers with the model
-    pickled as its file text or JSON, never compiled code; each worker compiles once per
-    chunk. With ``law`` (and the design options as keywords, ``reference`` and ``estimates``
-    as in :func:`simulate`) a system runs in closed loop; each case then designs and compiles
-    its own loop, since the plant's parameter values enter it, and a case may also give
-    initial estimates (``thetabar1``, ...). ``stop_when`` and ``stop_direction`` are those of
-    :func:`simulate`: each case stops at the zero crossing of the condition with its own
+    released, one compilation of the equations). With ``client=dask.distributed.Client(...)``
+    they are split into ``chunks`` (default: twice the number of workers) sent to the workers
+    with the model pickled as its file text or JSON, never compiled code; each worker compiles
+    once per chunk. With ``law`` (and the design options as keywords, ``reference`` and
+    ``estimates`` as in :func:`simulate`) a system runs in closed loop; each case then designs
+    and compiles its own loop, since the plant's parameter values enter it, and a case may also
+    give initial estimates (``thetabar1``, ...). ``stop_when`` and ``stop_direction`` are those
+    of :func:`simulate`: each case stops at the zero crossing of the condition with its own
     states and parameter values, and its result's ``event_time`` is that time (``None`` for a
-    case that does not cross before ``tf``). Results come back in the order of ``cases``: a
+    case that does not cross before ``tf``). A system's results carry the columns of
+    :func:`simulate` of that system with the case's values (``outputs``, ``output_names``): in
+    open loop its outputs and inputs, in closed loop also the references given. Ctrl-C stops a
+    local sweep (the cases running stop, the others do not start) and raises
+    ``KeyboardInterrupt``. Results come back in the order of ``cases``: a
     :class:`SimulationResult`, or the :class:`Error` of a case that failed (returned, not
     raised; a chunk whose worker died gives that error for each of its cases, and the other
     cases are kept). A stop condition naming an unknown symbol is raised before a local
-    open-loop sweep runs; in closed loop and on Dask workers each case returns that error. The file's ``[simulate]`` table gives the
-    defaults as in :func:`simulate`, ``stop_when`` and ``stop_direction`` included.
+    open-loop sweep runs; in closed loop and on Dask workers each case returns that error. The
+    file's ``[simulate]`` table gives the defaults as in :func:`simulate`, ``stop_when`` and
+    ``stop_direction`` included.
     """
     a = _defaults.apply(model, dict(
         tf=tf, x0=x0, params=params, t0=t0, rtol=rtol, atol=atol, method=method, points=points,
