@@ -198,7 +198,9 @@ impl CliError {
 /// Why an output could not be written, without the path [`CliError::Output`] already names.
 fn output_reason(e: &poincare_model::ModelError) -> String {
     match e {
-        poincare_model::ModelError::Output { message, .. } => message.clone(),
+        poincare_model::ModelError::Output { source, .. } => source.to_string(),
+        poincare_model::ModelError::Plot { source, .. } => source.to_string(),
+        poincare_model::ModelError::OutputRefused { reason, .. } => (*reason).to_string(),
         other => other.to_string(),
     }
 }

@@ -1,8 +1,11 @@
 //! The error type of `poincare-model`.
 
+use std::sync::Arc;
+
 use poincare_cas::CasError;
 use thiserror::Error;
 
+use crate::io_error::IoError;
 use crate::trajectory::Trajectory;
 
 /// Everything that can go wrong in `poincare-model`: model validation, tape compilation,
@@ -101,13 +104,31 @@ pub enum ModelError {
         /// What is wrong.
         detail: String,
     },
-    /// Writing output failed.
-    #[error("cannot write {what}: {message}")]
+    /// A trajectory or plot file that the system refuses to write (a missing directory, no
+    /// permission, a full disk).
+    #[error("cannot write {what}: {source}")]
     Output {
-        /// What was being written.
+        /// The file being written.
         what: String,
-        /// The underlying error.
-        message: String,
+        /// The system's error.
+        source: IoError,
+    },
+    /// A plot that the drawing backend fails to draw or save (feature `plot`).
+    #[error("cannot write {what}: {source}")]
+    Plot {
+        /// The plot file.
+        what: String,
+        /// The backend's error.
+        source: PlotError,
+    },
+    /// Output refused before anything is written: a file extension the writer does not know,
+    /// an empty trajectory to plot.
+    #[error("cannot write {what}: {reason}")]
+    OutputRefused {
+        /// What was to be written.
+        what: String,
+        /// Why it is refused.
+        reason: &'static str,
     },
     /// Integration met a NaN or infinity that shrinking the step does not cure.
     #[error("non-finite value in the derivative of `{state}` at t = {time}")]
@@ -189,4 +210,38 @@ pub enum ModelError {
         /// The time reached (the last accepted step, or the start time).
         time: f64,
     },
+}
+
+/// An error of the plot backend (plotters), shared so that [`ModelError`] stays `Clone`. It
+/// prints and chains as the error it holds; two are equal when their messages are.
+///
+/// # Example
+/// ```
+/// use poincare_model::PlotError;
+///
+/// let e = PlotError::new(std::fmt::Error);
+/// assert_eq!(e.to_string(), std::fmt::Error.to_string());
+/// assert!(e.get().downcast_ref::<std::fmt::Error>().is_some());
+/// assert_eq!(e.clone(), e);
+/// ```
+#[derive(Debug, Clone, Error)]
+#[error(transparent)]
+pub struct PlotError(Arc<dyn std::error::Error + Send + Sync>);
+
+impl PlotError {
+    /// Wraps the backend's error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> PlotError {
+        PlotError(Arc::new(e))
+    }
+
+    /// The error itself.
+    pub fn get(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl PartialEq for PlotError {
+    fn eq(&self, other: &PlotError) -> bool {
+        self.0.to_string() == other.0.to_string()
+    }
 }

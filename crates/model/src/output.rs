@@ -51,17 +51,20 @@ impl Trajectory {
     /// Writes CSV (`.csv`) or JSON (`.json`), chosen by the extension of `path`.
     ///
     /// # Errors
-    /// [`ModelError::Output`] for another extension or an I/O failure.
+    /// [`ModelError::OutputRefused`] for another extension, [`ModelError::Output`] (with the
+    /// system's error as its source) for an I/O failure.
     pub fn write(&self, path: &Path) -> Result<(), ModelError> {
         let text = match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => self.to_csv(),
             Some("json") => self.to_json(),
-            _ => return Err(output_error(path, "unknown extension (use .csv or .json)")),
+            _ => return Err(refused(path, "unknown extension (use .csv or .json)")),
         };
-        std::fs::write(path, text).map_err(|e| output_error(path, e))
+        std::fs::write(path, text)
+            .map_err(|e| ModelError::Output { what: path.display().to_string(), source: e.into() })
     }
 }
 
-pub(crate) fn output_error(path: &Path, e: impl std::fmt::Display) -> ModelError {
-    ModelError::Output { what: path.display().to_string(), message: e.to_string() }
+/// Output to `path` refused for `reason`, before anything is written.
+pub(crate) fn refused(path: &Path, reason: &'static str) -> ModelError {
+    ModelError::OutputRefused { what: path.display().to_string(), reason }
 }

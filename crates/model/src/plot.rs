@@ -12,8 +12,8 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use crate::error::ModelError;
-use crate::output::output_error;
+use crate::error::{ModelError, PlotError};
+use crate::output::refused;
 use crate::trajectory::Trajectory;
 
 /// The bundled font (Bitstream Vera licence with public-domain DejaVu changes).
@@ -27,9 +27,9 @@ fn ensure_font() -> Result<(), ModelError> {
     if ok {
         Ok(())
     } else {
-        Err(ModelError::Output {
+        Err(ModelError::OutputRefused {
             what: "assets/DejaVuSans.ttf".into(),
-            message: "the bundled font is invalid".into(),
+            reason: "the bundled font is invalid",
         })
     }
 }
@@ -40,8 +40,9 @@ impl Trajectory {
     /// as [`Trajectory::plot_with`] without title or y label.
     ///
     /// # Errors
-    /// [`ModelError::NotDeclared`] for an unknown variable, [`ModelError::Output`] for another
-    /// extension, an empty trajectory or a drawing failure.
+    /// [`ModelError::NotDeclared`] for an unknown variable, [`ModelError::OutputRefused`] for
+    /// another extension or an empty trajectory, [`ModelError::Plot`] (with the backend's
+    /// error as its source) for a drawing or saving failure.
     pub fn plot(&self, vars: &[&str], path: &Path, size: (u32, u32)) -> Result<(), ModelError> {
         self.plot_with(vars, path, size, None, None)
     }
@@ -67,7 +68,7 @@ impl Trajectory {
             series.push((*v, col));
         }
         if self.is_empty() {
-            return Err(output_error(path, "the trajectory is empty"));
+            return Err(refused(path, "the trajectory is empty"));
         }
         ensure_font()?;
         let text = Text { title, y_label };
@@ -76,9 +77,9 @@ impl Trajectory {
                 draw(BitMapBackend::new(path, size).into_drawing_area(), self.times(), &series, text)
             }
             Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), self.times(), &series, text),
-            _ => return Err(output_error(path, "use .png or .svg")),
+            _ => return Err(refused(path, "use .png or .svg")),
         }
-        .map_err(|m| output_error(path, m))
+        .map_err(|e| ModelError::Plot { what: path.display().to_string(), source: e })
     }
 }
 
@@ -109,12 +110,12 @@ fn draw<DB: DrawingBackend>(
     t: &[f64],
     series: &[(&str, Vec<f64>)],
     text: Text<'_>,
-) -> Result<(), String>
+) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
-    let fail = |e: &dyn std::fmt::Display| e.to_string();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let fail = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::new(e);
+    root.fill(&WHITE).map_err(fail)?;
     let (t0, t1) = (t[0], *t.last().unwrap_or(&t[0]));
     let finite = series.iter().flat_map(|(_, s)| s).filter(|v| v.is_finite());
     let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
@@ -126,7 +127,7 @@ where
     if let Some(title) = text.title {
         builder.caption(title, ("sans-serif", 22));
     }
-    let mut chart = builder.build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad)).map_err(|e| fail(&e))?;
+    let mut chart = builder.build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad)).map_err(fail)?;
     let (x_span, y_span) = (t1 - t0, hi - lo + 2.0 * pad);
     let (x_tick, y_tick) = (|v: &f64| tick(*v, x_span), |v: &f64| tick(*v, y_span));
     let mut mesh = chart.configure_mesh();
@@ -139,17 +140,17 @@ where
     if let Some(y) = text.y_label {
         mesh.y_desc(y);
     }
-    mesh.draw().map_err(|e| fail(&e))?;
+    mesh.draw().map_err(fail)?;
     if lo < 0.0 && hi > 0.0 {
         let axis = LineSeries::new([(t0, 0.0), (t1, 0.0)], RGBColor(170, 170, 170));
-        chart.draw_series(axis).map_err(|e| fail(&e))?;
+        chart.draw_series(axis).map_err(fail)?;
     }
     for (i, (name, s)) in series.iter().enumerate() {
         let colour = Palette99::pick(i);
         let pts = t.iter().zip(s).filter(|(_, v)| v.is_finite()).map(|(a, b)| (*a, *b));
         chart
             .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-            .map_err(|e| fail(&e))?
+            .map_err(fail)?
             .label(*name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
     }
@@ -160,8 +161,8 @@ where
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))?;
+        .map_err(fail)?;
+    root.present().map_err(fail)?;
     Ok(())
 }
 

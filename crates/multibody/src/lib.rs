@@ -45,7 +45,6 @@ mod equations;
 mod error;
 mod evaluate;
 mod first_order;
-mod io_error;
 mod joint;
 mod joint_kind;
 mod joint_kinematics;
@@ -67,7 +66,6 @@ pub use equations::{Equations, Model, create_model, create_model_sim, generalize
 pub use error::MultibodyError;
 pub use evaluate::PointValues;
 pub use first_order::{FirstOrder, replace_function_all};
-pub use io_error::IoError;
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
     JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds,
@@ -75,6 +73,7 @@ pub use joint_kind::{
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
 pub use model_file::{LoadedModel, load_model, parse_model};
 pub use multibody_ode::{MultibodyOde, OdeError, OdeSpec, equations_ode, multibody_ode};
+pub use poincare_model::IoError;
 pub use printed_size::printed_len_all;
 pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;

@@ -177,6 +177,38 @@ fn trajectories_write_csv_json_png_and_svg() {
     assert!(std::fs::read_to_string(dir.join("plot.svg")).unwrap().contains("<polyline"));
     assert!(matches!(tr.plot(&["zz"], &dir.join("x.png"), (10, 10)), Err(ModelError::NotDeclared { .. })));
     tr.write(&dir.join("t.csv")).unwrap();
-    assert!(matches!(tr.write(&dir.join("t.txt")), Err(ModelError::Output { .. })));
+    let e = tr.write(&dir.join("t.txt")).unwrap_err();
+    assert!(matches!(e, ModelError::OutputRefused { .. }), "{e:?}");
+    assert!(std::error::Error::source(&e).is_none(), "{e:?}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_trajectory_or_plot_in_a_missing_directory_keeps_the_cause_as_its_source() {
+    use std::error::Error;
+    let mut tr = poincare_model::Trajectory::new(vec!["a".into()]);
+    tr.push(0.0, &[1.0]);
+    tr.push(1.0, &[2.0]);
+    let dir = std::env::temp_dir().join(format!("poincare-model-missing-{}", std::process::id()));
+    for file in ["t.csv", "t.json"] {
+        let path = dir.join(file);
+        let e = tr.write(&path).unwrap_err();
+        let ModelError::Output { what, source } = &e else { panic!("{e:?}") };
+        assert_eq!(*what, path.display().to_string());
+        assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+        let io = e.source().and_then(|s| s.downcast_ref::<poincare_model::IoError>()).unwrap();
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+        assert_eq!(e.to_string(), format!("cannot write {}: {}", path.display(), io.get()));
+    }
+    for file in ["p.png", "p.svg"] {
+        let path = dir.join(file);
+        let e = tr.plot(&["a"], &path, (64, 48)).unwrap_err();
+        let ModelError::Plot { what, source } = &e else { panic!("{e:?}") };
+        assert_eq!(*what, path.display().to_string());
+        let plot = e.source().and_then(|s| s.downcast_ref::<poincare_model::PlotError>()).unwrap();
+        assert_eq!(plot, source);
+        assert_eq!(e.to_string(), format!("cannot write {}: {}", path.display(), plot.get()));
+    }
+    let e = poincare_model::Trajectory::new(vec!["a".into()]).plot(&["a"], &dir.join("p.svg"), (64, 48));
+    assert!(matches!(e, Err(ModelError::OutputRefused { reason: "the trajectory is empty", .. })), "{e:?}");
 }

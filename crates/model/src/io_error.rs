@@ -1,17 +1,17 @@
-//! The system's I/O error as the source of the crate's errors, which are `Clone` and
-//! `PartialEq`.
+//! The system's I/O error as the source of errors that are `Clone` and `PartialEq`.
 
 use std::sync::Arc;
 
 use thiserror::Error;
 
 /// An I/O error that can be cloned and compared, so that it can be the source of a
-/// [`crate::MultibodyError`] (and of the errors of crates above it). It prints and chains as
+/// [`crate::ModelError`] (and of the errors of crates above it, such as
+/// `poincare_multibody::MultibodyError`). It prints and chains as
 /// the error it holds; two are equal when they have the same kind and message.
 ///
 /// # Example
 /// ```
-/// use poincare_multibody::IoError;
+/// use poincare_model::IoError;
 ///
 /// let e = IoError::from(std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"));
 /// assert_eq!(e.kind(), std::io::ErrorKind::NotFound);
