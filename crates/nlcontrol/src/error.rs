@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use poincare_cas::CasError;
+use poincare_cas::{CasError, Expr};
 use thiserror::Error;
 
 /// Everything that can go wrong in `poincare-nlcontrol`. User mistakes are values, never panics.
@@ -231,7 +231,9 @@ pub enum NlError {
         /// What the option holds.
         what: String,
     },
-    /// A design option whose value cannot be read.
+    /// A design option whose value cannot be read, and why in the design's words (an error
+    /// of a library behind it has its own variant: [`NlError::InvalidOwnOptions`],
+    /// [`NlError::NonNumericPoint`]).
     #[error("option `{option}`: cannot read `{value}`: {reason}")]
     InvalidOption {
         /// The option's name.
@@ -240,6 +242,32 @@ pub enum NlError {
         value: String,
         /// Why it is wrong.
         reason: String,
+    },
+    /// The design's own options ([`crate::DesignOptions::own`]) that do not deserialize into
+    /// its options structure ([`crate::DesignOptions::own_options`]).
+    #[error("option `[design] of {method}`: cannot read `{value}`: {source}")]
+    InvalidOwnOptions {
+        /// The design method.
+        method: String,
+        /// The own options as JSON.
+        value: String,
+        /// The JSON reader's error (a missing field, a value of the wrong type).
+        source: JsonError,
+    },
+    /// A value of the operating point that does not evaluate to a number, for a design that
+    /// compares at numbers.
+    #[error(
+        "option `point.{symbol}`: cannot read `{value}`: {method} needs a numeric operating point ({source})"
+    )]
+    NonNumericPoint {
+        /// The design method.
+        method: String,
+        /// The state the value is given for.
+        symbol: Expr,
+        /// The value given.
+        value: Expr,
+        /// The evaluation's error.
+        source: CasError,
     },
 }
 

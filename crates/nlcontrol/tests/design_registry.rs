@@ -126,6 +126,20 @@ fn a_plugin_result_of_its_own_kind_round_trips_and_downcasts() {
 fn own_options_are_checked_by_name() {
     let e = apply_design(&mut first_order(), "place_first_order", &DesignOptions::default()).unwrap_err();
     assert!(e.to_string().contains("missing field `pole`"), "{e}");
+    // An own option of the wrong type keeps the JSON reader's error as the source.
+    let mut wrong = DesignOptions::default();
+    wrong.own.insert("pole".into(), "fast".into());
+    let e = apply_design(&mut first_order(), "place_first_order", &wrong).unwrap_err();
+    let NlError::InvalidOwnOptions { method, value, source } = &e else { panic!("{e:?}") };
+    assert_eq!((method.as_str(), value.as_str()), ("place_first_order", r#"{"pole":"fast"}"#));
+    assert!(source.get().is_data(), "{source}");
+    let chained =
+        std::error::Error::source(&e).and_then(|s| s.downcast_ref::<poincare_nlcontrol::JsonError>());
+    assert_eq!(chained, Some(source));
+    assert_eq!(
+        e.to_string(),
+        format!("option `[design] of place_first_order`: cannot read `{value}`: {}", source.get())
+    );
     let mut typo = with_pole(1.0);
     typo.own.insert("pol".into(), 1.0.into());
     let e = apply_design(&mut first_order(), "place_first_order", &typo).unwrap_err();

@@ -93,10 +93,11 @@ fn numeric_point(point: &[(Expr, Expr)], method: &str) -> Result<Vec<(Expr, f64)
     point
         .iter()
         .map(|&(s, v)| {
-            v.eval(&[]).map(|x| (s, x)).map_err(|e| NlError::InvalidOption {
-                option: format!("point.{s}"),
-                value: v.to_string(),
-                reason: format!("{method} needs a numeric operating point ({e})"),
+            v.eval(&[]).map(|x| (s, x)).map_err(|source| NlError::NonNumericPoint {
+                method: method.to_string(),
+                symbol: s,
+                value: v,
+                source,
             })
         })
         .collect()

@@ -79,7 +79,8 @@ impl DesignOptions {
     /// struct `#[serde(deny_unknown_fields)]` and defaults as it needs).
     ///
     /// # Errors
-    /// [`NlError::InvalidOption`] with the deserializer's message, charged to `method`.
+    /// [`NlError::InvalidOwnOptions`] with the deserializer's error as its source, charged to
+    /// `method`.
     ///
     /// # Example
     /// ```
@@ -92,10 +93,10 @@ impl DesignOptions {
     /// ```
     pub fn own_options<T: DeserializeOwned>(&self, method: &str) -> Result<T, NlError> {
         serde_json::from_value(serde_json::Value::Object(self.own.clone())).map_err(|e| {
-            NlError::InvalidOption {
-                option: format!("[design] of {method}"),
+            NlError::InvalidOwnOptions {
+                method: method.to_string(),
                 value: serde_json::Value::Object(self.own.clone()).to_string(),
-                reason: e.to_string(),
+                source: e.into(),
             }
         })
     }

@@ -105,7 +105,16 @@ fn approximate_and_backstepping_plugins_equal_their_functions() {
     // A symbolic operating point cannot be compared numerically.
     let symbolic = DesignOptions { point: vec![(x1, Expr::symbol("k"))], ..design_opts };
     let err = d.run(&sys, &symbolic, &Generic::default()).unwrap_err();
-    assert!(matches!(&err, NlError::InvalidOption { option, .. } if option == "point.x1"), "{err}");
+    let NlError::NonNumericPoint { method, symbol, value, source } = &err else { panic!("{err:?}") };
+    assert_eq!((method.as_str(), *symbol, *value), ("approximate_adaptive_tracking", x1, Expr::symbol("k")));
+    let chained = std::error::Error::source(&err).and_then(|s| s.downcast_ref::<poincare_cas::CasError>());
+    assert_eq!(chained, Some(source));
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "option `point.x1`: cannot read `k`: approximate_adaptive_tracking needs a numeric operating point ({source})"
+        )
+    );
 
     let sf = make_system()
         .states(&[x1, x2])
