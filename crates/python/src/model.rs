@@ -1,10 +1,11 @@
-//! `poincare.Model`: a multibody model read from a TOML or URDF file, with its equations.
+//! `poincare.Model`: a multibody model read from a TOML or URDF file, with its equations, or
+//! an ODE model file (`[[state]]` tables, docs/simulate-format.md).
 
 use std::path::Path;
 use std::sync::OnceLock;
 
 use poincare_cas::Expr;
-use poincare_model::{NamedValue, OdeModel, ValueError, ValueSource};
+use poincare_model::{NamedValue, OdeFile, OdeModel, ValueError, ValueSource};
 use poincare_multibody::{
     Equations, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim, equations_ode, load_model,
     load_urdf_model, parse_model, parse_urdf_model,
@@ -90,17 +91,49 @@ pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what:
     Ok(x)
 }
 
-/// A multibody model: `poincare.load_model("robot.toml")` (or a `.urdf` file).
+/// A model read from a file: `poincare.load_model("robot.toml")` (a multibody model, or a
+/// `.urdf` file) or an ODE model file.
 #[pyclass(name = "Model", module = "poincare", frozen)]
 pub struct PyModel {
     /// The file's text and whether it is URDF, for pickling.
     source: (String, bool),
-    system: MultibodySystem,
-    declared: Vec<Expr>,
+    kind: Kind,
     name: String,
-    equations: OnceLock<Equations>,
     /// The file's `[simulate]` table.
     file: FileDefaults,
+}
+
+/// What a model file holds.
+enum Kind {
+    /// A multibody model.
+    Multibody(Box<Multibody>),
+    /// An ODE model file.
+    Ode(Box<OdeFile>),
+}
+
+/// A multibody system, its declared parameters and its equations once derived.
+struct Multibody {
+    system: MultibodySystem,
+    declared: Vec<Expr>,
+    equations: OnceLock<Equations>,
+}
+
+/// Whether a text is an ODE model file: a TOML table with `[[state]]` entries, as
+/// `poincare simulate` tells them.
+fn is_ode_text(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("state"))
+}
+
+/// The model of an ODE model file's text; errors name `file`.
+fn ode_model(text: String, file: &str) -> PyResult<PyModel> {
+    let ode = OdeFile::parse(&text).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+    let defaults = FileDefaults::of_model_text(&text, false);
+    Ok(PyModel {
+        source: (text, false),
+        name: ode.model().name().to_string(),
+        kind: Kind::Ode(Box::new(ode)),
+        file: defaults,
+    })
 }
 
 /// An ODE made from a model or a system, with the values of its parameters.
@@ -112,19 +145,27 @@ pub(crate) struct Ode {
 }
 
 impl PyModel {
-    /// The equations, derived once (without the GIL).
+    /// The equations, derived once (without the GIL); an ODE model file has none.
     pub(crate) fn eqs(&self, py: Python<'_>) -> PyResult<&Equations> {
-        if let Some(e) = self.equations.get() {
+        let Kind::Multibody(m) = &self.kind else {
+            return Err(PyTypeError::new_err(format!(
+                "model {:?} is an ODE model file: it has no multibody equations (q, p, equations, evaluate)",
+                self.name
+            )));
+        };
+        if let Some(e) = m.equations.get() {
             return Ok(e);
         }
-        let sys = &self.system;
-        let eq = detached(py, || create_model_sim(sys).map_err(model))?;
-        let _ = self.equations.set(eq);
-        Ok(self.equations.get().expect("set above"))
+        let eq = detached(py, || create_model_sim(&m.system).map_err(model))?;
+        let _ = m.equations.set(eq);
+        Ok(m.equations.get().expect("set above"))
     }
 
-    /// The states `q` then `p`.
+    /// The states: `q` then `p`, or an ODE file's `[[state]]` names in order.
     pub(crate) fn states(&self, py: Python<'_>) -> PyResult<Vec<Expr>> {
+        if let Kind::Ode(f) = &self.kind {
+            return Ok(f.model().states().to_vec());
+        }
         let eq = self.eqs(py)?;
         Ok(eq.q.iter().chain(&eq.p).copied().collect())
     }
@@ -132,22 +173,48 @@ impl PyModel {
     /// `q' = V p`, `M p' = Q − C p − F` as an ODE in `(q, p)` ([`equations_ode`]); every other
     /// symbol is a parameter taken from `params`, except that symbols of `Q` the file does not
     /// declare as parameters (inputs) are 0 unless given, as `poincare simulate` reads them.
+    ///
+    /// An ODE model file's model holds its inputs at their `[inputs]` values as parameters
+    /// ([`OdeFile::with_constant_inputs`]); `params` replaces values of either.
     pub(crate) fn ode(&self, py: Python<'_>, params: &[(Expr, f64)]) -> PyResult<Ode> {
+        let (system, declared) = match &self.kind {
+            Kind::Ode(f) => return ode_of_file(f, params),
+            Kind::Multibody(m) => (&m.system, &m.declared),
+        };
         let eq = self.eqs(py)?;
         let spec = OdeSpec {
             name: self.name.clone(),
-            declared: self.declared.clone(),
+            declared: declared.clone(),
             inputs: Vec::new(),
             values: params
                 .iter()
                 .map(|(k, v)| NamedValue::new(k.to_string(), *v, ValueSource::Parameters))
                 .collect(),
         };
-        let sys = &self.system;
-        let ode = detached(py, move || equations_ode(sys, eq, &spec).map_err(ode_error))?;
+        let ode = detached(py, move || equations_ode(system, eq, &spec).map_err(ode_error))?;
         let theta = ode.parameters.iter().map(|p| p.1).collect();
         Ok(Ode { model: ode.model, theta })
     }
+}
+
+/// The ODE of an ODE model file with `params` over its parameters' and inputs' values.
+fn ode_of_file(f: &OdeFile, params: &[(Expr, f64)]) -> PyResult<Ode> {
+    let names: Vec<String> = params.iter().map(|(k, _)| k.to_string()).collect();
+    let overrides: Vec<(&str, f64)> =
+        names.iter().map(String::as_str).zip(params.iter().map(|p| p.1)).collect();
+    let model = f.with_constant_inputs(&overrides).map_err(|e| match e {
+        poincare_model::ModelError::NotDeclared { name, .. } => {
+            let m = f.model();
+            let known: Vec<String> = m.parameters().iter().chain(m.inputs()).map(|p| p.to_string()).collect();
+            PyValueError::new_err(format!(
+                "params: `{name}` is not a parameter of the model (known: {})",
+                known.join(", ")
+            ))
+        }
+        other => jit(other),
+    })?;
+    let theta = model.parameter_values(&[]).map_err(jit)?;
+    Ok(Ode { model, theta })
 }
 
 /// The Python exception for a model that does not make an ODE.
@@ -163,13 +230,20 @@ fn ode_error(e: OdeError) -> PyErr {
     }
 }
 
-/// Reads a model file: TOML (docs/model-format.md) or URDF (by the `.urdf` extension, fixed
-/// base).
+/// Reads a model file: TOML (docs/model-format.md), URDF (by the `.urdf` extension, fixed
+/// base) or an ODE model file (TOML with `[[state]]` entries, docs/simulate-format.md).
 #[pyfunction]
 pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyModel> {
     detached(py, move || {
         let file = path.display().to_string();
         let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        if !is_urdf {
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+            if is_ode_text(&text) {
+                return ode_model(text, &file);
+            }
+        }
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
         let (system, declared, name) = if is_urdf {
             let m = load_urdf_model(&path, &UrdfOptions::default())
@@ -183,7 +257,8 @@ pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyM
         };
         let text = std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
         let file = FileDefaults::of_model_text(&text, is_urdf);
-        Ok(PyModel { source: (text, is_urdf), system, declared, name, equations: OnceLock::new(), file })
+        let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
+        Ok(PyModel { source: (text, is_urdf), kind, name, file })
     })
 }
 
@@ -191,6 +266,9 @@ pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyM
 #[pyfunction(name = "_model_from_text")]
 pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -> PyResult<PyModel> {
     detached(py, move || {
+        if !urdf && is_ode_text(&text) {
+            return ode_model(text, &name);
+        }
         let (system, declared) = if urdf {
             let m = parse_urdf_model(&text, &UrdfOptions::default()).map_err(model)?;
             (m.system, m.parameters)
@@ -198,7 +276,8 @@ pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -
             parse_model(&text).map_err(model)?
         };
         let file = FileDefaults::of_model_text(&text, urdf);
-        Ok(PyModel { source: (text, urdf), system, declared, name, equations: OnceLock::new(), file })
+        let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
+        Ok(PyModel { source: (text, urdf), kind, name, file })
     })
 }
 
@@ -222,10 +301,32 @@ impl PyModel {
         Ok(self.eqs(py)?.p.iter().map(|e| PyExpr::from(*e)).collect())
     }
 
-    /// The parameter symbols the file declares.
+    /// The parameter symbols the file declares (an ODE model file's parameters, then its
+    /// inputs, which simulations hold at their values as parameters).
     #[getter]
     fn parameters(&self) -> Vec<PyExpr> {
-        self.declared.iter().map(|e| PyExpr::from(*e)).collect()
+        match &self.kind {
+            Kind::Multibody(m) => m.declared.iter().map(|e| PyExpr::from(*e)).collect(),
+            Kind::Ode(f) => {
+                let m = f.model();
+                m.parameters().iter().chain(m.inputs()).map(|e| PyExpr::from(*e)).collect()
+            }
+        }
+    }
+
+    /// The initial state the file gives by state name: an ODE model file's `[[state]]`
+    /// `initial` values, the defaults of `x0` in `poincare.simulate`, `sweep` and `codegen`
+    /// (`None` for a multibody model, whose `[simulate]` table gives them).
+    #[getter]
+    fn initial_state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Kind::Ode(f) = &self.kind else { return Ok(None) };
+        let d = PyDict::new(py);
+        for (s, v) in f.model().states().iter().zip(f.model().initial_values()) {
+            if let Some(v) = v {
+                d.set_item(s.to_string(), *v)?;
+            }
+        }
+        Ok(Some(d))
     }
 
     /// The file's `[simulate]` table as a dict (`None` for URDF or a file without one): the
@@ -235,7 +336,7 @@ impl PyModel {
         self.file.simulate_table(py)
     }
 
-    /// The state names of a simulation: `q` then `p`.
+    /// The state names of a simulation: `q` then `p` (an ODE model file's states in order).
     #[getter]
     fn state_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
         Ok(self.states(py)?.iter().map(|s| s.to_string()).collect())
@@ -297,8 +398,9 @@ impl PyModel {
         d.get_item("pdot")?.ok_or_else(|| ModelError::new_err("no pdot"))
     }
 
-    /// The right-hand side `x' = f(t, x)` of the ODE in `x = (q, p)`, compiled to native code
-    /// with the parameter values bound: `f = model.compile(params); f(0.0, x)`.
+    /// The right-hand side `x' = f(t, x)` of the ODE in `x = (q, p)` (or an ODE model file's
+    /// states), compiled to native code with the parameter values bound:
+    /// `f = model.compile(params); f(0.0, x)`.
     #[pyo3(signature = (params = None))]
     fn compile(
         &self,

@@ -1,7 +1,7 @@
 """poincare: symbolic multibody dynamics and nonlinear control from Python.
 
 A front end over the Rust crates of poincare: expressions (:class:`Expr`, :class:`Matrix`),
-multibody models (:func:`load_model`), control systems (:class:`System`, :func:`load_system`)
+multibody models and ODE model files (:func:`load_model`), control systems (:class:`System`, :func:`load_system`)
 and native-code simulation (:func:`simulate`, ``Model.compile``).
 """
 
@@ -70,7 +70,16 @@ def parse(text):
 
 
 def load_model(path):
-    """Reads a multibody model: a TOML model file or a ``.urdf`` robot (fixed base)."""
+    """Reads a model file: a multibody model (a TOML model file or a ``.urdf`` robot, fixed
+    base) or an ODE model file (``[[state]]`` tables, docs/simulate-format.md).
+
+    An ODE model file gives a :class:`Model` whose states are its ``[[state]]`` names, with
+    their ``initial`` values as the default ``x0`` (``Model.initial_state``); its ``[inputs]``
+    are held constant as parameters after its ``[parameters]``, so ``params`` replaces either.
+    It has no multibody equations (``q``, ``p``, ``equations`` and ``evaluate`` raise
+    ``TypeError``). A file that does not read raises :class:`ModelError` naming the file and
+    the key (``ball.toml: rhs of v: ...``).
+    """
     import os
 
     return _core.load_model_file(os.fspath(path))
@@ -93,8 +102,8 @@ def simulate(
     stop_direction=None,
     **options,
 ):
-    """Integrates a :class:`Model` (states ``q`` then ``p``) or a :class:`System` from ``t0``
-    to ``tf``.
+    """Integrates a :class:`Model` (states ``q`` then ``p``, or an ODE model file's states) or
+    a :class:`System` from ``t0`` to ``tf``.
 
     ``x0`` is a sequence or a dict by state name (missing states are 0); ``params`` a dict by
     symbol or name (a system's inputs too, constant, default 0, when there is no law);
@@ -115,9 +124,10 @@ def simulate(
     A model or system read from a file takes its ``[simulate]`` table as defaults, as
     ``poincare simulate`` does: ``tf``, ``t0``, ``rtol``, ``atol``, ``method``, ``points``,
     ``law``, ``poles`` (before the ``[design]`` table's), ``initial`` (states; for a closed
-    loop also the estimates), ``parameters``, constant ``inputs`` and ``reference``; a system
-    file's ``[design]`` options are the design's defaults. Keywords replace the table's values
-    (dicts name by name); ``law=False`` runs the open loop of a file whose table names a law.
+    loop also the estimates; an ODE model file's come from its ``[[state]]`` entries),
+    ``parameters``, constant ``inputs`` and ``reference``; a system file's ``[design]``
+    options are the design's defaults. Keywords replace the table's values (dicts name by
+    name); ``law=False`` runs the open loop of a file whose table names a law.
 
     Returns a :class:`SimulationResult` with NumPy ``t`` and ``x``, ``names``,
     ``to_pandas()`` and ``plot()``.

@@ -43,7 +43,10 @@ def apply(model, call):
         out["law"] = None
     law = out["law"]
 
-    initial = _names(table.get("initial", {}))
+    # An ODE model file's [[state]] initial values, under the table's (a multibody model's
+    # table gives them).
+    initial = _names(getattr(model, "initial_state", None) or {})
+    initial.update(_names(table.get("initial", {})))
     states = _state_names(model)
     x0 = out.get("x0")
     if x0 is None or isinstance(x0, dict):
