@@ -106,8 +106,9 @@ pub(crate) fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> Codeg
 ///
 /// # Errors
 /// [`CliError::Io`] for a file that cannot be read, [`CliError::Cas`] for an expression that
-/// does not parse, [`CliError::BadArgument`] for a malformed model file or options that do not
-/// fit the file or the target, [`CliError::CodegenArgument`] and [`CliError::MatlabArgument`]
+/// does not parse, [`CliError::Toml`] for a model file that is not valid TOML or lacks the
+/// fields it must have, [`CliError::BadArgument`] for a malformed model file or options that
+/// do not fit the file or the target, [`CliError::CodegenArgument`] and [`CliError::MatlabArgument`]
 /// for code that cannot be generated or written or a compiler failure (FMU),
 /// [`CliError::Unwritable`] for an output directory or file that cannot be written, and the
 /// errors of `poincare simulate` for a closed loop that cannot be formed.
@@ -118,7 +119,7 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     }
     let text =
         std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;
-    let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
+    let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, e))?;
     if crate::codegen_model::is_model(&top) {
         return crate::codegen_model::run(&args, Some((&text, &top)));
     }

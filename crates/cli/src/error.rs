@@ -21,6 +21,17 @@ pub enum CliError {
         /// Why it is wrong.
         why: String,
     },
+    /// A file (or a table of one) that is not valid TOML or does not have the fields it must:
+    /// the TOML reader's message on one line, after the line and column it points at.
+    #[error("bad argument `{arg}`: {}{}", at(*position), one_line(source.message()))]
+    Toml {
+        /// The file as given, or the file and its table (`model.toml [simulate]`).
+        arg: String,
+        /// The line and column (from 1) where the reader stopped, when it says.
+        position: Option<(usize, usize)>,
+        /// The TOML reader's error.
+        source: Box<toml::de::Error>,
+    },
     /// A file or flag whose value the control library refuses (an option that does not read,
     /// a system file that does not read or a design that does not apply to it).
     #[error("bad argument `{arg}`: {source}")]
@@ -195,6 +206,16 @@ impl CliError {
     }
 }
 
+/// `line L, column C: ` for a known position, nothing otherwise.
+fn at(position: Option<(usize, usize)>) -> String {
+    position.map(|(line, column)| format!("line {line}, column {column}: ")).unwrap_or_default()
+}
+
+/// A message that may span lines (the TOML reader's can) on one line.
+fn one_line(message: &str) -> String {
+    message.trim().replace('\n', " ")
+}
+
 /// Why an output could not be written, without the path [`CliError::Output`] already names.
 fn output_reason(e: &poincare_model::ModelError) -> String {
     match e {
@@ -264,6 +285,45 @@ mod tests {
         let e = error_of(&["dynamics", &missing]);
         assert!(matches!(&e, CliError::ModelArgument { arg, .. } if *arg == missing), "{e:?}");
         assert!(matches!(source_of::<MultibodyError>(&e), MultibodyError::Io { .. }), "{e:?}");
+    }
+
+    #[test]
+    fn a_malformed_toml_file_keeps_the_toml_error_as_its_source() {
+        let dir = std::env::temp_dir().join(format!("poincare-cli-toml-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("broken.toml");
+        std::fs::write(&file, "[[state]]\nname = \"x\"\nrhs = = 1\n").unwrap();
+        let shown = file.display().to_string();
+        let e = error_of(&["simulate", &shown, "--tf", "1"]);
+        let CliError::Toml { arg, position, .. } = &e else { panic!("{e:?}") };
+        assert_eq!((arg.as_str(), *position), (shown.as_str(), Some((3, 7))));
+        let toml: &toml::de::Error = source_of(&e);
+        assert_eq!(e.to_string(), format!("bad argument `{shown}`: line 3, column 7: {}", toml.message()));
+
+        // A [simulate] table read from the parsed file has no position.
+        let model = dir.join("model.toml");
+        let pendulum = std::fs::read_to_string(repo("docs/examples/double_pendulum.toml")).unwrap();
+        std::fs::write(&model, pendulum.replace("[simulate]", "[simulate]\npionts = 60")).unwrap();
+        let shown = model.display().to_string();
+        let e = error_of(&["simulate", &shown, "--tf", "1"]);
+        let CliError::Toml { arg, position: None, .. } = &e else { panic!("{e:?}") };
+        assert_eq!(*arg, format!("{shown} [simulate]"));
+        let toml: &toml::de::Error = source_of(&e);
+        assert!(toml.message().starts_with("unknown field `pionts`"), "{toml}");
+        assert_eq!(e.to_string(), format!("bad argument `{shown} [simulate]`: {}", toml.message()));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_unwritable_trajectory_keeps_the_system_error_as_its_source() {
+        let model = repo("docs/examples/double_pendulum.toml");
+        let out = format!("{}/no/such/dir/t.csv", env!("CARGO_MANIFEST_DIR"));
+        let e = error_of(&["simulate", &model, "--tf", "0.1", "--out", &out]);
+        let CliError::Output { path, source } = &e else { panic!("{e:?}") };
+        assert_eq!(*path, out);
+        let poincare_model::ModelError::Output { source: io, .. } = &**source else { panic!("{e:?}") };
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+        assert_eq!(e.to_string(), format!("{out}: {}", io.get()));
     }
 
     #[test]

@@ -97,9 +97,10 @@ fn kind(file: &str, top: &toml::Table) -> Result<FileKind, CliError> {
 ///
 /// # Errors
 /// [`CliError::Io`] for a file that cannot be read or written, [`CliError::Cas`] for an
-/// expression that does not parse, [`CliError::Model`], [`CliError::System`] and
-/// [`CliError::Jit`] for files that do not read, derive or compile, [`CliError::BadArgument`]
-/// for malformed options, [`CliError::UnknownLaw`], [`CliError::Pole`] and [`CliError::Law`]
+/// expression that does not parse, [`CliError::Toml`] for a file (or its `[simulate]` table)
+/// that is not valid TOML or lacks the fields it must have, [`CliError::Model`],
+/// [`CliError::System`] and [`CliError::Jit`] for files that do not read, derive or compile,
+/// [`CliError::BadArgument`] for malformed options, [`CliError::UnknownLaw`], [`CliError::Pole`] and [`CliError::Law`]
 /// for control laws that do not apply, and [`CliError::Simulation`] for a failed run (after
 /// writing the partial trajectory to `--out`/`--plot`).
 pub fn run(args: SimulateArgs) -> Result<String, CliError> {
@@ -110,7 +111,7 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
     }
     let text =
         std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;
-    let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, &e))?;
+    let top: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&file, &text, e))?;
     let plan = match kind(&file, &top)? {
         FileKind::Ode => {
             if args.control.first_given().is_some() {

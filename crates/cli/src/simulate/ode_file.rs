@@ -74,7 +74,7 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
 
 /// Parses the text of an ODE model file named `shown`.
 pub(crate) fn parse_ode_file(shown: &str, text: &str) -> Result<Loaded, CliError> {
-    let file: ModelFile = toml::from_str(text).map_err(|e| toml_error(shown, text, &e))?;
+    let file: ModelFile = toml::from_str(text).map_err(|e| toml_error(shown, text, e))?;
     if file.state.is_empty() {
         return Err(bad(shown, "the model has no [[state]] entries"));
     }

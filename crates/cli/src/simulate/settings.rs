@@ -95,8 +95,10 @@ impl ModelSimulate {
     pub(crate) fn from_table(file: &str, top: &toml::Table) -> Result<ModelSimulate, CliError> {
         match top.get("simulate") {
             None => Ok(ModelSimulate::default()),
-            Some(v) => v.clone().try_into().map_err(|e: toml::de::Error| {
-                bad(format!("{file} [simulate]"), e.message().trim().replace('\n', " "))
+            Some(v) => v.clone().try_into().map_err(|source: toml::de::Error| CliError::Toml {
+                arg: format!("{file} [simulate]"),
+                position: None,
+                source: Box::new(source),
             }),
         }
     }
@@ -158,19 +160,22 @@ pub(crate) fn constant(text: &str, what: &str) -> Result<f64, CliError> {
     parse(text).and_then(|e| e.eval(&[])).map_err(CliError::cas(what))
 }
 
-/// A TOML error of `file` on one line: `file: line L, column C: message`.
-pub(crate) fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> CliError {
-    let at = e.span().map(|s| {
+/// A TOML error of `file` (whose text is `text`) as [`CliError::Toml`], with the line and
+/// column where the reader stopped: `file: line L, column C: message`.
+pub(crate) fn toml_error(file: &str, text: &str, source: toml::de::Error) -> CliError {
+    let position = source.span().map(|s| {
         let before = &text[..s.start.min(text.len())];
         let line = before.matches('\n').count() + 1;
         let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-        format!("line {line}, column {column}: ")
+        (line, column)
     });
-    bad(file, format!("{}{}", at.unwrap_or_default(), e.message()))
+    CliError::Toml { arg: file.to_string(), position, source: Box::new(source) }
 }
 
-pub(crate) fn bad(arg: impl Into<String>, why: impl std::fmt::Display) -> CliError {
-    CliError::BadArgument { arg: arg.into(), why: why.to_string() }
+/// A bad argument `arg`, and `why` in our own words (an error of a library has its own
+/// variant, which keeps it as the source).
+pub(crate) fn bad(arg: impl Into<String>, why: impl Into<String>) -> CliError {
+    CliError::BadArgument { arg: arg.into(), why: why.into() }
 }
 
 /// Splits `name=value`.
