@@ -119,7 +119,7 @@ pub enum ModelError {
         /// The plot file.
         what: String,
         /// The backend's error.
-        source: PlotError,
+        source: ExternalError,
     },
     /// Output refused before anything is written: a file extension the writer does not know,
     /// an empty trajectory to plot.
@@ -181,14 +181,14 @@ pub enum ModelError {
     /// An implicit method of diffsol gave up (repeated Newton or error-test failures, a step
     /// size below its floor): the method, the time reached, diffsol's reason and the
     /// trajectory so far.
-    #[error("the {method} solver failed at t = {time}: {reason}")]
+    #[error("the {method} solver failed at t = {time}: {source}")]
     SolverFailed {
         /// The method (`bdf`, `sdirk`).
         method: &'static str,
         /// Time of the last accepted step.
         time: f64,
-        /// diffsol's message.
-        reason: String,
+        /// diffsol's error.
+        source: ExternalError,
         /// The trajectory up to `time`.
         partial: Box<Trajectory>,
     },
@@ -212,26 +212,27 @@ pub enum ModelError {
     },
 }
 
-/// An error of the plot backend (plotters), shared so that [`ModelError`] stays `Clone`. It
-/// prints and chains as the error it holds; two are equal when their messages are.
+/// An error of a library underneath (the plot backend plotters, the implicit solvers of
+/// diffsol), shared so that [`ModelError`] stays `Clone`. It prints and chains as the error it
+/// holds; two are equal when their messages are.
 ///
 /// # Example
 /// ```
-/// use poincare_model::PlotError;
+/// use poincare_model::ExternalError;
 ///
-/// let e = PlotError::new(std::fmt::Error);
+/// let e = ExternalError::new(std::fmt::Error);
 /// assert_eq!(e.to_string(), std::fmt::Error.to_string());
 /// assert!(e.get().downcast_ref::<std::fmt::Error>().is_some());
 /// assert_eq!(e.clone(), e);
 /// ```
 #[derive(Debug, Clone, Error)]
 #[error(transparent)]
-pub struct PlotError(Arc<dyn std::error::Error + Send + Sync>);
+pub struct ExternalError(Arc<dyn std::error::Error + Send + Sync>);
 
-impl PlotError {
-    /// Wraps the backend's error.
-    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> PlotError {
-        PlotError(Arc::new(e))
+impl ExternalError {
+    /// Wraps the library's error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> ExternalError {
+        ExternalError(Arc::new(e))
     }
 
     /// The error itself.
@@ -240,8 +241,8 @@ impl PlotError {
     }
 }
 
-impl PartialEq for PlotError {
-    fn eq(&self, other: &PlotError) -> bool {
+impl PartialEq for ExternalError {
+    fn eq(&self, other: &ExternalError) -> bool {
         self.0.to_string() == other.0.to_string()
     }
 }

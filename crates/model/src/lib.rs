@@ -48,7 +48,7 @@ mod trajectory;
 pub use backend::{Backend, Evaluate, Interpreter};
 pub use closed_loop::{ClosedLoop, ClosedLoopSpec, InterpretedClosedLoop};
 pub use compiled::{CompiledModel, InterpretedModel, ModelSystem};
-pub use error::{ModelError, PlotError};
+pub use error::{ExternalError, ModelError};
 pub use io_error::IoError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};

@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use crate::error::{ModelError, PlotError};
+use crate::error::{ExternalError, ModelError};
 use crate::output::refused;
 use crate::trajectory::Trajectory;
 
@@ -110,11 +110,11 @@ fn draw<DB: DrawingBackend>(
     t: &[f64],
     series: &[(&str, Vec<f64>)],
     text: Text<'_>,
-) -> Result<(), PlotError>
+) -> Result<(), ExternalError>
 where
     DB::ErrorType: 'static,
 {
-    let fail = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::new(e);
+    let fail = |e: DrawingAreaErrorKind<DB::ErrorType>| ExternalError::new(e);
     root.fill(&WHITE).map_err(fail)?;
     let (t0, t1) = (t[0], *t.last().unwrap_or(&t[0]));
     let finite = series.iter().flat_map(|(_, s)| s).filter(|v| v.is_finite());

@@ -15,7 +15,7 @@ use diffsol::{
 use super::record::{Recorder, first_non_finite};
 use super::rosenbrock::fd_jacobian;
 use super::{Method, Progress, SolverOptions};
-use crate::error::ModelError;
+use crate::error::{ExternalError, ModelError};
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
 
@@ -260,7 +260,7 @@ pub(super) fn run(
     let mut at = Progressed { rec, t: t0, y: x0.to_vec() };
     let mut problem = match builder.build_from_eqn(eq) {
         Ok(p) => p,
-        Err(e) => return Err(at.rec.solver_failed(method.name(), t0, e.to_string())),
+        Err(e) => return Err(at.rec.solver_failed(method.name(), t0, ExternalError::new(e))),
     };
     problem.ode_options.max_number_timesteps = opts.max_steps;
     let result = match method {
@@ -287,7 +287,7 @@ pub(super) fn run(
         } else if let Some(i) = core.non_finite {
             rec.non_finite(t, i)
         } else {
-            rec.solver_failed(method.name(), t, e.to_string())
+            rec.solver_failed(method.name(), t, ExternalError::new(e))
         }),
     }
 }

@@ -166,8 +166,13 @@ impl Recorder {
     }
 
     #[cfg(feature = "stiff")]
-    pub(super) fn solver_failed(&mut self, method: &'static str, t: f64, reason: String) -> ModelError {
-        ModelError::SolverFailed { method, time: t, reason, partial: Box::new(self.take()) }
+    pub(super) fn solver_failed(
+        &mut self,
+        method: &'static str,
+        t: f64,
+        source: crate::error::ExternalError,
+    ) -> ModelError {
+        ModelError::SolverFailed { method, time: t, source, partial: Box::new(self.take()) }
     }
 
     pub(super) fn too_many(&mut self, t: f64) -> ModelError {

@@ -205,7 +205,7 @@ fn a_trajectory_or_plot_in_a_missing_directory_keeps_the_cause_as_its_source() {
         let e = tr.plot(&["a"], &path, (64, 48)).unwrap_err();
         let ModelError::Plot { what, source } = &e else { panic!("{e:?}") };
         assert_eq!(*what, path.display().to_string());
-        let plot = e.source().and_then(|s| s.downcast_ref::<poincare_model::PlotError>()).unwrap();
+        let plot = e.source().and_then(|s| s.downcast_ref::<poincare_model::ExternalError>()).unwrap();
         assert_eq!(plot, source);
         assert_eq!(e.to_string(), format!("cannot write {}: {}", path.display(), plot.get()));
     }

@@ -197,3 +197,28 @@ fn the_implicit_methods_keep_the_largest_step() {
         assert!(max_rel(tr.last().unwrap().1, &ROBERTSON_40) < 1e-4, "{method:?}");
     }
 }
+
+#[test]
+fn a_solver_that_gives_up_keeps_diffsols_error_as_the_source() {
+    // x' = x², x(0) = 1 blows up at t = 1: the steps shrink below diffsol's floor before x
+    // overflows (near t = 1, the error estimate lets SDIRK step just past it), and the error
+    // keeps diffsol's own error with the trajectory so far.
+    let (t, x) = (sym("t"), sym("x"));
+    let model = OdeModel::builder(t).state(x, x * x).initial(x, 1.0).build().unwrap();
+    for method in [Method::Bdf, Method::Sdirk] {
+        let mut sys = bind(&model, true);
+        let e = simulate(&mut sys, method, 0.0, &[1.0], 2.0, &SolverOptions::default(), None).unwrap_err();
+        match &e {
+            poincare_model::ModelError::SolverFailed { method: name, time, partial, .. } => {
+                assert_eq!(*name, method.name());
+                assert!((*time - 1.0).abs() < 1e-2, "{e}");
+                assert!(partial.last().is_some_and(|(tl, _)| (tl - time).abs() < 1e-12), "{e}");
+            }
+            other => panic!("{method:?}: expected SolverFailed, got {other}"),
+        }
+        let source = std::error::Error::source(&e).expect("diffsol's error as source");
+        let external = source.downcast_ref::<poincare_model::ExternalError>().expect("an ExternalError");
+        assert!(external.get().to_string().len() > 3, "{e}");
+        assert!(e.to_string().ends_with(&external.to_string()), "{e}");
+    }
+}
