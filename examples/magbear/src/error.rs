@@ -21,12 +21,12 @@ pub enum MagbearError {
     #[error(transparent)]
     Codegen(#[from] poincare_codegen_c::CodegenError),
     /// Writing results.
-    #[error("cannot write {path}: {message}")]
+    #[error("cannot write {}: {source}", path.display())]
     Io {
         /// The file or directory.
-        path: String,
-        /// What went wrong.
-        message: String,
+        path: std::path::PathBuf,
+        /// The system's error.
+        source: std::io::Error,
     },
     /// A structural result differs from the benchmark's expectation.
     #[error("unexpected structure: {what}")]

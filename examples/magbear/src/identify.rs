@@ -316,8 +316,7 @@ pub fn write_identification_figure(
     regulated: &Trajectory,
     dir: &Path,
 ) -> Result<Vec<String>, MagbearError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
+    std::fs::create_dir_all(dir).map_err(|e| MagbearError::Io { path: dir.to_path_buf(), source: e })?;
     if excited.times() != regulated.times() {
         return Err(MagbearError::Structure { what: "the two runs were recorded at different times".into() });
     }

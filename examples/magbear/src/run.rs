@@ -212,8 +212,7 @@ pub fn write_figures(
     tr: &Trajectory,
     dir: &Path,
 ) -> Result<Vec<String>, MagbearError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| MagbearError::Io { path: dir.display().to_string(), message: e.to_string() })?;
+    std::fs::create_dir_all(dir).map_err(|e| MagbearError::Io { path: dir.to_path_buf(), source: e })?;
     let early = window(tr, 0.03);
     let gaps = ["x1", "x2", "x3", "x4", "x5"];
     let est = d.law.estimates[0].to_string();
