@@ -6,15 +6,17 @@ use std::path::{Path, PathBuf};
 
 use poincare_cas::{CasError, Expr, Matrix, parse};
 use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use thiserror::Error;
 
 use crate::error::ModelError;
 use crate::model::{MassBlock, OdeModel};
 
-/// The file as TOML gives it; the field order is the order TOML's "expected one of" lists.
+/// The file as TOML gives it, `[simulate]` as `S`; the field order is the order TOML's
+/// "expected one of" lists.
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ModelFile {
+#[serde(deny_unknown_fields, bound(deserialize = "S: Deserialize<'de> + Default"))]
+struct ModelFile<S> {
     name: Option<String>,
     time: Option<String>,
     #[serde(default)]
@@ -25,7 +27,7 @@ struct ModelFile {
     inputs: toml::Table,
     mass: Option<MassEntry>,
     #[serde(default)]
-    simulate: toml::Table,
+    simulate: S,
 }
 
 #[derive(Deserialize)]
@@ -177,7 +179,10 @@ fn number(table: &toml::Table, key: &str, role: &'static str) -> Result<f64, Ode
 /// An ODE model file read and validated (docs/simulate-format.md): the [`OdeModel`] (named by
 /// the file's `name`, default `model`; its time by `time`, default `t`; each state with its
 /// initial value, each parameter with its value as default), the values of its inputs in the
-/// model's input order, and the `[simulate]` table, which the front end interprets.
+/// model's input order, and the `[simulate]` table, which the front end interprets: as a
+/// [`toml::Table`] ([`OdeFile::parse`]), or read into its own serde type `S` in the same pass
+/// ([`OdeFile::parse_with`]), so that an error there is an [`OdeFileError::Toml`] at its line
+/// like any other and the file's first error is the one reported.
 ///
 /// # Example
 /// ```
@@ -211,41 +216,75 @@ fn number(table: &toml::Table, key: &str, role: &'static str) -> Result<f64, Ode
 ///
 /// let err = OdeFile::parse("[[state]]\nname = \"x\"\ninitial = 0\nrhs = \"1 +\"\n").unwrap_err();
 /// assert!(matches!(err, OdeFileError::Rhs { ref state, .. } if state == "x"));
+///
+/// // A front end's own reading of [simulate].
+/// #[derive(serde::Deserialize, Default, Debug)]
+/// #[serde(deny_unknown_fields)]
+/// struct Settings {
+///     tf: Option<f64>,
+/// }
+/// let text = "[[state]]\nname = \"x\"\ninitial = 1\nrhs = \"-x\"\n[simulate]\ntf = 2\nrtol = 1\n";
+/// let err = OdeFile::<Settings>::parse_with(text).unwrap_err();
+/// assert!(err.to_string().starts_with("line 7, column 1: unknown field `rtol`"), "{err}");
+/// let file = OdeFile::<Settings>::parse_with(&text.replace("rtol = 1\n", "")).unwrap();
+/// assert_eq!(file.simulate().tf, Some(2.0));
 /// ```
 #[derive(Debug, Clone)]
-pub struct OdeFile {
+pub struct OdeFile<S = toml::Table> {
     model: OdeModel,
     inputs: Vec<f64>,
-    simulate: toml::Table,
+    simulate: S,
 }
 
 impl OdeFile {
-    /// Reads the ODE model file at `path`.
+    /// Reads the ODE model file at `path`, its `[simulate]` table as written.
     ///
     /// # Errors
     /// [`OdeFileError::Io`] naming the file when it cannot be read; otherwise those of
     /// [`OdeFile::parse`].
     pub fn read(path: &Path) -> Result<OdeFile, OdeFileError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| OdeFileError::Io { path: path.to_path_buf(), source })?;
-        OdeFile::parse(&text)
+        OdeFile::read_with(path)
     }
 
-    /// Reads the text of an ODE model file. The checks run in the file's order: the TOML, the
+    /// Reads the text of an ODE model file, its `[simulate]` table as written (empty without
+    /// one).
+    ///
+    /// # Errors
+    /// Those of [`OdeFile::parse_with`].
+    pub fn parse(text: &str) -> Result<OdeFile, OdeFileError> {
+        OdeFile::parse_with(text)
+    }
+}
+
+impl<S: DeserializeOwned + Default> OdeFile<S> {
+    /// Reads the ODE model file at `path`, its `[simulate]` table as `S`.
+    ///
+    /// # Errors
+    /// [`OdeFileError::Io`] naming the file when it cannot be read; otherwise those of
+    /// [`OdeFile::parse_with`].
+    pub fn read_with(path: &Path) -> Result<OdeFile<S>, OdeFileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| OdeFileError::Io { path: path.to_path_buf(), source })?;
+        OdeFile::parse_with(&text)
+    }
+
+    /// Reads the text of an ODE model file, its `[simulate]` table as `S` (`S::default()`
+    /// without one). The checks run in this order: the TOML (`[simulate]` included), the
     /// states (the time name, then each state's name and right-hand side), the parameters, the
     /// inputs, the mass block, and last the model as a whole.
     ///
     /// # Errors
     /// [`OdeFileError::Toml`] (with its line and column) for text that is no TOML, an unknown
-    /// key or a missing or mistyped entry; [`OdeFileError::NoStates`];
+    /// key or a missing or mistyped entry (in `[simulate]` too, as `S` reads it);
+    /// [`OdeFileError::NoStates`];
     /// [`OdeFileError::NameSyntax`] and [`OdeFileError::NotAName`] for a name that is not a
     /// plain name; [`OdeFileError::Rhs`], [`OdeFileError::MassEntry`] and
     /// [`OdeFileError::MassMatrix`] for expressions that do not parse or fit;
     /// [`OdeFileError::MassFirst`] for a mass block starting at no state;
     /// [`OdeFileError::NotANumber`] for a parameter or input value; [`OdeFileError::Model`]
     /// for equations that do not make a model.
-    pub fn parse(text: &str) -> Result<OdeFile, OdeFileError> {
-        let file: ModelFile = toml::from_str(text).map_err(|e| toml_error(text, e))?;
+    pub fn parse_with(text: &str) -> Result<OdeFile<S>, OdeFileError> {
+        let file: ModelFile<S> = toml::from_str(text).map_err(|e| toml_error(text, e))?;
         if file.state.is_empty() {
             return Err(OdeFileError::NoStates);
         }
@@ -294,7 +333,9 @@ impl OdeFile {
         let model = b.build()?;
         Ok(OdeFile { model, inputs, simulate: file.simulate })
     }
+}
 
+impl<S> OdeFile<S> {
     /// The model.
     pub fn model(&self) -> &OdeModel {
         &self.model
@@ -305,13 +346,13 @@ impl OdeFile {
         &self.inputs
     }
 
-    /// The `[simulate]` table as written (empty without one).
-    pub fn simulate(&self) -> &toml::Table {
+    /// The `[simulate]` table.
+    pub fn simulate(&self) -> &S {
         &self.simulate
     }
 
     /// The model, the input values and the `[simulate]` table.
-    pub fn into_parts(self) -> (OdeModel, Vec<f64>, toml::Table) {
+    pub fn into_parts(self) -> (OdeModel, Vec<f64>, S) {
         (self.model, self.inputs, self.simulate)
     }
 

@@ -169,3 +169,27 @@ fn a_symbol_of_no_role_is_the_model_s_error() {
         "{e:?}"
     );
 }
+
+/// A front end's reading of `[simulate]`.
+#[derive(serde::Deserialize, Default, Debug)]
+#[serde(deny_unknown_fields)]
+struct Settings {
+    tf: Option<f64>,
+    stop_when: Option<String>,
+}
+
+#[test]
+fn simulate_read_as_the_front_end_s_type_errs_at_its_line() {
+    let file = OdeFile::<Settings>::parse_with(&BALL.replace("u = 1", "u = 1.0")).unwrap();
+    assert_eq!((file.simulate().tf, file.simulate().stop_when.as_deref()), (Some(1.0), Some("h")));
+    assert_eq!(file.inputs(), &[1.0]);
+    let e = OdeFile::<Settings>::parse_with(&BALL.replace("tf = 1.0", "tf = \"long\"")).unwrap_err();
+    let OdeFileError::Toml { line, column, .. } = &e else { panic!("{e:?}") };
+    assert_eq!((*line, *column), (Some(17), Some(6)), "{e}");
+    // The same text read with the table as written.
+    assert!(OdeFile::parse(&BALL.replace("tf = 1.0", "tf = \"long\"")).is_ok());
+    // The file's other tables are checked in the same pass.
+    let e =
+        OdeFile::<Settings>::parse_with(&BALL.replace("initial = 10.0", "initial = \"high\"")).unwrap_err();
+    assert!(e.to_string().starts_with("line 6, column 11: invalid type: string \"high\""), "{e}");
+}
