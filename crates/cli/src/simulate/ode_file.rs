@@ -1,61 +1,13 @@
 //! ODE model files (`[[state]]` tables; docs/simulate-format.md), also read by
-//! `poincare codegen`.
+//! `poincare codegen`. [`OdeFile`] reads them, the `[simulate]` table as the solver
+//! settings; here its errors get the command's wording.
 
 use std::path::Path;
 
-use poincare_cas::{Expr, Matrix, parse};
-use poincare_model::{MassBlock, OdeModel};
-use serde::Deserialize;
+use poincare_model::{OdeFile, OdeFileError, OdeModel};
 
 use super::settings::{SimulateEntry, bad, toml_error};
 use crate::error::CliError;
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ModelFile {
-    name: Option<String>,
-    time: Option<String>,
-    #[serde(default)]
-    state: Vec<StateEntry>,
-    #[serde(default)]
-    parameters: toml::Table,
-    #[serde(default)]
-    inputs: toml::Table,
-    mass: Option<MassEntry>,
-    #[serde(default)]
-    simulate: SimulateEntry,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StateEntry {
-    name: String,
-    initial: f64,
-    rhs: String,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MassEntry {
-    first: String,
-    matrix: Vec<Vec<String>>,
-}
-
-fn number(table: &toml::Table, key: &str, what: &str) -> Result<f64, CliError> {
-    match &table[key] {
-        toml::Value::Float(x) => Ok(*x),
-        toml::Value::Integer(i) => Ok(*i as f64),
-        other => Err(bad(format!("{what} {key}"), format!("expected a number, found `{other}`"))),
-    }
-}
-
-fn symbol(name: &str, what: &str) -> Result<Expr, CliError> {
-    let e = parse(name).map_err(CliError::cas(what))?;
-    if e.as_symbol().is_none() {
-        return Err(bad(name, format!("{what} must be a plain name")));
-    }
-    Ok(e)
-}
 
 /// An ODE model file read and validated: the model, its input values and `[simulate]` settings.
 pub(crate) struct Loaded {
@@ -74,40 +26,26 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
 
 /// Parses the text of an ODE model file named `shown`.
 pub(crate) fn parse_ode_file(shown: &str, text: &str) -> Result<Loaded, CliError> {
-    let file: ModelFile = toml::from_str(text).map_err(|e| toml_error(shown, text, e))?;
-    if file.state.is_empty() {
-        return Err(bad(shown, "the model has no [[state]] entries"));
+    let file = OdeFile::<SimulateEntry>::parse_with(text).map_err(|e| worded(shown, text, e))?;
+    let (model, inputs, settings) = file.into_parts();
+    Ok(Loaded { model, inputs, settings })
+}
+
+/// The command's message for an error of the file `shown` (whose text is `text`).
+fn worded(shown: &str, text: &str, e: OdeFileError) -> CliError {
+    match e {
+        OdeFileError::Io { source, .. } => CliError::Io { path: shown.to_string(), source },
+        OdeFileError::Toml { source, .. } => toml_error(shown, text, source),
+        OdeFileError::NoStates => bad(shown, "the model has no [[state]] entries"),
+        OdeFileError::NameSyntax { role, source, .. } => CliError::cas(role)(source),
+        OdeFileError::NotAName { role, name } => bad(name, format!("{role} must be a plain name")),
+        OdeFileError::Rhs { state, source } => CliError::cas(format!("rhs of {state}"))(source),
+        OdeFileError::MassEntry { source, .. } => CliError::cas("mass matrix entry")(source),
+        OdeFileError::MassMatrix { source } => CliError::cas("mass matrix")(source),
+        OdeFileError::MassFirst { name } => bad(format!("mass.first = {name}"), "not a state"),
+        OdeFileError::NotANumber { role, name, found } => {
+            bad(format!("{role} {name}"), format!("expected a number, found `{found}`"))
+        }
+        OdeFileError::Model(e) => CliError::jit(shown)(e),
     }
-    let t = symbol(file.time.as_deref().unwrap_or("t"), "time")?;
-    let mut b = OdeModel::builder(t).name(file.name.as_deref().unwrap_or("model"));
-    for s in &file.state {
-        let x = symbol(&s.name, "state name")?;
-        let rhs = parse(&s.rhs).map_err(CliError::cas(format!("rhs of {}", s.name)))?;
-        b = b.state(x, rhs).initial(x, s.initial);
-    }
-    for key in file.parameters.keys() {
-        let v = number(&file.parameters, key, "parameter")?;
-        b = b.parameter(symbol(key, "parameter name")?, Some(v));
-    }
-    let mut inputs = Vec::new();
-    for key in file.inputs.keys() {
-        inputs.push(number(&file.inputs, key, "input")?);
-        b = b.input(symbol(key, "input name")?);
-    }
-    if let Some(m) = &file.mass {
-        let first = file
-            .state
-            .iter()
-            .position(|s| s.name == m.first)
-            .ok_or_else(|| bad(format!("mass.first = {}", m.first), "not a state"))?;
-        let rows = m
-            .matrix
-            .iter()
-            .map(|row| row.iter().map(|e| parse(e).map_err(CliError::cas("mass matrix entry"))).collect())
-            .collect::<Result<Vec<Vec<Expr>>, CliError>>()?;
-        let matrix = Matrix::from_rows(rows).map_err(CliError::cas("mass matrix"))?;
-        b = b.mass_block(MassBlock::new(first, matrix));
-    }
-    let model = b.build().map_err(CliError::jit(shown))?;
-    Ok(Loaded { model, inputs, settings: file.simulate })
 }
