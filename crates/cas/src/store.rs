@@ -47,8 +47,9 @@ impl Constant {
     }
 }
 
-/// One node of the expression DAG. Canonical forms are maintained by the constructors in
-/// [`crate::build`]; a `Node` seen through [`Expr::node`] always satisfies them.
+/// One node of the expression DAG. Canonical forms are maintained by the constructors (the
+/// arithmetic operators and the methods of [`Expr`]); a `Node` seen through [`Expr::node`]
+/// always satisfies them.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// A number.

@@ -75,7 +75,10 @@ impl ForwardDynamics {
 }
 
 /// The forward dynamics `p' = f(q, p, inputs)` of `sys` by the articulated-body algorithm,
-/// traced over expressions into one shared DAG (see the [module docs](self)).
+/// traced over expressions into one shared DAG: Featherstone's outward pass (twists, bias
+/// accelerations and forces), inward pass (articulated inertias, `Dᵢ = Sᵢᵀ Iᴬᵢ Sᵢ`) and
+/// outward pass (accelerations), in body frames, with the model's data folded in so that zero
+/// entries of inertias, placements and axes vanish as the expressions are built.
 ///
 /// # Errors
 /// [`MultibodyError::BodyData`] for a flexible body and [`MultibodyError::Constraint`] for a

@@ -1,7 +1,7 @@
 //! Test support shared by the workspace's integration tests.
 //!
 //! Tests that check our output with a program nobody here wrote (a C compiler, gfortran, GNU
-//! Octave, SymPy, FMPy, Pinocchio) ask [`peer`] whether it is there. On a developer machine a
+//! Octave, SymPy, FMPy, Pinocchio) ask [`tool`] or [`python_modules`] whether it is there. On a developer machine a
 //! missing tool makes the test say that it skips; with `POINCARE_REQUIRE_PEERS=1` (set by
 //! `.ci/run`) it is a failure, so a CI run whose install failed cannot pass.
 

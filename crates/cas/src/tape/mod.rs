@@ -5,20 +5,7 @@
 //! scratch slots by liveness. [`Tape::eval`] interprets the list; a JIT can translate it
 //! one instruction at a time. The format below is stable.
 //!
-//! # Semantics of the instructions
-//!
-//! Every instruction writes the slot `dst`; operands name slots written earlier. Reading all
-//! operands before writing `dst` is required (a `dst` may equal an operand).
-//!
-//! - `Add`, `Sub`, `Mul`, `Div`, `Neg`, `Sqrt`: the IEEE-754 operations; `Square` is `a * a`.
-//! - `Powi { n }` is [`powi_f64`]: binary powering from the lowest bit (`r = 1; p = a; for each
-//!   bit of |n| from the lowest: if set, r = r * p; if higher bits remain, p = p * p`), then
-//!   `1 / r` when `n < 0`. This is the rule of `f64::powi` at run time (and so of
-//!   [`crate::pow_f64`] for integer exponents up to 64); a JIT must emit the same sequence.
-//! - `Pow` is [`crate::pow_f64`] (the exponent is only known at run time).
-//! - `Call1`/`Call2` call the registered function's `eval`.
-//!
-//! NaN and infinities propagate as in IEEE arithmetic; evaluation never panics.
+//! The semantics of the instructions are given with [`Instr`].
 //!
 //! # Example
 //! ```
@@ -43,7 +30,22 @@ use crate::function::FuncId;
 use crate::store::Expr;
 
 /// One tape instruction. Every instruction writes slot `dst`; the other `u32` fields are the
-/// slots of its operands (see the [module docs](self) for the exact semantics).
+/// slots of its operands.
+///
+/// # Semantics
+///
+/// Every instruction writes the slot `dst`; operands name slots written earlier. Reading all
+/// operands before writing `dst` is required (a `dst` may equal an operand).
+///
+/// - `Add`, `Sub`, `Mul`, `Div`, `Neg`, `Sqrt`: the IEEE-754 operations; `Square` is `a * a`.
+/// - `Powi { n }` is [`powi_f64`]: binary powering from the lowest bit (`r = 1; p = a; for each
+///   bit of |n| from the lowest: if set, r = r * p; if higher bits remain, p = p * p`), then
+///   `1 / r` when `n < 0`. This is the rule of `f64::powi` at run time (and so of
+///   [`crate::pow_f64`] for integer exponents up to 64); a JIT must emit the same sequence.
+/// - `Pow` is [`crate::pow_f64`] (the exponent is only known at run time).
+/// - `Call1`/`Call2` call the registered function's `eval`.
+///
+/// NaN and infinities propagate as in IEEE arithmetic; evaluation never panics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Instr {
     /// `dst = value`.
