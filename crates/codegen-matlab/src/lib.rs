@@ -3,7 +3,7 @@
 //! MATLAB/Octave output for models and controlled systems: a function `xdot = name(t, x, params)`
 //! for `ode45`/`ode15s`, written from the CSE'd tape (numbered temporaries, split into
 //! sub-functions and files when large, never one giant line), and a driver script that simulates
-//! and plots; for laws too large to print (the seed's `MATLABSimulate`), a closed-loop function
+//! and plots; for laws too large to print (the paper's `MATLABSimulate`), a closed-loop function
 //! that evaluates `D` and `c` and calls `pinv` at run time; and Simulink level-2 C S-functions
 //! with a script that builds a model around each: one for a model ([`simulink_files`]), one for
 //! a closed loop with the plant states and parameter estimates as continuous states and the

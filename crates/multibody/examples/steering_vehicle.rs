@@ -1,5 +1,5 @@
-//! The seed's steering vehicle: prints V, M, C p, F and Q, then the simplified matrices for
-//! m2 = 0 and s = 0 that the seed prints.
+//! The paper's steering vehicle: prints V, M, C p, F and Q, then the simplified matrices for
+//! m2 = 0 and s = 0 that the paper prints.
 //!
 //! `cargo run --release -p poincare-multibody --example steering_vehicle`
 

@@ -1,4 +1,4 @@
-//! Bodies in the seed's terms. A rigid body is `{com, outboard joints, m, inertia about com}`;
+//! Bodies in the paper's terms. A rigid body is `{com, outboard joints, m, inertia about com}`;
 //! a flexible body is `{Ccom, outboard C matrices, m, {M(x), B, K}, x, v}` with the com and the
 //! outboard frames affine in the deformation coordinates x. Quantities are in the body frame,
 //! whose origin is the inboard joint.
@@ -13,7 +13,7 @@ use crate::simplify::{is_identically_zero, simplify};
 /// An outboard joint or terminal node of a body: its number, and where its frame sits.
 ///
 /// The location is `C_loc · [1; x]` and the frame's orientation is `R₀ (I + θ̂)` with the small
-/// rotation `θ = C_rot · [1; x]` (zero on rigid bodies), as the seed's affine joint frames.
+/// rotation `θ = C_rot · [1; x]` (zero on rigid bodies), as the paper's affine joint frames.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outboard {
     pub(crate) number: u32,

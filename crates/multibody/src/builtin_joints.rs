@@ -1,9 +1,9 @@
 //! The built-in joint kinds: `revolute`, `prismatic`, `cylindrical`, `universal`, `planar`,
-//! `spherical`, `free` and `custom` (the seed's raw `{r, H, q, p}`).
+//! `spherical`, `free` and `custom` (the paper's raw `{r, H, q, p}`).
 //!
 //! Column order of `H` is the order of `q` and `p`. Axes are 3-vectors in the joint's inboard
 //! frame at q = 0, normalized (so q is an angle or a length); a symbolic axis whose norm is
-//! identically one (such as the seed's `(−s, 0, 1)/√(1+s²)`) is kept as given and gives plain
+//! identically one (such as the paper's `(−s, 0, 1)/√(1+s²)`) is kept as given and gives plain
 //! `sin`/`cos` rotations.
 
 use poincare_cas::fixed::Vec3;
@@ -119,7 +119,7 @@ impl JointKind for Universal {
 }
 
 /// Rotation about `normal` (default z) and translations along `u`, `w` (default x, y): the
-/// seed's vehicle joint, q = (angle, u, w), p = (ω, v_u, v_w) with v in the outboard frame.
+/// paper's vehicle joint, q = (angle, u, w), p = (ω, v_u, v_w) with v in the outboard frame.
 struct Planar;
 impl JointKind for Planar {
     fn name(&self) -> &'static str {
@@ -176,7 +176,7 @@ impl JointKind for Free {
     }
 }
 
-/// The seed's raw data: `r` (list of simple-joint sizes) and `H` (6 rows).
+/// The paper's raw data: `r` (list of simple-joint sizes) and `H` (6 rows).
 struct Custom;
 impl JointKind for Custom {
     fn name(&self) -> &'static str {

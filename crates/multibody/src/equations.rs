@@ -1,5 +1,5 @@
-//! Poincaré's equations `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q` (the seed's
-//! `CreateModelSim`) and `M(q) p' + F(q,p) = Q` (the seed's `CreateModel`).
+//! Poincaré's equations `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q` (the paper's
+//! `CreateModelSim`) and `M(q) p' + F(q,p) = Q` (the paper's `CreateModel`).
 //!
 //! In Kane form: with uᵦ = Ĵᵦ(q) p the velocity of body b in its own terms (the com twist
 //! (ω; v) of a rigid body with inertia diag(I, mE); the frame twist and deformation rates
@@ -27,14 +27,14 @@ use crate::simplify::{simplify, simplify_small};
 use crate::system::{Force, MultibodySystem};
 use crate::system_kinematics::SystemKinematics;
 
-/// The equations of motion in the seed's `CreateModelSim` form.
+/// The equations of motion in the paper's `CreateModelSim` form.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equations {
     /// Configuration coordinates.
     pub q: Vec<Expr>,
     /// Quasi-velocities.
     pub p: Vec<Expr>,
-    /// V(q) per simple joint (and an identity per flexible body), the seed's list form.
+    /// V(q) per simple joint (and an identity per flexible body), the paper's list form.
     pub v_blocks: Vec<Matrix>,
     /// V(q) of the system: q' = V p.
     pub v: Matrix,
@@ -60,7 +60,7 @@ pub struct Equations {
     pub dissipation: Expr,
 }
 
-/// The equations in the seed's `CreateModel` form, `M p' + F = Q` (velocity products in F).
+/// The equations in the paper's `CreateModel` form, `M p' + F = Q` (velocity products in F).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     /// Coordinates.
@@ -77,7 +77,7 @@ pub struct Model {
     pub q_forces: Vec<Expr>,
 }
 
-/// `M p' + F = Q` (the seed's `CreateModel`).
+/// `M p' + F = Q` (the paper's `CreateModel`).
 ///
 /// # Errors
 /// As [`create_model_sim`].
@@ -87,7 +87,7 @@ pub fn create_model(sys: &MultibodySystem) -> Result<Model, MultibodyError> {
     Ok(Model { q: e.q, p: e.p, v: e.v, m: e.m, f, q_forces: e.q_forces })
 }
 
-/// `M p' + C p + F = Q` with C separated and V kept per joint (the seed's `CreateModelSim`).
+/// `M p' + C p + F = Q` with C separated and V kept per joint (the paper's `CreateModelSim`).
 ///
 /// # Errors
 /// Joint kinematics errors and unknown nodes in forces.
@@ -304,7 +304,7 @@ pub(crate) fn time_derivative(e: Expr, q: &[Expr], qdot: &[Expr]) -> Expr {
     )
 }
 
-/// The seed's `GeneralizedForce`: one force as generalized forces in p coordinates
+/// The paper's `GeneralizedForce`: one force as generalized forces in p coordinates
 /// (`Jₙᵀ · wrench` for a wrench at a node, with its velocity names replaced by the node's
 /// twist; the values themselves for joint actuator forces).
 ///

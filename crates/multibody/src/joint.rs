@@ -1,4 +1,4 @@
-//! Joints in the seed's terms: `{r, H, q, p}`, a sequence of simple joints with constant
+//! Joints in the paper's terms: `{r, H, q, p}`, a sequence of simple joints with constant
 //! 6×rⱼ joint maps (columns are `(ω; v)` twists in the outboard frame).
 
 use poincare_cas::{Expr, Matrix};
@@ -19,7 +19,7 @@ pub struct Joint {
 }
 
 impl Joint {
-    /// A joint from the seed's data `{r, H, q, p}` (kind `custom`).
+    /// A joint from the paper's data `{r, H, q, p}` (kind `custom`).
     ///
     /// # Errors
     /// [`MultibodyError::JointMapRows`], [`MultibodyError::JointDimensions`],
@@ -151,13 +151,13 @@ impl JointBuilder {
         self
     }
 
-    /// The seed's `r` (used with [`JointBuilder::h`]).
+    /// The paper's `r` (used with [`JointBuilder::h`]).
     pub fn r(mut self, r: Vec<usize>) -> Self {
         self.r = Some(r);
         self
     }
 
-    /// The seed's `H = [H₁ … H_k]` (used with [`JointBuilder::r`]).
+    /// The paper's `H = [H₁ … H_k]` (used with [`JointBuilder::r`]).
     pub fn h(mut self, h: Matrix) -> Self {
         self.h = Some(h);
         self

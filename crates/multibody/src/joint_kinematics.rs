@@ -1,7 +1,7 @@
-//! The seed's `Joints`: for every joint its configuration X(q), joint map H(q) and velocity
+//! The paper's `Joints`: for every joint its configuration X(q), joint map H(q) and velocity
 //! transformation V(q) with q' = V(q) p.
 //!
-//! Convention (reproduces the seed): a simple joint with constant H moves by its translation
+//! Convention (reproduces the paper): a simple joint with constant H moves by its translation
 //! columns first (in the inboard frame), then by its rotation (or screw) columns in column
 //! order, X(q) = T(q_trans)·exp(ξ̂₁q₁)·exp(ξ̂₂q₂)…; its body twist is X⁻¹Ẋ = J(q) q', and
 //! V = W⁻¹ with W = H⁺J. A compound joint X = X₁X₂…X_k has
@@ -34,7 +34,7 @@ impl JointKinematics {
         self.h.clone()
     }
 
-    /// V(q) of each simple joint (the seed's list form).
+    /// V(q) of each simple joint (the paper's list form).
     pub fn v_blocks(&self) -> Vec<Matrix> {
         self.v.clone()
     }
@@ -45,7 +45,7 @@ impl JointKinematics {
     }
 }
 
-/// The kinematics of every joint of a list, in order (the seed's `{V, X, H} = Joints[JointLst]`).
+/// The kinematics of every joint of a list, in order (the paper's `{V, X, H} = Joints[JointLst]`).
 ///
 /// # Errors
 /// As [`joint_kinematics`].

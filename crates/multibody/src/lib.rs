@@ -2,7 +2,7 @@
 //!
 //! Explicit symbolic equations of motion for multibody systems of rigid and flexible bodies
 //! joined by simple and compound joints, in Poincaré's form
-//! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`, re-creating the seed's *Dynamics* package:
+//! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`, re-creating the paper's *Dynamics* package:
 //! joints `{r, H, q, p}` ([`Joint`], kinds as [`JointKind`] plugins), bodies ([`Body`]), trees
 //! of chains ([`MultibodySystem`]), the joint kinematics X, H, V ([`joints`]), system
 //! kinematics ([`SystemKinematics`]), the equations ([`create_model_sim`], [`create_model`]),

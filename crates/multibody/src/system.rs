@@ -15,9 +15,9 @@ use crate::joint::check_names;
 /// A generalized force.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Force {
-    /// The seed's `GeneralizedForce`: a wrench `(torque; force)` at terminal node `node`,
+    /// The paper's `GeneralizedForce`: a wrench `(torque; force)` at terminal node `node`,
     /// expressed in the node's frame. The wrench may use `velocity_names`, which stand for the
-    /// node frame's twist components `(ωx, ωy, ωz, vx, vy, vz)` in that frame (the seed's
+    /// node frame's twist components `(ωx, ωy, ωz, vx, vy, vz)` in that frame (the paper's
     /// `{w4x, …, v4z}`), so that laws such as `−kappa*atan(v4y/v4x)` can be written.
     Wrench {
         /// Terminal node (or outboard joint) number.

@@ -1,4 +1,4 @@
-//! The controlled Van der Pol oscillator of the seed: relative degree 2 and the linearizing law
+//! The controlled Van der Pol oscillator of the paper: relative degree 2 and the linearizing law
 //! `u = v − L_f² h`, checked at a few states.
 //!
 //! `cargo run --release -p poincare-nlcontrol --example vanderpol`

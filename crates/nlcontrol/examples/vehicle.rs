@@ -1,4 +1,4 @@
-//! The steering vehicle of the seed: vector relative degree (1, 1), three-dimensional local zero
+//! The steering vehicle of the paper: vector relative degree (1, 1), three-dimensional local zero
 //! dynamics around the straight path at speed `Vd`, their linearization, and for `a = b` the
 //! eigenvalues `−2κ/(m1 Vd)` and `±√(aκ/Izz)`.
 //!

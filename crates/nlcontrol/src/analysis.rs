@@ -39,11 +39,11 @@ pub enum Analysis {
     DynamicExtension(DynamicExtension),
     /// Jacobian linearization at an operating point.
     Linearization(LinearModel),
-    /// Adaptive tracking after Ghanadan and Blankenship (the seed's `AdaptiveTracking`).
+    /// Adaptive tracking after Ghanadan and Blankenship (the paper's `AdaptiveTracking`).
     AdaptiveTracking(Box<AdaptiveTracking>),
-    /// Approximate adaptive tracking (the seed's `ApproximateAdaptiveTracking`).
+    /// Approximate adaptive tracking (the paper's `ApproximateAdaptiveTracking`).
     ApproximateAdaptiveTracking(Box<ApproximateAdaptiveTracking>),
-    /// Approximate adaptive regulation (the regulation version of the seed's
+    /// Approximate adaptive regulation (the regulation version of the paper's
     /// `ApproximateAdaptiveTracking`).
     ApproximateAdaptiveRegulation(Box<ApproximateAdaptiveRegulation>),
     /// Adaptive backstepping after Kanellakopoulos, Kokotović and Morse.

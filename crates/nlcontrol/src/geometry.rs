@@ -104,7 +104,7 @@ fn check_fields(g: &Matrix, x: &[Expr]) -> Result<(), NlError> {
 }
 
 /// The controllability distribution: the columns `ad_f^k g_j` (`k = 0..n−1`, `j = 1..m`),
-/// ordered by `k` then `j`, of an `n × nm` matrix (the seed's `ControllabilityDistribution`,
+/// ordered by `k` then `j`, of an `n × nm` matrix (the paper's `ControllabilityDistribution`,
 /// extended to several inputs; `g` is the `n × m` input matrix).
 ///
 /// # Errors
@@ -216,7 +216,7 @@ pub fn involutive(fields: &Matrix, x: &[Expr], zt: &dyn ZeroTest) -> Result<bool
 }
 
 /// Whether the distribution has full rank `n` (the Lie-algebraic rank test of
-/// controllability used by the seed's `Controllable`; local, generic).
+/// controllability used by the paper's `Controllable`; local, generic).
 ///
 /// # Errors
 /// As [`controllability_distribution`].

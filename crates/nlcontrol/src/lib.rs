@@ -1,7 +1,7 @@
 //! # poincare-nlcontrol
 //!
 //! Nonlinear control analysis and design on control-affine systems
-//! `x' = f(x; θ) + g(x; θ) u`, `y = h(x)` (the seed's *Controls* package):
+//! `x' = f(x; θ) + g(x; θ) u`, `y = h(x)` (the paper's *Controls* package):
 //!
 //! - [`System`], made by [`make_system`], with stored results ([`System::get_results`]);
 //! - geometric tools: [`lie_derivative`], [`lie_bracket`], [`ad`], distributions,

@@ -37,7 +37,7 @@ pub struct Decoupling {
     pub zero_test: String,
 }
 
-/// The structural tests of the seed (`Controllable`, `Observable`, `Involutive`,
+/// The structural tests of the paper (`Controllable`, `Observable`, `Involutive`,
 /// `FeedbackLinearizable`) with the ranks behind them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Structure {
@@ -95,7 +95,7 @@ impl System {
         Ok(None)
     }
 
-    /// The vector relative degree (the seed's `VectorRelativeDegree`), search bounded by `n`.
+    /// The vector relative degree (the paper's `VectorRelativeDegree`), search bounded by `n`.
     pub fn vector_relative_degree(&self, zt: &dyn ZeroTest) -> RelativeDegrees {
         let degrees = (0..self.h().len()).map(|i| self.relative_degree(i, zt).ok().flatten()).collect();
         RelativeDegrees { outputs: self.y().to_vec(), degrees, zero_test: zt.name().into() }

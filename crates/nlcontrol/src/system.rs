@@ -1,6 +1,6 @@
 //! The `System` object: `x' = f(x; θ) + g(x; θ) u`, `y = h(x)`, with the labels of states,
 //! inputs, outputs, the uncertain parameters `θ`, the declared constants, and the results of
-//! the analyses applied so far (the seed's `System[f, g, h, x, y, u, theta, analysisdata]`).
+//! the analyses applied so far (the paper's `System[f, g, h, x, y, u, theta, analysisdata]`).
 
 use std::collections::BTreeMap;
 
@@ -59,7 +59,7 @@ impl TryFrom<SystemRepr> for System {
     }
 }
 
-/// Starts a [`SystemBuilder`] (the seed's `MakeSystem`).
+/// Starts a [`SystemBuilder`] (the paper's `MakeSystem`).
 ///
 /// # Example
 /// ```
@@ -331,7 +331,7 @@ impl System {
         self.analyses.keys().map(String::as_str).collect()
     }
 
-    /// The stored result of the analysis `name` (the seed's `GetResults`).
+    /// The stored result of the analysis `name` (the paper's `GetResults`).
     ///
     /// # Errors
     /// [`NlError::NotFound`] listing what is stored.
@@ -341,7 +341,7 @@ impl System {
             .ok_or_else(|| NlError::NotFound { name: name.into(), stored: self.analyses().join(", ") })
     }
 
-    /// A readable listing of the system and of the analyses applied (the seed's `ShowSystem`).
+    /// A readable listing of the system and of the analyses applied (the paper's `ShowSystem`).
     pub fn show(&self) -> String {
         use std::fmt::Write;
         let list = |v: &[Expr]| v.iter().map(Expr::to_string).collect::<Vec<_>>().join(", ");

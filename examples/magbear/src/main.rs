@@ -1,5 +1,5 @@
 //! `cargo run --release -p magbear`: derives the adaptive design for the conical magnetic
-//! bearing; runs the seed's Figs. 10 and 11 (spins 1e5 and 1e4, initial gaps up to 0.45 mm) and
+//! bearing; runs the paper's Figs. 10 and 11 (spins 1e5 and 1e4, initial gaps up to 0.45 mm) and
 //! writes them; sweeps the spin from 10 to 1e5 from the same gaps; and runs the identification
 //! experiment (an exciting whirl reference against regulation), writing the estimate's figure.
 

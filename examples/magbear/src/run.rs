@@ -20,10 +20,10 @@ pub const OUTPUT_BOUND: f64 = 1.0e-6;
 pub const CONVERGED_AFTER: f64 = 0.05;
 
 /// Half-width of the initial gaps of the figures and the sweep \[m\]: just under the nominal gap
-/// `D0` = 0.5 mm, the seed's "initial errors on the order of the equilibrium gap length".
+/// `D0` = 0.5 mm, the paper's "initial errors on the order of the equilibrium gap length".
 pub const FIGURE_GAP: f64 = 4.5e-4;
 
-/// The spins of the figures \[rad/s\]: the seed's captions (1e5) and its MATLAB rules (1e4).
+/// The spins of the figures \[rad/s\]: the paper's captions (1e5) and its MATLAB rules (1e4).
 pub const FIGURE_SPINS: [f64; 2] = [1.0e5, 1.0e4];
 
 /// The spins of the sweep \[rad/s\].
@@ -64,7 +64,7 @@ impl Default for RunOptions {
 }
 
 impl RunOptions {
-    /// The run of the seed's Figs. 10 and 11 for the spin `p`: initial gaps uniform in
+    /// The run of the paper's Figs. 10 and 11 for the spin `p`: initial gaps uniform in
     /// ±[`FIGURE_GAP`], the rest as the benchmark ([`RunOptions::default`]).
     pub fn figure(p: f64) -> RunOptions {
         RunOptions { p, gap: FIGURE_GAP, ..RunOptions::default() }
@@ -199,7 +199,7 @@ pub fn assess(d: &Design, tr: &Trajectory, p: f64) -> Result<Verdict, MagbearErr
     })
 }
 
-/// Writes the figures like the seed's Figs. 10 and 11 into `dir` as PNG and SVG:
+/// Writes the figures like the paper's Figs. 10 and 11 into `dir` as PNG and SVG:
 /// `gaps_p<p>.*` (x1..x5 in m over the first 0.03 s) and `estimate_p<p>.*` (the change of θ̂1,
 /// the estimate of `p`, since `t = 0`, over the run), `<p>` the run's spin as `1e5`, titled with it and the initial
 /// parameter error from `o`; plus the trajectory as `closed_loop_p<p>.csv`.

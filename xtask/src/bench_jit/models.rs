@@ -90,7 +90,7 @@ fn first_order_model(
     b.mass_block(MassBlock::new(fo.q.len(), fo.m.clone())).build().map_err(|e| e.to_string())
 }
 
-/// The seed's steering vehicle (4 coordinates, 8 states), straight ahead at 10 m/s (the tire
+/// The paper's steering vehicle (4 coordinates, 8 states), straight ahead at 10 m/s (the tire
 /// law needs `v_x ≠ 0`), drive force 300 N and steering torque 5 N·m.
 pub fn steering_vehicle() -> Result<OdeModel, String> {
     let sys = models::steering_vehicle().map_err(|e| e.to_string())?;

@@ -73,12 +73,12 @@ fn json_keeps_shared_subexpressions_as_named_intermediates() {
     for s in free_symbols_all(&doc.outputs()) {
         assert!(known.contains(&s), "{s} is neither a coordinate, a quasi-velocity nor a parameter");
     }
-    // With m2 = 0 and s = 0 it is the seed's printed M and C p (docs/model-format.md).
+    // With m2 = 0 and s = 0 it is the paper's printed M and C p (docs/model-format.md).
     let zero = [(Expr::symbol("m2"), Expr::zero()), (Expr::symbol("s"), Expr::zero())];
     let m: Vec<Expr> = subs_all(&doc.M.concat(), &zero);
-    let seed_m =
+    let paper_m =
         ["Izz + Jzz", "0", "0", "Izz", "0", "m1", "0", "0", "0", "0", "m1", "0", "Izz", "0", "0", "Izz"];
-    assert_eq!(m, seed_m.map(|s| parse(s).unwrap()).to_vec());
+    assert_eq!(m, paper_m.map(|s| parse(s).unwrap()).to_vec());
     let cp = subs_all(&doc.Cp, &zero);
     assert_eq!(cp, ["0", "-m1*vy*wth", "m1*vx*wth", "0"].map(|s| parse(s).unwrap()).to_vec());
 }

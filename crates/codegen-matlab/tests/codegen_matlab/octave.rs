@@ -221,7 +221,7 @@ fn invalid_identifiers_are_mangled_and_large_models_split() {
     compare(&octave, &ours, 1e-6);
 }
 
-/// The seed's controlled Van der Pol oscillator under its linearizing law from
+/// The paper's controlled Van der Pol oscillator under its linearizing law from
 /// `poincare-nlcontrol` (`u = D⁻¹(v − c)`, `v = −k₁ y − k₂ y'`), in the runtime-`pinv` form.
 #[test]
 fn controlled_van_der_pol_in_octave_matches_poincare() {
@@ -265,7 +265,7 @@ fn controlled_van_der_pol_in_octave_matches_poincare() {
     }
 }
 
-/// The seed's steering vehicle from `poincare-multibody` (q' = V p, M p' = Q − C p − F with the
+/// The paper's steering vehicle from `poincare-multibody` (q' = V p, M p' = Q − C p − F with the
 /// mass matrix solved at run time), in Octave against poincare.
 #[test]
 fn steering_vehicle_from_the_dynamics_crate_in_octave_matches_poincare() {

@@ -1,4 +1,4 @@
-//! Worked example systems: the seed's steering vehicle, the 13-DOF tracked vehicle of the
+//! Worked example systems: the paper's steering vehicle, the 13-DOF tracked vehicle of the
 //! benchmark, an n-link spatial pendulum chain (for scaling), a chain with rotated placements and float
 //! data (the swell workload) and a two-mode flexible beam.
 

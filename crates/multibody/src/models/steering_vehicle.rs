@@ -1,4 +1,4 @@
-//! The seed's steering vehicle (Fig. 5) with the seed's own joint and body data.
+//! The paper's steering vehicle (Fig. 5) with the paper's own joint and body data.
 
 use poincare_cas::{Expr, Matrix};
 
@@ -13,7 +13,7 @@ fn sym(s: &str) -> Expr {
 
 /// Numeric values (SI) of the steering vehicle's symbols for simulations: a 1.2 t car with
 /// 1.2/1.4 m axle distances, tire stiffness 4e4 N/rad, drive force 300 N and steering torque
-/// 5 N·m (the seed prints none).
+/// 5 N·m (the paper prints none).
 pub const STEERING_VEHICLE_VALUES: &[(&str, f64)] = &[
     ("a", 1.2),
     ("b", 1.4),
@@ -33,13 +33,13 @@ pub const STEERING_VEHICLE_VALUES: &[(&str, f64)] = &[
     ("T", 5.0),
 ];
 
-/// The seed's local velocity names of node `k`: `wkx, wky, wkz, vkx, vky, vkz`.
+/// The paper's local velocity names of node `k`: `wkx, wky, wkz, vkx, vky, vkz`.
 fn velocity_names(k: u32) -> [Expr; 6] {
     ["wx", "wy", "wz", "vx", "vy", "vz"].map(|c| sym(&format!("{}{k}{}", &c[..1], &c[1..])))
 }
 
 /// The steering vehicle: joint 1 planar (r = {3}, q = {theta, x, y}, p = {wth, vx, vy}, the
-/// seed's H1), joint 2 revolute about (−s/√(1+s²), 0, 1/√(1+s²)); body 1 with com 0, joint 2
+/// paper's H1), joint 2 revolute about (−s/√(1+s²), 0, 1/√(1+s²)); body 1 with com 0, joint 2
 /// at (a, 0, 0) and terminal node 3 at (−b, 0, −R); body 2 with com (sR/2, 0, −R/2) and node 4
 /// at (sR/2, 0, −R); tire forces `−kappa*atan(vy/vx)` at nodes 3 and 4, drive force F at node
 /// 3, steering torque T on joint 2; gravity (0, 0, −g).

@@ -1,4 +1,4 @@
-//! The seed's steering vehicle: with m2 = 0 and s = 0 the derived V and M are the seed's
+//! The paper's steering vehicle: with m2 = 0 and s = 0 the derived V and M are the paper's
 //! printed matrices exactly; the velocity-product term is settled by Newton–Euler; the tire
 //! forces agree with a hand computation; the model file gives the same equations as the Rust
 //! builder.
@@ -24,7 +24,7 @@ fn reduced(eq: &Equations) -> Reduced {
 }
 
 #[test]
-fn seed_matrices_exactly() {
+fn paper_matrices_exactly() {
     let eq = create_model_sim(&models::steering_vehicle().unwrap()).unwrap();
     assert_eq!(eq.q, vec![sym("theta"), sym("x"), sym("y"), sym("delta")]);
     assert_eq!(eq.p, vec![sym("wth"), sym("vx"), sym("vy"), sym("wdel")]);
@@ -48,7 +48,7 @@ fn seed_matrices_exactly() {
     assert_eq!(eq.v_blocks.len(), 2);
     assert_eq!(eq.v_blocks[1][(0, 0)], o);
     // Newton–Euler for body 1 in its own frame: m1 (v' + ω × v) with ω = (0, 0, wth) and
-    // v = (vx, vy, 0) gives m1 (−vy wth, vx wth): row 2 is −m1 vy wth. The seed prints
+    // v = (vx, vy, 0) gives m1 (−vy wth, vx wth): row 2 is −m1 vy wth. The paper prints
     // +m1 vy wth in row 2 and −m1 vx wth in row 3, the opposite sign.
     let (wth, vx, vy) = (sym("wth"), sym("vx"), sym("vy"));
     assert_eq!(cp, vec![z, -(m1 * vy * wth), m1 * vx * wth, z]);

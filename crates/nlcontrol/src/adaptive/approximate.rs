@@ -1,4 +1,4 @@
-//! Approximate adaptive tracking (the seed's `ApproximateAdaptiveTracking`): the adaptive design
+//! Approximate adaptive tracking (the paper's `ApproximateAdaptiveTracking`): the adaptive design
 //! on a robust relative degree, with an observer of the error dynamics driving the update. The
 //! algorithm is described in the docs of [`crate::adaptive`].
 
@@ -58,7 +58,7 @@ pub struct ApproximateAdaptiveTracking {
     pub observer_lyapunov: Vec<Vec<Vec<f64>>>,
 }
 
-/// The approximate adaptive tracking design (the seed's
+/// The approximate adaptive tracking design (the paper's
 /// `ApproximateAdaptiveTracking[sys, poles, observerpoles, UpdateLawGain]`).
 ///
 /// # Errors

@@ -1,11 +1,11 @@
-//! Adaptive designs for systems with uncertain parameters `θ` (the seed's `AdaptiveTracking`,
+//! Adaptive designs for systems with uncertain parameters `θ` (the paper's `AdaptiveTracking`,
 //! `ApproximateAdaptiveTracking` and the adaptive backstepping of Kanellakopoulos, Kokotović and
 //! Morse).
 //!
 //! # Adaptive tracking ([`adaptive_tracking`])
 //!
 //! After R. Ghanadan and G. L. Blankenship's adaptive output tracking for invertible MIMO
-//! nonlinear systems (the seed's reference [9]). With vector relative degree `r`, the output
+//! nonlinear systems (the paper's reference \[9\]). With vector relative degree `r`, the output
 //! derivatives are `y_i^(r_i) = c_i(x, θ) + D_i(x, θ) u`. The parameters must enter `c` and
 //! `D` polynomially; every monomial (`p`, `p²`, `p q`, …) is one unknown `θ_k`, so that
 //! `c = c0(x) + W(x) θ` and `D = D0(x) + Σ θ_k D_k(x)` (the split is found by the CAS by
@@ -13,7 +13,7 @@
 //! term). The design is
 //!
 //! 1. `e_i^(j) = y_i^(j)(x, θ̂) − y_d,i^(j)` for `j < r_i`, the lower output derivatives
-//!    evaluated with the estimates (the seed's `BuildSubRules` with its `thetarule`, callable on
+//!    evaluated with the estimates (the paper's `BuildSubRules` with its `thetarule`, callable on
 //!    its own as [`build_sub_rules`] with [`AdaptiveTracking::theta_rule`]);
 //! 2. `v_i = y_d,i^(r_i) − Σ_j k_ij e_i^(j)`, the gains `k_ij` from the requested poles (all with
 //!    negative real part);
@@ -26,12 +26,12 @@
 //!
 //! The last step is exact when the parameters enter only the `r_i`-th derivatives; when they
 //! enter lower derivatives too (the bearing's `y''` contains `p`), those are evaluated with the
-//! estimates as in the seed, and the mismatch is a perturbation that vanishes with `θ̃`.
+//! estimates as in the paper, and the mismatch is a perturbation that vanishes with `θ̃`.
 //!
 //! # Approximate adaptive tracking ([`approximate_adaptive_tracking`])
 //!
 //! For systems whose exact input–output linearization is ill-conditioned or non-minimum phase,
-//! after Ghanadan and Blankenship's adaptive approximate tracking (the seed's reference [10])
+//! after Ghanadan and Blankenship's adaptive approximate tracking (the paper's reference \[10\])
 //! built on the approximate input–output linearization of J. Hauser, S. Sastry and
 //! P. Kokotović (IEEE TAC 37(3), 1992), whose classic example is the ball and beam: there the
 //! input first appears in `y'''` with coefficient `2 B x1 x4`, which vanishes at rest, so the
@@ -54,7 +54,7 @@
 //!
 //! # Approximate adaptive regulation ([`approximate_adaptive_regulation`])
 //!
-//! The regulation version (the seed: "the regulation version of this algorithm can handle
+//! The regulation version (the paper: "the regulation version of this algorithm can handle
 //! parameters that do not appear linearly in the system"): the reference is zero, so the errors
 //! are the outputs and their derivatives `y_i^(j)(x, θ̂)` on the robust chain, `v_i = −Σ_j k_ij
 //! e_i^(j)` and `u = D(x, θ̂)⁺ (v − c(x, θ̂))`. The parameters are estimated themselves, not

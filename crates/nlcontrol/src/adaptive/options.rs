@@ -2,7 +2,7 @@
 //! adaptation gain, observer poles and backstepping gains, with the text form of poles used by
 //! model files and the command line (`-1,-2;-3+2i,-3-2i`).
 //!
-//! None has a default: the seed's `AdaptiveTracking[sys, poles, adgain]` and
+//! None has a default: the paper's `AdaptiveTracking[sys, poles, adgain]` and
 //! `ApproximateAdaptiveTracking[sys, poles, observerpoles, UpdateLawGain]` take them all as
 //! required arguments, so a missing one is an [`NlError::MissingOption`] naming it.
 

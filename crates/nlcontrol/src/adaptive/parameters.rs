@@ -1,6 +1,6 @@
 //! Splitting expressions polynomial in the uncertain parameters into monomials: every product
 //! of parameter powers (`p`, `p²`, `p q`, …) becomes one linearly entering unknown, as the
-//! seed's `thetarule = {p, p²} → {θ̄1, θ̄2}` does for the magnetic bearing.
+//! paper's `thetarule = {p, p²} → {θ̄1, θ̄2}` does for the magnetic bearing.
 //!
 //! The coefficient of `θ^α` is the Taylor coefficient `∂^α e / α! ` at `θ = 0`, computed by
 //! differentiation, so large model expressions are never expanded.

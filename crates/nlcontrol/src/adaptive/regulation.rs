@@ -1,4 +1,4 @@
-//! Approximate adaptive regulation: the regulation version of the seed's
+//! Approximate adaptive regulation: the regulation version of the paper's
 //! `ApproximateAdaptiveTracking` (its reference [10] treats tracking and regulation), which
 //! drives the outputs to zero and, unlike tracking, accepts parameters that enter the system in
 //! any smooth way. The algorithm is described in the docs of [`crate::adaptive`].
@@ -65,7 +65,7 @@ pub struct ApproximateAdaptiveRegulation {
     pub zero_test: String,
 }
 
-/// The approximate adaptive regulation design (the regulation version of the seed's
+/// The approximate adaptive regulation design (the regulation version of the paper's
 /// `ApproximateAdaptiveTracking[sys, poles, observerpoles, UpdateLawGain]`), at the operating
 /// point `point` (states not listed are 0) where small decoupling terms are recognized.
 ///

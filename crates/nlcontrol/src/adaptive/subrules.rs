@@ -1,4 +1,4 @@
-//! The seed's `BuildSubRules[sys, vectorrelativedegree, thetarule]`: substitution rules that
+//! The paper's `BuildSubRules[sys, vectorrelativedegree, thetarule]`: substitution rules that
 //! write the outputs and their derivatives below the relative degree as functions of the state,
 //! with the uncertain parameters replaced by their estimates. The adaptive designs build the
 //! same expressions for their tracking errors ([`crate::adaptive::AdaptiveTracking::y_derivatives`]).
@@ -13,8 +13,8 @@ use crate::system::System;
 
 const METHOD: &str = "build_sub_rules";
 
-/// Substitution rules `y_i^(j) ↦ L_f^j h_i(x; θ)` for `j = 0..r_i−1` (the seed's
-/// `BuildSubRules`), with the parameter rules `theta_rule` applied (the seed's
+/// Substitution rules `y_i^(j) ↦ L_f^j h_i(x; θ)` for `j = 0..r_i−1` (the paper's
+/// `BuildSubRules`), with the parameter rules `theta_rule` applied (the paper's
 /// `thetarule = Thread[{p, p^2} -> {thetabar1, thetabar2}]`).
 ///
 /// The symbol of `y_i^(j)` is `<output>_d<j>` (`y1_d0`, `y1_d1`, …, as in the inversion
@@ -27,7 +27,7 @@ const METHOD: &str = "build_sub_rules";
 /// Each rule of `theta_rule` maps a monomial of the system's parameters (`p`, `p^2`, `p*q`) to
 /// its replacement. Every derivative is split into parameter monomials (the parameters must
 /// enter polynomially when rules are given); a monomial with a rule of its own takes it, as in
-/// the seed where `p^2 → thetabar2` wins over `p → thetabar1`; otherwise a monomial all of whose
+/// the paper where `p^2 → thetabar2` wins over `p → thetabar1`; otherwise a monomial all of whose
 /// parameters have rules of their own becomes the product of their replacements (`p^3 ↦
 /// thetabar1^3`); any other monomial stays as it is. Without rules the derivatives are returned
 /// unchanged, and the parameters may enter in any way.
@@ -134,7 +134,7 @@ fn replacement(a: &Monomial, rules: &[(Monomial, Expr)], theta: &[Expr]) -> Expr
 
 impl AdaptiveTracking {
     /// The parameter rules of the design, `θ_k ↦ θ̂_k` for every unknown (monomial) `θ_k`: the
-    /// seed's `thetarule`, to pass to [`build_sub_rules`].
+    /// paper's `thetarule`, to pass to [`build_sub_rules`].
     pub fn theta_rule(&self) -> Vec<(Expr, Expr)> {
         self.theta.iter().copied().zip(self.estimates.iter().copied()).collect()
     }

@@ -1,4 +1,4 @@
-//! Adaptive tracking after Ghanadan and Blankenship (the seed's `AdaptiveTracking`): a
+//! Adaptive tracking after Ghanadan and Blankenship (the paper's `AdaptiveTracking`): a
 //! certainty-equivalence decoupling law with a Lyapunov-based parameter update. See the module
 //! docs of [`crate::adaptive`] for the algorithm.
 
@@ -68,7 +68,7 @@ impl Gain {
     }
 }
 
-/// What [`adaptive_tracking`] returns (the seed's `ReturnObject`).
+/// What [`adaptive_tracking`] returns (the paper's `ReturnObject`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ReturnObject {
     /// The results only.
@@ -82,7 +82,7 @@ pub enum ReturnObject {
 /// Options of [`adaptive_tracking`].
 #[derive(Clone, Debug, Default)]
 pub struct TrackingOptions {
-    /// Print a summary (relative degree, unknowns, sizes) to standard output (the seed's
+    /// Print a summary (relative degree, unknowns, sizes) to standard output (the paper's
     /// `ScreenOutput`; off by default here).
     pub screen_output: bool,
     /// What to return.
@@ -98,7 +98,7 @@ pub const STORED_AS: &str = "adaptive_tracking";
 /// A system with the adaptive design attached.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AdaptiveSystem {
-    /// The plant, with the results stored under [`STORED_AS`] (the seed's system with the
+    /// The plant, with the results stored under [`STORED_AS`] (the paper's system with the
     /// results appended).
     pub system: System,
     /// The design.
@@ -158,9 +158,9 @@ pub struct AdaptiveTracking {
     pub D_theta: Vec<Matrix>,
     /// The full regressor `Φ_ik = W_ik + (∂D/∂θ_k · u)_i`, so `y^(r) = c(x, θ̂) + D(x, θ̂) u + Φ θ̃`.
     pub regressor: Matrix,
-    /// Desired-output symbols `y_d,i^(j)`, `j = 0..=r_i` (the seed's `outd`).
+    /// Desired-output symbols `y_d,i^(j)`, `j = 0..=r_i` (the paper's `outd`).
     pub y_desired: Vec<Vec<Expr>>,
-    /// `y_i^(j)` in terms of `x` and `θ̂`, `j = 0..r_i−1` (the seed's `BuildSubRules`).
+    /// `y_i^(j)` in terms of `x` and `θ̂`, `j = 0..r_i−1` (the paper's `BuildSubRules`).
     pub y_derivatives: Vec<Vec<Expr>>,
     /// Tracking errors `e_i^(j) = y_i^(j) − y_d,i^(j)`, `j = 0..r_i−1`.
     pub errors: Vec<Vec<Expr>>,
@@ -182,7 +182,7 @@ pub struct AdaptiveTracking {
     pub zero_test: String,
 }
 
-/// The adaptive tracking design (the seed's `AdaptiveTracking[sys, poles, adgain, opts]`).
+/// The adaptive tracking design (the paper's `AdaptiveTracking[sys, poles, adgain, opts]`).
 ///
 /// `poles[i]` holds the `r_i` poles of output `i`'s error dynamics (or `poles` is a single list
 /// of all `Σ r_i` poles, split over the outputs in order); `gain` is `Γ`.

@@ -1,7 +1,7 @@
 //! Right inversion by Singh's algorithm (an extension of Hirschorn's): outputs are
 //! differentiated until an input appears; rows of the decoupling matrix that depend on the rows
 //! already kept are row-reduced away, and the resulting input-free combinations are
-//! differentiated further. The result is the seed's `SinghResults[D, c, K, z]`: `z = c + D u`
+//! differentiated further. The result is the paper's `SinghResults[D, c, K, z]`: `z = c + D u`
 //! with `z = K Y` linear in the output derivatives `Y`, and the tracking control is
 //! `u = D^◇ (z − c)`.
 //!
@@ -23,7 +23,7 @@ use crate::error::NlError;
 use crate::system::System;
 use crate::zero_test::ZeroTest;
 
-/// The seed's `SinghResults[D, c, K, z]` plus the symbols and the law.
+/// The paper's `SinghResults[D, c, K, z]` plus the symbols and the law.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)]
 pub struct InversionResults {

@@ -1,5 +1,5 @@
 //! Input–output linearization: `u = D⁻¹(v − c)` for a square nonsingular decoupling matrix, the
-//! least-norm right inverse `Dᵀ(DDᵀ)⁻¹(v − c)` for a wide one (the seed's `IOLinearize`).
+//! least-norm right inverse `Dᵀ(DDᵀ)⁻¹(v − c)` for a wide one (the paper's `IOLinearize`).
 
 use poincare_cas::{Expr, Matrix};
 use serde::{Deserialize, Serialize};
@@ -12,7 +12,7 @@ use crate::system::System;
 use crate::zero_test::ZeroTest;
 
 /// Largest number of rows of `D` for which the (pseudo)inverse is formed symbolically; beyond,
-/// the law keeps `D` and `c` and the inverse is computed numerically at run time (the seed's
+/// the law keeps `D` and `c` and the inverse is computed numerically at run time (the paper's
 /// magnetic-bearing pseudoinverse printed to 3.87 MB).
 pub const SYMBOLIC_INVERSE_LIMIT: usize = 3;
 

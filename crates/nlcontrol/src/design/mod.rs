@@ -212,7 +212,7 @@ pub fn design_by_name(name: &str) -> Result<&'static dyn Design, NlError> {
 }
 
 /// Runs the design `name` with the generic zero test and stores its result on `sys` under that
-/// name (the seed's adaptive functions return the system with the results appended; here they
+/// name (the paper's adaptive functions return the system with the results appended; here they
 /// are stored, see [`System::get_results`]); returns the result.
 ///
 /// # Errors

@@ -1,4 +1,4 @@
-//! Normal coordinates (the seed's `NormalCoordinates`): the output derivatives
+//! Normal coordinates (the paper's `NormalCoordinates`): the output derivatives
 //! `ξ = (h_i, L_f h_i, …, L_f^{r_i−1} h_i)` completed by coordinates `η` so that `x ↦ (ξ, η)`
 //! is a local diffeomorphism, checked by the rank of its Jacobian at the operating point. `η`
 //! is given (state symbols or any expressions of the states, parameters and constants) or

@@ -1,6 +1,6 @@
 //! Zero dynamics: the motion of the complementary coordinates `η` when the outputs are held at
 //! zero by `u* = −D⁻¹ c` (least-norm `u*` for a wide `D`); and the local zero dynamics (the
-//! seed's `LocalZeroDynamics`) as a Taylor series in shifted coordinates `w = η(x) − η(x0)`
+//! paper's `LocalZeroDynamics`) as a Taylor series in shifted coordinates `w = η(x) − η(x0)`
 //! around an operating point `x0` on the zero-output manifold.
 //!
 //! `η` may be any functions of the state for which `x ↦ (ξ(x), η(x))` is a local

@@ -1,4 +1,4 @@
-//! The conical magnetic bearing of `shared/benchmarks/magbear.md` (the seed's "Application:
+//! The conical magnetic bearing of `shared/benchmarks/magbear.md` (the paper's "Application:
 //! Adaptive Control of a Conical Magnetic Bearing"): 18 states, 8 inputs, 5 outputs, rotor spin
 //! `p` as the uncertain parameter, every other value numeric as in the benchmark table.
 
@@ -11,7 +11,7 @@ use crate::system::{System, make_system};
 pub const BIAS: [f64; 8] =
     [43.284433, 44.208506, 43.284433, 44.208506, 44.208506, 44.208506, 44.208506, 44.208506];
 
-/// Equilibrium fluxes `x11..x18` [Wb].
+/// Equilibrium fluxes `x11..x18` (Wb).
 pub const FLUX_EQ: [f64; 8] =
     [0.002061, 0.002105, 0.002061, 0.002105, 0.002105, 0.002105, 0.002105, 0.002105];
 

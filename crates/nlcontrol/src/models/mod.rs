@@ -1,4 +1,4 @@
-//! Worked models of the seed, reusable by tests, examples and benchmarks.
+//! Worked models of the paper, reusable by tests, examples and benchmarks.
 
 pub mod magbear;
 pub mod vanderpol;

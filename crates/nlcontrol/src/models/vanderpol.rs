@@ -1,4 +1,4 @@
-//! The controlled Van der Pol oscillator of the seed:
+//! The controlled Van der Pol oscillator of the paper:
 //! `x1' = x2`, `x2' = 2 ω ξ (1 − μ x1²) x2 − ω² x1 + u`, `y = x1`.
 
 use poincare_cas::{Expr, Matrix};

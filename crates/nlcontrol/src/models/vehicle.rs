@@ -1,4 +1,4 @@
-//! The steering vehicle of the seed ("Example: Steering Vehicle"), written from the seed's
+//! The steering vehicle of the paper ("Example: Steering Vehicle"), written from the paper's
 //! reduced equations with tire mass `m2 = 0` and axis slope `s = 0`:
 //! `q' = V(q) p`, `M p' + C p = Q`, `q = (θ, x, y, δ)`, `p = (ωθ, vx, vy, ωδ)`, with
 //! `M = [[Izz+Jzz, 0, 0, Izz], [0, m1, 0, 0], [0, 0, m1, 0], [Izz, 0, 0, Izz]]`,
@@ -7,18 +7,18 @@
 //! `a` ahead of the centre of mass) and the rear contact (distance `b` behind), the rear drive
 //! force `F` and the steering torque `T`.
 //!
-//! The seed prints `C p` with the opposite sign; the sign here is the one of the body-frame
-//! Newton equations and of the multibody crate's derivation from the seed's joint and body data
-//! (checked in `tests/nlcontrol/vehicle_multibody.rs`). On the zero dynamics `ωθ = 0`, so the seed's zero
+//! The paper prints `C p` with the opposite sign; the sign here is the one of the body-frame
+//! Newton equations and of the multibody crate's derivation from the paper's joint and body data
+//! (checked in `tests/nlcontrol/vehicle_multibody.rs`). On the zero dynamics `ωθ = 0`, so the paper's zero
 //! dynamics do not depend on it.
 //!
 //! The heading and position `(θ, x, y)` enter neither the velocity equations nor the outputs,
 //! so [`system`] leaves them out (five states); [`full_system`] keeps them (eight states).
 //!
 //! [`from_dynamics`] derives the same reduced model from the multibody crate's equations of the
-//! seed's joint and body data instead; the hand-written one stays as an independent check.
+//! paper's joint and body data instead; the hand-written one stays as an independent check.
 //! [`from_dynamics_with_slope`] keeps the axis slope `s` symbolic, and
-//! [`linearized_zero_dynamics_in_slope`] gives the seed's printed linearized zero dynamics in
+//! [`linearized_zero_dynamics_in_slope`] gives the paper's printed linearized zero dynamics in
 //! `s` (to first order).
 
 use poincare_cas::{Expr, Matrix};
@@ -97,7 +97,7 @@ fn outputs(s: &Symbols, wd: Option<Expr>) -> Vec<Expr> {
 }
 
 /// The reduced model, states `(delta, wth, vx, vy, wdel)`, inputs `(T, F)`, outputs
-/// `y1 = vx² + vy² − Vd²`, `y2 = wth − wd` (`straight`: `wd = 0`, the seed's straight path).
+/// `y1 = vx² + vy² − Vd²`, `y2 = wth − wd` (`straight`: `wd = 0`, the paper's straight path).
 ///
 /// # Errors
 /// Never for this fixed model; the `Result` comes from the validating builder.
@@ -207,7 +207,7 @@ pub fn from_dynamics_with_slope(straight: bool) -> Result<System, NlError> {
 
 /// The linearized zero dynamics `∂w'/∂w` of the straight path (`vx = Vd`,
 /// `w = (δ, ω_δ, v_y)`) with the slope `s` symbolic, expanded to first order in `s` and
-/// simplified: the matrix the seed prints,
+/// simplified: the matrix the paper prints,
 ///
 /// ```text
 /// [ 0              1                    0                          ]

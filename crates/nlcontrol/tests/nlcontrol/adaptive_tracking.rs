@@ -193,7 +193,7 @@ fn returns_the_system_with_the_results_when_asked() {
     let out = adaptive_tracking(&sys, &real_poles(&[vec![-1.0, -2.0]]), 1.0.into(), opts).unwrap();
     let TrackingOutput::System(s) = out else { panic!("asked for the system") };
     assert_eq!(s.results.r, vec![2]);
-    // The seed's system "with the results appended": the plant, with the design stored by name.
+    // The paper's system "with the results appended": the plant, with the design stored by name.
     let Ok(Analysis::AdaptiveTracking(stored)) = s.system.get_results(STORED_AS) else {
         panic!("not stored: {:?}", s.system.analyses())
     };

@@ -1,4 +1,4 @@
-//! `build_sub_rules` (the seed's `BuildSubRules`): the rules are the output derivatives along
+//! `build_sub_rules` (the paper's `BuildSubRules`): the rules are the output derivatives along
 //! trajectories (finite differences of a simulated output, with the parameters' true values
 //! substituted by the rules), they are what the adaptive designs use for their tracking errors,
 //! and their misuse is reported.

@@ -1,7 +1,7 @@
-//! Control systems derived from multibody equations (`system_from_dynamics`): the seed's
+//! Control systems derived from multibody equations (`system_from_dynamics`): the paper's
 //! steering vehicle built from `crates/multibody/models/steering_vehicle.toml` has vector
 //! relative degree (1, 1), three-dimensional zero dynamics whose linearization equals the
-//! seed's matrix and the one of the hand-written model, and for a = b the eigenvalues
+//! paper's matrix and the one of the hand-written model, and for a = b the eigenvalues
 //! −2κ/(m1 Vd) and ±√(aκ/Izz); the right-hand sides agree with the hand-written model at random
 //! points; the errors name what is wrong.
 
@@ -68,7 +68,7 @@ fn derived_vehicle_relative_degree_and_zero_dynamics_dimension() {
 }
 
 #[test]
-fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
+fn derived_linear_zero_dynamics_equal_the_paper_and_the_hand_written_model() {
     let g = Generic::default();
     let ours = local_zero_dynamics(&derived(), &options(1), &g).unwrap();
     let hand = local_zero_dynamics(&vehicle::system(true).unwrap(), &options(1), &g).unwrap();
@@ -77,14 +77,14 @@ fn derived_linear_zero_dynamics_equal_the_seed_and_the_hand_written_model() {
         let lin = ours.linear.eval_nalgebra(&vals).unwrap();
         let lin_hand = hand.linear.eval_nalgebra(&vals).unwrap();
         let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
-        let seed = [
+        let paper = [
             [0.0, 1.0, 0.0],
             [k * a / izz, 0.0, k * (b - a) / (izz * vd)],
             [k / m1, 0.0, -2.0 * k / (m1 * vd)],
         ];
         for i in 0..3 {
             for j in 0..3 {
-                assert_relative_eq!(lin[(i, j)], seed[i][j], epsilon = 1e-9, max_relative = 1e-9);
+                assert_relative_eq!(lin[(i, j)], paper[i][j], epsilon = 1e-9, max_relative = 1e-9);
                 assert_relative_eq!(lin[(i, j)], lin_hand[(i, j)], epsilon = 1e-9, max_relative = 1e-9);
             }
         }

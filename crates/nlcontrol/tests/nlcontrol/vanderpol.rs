@@ -1,4 +1,4 @@
-//! The controlled Van der Pol oscillator of the seed: relative degree 2 and its linearizing law,
+//! The controlled Van der Pol oscillator of the paper: relative degree 2 and its linearizing law,
 //! checked by evaluating the closed loop.
 
 use approx::assert_relative_eq;

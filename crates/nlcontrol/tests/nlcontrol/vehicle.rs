@@ -1,8 +1,8 @@
-//! The steering vehicle of the seed: vector relative degree (1, 1), three-dimensional zero
-//! dynamics, the seed's linearized zero-dynamics matrix (axis slope s = 0) and, for a = b, the
+//! The steering vehicle of the paper: vector relative degree (1, 1), three-dimensional zero
+//! dynamics, the paper's linearized zero-dynamics matrix (axis slope s = 0) and, for a = b, the
 //! eigenvalues −2κ/(m1 Vd) and ±√(aκ/Izz).
 //!
-//! The model is written from the seed's reduced equations (`models::vehicle`) and checked
+//! The model is written from the paper's reduced equations (`models::vehicle`) and checked
 //! against the multibody crate's derivation in `vehicle_multibody.rs`.
 
 use approx::assert_relative_eq;
@@ -30,14 +30,14 @@ fn linearized_zero_dynamics_match_the_seed() {
     for (a, b) in [(1.2, 1.5), (1.4, 1.1)] {
         let lin = lz.linear.eval_nalgebra(&params(a, b)).unwrap();
         let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
-        let seed = [
+        let paper = [
             [0.0, 1.0, 0.0],
             [k * a / izz, 0.0, k * (b - a) / (izz * vd)],
             [k / m1, 0.0, -2.0 * k / (m1 * vd)],
         ];
         for i in 0..3 {
             for j in 0..3 {
-                assert_relative_eq!(lin[(i, j)], seed[i][j], epsilon = 1e-9, max_relative = 1e-9);
+                assert_relative_eq!(lin[(i, j)], paper[i][j], epsilon = 1e-9, max_relative = 1e-9);
             }
         }
     }
@@ -99,8 +99,8 @@ fn local_zero_dynamics_series_converges_at_the_right_order() {
     assert!(e1 / e2 > 10.0, "ratio {}", e1 / e2);
 }
 
-/// The seed's third-order zero dynamics with s = 0 (its w1 = delta, w2 = wdel, w3 = vy).
-fn seed_series(w: [f64; 3], a: f64, b: f64) -> [f64; 3] {
+/// The paper's third-order zero dynamics with s = 0 (its w1 = delta, w2 = wdel, w3 = vy).
+fn paper_series(w: [f64; 3], a: f64, b: f64) -> [f64; 3] {
     let (k, m1, izz, vd) = (4.0e4, 1200.0, 0.8, 20.0);
     let [w1, w2, w3] = w;
     let w2dot = k * 2.0 * a * w1 / (2.0 * izz) - k * a * w1.powi(3) / (2.0 * izz)
@@ -116,7 +116,7 @@ fn seed_series(w: [f64; 3], a: f64, b: f64) -> [f64; 3] {
 }
 
 #[test]
-fn third_order_zero_dynamics_equal_the_seed_polynomial() {
+fn third_order_zero_dynamics_equal_the_paper_polynomial() {
     let sys = vehicle::system(true).unwrap();
     let lz = local_zero_dynamics(&sys, &options(3), &Generic::default()).unwrap();
     let (a, b) = (1.2, 1.5);
@@ -126,7 +126,7 @@ fn third_order_zero_dynamics_equal_the_seed_polynomial() {
             vals.insert(*s, v);
         }
         let ours = eval_all(&lz.w_dot, &vals).unwrap();
-        for (o, s) in ours.iter().zip(seed_series(w, a, b)) {
+        for (o, s) in ours.iter().zip(paper_series(w, a, b)) {
             assert_relative_eq!(*o, s, epsilon = 1e-8, max_relative = 1e-10);
         }
     }

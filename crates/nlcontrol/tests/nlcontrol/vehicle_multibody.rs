@@ -1,5 +1,5 @@
 //! Cross-check of the hand-written steering vehicle (`models::vehicle`) against the equations
-//! derived by the multibody crate from the seed's joint and body data, with tire mass
+//! derived by the multibody crate from the paper's joint and body data, with tire mass
 //! `m2 = 0` and axis slope `s = 0`: `p' = M⁻¹(Q − C p − F)` solved numerically at random states
 //! must equal the velocity part of the model's right-hand side.
 

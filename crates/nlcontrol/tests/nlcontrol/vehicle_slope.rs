@@ -1,7 +1,7 @@
 //! The steering vehicle's linearized zero dynamics with the steering axis slope `s` symbolic,
-//! derived from the multibody equations, against the matrix the seed prints (to first order in
+//! derived from the multibody equations, against the matrix the paper prints (to first order in
 //! `s`): entry by entry at random parameter values, the remainder of the exact linearization
-//! shrinking like `s²`, and the printed result as small as the seed's.
+//! shrinking like `s²`, and the printed result as small as the paper's.
 
 use poincare_cas::Expr;
 use poincare_nlcontrol::models::vehicle;
@@ -13,8 +13,8 @@ fn sym(s: &str) -> Expr {
     Expr::symbol(s)
 }
 
-/// The seed's printed matrix at parameter values.
-fn seed(v: &dyn Fn(&str) -> f64) -> [[f64; 3]; 3] {
+/// The paper's printed matrix at parameter values.
+fn paper(v: &dyn Fn(&str) -> f64) -> [[f64; 3]; 3] {
     let (k, a, b, r, s, izz, m1, vd) =
         (v("kappa"), v("a"), v("b"), v("R"), v("s"), v("Izz"), v("m1"), v("Vd"));
     [
@@ -43,22 +43,22 @@ fn value(v: &[(Expr, f64)]) -> impl Fn(&str) -> f64 + '_ {
 }
 
 #[test]
-fn first_order_in_the_slope_equals_the_seed_matrix() {
+fn first_order_in_the_slope_equals_the_paper_matrix() {
     let lin = vehicle::linearized_zero_dynamics_in_slope().unwrap();
     assert_eq!((lin.rows(), lin.cols()), (3, 3));
     let mut rng = StdRng::seed_from_u64(2024);
     for _ in 0..8 {
-        // The first-order matrix is affine in s, so it must equal the seed's at any s.
+        // The first-order matrix is affine in s, so it must equal the paper's at any s.
         let s = rng.random_range(-1.0..1.0);
         let vals = random_values(&mut rng, s);
         let v = value(&vals);
-        let want = seed(&v);
+        let want = paper(&v);
         for (i, row) in want.iter().enumerate() {
             for (j, &w) in row.iter().enumerate() {
                 let got = lin[(i, j)].eval(&vals).unwrap();
                 assert!(
                     (got - w).abs() <= 1e-10 * (1.0 + w.abs()),
-                    "({i}, {j}): {} = {got} vs the seed's {w}",
+                    "({i}, {j}): {} = {got} vs the paper's {w}",
                     lin[(i, j)],
                 );
             }
@@ -69,7 +69,7 @@ fn first_order_in_the_slope_equals_the_seed_matrix() {
 #[test]
 fn the_printed_matrix_is_simplified() {
     let lin = vehicle::linearized_zero_dynamics_in_slope().unwrap();
-    // The seed prints each entry with a handful of operations; every entry here stays small,
+    // The paper prints each entry with a handful of operations; every entry here stays small,
     // against hundreds of terms in the exact linearization.
     for i in 0..3 {
         for j in 0..3 {
@@ -88,7 +88,7 @@ fn the_printed_matrix_is_simplified() {
 }
 
 #[test]
-fn the_exact_linearization_differs_from_the_seed_by_order_s_squared() {
+fn the_exact_linearization_differs_from_the_paper_by_order_s_squared() {
     let sys = vehicle::from_dynamics_with_slope(true).unwrap();
     let opts = DesignOptions {
         order: Some(1),
@@ -103,7 +103,7 @@ fn the_exact_linearization_differs_from_the_seed_by_order_s_squared() {
         let gap = |s: f64| {
             let mut vals = base.clone();
             vals.last_mut().unwrap().1 = s;
-            let want = seed(&value(&vals));
+            let want = paper(&value(&vals));
             let mut worst = 0.0f64;
             for (i, row) in want.iter().enumerate() {
                 for (j, &w) in row.iter().enumerate() {

@@ -1,4 +1,4 @@
-//! The seed's Figs. 10 and 11 as its captions and text state them: spins 1e5 (the captions) and
+//! The paper's Figs. 10 and 11 as its captions and text state them: spins 1e5 (the captions) and
 //! 1e4 (its MATLAB rules), initial gaps up to 0.45 mm (just under the 0.5 mm nominal gap), 10 %
 //! initial parameter error; and the sweep of the spin from 10 to 1e5 from the same gaps.
 

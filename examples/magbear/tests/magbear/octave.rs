@@ -1,4 +1,4 @@
-//! The bearing's closed loop in the runtime-`pinv` MATLAB form (the seed's `MATLABSimulate`),
+//! The bearing's closed loop in the runtime-`pinv` MATLAB form (the paper's `MATLABSimulate`),
 //! run by GNU Octave's `ode45` and compared with poincare's own simulation. Skips, saying so,
 //! when `octave-cli` is not on the PATH.
 
