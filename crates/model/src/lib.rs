@@ -4,7 +4,9 @@
 //!
 //! - [`OdeModel`]: an ODE `x' = f(t, x, u, θ)` (optionally with a mass-matrix block) in
 //!   symbolic form, validated once; [`ClosedLoopSpec`]: a plant under a decoupling law with a
-//!   numeric pseudoinverse and an update law.
+//!   numeric pseudoinverse and an update law; [`OdeFile`]: an ODE model file (`[[state]]`
+//!   tables, `docs/simulate-format.md`) read into an `OdeModel`, as `poincare simulate` and
+//!   Python's `load_model` read it.
 //! - [`Backend`]: how expressions become numeric functions. The tape [`Interpreter`] is here
 //!   (`poincare-jit` adds native code); [`CompiledModel`] and [`ClosedLoop`] compile with any
 //!   backend and implement [`OdeSystem`], the right-hand side the solvers integrate.
