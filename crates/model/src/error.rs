@@ -1,11 +1,10 @@
 //! The error type of `poincare-model`.
 
-use std::sync::Arc;
-
 use poincare_cas::CasError;
 use thiserror::Error;
 
 use crate::io_error::IoError;
+use crate::shared_error::ExternalError;
 use crate::trajectory::Trajectory;
 
 /// Everything that can go wrong in `poincare-model`: model validation, tape compilation,
@@ -122,7 +121,7 @@ pub enum ModelError {
         source: ExternalError,
     },
     /// Output refused before anything is written: a file extension the writer does not know,
-    /// an empty trajectory to plot.
+    /// an empty trajectory to plot, a plot font that does not load.
     #[error("cannot write {what}: {reason}")]
     OutputRefused {
         /// What was to be written.
@@ -210,39 +209,4 @@ pub enum ModelError {
         /// The time reached (the last accepted step, or the start time).
         time: f64,
     },
-}
-
-/// An error of a library underneath (the plot backend plotters, the implicit solvers of
-/// diffsol), shared so that [`ModelError`] stays `Clone`. It prints and chains as the error it
-/// holds; two are equal when their messages are.
-///
-/// # Example
-/// ```
-/// use poincare_model::ExternalError;
-///
-/// let e = ExternalError::new(std::fmt::Error);
-/// assert_eq!(e.to_string(), std::fmt::Error.to_string());
-/// assert!(e.get().downcast_ref::<std::fmt::Error>().is_some());
-/// assert_eq!(e.clone(), e);
-/// ```
-#[derive(Debug, Clone, Error)]
-#[error(transparent)]
-pub struct ExternalError(Arc<dyn std::error::Error + Send + Sync>);
-
-impl ExternalError {
-    /// Wraps the library's error.
-    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> ExternalError {
-        ExternalError(Arc::new(e))
-    }
-
-    /// The error itself.
-    pub fn get(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
-        &*self.0
-    }
-}
-
-impl PartialEq for ExternalError {
-    fn eq(&self, other: &ExternalError) -> bool {
-        self.0.to_string() == other.0.to_string()
-    }
 }

@@ -43,6 +43,7 @@ mod ode_file;
 mod output;
 #[cfg(feature = "plot")]
 mod plot;
+mod shared_error;
 mod solve;
 mod system;
 mod trajectory;
@@ -50,12 +51,13 @@ mod trajectory;
 pub use backend::{Backend, Evaluate, Interpreter};
 pub use closed_loop::{ClosedLoop, ClosedLoopSpec, InterpretedClosedLoop};
 pub use compiled::{CompiledModel, InterpretedModel, ModelSystem};
-pub use error::{ExternalError, ModelError};
+pub use error::ModelError;
 pub use io_error::IoError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
 pub use ode_file::{OdeFile, OdeFileError};
+pub use shared_error::{ExternalError, Shared};
 pub use solve::{
     Crossing, Method, OutputTimes, Progress, SolverOptions, StopError, StopNames, StopWhen, simulate,
 };

@@ -12,26 +12,19 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::register_font;
 
-use crate::error::{ExternalError, ModelError};
+use crate::error::ModelError;
 use crate::output::refused;
+use crate::shared_error::ExternalError;
 use crate::trajectory::Trajectory;
 
 /// The bundled font (Bitstream Vera licence with public-domain DejaVu changes).
 static DEJAVU_SANS: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Registers the bundled font the first time a plot is drawn; the registry is global, so a
-/// second registration would only repeat the work.
-fn ensure_font() -> Result<(), ModelError> {
+/// second registration would only repeat the work. Whether it loaded is all plotters tells.
+fn font_loads() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font("sans-serif", FontStyle::Normal, DEJAVU_SANS).is_ok());
-    if ok {
-        Ok(())
-    } else {
-        Err(ModelError::OutputRefused {
-            what: "assets/DejaVuSans.ttf".into(),
-            reason: "the bundled font is invalid",
-        })
-    }
+    *REGISTERED.get_or_init(|| register_font("sans-serif", FontStyle::Normal, DEJAVU_SANS).is_ok())
 }
 
 impl Trajectory {
@@ -70,7 +63,9 @@ impl Trajectory {
         if self.is_empty() {
             return Err(refused(path, "the trajectory is empty"));
         }
-        ensure_font()?;
+        if !font_loads() {
+            return Err(refused(path, "the bundled font does not load"));
+        }
         let text = Text { title, y_label };
         match path.extension().and_then(|e| e.to_str()) {
             Some("png") => {
@@ -222,7 +217,7 @@ mod tests {
     #[test]
     fn bitmap_text_is_rasterised() {
         let tr = sample();
-        ensure_font().unwrap();
+        assert!(font_loads());
         let (w, h) = (480usize, 300usize);
         let series = [("x1", tr.column("x1").unwrap())];
         let render = |title| {

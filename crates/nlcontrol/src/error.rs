@@ -1,7 +1,5 @@
 //! The error type of the crate.
 
-use std::sync::Arc;
-
 use poincare_cas::{CasError, Expr};
 use thiserror::Error;
 
@@ -271,8 +269,9 @@ pub enum NlError {
     },
 }
 
-/// An error of `serde_json`, shared so that [`NlError`] stays `Clone`. It prints and chains as
-/// the error it holds; two are equal when their messages are.
+/// A JSON (de)serialization error, shared so that [`NlError`] stays `Clone`
+/// ([`poincare_model::Shared`]; [`Shared::get`](poincare_model::Shared::get) gives the
+/// `serde_json::Error`).
 ///
 /// # Example
 /// ```
@@ -282,28 +281,7 @@ pub enum NlError {
 /// assert!(e.get().is_eof(), "{e}");
 /// assert_eq!(e.clone(), e);
 /// ```
-#[derive(Debug, Clone, Error)]
-#[error(transparent)]
-pub struct JsonError(Arc<serde_json::Error>);
-
-impl JsonError {
-    /// The error itself.
-    pub fn get(&self) -> &serde_json::Error {
-        &self.0
-    }
-}
-
-impl From<serde_json::Error> for JsonError {
-    fn from(e: serde_json::Error) -> JsonError {
-        JsonError(Arc::new(e))
-    }
-}
-
-impl PartialEq for JsonError {
-    fn eq(&self, other: &JsonError) -> bool {
-        self.0.to_string() == other.0.to_string()
-    }
-}
+pub type JsonError = poincare_model::Shared<serde_json::Error>;
 
 impl NlError {
     /// Wraps a JSON error with what was being written or read.

@@ -15,7 +15,8 @@ use diffsol::{
 use super::record::{Recorder, first_non_finite};
 use super::rosenbrock::fd_jacobian;
 use super::{Method, Progress, SolverOptions};
-use crate::error::{ExternalError, ModelError};
+use crate::error::ModelError;
+use crate::shared_error::ExternalError;
 use crate::system::OdeSystem;
 use crate::trajectory::Trajectory;
 

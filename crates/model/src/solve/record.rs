@@ -170,7 +170,7 @@ impl Recorder {
         &mut self,
         method: &'static str,
         t: f64,
-        source: crate::error::ExternalError,
+        source: crate::shared_error::ExternalError,
     ) -> ModelError {
         ModelError::SolverFailed { method, time: t, source, partial: Box::new(self.take()) }
     }

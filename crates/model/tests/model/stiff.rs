@@ -218,7 +218,16 @@ fn a_solver_that_gives_up_keeps_diffsols_error_as_the_source() {
         }
         let source = std::error::Error::source(&e).expect("diffsol's error as source");
         let external = source.downcast_ref::<poincare_model::ExternalError>().expect("an ExternalError");
-        assert!(external.get().to_string().len() > 3, "{e}");
+        let diffsol = external.get().downcast_ref::<diffsol::DiffsolError>().expect("diffsol's own error");
+        assert!(
+            matches!(
+                diffsol,
+                diffsol::DiffsolError::OdeSolverError(
+                    diffsol::error::OdeSolverError::StepSizeTooSmall { .. }
+                )
+            ),
+            "{diffsol:?}"
+        );
         assert!(e.to_string().ends_with(&external.to_string()), "{e}");
     }
 }
