@@ -1,7 +1,10 @@
 //! Ctrl-C during work that runs on Rust threads: the calling (main) thread waits without the
 //! GIL and checks Python's signals every few milliseconds; on a signal it raises a stop flag
 //! that every integration checks at each right-hand-side evaluation
-//! ([`poincare_jit::Interruptible`]) and a sweep before each case ([`poincare_jit::sweep_with`]).
+//! ([`poincare_jit::Interruptible`]) and a sweep before each case: an open-loop sweep in
+//! [`poincare_jit::sweep_with`], a closed-loop sweep before each case designs its law and again
+//! before it compiles the loop (a case not started reports `ModelError::Interrupted`, as in
+//! `sweep_with`).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;

@@ -6,7 +6,8 @@ use std::sync::atomic::AtomicBool;
 use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, Interruptible, JitError, ModelSystem, SweepCase, sweep_with};
 use poincare_model::{
-    ClosedLoopSpec, Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen, simulate,
+    ClosedLoopSpec, Crossing, Method, ModelError, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen,
+    simulate,
 };
 use poincare_model::{NamedValue, ValueSource};
 use poincare_nlcontrol::{
@@ -676,7 +677,10 @@ pub fn result_from(
 
 /// A sweep of closed loops: every case designs, compiles and runs its own loop (the plant's
 /// true parameter values enter the loop), in parallel on Rust threads; each result records
-/// the columns of `simulate` (outputs, references given, inputs).
+/// the columns of `simulate` (outputs, references given, inputs). Ctrl-C stops it as it stops
+/// `sweep_with`: `stop` is checked before each case designs its law and again before it
+/// compiles (a case not started reports `ModelError::Interrupted` at `t0`), and at every
+/// right-hand-side evaluation of the cases running ([`Interruptible`]).
 #[allow(clippy::too_many_arguments)]
 fn closed_loop_sweep(
     py: Python<'_>,
@@ -719,17 +723,24 @@ fn closed_loop_sweep(
     let given = given_references(sys.y(), reference)?;
     let stop = AtomicBool::new(false);
     let results: Vec<Result<SimulationResult, PyErr>> = until_interrupted(py, &stop, || {
+        let stopped = raised(&stop);
         runs.par_iter()
             .map(|request| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    // Once Ctrl-C has raised `stop`, a case not yet designed or compiled does
+                    // not start, as in `sweep_with`.
+                    let started =
+                        || if stopped() { Err(jit(ModelError::Interrupted { time: t0 })) } else { Ok(()) };
+                    started()?;
                     let ClosedLoopRun { design, z0, .. } = closed_run(sys, &design_opts, request)?;
                     let spec = &design.spec;
                     // The case's stop condition, with the loop's states and parameter values.
                     let stop_when =
                         stop_given.condition(spec.time, &loop_states(spec), Some(sys), &spec.parameters)?;
                     let opts = SolverOptions { stop_when, ..opts.clone() };
+                    started()?;
                     let mut cl = ClosedLoop::new(spec).map_err(jit)?;
-                    let mut run = Interruptible { inner: &mut cl, stop: &raised(&stop) };
+                    let mut run = Interruptible { inner: &mut cl, stop: &stopped };
                     let tr = simulate(&mut run, method, t0, &z0, tf, &opts, None).map_err(jit)?;
                     // The columns `simulate` records: outputs, references given, inputs.
                     let mut c = Columns::closed_loop(sys, &design.spec, &references, &given, cl.clone())

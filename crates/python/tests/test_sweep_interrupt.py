@@ -44,6 +44,21 @@ def test_ctrl_c_stops_a_closed_loop_sweep():
     assert took < 10.0
 
 
+def test_ctrl_c_in_a_closed_loop_sweep_starts_no_more_cases():
+    # Many short cases: the time goes to each case's design and compilation, before its first
+    # right-hand-side evaluation, so only a check before each case stops the sweep early.
+    s = pc.load_system(BEARING)
+    cases = [{"p": 1e3 * (1 + 1e-4 * i), "thetabar1": 1.1e3, "thetabar2": 1.1e6} for i in range(2000)]
+    start = time.monotonic()
+    full = pc.sweep(s, cases, 1e-3)
+    whole = time.monotonic() - start
+    assert all(isinstance(r, pc.SimulationResult) for r in full)
+    # Interrupted a tenth of the way in, the sweep ends well before the full sweep's time
+    # (without the check it takes about as long).
+    took = interrupted_after(whole / 10, lambda: pc.sweep(s, cases, 1e-3))
+    assert took < whole / 2, f"interrupted after {whole / 10:.2f} s, took {took:.2f} s of {whole:.2f} s"
+
+
 def test_a_dask_worker_killed_mid_sweep_fails_its_cases_and_the_others_are_kept():
     try:
         import dask

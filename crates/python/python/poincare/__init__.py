@@ -182,7 +182,8 @@ def sweep(
     case that does not cross before ``tf``). A system's results carry the columns of
     :func:`simulate` of that system with the case's values (``outputs``, ``output_names``): in
     open loop its outputs and inputs, in closed loop also the references given. Ctrl-C stops a
-    local sweep (the cases running stop, the others do not start) and raises
+    local sweep (the cases running stop at their next right-hand-side evaluation, in closed
+    loop once the design or compilation under way is done; the others do not start) and raises
     ``KeyboardInterrupt``. Results come back in the order of ``cases``: a
     :class:`SimulationResult`, or the :class:`Error` of a case that failed (returned, not
     raised; a chunk whose worker died gives that error for each of its cases, and the other
