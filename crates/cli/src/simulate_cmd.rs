@@ -9,6 +9,7 @@ pub(crate) use crate::simulate::ode_file::{Loaded, load};
 pub use crate::simulate::settings::{DirectionArg, MethodArg};
 use crate::simulate::settings::{bad, toml_error};
 use crate::simulate::{dynamics_file, ode_file, run, system_file};
+use poincare_model::ModelError;
 
 use crate::error::CliError;
 use crate::law_args::LawArgs;
@@ -34,7 +35,7 @@ pub struct SimulateArgs {
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Stop at the zero crossing of this expression of the time, the states, the parameters
-    /// (their values after `--set`) and the recorded outputs (located on the dense output; the
+    /// and constant inputs (their values after `--set`) and the recorded outputs (located on the dense output; the
     /// last row is the event).
     #[arg(long, allow_hyphen_values = true)]
     pub stop_when: Option<String>,
@@ -121,7 +122,10 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
                 ));
             }
             if !args.input.is_empty() {
-                return Err(bad("--input", "ODE model files take constant inputs from [inputs]"));
+                return Err(bad(
+                    "--input",
+                    "ODE model files take constant inputs from [inputs] (--set overrides them)",
+                ));
             }
             ode_plan(&file, &text, &args)?
         }
@@ -135,30 +139,39 @@ fn pairs(v: &[(String, f64)]) -> Vec<(&str, f64)> {
     v.iter().map(|(n, x)| (n.as_str(), *x)).collect()
 }
 
-/// An ODE model file compiled with its values and the `--set` overrides.
+/// An ODE model file compiled with its values and the `--set` overrides: its inputs are held
+/// at their `[inputs]` values as parameters ([`poincare_model::OdeFile::with_constant_inputs`]),
+/// so `--set` gives a parameter, an input or an initial state, and a stop condition may name
+/// any of them.
 fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, CliError> {
-    let Loaded { model, inputs, mut settings } = ode_file::parse_ode_file(file, text)?;
-    settings.time = Some(model.time().to_string());
-    let (mut params, mut states) = (Vec::new(), Vec::new());
+    let ode = ode_file::parse_ode_file(file, text)?;
+    let (mut held, mut states) = (Vec::new(), Vec::new());
     for (name, v) in crate::simulate::settings::set_values(&args.set)? {
-        if model.state_index(&name).is_some() {
+        if ode.model().state_index(&name).is_some() {
             states.push((name, v));
-        } else if model.parameters().iter().any(|p| p.as_symbol() == Some(name.as_str())) {
-            params.push((name, v));
         } else {
-            return Err(bad(
-                format!("--set {name}={v}"),
-                format!("`{name}` is neither a parameter nor a state of the model"),
-            ));
+            held.push((name, v));
         }
     }
-    let theta = model.parameter_values(&pairs(&params)).map_err(CliError::jit(file))?;
+    let model = ode.with_constant_inputs(&pairs(&held)).map_err(|e| match e {
+        ModelError::NotDeclared { name, .. } => {
+            let v = held.iter().find(|(n, _)| *n == name).map_or(f64::NAN, |(_, v)| *v);
+            bad(
+                format!("--set {name}={v}"),
+                format!("`{name}` is neither a parameter, an input nor a state of the model"),
+            )
+        }
+        other => CliError::jit(file)(other),
+    })?;
+    let mut settings = ode.into_parts().2;
+    settings.time = Some(model.time().to_string());
+    let theta = model.parameter_values(&[]).map_err(CliError::jit(file))?;
     settings.parameters = model.parameters().iter().copied().zip(theta.iter().copied()).collect();
     let x0 = model.initial_state(&pairs(&states)).map_err(CliError::jit(file))?;
     let method = run::method(args, &settings);
     let compiled =
         poincare_jit::CompiledModel::new(&model, method.uses_jacobian()).map_err(CliError::jit(file))?;
-    let system = compiled.bind(&inputs, &theta).map_err(CliError::jit(file))?;
+    let system = compiled.bind(&[], &theta).map_err(CliError::jit(file))?;
     Ok(run::Plan {
         name: model.name().to_string(),
         system: Box::new(system),

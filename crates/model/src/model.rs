@@ -208,7 +208,8 @@ impl OdeModel {
     }
 }
 
-fn resolve_values(
+/// The values of `symbols`: `defaults` with `overrides` (by name) over them; errors name `role`.
+pub(crate) fn resolve_values(
     symbols: &[Expr],
     defaults: &[Option<f64>],
     overrides: &[(&str, f64)],

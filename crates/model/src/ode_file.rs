@@ -10,7 +10,7 @@ use serde::de::DeserializeOwned;
 use thiserror::Error;
 
 use crate::error::ModelError;
-use crate::model::{MassBlock, OdeModel};
+use crate::model::{MassBlock, OdeModel, resolve_values};
 
 /// The file as TOML gives it, `[simulate]` as `S`; the field order is the order TOML's
 /// "expected one of" lists.
@@ -356,25 +356,21 @@ impl<S> OdeFile<S> {
         (self.model, self.inputs, self.simulate)
     }
 
-    /// The model with its inputs held at their values as parameters: the inputs follow the
-    /// parameters, each with its value from `[inputs]` as default, so that one parameter vector
-    /// sets both (the model has no inputs left). `overrides` replace defaults by name (a
-    /// parameter's or an input's).
+    /// The model a simulation integrates: its inputs held at their values as parameters. The
+    /// inputs follow the parameters, each with its value from `[inputs]` as default, so that
+    /// one parameter vector sets both and a stop condition may name an input like a parameter
+    /// (the model has no inputs left). `overrides` replace values by name (a parameter's or an
+    /// input's). Generated code keeps the inputs as inputs: it takes [`OdeFile::model`].
     ///
     /// # Errors
-    /// [`ModelError::NotDeclared`] for an override that names neither a parameter nor an input.
+    /// [`ModelError::NotDeclared`] (role `parameter or input`) for an override that names
+    /// neither a parameter nor an input.
     pub fn with_constant_inputs(&self, overrides: &[(&str, f64)]) -> Result<OdeModel, ModelError> {
         let m = &self.model;
         let names: Vec<Expr> = m.parameters().iter().chain(m.inputs()).copied().collect();
-        let mut values: Vec<Option<f64>> =
+        let defaults: Vec<Option<f64>> =
             m.parameter_defaults().iter().copied().chain(self.inputs.iter().map(|v| Some(*v))).collect();
-        for &(name, v) in overrides {
-            let i = names
-                .iter()
-                .position(|p| p.as_symbol() == Some(name))
-                .ok_or_else(|| ModelError::NotDeclared { name: name.to_string(), role: "parameter" })?;
-            values[i] = Some(v);
-        }
+        let values = resolve_values(&names, &defaults, overrides, "parameter or input")?;
         let mut b = OdeModel::builder(m.time()).name(m.name()).states(m.states(), m.rhs());
         for (&x, v) in m.states().iter().zip(m.initial_values()) {
             if let Some(v) = v {
@@ -382,7 +378,7 @@ impl<S> OdeFile<S> {
             }
         }
         for (p, v) in names.into_iter().zip(values) {
-            b = b.parameter(p, v);
+            b = b.parameter(p, Some(v));
         }
         if let Some(mass) = m.mass() {
             b = b.mass_block(mass.clone());

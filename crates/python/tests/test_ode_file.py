@@ -104,6 +104,24 @@ def test_inputs_are_parameters_at_the_files_values(tmp_path):
         pc.simulate(m, tf=1.0, params={"k": 1.0})
 
 
+def test_an_input_set_by_name_runs_as_the_command_lines_set_and_a_stop_condition_names_it(tmp_path):
+    path = tmp_path / "thrust.toml"
+    path.write_text(BALL.replace('rhs = "-g"', 'rhs = "-g + u"') + "[inputs]\nu = 1.81\n")
+    m = pc.load_model(path)
+    held = pc.simulate(m, tf=1.0, stop_when="0")
+    r = pc.simulate(m, tf=1.0, stop_when="0", params={"u": 4.0})
+    _, want = cli_csv(path, "--tf", 1.0, "--stop-when", "tau - 2", "--set", "u=4.0")
+    np.testing.assert_allclose(r.x[-1], want[-1, 1:], rtol=0, atol=1e-12)
+    assert abs(r["h"][-1] - (10 - (G - 4.0) / 2)) < 1e-9
+    assert abs(held["h"][-1] - r["h"][-1]) > 1.0 and abs(held["v"][-1] - r["v"][-1]) > 1.0
+    # h = u where 10 − (g − u) τ²/2 = u, with u after the override, on both sides.
+    lands = (2 * (10 - 4.0) / (G - 4.0)) ** 0.5
+    r = pc.simulate(m, params={"u": 4.0}, stop_when="h - u")
+    _, want = cli_csv(path, "--set", "u=4.0", "--stop-when", "h - u")
+    assert abs(r.event_time - lands) < 1e-9 and abs(want[-1, 0] - lands) < 1e-9
+    np.testing.assert_allclose(r.x[-1], want[-1, 1:], rtol=0, atol=1e-12)
+
+
 def test_a_sweep_lands_each_case_and_the_model_pickles(ball):
     m = pc.load_model(ball)
     gs = [9.81, 4.0, 1.0]

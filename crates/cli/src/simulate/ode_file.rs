@@ -21,14 +21,13 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
     let shown = path.display().to_string();
     let text =
         std::fs::read_to_string(path).map_err(|source| CliError::Io { path: shown.clone(), source })?;
-    parse_ode_file(&shown, &text)
+    let (model, inputs, settings) = parse_ode_file(&shown, &text)?.into_parts();
+    Ok(Loaded { model, inputs, settings })
 }
 
 /// Parses the text of an ODE model file named `shown`.
-pub(crate) fn parse_ode_file(shown: &str, text: &str) -> Result<Loaded, CliError> {
-    let file = OdeFile::<SimulateEntry>::parse_with(text).map_err(|e| worded(shown, text, e))?;
-    let (model, inputs, settings) = file.into_parts();
-    Ok(Loaded { model, inputs, settings })
+pub(crate) fn parse_ode_file(shown: &str, text: &str) -> Result<OdeFile<SimulateEntry>, CliError> {
+    OdeFile::<SimulateEntry>::parse_with(text).map_err(|e| worded(shown, text, e))
 }
 
 /// The command's message for an error of the file `shown` (whose text is `text`).

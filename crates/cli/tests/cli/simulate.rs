@@ -169,6 +169,53 @@ fn ode_file_mistakes_are_reported_by_name() {
     assert!(simulate_err(&neither, &[]).contains("not a model file"));
 }
 
+/// A ball under gravity and a constant input force: `h'' = u - g`.
+const ODE_BALL: &str = r#"
+name = "ball"
+
+[[state]]
+name = "h"
+initial = 10.0
+rhs = "v"
+
+[[state]]
+name = "v"
+initial = 0.0
+rhs = "u - g"
+
+[parameters]
+g = 9.81
+
+[inputs]
+u = 1.0
+
+[simulate]
+tf = 1.0
+rtol = 1e-12
+atol = 1e-14
+"#;
+
+#[test]
+fn ode_file_inputs_are_held_at_their_values_which_set_overrides_and_stop_when_names() {
+    let dir = Dir::new("ode-inputs");
+    let model = dir.file("ball.toml", ODE_BALL);
+    let last = |args: &[&str]| Csv::parse(&simulate_ok(&model, args)).rows.last().unwrap().clone();
+    // h(1) = 10 + (u - g)/2, v(1) = u - g.
+    let held = last(&[]);
+    assert!((held[1] - (10.0 + (1.0 - 9.81) / 2.0)).abs() < 1e-9, "{held:?}");
+    assert!((held[2] - (1.0 - 9.81)).abs() < 1e-9, "{held:?}");
+    let set = last(&["--set", "u=2"]);
+    assert!((set[1] - (10.0 + (2.0 - 9.81) / 2.0)).abs() < 1e-9, "{set:?}");
+    assert!((set[2] - (2.0 - 9.81)).abs() < 1e-9, "{set:?}");
+    // The condition takes the input's value after --set: h = u at t = sqrt(2 (10 - u) / (g - u)).
+    let event = last(&["--set", "u=2", "--tf", "5", "--stop-when", "h - u"]);
+    let t = (2.0f64 * 8.0 / 7.81).sqrt();
+    assert!((event[0] - t).abs() < 1e-9, "{event:?} against {t}");
+    assert!((event[1] - 2.0).abs() < 1e-9, "{event:?}");
+    let err = simulate_err(&model, &["--set", "w=2"]);
+    assert!(err.contains("`w` is neither a parameter, an input nor a state"), "{err}");
+}
+
 #[test]
 fn a_blow_up_writes_the_partial_trajectory() {
     let dir = Dir::new("blow");

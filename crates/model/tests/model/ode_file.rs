@@ -66,7 +66,7 @@ fn constant_inputs_become_parameters_after_the_file_s() {
     let m = file.with_constant_inputs(&[("u", 2.0), ("g", 10.0)]).unwrap();
     assert_eq!(m.parameter_defaults(), &[Some(10.0), Some(2.0)]);
     let e = file.with_constant_inputs(&[("h", 1.0)]).unwrap_err();
-    assert_eq!(e, ModelError::NotDeclared { name: "h".into(), role: "parameter" });
+    assert_eq!(e, ModelError::NotDeclared { name: "h".into(), role: "parameter or input" });
 }
 
 #[test]
