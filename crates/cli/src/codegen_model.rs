@@ -21,7 +21,7 @@ pub(crate) use crate::simulate::dynamics_file::is_urdf;
 
 /// Whether a parsed TOML file is a multibody model (`[[joints]]`, `[[bodies]]`, `[tree]`).
 pub(crate) fn is_model(top: &toml::Table) -> bool {
-    !top.contains_key("state")
+    !poincare_model::OdeFile::is_ode_table(top)
         && !top.contains_key("h")
         && ["joints", "bodies", "tree"].iter().any(|k| top.contains_key(*k))
 }

@@ -79,7 +79,7 @@ enum FileKind {
 }
 
 fn kind(file: &str, top: &toml::Table) -> Result<FileKind, CliError> {
-    if top.contains_key("state") {
+    if poincare_model::OdeFile::is_ode_table(top) {
         Ok(FileKind::Ode)
     } else if top.contains_key("h") {
         Ok(FileKind::System)

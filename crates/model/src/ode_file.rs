@@ -237,6 +237,22 @@ pub struct OdeFile<S = toml::Table> {
 }
 
 impl OdeFile {
+    /// Whether the top table of a TOML file is an ODE model file: it has `[[state]]` entries,
+    /// which no dynamics model file or control-system file has. This is how `poincare
+    /// simulate`, `poincare codegen` and Python's `load_model` tell the kinds of file apart.
+    ///
+    /// ```
+    /// use poincare_model::OdeFile;
+    ///
+    /// let ode: toml::Table = toml::from_str("[[state]]\nname = \"x\"\ninitial = 1\nrhs = \"-x\"\n").unwrap();
+    /// assert!(OdeFile::is_ode_table(&ode));
+    /// let dynamics: toml::Table = toml::from_str("[[bodies]]\nname = \"link\"\n").unwrap();
+    /// assert!(!OdeFile::is_ode_table(&dynamics));
+    /// ```
+    pub fn is_ode_table(top: &toml::Table) -> bool {
+        top.contains_key("state")
+    }
+
     /// Reads the ODE model file at `path`, its `[simulate]` table as written.
     ///
     /// # Errors

@@ -118,10 +118,10 @@ struct Multibody {
     equations: OnceLock<Equations>,
 }
 
-/// Whether a text is an ODE model file: a TOML table with `[[state]]` entries, as
-/// `poincare simulate` tells them.
+/// Whether a text is an ODE model file ([`OdeFile::is_ode_table`], as `poincare simulate`
+/// tells them).
 fn is_ode_text(text: &str) -> bool {
-    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("state"))
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| OdeFile::is_ode_table(&t))
 }
 
 /// The model of an ODE model file's text; errors name `file`.
