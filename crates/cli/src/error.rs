@@ -23,7 +23,7 @@ pub enum CliError {
     },
     /// A file (or a table of one) that is not valid TOML or does not have the fields it must:
     /// the TOML reader's message on one line, after the line and column it points at.
-    #[error("bad argument `{arg}`: {}{}", at(*position), one_line(source.message()))]
+    #[error("bad argument `{arg}`: {}{}", poincare_model::position_prefix(*position), one_line(source.message()))]
     Toml {
         /// The file as given, or the file and its table (`model.toml [simulate]`).
         arg: String,
@@ -204,11 +204,6 @@ impl CliError {
     pub fn model(file: &str) -> impl Fn(poincare_multibody::MultibodyError) -> CliError + '_ {
         move |source| CliError::Model { file: file.to_string(), source: Box::new(source) }
     }
-}
-
-/// `line L, column C: ` for a known position, nothing otherwise.
-fn at(position: Option<(usize, usize)>) -> String {
-    position.map(|(line, column)| format!("line {line}, column {column}: ")).unwrap_or_default()
 }
 
 /// A message that may span lines (the TOML reader's can) on one line.

@@ -56,7 +56,7 @@ pub use io_error::IoError;
 pub use model::{MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
-pub use ode_file::{OdeFile, OdeFileError};
+pub use ode_file::{OdeFile, OdeFileError, position_prefix, toml_position};
 pub use shared_error::{ExternalError, Shared};
 pub use solve::{
     Crossing, Method, OutputTimes, Progress, SolverOptions, StopError, StopNames, StopWhen, simulate,

@@ -59,7 +59,7 @@ pub enum OdeFileError {
     },
     /// The text is not TOML, or not the tables of an ODE file: a syntax error, an unknown key
     /// (`unknown field …, expected one of …`), a missing or mistyped entry.
-    #[error("{}{}", at(*line, *column), source.message())]
+    #[error("{}{}", position_prefix(line.zip(*column)), source.message())]
     Toml {
         /// The line of the error (from 1), when TOML locates it.
         line: Option<usize>,
@@ -135,25 +135,37 @@ pub enum OdeFileError {
     Model(#[from] ModelError),
 }
 
-/// `line L, column C: ` when both are known.
-fn at(line: Option<usize>, column: Option<usize>) -> String {
-    match (line, column) {
-        (Some(l), Some(c)) => format!("line {l}, column {c}: "),
-        _ => String::new(),
-    }
+/// `line L, column C: ` for a known position (as [`toml_position`] gives it), nothing
+/// otherwise: the prefix of a message located in a file.
+///
+/// ```
+/// assert_eq!(poincare_model::position_prefix(Some((3, 7))), "line 3, column 7: ");
+/// assert_eq!(poincare_model::position_prefix(None), "");
+/// ```
+pub fn position_prefix(position: Option<(usize, usize)>) -> String {
+    position.map(|(line, column)| format!("line {line}, column {column}: ")).unwrap_or_default()
+}
+
+/// Where TOML's error `source` of `text` is: its line and column, both from 1 (the column
+/// counted in bytes), when TOML gives the span of the error.
+///
+/// ```
+/// let text = "a = 1\nb = = 2\n";
+/// let e = toml::from_str::<toml::Table>(text).unwrap_err();
+/// assert_eq!(poincare_model::toml_position(text, &e), Some((2, 5)));
+/// ```
+pub fn toml_position(text: &str, source: &toml::de::Error) -> Option<(usize, usize)> {
+    source.span().map(|s| {
+        let before = &text[..s.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        (line, column)
+    })
 }
 
 /// TOML's error located in `text`.
 fn toml_error(text: &str, source: toml::de::Error) -> OdeFileError {
-    let (line, column) = match source.span() {
-        Some(s) => {
-            let before = &text[..s.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            (Some(line), Some(column))
-        }
-        None => (None, None),
-    };
+    let (line, column) = toml_position(text, &source).unzip();
     OdeFileError::Toml { line, column, source }
 }
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use poincare_model::{OdeFile, OdeFileError, OdeModel};
 
-use super::settings::{SimulateEntry, bad, toml_error};
+use super::settings::{SimulateEntry, bad};
 use crate::error::CliError;
 
 /// An ODE model file read and validated: the model, its input values and `[simulate]` settings.
@@ -27,14 +27,16 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
 
 /// Parses the text of an ODE model file named `shown`.
 pub(crate) fn parse_ode_file(shown: &str, text: &str) -> Result<OdeFile<SimulateEntry>, CliError> {
-    OdeFile::<SimulateEntry>::parse_with(text).map_err(|e| worded(shown, text, e))
+    OdeFile::<SimulateEntry>::parse_with(text).map_err(|e| worded(shown, e))
 }
 
-/// The command's message for an error of the file `shown` (whose text is `text`).
-fn worded(shown: &str, text: &str, e: OdeFileError) -> CliError {
+/// The command's message for an error of the file `shown`.
+fn worded(shown: &str, e: OdeFileError) -> CliError {
     match e {
         OdeFileError::Io { source, .. } => CliError::Io { path: shown.to_string(), source },
-        OdeFileError::Toml { source, .. } => toml_error(shown, text, source),
+        OdeFileError::Toml { line, column, source } => {
+            CliError::Toml { arg: shown.to_string(), position: line.zip(column), source: Box::new(source) }
+        }
         OdeFileError::NoStates => bad(shown, "the model has no [[state]] entries"),
         OdeFileError::NameSyntax { role, source, .. } => CliError::cas(role)(source),
         OdeFileError::NotAName { role, name } => bad(name, format!("{role} must be a plain name")),

@@ -163,12 +163,7 @@ pub(crate) fn constant(text: &str, what: &str) -> Result<f64, CliError> {
 /// A TOML error of `file` (whose text is `text`) as [`CliError::Toml`], with the line and
 /// column where the reader stopped: `file: line L, column C: message`.
 pub(crate) fn toml_error(file: &str, text: &str, source: toml::de::Error) -> CliError {
-    let position = source.span().map(|s| {
-        let before = &text[..s.start.min(text.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-        (line, column)
-    });
+    let position = poincare_model::toml_position(text, &source);
     CliError::Toml { arg: file.to_string(), position, source: Box::new(source) }
 }
 
