@@ -166,7 +166,6 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
     let mut settings = ode.into_parts().2;
     settings.time = Some(model.time().to_string());
     let theta = model.parameter_values(&[]).map_err(CliError::jit(file))?;
-    settings.parameters = model.parameters().iter().copied().zip(theta.iter().copied()).collect();
     let x0 = model.initial_state(&pairs(&states)).map_err(CliError::jit(file))?;
     let method = run::method(args, &settings);
     let compiled =
@@ -178,6 +177,7 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
         method,
         x0,
         settings,
+        parameters: model.parameters().iter().copied().zip(theta).collect(),
         columns: None,
     })
 }

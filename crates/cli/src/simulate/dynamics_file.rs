@@ -105,7 +105,7 @@ pub(crate) fn dynamics_ode(
         model: ode.model,
         states: ode.states,
         x0: ode.x0,
-        settings: SimulateEntry { parameters: ode.parameters.clone(), ..settings.solver() },
+        settings: settings.solver(),
         params: ode.parameters,
         input_columns,
     })
@@ -175,7 +175,15 @@ pub(crate) fn plan(
                 .map_err(CliError::jit(file))?,
         )
     };
-    Ok(Plan { name: source.name.clone(), system: Box::new(system), method, x0, settings: solver, columns })
+    Ok(Plan {
+        name: source.name.clone(),
+        system: Box::new(system),
+        method,
+        x0,
+        settings: solver,
+        parameters: params,
+        columns,
+    })
 }
 
 fn law_needs_system(file: &str) -> CliError {

@@ -25,6 +25,9 @@ pub(crate) struct Plan {
     pub x0: Vec<f64>,
     /// The file's solver settings (the command line overrides them).
     pub settings: SimulateEntry,
+    /// The parameters' values after the overrides (`--set`; an ODE file's constant inputs
+    /// among them), which a stop condition may name.
+    pub parameters: Vec<(Expr, f64)>,
     /// Quantities recorded next to the states (outputs, inputs).
     pub columns: Option<Columns>,
 }
@@ -87,9 +90,6 @@ pub(crate) struct Columns {
     /// Each expression column's name with its expression of `(t, x)` and the parameters: the
     /// outputs a stop condition may name.
     definitions: Vec<(Expr, Expr)>,
-    /// The parameters' values the columns were compiled with (which a stop condition may
-    /// name too).
-    parameters: Vec<(Expr, f64)>,
 }
 
 impl Columns {
@@ -120,7 +120,6 @@ impl Columns {
             n_x: states.len(),
             law,
             definitions,
-            parameters: params.to_vec(),
         })
     }
 
@@ -212,13 +211,8 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
     }
     let state_names = plan.system.state_names();
     let recorded = plan.columns.as_ref().map_or(&[][..], |c| &c.definitions[..]);
-    // An ODE file's parameters come with its settings, the other files' with their columns.
-    let parameters = match &plan.columns {
-        Some(c) if settings.parameters.is_empty() => &c.parameters[..],
-        _ => &settings.parameters[..],
-    };
     let states: Vec<Expr> = state_names.iter().map(|s| Expr::symbol(s)).collect();
-    let names = StopNames { states: &states, parameters, outputs: recorded };
+    let names = StopNames { states: &states, parameters: &plan.parameters, outputs: recorded };
     opts.stop_when = stop_condition(args, settings, &names)?;
     let mut names = state_names.clone();
     if let Some(c) = &plan.columns {

@@ -51,10 +51,6 @@ pub(crate) struct SimulateEntry {
     /// The time symbol's name when the file renames it (ODE files' `time`), for `stop_when`.
     #[serde(skip)]
     pub(crate) time: Option<String>,
-    /// The parameters' values after the overrides, which `stop_when` may name (set by the
-    /// ODE-file plan; the other plans give theirs with the recorded columns).
-    #[serde(skip)]
-    pub(crate) parameters: Vec<(Expr, f64)>,
 }
 
 /// The `[simulate]` table of a dynamics model file or a control-system file: the solver
@@ -116,7 +112,6 @@ impl ModelSimulate {
             stop_when: self.stop_when.clone(),
             stop_direction: self.stop_direction,
             time: None,
-            parameters: Vec::new(),
         }
     }
 

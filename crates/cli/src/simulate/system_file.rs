@@ -182,12 +182,16 @@ pub(crate) fn plan(
     let Built { settings, built } = build(path, file, text, top, &LoopOptions::of_simulate(args))?;
     let solver = settings.solver();
     let method = method(args, &solver);
-    let ((system, columns), x0) = match &built.run {
-        SystemLoop::Closed(run) => (closed(&built.system, file, run)?, run.z0.clone()),
-        SystemLoop::Open(run) => (open(&built.system, file, run, method)?, run.x0.clone()),
+    let ((system, columns), x0, parameters) = match &built.run {
+        SystemLoop::Closed(run) => {
+            (closed(&built.system, file, run)?, run.z0.clone(), run.design.spec.parameters.clone())
+        }
+        SystemLoop::Open(run) => {
+            (open(&built.system, file, run, method)?, run.x0.clone(), run.parameters.clone())
+        }
     };
     let name = Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("system").to_string();
-    Ok(Plan { name, system, method, x0, settings: solver, columns: Some(columns) })
+    Ok(Plan { name, system, method, x0, settings: solver, parameters, columns: Some(columns) })
 }
 
 /// The closed loop of a control-system file under its control law (`--law` or the file's
