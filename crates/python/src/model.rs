@@ -1,14 +1,13 @@
 //! `poincare.Model`: a multibody model read from a TOML or URDF file, with its equations, or
 //! an ODE model file (`[[state]]` tables, docs/simulate-format.md).
 
-use std::path::Path;
 use std::sync::OnceLock;
 
 use poincare_cas::Expr;
 use poincare_model::{NamedValue, OdeFile, OdeModel, ValueError, ValueSource};
 use poincare_multibody::{
-    Equations, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim, equations_ode, load_model,
-    load_urdf_model, parse_model, parse_urdf_model,
+    Equations, MultibodyError, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim,
+    equations_ode, parse_model, parse_urdf_model,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -149,7 +148,8 @@ impl PyModel {
     pub(crate) fn eqs(&self, py: Python<'_>) -> PyResult<&Equations> {
         let Kind::Multibody(m) = &self.kind else {
             return Err(PyTypeError::new_err(format!(
-                "model {:?} is an ODE model file: it has no multibody equations (q, p, equations, evaluate)",
+                "model {:?} is an ODE model file: it has no multibody equations (q, p, equations, evaluate, \
+                 forward_dynamics)",
                 self.name
             )));
         };
@@ -231,34 +231,16 @@ fn ode_error(e: OdeError) -> PyErr {
 }
 
 /// Reads a model file: TOML (docs/model-format.md), URDF (by the `.urdf` extension, fixed
-/// base) or an ODE model file (TOML with `[[state]]` entries, docs/simulate-format.md).
+/// base) or an ODE model file (TOML with `[[state]]` entries, docs/simulate-format.md). The
+/// file is read once; its text is what is parsed (and pickled).
 #[pyfunction]
 pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyModel> {
     detached(py, move || {
         let file = path.display().to_string();
-        let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        if !is_urdf {
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
-            if is_ode_text(&text) {
-                return ode_model(text, &file);
-            }
-        }
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
-        let (system, declared, name) = if is_urdf {
-            let m = load_urdf_model(&path, &UrdfOptions::default())
-                .map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
-            let name = if m.name.is_empty() { stem } else { m.name };
-            (m.system, m.parameters, name)
-        } else {
-            let (s, d) =
-                load_model(Path::new(&path)).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
-            (s, d, stem)
-        };
+        let urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
         let text = std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
-        let file = FileDefaults::of_model_text(&text, is_urdf);
-        let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
-        Ok(PyModel { source: (text, is_urdf), kind, name, file })
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
+        model_of_text(text, urdf, stem, &file, &|e| ModelError::new_err(format!("{file}: {e}")))
     })
 }
 
@@ -266,19 +248,35 @@ pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyM
 #[pyfunction(name = "_model_from_text")]
 pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -> PyResult<PyModel> {
     detached(py, move || {
-        if !urdf && is_ode_text(&text) {
-            return ode_model(text, &name);
-        }
-        let (system, declared) = if urdf {
-            let m = parse_urdf_model(&text, &UrdfOptions::default()).map_err(model)?;
-            (m.system, m.parameters)
-        } else {
-            parse_model(&text).map_err(model)?
-        };
-        let file = FileDefaults::of_model_text(&text, urdf);
-        let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
-        Ok(PyModel { source: (text, urdf), kind, name, file })
+        let shown = name.clone();
+        model_of_text(text, urdf, name, &shown, &model)
     })
+}
+
+/// The model of a file's `text`: URDF when `urdf`, else an ODE model file or a multibody
+/// model file. It is named `name` unless the file names it (a URDF robot's or an ODE file's
+/// `name`); an ODE file's errors name `shown`, a multibody reader's are worded by `error`.
+fn model_of_text(
+    text: String,
+    urdf: bool,
+    name: String,
+    shown: &str,
+    error: &dyn Fn(MultibodyError) -> PyErr,
+) -> PyResult<PyModel> {
+    if !urdf && is_ode_text(&text) {
+        return ode_model(text, shown);
+    }
+    let (system, declared, name) = if urdf {
+        let m = parse_urdf_model(&text, &UrdfOptions::default()).map_err(error)?;
+        let name = if m.name.is_empty() { name } else { m.name };
+        (m.system, m.parameters, name)
+    } else {
+        let (s, d) = parse_model(&text).map_err(error)?;
+        (s, d, name)
+    };
+    let file = FileDefaults::of_model_text(&text, urdf);
+    let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
+    Ok(PyModel { source: (text, urdf), kind, name, file })
 }
 
 #[pymethods]

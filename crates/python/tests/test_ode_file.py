@@ -139,6 +139,8 @@ def test_an_ode_model_has_no_multibody_equations(ball):
         m.equations()
     with pytest.raises(TypeError, match="ODE model file"):
         m.q
+    with pytest.raises(TypeError, match=r"\(q, p, equations, evaluate, forward_dynamics\)"):
+        m.forward_dynamics([10.0], [0.0])
     f = m.compile()
     np.testing.assert_allclose(f(0.0, np.array([10.0, 1.0])), [1.0, -G])
 

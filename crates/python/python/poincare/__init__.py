@@ -75,9 +75,9 @@ def load_model(path):
 
     An ODE model file gives a :class:`Model` whose states are its ``[[state]]`` names, with
     their ``initial`` values as the default ``x0`` (``Model.initial_state``); its ``[inputs]``
-    are held constant as parameters after its ``[parameters]``, so ``params`` replaces either.
-    It has no multibody equations (``q``, ``p``, ``equations`` and ``evaluate`` raise
-    ``TypeError``). A file that does not read raises :class:`ModelError` naming the file and
+    are held constant as parameters after its ``[parameters]``, so ``params`` replaces either
+    and ``stop_when`` may name both. It has no multibody equations (``q``, ``p``,
+    ``equations``, ``evaluate`` and ``forward_dynamics`` raise ``TypeError``). A file that does not read raises :class:`ModelError` naming the file and
     the key (``ball.toml: rhs of v: ...``).
     """
     import os
