@@ -388,24 +388,72 @@ impl<S> OdeFile<S> {
     /// inputs follow the parameters, each with its value from `[inputs]` as default, so that
     /// one parameter vector sets both and a stop condition may name an input like a parameter
     /// (the model has no inputs left). `overrides` replace values by name (a parameter's or an
-    /// input's). Generated code keeps the inputs as inputs: it takes [`OdeFile::model`].
+    /// input's). Generated code keeps the inputs as inputs: see [`OdeFile::for_code`].
     ///
     /// # Errors
     /// [`ModelError::NotDeclared`] (role `parameter or input`) for an override that names
     /// neither a parameter nor an input.
     pub fn with_constant_inputs(&self, overrides: &[(&str, f64)]) -> Result<OdeModel, ModelError> {
+        let (names, values) = self.values(overrides)?;
+        self.rebuild(&[], names.into_iter().zip(values))
+    }
+
+    /// The model generated code takes, its inputs kept as inputs, with `overrides` (by name, a
+    /// parameter's or an input's) replacing the parameters' defaults and the inputs' values;
+    /// returns the model and the inputs' values, the generated drivers' constant inputs
+    /// (`CodegenOptions::inputs`). Without overrides it is [`OdeFile::model`] and
+    /// [`OdeFile::inputs`].
+    ///
+    /// # Example
+    /// ```
+    /// use poincare_model::OdeFile;
+    ///
+    /// let text = "[[state]]\nname = \"h\"\ninitial = 1.0\nrhs = \"u - g\"\n[parameters]\ng = 9.81\n[inputs]\nu = 1.0\n";
+    /// let file = OdeFile::parse(text).unwrap();
+    /// let (model, inputs) = file.for_code(&[("u", 2.0), ("g", 1.62)]).unwrap();
+    /// assert_eq!(model.n_inputs(), 1);
+    /// assert_eq!(inputs, [2.0]);
+    /// assert_eq!(model.parameter_values(&[]).unwrap(), [1.62]);
+    /// ```
+    ///
+    /// # Errors
+    /// [`ModelError::NotDeclared`] (role `parameter or input`) for an override that names
+    /// neither a parameter nor an input.
+    pub fn for_code(&self, overrides: &[(&str, f64)]) -> Result<(OdeModel, Vec<f64>), ModelError> {
+        let (names, mut values) = self.values(overrides)?;
+        let inputs = values.split_off(self.model.n_parameters());
+        let model = self.rebuild(self.model.inputs(), names.into_iter().zip(values))?;
+        Ok((model, inputs))
+    }
+
+    /// The parameters then the inputs, and their values: the defaults and `[inputs]` values
+    /// with `overrides` applied.
+    fn values(&self, overrides: &[(&str, f64)]) -> Result<(Vec<Expr>, Vec<f64>), ModelError> {
         let m = &self.model;
         let names: Vec<Expr> = m.parameters().iter().chain(m.inputs()).copied().collect();
         let defaults: Vec<Option<f64>> =
             m.parameter_defaults().iter().copied().chain(self.inputs.iter().map(|v| Some(*v))).collect();
         let values = resolve_values(&names, &defaults, overrides, "parameter or input")?;
+        Ok((names, values))
+    }
+
+    /// The file's model with these inputs and these parameters (with their values).
+    fn rebuild(
+        &self,
+        inputs: &[Expr],
+        parameters: impl IntoIterator<Item = (Expr, f64)>,
+    ) -> Result<OdeModel, ModelError> {
+        let m = &self.model;
         let mut b = OdeModel::builder(m.time()).name(m.name()).states(m.states(), m.rhs());
         for (&x, v) in m.states().iter().zip(m.initial_values()) {
             if let Some(v) = v {
                 b = b.initial(x, *v);
             }
         }
-        for (p, v) in names.into_iter().zip(values) {
+        for &u in inputs {
+            b = b.input(u);
+        }
+        for (p, v) in parameters {
             b = b.parameter(p, Some(v));
         }
         if let Some(mass) = m.mass() {

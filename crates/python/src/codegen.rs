@@ -21,7 +21,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::{CodegenError, detached, jit};
 use crate::expr::to_values;
-use crate::model::{PyModel, state_values};
+use crate::model::{PyModel, ode_file_for_code, state_values};
 use crate::sim::{LoopGiven, design_loop};
 use crate::system::PySystem;
 
@@ -273,18 +273,26 @@ pub fn codegen(
         let name = name.unwrap_or_else(|| "closed_loop".to_string());
         return detached(py, || closed_loop_code(&spec, &z0, &name, target, simulink, &opts, &out));
     }
-    let (ode, states) = if let Ok(m) = model.cast::<PyModel>() {
+    // An ODE model file's inputs stay inputs of the generated code, at their values.
+    let (ode, states, opts) = if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
-        (m.ode(py, &values)?, m.states(py)?)
+        let states = m.states(py)?;
+        match m.ode_file() {
+            Some(f) => {
+                let (model, inputs) = ode_file_for_code(f, &values)?;
+                (model, states, opts.inputs(inputs))
+            }
+            None => (m.ode(py, &values)?.model, states, opts),
+        }
     } else if let Ok(s) = model.cast::<PySystem>() {
         let s = s.get();
-        (s.ode(py, &values)?, s.sys.x().to_vec())
+        (s.ode(py, &values)?.model, s.sys.x().to_vec(), opts)
     } else {
         return Err(PyTypeError::new_err("codegen: expected a poincare.Model or poincare.System"));
     };
     let x0 = state_values(x0, &states, "x0")?;
     detached(py, || {
-        let model = with_initial(&ode.model, name.as_deref(), &x0).map_err(jit)?;
+        let model = with_initial(&ode, name.as_deref(), &x0).map_err(jit)?;
         ode_code(&model, target, simulink, &opts, &out)
     })
 }

@@ -161,6 +161,14 @@ impl PyModel {
         Ok(m.equations.get().expect("set above"))
     }
 
+    /// The ODE model file this model was read from, if it was one.
+    pub(crate) fn ode_file(&self) -> Option<&OdeFile> {
+        match &self.kind {
+            Kind::Ode(f) => Some(f),
+            Kind::Multibody(_) => None,
+        }
+    }
+
     /// The states: `q` then `p`, or an ODE file's `[[state]]` names in order.
     pub(crate) fn states(&self, py: Python<'_>) -> PyResult<Vec<Expr>> {
         if let Kind::Ode(f) = &self.kind {
@@ -199,10 +207,29 @@ impl PyModel {
 
 /// The ODE of an ODE model file with `params` over its parameters' and inputs' values.
 fn ode_of_file(f: &OdeFile, params: &[(Expr, f64)]) -> PyResult<Ode> {
+    let model = with_overrides(f, params, OdeFile::with_constant_inputs)?;
+    let theta = model.parameter_values(&[]).map_err(jit)?;
+    Ok(Ode { model, theta })
+}
+
+/// What generated code takes of an ODE model file: its model with the inputs kept as inputs and
+/// `params` over its parameters' defaults, and its inputs' values ([`OdeFile::for_code`]), as
+/// `poincare codegen` writes them.
+pub(crate) fn ode_file_for_code(f: &OdeFile, params: &[(Expr, f64)]) -> PyResult<(OdeModel, Vec<f64>)> {
+    with_overrides(f, params, OdeFile::for_code)
+}
+
+/// `make(f, overrides)` with `params` as overrides by name; an unknown name raises ValueError
+/// listing the parameters and inputs.
+fn with_overrides<T>(
+    f: &OdeFile,
+    params: &[(Expr, f64)],
+    make: impl Fn(&OdeFile, &[(&str, f64)]) -> Result<T, poincare_model::ModelError>,
+) -> PyResult<T> {
     let names: Vec<String> = params.iter().map(|(k, _)| k.to_string()).collect();
     let overrides: Vec<(&str, f64)> =
         names.iter().map(String::as_str).zip(params.iter().map(|p| p.1)).collect();
-    let model = f.with_constant_inputs(&overrides).map_err(|e| match e {
+    make(f, &overrides).map_err(|e| match e {
         poincare_model::ModelError::NotDeclared { name, .. } => {
             let m = f.model();
             let known: Vec<String> = m.parameters().iter().chain(m.inputs()).map(|p| p.to_string()).collect();
@@ -212,9 +239,7 @@ fn ode_of_file(f: &OdeFile, params: &[(Expr, f64)]) -> PyResult<Ode> {
             ))
         }
         other => jit(other),
-    })?;
-    let theta = model.parameter_values(&[]).map_err(jit)?;
-    Ok(Ode { model, theta })
+    })
 }
 
 /// The Python exception for a model that does not make an ODE.

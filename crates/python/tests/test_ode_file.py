@@ -89,6 +89,22 @@ def test_c_code_equals_the_command_lines(ball, tmp_path):
     assert mine.read_text() == (tmp_path / "cli" / "ball.c").read_text()
 
 
+def test_generated_code_keeps_the_files_inputs_as_inputs_as_the_command_line_does(tmp_path):
+    path = tmp_path / "thrust.toml"
+    path.write_text(BALL.replace('rhs = "-g"', 'rhs = "-g + u"') + "[inputs]\nu = 1.81\n")
+    m = pc.load_model(path)
+    for target, name in [("c", "ball.c"), ("fortran", "ball.f90")]:
+        (mine, *_) = pc.codegen(target, m, tmp_path / f"py-{target}")
+        run_cli("codegen", target, path, "--out", tmp_path / f"cli-{target}")
+        assert mine.name == name
+        assert mine.read_text() == (tmp_path / f"cli-{target}" / name).read_text(), target
+    c = (tmp_path / "py-c" / "ball.c").read_text()
+    assert "#define POINCARE_NU 1" in c and "#define POINCARE_NP 1" in c
+    # A value given by name changes the input's value, not the model's inputs.
+    (changed,) = pc.codegen("c", m, tmp_path / "py-u", params={"u": 4.0})
+    assert "#define POINCARE_NU 1" in changed.read_text() and changed.read_text() != c
+
+
 def test_inputs_are_parameters_at_the_files_values(tmp_path):
     path = tmp_path / "thrust.toml"
     path.write_text(BALL.replace('rhs = "-g"', 'rhs = "-g + u"') + "[inputs]\nu = 1.81\n")

@@ -249,8 +249,9 @@ def codegen(
     ``"simulink"`` (``"matlab"`` plus a level-2 C S-function and a model-building script;
     also ``simulink=True``).
 
-    ``model`` is a :class:`Model`, an open-loop :class:`System` (its inputs become parameters,
-    0 unless given) or, with ``law`` and the design options as keywords (``poles``, ``gain``,
+    ``model`` is a :class:`Model` (an ODE model file's ``[inputs]`` stay inputs of the generated
+    code, at their values or those ``params`` gives, as ``poincare codegen`` writes them), an
+    open-loop :class:`System` (its inputs become parameters, 0 unless given) or, with ``law`` and the design options as keywords (``poles``, ``gain``,
     ...), ``reference`` and ``estimates`` as in :func:`simulate`, a system's closed loop. ``x0``
     and ``params`` are the defaults of the generated drivers; ``tf``, ``rtol``, ``atol`` and
     ``points`` (output intervals) their settings; ``max_ops`` splits large tapes into several
