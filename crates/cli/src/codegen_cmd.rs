@@ -15,11 +15,13 @@ use poincare_codegen_matlab::{
     ode_function, simulink_closed_loop_files, simulink_files,
 };
 
+use poincare_model::{ModelError, OdeFile};
+
 use crate::error::CliError;
 use crate::law_args::LawArgs;
 use crate::simulate::settings::{SimulateEntry, toml_error};
 use crate::simulate::system_file::{ClosedLoopFile, LoopOptions, closed_loop_spec};
-use crate::simulate_cmd::{Loaded, load};
+use crate::simulate_cmd::load;
 
 /// What `poincare codegen` writes.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -64,8 +66,8 @@ pub struct CodegenArgs {
     /// The control law and its options.
     #[command(flatten)]
     pub control: LawArgs,
-    /// Give a parameter or an initial state of a control-system or multibody model file:
-    /// `--set mu=1 --set x1=0.5`.
+    /// Give a parameter, an initial state or (ODE model files) a constant input's value, the
+    /// defaults of the generated code: `--set mu=1 --set x1=0.5`.
     #[arg(long = "set")]
     pub set: Vec<String>,
 }
@@ -126,22 +128,32 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     if top.contains_key("h") {
         return closed_loop(&args, &file, &text, &top);
     }
-    let set = (!args.set.is_empty()).then_some("--set");
-    if let Some(flag) = args.control.first_given().or(set) {
+    if let Some(flag) = args.control.first_given() {
         return Err(CliError::BadArgument {
             arg: flag.to_string(),
-            why: "applies to control-system files (docs/system-format.md); an ODE model file takes its \
-                  values from the file"
-                .to_string(),
+            why: "applies to control-system files (docs/system-format.md)".to_string(),
         });
     }
     ode_model(&args, load(&args.model)?)
 }
 
-/// Code for an ODE model file.
-fn ode_model(args: &CodegenArgs, loaded: Loaded) -> Result<String, CliError> {
-    let model = &loaded.model;
-    let opts = codegen_options(&loaded.settings, args.max_ops).inputs(loaded.inputs.clone());
+/// Code for an ODE model file, its inputs kept as inputs, with the `--set` values
+/// ([`OdeFile::for_code`]).
+fn ode_model(args: &CodegenArgs, loaded: OdeFile<SimulateEntry>) -> Result<String, CliError> {
+    let set = crate::simulate::settings::set_values(&args.set)?;
+    let overrides: Vec<(&str, f64)> = set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let (model, inputs) = loaded.for_code(&overrides).map_err(|e| match e {
+        ModelError::NotDeclared { name, .. } => {
+            let v = set.iter().find(|(n, _)| *n == name).map_or(f64::NAN, |(_, v)| *v);
+            CliError::BadArgument {
+                arg: format!("--set {name}={v}"),
+                why: format!("`{name}` is neither a parameter, an input nor a state of the model"),
+            }
+        }
+        other => CliError::jit(&args.model.display().to_string())(other),
+    })?;
+    let model = &model;
+    let opts = codegen_options(loaded.simulate(), args.max_ops).inputs(inputs);
     std::fs::create_dir_all(&args.out).map_err(unwritable(&args.out))?;
     let model_err = codegen_error(&args.model);
     let written = match args.target {

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-pub(crate) use crate::simulate::ode_file::{Loaded, load};
+pub(crate) use crate::simulate::ode_file::load;
 pub use crate::simulate::settings::{DirectionArg, MethodArg};
 use crate::simulate::settings::{bad, toml_error};
 use crate::simulate::{dynamics_file, ode_file, run, system_file};

@@ -395,14 +395,14 @@ impl<S> OdeFile<S> {
     /// neither a parameter nor an input.
     pub fn with_constant_inputs(&self, overrides: &[(&str, f64)]) -> Result<OdeModel, ModelError> {
         let (names, values) = self.values(overrides)?;
-        self.rebuild(&[], names.into_iter().zip(values))
+        self.rebuild(self.model.initial_values(), &[], names.into_iter().zip(values))
     }
 
     /// The model generated code takes, its inputs kept as inputs, with `overrides` (by name, a
-    /// parameter's or an input's) replacing the parameters' defaults and the inputs' values;
-    /// returns the model and the inputs' values, the generated drivers' constant inputs
-    /// (`CodegenOptions::inputs`). Without overrides it is [`OdeFile::model`] and
-    /// [`OdeFile::inputs`].
+    /// state's, a parameter's or an input's) replacing the initial values, the parameters'
+    /// defaults and the inputs' values; returns the model and the inputs' values, the generated
+    /// drivers' constant inputs (`CodegenOptions::inputs`). Without overrides it is
+    /// [`OdeFile::model`] and [`OdeFile::inputs`].
     ///
     /// # Example
     /// ```
@@ -410,19 +410,23 @@ impl<S> OdeFile<S> {
     ///
     /// let text = "[[state]]\nname = \"h\"\ninitial = 1.0\nrhs = \"u - g\"\n[parameters]\ng = 9.81\n[inputs]\nu = 1.0\n";
     /// let file = OdeFile::parse(text).unwrap();
-    /// let (model, inputs) = file.for_code(&[("u", 2.0), ("g", 1.62)]).unwrap();
+    /// let (model, inputs) = file.for_code(&[("u", 2.0), ("g", 1.62), ("h", 3.0)]).unwrap();
     /// assert_eq!(model.n_inputs(), 1);
     /// assert_eq!(inputs, [2.0]);
     /// assert_eq!(model.parameter_values(&[]).unwrap(), [1.62]);
+    /// assert_eq!(model.initial_state(&[]).unwrap(), [3.0]);
     /// ```
     ///
     /// # Errors
     /// [`ModelError::NotDeclared`] (role `parameter or input`) for an override that names
-    /// neither a parameter nor an input.
+    /// neither a state, a parameter nor an input.
     pub fn for_code(&self, overrides: &[(&str, f64)]) -> Result<(OdeModel, Vec<f64>), ModelError> {
-        let (names, mut values) = self.values(overrides)?;
+        let (states, others): (Vec<_>, Vec<_>) =
+            overrides.iter().copied().partition(|(n, _)| self.model.state_index(n).is_some());
+        let (names, mut values) = self.values(&others)?;
         let inputs = values.split_off(self.model.n_parameters());
-        let model = self.rebuild(self.model.inputs(), names.into_iter().zip(values))?;
+        let initial: Vec<Option<f64>> = self.model.initial_state(&states)?.into_iter().map(Some).collect();
+        let model = self.rebuild(&initial, self.model.inputs(), names.into_iter().zip(values))?;
         Ok((model, inputs))
     }
 
@@ -437,15 +441,16 @@ impl<S> OdeFile<S> {
         Ok((names, values))
     }
 
-    /// The file's model with these inputs and these parameters (with their values).
+    /// The file's model with these initial values, inputs and parameters (with their values).
     fn rebuild(
         &self,
+        initial: &[Option<f64>],
         inputs: &[Expr],
         parameters: impl IntoIterator<Item = (Expr, f64)>,
     ) -> Result<OdeModel, ModelError> {
         let m = &self.model;
         let mut b = OdeModel::builder(m.time()).name(m.name()).states(m.states(), m.rhs());
-        for (&x, v) in m.states().iter().zip(m.initial_values()) {
+        for (&x, v) in m.states().iter().zip(initial) {
             if let Some(v) = v {
                 b = b.initial(x, *v);
             }

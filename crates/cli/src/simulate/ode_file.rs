@@ -4,25 +4,18 @@
 
 use std::path::Path;
 
-use poincare_model::{OdeFile, OdeFileError, OdeModel};
+use poincare_model::{OdeFile, OdeFileError};
 
 use super::settings::{SimulateEntry, bad};
 use crate::error::CliError;
 
-/// An ODE model file read and validated: the model, its input values and `[simulate]` settings.
-pub(crate) struct Loaded {
-    pub(crate) model: OdeModel,
-    pub(crate) inputs: Vec<f64>,
-    pub(crate) settings: SimulateEntry,
-}
-
-/// Reads an ODE model file (docs/simulate-format.md).
-pub(crate) fn load(path: &Path) -> Result<Loaded, CliError> {
+/// Reads an ODE model file (docs/simulate-format.md): the model, its input values and its
+/// `[simulate]` settings.
+pub(crate) fn load(path: &Path) -> Result<OdeFile<SimulateEntry>, CliError> {
     let shown = path.display().to_string();
     let text =
         std::fs::read_to_string(path).map_err(|source| CliError::Io { path: shown.clone(), source })?;
-    let (model, inputs, settings) = parse_ode_file(&shown, &text)?.into_parts();
-    Ok(Loaded { model, inputs, settings })
+    parse_ode_file(&shown, &text)
 }
 
 /// Parses the text of an ODE model file named `shown`.

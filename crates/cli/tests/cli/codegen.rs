@@ -86,6 +86,35 @@ fn codegen_c_writes_a_driver_that_compiles_and_matches_the_small_angle_solution(
 }
 
 #[test]
+fn codegen_set_gives_an_ode_files_defaults_and_keeps_its_input_an_input() {
+    // With g = 0 the pendulum is θ'' = u: from θ(0) = 0.5 under u = 0.2, θ(t) = 0.5 + 0.1 t².
+    let dir = setup("set");
+    let set = ["--set", "g=0", "--set", "u=0.2", "--set", "theta=0.5"];
+    let mut args = vec!["codegen", "c", "pendulum.toml", "-o", "gen"];
+    args.extend(set);
+    let out = poincare(&args, dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let gen_dir = dir.path().join("gen");
+    let c = std::fs::read_to_string(gen_dir.join("pendulum.c")).unwrap();
+    assert!(c.contains("#define POINCARE_NU 1") && c.contains("#define POINCARE_NP 2"), "{c}");
+    let cc = Command::new("cc")
+        .args(["-O2", "-std=c99", "pendulum.c", "-o", "pendulum", "-lm"])
+        .current_dir(&gen_dir)
+        .output()
+        .unwrap();
+    assert!(cc.status.success(), "{}", String::from_utf8_lossy(&cc.stderr));
+    let run = Command::new(gen_dir.join("pendulum")).current_dir(&gen_dir).output().unwrap();
+    let text = String::from_utf8(run.stdout).unwrap();
+    let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((last[0] - 3.0).abs() < 1e-15 && (last[1] - (0.5 + 0.1 * 9.0)).abs() < 1e-9, "{text}");
+    // A name the model does not have is refused, naming it.
+    let out = poincare(&["codegen", "c", "pendulum.toml", "-o", "gen", "--set", "k=1"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--set k=1") && err.contains("neither a parameter, an input nor a state"), "{err}");
+}
+
+#[test]
 fn codegen_fmu_writes_a_zip_archive() {
     let dir = setup("fmu");
     let out = poincare(&["codegen", "fmu", "pendulum.toml", "-o", "gen"], dir.path());
