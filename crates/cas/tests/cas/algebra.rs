@@ -11,13 +11,14 @@ fn sym(name: &str) -> Expr {
     Expr::symbol(name)
 }
 
-/// Asserts that `a` and `b` agree at `p`; a point where `a` is not finite or huge is rejected
-/// (`prop_assume!`: proptest draws another, and fails when too many are rejected).
+/// Asserts that `a` and `b` agree at `p`; a point where `a` or one of its subexpressions is
+/// not finite, or `a` is huge, is rejected ([`common::finite_throughout`]; `prop_assume!`:
+/// proptest draws another, and fails when too many are rejected).
 macro_rules! assert_same_value {
     ($a:expr, $b:expr, $p:expr) => {{
         let (a, b, p) = ($a, $b, $p);
         let va = eval_at(a, p);
-        prop_assume!(va.is_finite() && va.abs() <= 1e6);
+        prop_assume!(common::finite_throughout(a, p) && va.abs() <= 1e6);
         prop_assert!(close(va, eval_at(b, p), 1e-6), "{a} vs {b} at {p:?}");
     }};
 }

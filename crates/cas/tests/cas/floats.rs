@@ -121,6 +121,19 @@ impl Recipe {
         }
     }
 
+    /// Whether every intermediate value is finite. With an infinity inside (`1/0`), the
+    /// algebraically equal forms the constructors choose need not agree in IEEE arithmetic
+    /// (`1/(inf + x)` is 0, a rewritten form may give `inf - inf`), so such recipes say nothing
+    /// about value preservation.
+    fn finite_throughout(&self, x: f64) -> bool {
+        let inner = match self {
+            Recipe::Float(_) | Recipe::X => true,
+            Recipe::Add(a, b) | Recipe::Mul(a, b) => a.finite_throughout(x) && b.finite_throughout(x),
+            Recipe::Pow(a, _) | Recipe::Sin(a) => a.finite_throughout(x),
+        };
+        inner && self.value(x).is_finite()
+    }
+
     fn expr(&self) -> Expr {
         match self {
             Recipe::Float(v) => Expr::float(*v),
@@ -155,7 +168,7 @@ proptest! {
     #[test]
     fn construction_preserves_values(r in recipe(), xv in 0.1f64..3.0) {
         let direct = r.value(xv);
-        prop_assume!(direct.is_finite() && direct.abs() < 1e6);
+        prop_assume!(r.finite_throughout(xv) && direct.abs() < 1e6);
         let got = r.expr().eval(&[(x(), xv)]).unwrap();
         prop_assert!((got - direct).abs() <= 1e-9 * (1.0 + direct.abs()), "{:?}: {} vs {}", r, got, direct);
     }

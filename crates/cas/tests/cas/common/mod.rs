@@ -100,6 +100,14 @@ pub fn point() -> impl Strategy<Value = [f64; 3]> {
 ///
 /// # Panics
 /// When `e` contains another symbol or an undefined function (a bug in the calling test).
+/// Whether `e` and every subexpression of it are finite at `p`. With an infinity inside
+/// (`log(0)`, `1/0`), algebraically equal forms need not agree in IEEE arithmetic
+/// (`1/(inf + x)` is 0, a rewritten form may give `inf/inf`), so value comparisons there say
+/// nothing about a rewrite.
+pub fn finite_throughout(e: Expr, p: [f64; 3]) -> bool {
+    Expr::postorder(&[e]).into_iter().all(|s| eval_at(s, p).is_finite())
+}
+
 pub fn eval_at(e: Expr, p: [f64; 3]) -> f64 {
     let [x, y, z] = symbols();
     match e.eval(&[(x, p[0]), (y, p[1]), (z, p[2])]) {
