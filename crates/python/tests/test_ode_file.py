@@ -10,29 +10,10 @@ import numpy as np
 import pytest
 
 import poincare as pc
-from conftest import run_cli
+from conftest import ROOT, run_cli
 
-# The ball of crates/cli/tests/cli/simulate_stiff.rs: h = 10 − g τ²/2 until it lands.
-BALL = """
-name = "ball"
-time = "tau"
-[[state]]
-name = "h"
-initial = 10.0
-rhs = "v"
-[[state]]
-name = "v"
-initial = 0.0
-rhs = "-g"
-[parameters]
-g = 9.81
-[simulate]
-tf = 5.0
-rtol = 1e-10
-atol = 1e-12
-stop_when = "h"
-stop_direction = "falling"
-"""
+# The falling ball the CLI tests use too: h = 10 − g τ²/2 until it lands.
+BALL = (ROOT / "docs/examples/falling_ball.toml").read_text()
 
 G = 9.81
 LANDS = (2 * 10 / G) ** 0.5

@@ -12,26 +12,8 @@ fn file(tag: &str, text: &str) -> PathBuf {
     p
 }
 
-const BALL: &str = r#"
-name = "ball"
-time = "tau"
-[[state]]
-name = "h"
-initial = 10.0
-rhs = "v"
-[[state]]
-name = "v"
-initial = 0.0
-rhs = "-g"
-[parameters]
-g = 9.81
-[simulate]
-tf = 5.0
-rtol = 1e-10
-atol = 1e-12
-stop_when = "h"
-stop_direction = "falling"
-"#;
+/// The falling ball: h = 10 − g τ²/2, stopping where it lands.
+const BALL: &str = include_str!("../../../../docs/examples/falling_ball.toml");
 
 const ROBERTSON: &str = r#"
 name = "robertson"
@@ -166,31 +148,17 @@ fn a_system_file_stops_on_a_recorded_output_by_its_name() {
     );
 }
 
-/// The ball of [`BALL`] stopping at a floor height given as a parameter.
-const BALL_FLOOR: &str = r#"
-name = "ball_floor"
-[[state]]
-name = "h"
-initial = 10.0
-rhs = "v"
-[[state]]
-name = "v"
-initial = 0.0
-rhs = "-g"
-[parameters]
-g = 9.81
-floor = 2.0
-[simulate]
-tf = 5.0
-rtol = 1e-10
-atol = 1e-12
-stop_when = "h - floor"
-stop_direction = "falling"
-"#;
+/// The ball of [`BALL`], in the time `t`, stopping at a floor height given as a parameter.
+fn ball_floor() -> String {
+    BALL.replace("name = \"ball\"", "name = \"ball_floor\"")
+        .replace("time = \"tau\"\n", "")
+        .replace("g = 9.81", "g = 9.81\nfloor = 2.0")
+        .replace("stop_when = \"h\"", "stop_when = \"h - floor\"")
+}
 
 #[test]
 fn a_stop_condition_names_a_parameter_of_the_file_at_its_value_after_set() {
-    let path = file("floor", BALL_FLOOR);
+    let path = file("floor", &ball_floor());
     let p = path.to_str().unwrap();
     // From 10 m to the floor at 2 m: t = sqrt(2 · 8 / 9.81).
     let (code, out, err) = poincare(&["simulate", p]);
