@@ -3,10 +3,12 @@
 
 use poincare_cas::{Expr, Matrix};
 
+use crate::numeric::LeastNorm;
+
 use crate::backend::{Backend, Evaluate, Interpreter};
 use crate::error::ModelError;
+use crate::mass_solve::MassSolve;
 use crate::model::OdeModel;
-use crate::numeric::{Lu, SparseLtl};
 use crate::system::OdeSystem;
 
 /// An [`OdeModel`] evaluated by the tape interpreter.
@@ -20,12 +22,14 @@ pub struct CompiledModel<B: Backend> {
     model: OdeModel,
     rhs: B::Evaluator,
     mass: Option<B::Evaluator>,
+    invariants: Option<B::Evaluator>,
     jacobian: Option<B::Evaluator>,
 }
 
 impl<B: Backend> CompiledModel<B> {
-    /// Compiles the right-hand side and the mass matrix; with `jacobian`, also `∂rhs/∂x` and
-    /// `∂rhs/∂t` (used by the stiff solver for models without a mass block).
+    /// Compiles the right-hand side and the mass matrix (with its constraint rows, and the
+    /// invariants with their Jacobian `∂φ/∂x` for the projections); with `jacobian`, also
+    /// `∂rhs/∂x` and `∂rhs/∂t` (used by the stiff solver for models without a mass block).
     ///
     /// # Errors
     /// Compilation errors of the backend (a [`ModelError::Cas`] for a symbol the model does
@@ -47,8 +51,23 @@ impl<B: Backend> CompiledModel<B> {
         let layout = model.input_layout();
         let rhs = B::compile(model.rhs(), &layout)?;
         let mass = match model.mass() {
-            Some(b) => Some(B::compile(b.matrix().as_slice(), &layout)?),
+            Some(b) => {
+                let mut out = b.matrix().as_slice().to_vec();
+                if let Some(c) = b.constraints() {
+                    out.extend_from_slice(c.a().as_slice());
+                    out.extend_from_slice(c.b());
+                }
+                Some(B::compile(&out, &layout)?)
+            }
             None => None,
+        };
+        let invariants = if model.invariants().is_empty() {
+            None
+        } else {
+            let phi: Vec<Expr> = model.invariants().iter().map(|i| i.expr).collect();
+            let mut out = phi.clone();
+            out.extend(Matrix::jacobian(&phi, model.states()).into_vec());
+            Some(B::compile(&out, &layout)?)
         };
         let jacobian = if jacobian && model.mass().is_none() {
             let jx = Matrix::jacobian(model.rhs(), model.states());
@@ -59,7 +78,7 @@ impl<B: Backend> CompiledModel<B> {
         } else {
             None
         };
-        Ok(CompiledModel { model: model.clone(), rhs, mass, jacobian })
+        Ok(CompiledModel { model: model.clone(), rhs, mass, invariants, jacobian })
     }
 
     /// The model.
@@ -89,11 +108,19 @@ impl<B: Backend> CompiledModel<B> {
         let mut args = vec![0.0; 1 + n];
         args.extend_from_slice(inputs);
         args.extend_from_slice(parameters);
-        let block = m.mass().map(|b| MassSolve::new(b.range(), b.matrix()));
+        let block = m.mass().map(MassSolve::new);
+        let h = m.invariants().len();
         Ok(ModelSystem {
             names: m.states().iter().map(|s| s.to_string()).collect(),
             rhs: self.rhs.clone(),
             mass: self.mass.clone(),
+            invariants: self.invariants.clone().map(|e| Invariants {
+                eval: e,
+                names: m.invariants().iter().map(|i| i.name.clone()).collect(),
+                buf: vec![0.0; h + h * n],
+                solver: LeastNorm::new(h, n),
+                step: vec![0.0; n],
+            }),
             jacobian: self.jacobian.clone(),
             jac_buf: vec![0.0; if self.jacobian.is_some() { n * n + n } else { 0 }],
             block,
@@ -104,54 +131,34 @@ impl<B: Backend> CompiledModel<B> {
     }
 }
 
-/// How the mass block is solved at every call (allocation-free): a symmetric mass matrix by
-/// sparse `Lᵀ L` over its structural pattern (no fill for the inertia matrix of a tree),
-/// falling back to LU where it is not positive definite; any other by LU.
-#[derive(Clone, Debug)]
-struct MassSolve {
-    range: std::ops::Range<usize>,
-    ltl: Option<SparseLtl>,
-    lu: Lu,
-    m: Vec<f64>,
-}
-
-impl MassSolve {
-    fn new(range: std::ops::Range<usize>, matrix: &Matrix) -> MassSolve {
-        let n = matrix.rows();
-        let at = |i: usize, j: usize| matrix.get(i, j).unwrap_or_default();
-        let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
-        let ltl = symmetric.then(|| SparseLtl::new(n, |i, j| !at(i, j).is_zero()));
-        MassSolve { range, ltl, lu: Lu::new(n), m: vec![0.0; n * n] }
-    }
-
-    /// Overwrites `dx[range]` with `M⁻¹ dx[range]` for the values in `self.m`.
-    fn solve(&mut self, dx: &mut [f64], t: f64) -> Result<(), ModelError> {
-        let b = &mut dx[self.range.clone()];
-        if let Some(ltl) = &mut self.ltl
-            && ltl.factor(&self.m)
-        {
-            ltl.solve(b);
-            return Ok(());
-        }
-        self.lu.factor(&self.m, "mass matrix", t)?;
-        self.lu.solve(b);
-        Ok(())
-    }
-}
-
 /// A [`CompiledModel`] with values for its inputs and parameters: an [`OdeSystem`].
-/// The mass block, if any, is solved at every call (see `MassSolve`).
+/// The mass block, if any, is solved at every call (sparse `Lᵀ L` or LU, and the multipliers
+/// of its constraint rows by a Schur complement); a model with constraints is projected back
+/// onto them after every accepted step ([`OdeSystem::project`]) and reports its multipliers
+/// and constraint residuals as [`OdeSystem::outputs`].
 #[derive(Clone, Debug)]
 pub struct ModelSystem<B: Backend> {
-    names: Vec<String>,
+    pub(crate) names: Vec<String>,
     rhs: B::Evaluator,
-    mass: Option<B::Evaluator>,
+    pub(crate) mass: Option<B::Evaluator>,
+    pub(crate) invariants: Option<Invariants<B::Evaluator>>,
     jacobian: Option<B::Evaluator>,
     jac_buf: Vec<f64>,
-    block: Option<MassSolve>,
-    args: Vec<f64>,
-    n: usize,
+    pub(crate) block: Option<MassSolve>,
+    pub(crate) args: Vec<f64>,
+    pub(crate) n: usize,
     n_u: usize,
+}
+
+/// The compiled invariants `φ` with their Jacobian, and the workspace of the Newton steps.
+#[derive(Clone, Debug)]
+pub(crate) struct Invariants<E> {
+    pub eval: E,
+    pub names: Vec<String>,
+    /// `φ` (h), then `∂φ/∂x` (h × n, row-major).
+    pub buf: Vec<f64>,
+    pub solver: LeastNorm,
+    pub step: Vec<f64>,
 }
 
 impl<B: Backend> ModelSystem<B> {
@@ -171,7 +178,7 @@ impl<B: Backend> ModelSystem<B> {
         Ok(())
     }
 
-    fn load(&mut self, t: f64, x: &[f64]) -> Result<(), ModelError> {
+    pub(crate) fn load(&mut self, t: f64, x: &[f64]) -> Result<(), ModelError> {
         if x.len() != self.n {
             return Err(ModelError::Dimension {
                 what: "state vector".into(),
@@ -194,10 +201,22 @@ impl<B: Backend> OdeSystem for ModelSystem<B> {
         self.load(t, x)?;
         self.rhs.eval(&self.args, dx)?;
         if let (Some(mass), Some(block)) = (&mut self.mass, &mut self.block) {
-            mass.eval(&self.args, &mut block.m)?;
+            mass.eval(&self.args, &mut block.buf)?;
             block.solve(dx, t)?;
         }
         Ok(())
+    }
+
+    fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, ModelError> {
+        self.project_onto_constraints(t, x)
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        self.constraint_output_names()
+    }
+
+    fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+        self.constraint_outputs(t, x, out)
     }
 
     fn jacobian(

@@ -95,6 +95,26 @@ pub enum ModelError {
         /// Simulation time (NaN outside simulation).
         time: f64,
     },
+    /// Constraint rows that lost rank: a singular configuration of a closed loop (a linkage at
+    /// a dead point), or constraints that are not independent there.
+    #[error("the constraints lose rank at t = {time}: {} depend on the others (a singular configuration)", rows.join(", "))]
+    ConstraintRank {
+        /// Simulation time (NaN outside simulation).
+        time: f64,
+        /// The rows that depend on the others.
+        rows: Vec<String>,
+    },
+    /// Newton steps from the given state do not reach the constraints (a loop that cannot
+    /// close there).
+    #[error("constraint `{constraint}` does not close: residual {residual:e} after {steps} Newton steps")]
+    NotAssembled {
+        /// The constraint with the largest residual.
+        constraint: String,
+        /// Its residual.
+        residual: f64,
+        /// Newton steps taken.
+        steps: usize,
+    },
     /// Invalid solver settings.
     #[error("invalid solver option {name}: {detail}")]
     InvalidOption {

@@ -34,8 +34,10 @@
 mod backend;
 mod closed_loop;
 mod compiled;
+mod constrained;
 mod error;
 mod io_error;
+mod mass_solve;
 mod model;
 mod named_values;
 mod numeric;
@@ -53,7 +55,7 @@ pub use closed_loop::{ClosedLoop, ClosedLoopSpec, InterpretedClosedLoop};
 pub use compiled::{CompiledModel, InterpretedModel, ModelSystem};
 pub use error::ModelError;
 pub use io_error::IoError;
-pub use model::{MassBlock, OdeModel, OdeModelBuilder};
+pub use model::{ConstraintRows, Invariant, MassBlock, OdeModel, OdeModelBuilder};
 pub use named_values::{NamedValue, ResolvedValues, ValueError, ValueSource, resolve_values};
 pub use numeric::{LeastNorm, Lu, SparseLtl};
 pub use ode_file::{OdeFile, OdeFileError, position_prefix, toml_position};
@@ -61,5 +63,5 @@ pub use shared_error::{ExternalError, Shared};
 pub use solve::{
     Crossing, Method, OutputTimes, Progress, SolverOptions, StopError, StopNames, StopWhen, simulate,
 };
-pub use system::OdeSystem;
+pub use system::{OdeSystem, with_outputs};
 pub use trajectory::{SolverStats, StopEvent, Trajectory};

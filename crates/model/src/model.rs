@@ -13,11 +13,91 @@ use rustc_hash::FxHashMap;
 
 use crate::error::ModelError;
 
-/// One block of equations in mass-matrix form: `M x'[start..start+m] = rhs[start..start+m]`.
+/// One block of equations in mass-matrix form: `M x'[start..start+m] = rhs[start..start+m]`,
+/// optionally with constraint rows and their multipliers (see [`ConstraintRows`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MassBlock {
     start: usize,
     matrix: Matrix,
+    constraints: Option<ConstraintRows>,
+}
+
+/// Constraint rows on the velocities `y = x[block]` of a mass block (closed loops, rolling):
+/// the block's equations become
+///
+/// ```text
+/// M y' = rhs[block] + Aᵀ λ,    A y' = b
+/// ```
+///
+/// with one multiplier `λᵢ` per row, solved together with the mass matrix at every call (a
+/// Schur complement of `M`, never a symbolic inverse). The rows keep `A y = 0` invariant when
+/// `b` is the derivative `−Ȧ y` (plus stabilizing terms); [`ModelSystem`](crate::ModelSystem)
+/// projects the velocities back onto `A y = 0` after every accepted step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintRows {
+    a: Matrix,
+    b: Vec<Expr>,
+    names: Vec<String>,
+}
+
+impl ConstraintRows {
+    /// Rows `A y' = b` with one name per row (the multiplier's column is `lambda_<name>`).
+    ///
+    /// # Errors
+    /// [`ModelError::Dimension`] when `b` or `names` does not have one entry per row of `a`.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::{Expr, Matrix};
+    /// # use poincare_model::ConstraintRows;
+    /// // y1' − y2' = 0: the two velocities stay equal.
+    /// let rows = ConstraintRows::new(Matrix::row(&[Expr::one(), -Expr::one()]), vec![Expr::zero()], vec!["tie".into()]).unwrap();
+    /// assert_eq!(rows.len(), 1);
+    /// ```
+    pub fn new(a: Matrix, b: Vec<Expr>, names: Vec<String>) -> Result<ConstraintRows, ModelError> {
+        for (what, got) in [("constraint right-hand sides", b.len()), ("constraint row names", names.len())] {
+            if got != a.rows() {
+                return Err(ModelError::Dimension { what: what.into(), expected: a.rows(), got });
+            }
+        }
+        Ok(ConstraintRows { a, b, names })
+    }
+
+    /// The number of rows (and multipliers).
+    pub fn len(&self) -> usize {
+        self.a.rows()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.a.rows() == 0
+    }
+
+    /// `A`, one row per constraint, one column per state of the block.
+    pub fn a(&self) -> &Matrix {
+        &self.a
+    }
+
+    /// `b` of `A y' = b`.
+    pub fn b(&self) -> &[Expr] {
+        &self.b
+    }
+
+    /// The rows' names.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+}
+
+/// A position-level constraint `φ(t, x) = 0` that the model's flow keeps (a closed loop's
+/// closure): [`ModelSystem`](crate::ModelSystem) assembles initial states onto it and projects
+/// back onto it after every accepted step, by Newton steps of least norm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Invariant {
+    /// A name for messages (`loop coupler x`).
+    pub name: String,
+    /// `φ(t, x)`.
+    pub expr: Expr,
 }
 
 impl MassBlock {
@@ -34,7 +114,33 @@ impl MassBlock {
     /// assert_eq!(block.range(), 1..2);
     /// ```
     pub fn new(start: usize, matrix: Matrix) -> MassBlock {
-        MassBlock { start, matrix }
+        MassBlock { start, matrix, constraints: None }
+    }
+
+    /// The block with constraint rows `A y' = b` and their multipliers (see [`ConstraintRows`]).
+    #[must_use]
+    pub fn with_constraints(mut self, rows: ConstraintRows) -> MassBlock {
+        self.constraints = (!rows.is_empty()).then_some(rows);
+        self
+    }
+
+    /// The constraint rows, if any.
+    pub fn constraints(&self) -> Option<&ConstraintRows> {
+        self.constraints.as_ref()
+    }
+
+    /// The matrix `[M Aᵀ; A 0]` of the block's equations with their multipliers (`M` itself
+    /// without constraint rows), row-major over `(y', −λ)`: with the right-hand side
+    /// `(rhs[block], b)` it is the linear system a generated program solves by LU.
+    pub fn kkt_matrix(&self) -> Matrix {
+        let Some(c) = &self.constraints else { return self.matrix.clone() };
+        let (m, k) = (self.size(), c.len());
+        Matrix::from_fn(m + k, m + k, |i, j| match (i < m, j < m) {
+            (true, true) => self.matrix[(i, j)],
+            (true, false) => c.a[(j - m, i)],
+            (false, true) => c.a[(i - m, j)],
+            (false, false) => Expr::zero(),
+        })
     }
 
     /// Index of the first state of the block.
@@ -74,6 +180,7 @@ pub struct OdeModel {
     defaults: Vec<Option<f64>>,
     rhs: Vec<Expr>,
     mass: Option<MassBlock>,
+    invariants: Vec<Invariant>,
 }
 
 impl OdeModel {
@@ -109,6 +216,7 @@ impl OdeModel {
             inputs: Vec::new(),
             parameters: Vec::new(),
             mass: None,
+            invariants: Vec::new(),
         }
     }
 
@@ -156,6 +264,16 @@ impl OdeModel {
     /// The mass-matrix block, if any.
     pub fn mass(&self) -> Option<&MassBlock> {
         self.mass.as_ref()
+    }
+
+    /// The constraint rows of the mass block, if any.
+    pub fn constraints(&self) -> Option<&ConstraintRows> {
+        self.mass.as_ref().and_then(MassBlock::constraints)
+    }
+
+    /// The position-level constraints the flow keeps.
+    pub fn invariants(&self) -> &[Invariant] {
+        &self.invariants
     }
 
     /// Number of states.
@@ -242,6 +360,7 @@ pub struct OdeModelBuilder {
     inputs: Vec<Expr>,
     parameters: Vec<(Expr, Option<f64>)>,
     mass: Option<MassBlock>,
+    invariants: Vec<Invariant>,
 }
 
 impl OdeModelBuilder {
@@ -294,6 +413,13 @@ impl OdeModelBuilder {
     #[must_use]
     pub fn mass_block(mut self, block: MassBlock) -> Self {
         self.mass = Some(block);
+        self
+    }
+
+    /// Adds a position-level constraint `φ(t, x) = 0` that the flow keeps (see [`Invariant`]).
+    #[must_use]
+    pub fn invariant(mut self, name: &str, expr: Expr) -> Self {
+        self.invariants.push(Invariant { name: name.to_string(), expr });
         self
     }
 
@@ -356,6 +482,24 @@ impl OdeModelBuilder {
             for (k, e) in block.matrix.as_slice().iter().enumerate() {
                 check_expr(*e, &roles, &format!("mass matrix entry ({}, {})", k / c, k % c))?;
             }
+            if let Some(rows) = &block.constraints {
+                if rows.a.cols() != r {
+                    return Err(ModelError::Dimension {
+                        what: "constraint matrix columns (the mass block's states)".into(),
+                        expected: r,
+                        got: rows.a.cols(),
+                    });
+                }
+                for (i, name) in rows.names.iter().enumerate() {
+                    let context = format!("constraint row `{name}`");
+                    for e in rows.a.row_vec(i).unwrap_or_default().iter().chain([&rows.b[i]]) {
+                        check_expr(*e, &roles, &context)?;
+                    }
+                }
+            }
+        }
+        for inv in &self.invariants {
+            check_expr(inv.expr, &roles, &format!("invariant `{}`", inv.name))?;
         }
         let mut initial = vec![None; self.states.len()];
         for (s, v) in self.initial {
@@ -377,6 +521,7 @@ impl OdeModelBuilder {
             defaults,
             rhs: self.rhs,
             mass: self.mass,
+            invariants: self.invariants,
         })
     }
 }

@@ -1,4 +1,5 @@
-//! Constraints: holonomic `φ(q) = 0` (closed loops, differentiated to `(∂φ/∂q) V p = 0`) and
+//! Constraints: holonomic `φ(q) = 0` (differentiated to `(∂φ/∂q) V p = 0`), loop closures
+//! between two frames of the tree (rows from the frames' relative twist, see `loops`) and
 //! nonholonomic Pfaffian `A(q) p = 0` (rolling). Two forms:
 //!
 //! - reduced: p = S(q) p_ind with A S = 0, and
@@ -9,9 +10,15 @@ use poincare_cas::{Expr, Matrix, subs_all};
 
 use crate::equations::{Equations, time_derivative};
 use crate::error::MultibodyError;
-use crate::joint::generic_rank;
+use crate::loops::{LoopKind, loop_rows};
 use crate::simplify::{eval_finite, random_points, simplify};
 use crate::system::{Constraint, MultibodySystem};
+use crate::system_kinematics::SystemKinematics;
+
+/// The most constraint rows [`reduce_constraints`] solves for symbolically (the dependent
+/// block of A is inverted by blocks); more are refused, pointing at [`multiplier_form`],
+/// whose solve is numeric.
+pub const REDUCE_LIMIT: usize = 6;
 
 /// Equations reduced to independent quasi-velocities.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,26 +39,47 @@ pub struct ReducedEquations {
     pub q_forces: Vec<Expr>,
 }
 
-/// Equations with Lagrange multipliers.
+/// The constraints of a system at the velocity level, with Lagrange multipliers: the
+/// equations are `M p' + C p + F = Q + Aᵀ λ` and `A p' + Ȧ p = 0`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MultiplierEquations {
     /// A(q), constraints × quasi-velocities.
     pub a: Matrix,
     /// Ȧ p, so that the acceleration constraint reads A p' + Ȧ p = 0.
     pub a_dot_p: Vec<Expr>,
-    /// Multiplier names `lambda1 …`: the equations are M p' + C p + F = Q + Aᵀ λ.
+    /// One name per row: `c<i>` (`c<i>_<j>` for a constraint of several rows) for the file's
+    /// i-th holonomic or Pfaffian constraint, `<loop>_x`, `<loop>_rx`, … for a loop.
+    pub names: Vec<String>,
+    /// The multipliers, `lambda_<name>` per row.
     pub lambda: Vec<Expr>,
+    /// Per row, the position residual `φ(q)` whose time derivative the row is (holonomic
+    /// constraints and loops), `None` for a nonholonomic (Pfaffian) row.
+    pub phi: Vec<Option<Expr>>,
 }
 
-/// The constraint matrix A(q) of all constraints of the system.
-fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Matrix, MultibodyError> {
+/// The rows of every constraint of a system.
+struct Rows {
+    names: Vec<String>,
+    a: Matrix,
+    phi: Vec<Option<Expr>>,
+}
+
+/// The rows of every constraint of the system: names, A(q) and the position residuals.
+fn constraint_rows(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+    eq: &Equations,
+) -> Result<Rows, MultibodyError> {
     let np = eq.p.len();
     let v = &eq.v;
-    // A, row-major: the rows of every constraint in turn.
-    let (mut n, mut entries) = (0, Vec::new());
+    let (mut names, mut phi, mut entries) = (Vec::new(), Vec::new(), Vec::new());
+    let label =
+        |i: usize, n: usize, j: usize| if n == 1 { format!("c{i}") } else { format!("c{i}_{}", j + 1) };
+    let mut index = 0;
     for c in &sys.constraints {
         match c {
             Constraint::Pfaffian(a) => {
+                index += 1;
                 if a.rows() > 0 && a.cols() != np {
                     return Err(MultibodyError::Constraint {
                         detail: format!(
@@ -60,28 +88,82 @@ fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Matrix, Mu
                         ),
                     });
                 }
-                n += a.rows();
+                for j in 0..a.rows() {
+                    names.push(label(index, a.rows(), j));
+                    phi.push(None);
+                }
                 entries.extend_from_slice(a.as_slice());
             }
-            Constraint::Holonomic(phi) => {
-                for f in phi {
-                    let grad = Matrix::from_fn(1, np, |_, j| f.diff(eq.q[j]));
-                    n += 1;
+            Constraint::Holonomic(list) => {
+                index += 1;
+                for (j, f) in list.iter().enumerate() {
+                    let grad = Matrix::from_fn(1, np, |_, k| f.diff(eq.q[k]));
+                    names.push(label(index, list.len(), j));
+                    phi.push(Some(*f));
                     entries.extend(grad.mul(v)?.into_vec().into_iter().map(simplify));
                 }
             }
+            Constraint::Loop(l) => {
+                let rows = loop_rows(kin, l);
+                names.extend(rows.names);
+                phi.extend(rows.phi.into_iter().map(Some));
+                entries.extend_from_slice(rows.a.as_slice());
+            }
         }
     }
-    if n == 0 {
+    if names.is_empty() {
         return Err(MultibodyError::Constraint { detail: "the system has no constraints".into() });
     }
-    let a = Matrix::new(n, np, entries)?;
-    if generic_rank(&a) < a.rows() {
+    let a = Matrix::new(names.len(), np, entries)?;
+    let dependent = dependent_rows(&a);
+    if !dependent.is_empty() {
+        let rows: Vec<&str> = dependent.iter().map(|&i| names[i].as_str()).collect();
+        let hint =
+            if sys.constraints.iter().any(|c| matches!(c, Constraint::Loop(l) if l.kind != LoopKind::Planar))
+            {
+                " (a planar mechanism closes its loops with kind = \"planar\")"
+            } else {
+                ""
+            };
         return Err(MultibodyError::Constraint {
-            detail: format!("the {} constraints are not independent", a.rows()),
+            detail: format!("the constraint rows {} depend on the others{hint}", rows.join(", ")),
         });
     }
-    Ok(a)
+    Ok(Rows { names, a, phi })
+}
+
+/// The rows of `a` that depend on the rows before them at a random point (all rows when it
+/// does not evaluate there).
+fn dependent_rows(a: &Matrix) -> Vec<usize> {
+    let Some(pt) = random_points(a.as_slice(), 1).pop() else { return Vec::new() };
+    let Some(num) = eval_finite(a, &pt) else { return (0..a.rows()).collect() };
+    let (k, n) = (num.nrows(), num.ncols());
+    let scale = num.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(f64::MIN_POSITIVE);
+    let mut basis: Vec<(usize, Vec<f64>)> = Vec::new();
+    let mut dependent = Vec::new();
+    for i in 0..k {
+        let mut r: Vec<f64> = (0..n).map(|j| num[(i, j)]).collect();
+        for (p, b) in &basis {
+            let f = r[*p] / b[*p];
+            for (x, y) in r.iter_mut().zip(b) {
+                *x -= f * y;
+            }
+        }
+        let (p, v) =
+            r.iter().enumerate().fold((0, 0.0f64), |b, (j, x)| if x.abs() > b.1 { (j, x.abs()) } else { b });
+        if v <= 1e-9 * scale {
+            dependent.push(i);
+        } else {
+            basis.push((p, r));
+        }
+    }
+    dependent
+}
+
+/// The constraint matrix A(q) of all constraints of the system.
+fn constraint_matrix(sys: &MultibodySystem, eq: &Equations) -> Result<Matrix, MultibodyError> {
+    let kin = SystemKinematics::new(sys)?;
+    Ok(constraint_rows(sys, &kin, eq)?.a)
 }
 
 /// Dependent columns: pivots of a numeric elimination at a random point, scanning columns
@@ -122,10 +204,20 @@ fn dependent_columns(a: &Matrix) -> Option<Vec<usize>> {
 /// Reduces the equations to independent quasi-velocities.
 ///
 /// # Errors
-/// [`MultibodyError::Constraint`] when there are no constraints, they are dependent, or the
-/// dependent block cannot be inverted.
+/// [`MultibodyError::Constraint`] when there are no constraints, they are dependent (naming
+/// the rows), there are more than [`REDUCE_LIMIT`] rows, or the dependent block cannot be
+/// inverted.
 pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<ReducedEquations, MultibodyError> {
     let a = constraint_matrix(sys, eq)?;
+    if a.rows() > REDUCE_LIMIT {
+        return Err(MultibodyError::Constraint {
+            detail: format!(
+                "{} constraint rows are too many to solve for symbolically (at most {REDUCE_LIMIT}): use the \
+                 multiplier form, whose solve is numeric",
+                a.rows()
+            ),
+        });
+    }
     let np = eq.p.len();
     let singular = || MultibodyError::Constraint { detail: "the dependent block of A is singular".into() };
     let dep = dependent_columns(&a).ok_or_else(singular)?;
@@ -162,14 +254,16 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
     Ok(ReducedEquations { p_independent: p_ind, p_dependent: p_dep, s, v: vs, m: mr, f, q_forces: qf })
 }
 
-/// The multiplier form of the constrained equations.
+/// The multiplier form of the constrained equations: `A`, `Ȧ p`, the rows' names, their
+/// multipliers and position residuals.
 ///
 /// # Errors
 /// As [`reduce_constraints`] for missing or dependent constraints.
 pub fn multiplier_form(sys: &MultibodySystem, eq: &Equations) -> Result<MultiplierEquations, MultibodyError> {
-    let a = constraint_matrix(sys, eq)?;
+    let kin = SystemKinematics::new(sys)?;
+    let Rows { names, a, phi } = constraint_rows(sys, &kin, eq)?;
     let qdot = eq.v.mul_vec(&eq.p)?;
     let a_dot_p = a.mul_vec(&eq.p)?.iter().map(|e| simplify(time_derivative(*e, &eq.q, &qdot))).collect();
-    let lambda = Expr::symbols("lambda", a.rows());
-    Ok(MultiplierEquations { a, a_dot_p, lambda })
+    let lambda = names.iter().map(|n| Expr::symbol(&format!("lambda_{n}"))).collect();
+    Ok(MultiplierEquations { a, a_dot_p, names, lambda, phi })
 }

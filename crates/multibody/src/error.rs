@@ -168,6 +168,14 @@ pub enum MultibodyError {
         /// What is wrong.
         detail: String,
     },
+    /// A loop closure that does not fit the system.
+    #[error("loop `{name}`: {detail}")]
+    Loop {
+        /// The loop's name.
+        name: String,
+        /// What is wrong.
+        detail: String,
+    },
     /// A constraint is malformed or redundant.
     #[error("constraint: {detail}")]
     Constraint {

@@ -48,6 +48,7 @@ mod first_order;
 mod joint;
 mod joint_kind;
 mod joint_kinematics;
+mod loops;
 mod model_file;
 pub mod models;
 mod multibody_ode;
@@ -61,7 +62,9 @@ mod urdf;
 
 pub use articulated::{ForwardDynamics, forward_dynamics};
 pub use body::{Body, FlexibleBodyBuilder, Outboard, RigidBodyBuilder};
-pub use constraints::{MultiplierEquations, ReducedEquations, multiplier_form, reduce_constraints};
+pub use constraints::{
+    MultiplierEquations, REDUCE_LIMIT, ReducedEquations, multiplier_form, reduce_constraints,
+};
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
 pub use evaluate::PointValues;
@@ -71,6 +74,7 @@ pub use joint_kind::{
     JointKind, JointKindRegistration, JointParams, ParamValue, joint_kind, known_joint_kinds,
 };
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
+pub use loops::{Loop, LoopEnd, LoopKind};
 pub use model_file::{LoadedModel, load_model, parse_model};
 pub use multibody_ode::{MultibodyOde, OdeError, OdeSpec, equations_ode, multibody_ode};
 pub use poincare_model::IoError;

@@ -3,11 +3,24 @@
 //! every step), every parameter bound to a value. Symbols of `Q` the model does not declare
 //! as parameters are inputs: zero unless given, and any symbol of `Q` may be replaced by an
 //! expression of `t`, `q`, `p` and the parameters.
+//!
+//! A model with constraints (loops, holonomic and Pfaffian rows) keeps them in the multiplier
+//! form: the mass block carries the rows `A p' = −Ȧ p − 2α A p − α² φ` and their
+//! multipliers (`M p' = Q − C p − F + Aᵀ λ`), solved at run time with `M`, never inverted
+//! symbolically; `α` is the parameter [`BAUMGARTE`] (Baumgarte's stabilization, default
+//! [`BAUMGARTE_DEFAULT`] per second), which pulls drift back in generated code whose solver
+//! does not project; the position residuals `φ` of holonomic rows and loops are the model's
+//! invariants. The initial state is assembled onto the constraints: the coordinates and
+//! velocities given a value are held, the others move (Newton steps of least norm).
 
 use poincare_cas::{Expr, free_symbols_all};
-use poincare_model::{MassBlock, ModelError, NamedValue, OdeModel, ValueError, ValueSource, resolve_values};
+use poincare_model::{
+    ConstraintRows, InterpretedModel, MassBlock, ModelError, NamedValue, OdeModel, ValueError, ValueSource,
+    resolve_values,
+};
 use thiserror::Error;
 
+use crate::constraints::{MultiplierEquations, multiplier_form};
 use crate::equations::{Equations, create_model_sim};
 use crate::error::MultibodyError;
 use crate::first_order::FirstOrder;
@@ -25,7 +38,9 @@ pub struct OdeSpec {
     /// parameters, by name.
     pub inputs: Vec<(String, Expr)>,
     /// Initial states and parameter values by name. A parameter value (or an override) for a
-    /// declared parameter that the equations do not use is accepted and has no effect.
+    /// declared parameter that the equations do not use is accepted and has no effect. For a
+    /// model with constraints the given initial states are held where the constraints allow
+    /// (see the module docs).
     pub values: Vec<NamedValue>,
 }
 
@@ -43,14 +58,26 @@ pub struct MultibodyOde {
     pub parameters: Vec<(Expr, f64)>,
     /// The inputs replaced by expressions: each symbol and its expression.
     pub inputs: Vec<(Expr, Expr)>,
+    /// The states whose given initial values the assembly onto the constraints changed (a
+    /// given value of a dependent coordinate is a starting guess); empty without constraints.
+    pub moved: Vec<String>,
 }
+
+/// The name of the parameter `α` of Baumgarte's stabilization in the ODE of a constrained
+/// model (see the module docs).
+pub const BAUMGARTE: &str = "baumgarte";
+
+/// The default of [`BAUMGARTE`], per second: drift decays with a time constant of 0.1 s,
+/// slow enough not to stiffen the equations of mechanisms that move on the scale of seconds.
+pub const BAUMGARTE_DEFAULT: f64 = 10.0;
 
 /// Why a multibody model does not make an ODE.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum OdeError {
-    /// A model with constraints (its coordinates are not independent).
-    #[error("models with constraints are not simulated (reduce them to independent coordinates first)")]
-    Constrained,
+    /// The initial state cannot be assembled onto the constraints (a loop that does not close
+    /// from the given values, or too many values held).
+    #[error("the initial state does not meet the constraints: {0}")]
+    Assembly(ModelError),
     /// A model without coordinates.
     #[error("the model has no coordinates to simulate")]
     NoCoordinates,
@@ -87,8 +114,7 @@ pub enum OdeError {
 /// [`create_model_sim`].
 ///
 /// # Errors
-/// [`OdeError::Constrained`] for a model with constraints, [`OdeError::Derive`] for equations
-/// that do not derive, and those of [`equations_ode`].
+/// [`OdeError::Derive`] for equations that do not derive, and those of [`equations_ode`].
 ///
 /// # Example
 /// ```
@@ -117,9 +143,6 @@ pub enum OdeError {
 /// assert_eq!(ode.model.mass().map(|b| b.range()), Some(1..2));
 /// ```
 pub fn multibody_ode(sys: &MultibodySystem, spec: &OdeSpec) -> Result<MultibodyOde, OdeError> {
-    if !sys.constraints().is_empty() {
-        return Err(OdeError::Constrained);
-    }
     let eq = create_model_sim(sys)?;
     equations_ode(sys, &eq, spec)
 }
@@ -128,10 +151,11 @@ pub fn multibody_ode(sys: &MultibodySystem, spec: &OdeSpec) -> Result<MultibodyO
 /// and values of `spec`.
 ///
 /// # Errors
-/// [`OdeError::Constrained`], [`OdeError::NoCoordinates`], [`OdeError::NotAForce`] and
+/// [`OdeError::NoCoordinates`], [`OdeError::NotAForce`] and
 /// [`OdeError::InputSymbol`] naming the input, [`OdeError::Values`] naming a value that fits
 /// nothing or the parameters without a value, and [`OdeError::Model`] when the ODE does not
-/// validate.
+/// validate; [`OdeError::Assembly`] when the initial state cannot be assembled onto the
+/// constraints.
 ///
 /// # Example
 /// ```
@@ -158,12 +182,10 @@ pub fn equations_ode(
     eq: &Equations,
     spec: &OdeSpec,
 ) -> Result<MultibodyOde, OdeError> {
-    if !sys.constraints().is_empty() {
-        return Err(OdeError::Constrained);
-    }
     if eq.q.is_empty() {
         return Err(OdeError::NoCoordinates);
     }
+    let mult = if sys.constraints().is_empty() { None } else { Some(multiplier_form(sys, eq)?) };
     let fo = FirstOrder::new(eq);
     let t = Expr::symbol("t");
     let states: Vec<Expr> = fo.q.iter().chain(&fo.p).copied().collect();
@@ -174,7 +196,13 @@ pub fn equations_ode(
     let mut all = fo.q_dot.clone();
     all.extend_from_slice(&fo.rhs);
     all.extend_from_slice(fo.m.as_slice());
-    let symbols = free(&all);
+    let rows = mult.as_ref().map(|m| constraint_rows(m, &fo.p));
+    if let Some(r) = &rows {
+        all.extend_from_slice(r.a().as_slice());
+        all.extend_from_slice(r.b());
+    }
+    let baumgarte = Expr::symbol(BAUMGARTE);
+    let symbols: Vec<Expr> = free(&all).into_iter().filter(|s| *s != baumgarte).collect();
 
     for (name, _) in &spec.inputs {
         if !forces.contains(&Expr::symbol(name)) {
@@ -184,11 +212,14 @@ pub fn equations_ode(
     }
     let replaced = |s: &Expr| spec.inputs.iter().any(|(n, _)| s.as_symbol() == Some(n.as_str()));
     // Every remaining symbol is a parameter; undeclared symbols of Q default to zero.
-    let parameters: Vec<(Expr, Option<f64>)> = symbols
+    let mut parameters: Vec<(Expr, Option<f64>)> = symbols
         .iter()
         .filter(|s| !replaced(s))
         .map(|s| (*s, (forces.contains(s) && !spec.declared.contains(s)).then_some(0.0)))
         .collect();
+    if rows.is_some() {
+        parameters.push((baumgarte, Some(BAUMGARTE_DEFAULT)));
+    }
     let mut allowed = vec![t];
     allowed.extend_from_slice(&states);
     allowed.extend(parameters.iter().map(|p| p.0));
@@ -203,7 +234,10 @@ pub fn equations_ode(
     // A declared parameter the equations do not use takes any value without effect.
     let unused = |v: &NamedValue| {
         let s = Expr::symbol(&v.name);
-        v.source != ValueSource::Initial && spec.declared.contains(&s) && !symbols.contains(&s)
+        v.source != ValueSource::Initial
+            && spec.declared.contains(&s)
+            && !symbols.contains(&s)
+            && s != baumgarte
     };
     let given: Vec<NamedValue> = spec.values.iter().filter(|v| !unused(v)).cloned().collect();
     let values = resolve_values(&states, &parameters, &given)?;
@@ -212,7 +246,16 @@ pub fn equations_ode(
     let rhs: Vec<Expr> = fo.rhs.iter().map(|e| e.subs(&inputs)).collect();
     let m = fo.m.subs(&inputs);
     let mut b = OdeModel::builder(t).name(&spec.name).states(&fo.q, &q_dot).states(&fo.p, &rhs);
-    b = b.mass_block(MassBlock::new(fo.q.len(), m));
+    let mut block = MassBlock::new(fo.q.len(), m);
+    if let (Some(r), Some(mult)) = (rows, &mult) {
+        block = block.with_constraints(r);
+        for (name, phi) in mult.names.iter().zip(&mult.phi) {
+            if let Some(phi) = phi {
+                b = b.invariant(name, *phi);
+            }
+        }
+    }
+    b = b.mass_block(block);
     for (s, v) in states.iter().zip(&values.x0) {
         b = b.initial(*s, *v);
     }
@@ -220,5 +263,39 @@ pub fn equations_ode(
         b = b.parameter(*s, Some(*v));
     }
     let model = b.build()?;
-    Ok(MultibodyOde { model, states, x0: values.x0, parameters: values.parameters, inputs })
+    let mut x0 = values.x0;
+    let mut moved = Vec::new();
+    if mult.is_some() {
+        let given: Vec<bool> = states
+            .iter()
+            .map(|s| {
+                spec.values
+                    .iter()
+                    .any(|v| v.source == ValueSource::Initial && Some(v.name.as_str()) == s.as_symbol())
+            })
+            .collect();
+        let theta: Vec<f64> = values.parameters.iter().map(|p| p.1).collect();
+        let mut sys = InterpretedModel::new(&model, false)?.bind(&[], &theta)?;
+        let changed = sys.assemble(0.0, &mut x0, &given).map_err(OdeError::Assembly)?;
+        moved = changed.into_iter().map(|i| states[i].to_string()).collect();
+    }
+    Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved })
+}
+
+/// The constraint rows of the mass block: `A p' = −Ȧ p − 2α A p − α² φ` with `α` the parameter
+/// [`BAUMGARTE`].
+fn constraint_rows(mult: &MultiplierEquations, p: &[Expr]) -> ConstraintRows {
+    let alpha = Expr::symbol(BAUMGARTE);
+    let ap = mult.a.mul_vec(p).unwrap_or_default();
+    let b: Vec<Expr> = mult
+        .a_dot_p
+        .iter()
+        .zip(&ap)
+        .zip(&mult.phi)
+        .map(|((adp, ap), phi)| {
+            let drift = 2 * alpha * *ap + phi.map_or_else(Expr::zero, |f| alpha.powi(2) * f);
+            -*adp - drift
+        })
+        .collect();
+    ConstraintRows::new(mult.a.clone(), b, mult.names.clone()).expect("one right-hand side and name per row")
 }

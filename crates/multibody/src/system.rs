@@ -11,6 +11,7 @@ use crate::body::{Body, Outboard};
 use crate::error::MultibodyError;
 use crate::joint::Joint;
 use crate::joint::check_names;
+use crate::loops::{Loop, check_loop};
 
 /// A generalized force.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,6 +45,8 @@ pub enum Constraint {
     /// Nonholonomic Pfaffian `A(q) p = 0`: one row per constraint, one column per
     /// quasi-velocity of the system (checked when the system is built).
     Pfaffian(Matrix),
+    /// A loop closure between two frames of the tree (see [`Loop`]).
+    Loop(Loop),
 }
 
 /// The validated system.
@@ -122,6 +125,14 @@ impl MultibodySystem {
     /// The constraints.
     pub fn constraints(&self) -> &[Constraint] {
         &self.constraints
+    }
+
+    /// The loop closures among the constraints.
+    pub fn loops(&self) -> impl Iterator<Item = &Loop> {
+        self.constraints.iter().filter_map(|c| match c {
+            Constraint::Loop(l) => Some(l),
+            _ => None,
+        })
     }
 
     /// The user potential energy term.
@@ -293,6 +304,7 @@ impl SystemBuilder {
         let (q, p) = (sys.q(), sys.p());
         check_names("system", &[&q, &p])?;
         check_forces(&sys)?;
+        check_loops(&sys)?;
         crate::data_checks::check_data(&sys)?;
         Ok(sys)
     }
@@ -370,6 +382,23 @@ fn topology(
         return Err(MultibodyError::Disconnected { body: *b });
     }
     Ok((order, parent))
+}
+
+/// Every loop's ends exist and are rigid, and loop names are distinct.
+fn check_loops(sys: &MultibodySystem) -> Result<(), MultibodyError> {
+    let mut names = BTreeSet::new();
+    for c in &sys.constraints {
+        if let Constraint::Loop(l) = c {
+            check_loop(sys, l)?;
+            if !names.insert(l.name.as_str()) {
+                return Err(MultibodyError::Loop {
+                    name: l.name.clone(),
+                    detail: "two loops have this name".into(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_forces(sys: &MultibodySystem) -> Result<(), MultibodyError> {

@@ -117,7 +117,7 @@ fn ode_error(file: &str, inputs: &[(String, String, Expr)], e: OdeError) -> CliE
         inputs.iter().find(|(n, _, _)| n == name).map_or_else(|| file.to_string(), |(_, w, _)| w.clone())
     };
     match e {
-        OdeError::Constrained | OdeError::NoCoordinates => {
+        OdeError::Assembly(_) | OdeError::NoCoordinates => {
             CliError::Ode { file: file.to_string(), source: Box::new(e) }
         }
         OdeError::NotAForce { name, known } => bad(

@@ -91,6 +91,12 @@ pub(super) fn run(
         }
         let (e, worst) = error_norm(&err, &y, &ynew, opts);
         if e.is_finite() && e <= 1.0 && first_non_finite(&k7).is_none() {
+            // A constrained system moves the new point back onto its constraints; the dense
+            // output then interpolates between projected points.
+            if sys.project(t_new, &mut ynew).map_err(|e| rec.rhs_failed(t, &y, e))? {
+                sys.rhs(t_new, &ynew, &mut k7).map_err(|e| rec.rhs_failed(t, &y, e))?;
+                rec.stats().rhs_evals += 1;
+            }
             for i in 0..n {
                 let ydiff = ynew[i] - y[i];
                 let bspl = h * k1[i] - ydiff;

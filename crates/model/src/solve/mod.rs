@@ -8,6 +8,11 @@
 //! [`SolverOptions::stop_when`] it also stops, successfully, at the zero crossing of an
 //! expression of the time and the states ([`StopWhen::resolve`] writes one from the names of
 //! parameters and outputs).
+//!
+//! Dormand–Prince and Rosenbrock move every accepted point of a constrained system back onto
+//! its constraints ([`OdeSystem::project`]) before going on; BDF and ESDIRK do not (their
+//! history would no longer fit the state), so drift there is held only by whatever
+//! stabilization the model's equations carry.
 
 mod dopri5;
 mod event;

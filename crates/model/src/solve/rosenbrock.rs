@@ -117,6 +117,11 @@ pub(super) fn run(
         }
         let (e, worst) = error_norm(&err, &y, &ynew, opts);
         if e.is_finite() && e <= 1.0 && first_non_finite(&f2).is_none() {
+            // A constrained system moves the new point back onto its constraints.
+            if sys.project(t_new, &mut ynew).map_err(|e| rec.rhs_failed(t, &y, e))? {
+                sys.rhs(t_new, &ynew, &mut f2).map_err(|e| rec.rhs_failed(t, &y, e))?;
+                rec.stats().rhs_evals += 1;
+            }
             let c = 1.0 - 2.0 * d;
             let mut interp = |s: f64, out: &mut [f64]| {
                 let (p1, p2) = (s * (1.0 - s) / c, s * (s - 2.0 * d) / c);

@@ -2,6 +2,7 @@
 //! potentials, forces, constraints and parameter symbols; expressions are strings in the CAS
 //! syntax. Every error names the joint or body and the line of the file.
 
+mod loops;
 mod values;
 
 use std::collections::BTreeMap;
@@ -79,6 +80,7 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
             "tree",
             "forces",
             "constraints",
+            "loops",
             // Settings of `poincare simulate` (initial values, parameter values, solver
             // options): read by the command, not by the model reader.
             "simulate",
@@ -151,6 +153,11 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
         };
         b = b.constraint(c);
     }
+    for v in list(&src, &top, "loops")? {
+        let l = loops::read_loop(&src, v)?;
+        lines.loops.insert(l.name.clone(), src.line_of(v));
+        b = b.constraint(Constraint::Loop(l));
+    }
     // Wrenches that use the node's position or the base frame need the kinematics of the
     // system without its forces (forces do not change it).
     let kin = if forces.iter().any(|(f, _)| matches!(f, ReadForce::Located(_))) {
@@ -193,6 +200,7 @@ struct Lines {
     joints: BTreeMap<u32, usize>,
     bodies: BTreeMap<u32, usize>,
     forces: BTreeMap<usize, usize>,
+    loops: BTreeMap<String, usize>,
     tree: usize,
 }
 
@@ -211,6 +219,7 @@ impl Lines {
                 self.bodies.get(body).copied()
             }
             E::Force { index, .. } => self.forces.get(index).copied(),
+            E::Loop { name, .. } => self.loops.get(name).copied(),
             E::UnknownBody { .. }
             | E::UnknownJoint { .. }
             | E::TreeConflict { .. }

@@ -6,6 +6,7 @@ mod common;
 mod constraints;
 mod flexible_beam;
 mod kinematics;
+mod loops;
 mod model_errors;
 mod multibody_ode;
 mod newton_euler;
