@@ -179,5 +179,6 @@ fn ode_plan(file: &str, text: &str, args: &SimulateArgs) -> Result<run::Plan, Cl
         settings,
         parameters: model.parameters().iter().copied().zip(theta).collect(),
         columns: None,
+        notes: Vec::new(),
     })
 }

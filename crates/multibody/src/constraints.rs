@@ -12,7 +12,7 @@ use crate::equations::{Equations, time_derivative};
 use crate::error::MultibodyError;
 use crate::loops::{LoopKind, loop_rows};
 use crate::simplify::{eval_finite, random_points, simplify};
-use crate::system::{Constraint, MultibodySystem};
+use crate::system::{Constraint, DependentRows, MultibodySystem};
 use crate::system_kinematics::SystemKinematics;
 
 /// The most constraint rows [`reduce_constraints`] solves for symbolically (the dependent
@@ -55,6 +55,9 @@ pub struct MultiplierEquations {
     /// Per row, the position residual `φ(q)` whose time derivative the row is (holonomic
     /// constraints and loops), `None` for a nonholonomic (Pfaffian) row.
     pub phi: Vec<Option<Expr>>,
+    /// The rows left out because they depend on the others (with
+    /// [`DependentRows::Drop`](crate::DependentRows::Drop); refused otherwise).
+    pub dropped: Vec<String>,
 }
 
 /// The rows of every constraint of a system.
@@ -62,6 +65,7 @@ struct Rows {
     names: Vec<String>,
     a: Matrix,
     phi: Vec<Option<Expr>>,
+    dropped: Vec<String>,
 }
 
 /// The rows of every constraint of the system: names, A(q) and the position residuals.
@@ -116,8 +120,11 @@ fn constraint_rows(
     }
     let a = Matrix::new(names.len(), np, entries)?;
     let dependent = dependent_rows(&a);
-    if !dependent.is_empty() {
-        let rows: Vec<&str> = dependent.iter().map(|&i| names[i].as_str()).collect();
+    if dependent.is_empty() {
+        return Ok(Rows { names, a, phi, dropped: Vec::new() });
+    }
+    let rows: Vec<&str> = dependent.iter().map(|&i| names[i].as_str()).collect();
+    if sys.dependent_rows == DependentRows::Refuse {
         let hint =
             if sys.constraints.iter().any(|c| matches!(c, Constraint::Loop(l) if l.kind != LoopKind::Planar))
             {
@@ -129,7 +136,12 @@ fn constraint_rows(
             detail: format!("the constraint rows {} depend on the others{hint}", rows.join(", ")),
         });
     }
-    Ok(Rows { names, a, phi })
+    let dropped = rows.iter().map(|s| s.to_string()).collect();
+    let keep: Vec<usize> = (0..names.len()).filter(|i| !dependent.contains(i)).collect();
+    let a = a.select(&keep, &(0..np).collect::<Vec<_>>())?;
+    let names = keep.iter().map(|&i| names[i].clone()).collect();
+    let phi = keep.iter().map(|&i| phi[i]).collect();
+    Ok(Rows { names, a, phi, dropped })
 }
 
 /// The rows of `a` that depend on the rows before them at a random point (all rows when it
@@ -261,9 +273,9 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
 /// As [`reduce_constraints`] for missing or dependent constraints.
 pub fn multiplier_form(sys: &MultibodySystem, eq: &Equations) -> Result<MultiplierEquations, MultibodyError> {
     let kin = SystemKinematics::new(sys)?;
-    let Rows { names, a, phi } = constraint_rows(sys, &kin, eq)?;
+    let Rows { names, a, phi, dropped } = constraint_rows(sys, &kin, eq)?;
     let qdot = eq.v.mul_vec(&eq.p)?;
     let a_dot_p = a.mul_vec(&eq.p)?.iter().map(|e| simplify(time_derivative(*e, &eq.q, &qdot))).collect();
     let lambda = names.iter().map(|n| Expr::symbol(&format!("lambda_{n}"))).collect();
-    Ok(MultiplierEquations { a, a_dot_p, names, lambda, phi })
+    Ok(MultiplierEquations { a, a_dot_p, names, lambda, phi, dropped })
 }

@@ -81,7 +81,7 @@ pub use poincare_model::IoError;
 pub use printed_size::printed_len_all;
 pub use report::{Emit, EquationsReport};
 pub use simplify::simplify;
-pub use system::{Constraint, Force, MultibodySystem, SystemBuilder};
+pub use system::{Constraint, DependentRows, Force, MultibodySystem, SystemBuilder};
 pub use system_kinematics::SystemKinematics;
 pub use urdf::{
     FLOATING_BASE_P, FLOATING_BASE_Q, UrdfErrorKind, UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo,

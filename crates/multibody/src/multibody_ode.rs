@@ -256,13 +256,9 @@ pub fn equations_ode(
         }
     }
     b = b.mass_block(block);
-    for (s, v) in states.iter().zip(&values.x0) {
-        b = b.initial(*s, *v);
-    }
     for (s, v) in &values.parameters {
         b = b.parameter(*s, Some(*v));
     }
-    let model = b.build()?;
     let mut x0 = values.x0;
     let mut moved = Vec::new();
     if mult.is_some() {
@@ -275,10 +271,15 @@ pub fn equations_ode(
             })
             .collect();
         let theta: Vec<f64> = values.parameters.iter().map(|p| p.1).collect();
-        let mut sys = InterpretedModel::new(&model, false)?.bind(&[], &theta)?;
+        let mut sys = InterpretedModel::new(&b.clone().build()?, false)?.bind(&[], &theta)?;
         let changed = sys.assemble(0.0, &mut x0, &given).map_err(OdeError::Assembly)?;
         moved = changed.into_iter().map(|i| states[i].to_string()).collect();
     }
+    // The model's initial state is the assembled one, so that generated code starts there.
+    for (s, v) in states.iter().zip(&x0) {
+        b = b.initial(*s, *v);
+    }
+    let model = b.build()?;
     Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved })
 }
 

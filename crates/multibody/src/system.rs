@@ -60,6 +60,7 @@ pub struct MultibodySystem {
     pub(crate) potential: Expr,
     pub(crate) forces: Vec<Force>,
     pub(crate) constraints: Vec<Constraint>,
+    pub(crate) dependent_rows: DependentRows,
     /// Bodies in order of first appearance in the chains (parents before children).
     pub(crate) order: Vec<u32>,
     /// body → (inboard joint, parent body).
@@ -125,6 +126,33 @@ impl MultibodySystem {
     /// The constraints.
     pub fn constraints(&self) -> &[Constraint] {
         &self.constraints
+    }
+
+    /// The system with more constraints (loop closures of a URDF robot's side file, for
+    /// instance), checked as [`SystemBuilder::build`] checks them.
+    ///
+    /// # Errors
+    /// [`MultibodyError::Loop`] for a loop whose ends do not fit the system or whose name is
+    /// taken.
+    pub fn with_constraints(
+        mut self,
+        constraints: Vec<Constraint>,
+    ) -> Result<MultibodySystem, MultibodyError> {
+        self.constraints.extend(constraints);
+        check_loops(&self)?;
+        Ok(self)
+    }
+
+    /// The system with dependent constraint rows treated as `d` says.
+    #[must_use]
+    pub fn with_dependent_rows(mut self, d: DependentRows) -> MultibodySystem {
+        self.dependent_rows = d;
+        self
+    }
+
+    /// What becomes of constraint rows that depend on the others.
+    pub fn dependent_rows(&self) -> DependentRows {
+        self.dependent_rows
     }
 
     /// The loop closures among the constraints.
@@ -203,6 +231,20 @@ pub struct SystemBuilder {
     potential: Vec<Expr>,
     forces: Vec<Force>,
     constraints: Vec<Constraint>,
+    dependent_rows: DependentRows,
+}
+
+/// What becomes of constraint rows that depend on the others (generically, at random
+/// points): a planar loop closed by a ball joint has a row that vanishes identically.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DependentRows {
+    /// They are refused, naming them: a model file says what it means.
+    #[default]
+    Refuse,
+    /// They are left out (their multipliers are zero), and the equations name them
+    /// ([`MultiplierEquations::dropped`](crate::MultiplierEquations::dropped)): for imported
+    /// robots whose loop joints are written as ball joints, as SDF writes Cassie's.
+    Drop,
 }
 
 impl SystemBuilder {
@@ -253,6 +295,12 @@ impl SystemBuilder {
         self
     }
 
+    /// What becomes of constraint rows that depend on the others (default: refused).
+    pub fn dependent_rows(mut self, d: DependentRows) -> Self {
+        self.dependent_rows = d;
+        self
+    }
+
     /// Adds a constraint.
     pub fn constraint(mut self, c: Constraint) -> Self {
         self.constraints.push(c);
@@ -298,6 +346,7 @@ impl SystemBuilder {
             potential: Expr::add_all(self.potential),
             forces: self.forces,
             constraints: self.constraints,
+            dependent_rows: self.dependent_rows,
             order,
             parent,
         };

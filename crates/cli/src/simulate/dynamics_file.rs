@@ -33,6 +33,8 @@ pub(crate) struct DynamicsOde {
     pub input_columns: Vec<(String, Expr)>,
     /// The solver settings of the file's `[simulate]` table.
     pub settings: SimulateEntry,
+    /// The given initial values that the assembly onto the constraints moved.
+    pub moved: Vec<String>,
 }
 
 /// A dynamics model read from a file: the system, its declared parameters, the `[simulate]`
@@ -108,6 +110,7 @@ pub(crate) fn dynamics_ode(
         settings: settings.solver(),
         params: ode.parameters,
         input_columns,
+        moved: ode.moved,
     })
 }
 
@@ -153,7 +156,7 @@ pub(crate) fn plan(
         Some(top) => read_toml(file, text, top)?,
         None => read_urdf(path)?,
     };
-    let DynamicsOde { model, states, x0, params, input_columns, settings: solver } =
+    let DynamicsOde { model, states, x0, params, input_columns, settings: solver, moved } =
         dynamics_ode(file, &source, &args.set, &args.input)?;
     let method = method(args, &solver);
     let compiled = CompiledModel::new(&model, method.uses_jacobian()).map_err(CliError::jit(file))?;
@@ -183,6 +186,18 @@ pub(crate) fn plan(
         settings: solver,
         parameters: params,
         columns,
+        notes: moved_note(&moved).into_iter().collect(),
+    })
+}
+
+/// The note for initial values that the assembly moved onto the constraints.
+pub(crate) fn moved_note(moved: &[String]) -> Option<String> {
+    (!moved.is_empty()).then(|| {
+        format!(
+            "the initial values of {} were moved onto the constraints (given values of dependent coordinates are \
+             starting guesses)",
+            moved.join(", ")
+        )
     })
 }
 

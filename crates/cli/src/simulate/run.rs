@@ -7,6 +7,7 @@ use poincare_jit::{ClosedLoop, JitError, JitEvaluator, JitFunction};
 use poincare_model::ModelError;
 use poincare_model::{
     Crossing, Method, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen, Trajectory, simulate,
+    with_outputs,
 };
 
 use super::settings::{DirectionArg, MethodArg, SimulateEntry, bad};
@@ -30,6 +31,9 @@ pub(crate) struct Plan {
     pub parameters: Vec<(Expr, f64)>,
     /// Quantities recorded next to the states (outputs, inputs).
     pub columns: Option<Columns>,
+    /// What the set-up did that the user should know (a constrained model's initial values
+    /// moved onto its constraints), printed with the summary or on standard error.
+    pub notes: Vec<String>,
 }
 
 /// The integration method chosen on the command line or in the file (default DOPRI5).
@@ -215,6 +219,7 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
     let names = StopNames { states: &states, parameters: &plan.parameters, outputs: recorded };
     opts.stop_when = stop_condition(args, settings, &names)?;
     let mut names = state_names.clone();
+    names.extend(plan.system.output_names());
     if let Some(c) = &plan.columns {
         names.extend(c.names.iter().cloned());
     }
@@ -252,12 +257,17 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
     }
     match result {
         Ok(tr) => {
+            let tr = with_outputs(plan.system.as_mut(), &tr).map_err(CliError::jit(file))?;
             let tr = match &mut plan.columns {
                 Some(c) => c.extend(&tr).map_err(CliError::jit(file))?,
                 None => tr,
             };
-            let notes = write_outputs(&tr, args, &plot_vars)?;
+            let mut notes = plan.notes.clone();
+            notes.extend(write_outputs(&tr, args, &plot_vars)?);
             if args.out.is_none() {
+                for n in &plan.notes {
+                    eprintln!("note: {n}");
+                }
                 return Ok(tr.to_csv().trim_end().to_string());
             }
             Ok(summary(&plan.name, &tr, plan.method, &notes))
@@ -275,6 +285,8 @@ pub(crate) fn execute(file: &str, mut plan: Plan, args: &SimulateArgs) -> Result
             let mut written = String::new();
             if let Some(p) = partial.filter(|p| !p.is_empty()) {
                 // The columns may fail where the run failed; the states are written then.
+                let with = with_outputs(plan.system.as_mut(), p).ok();
+                let p = with.as_ref().unwrap_or(p);
                 let extended = plan.columns.as_mut().and_then(|c| c.extend(p).ok());
                 let p = extended.as_ref().unwrap_or(p);
                 let vars: Vec<String> = plot_vars.iter().filter(|v| p.names().contains(v)).cloned().collect();

@@ -191,7 +191,16 @@ pub(crate) fn plan(
         }
     };
     let name = Path::new(file).file_stem().and_then(|s| s.to_str()).unwrap_or("system").to_string();
-    Ok(Plan { name, system, method, x0, settings: solver, parameters, columns: Some(columns) })
+    Ok(Plan {
+        name,
+        system,
+        method,
+        x0,
+        settings: solver,
+        parameters,
+        columns: Some(columns),
+        notes: Vec::new(),
+    })
 }
 
 /// The closed loop of a control-system file under its control law (`--law` or the file's

@@ -5,6 +5,8 @@
 mod loops;
 mod values;
 
+pub(crate) use loops::{LinkFrame, parse_loops};
+
 use std::collections::BTreeMap;
 
 use poincare_cas::fixed::{Mat3, mat3_transpose, mat3_vec};
@@ -154,7 +156,7 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
         b = b.constraint(c);
     }
     for v in list(&src, &top, "loops")? {
-        let l = loops::read_loop(&src, v)?;
+        let l = loops::read_loop(&src, v, &loops::Ends::Bodies)?;
         lines.loops.insert(l.name.clone(), src.line_of(v));
         b = b.constraint(Constraint::Loop(l));
     }

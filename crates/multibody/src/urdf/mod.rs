@@ -104,3 +104,52 @@ impl UrdfModel {
         self.into()
     }
 }
+
+impl UrdfModel {
+    /// The robot with the loop closures of a loops file: TOML with `[[loops]]` tables as in a
+    /// model file, whose ends name links instead of bodies,
+    /// `a = { link = "rocker", location = [0.8, 0, 0] }` (the location and orientation in the
+    /// link frame; see "Loops" in `docs/model-format.md`). This is how a URDF robot, which
+    /// cannot state a closed loop, gets one (Cassie's rods, a four-bar knee).
+    ///
+    /// # Errors
+    /// The loops file's syntax and schema errors, a link that does not exist, and the loops'
+    /// validation errors, each at its line of the loops file.
+    ///
+    /// # Example
+    /// ```
+    /// use poincare_multibody::{UrdfOptions, parse_urdf_model};
+    /// let urdf = r#"<robot name="two">
+    ///   <link name="world"/>
+    ///   <link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+    ///   <joint name="j" type="continuous"><parent link="world"/><child link="a"/><axis xyz="0 0 1"/></joint>
+    /// </robot>"#;
+    /// let robot = parse_urdf_model(urdf, &UrdfOptions::default()).unwrap();
+    /// let loops = r#"
+    /// [[loops]]
+    /// name = "pin"
+    /// kind = "planar"
+    /// a = { link = "world", location = [1, 0, 0] }
+    /// b = { link = "a", location = [1, 0, 0] }
+    /// "#;
+    /// let closed = robot.close_loops(loops).unwrap();
+    /// assert_eq!(closed.system.loops().count(), 1);
+    /// ```
+    pub fn close_loops(mut self, text: &str) -> Result<UrdfModel, MultibodyError> {
+        let links = |name: &str| {
+            self.link(name).map(|l| crate::model_file::LinkFrame {
+                body: l.body,
+                position: l.position.map(poincare_cas::Expr::float),
+                rotation: l.rotation.map(|row| row.map(poincare_cas::Expr::float)),
+            })
+        };
+        let loops = crate::model_file::parse_loops(text, &links)?;
+        for (l, line) in loops {
+            self.system = self
+                .system
+                .with_constraints(vec![crate::system::Constraint::Loop(l)])
+                .map_err(|e| MultibodyError::At { line, source: Box::new(e) })?;
+        }
+        Ok(self)
+    }
+}
