@@ -106,10 +106,15 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
     let _ = writeln!(
         s,
         "/* The model's tape: out[0..{nx}] = right-hand sides{}. */",
-        if prep.mass.is_some() {
-            format!(", out[{}..] = mass matrix (row-major)", prep.nx())
-        } else {
-            String::new()
+        match &prep.mass {
+            Some(m) if m.rows > 0 => format!(
+                ", out[{nx}..{}] = constraint right-hand sides, out[{}..] = KKT matrix (row-major)",
+                prep.nx() + m.rows,
+                prep.nx() + m.rows,
+                nx = prep.nx()
+            ),
+            Some(_) => format!(", out[{}..] = mass matrix (row-major)", prep.nx()),
+            None => String::new(),
         },
         nx = prep.nx()
     );
@@ -129,6 +134,7 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
     s.push_str(" rhs(double t, const double *x, const double *u, const double *params, double *dx)\n{\n");
     match &prep.mass {
         None => s.push_str("    poincare_model_eval(t, x, u, params, dx);\n}\n"),
+        Some(m) if m.rows > 0 => s.push_str(&kkt_body(m)),
         Some(m) => {
             // A symmetric M is tried by sparse L^T L first; where that fails (not positive
             // definite) M is evaluated again and solved by LU.
@@ -162,6 +168,28 @@ pub(crate) fn c_core(prep: &Prepared<'_>, static_rhs: bool) -> String {
         }
     }
     s
+}
+
+/// The body of `rhs` for a mass block with constraint rows: `[M Aᵀ; A 0] [x'; −λ] = [f; b]`
+/// solved by LU at every call (a singular KKT matrix, a singular configuration, yields NaN
+/// derivatives, which the driver reports).
+fn kkt_body(m: &crate::prepare::MassShape) -> String {
+    let (k, n, r) = (m.start, m.size, m.rows);
+    let nk = n + r;
+    format!(
+        "    /* M x'[{k}..{end}] = f + A^T lambda, A x'[{k}..{end}] = b: the {nk} x {nk} KKT system, solved\n       \
+         numerically at every call. */\n    \
+         double buf[POINCARE_NX + {r} + {kk}], z[{nk}];\n    int i;\n    \
+         poincare_model_eval(t, x, u, params, buf);\n    \
+         for (i = 0; i < POINCARE_NX; ++i) dx[i] = buf[i];\n    \
+         for (i = 0; i < {n}; ++i) z[i] = buf[{k} + i];\n    \
+         for (i = 0; i < {r}; ++i) z[{n} + i] = buf[POINCARE_NX + i];\n    \
+         if (poincare_lu_solve({nk}, buf + POINCARE_NX + {r}, z) != 0)\n        \
+         for (i = 0; i < {nk}; ++i) z[i] = NAN;\n    \
+         for (i = 0; i < {n}; ++i) dx[{k} + i] = z[i];\n}}\n",
+        end = k + n,
+        kk = nk * nk,
+    )
 }
 
 /// The standard includes, `#define POINCARE_<name> n` and `POINCARE_<name>_ALLOC max(n, 1)`

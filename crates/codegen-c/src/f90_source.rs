@@ -118,6 +118,25 @@ fn rhs_subroutine(prep: &Prepared<'_>) -> String {
         return s;
     };
     let (k1, k2, m, mm) = (mass.start + 1, mass.start + mass.size, mass.size, mass.size * mass.size);
+    if mass.rows > 0 {
+        let (r, nk) = (mass.rows, mass.size + mass.rows);
+        let _ = write!(
+            s,
+            "    ! M x'({k1}:{k2}) = f + A^T lambda, A x'({k1}:{k2}) = b: the {nk} x {nk} KKT system,\n    \
+             ! solved numerically at every call by LU.\n    \
+             real(dp) :: buf(nx + {r} + {kk}), a({nk}, {nk}), z({nk})\n    integer :: info\n    \
+             call poincare_model_eval(t, x, u, p, buf)\n    \
+             dx(1:nx) = buf(1:nx)\n    \
+             z(1:{m}) = buf({k1}:{k2})\n    \
+             z({m} + 1:{nk}) = buf(nx + 1:nx + {r})\n    \
+             a = transpose(reshape(buf(nx + {r} + 1:nx + {r} + {kk}), [{nk}, {nk}]))\n    \
+             call poincare_lu_solve({nk}, a, z, info)\n    \
+             if (info /= 0) z = ieee_value(0.0_dp, ieee_quiet_nan)\n    \
+             dx({k1}:{k2}) = z(1:{m})\n  end subroutine rhs\n",
+            kk = nk * nk
+        );
+        return s;
+    }
     let lu = |indent: &str| {
         format!(
             "{indent}a = transpose(reshape(buf(nx + 1:nx + {mm}), [{m}, {m}]))\n\

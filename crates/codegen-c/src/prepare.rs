@@ -8,11 +8,15 @@ use crate::error::CodegenError;
 use crate::lower::{Lowered, lower};
 use crate::options::CodegenOptions;
 
-/// The mass block `M x'[start..start+size] = rhs[start..start+size]`.
+/// The mass block `M x'[start..start+size] = rhs[start..start+size]`, with `rows` constraint
+/// rows `A x'[block] = b` and their multipliers: then the tape writes `b` after the
+/// right-hand sides and the matrix is the KKT matrix `[M Aᵀ; A 0]` of size `size + rows`,
+/// which the generated code solves by LU.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct MassShape {
     pub start: usize,
     pub size: usize,
+    pub rows: usize,
     /// For a symmetric matrix, the sparse `Lᵀ L` pattern that the generated C and Fortran
     /// factor over; `None`: LU only.
     pub ltl: Option<LtlPattern>,
@@ -48,7 +52,9 @@ impl LtlPattern {
 /// A model ready for printing in any language.
 ///
 /// The tape's inputs are [`OdeModel::input_layout`] (`[t, x..., u..., θ...]`); its outputs
-/// are the `n` right-hand sides followed by the mass matrix entries, row-major.
+/// are the `n` right-hand sides followed by the mass matrix entries, row-major (with
+/// constraint rows: the right-hand sides, the rows' `b`, then the KKT matrix, see
+/// [`MassShape`]).
 pub(crate) struct Prepared<'m> {
     pub model: &'m OdeModel,
     /// A C identifier derived from the model name (file names, FMU model identifier).
@@ -72,13 +78,18 @@ impl<'m> Prepared<'m> {
         }
         let mut outputs: Vec<Expr> = model.rhs().to_vec();
         let mass = model.mass().map(|b| {
+            if let Some(c) = b.constraints() {
+                outputs.extend_from_slice(c.b());
+                outputs.extend_from_slice(b.kkt_matrix().as_slice());
+                return MassShape { start: b.start(), size: b.size(), rows: c.len(), ltl: None };
+            }
             outputs.extend_from_slice(b.matrix().as_slice());
             let m = b.matrix();
             let at = |i: usize, j: usize| m.get(i, j).unwrap_or_default();
             let n = b.size();
             let symmetric = (0..n).all(|i| (0..i).all(|j| at(i, j) == at(j, i)));
             let ltl = symmetric.then(|| LtlPattern::new(n, |i, j| !at(i, j).is_zero()));
-            MassShape { start: b.start(), size: b.size(), ltl }
+            MassShape { start: b.start(), size: b.size(), rows: 0, ltl }
         });
         let tape = Tape::compile(&outputs, &model.input_layout())?;
         let lowered = lower(&tape, opts.max_ops_per_function);

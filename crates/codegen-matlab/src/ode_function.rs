@@ -44,7 +44,14 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
     let n = model.n_states();
     let mut exprs: Vec<Expr> = model.rhs().to_vec();
     if let Some(block) = model.mass() {
-        exprs.extend_from_slice(block.matrix().as_slice());
+        match block.constraints() {
+            // The rows' right-hand sides, then the KKT matrix [M A'; A 0].
+            Some(c) => {
+                exprs.extend_from_slice(c.b());
+                exprs.extend_from_slice(block.kkt_matrix().as_slice());
+            }
+            None => exprs.extend_from_slice(block.matrix().as_slice()),
+        }
     }
     let mut inputs: Vec<Expr> = vec![model.time()];
     inputs.extend_from_slice(model.states());
@@ -106,9 +113,37 @@ pub fn ode_function(model: &OdeModel, opts: &MatlabOptions) -> Result<MatlabFile
     let _ = writeln!(f, "xdot = out(1:{n});");
     if let Some(block) = model.mass() {
         let (k, m) = (block.start(), block.size());
-        let _ = writeln!(f, "% Mass-matrix block: M * xdot({}:{}) = rhs({}:{}).", k + 1, k + m, k + 1, k + m);
-        let _ = writeln!(f, "M = reshape(out({}:{}), {m}, {m}).';", n + 1, n + m * m);
-        let _ = writeln!(f, "xdot({}:{}) = M \\ xdot({}:{});", k + 1, k + m, k + 1, k + m);
+        match block.constraints() {
+            Some(c) => {
+                let (r, nk) = (c.len(), m + c.len());
+                let _ = writeln!(
+                    f,
+                    "% Mass-matrix block with {r} constraint rows: M * xdot({}:{}) = rhs({}:{}) + A' * lambda,\n\
+                     % A * xdot({}:{}) = b, solved with the KKT matrix [M A'; A 0] at every call.",
+                    k + 1,
+                    k + m,
+                    k + 1,
+                    k + m,
+                    k + 1,
+                    k + m
+                );
+                let _ = writeln!(f, "M = reshape(out({}:{}), {nk}, {nk}).';", n + r + 1, n + r + nk * nk);
+                let _ = writeln!(f, "out = M \\ [xdot({}:{}); out({}:{})];", k + 1, k + m, n + 1, n + r);
+                let _ = writeln!(f, "xdot({}:{}) = out(1:{m});", k + 1, k + m);
+            }
+            None => {
+                let _ = writeln!(
+                    f,
+                    "% Mass-matrix block: M * xdot({}:{}) = rhs({}:{}).",
+                    k + 1,
+                    k + m,
+                    k + 1,
+                    k + m
+                );
+                let _ = writeln!(f, "M = reshape(out({}:{}), {m}, {m}).';", n + 1, n + m * m);
+                let _ = writeln!(f, "xdot({}:{}) = M \\ xdot({}:{});", k + 1, k + m, k + 1, k + m);
+            }
+        }
     }
     f.push_str("end\n");
     f.push_str(&code.local_functions);

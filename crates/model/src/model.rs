@@ -320,6 +320,25 @@ impl OdeModel {
         resolve_values(&self.parameters, &self.defaults, overrides, "parameter")
     }
 
+    /// The same model under another name and with `x0` as its initial state (what generated
+    /// drivers take as their defaults).
+    ///
+    /// # Errors
+    /// [`ModelError::Dimension`] when `x0` does not have one value per state.
+    pub fn with_initial_state(&self, name: &str, x0: &[f64]) -> Result<OdeModel, ModelError> {
+        if x0.len() != self.states.len() {
+            return Err(ModelError::Dimension {
+                what: "initial state".into(),
+                expected: self.states.len(),
+                got: x0.len(),
+            });
+        }
+        let mut m = self.clone();
+        m.name = name.to_string();
+        m.initial = x0.iter().map(|v| Some(*v)).collect();
+        Ok(m)
+    }
+
     /// The position of the state named `name`.
     pub fn state_index(&self, name: &str) -> Option<usize> {
         self.states.iter().position(|s| s.as_symbol() == Some(name))

@@ -85,7 +85,8 @@ pub use system::{Constraint, DependentRows, Force, MultibodySystem, SystemBuilde
 pub use system_kinematics::SystemKinematics;
 pub use urdf::{
     FLOATING_BASE_P, FLOATING_BASE_Q, UrdfErrorKind, UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo,
-    UrdfMimic, UrdfModel, UrdfOptions, load_urdf, load_urdf_model, parse_urdf, parse_urdf_model,
+    UrdfMimic, UrdfModel, UrdfOptions, load_sdf_model, load_urdf, load_urdf_model, parse_sdf_model,
+    parse_urdf, parse_urdf_model,
 };
 
 #[doc(hidden)]

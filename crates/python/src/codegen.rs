@@ -106,21 +106,7 @@ fn write_matlab(files: &MatlabFiles, dir: &Path) -> PyResult<Vec<PathBuf>> {
 /// `model` with the initial state `x0` as the defaults of its generated drivers (and renamed
 /// when `name` is given: the name of the generated files and functions).
 fn with_initial(model: &OdeModel, name: Option<&str>, x0: &[f64]) -> Result<OdeModel, JitError> {
-    let name = name.unwrap_or(model.name());
-    let mut b = OdeModel::builder(model.time()).name(name).states(model.states(), model.rhs());
-    for (s, v) in model.states().iter().zip(x0) {
-        b = b.initial(*s, *v);
-    }
-    for u in model.inputs() {
-        b = b.input(*u);
-    }
-    for (p, d) in model.parameters().iter().zip(model.parameter_defaults()) {
-        b = b.parameter(*p, *d);
-    }
-    if let Some(m) = model.mass() {
-        b = b.mass_block(m.clone());
-    }
-    Ok(b.build()?)
+    Ok(model.with_initial_state(name.unwrap_or(model.name()), x0)?)
 }
 
 /// Code for an ODE (a model's or an open-loop system's) with its values as defaults.

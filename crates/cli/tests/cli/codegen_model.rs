@@ -1,8 +1,9 @@
-//! `poincare codegen` on multibody model files: the double pendulum and the tracked vehicle to
-//! C (cc), Fortran (gfortran), an FMU (FMPy), MATLAB (GNU Octave's ode45) and a MEX gateway
-//! (built by Octave's `mkoctfile --mex`, called from ode45), each run with the file's own
-//! `[simulate]` settings and compared with `poincare simulate` at every output time; a URDF
-//! robot to C; and the mistakes that are refused.
+//! `poincare codegen` on multibody model files: the double pendulum, the tracked vehicle and
+//! the four-bar linkage (a closed loop: the KKT system solved in the generated code) to C (cc),
+//! Fortran (gfortran), an FMU (FMPy), MATLAB (GNU Octave's ode45) and a MEX gateway (built by
+//! Octave's `mkoctfile --mex`, called from ode45), each run with the file's own `[simulate]`
+//! settings and compared with `poincare simulate` at every output time; a URDF robot to C; and
+//! the mistakes that are refused.
 
 use crate::common;
 
@@ -72,7 +73,24 @@ fn vehicle_short() -> Case {
     Case { id: "tracked_vehicle", text, tf: 0.1, points: 10 }
 }
 
-/// Writes the case into `dir` and runs `poincare simulate` on it: the header and the rows.
+/// The four-bar linkage over 2 s: generated code holds its closure by Baumgarte's terms, the
+/// simulation also by projection.
+fn four_bar() -> Case {
+    let text = std::fs::read_to_string(repo("crates/multibody/models/loops/four_bar.toml")).unwrap();
+    let old = "tf = 10.0\nrtol = 1e-10\natol = 1e-12\npoints = 500";
+    assert!(text.contains(old));
+    let text = text.replace(old, "tf = 2.0\nrtol = 1e-11\natol = 1e-13\npoints = 20");
+    Case { id: "four_bar", text, tf: 2.0, points: 20 }
+}
+
+/// Columns of `poincare simulate` that generated drivers do not write: a constrained model's
+/// multipliers and residuals.
+fn constraint_column(name: &str) -> bool {
+    name.starts_with("lambda_") || name == "phi_norm" || name == "Ap_norm"
+}
+
+/// Writes the case into `dir` and runs `poincare simulate` on it: the header and the rows
+/// (the state columns).
 fn simulate(case: &Case, dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let model = dir.join(format!("{}.toml", case.id));
     std::fs::write(&model, &case.text).unwrap();
@@ -80,8 +98,11 @@ fn simulate(case: &Case, dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let (code, _, err) = poincare(&["simulate", model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "simulate: {err}");
     let text = std::fs::read_to_string(out).unwrap();
-    let header: Vec<String> = text.lines().next().unwrap().split(',').map(str::to_string).collect();
-    let rows = rows(&text, true);
+    let all: Vec<String> = text.lines().next().unwrap().split(',').map(str::to_string).collect();
+    let keep: Vec<usize> = (0..all.len()).filter(|&i| !constraint_column(&all[i])).collect();
+    let header = keep.iter().map(|&i| all[i].clone()).collect();
+    let rows: Vec<Vec<f64>> =
+        rows(&text, true).into_iter().map(|r| keep.iter().map(|&i| r[i]).collect()).collect();
     assert_eq!(rows.len(), case.points + 1);
     (header, rows)
 }
@@ -280,6 +301,31 @@ fn mex_double_pendulum() {
 #[test]
 fn mex_tracked_vehicle() {
     mex(&vehicle());
+}
+
+#[test]
+fn c_four_bar() {
+    c(&four_bar());
+}
+
+#[test]
+fn fortran_four_bar() {
+    fortran(&four_bar());
+}
+
+#[test]
+fn fmu_four_bar() {
+    fmu(&four_bar());
+}
+
+#[test]
+fn matlab_four_bar() {
+    matlab(&four_bar());
+}
+
+#[test]
+fn mex_four_bar() {
+    mex(&four_bar());
 }
 
 #[test]

@@ -44,6 +44,7 @@ mod assemble;
 mod errors;
 mod info;
 mod names;
+mod sdf;
 mod spatial;
 mod tree;
 mod xml;
@@ -53,6 +54,7 @@ use std::path::Path;
 pub use errors::UrdfErrorKind;
 pub use info::{UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo, UrdfMimic, UrdfModel, UrdfOptions};
 pub use names::{FLOATING_BASE_P, FLOATING_BASE_Q};
+pub use sdf::{load_sdf_model, parse_sdf_model};
 
 use crate::error::MultibodyError;
 use crate::model_file::LoadedModel;
