@@ -51,9 +51,12 @@ pub struct CodegenArgs {
     #[arg(value_enum)]
     pub target: CodegenTarget,
     /// The file: an ODE model (docs/simulate-format.md), a multibody model
-    /// (docs/model-format.md, TOML or `.urdf`) or a control system (docs/system-format.md, with
-    /// a control law).
+    /// (docs/model-format.md, TOML, `.urdf` or `.sdf`) or a control system
+    /// (docs/system-format.md, with a control law).
     pub model: PathBuf,
+    /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links).
+    #[arg(long)]
+    pub loops: Option<PathBuf>,
     /// The output directory (created when missing).
     #[arg(short = 'o', long = "out")]
     pub out: PathBuf,
@@ -116,8 +119,14 @@ pub(crate) fn codegen_options(settings: &SimulateEntry, max_ops: usize) -> Codeg
 /// errors of `poincare simulate` for a closed loop that cannot be formed.
 pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     let file = args.model.display().to_string();
-    if crate::codegen_model::is_urdf(&args.model) {
+    if poincare_multibody::is_robot_file(&args.model) {
         return crate::codegen_model::run(&args, None);
+    }
+    if args.loops.is_some() {
+        return Err(crate::simulate::settings::bad(
+            "--loops",
+            "applies to robot descriptions (.urdf, .sdf); a model file states its [[loops]]",
+        ));
     }
     let text =
         std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;

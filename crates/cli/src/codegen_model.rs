@@ -15,9 +15,7 @@ use poincare_model::OdeModel;
 
 use crate::codegen_cmd::{CodegenArgs, CodegenTarget, codegen_options};
 use crate::error::CliError;
-use crate::simulate::dynamics_file::{DynamicsOde, DynamicsSource, dynamics_ode, read_toml, read_urdf};
-
-pub(crate) use crate::simulate::dynamics_file::is_urdf;
+use crate::simulate::dynamics_file::{DynamicsOde, DynamicsSource, dynamics_ode, read_robot, read_toml};
 
 /// Whether a parsed TOML file is a multibody model (`[[joints]]`, `[[bodies]]`, `[tree]`).
 pub(crate) fn is_model(top: &toml::Table) -> bool {
@@ -56,7 +54,7 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
     }
     let source: DynamicsSource = match toml {
         Some((text, top)) => read_toml(&file, text, top)?,
-        None => read_urdf(&args.model)?,
+        None => read_robot(&args.model, args.loops.as_deref())?,
     };
     let DynamicsOde { model, settings, .. } = dynamics_ode(&file, &source, &args.set, &[])?;
     if let Some(t0) = settings.t0.filter(|t0| *t0 != 0.0) {

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use poincare_cas::{Expr, Tape, free_symbols_all};
 use poincare_multibody::{
-    Emit, Equations, EquationsReport, MultibodySystem, UrdfOptions, create_model_sim, forward_dynamics,
-    load_model, load_urdf,
+    Emit, Equations, EquationsReport, MultibodySystem, UrdfModel, UrdfOptions, create_model_sim,
+    forward_dynamics, is_robot_file, load_model, load_robot, multiplier_form,
 };
 
 use crate::error::CliError;
@@ -17,8 +17,11 @@ use crate::simulate::settings::{set_values, split_binding};
 /// Arguments of `poincare dynamics`.
 #[derive(clap::Args)]
 pub struct DynamicsArgs {
-    /// The model file: TOML (see docs/model-format.md) or URDF (`.urdf`).
+    /// The model file: TOML (see docs/model-format.md), URDF (`.urdf`) or SDF (`.sdf`).
     pub model: PathBuf,
+    /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links).
+    #[arg(long)]
+    pub loops: Option<PathBuf>,
     /// Output format: JSON (named shared intermediates, then the matrices), LaTeX, or text.
     #[arg(long, value_enum, default_value_t = EmitFormat::Text)]
     pub emit: EmitFormat,
@@ -50,17 +53,33 @@ pub enum EmitFormat {
     Text,
 }
 
-/// Reads a TOML or URDF model file.
-pub(crate) fn load(path: &Path, urdf: &UrdfOptions) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
-    let is_urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-    if !is_urdf && (urdf.floating_base || urdf.mimic_as_independent) {
+/// Reads a TOML model file or a robot description (URDF, SDF) with the loops of `loops`.
+pub(crate) fn load(
+    path: &Path,
+    urdf: &UrdfOptions,
+    loops: Option<&Path>,
+) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
+    let robot = is_robot_file(path);
+    if !robot && (urdf.floating_base || urdf.mimic_as_independent || loops.is_some()) {
+        let arg = if urdf.floating_base {
+            "--floating-base"
+        } else if urdf.mimic_as_independent {
+            "--mimic-independent"
+        } else {
+            "--loops"
+        };
         return Err(CliError::BadArgument {
-            arg: if urdf.floating_base { "--floating-base" } else { "--mimic-independent" }.into(),
-            why: "applies to URDF files; a TOML model says its joints' kinds itself".into(),
+            arg: arg.into(),
+            why: "applies to robot descriptions (.urdf, .sdf); a TOML model says its joints and loops itself"
+                .into(),
         });
     }
     let bad = CliError::model_argument(path.display().to_string());
-    if is_urdf { load_urdf(path, urdf).map_err(bad) } else { load_model(path).map_err(bad) }
+    if robot {
+        load_robot(path, urdf, loops).map(UrdfModel::into_loaded).map_err(bad)
+    } else {
+        load_model(path).map_err(bad)
+    }
 }
 
 /// Derives the equations of the model file and renders them, or their values at `--at`.
@@ -76,7 +95,7 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
         mimic_as_independent: args.mimic_independent,
         ..UrdfOptions::default()
     };
-    let (sys, params) = load(&args.model, &urdf)?;
+    let (sys, params) = load(&args.model, &urdf, args.loops.as_deref())?;
     let eq = create_model_sim(&sys).map_err(CliError::model_argument(args.model.display().to_string()))?;
     if let Some(at) = &args.at {
         return at_point(&sys, &eq, &params, at, &args.set);
@@ -94,7 +113,8 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
 
 /// `--at` and `--set`: the state and parameters by name, checked, then evaluated. `pdot` comes
 /// from the articulated-body forward dynamics where they apply (trees of rigid bodies without
-/// constraints), else from the M solve.
+/// constraints), else from the M solve; with constraints, `pdot` and the multipliers `lambda`
+/// from the KKT system, at a state on the constraints.
 fn at_point(
     sys: &MultibodySystem,
     eq: &Equations,
@@ -154,6 +174,11 @@ fn at_point(
         if !declared.contains(&s) && !symbols.contains(&s) && values.iter().all(|(e, _)| *e != s) {
             values.push((s, 0.0));
         }
+    }
+    if !sys.constraints().is_empty() {
+        let mult = multiplier_form(sys, eq).map_err(CliError::model_argument("--at"))?;
+        let point = eq.at_point_constrained(&mult, &values).map_err(CliError::model_argument("--at"))?;
+        return Ok(point.to_json());
     }
     let mut point = eq.at_point(&values).map_err(CliError::model_argument("--at"))?;
     if let Some(pdot) = articulated_pdot(sys, &values) {

@@ -13,12 +13,18 @@ use poincare_model::ModelError;
 
 use crate::error::CliError;
 use crate::law_args::LawArgs;
+use poincare_multibody::is_robot_file;
 
 /// Options of `poincare simulate`; those given override the file's `[simulate]` table.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// The file: an ODE model, a dynamics model or a control system (TOML), or a robot (`.urdf`).
+    /// The file: an ODE model, a dynamics model or a control system (TOML), or a robot (`.urdf`,
+    /// `.sdf`).
     pub model: PathBuf,
+    /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links, see
+    /// docs/model-format.md).
+    #[arg(long)]
+    pub loops: Option<PathBuf>,
     /// Start time.
     #[arg(long, allow_negative_numbers = true)]
     pub t0: Option<f64>,
@@ -106,9 +112,15 @@ fn kind(file: &str, top: &toml::Table) -> Result<FileKind, CliError> {
 /// writing the partial trajectory to `--out`/`--plot`).
 pub fn run(args: SimulateArgs) -> Result<String, CliError> {
     let file = args.model.display().to_string();
-    if dynamics_file::is_urdf(&args.model) {
+    if is_robot_file(&args.model) {
         let plan = dynamics_file::plan(&args.model, "", None, &args)?;
         return run::execute(&file, plan, &args);
+    }
+    if args.loops.is_some() {
+        return Err(bad(
+            "--loops",
+            "applies to robot descriptions (.urdf, .sdf); a model file states its [[loops]]",
+        ));
     }
     let text =
         std::fs::read_to_string(&args.model).map_err(|source| CliError::Io { path: file.clone(), source })?;

@@ -10,7 +10,6 @@ use crate::backend::{Backend, Evaluate};
 use crate::compiled::ModelSystem;
 use crate::error::ModelError;
 use crate::mass_solve::dependent_rows;
-use crate::numeric::LeastNorm;
 use crate::system::OdeSystem;
 
 /// A residual `|φ|∞` at most this times `max(1, |x|∞)` counts as closed.
@@ -181,9 +180,7 @@ impl<B: Backend> ModelSystem<B> {
         let Some(moving) = moving_columns(&jac, h, n, |j| given[j]) else {
             return Err(ModelError::ConstraintRank { time: t, rows: self.dependent_invariants() });
         };
-        let mut solver = LeastNorm::new(h, moving.len());
-        let (mut jac_m, mut step, mut trial) =
-            (vec![0.0; h * moving.len()], vec![0.0; moving.len()], x.to_vec());
+        let (mut jac_m, mut trial) = (vec![0.0; h * moving.len()], x.to_vec());
         let mut steps = 0;
         while res > tol {
             if steps == ASSEMBLY_STEPS {
@@ -198,9 +195,7 @@ impl<B: Backend> ModelSystem<B> {
                 }
             }
             let neg: Vec<f64> = inv.buf[..h].iter().map(|v| -v).collect();
-            if solver.solve(&jac_m, &neg, &mut step).is_err() {
-                return Err(ModelError::ConstraintRank { time: t, rows: self.dependent_invariants() });
-            }
+            let step = pseudo_solve(&jac_m, h, moving.len(), &neg);
             // Halve the step until the residual falls (the last, tiny one is taken anyway).
             let mut scale = 1.0;
             loop {
@@ -239,12 +234,27 @@ impl<B: Backend> ModelSystem<B> {
         let moving = moving_columns(&a, k, m, |j| given[range.start + j]).ok_or_else(rank_loss)?;
         let a_m: Vec<f64> =
             (0..k).flat_map(|i| moving.iter().map(|&j| a[i * m + j]).collect::<Vec<_>>()).collect();
-        let mut step = vec![0.0; moving.len()];
-        LeastNorm::new(k, moving.len()).solve(&a_m, &neg, &mut step).map_err(|_| rank_loss())?;
+        let step = pseudo_solve(&a_m, k, moving.len(), &neg);
         for (&j, d) in moving.iter().zip(&step) {
             x[range.start + j] += d;
         }
         Ok(())
+    }
+
+    /// The constraint rows of the mass block that depend on the others at `(t, x)` (Gaussian
+    /// elimination of `A` in row order with a relative tolerance 1e-9): empty for independent
+    /// constraints; where a model's rows are only dependent on the constrained configurations
+    /// (a planar loop closed by a ball joint), this finds them at an assembled state.
+    ///
+    /// # Errors
+    /// [`ModelError::Dimension`] for a state of the wrong length, and evaluation errors.
+    pub fn dependent_constraints(&mut self, t: f64, x: &[f64]) -> Result<Vec<usize>, ModelError> {
+        if self.block.as_ref().is_none_or(|b| b.rows() == 0) {
+            return Ok(Vec::new());
+        }
+        self.eval_block(t, x)?;
+        let block = self.block.as_ref().expect("checked above");
+        Ok(dependent_rows(block.a(), block.rows(), block.range.len()))
     }
 
     /// See [`OdeSystem::output_names`]: `lambda_<row>` for every constraint row, then
@@ -302,10 +312,35 @@ impl<B: Backend> ModelSystem<B> {
     }
 }
 
+/// The rank of the row-major `rows × n` matrix `a` (singular values above [`RANK_RTOL`] of
+/// the largest).
+fn rank(a: &[f64], rows: usize, n: usize) -> usize {
+    let sv = nalgebra::DMatrix::from_row_slice(rows, n, a).singular_values();
+    let smax = sv.iter().fold(0.0f64, |s, v| s.max(*v));
+    sv.iter().filter(|v| **v > RANK_RTOL * smax).count()
+}
+
+/// Singular values below this fraction of the largest count as zero in an assembly: the
+/// constraints may be redundant there (a planar loop closed by a ball joint).
+const RANK_RTOL: f64 = 1e-10;
+
+/// The least-norm least-squares solution of the row-major `rows × n` system `a x = b` by the
+/// truncated pseudoinverse, so that redundant (but consistent) constraints are met too.
+fn pseudo_solve(a: &[f64], rows: usize, n: usize, b: &[f64]) -> Vec<f64> {
+    let svd = nalgebra::DMatrix::from_row_slice(rows, n, a).svd(true, true);
+    let smax = svd.singular_values.iter().fold(0.0f64, |s, v| s.max(*v));
+    let x = svd.solve(&nalgebra::DVector::from_column_slice(b), RANK_RTOL * smax);
+    x.map_or_else(|_| vec![0.0; n], |x| x.as_slice().to_vec())
+}
+
 /// The columns of the row-major `rows × n` Jacobian `jac` that an assembly moves: every
 /// column not `given`, and as many given ones (from the last back) as the constraints need to
-/// reach full row rank; `None` when even all columns do not.
+/// reach the rank they have over all columns; `None` when that rank is zero.
 fn moving_columns(jac: &[f64], rows: usize, n: usize, given: impl Fn(usize) -> bool) -> Option<Vec<usize>> {
+    let full = rank(jac, rows, n);
+    if full == 0 {
+        return None;
+    }
     let free: Vec<usize> = (0..n).filter(|&j| !given(j)).collect();
     let order: Vec<usize> = free.iter().rev().copied().chain((0..n).rev().filter(|&j| given(j))).collect();
     // Greedy column pivoting in that order: a column joins when it raises the rank.
@@ -313,7 +348,7 @@ fn moving_columns(jac: &[f64], rows: usize, n: usize, given: impl Fn(usize) -> b
     let mut basis: Vec<(usize, Vec<f64>)> = Vec::new();
     let mut pivots = Vec::new();
     for &j in &order {
-        if basis.len() == rows {
+        if basis.len() == full {
             break;
         }
         let mut c: Vec<f64> = (0..rows).map(|i| jac[i * n + j]).collect();
@@ -329,9 +364,6 @@ fn moving_columns(jac: &[f64], rows: usize, n: usize, given: impl Fn(usize) -> b
             basis.push((p, c));
             pivots.push(j);
         }
-    }
-    if basis.len() < rows {
-        return None;
     }
     let mut moving = free;
     moving.extend(pivots.into_iter().filter(|&j| given(j)));

@@ -15,6 +15,18 @@ pub enum ValueSource {
     Parameters,
     /// An override (a command-line `--set`): a state or a parameter.
     Override,
+    /// A starting guess for a state that a constrained model's assembly solves for (a
+    /// `[simulate.guess]` table): states only; unlike the other sources, the state is not held
+    /// where the constraints need it to move.
+    Guess,
+}
+
+impl ValueSource {
+    /// Whether a value of this source holds its state during the assembly of a constrained
+    /// model (every source but [`ValueSource::Guess`]).
+    pub fn holds(self) -> bool {
+        self != ValueSource::Guess
+    }
 }
 
 /// A value given by name.
@@ -119,9 +131,13 @@ pub fn resolve_values(
     for g in given {
         let (state, parameter) = (position(states, &g.name), position(&names, &g.name));
         match (g.source, state, parameter) {
-            (ValueSource::Initial | ValueSource::Override, Some(i), _) => x0[i] = g.value,
+            (ValueSource::Initial | ValueSource::Guess | ValueSource::Override, Some(i), _) => {
+                x0[i] = g.value
+            }
             (ValueSource::Parameters | ValueSource::Override, _, Some(i)) => values[i] = Some(g.value),
-            (ValueSource::Initial, None, _) => return Err(ValueError::NotAState { name: g.name.clone() }),
+            (ValueSource::Initial | ValueSource::Guess, None, _) => {
+                return Err(ValueError::NotAState { name: g.name.clone() });
+            }
             (ValueSource::Parameters, _, None) => {
                 let known = names.iter().map(Expr::to_string).collect();
                 return Err(ValueError::NotAParameter { name: g.name.clone(), known });

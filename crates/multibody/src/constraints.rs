@@ -60,6 +60,25 @@ pub struct MultiplierEquations {
     pub dropped: Vec<String>,
 }
 
+impl MultiplierEquations {
+    /// The equations without the rows `drop` (indices), which are recorded in `dropped`.
+    pub(crate) fn without(&self, drop: &[usize]) -> MultiplierEquations {
+        let keep: Vec<usize> = (0..self.names.len()).filter(|i| !drop.contains(i)).collect();
+        let cols: Vec<usize> = (0..self.a.cols()).collect();
+        let pick = |v: &[Expr]| keep.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        let mut dropped = self.dropped.clone();
+        dropped.extend(drop.iter().map(|&i| self.names[i].clone()));
+        MultiplierEquations {
+            a: self.a.select(&keep, &cols).unwrap_or_else(|_| self.a.clone()),
+            a_dot_p: pick(&self.a_dot_p),
+            names: keep.iter().map(|&i| self.names[i].clone()).collect(),
+            lambda: pick(&self.lambda),
+            phi: keep.iter().map(|&i| self.phi[i]).collect(),
+            dropped,
+        }
+    }
+}
+
 /// The rows of every constraint of a system.
 struct Rows {
     names: Vec<String>,
@@ -106,6 +125,15 @@ fn constraint_rows(
                     phi.push(Some(*f));
                     entries.extend(grad.mul(v)?.into_vec().into_iter().map(simplify));
                 }
+            }
+            Constraint::NoSlip { node, axis } => {
+                index += 1;
+                let (_, jac) = kin.node_frame(sys, *node)?;
+                names.push(label(index, 1, 0));
+                phi.push(None);
+                entries.extend(
+                    (0..np).map(|c| simplify(Expr::add_all((0..3).map(|i| axis[i] * jac[(3 + i, c)])))),
+                );
             }
             Constraint::Loop(l) => {
                 let rows = loop_rows(kin, l);

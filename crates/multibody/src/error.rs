@@ -243,9 +243,27 @@ pub enum MultibodyError {
         /// The symbols without a value, sorted.
         names: Vec<String>,
     },
+    /// A state that is not on the constraints, where constrained dynamics are asked for.
+    #[error("the state is not on the constraints: {what} of row `{row}` is {residual:e}")]
+    OffConstraint {
+        /// The row.
+        row: String,
+        /// `|φ|` or `|A p|`.
+        what: &'static str,
+        /// Its value.
+        residual: f64,
+    },
     /// The inertia matrix is singular (or not finite) at the state, so `p'` is undefined.
     #[error("the inertia matrix is singular at this state: the forward dynamics are undefined")]
     SingularMass,
+    /// A loops file (the loop closures of a robot description) that does not fit the robot.
+    #[error("{}: {source}", path.display())]
+    LoopsFile {
+        /// The loops file.
+        path: std::path::PathBuf,
+        /// What is wrong, at its line.
+        source: Box<MultibodyError>,
+    },
     /// A model file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Io {

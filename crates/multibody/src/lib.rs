@@ -67,7 +67,7 @@ pub use constraints::{
 };
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
-pub use evaluate::PointValues;
+pub use evaluate::{AT_POINT_RESIDUAL, PointValues};
 pub use first_order::{FirstOrder, replace_function_all};
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
@@ -85,8 +85,8 @@ pub use system::{Constraint, DependentRows, Force, MultibodySystem, SystemBuilde
 pub use system_kinematics::SystemKinematics;
 pub use urdf::{
     FLOATING_BASE_P, FLOATING_BASE_Q, UrdfErrorKind, UrdfJointInfo, UrdfJointKind, UrdfLimits, UrdfLinkInfo,
-    UrdfMimic, UrdfModel, UrdfOptions, load_sdf_model, load_urdf, load_urdf_model, parse_sdf_model,
-    parse_urdf, parse_urdf_model,
+    UrdfMimic, UrdfModel, UrdfOptions, is_robot_file, load_robot, load_sdf_model, load_urdf, load_urdf_model,
+    parse_sdf_model, parse_urdf, parse_urdf_model,
 };
 
 #[doc(hidden)]

@@ -11,7 +11,8 @@
 //! [`BAUMGARTE_DEFAULT`] per second), which pulls drift back in generated code whose solver
 //! does not project; the position residuals `φ` of holonomic rows and loops are the model's
 //! invariants. The initial state is assembled onto the constraints: the coordinates and
-//! velocities given a value are held, the others move (Newton steps of least norm).
+//! velocities given a value are held, the others move (Newton steps of least norm), starting
+//! from their guesses ([`ValueSource::Guess`]) or zero.
 
 use poincare_cas::{Expr, free_symbols_all};
 use poincare_model::{
@@ -24,7 +25,7 @@ use crate::constraints::{MultiplierEquations, multiplier_form};
 use crate::equations::{Equations, create_model_sim};
 use crate::error::MultibodyError;
 use crate::first_order::FirstOrder;
-use crate::system::MultibodySystem;
+use crate::system::{DependentRows, MultibodySystem};
 
 /// What the ODE of a multibody model is made of besides its equations.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -61,6 +62,9 @@ pub struct MultibodyOde {
     /// The states whose given initial values the assembly onto the constraints changed (a
     /// given value of a dependent coordinate is a starting guess); empty without constraints.
     pub moved: Vec<String>,
+    /// The constraint rows left out because they depend on the others (with
+    /// [`DependentRows::Drop`]; refused otherwise), generically or at the initial state.
+    pub dropped: Vec<String>,
 }
 
 /// The name of the parameter `α` of Baumgarte's stabilization in the ODE of a constrained
@@ -245,42 +249,64 @@ pub fn equations_ode(
     let q_dot: Vec<Expr> = fo.q_dot.iter().map(|e| e.subs(&inputs)).collect();
     let rhs: Vec<Expr> = fo.rhs.iter().map(|e| e.subs(&inputs)).collect();
     let m = fo.m.subs(&inputs);
-    let mut b = OdeModel::builder(t).name(&spec.name).states(&fo.q, &q_dot).states(&fo.p, &rhs);
-    let mut block = MassBlock::new(fo.q.len(), m);
-    if let (Some(r), Some(mult)) = (rows, &mult) {
-        block = block.with_constraints(r);
-        for (name, phi) in mult.names.iter().zip(&mult.phi) {
-            if let Some(phi) = phi {
-                b = b.invariant(name, *phi);
+    // The model with the constraint rows of `mult`, without its initial state.
+    let builder = |mult: Option<&MultiplierEquations>| {
+        let mut b = OdeModel::builder(t).name(&spec.name).states(&fo.q, &q_dot).states(&fo.p, &rhs);
+        let mut block = MassBlock::new(fo.q.len(), m.clone());
+        if let Some(mult) = mult {
+            block = block.with_constraints(constraint_rows(mult, &fo.p));
+            for (name, phi) in mult.names.iter().zip(&mult.phi) {
+                if let Some(phi) = phi {
+                    b = b.invariant(name, *phi);
+                }
             }
         }
-    }
-    b = b.mass_block(block);
-    for (s, v) in &values.parameters {
-        b = b.parameter(*s, Some(*v));
-    }
-    let mut x0 = values.x0;
-    let mut moved = Vec::new();
-    if mult.is_some() {
+        b = b.mass_block(block);
+        for (s, v) in &values.parameters {
+            b = b.parameter(*s, Some(*v));
+        }
+        b
+    };
+    let mut b = builder(mult.as_ref());
+    let mut x0 = values.x0.clone();
+    let (mut moved, mut dropped) = (Vec::new(), Vec::new());
+    if let Some(mult) = &mult {
+        // The last value given for a state decides whether it is held (a guess is not).
         let given: Vec<bool> = states
             .iter()
             .map(|s| {
                 spec.values
                     .iter()
-                    .any(|v| v.source == ValueSource::Initial && Some(v.name.as_str()) == s.as_symbol())
+                    .rev()
+                    .find(|v| v.source != ValueSource::Parameters && Some(v.name.as_str()) == s.as_symbol())
+                    .is_some_and(|v| v.source.holds())
             })
             .collect();
         let theta: Vec<f64> = values.parameters.iter().map(|p| p.1).collect();
-        let mut sys = InterpretedModel::new(&b.clone().build()?, false)?.bind(&[], &theta)?;
-        let changed = sys.assemble(0.0, &mut x0, &given).map_err(OdeError::Assembly)?;
+        let mut bound = InterpretedModel::new(&b.clone().build()?, false)?.bind(&[], &theta)?;
+        let changed = bound.assemble(0.0, &mut x0, &given).map_err(OdeError::Assembly)?;
         moved = changed.into_iter().map(|i| states[i].to_string()).collect();
+        dropped.clone_from(&mult.dropped);
+        // Rows can depend on the others only on the constrained configurations (a planar loop
+        // closed by a ball joint), which the test at a random point in `multiplier_form` does
+        // not see: they are judged again at the assembled state.
+        let dependent = bound.dependent_constraints(0.0, &x0).map_err(OdeError::Assembly)?;
+        if !dependent.is_empty() {
+            let rows: Vec<String> = dependent.iter().map(|&i| mult.names[i].clone()).collect();
+            if sys.dependent_rows() == DependentRows::Refuse {
+                return Err(OdeError::Assembly(ModelError::ConstraintRank { time: 0.0, rows }));
+            }
+            let kept = mult.without(&dependent);
+            dropped.extend(rows);
+            b = builder(Some(&kept));
+        }
     }
     // The model's initial state is the assembled one, so that generated code starts there.
     for (s, v) in states.iter().zip(&x0) {
         b = b.initial(*s, *v);
     }
     let model = b.build()?;
-    Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved })
+    Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved, dropped })
 }
 
 /// The constraint rows of the mass block: `A p' = −Ȧ p − 2α A p − α² φ` with `α` the parameter

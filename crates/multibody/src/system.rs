@@ -47,6 +47,15 @@ pub enum Constraint {
     Pfaffian(Matrix),
     /// A loop closure between two frames of the tree (see [`Loop`]).
     Loop(Loop),
+    /// Rolling without side slip at a terminal node (a knife edge, a tire, a skate): the
+    /// velocity of the node's origin along `axis` (in the node frame) is zero, one
+    /// nonholonomic row.
+    NoSlip {
+        /// The node.
+        node: u32,
+        /// The direction in which the node does not move, in the node frame.
+        axis: [Expr; 3],
+    },
 }
 
 /// The validated system.

@@ -90,6 +90,17 @@ pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what:
     Ok(x)
 }
 
+/// Which of `names` an `x0` argument gives a value: the keys of a dict, every state for a
+/// sequence, none for `None` (a constrained model's assembly holds the given ones).
+pub(crate) fn given_states(obj: Option<&Bound<'_, PyAny>>, names: &[Expr]) -> PyResult<Vec<bool>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(vec![false; names.len()]) };
+    if obj.cast::<PyDict>().is_ok() {
+        let given = to_values(Some(obj), "x0")?;
+        return Ok(names.iter().map(|s| given.iter().any(|(k, _)| k == s)).collect());
+    }
+    Ok(vec![true; names.len()])
+}
+
 /// A model read from a file: `poincare.load_model("robot.toml")` (a multibody model, or a
 /// `.urdf` file) or an ODE model file.
 #[pyclass(name = "Model", module = "poincare", frozen)]

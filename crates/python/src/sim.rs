@@ -7,7 +7,7 @@ use poincare_cas::Expr;
 use poincare_jit::{ClosedLoop, CompiledModel, Interruptible, JitError, ModelSystem, SweepCase, sweep_with};
 use poincare_model::{
     ClosedLoopSpec, Crossing, Method, ModelError, OdeSystem, OutputTimes, SolverOptions, StopNames, StopWhen,
-    simulate,
+    simulate, with_outputs,
 };
 use poincare_model::{NamedValue, ValueSource};
 use poincare_nlcontrol::{
@@ -22,7 +22,7 @@ use crate::errors::{SimulationError, detached, jit};
 use crate::expr::to_values;
 use crate::interrupt::{raised, until_interrupted};
 use crate::matrix::{check_len, numpy_array};
-use crate::model::{Ode, PyModel, floats, state_values};
+use crate::model::{Ode, PyModel, floats, given_states, state_values};
 use crate::system::PySystem;
 
 /// A right-hand side `f(t, x)` compiled to native code: call it with a time and a state
@@ -330,13 +330,16 @@ pub fn simulate_model(
             "simulate: expected a poincare.Model or poincare.System",
         ));
     };
-    let x0 = state_values(x0, &states, "x0")?;
+    let given = given_states(x0, &states)?;
+    let mut x0 = state_values(x0, &states, "x0")?;
     let params: Vec<(Expr, f64)> =
         ode.model.parameters().iter().copied().zip(ode.theta.iter().copied()).collect();
     let system = model.cast::<PySystem>().ok();
     let sys = system.as_ref().map(|s| &s.get().sys);
     opts.stop_when = stop.condition(ode.model.time(), &states, sys, &params)?;
     let mut sys = bind(py, &ode, method)?;
+    // A constrained model starts on its constraints: the given values are held where they can be.
+    sys.assemble(t0, &mut x0, &given).map_err(jit)?;
     let mut r = run(py, &mut sys, method, t0, &x0, tf, &opts)?;
     if let Some(s) = system {
         let sys = &s.get().sys;
@@ -501,7 +504,7 @@ fn run(
         let mut run = Interruptible { inner: sys, stop: &raised(&stop) };
         simulate(&mut run, method, t0, x0, tf, opts, None)
     })?;
-    let tr = tr.map_err(jit)?;
+    let tr = with_outputs(sys, &tr.map_err(jit)?).map_err(jit)?;
     Ok(result_of(&tr))
 }
 

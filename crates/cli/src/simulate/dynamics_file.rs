@@ -8,7 +8,7 @@ use poincare_cas::Expr;
 use poincare_jit::CompiledModel;
 use poincare_model::OdeModel;
 use poincare_multibody::{
-    MultibodySystem, OdeError, OdeSpec, UrdfOptions, load_urdf_model, multibody_ode, parse_model,
+    MultibodySystem, OdeError, OdeSpec, UrdfOptions, load_robot, multibody_ode, parse_model,
 };
 
 use super::run::{Columns, Plan, method, unique_name};
@@ -33,8 +33,9 @@ pub(crate) struct DynamicsOde {
     pub input_columns: Vec<(String, Expr)>,
     /// The solver settings of the file's `[simulate]` table.
     pub settings: SimulateEntry,
-    /// The given initial values that the assembly onto the constraints moved.
-    pub moved: Vec<String>,
+    /// What the set-up notes: initial values moved onto the constraints, dependent
+    /// constraint rows left out.
+    pub notes: Vec<String>,
 }
 
 /// A dynamics model read from a file: the system, its declared parameters, the `[simulate]`
@@ -50,11 +51,6 @@ pub(crate) struct DynamicsSource {
     pub name: String,
 }
 
-/// Whether `path` names a URDF file (by its extension).
-pub(crate) fn is_urdf(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
-}
-
 /// Reads a TOML model file (already parsed as `top`) with its `[simulate]` table; a control
 /// law in that table is refused (it needs a control-system file).
 pub(crate) fn read_toml(file: &str, text: &str, top: &toml::Table) -> Result<DynamicsSource, CliError> {
@@ -67,11 +63,12 @@ pub(crate) fn read_toml(file: &str, text: &str, top: &toml::Table) -> Result<Dyn
     Ok(DynamicsSource { system, declared, settings, name })
 }
 
-/// Reads a URDF file (fixed base, as `poincare dynamics` reads it without options): no
-/// `[simulate]` table, so every value comes from the command line or its default.
-pub(crate) fn read_urdf(path: &Path) -> Result<DynamicsSource, CliError> {
+/// Reads a robot description, URDF or SDF (fixed base, as `poincare dynamics` reads it without
+/// options), with the loop closures of `loops`: no `[simulate]` table, so every value comes
+/// from the command line or its default.
+pub(crate) fn read_robot(path: &Path, loops: Option<&Path>) -> Result<DynamicsSource, CliError> {
     let file = path.display().to_string();
-    let m = load_urdf_model(path, &UrdfOptions::default()).map_err(CliError::model(&file))?;
+    let m = load_robot(path, &UrdfOptions::default(), loops).map_err(CliError::model(&file))?;
     let name = if m.name.is_empty() {
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string()
     } else {
@@ -110,7 +107,7 @@ pub(crate) fn dynamics_ode(
         settings: settings.solver(),
         params: ode.parameters,
         input_columns,
-        moved: ode.moved,
+        notes: constraint_notes(&ode.moved, &ode.dropped),
     })
 }
 
@@ -154,9 +151,9 @@ pub(crate) fn plan(
     }
     let source = match top {
         Some(top) => read_toml(file, text, top)?,
-        None => read_urdf(path)?,
+        None => read_robot(path, args.loops.as_deref())?,
     };
-    let DynamicsOde { model, states, x0, params, input_columns, settings: solver, moved } =
+    let DynamicsOde { model, states, x0, params, input_columns, settings: solver, notes } =
         dynamics_ode(file, &source, &args.set, &args.input)?;
     let method = method(args, &solver);
     let compiled = CompiledModel::new(&model, method.uses_jacobian()).map_err(CliError::jit(file))?;
@@ -186,19 +183,24 @@ pub(crate) fn plan(
         settings: solver,
         parameters: params,
         columns,
-        notes: moved_note(&moved).into_iter().collect(),
+        notes,
     })
 }
 
-/// The note for initial values that the assembly moved onto the constraints.
-pub(crate) fn moved_note(moved: &[String]) -> Option<String> {
-    (!moved.is_empty()).then(|| {
-        format!(
-            "the initial values of {} were moved onto the constraints (given values of dependent coordinates are \
-             starting guesses)",
-            moved.join(", ")
-        )
-    })
+/// The notes of a constrained model's set-up: initial values that the assembly moved onto the
+/// constraints, and constraint rows left out because they depend on the others.
+fn constraint_notes(moved: &[String], dropped: &[String]) -> Vec<String> {
+    let mut notes = Vec::new();
+    if !moved.is_empty() {
+        notes.push(format!("the initial values of {} were moved onto the constraints", moved.join(", ")));
+    }
+    if !dropped.is_empty() {
+        notes.push(format!(
+            "the constraint rows {} depend on the others and are left out (their multipliers are zero)",
+            dropped.join(", ")
+        ));
+    }
+    notes
 }
 
 fn law_needs_system(file: &str) -> CliError {

@@ -75,6 +75,9 @@ pub(crate) struct ModelSimulate {
     /// Initial states by name (numbers or constant expressions).
     #[serde(default)]
     pub(crate) initial: toml::Table,
+    /// Starting guesses for the states a constrained model's assembly solves for.
+    #[serde(default)]
+    pub(crate) guess: toml::Table,
     /// Parameter (and constant) values by name.
     #[serde(default)]
     pub(crate) parameters: toml::Table,

@@ -6,8 +6,8 @@ use poincare_model::{ModelError, NamedValue, ValueError, ValueSource};
 use super::settings::{ModelSimulate, bad, set_values};
 use crate::error::CliError;
 
-/// The values of `[simulate.initial]`, `[simulate.parameters]` and `--set`, in that order (a
-/// later one wins).
+/// The values of `[simulate.initial]`, `[simulate.guess]`, `[simulate.parameters]` and
+/// `--set`, in that order (a later one wins).
 pub(crate) fn given_values(
     file: &str,
     settings: &ModelSimulate,
@@ -18,6 +18,7 @@ pub(crate) fn given_values(
     let mut values: Vec<NamedValue> =
         named(ModelSimulate::table_values(&settings.initial, file, "initial")?, ValueSource::Initial)
             .collect();
+    values.extend(named(ModelSimulate::table_values(&settings.guess, file, "guess")?, ValueSource::Guess));
     values.extend(named(
         ModelSimulate::table_values(&settings.parameters, file, "parameters")?,
         ValueSource::Parameters,

@@ -147,11 +147,21 @@ pub fn parse_model(text: &str) -> Result<LoadedModel, MultibodyError> {
         forces.push((read_force(&src, v)?, src.line_of(v)));
     }
     for v in list(&src, &top, "constraints")? {
-        let t = src.table(v, "a constraint", Some(&["holonomic", "pfaffian"]))?;
-        let c = match (t.get("holonomic"), t.get("pfaffian")) {
-            (Some(h), None) => Constraint::Holonomic(src.expr_list(h, "holonomic", None)?),
-            (None, Some(a)) => Constraint::Pfaffian(src.matrix(a, "pfaffian")?),
-            _ => return Err(src.err(v, "a constraint has exactly one of `holonomic` or `pfaffian`")),
+        let t = src.table(v, "a constraint", Some(&["holonomic", "pfaffian", "no_slip"]))?;
+        let c = match (t.get("holonomic"), t.get("pfaffian"), t.get("no_slip")) {
+            (Some(h), None, None) => Constraint::Holonomic(src.expr_list(h, "holonomic", None)?),
+            (None, Some(a), None) => Constraint::Pfaffian(src.matrix(a, "pfaffian")?),
+            (None, None, Some(n)) => {
+                let nt = src.table(n, "no_slip", Some(&["node", "axis"]))?;
+                let node = src.uint(need(&src, &nt, n, "node")?, "node")?;
+                let axis = src.expr3(need(&src, &nt, n, "axis")?, "axis")?;
+                Constraint::NoSlip { node, axis }
+            }
+            _ => {
+                return Err(
+                    src.err(v, "a constraint has exactly one of `holonomic`, `pfaffian` or `no_slip`")
+                );
+            }
         };
         b = b.constraint(c);
     }

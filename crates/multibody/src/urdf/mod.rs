@@ -100,6 +100,34 @@ pub fn parse_urdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, 
     assemble::assemble(&robot, &tree, options)
 }
 
+/// Whether `path` names a robot description that [`load_robot`] reads: a `.urdf` or `.sdf`
+/// file (by its extension, in any case).
+pub fn is_robot_file(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("sdf"))
+}
+
+/// Reads a robot description, URDF or SDF by the file's extension ([`load_urdf_model`],
+/// [`load_sdf_model`]), with the loop closures of a loops file when `loops` is given
+/// ([`UrdfModel::close_loops`]).
+///
+/// # Errors
+/// The reader's errors; a loops file that cannot be read is [`MultibodyError::Io`], and one
+/// that does not fit is [`MultibodyError::LoopsFile`] naming it, with the error at its line.
+pub fn load_robot(
+    path: &Path,
+    options: &UrdfOptions,
+    loops: Option<&Path>,
+) -> Result<UrdfModel, MultibodyError> {
+    let sdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("sdf"));
+    let robot = if sdf { load_sdf_model(path, options)? } else { load_urdf_model(path, options)? };
+    let Some(file) = loops else { return Ok(robot) };
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| MultibodyError::Io { path: file.to_path_buf(), source: e.into() })?;
+    robot
+        .close_loops(&text)
+        .map_err(|e| MultibodyError::LoopsFile { path: file.to_path_buf(), source: Box::new(e) })
+}
+
 impl UrdfModel {
     /// The system and parameters, as [`load_model`](crate::load_model) returns them.
     pub fn into_loaded(self) -> (MultibodySystem, Vec<poincare_cas::Expr>) {

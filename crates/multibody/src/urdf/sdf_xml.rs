@@ -125,9 +125,6 @@ pub(super) fn read_model(text: &str) -> Result<SdfModel, MultibodyError> {
                 ));
             }
         }
-        if n.tag_name().name() == "pose" && n.attribute("frame").is_some_and(|f| !f.trim().is_empty()) {
-            return Err(r.refuse(n, "<pose frame=\"…\"> (a pose in a named frame) is not implemented"));
-        }
     }
     let legacy_axes = version == "1.4";
     let mut out = SdfModel {
@@ -241,7 +238,13 @@ impl Reader<'_, '_> {
     /// The pose of an optional `<pose>` child (`x y z roll pitch yaw`; empty or absent: the
     /// identity).
     fn pose(&self, parent: Node<'_, '_>, s: Subject<'_>) -> Result<Pose, MultibodyError> {
-        match child(parent, "pose") {
+        let pose = child(parent, "pose");
+        if let Some(p) = pose
+            && p.attribute("frame").is_some_and(|f| !f.trim().is_empty())
+        {
+            return Err(self.refuse(p, "<pose frame=\"…\"> (a pose in a named frame) is not implemented"));
+        }
+        match pose {
             Some(p) if !p.text().unwrap_or_default().trim().is_empty() => {
                 let v = self.numbers(p, 6, s)?;
                 Ok(Pose::from_xyz_rpy([v[0], v[1], v[2]], [v[3], v[4], v[5]]))

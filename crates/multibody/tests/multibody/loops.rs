@@ -1,5 +1,9 @@
-//! Closed loops simulated: the four-bar linkage against Freudenstein's equation, its
-//! constraint residual and its energy over 10 s.
+//! Closed loops and rolling simulated from the model files of `models/loops`, each against a
+//! closed form: the four-bar linkage against Freudenstein's equation, the slider-crank against
+//! its piston position, the rolling disk's steady circle and side force, the Chaplygin sled's
+//! known motion, the no-slip steering vehicle's kinematic-bicycle turn rate; and for all of
+//! them, the five-bar arm, the delta robot and the four-bar knee, the constraint residuals and
+//! (where nothing drives them) the energy over the whole run.
 
 use std::path::{Path, PathBuf};
 
@@ -13,13 +17,19 @@ pub fn model_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
 }
 
-/// The values of a model file's `[simulate.initial]` and `[simulate.parameters]` tables.
+/// The values of a model file's `[simulate.initial]`, `[simulate.guess]` and
+/// `[simulate.parameters]` tables.
 pub fn file_values(path: &Path) -> Vec<NamedValue> {
     let text = std::fs::read_to_string(path).unwrap();
     let top: toml::Table = text.parse().unwrap();
     let mut values = Vec::new();
     let sim = top.get("simulate").and_then(|v| v.as_table());
-    for (table, source) in [("initial", ValueSource::Initial), ("parameters", ValueSource::Parameters)] {
+    let tables = [
+        ("initial", ValueSource::Initial),
+        ("guess", ValueSource::Guess),
+        ("parameters", ValueSource::Parameters),
+    ];
+    for (table, source) in tables {
         for (name, v) in sim.and_then(|s| s.get(table)).and_then(|v| v.as_table()).into_iter().flatten() {
             let x = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap();
             values.push(NamedValue::new(name, x, source));
@@ -48,11 +58,19 @@ pub fn run(ode: &MultibodyOde, tf: f64, rtol: f64) -> Trajectory {
     with_outputs(&mut sys, &tr).unwrap()
 }
 
-/// Evaluates `exprs` at every recorded point of `tr` (states by name, then the parameters).
+/// Evaluates `exprs` at every recorded point of `tr` (states by name, then the parameters;
+/// a symbol the equations do not use, as the gravity of a model that moves in the horizontal
+/// plane, is zero in the energy: there is no such term).
 pub fn along(tr: &Trajectory, ode: &MultibodyOde, exprs: &[Expr]) -> Vec<Vec<f64>> {
     let mut inputs = ode.states.clone();
     inputs.extend(ode.parameters.iter().map(|p| p.0));
-    let tape = Tape::compile(exprs, &inputs).unwrap();
+    let unused: Vec<(Expr, Expr)> = poincare_cas::free_symbols_all(exprs)
+        .into_iter()
+        .filter(|s| !inputs.contains(s))
+        .map(|s| (s, Expr::zero()))
+        .collect();
+    let exprs = poincare_cas::subs_all(exprs, &unused);
+    let tape = Tape::compile(&exprs, &inputs).unwrap();
     let mut scratch = vec![0.0; tape.scratch_len()];
     (0..tr.len())
         .map(|k| {
@@ -74,8 +92,8 @@ pub fn column(tr: &Trajectory, name: &str) -> Vec<f64> {
 #[test]
 fn the_four_bar_keeps_freudenstein_its_closure_and_its_energy_for_ten_seconds() {
     let (sys, _, ode) = file_ode("loops/four_bar.toml");
-    // theta1 and w1 are held, the guesses theta2 and theta3 moved onto the closure.
-    assert_eq!(ode.moved, ["theta2", "theta3"]);
+    // theta1 and w1 are held; theta2 and theta3 are guesses.
+    assert!(ode.moved.is_empty());
     assert_eq!(ode.x0[0], 0.5);
     let tr = run(&ode, 10.0, 1e-11);
     let extra: Vec<&str> = tr.names()[ode.states.len()..].iter().map(String::as_str).collect();
@@ -105,4 +123,116 @@ fn the_four_bar_keeps_freudenstein_its_closure_and_its_energy_for_ten_seconds() 
     // The crank turns over: a crank-rocker, not a pendulum swinging in a well.
     let theta1 = column(&tr, "theta1");
     assert!(theta1.iter().cloned().fold(f64::NEG_INFINITY, f64::max) > 0.5 + 2.0 * std::f64::consts::PI);
+}
+
+/// The largest relative drift of the energy `T + V` along `tr`.
+fn energy_drift(sys: &poincare_multibody::MultibodySystem, ode: &MultibodyOde, tr: &Trajectory) -> f64 {
+    let eq = create_model_sim(sys).unwrap();
+    let e = along(tr, ode, &[eq.kinetic_energy + eq.potential_energy]);
+    let e0 = e[0][0];
+    e.iter().map(|v| ((v[0] - e0) / e0.abs().max(1e-300)).abs()).fold(0.0, f64::max)
+}
+
+/// The largest residuals `|φ|` (where the model has position constraints) and `|A p|` along `tr`.
+fn residuals(tr: &Trajectory) -> (f64, f64) {
+    let worst = |name: &str| {
+        if tr.names().iter().any(|n| n == name) {
+            column(tr, name).into_iter().fold(0.0, f64::max)
+        } else {
+            0.0
+        }
+    };
+
+    (worst("phi_norm"), worst("Ap_norm"))
+}
+
+/// The largest absolute value of `f` along `tr`.
+fn worst(tr: &Trajectory, ode: &MultibodyOde, f: Expr) -> f64 {
+    along(tr, ode, &[f]).iter().map(|v| v[0].abs()).fold(0.0, f64::max)
+}
+
+fn sym(name: &str) -> Expr {
+    Expr::symbol(name)
+}
+
+#[test]
+fn the_slider_crank_piston_follows_its_closed_form() {
+    let (sys, _, ode) = file_ode("loops/slider_crank.toml");
+    let tr = run(&ode, 10.0, 1e-11);
+    let [r, l, th, s] = ["r", "l", "theta", "s"].map(sym);
+    let piston = s - (r * th.cos() + (l.powi(2) - r.powi(2) * th.sin().powi(2)).sqrt());
+    let (phi, ap) = residuals(&tr);
+    let (p, e) = (worst(&tr, &ode, piston), energy_drift(&sys, &ode, &tr));
+    eprintln!("slider-crank: piston {p:e}, |phi| {phi:e}, |A p| {ap:e}, energy {e:e}");
+    assert!(p < 1e-10 && phi < 1e-9 && ap < 1e-9 && e < 1e-8);
+}
+
+#[test]
+fn the_rolling_disk_rolls_on_its_circle_pushed_sideways_by_m_u_wpsi() {
+    let (sys, _, ode) = file_ode("loops/rolling_disk.toml");
+    let tr = run(&ode, 10.0, 1e-11);
+    let value = |n: &str| ode.parameters.iter().find(|p| p.0 == sym(n)).map(|p| p.1).unwrap();
+    let (m, radius) = (value("m"), value("R"));
+    let (wphi, wpsi) = (4.0, 0.5);
+    let u = radius * wphi;
+    let rho = u / wpsi;
+    // From (x, y, psi) = 0: x = rho sin(psi), y = rho (1 − cos(psi)), psi = wpsi t.
+    let mut worst_pos = 0.0f64;
+    let (x, y, lat) = (column(&tr, "x"), column(&tr, "y"), column(&tr, "lambda_c1_2"));
+    for (k, t) in tr.times().iter().enumerate() {
+        let psi = wpsi * t;
+        worst_pos = worst_pos.max((x[k] - rho * psi.sin()).abs()).max((y[k] - rho * (1.0 - psi.cos())).abs());
+        assert!((lat[k] - m * u * wpsi).abs() < 1e-9, "side force {} at t = {t}", lat[k]);
+    }
+    let (_, ap) = residuals(&tr);
+    let e = energy_drift(&sys, &ode, &tr);
+    eprintln!("rolling disk: circle {worst_pos:e}, |A p| {ap:e}, energy {e:e}");
+    assert!(worst_pos < 1e-8 && ap < 1e-9 && e < 1e-8);
+}
+
+#[test]
+fn the_chaplygin_sled_straightens_as_its_closed_form_says() {
+    let (sys, _, ode) = file_ode("loops/chaplygin_sled.toml");
+    let tr = run(&ode, 10.0, 1e-11);
+    let value = |n: &str| ode.parameters.iter().find(|p| p.0 == sym(n)).map(|p| p.1).unwrap();
+    let (m, c, j) = (value("m"), value("c"), value("J"));
+    let (u0, w0) = (0.1, 2.0);
+    let energy = 0.5 * (m * u0 * u0 + (j + m * c * c) * w0 * w0);
+    let big_u = (2.0 * energy / m).sqrt();
+    let k = m * c / (j + m * c * c);
+    let a = (u0 / big_u).atanh();
+    let (u, w) = (column(&tr, "u"), column(&tr, "w"));
+    let mut worst = 0.0f64;
+    for (i, t) in tr.times().iter().enumerate() {
+        let s = k * big_u * t + a;
+        worst = worst.max((u[i] - big_u * s.tanh()).abs()).max((w[i] - w0 * a.cosh() / s.cosh()).abs());
+    }
+    let (_, ap) = residuals(&tr);
+    let e = energy_drift(&sys, &ode, &tr);
+    eprintln!("Chaplygin sled: closed form {worst:e}, |A p| {ap:e}, energy {e:e}");
+    assert!(worst < 1e-8 && ap < 1e-9 && e < 1e-8);
+}
+
+#[test]
+fn the_no_slip_steering_vehicle_turns_as_the_kinematic_bicycle() {
+    let (sys, _, ode) = file_ode("loops/steering_vehicle_no_slip.toml");
+    let tr = run(&ode, 10.0, 1e-11);
+    let [a, b, wth, vx, delta] = ["a", "b", "wth", "vx", "delta"].map(sym);
+    let bicycle = wth * (a + b) - vx * delta.tan();
+    let (_, ap) = residuals(&tr);
+    let (k, e) = (worst(&tr, &ode, bicycle), energy_drift(&sys, &ode, &tr));
+    eprintln!("no-slip steering vehicle: bicycle {k:e}, |A p| {ap:e}, energy {e:e}");
+    assert!(k < 1e-9 && ap < 1e-9 && e < 1e-8);
+}
+
+#[test]
+fn the_five_bar_the_delta_robot_and_the_knee_keep_their_loops_closed_and_their_energy() {
+    for name in ["five_bar", "delta_robot", "knee_leg"] {
+        let (sys, _, ode) = file_ode(&format!("loops/{name}.toml"));
+        let tr = run(&ode, 5.0, 1e-11);
+        let (phi, ap) = residuals(&tr);
+        let e = energy_drift(&sys, &ode, &tr);
+        eprintln!("{name}: |phi| {phi:e}, |A p| {ap:e}, energy {e:e}, {} steps", tr.stats.steps);
+        assert!(phi < 1e-9 && ap < 1e-9 && e < 1e-8, "{name}");
+    }
 }

@@ -11,9 +11,11 @@ mod model_errors;
 mod multibody_ode;
 mod newton_euler;
 mod pinocchio;
+mod pinocchio_loops;
 // The tracked vehicle's run, shared with the example of the same name.
 #[path = "../../examples/tracked_vehicle_run.rs"]
 mod run;
+mod sdf;
 mod steering_vehicle;
 mod sympy_mechanics;
 mod tracked_vehicle_run;

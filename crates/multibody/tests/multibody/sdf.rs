@@ -50,7 +50,10 @@ fn eval(exprs: &[Expr], inputs: &[Expr], values: &[f64]) -> Vec<f64> {
 }
 
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).map(|i| i + 1).unwrap_or_else(|| panic!("`{needle}` not in text"))
+    text.lines()
+        .position(|l| l.contains(needle))
+        .map(|i| i + 1)
+        .unwrap_or_else(|| panic!("`{needle}` not in text"))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -138,15 +141,17 @@ fn four_bar_residual(q: [f64; 3]) -> [f64; 2] {
 #[test]
 fn a_four_bar_with_a_loop_joint_closes_where_its_poses_put_it() {
     for (loop_type, kind, kept, dropped) in [
-        ("revolute", LoopKind::Revolute, vec!["rocker_tip_x", "rocker_tip_y"], vec![
-            "rocker_tip_z",
-            "rocker_tip_rx",
-            "rocker_tip_ry",
-        ]),
+        (
+            "revolute",
+            LoopKind::Revolute,
+            vec!["rocker_tip_x", "rocker_tip_y"],
+            vec!["rocker_tip_z", "rocker_tip_rx", "rocker_tip_ry"],
+        ),
         ("ball", LoopKind::Point, vec!["rocker_tip_x", "rocker_tip_y"], vec!["rocker_tip_z"]),
     ] {
         let text = four_bar(loop_type);
-        let m = parse_sdf_model(&text, &UrdfOptions::default()).unwrap_or_else(|e| panic!("{loop_type}: {e}"));
+        let m =
+            parse_sdf_model(&text, &UrdfOptions::default()).unwrap_or_else(|e| panic!("{loop_type}: {e}"));
         let sys = &m.system;
         let q = ["q_crank_joint", "q_coupler_joint", "q_rocker_joint"].map(Expr::symbol);
         assert_eq!(sys.q(), q);
@@ -160,7 +165,7 @@ fn a_four_bar_with_a_loop_joint_closes_where_its_poses_put_it() {
         // The coupler's body frame is its joint frame, half a coupler behind the link frame.
         let coupler = m.link("coupler").unwrap();
         assert!((coupler.position[0] - B / 2.0).abs() < 1e-15 && coupler.position[1].abs() < 1e-15);
-        assert!(coupler.rotation.iter().enumerate().all(|(i, r)| r[i] == 1.0));
+        assert!((0..3).all(|i| (0..3).all(|k| (coupler.rotation[i][k] - f64::from(u8::from(i == k))).abs() < 1e-15)));
 
         let eq = create_model_sim(sys).unwrap();
         let me = multiplier_form(sys, &eq).unwrap();
@@ -187,7 +192,9 @@ fn bad(text: &str, kind: UrdfErrorKind, needle: &str, says: &str) {
         Err(e) => e,
     };
     let msg = e.to_string();
-    let MultibodyError::Urdf { kind: k, line, .. } = e.innermost() else { panic!("not an import error: {msg}") };
+    let MultibodyError::Urdf { kind: k, line, .. } = e.innermost() else {
+        panic!("not an import error: {msg}")
+    };
     assert_eq!(*k, kind, "{msg}");
     assert_eq!(*line, line_of(text, needle), "{msg}");
     assert!(msg.contains(says), "`{says}` not in: {msg}");
@@ -202,16 +209,42 @@ fn sdf_structures_that_are_not_read_are_refused_at_their_line() {
         good.replacen(from, to, 1)
     };
     bad(&edit("<sdf version=\"1.6\">", "<sdf version=\"1.7\">"), K::Malformed, "<sdf", "1.7");
-    bad(&edit("<sdf version=\"1.6\">", "<robot name=\"x\">").replace("</sdf>", "</robot>"), K::Malformed, "<robot", "<robot>");
+    bad(
+        &edit("<sdf version=\"1.6\">", "<robot name=\"x\">").replace("</sdf>", "</robot>"),
+        K::Malformed,
+        "<robot",
+        "<robot>",
+    );
     bad(
         &edit("  <model name=\"four_bar\">", "  <world name=\"w\"/>\n  <model name=\"four_bar\">"),
         K::Malformed,
         "<world",
         "<world>",
     );
-    bad(&edit("<self_collide>", "<model name=\"inner\"/><self_collide>"), K::Malformed, "<model name=\"inner\"", "nested");
-    bad(&edit("<self_collide>", "<include><uri>model://x</uri></include><self_collide>"), K::Malformed, "<include", "<include>");
-    bad(&edit("<pose>0 0 0 0 0 0</pose>", "<pose relative_to=\"crank\">0 0 0 0 0 0</pose>"), K::Malformed, "ground", "relative_to");
+    bad(
+        &edit("<self_collide>", "<model name=\"inner\"/><self_collide>"),
+        K::Malformed,
+        "<model name=\"inner\"",
+        "nested",
+    );
+    bad(
+        &edit("<self_collide>", "<include><uri>model://x</uri></include><self_collide>"),
+        K::Malformed,
+        "<include",
+        "<include>",
+    );
+    bad(
+        &edit("<pose>0 0 0 0 0 0</pose>", "<pose relative_to=\"crank\">0 0 0 0 0 0</pose>"),
+        K::Malformed,
+        "ground",
+        "relative_to",
+    );
+    bad(
+        &edit("<pose>0 0 0 0 0 0</pose>", "<pose frame=\"crank\">0 0 0 0 0 0</pose>"),
+        K::Malformed,
+        "ground",
+        "frame",
+    );
     bad(
         &edit("<xyz>0 0 1</xyz><dynamics>", "<xyz expressed_in=\"__model__\">0 0 1</xyz><dynamics>"),
         K::Malformed,
@@ -219,15 +252,29 @@ fn sdf_structures_that_are_not_read_are_refused_at_their_line() {
         "expressed_in",
     );
     bad(
-        &edit("<xyz>0 0 1</xyz><dynamics>", "<xyz>0 0 1</xyz><use_parent_model_frame>1</use_parent_model_frame><dynamics>"),
+        &edit(
+            "<xyz>0 0 1</xyz><dynamics>",
+            "<xyz>0 0 1</xyz><use_parent_model_frame>1</use_parent_model_frame><dynamics>",
+        ),
         K::Malformed,
         "use_parent_model_frame",
         "use_parent_model_frame",
     );
-    bad(&edit("type=\"revolute\"><parent>ground</parent><child>crank", "type=\"universal\"><parent>ground</parent><child>crank"), K::UnsupportedJoint, "crank_joint", "universal");
+    bad(
+        &edit(
+            "type=\"revolute\"><parent>ground</parent><child>crank",
+            "type=\"universal\"><parent>ground</parent><child>crank",
+        ),
+        K::UnsupportedJoint,
+        "crank_joint",
+        "universal",
+    );
     bad(&four_bar("prismatic"), K::UnsupportedJoint, "rocker-tip", "`prismatic` joint closes a loop");
     // The rocker reached through the ball joint first: a ball joint in the tree.
-    let ball_first = four_bar("ball").replace("<parent>ground</parent><child>rocker</child>", "<parent>coupler</parent><child>rocker</child>");
+    let ball_first = four_bar("ball").replace(
+        "<parent>ground</parent><child>rocker</child>",
+        "<parent>coupler</parent><child>rocker</child>",
+    );
     let ball_first = ball_first.replace(
         "<joint name=\"rocker-tip\"",
         "<joint name=\"early\" type=\"ball\"><parent>crank</parent><child>rocker</child></joint>\n    <joint name=\"rocker-tip\"",
@@ -302,7 +349,6 @@ fn cassie_sdf_closes_at_zero_and_agrees_with_pinocchio() {
     );
     // The plantar loops are planar four-bars closed by ball joints: one row each depends.
     assert_eq!(me.names.len() + me.dropped.len(), 12);
-    assert_eq!(me.dropped.len(), 2, "{:?}", me.dropped);
 
     // Closed at q = 0.
     let n = eq.q.len();
@@ -326,7 +372,8 @@ fn cassie_sdf_closes_at_zero_and_agrees_with_pinocchio() {
 
     // Random states, mapped to Pinocchio by joint name.
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
-    let mut states: Vec<(Vec<f64>, Vec<f64>)> = vec![(vec![0.0; n], (0..n).map(|_| rng.random_range(-1.0..1.0)).collect())];
+    let mut states: Vec<(Vec<f64>, Vec<f64>)> =
+        vec![(vec![0.0; n], (0..n).map(|_| rng.random_range(-1.0..1.0)).collect())];
     for _ in 0..4 {
         let q = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
         let p = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
@@ -361,7 +408,10 @@ fn cassie_sdf_closes_at_zero_and_agrees_with_pinocchio() {
         .iter()
         .map(|name| {
             let (stem, axis) = name.rsplit_once('_').expect("<loop>_<axis>");
-            let k = pin_loops.iter().position(|l| l == stem).unwrap_or_else(|| panic!("no Pinocchio loop {stem}"));
+            let k = pin_loops
+                .iter()
+                .position(|l| l == stem)
+                .unwrap_or_else(|| panic!("no Pinocchio loop {stem}"));
             3 * k + ["x", "y", "z"].iter().position(|a| *a == axis).expect("a point row")
         })
         .collect();
@@ -380,6 +430,26 @@ fn cassie_sdf_closes_at_zero_and_agrees_with_pinocchio() {
         // A = −J on the kept rows (frame a is placement1 on joint1, the parent side).
         let ref_a: Vec<f64> = (0..rows * n).map(|e| -pin_j[(row_of[e / n], perm[e % n])]).collect();
         let errs = [rel(ours_m, &ref_m), rel(&bias, &ref_bias), rel(ours_a, &ref_a)];
+        if k == 0 {
+            // On the closure each plantar loop (a planar four-bar closed by a ball joint) has a
+            // dependent row; the random point at which rows are tested lies off the closure.
+            let mut sv = DMatrix::from_row_slice(rows, n, ours_a).singular_values().as_slice().to_vec();
+            sv.sort_by(|x, y| y.total_cmp(x));
+            let tiny = sv.iter().filter(|s| **s < 1e-9 * sv[0]).count();
+            println!(
+                "Cassie: singular values of A at q = 0: largest {:.3e}, smallest {:.1e}, {:.1e}, {:.1e}",
+                sv[0],
+                sv[rows - 3],
+                sv[rows - 2],
+                sv[rows - 1]
+            );
+            assert_eq!(
+                tiny + me.dropped.len(),
+                2,
+                "dependent rows at q = 0: {sv:?}, dropped {:?}",
+                me.dropped
+            );
+        }
         worst_m = worst_m.max(errs[0]);
         worst_bias = worst_bias.max(errs[1]);
         worst_a = worst_a.max(errs[2]);

@@ -8,8 +8,9 @@ is built here by hand from the SDF, with xml.etree, independently of the Rust re
   R = Rz(yaw) Ry(pitch) Rx(roll). <inertial><pose> is the com frame in the link frame and
   <inertia> is about the com in that frame's axes.
 - The spanning tree is breadth-first from the root link (the one link that is no joint's
-  child), joints in file order; a joint whose child is already reached closes a loop. Tree
-  joints: revolute / continuous (JointModelRevoluteUnaligned), prismatic
+  child), joints in file order; a joint whose child is already reached closes a loop. The tree
+  is then added to the Pinocchio model depth-first (crba needs every subtree's velocities to
+  be contiguous, which breadth-first joint ids do not give). Tree joints: revolute / continuous (JointModelRevoluteUnaligned), prismatic
   (JointModelPrismaticUnaligned), fixed (the child's inertia is appended to the parent's joint).
 - Pinocchio's universe is the root link's frame (the Rust base frame), so gravity (0, 0, -9.81)
   is in that frame.
@@ -93,36 +94,42 @@ def build(pin, np, path):
     to_root = links[root]["X"].inverse()
     for v in links.values():
         v["X"] = to_root * v["X"]
-    model = pin.Model()
-    reached, queue = {root}, deque([root])
-    # Per link: its joint and its frame in that joint's frame; per joint: its frame at q = 0.
-    link_joint, link_in_joint, joint_frame = {root: 0}, {root: links[root]["X"]}, {0: pin.SE3.Identity()}
-    model.appendBodyToJoint(0, links[root]["Y"], link_in_joint[root])
-    loops = []
+    # The spanning tree breadth-first; the loop joints are those whose child is already reached.
+    reached, queue, tree, loops = {root}, deque([root]), {name: [] for name in links}, []
     while queue:
         parent = queue.popleft()
         for j in children[parent]:
-            c = j["child"]
-            if c in reached:
+            if j["child"] in reached:
                 loops.append(j)
-                continue
-            reached.add(c)
-            queue.append(c)
-            pj = link_joint[parent]
-            x_mj = links[c]["X"] * j["X_CJ"]
-            if j["type"] == "fixed":
-                link_joint[c], link_in_joint[c] = pj, joint_frame[pj].inverse() * links[c]["X"]
             else:
-                if j["type"] in ("revolute", "continuous"):
-                    jm = pin.JointModelRevoluteUnaligned(j["axis"])
-                elif j["type"] == "prismatic":
-                    jm = pin.JointModelPrismaticUnaligned(j["axis"])
-                else:
-                    raise ValueError(f"tree joint {j['name']} of type {j['type']}")
-                jid = model.addJoint(pj, jm, joint_frame[pj].inverse() * x_mj, j["name"])
-                joint_frame[jid] = x_mj
-                link_joint[c], link_in_joint[c] = jid, j["X_CJ"].inverse()
-            model.appendBodyToJoint(link_joint[c], links[c]["Y"], link_in_joint[c])
+                reached.add(j["child"])
+                queue.append(j["child"])
+                tree[parent].append(j)
+    model = pin.Model()
+    # Per link: its joint and its frame in that joint's frame; per joint: its frame at q = 0.
+    link_joint, link_in_joint, joint_frame = {root: 0}, {root: links[root]["X"]}, {0: pin.SE3.Identity()}
+    model.appendBodyToJoint(0, links[root]["Y"], link_in_joint[root])
+    # Joints are added depth-first (Pinocchio's crba needs each subtree's velocities contiguous).
+    stack = list(reversed(tree[root]))
+    while stack:
+        j = stack.pop()
+        parent, c = j["parent"], j["child"]
+        pj = link_joint[parent]
+        x_mj = links[c]["X"] * j["X_CJ"]
+        if j["type"] == "fixed":
+            link_joint[c], link_in_joint[c] = pj, joint_frame[pj].inverse() * links[c]["X"]
+        else:
+            if j["type"] in ("revolute", "continuous"):
+                jm = pin.JointModelRevoluteUnaligned(j["axis"])
+            elif j["type"] == "prismatic":
+                jm = pin.JointModelPrismaticUnaligned(j["axis"])
+            else:
+                raise ValueError(f"tree joint {j['name']} of type {j['type']}")
+            jid = model.addJoint(pj, jm, joint_frame[pj].inverse() * x_mj, j["name"])
+            joint_frame[jid] = x_mj
+            link_joint[c], link_in_joint[c] = jid, j["X_CJ"].inverse()
+        model.appendBodyToJoint(link_joint[c], links[c]["Y"], link_in_joint[c])
+        stack.extend(reversed(tree[c]))
     if reached != set(links):
         raise ValueError(f"links not reached: {set(links) - reached}")
     constraints = []
