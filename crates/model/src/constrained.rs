@@ -9,7 +9,7 @@
 use crate::backend::{Backend, Evaluate};
 use crate::compiled::ModelSystem;
 use crate::error::ModelError;
-use crate::mass_solve::dependent_rows;
+use crate::mass_solve::{DEPENDENT_RTOL, dependent_rows};
 use crate::system::OdeSystem;
 
 /// A residual `|φ|∞` at most this times `max(1, |x|∞)` counts as closed.
@@ -56,7 +56,10 @@ impl<B: Backend> ModelSystem<B> {
     fn dependent_invariants(&self) -> Vec<String> {
         let inv = self.invariants.as_ref().expect("invariants exist");
         let h = inv.names.len();
-        dependent_rows(&inv.buf[h..], h, self.n).into_iter().map(|i| inv.names[i].clone()).collect()
+        dependent_rows(&inv.buf[h..], h, self.n, DEPENDENT_RTOL)
+            .into_iter()
+            .map(|i| inv.names[i].clone())
+            .collect()
     }
 
     /// Newton steps of least norm over all states back onto `φ = 0`.
@@ -229,7 +232,10 @@ impl<B: Backend> ModelSystem<B> {
         }
         let rank_loss = || ModelError::ConstraintRank {
             time: t,
-            rows: dependent_rows(&a, k, m).into_iter().map(|i| block.row_names()[i].clone()).collect(),
+            rows: dependent_rows(&a, k, m, DEPENDENT_RTOL)
+                .into_iter()
+                .map(|i| block.row_names()[i].clone())
+                .collect(),
         };
         let moving = moving_columns(&a, k, m, |j| given[range.start + j]).ok_or_else(rank_loss)?;
         let a_m: Vec<f64> =
@@ -241,8 +247,9 @@ impl<B: Backend> ModelSystem<B> {
         Ok(())
     }
 
-    /// The constraint rows of the mass block that depend on the others at `(t, x)` (Gaussian
-    /// elimination of `A` in row order with a relative tolerance 1e-9): empty for independent
+    /// The constraint rows of the mass block that depend on the others at `(t, x)` (each row
+    /// reduced by the ones before it, dependent where less than 1e-9 of its length is left,
+    /// which rounding alone gives): empty for independent
     /// constraints; where a model's rows are only dependent on the constrained configurations
     /// (a planar loop closed by a ball joint), this finds them at an assembled state.
     ///
@@ -254,7 +261,7 @@ impl<B: Backend> ModelSystem<B> {
         }
         self.eval_block(t, x)?;
         let block = self.block.as_ref().expect("checked above");
-        Ok(dependent_rows(block.a(), block.rows(), block.range.len()))
+        Ok(dependent_rows(block.a(), block.rows(), block.range.len(), 1e-9))
     }
 
     /// See [`OdeSystem::output_names`]: `lambda_<row>` for every constraint row, then

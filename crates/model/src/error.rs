@@ -97,7 +97,7 @@ pub enum ModelError {
     },
     /// Constraint rows that lost rank: a singular configuration of a closed loop (a linkage at
     /// a dead point), or constraints that are not independent there.
-    #[error("the constraints lose rank at t = {time}: {} depend on the others (a singular configuration)", rows.join(", "))]
+    #[error("the constraints lose rank at t = {time}: {} (a singular configuration)", depend(rows))]
     ConstraintRank {
         /// Simulation time (NaN outside simulation).
         time: f64,
@@ -229,4 +229,13 @@ pub enum ModelError {
         /// The time reached (the last accepted step, or the start time).
         time: f64,
     },
+}
+
+/// `rows X, Y depend on the others` (or `row X depends …`).
+fn depend(rows: &[String]) -> String {
+    match rows {
+        [] => "their rows depend on each other".to_string(),
+        [one] => format!("row {one} depends on the others"),
+        many => format!("rows {} depend on the others", many.join(", ")),
+    }
 }

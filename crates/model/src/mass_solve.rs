@@ -2,15 +2,18 @@
 //! structural pattern when it is symmetric (no fill for the inertia matrix of a tree), by LU
 //! where that fails or `M` is not symmetric; with constraint rows, the multipliers by the
 //! Schur complement `S = A M⁻¹ Aᵀ` (one solve with the factor of `M` per row, then a small
-//! dense LU), never forming or inverting the full KKT matrix `[M Aᵀ; A 0]`.
+//! dense `L D Lᵀ`), never forming or inverting the full KKT matrix `[M Aᵀ; A 0]`.
 
 use crate::error::ModelError;
 use crate::model::MassBlock;
 use crate::numeric::{Lu, SparseLtl};
 
-/// Below this ratio of the smallest to the largest pivot of `S = A M⁻¹ Aᵀ` the constraint
-/// rows count as dependent: the configuration is singular (a linkage at a dead point).
-pub(crate) const CONSTRAINT_PIVOT_RTOL: f64 = 1e-12;
+/// Below this ratio of a pivot of the `L D Lᵀ` factor of `S = A M⁻¹ Aᵀ` (the squared length of
+/// the part of a row not spanned by the rows before it, in the metric of `M⁻¹`) to the largest
+/// diagonal entry of `S` the constraint rows count as dependent: the configuration is singular
+/// (a linkage at a change point), or within about 1e-5 of one, where the multipliers are no
+/// longer meaningful.
+pub(crate) const CONSTRAINT_PIVOT_RTOL: f64 = 1e-10;
 
 /// The solver of one mass block and its workspace.
 #[derive(Clone, Debug)]
@@ -32,8 +35,8 @@ struct Kkt {
     names: Vec<String>,
     /// `M⁻¹ aᵢ` for every row `aᵢ` of `A`, one after the other.
     ycols: Vec<f64>,
+    /// `S = A M⁻¹ Aᵀ`, then its `L D Lᵀ` factor in place.
     s: Vec<f64>,
-    lu: Lu,
     lambda: Vec<f64>,
     rhs: Vec<f64>,
     /// A velocity correction.
@@ -58,7 +61,6 @@ impl MassSolve {
                 names: c.names().to_vec(),
                 ycols: vec![0.0; k * n],
                 s: vec![0.0; k * k],
-                lu: Lu::new(k),
                 lambda: vec![0.0; k],
                 rhs: vec![0.0; k],
                 dy: vec![0.0; n],
@@ -156,14 +158,15 @@ impl MassSolve {
                 kkt.s[i * k + j] = dot(&a[i * n..(i + 1) * n], &kkt.ycols[j * n..(j + 1) * n]);
             }
         }
-        let singular =
-            kkt.lu.factor(&kkt.s, "constraint", t).is_err() || kkt.lu.pivot_ratio() < CONSTRAINT_PIVOT_RTOL;
-        if singular {
-            let rows = dependent_rows(&a[..k * n], k, n).into_iter().map(|i| kkt.names[i].clone()).collect();
+        if !ldl_factor(&mut kkt.s, k) {
+            let rows = dependent_rows(&a[..k * n], k, n, DEPENDENT_RTOL)
+                .into_iter()
+                .map(|i| kkt.names[i].clone())
+                .collect();
             return Err(ModelError::ConstraintRank { time: t, rows });
         }
         kkt.lambda.copy_from_slice(&kkt.rhs);
-        kkt.lu.solve(&mut kkt.lambda);
+        ldl_solve(&kkt.s, k, &mut kkt.lambda);
         for (j, l) in kkt.lambda.iter().enumerate() {
             for (yi, ci) in y.iter_mut().zip(&kkt.ycols[j * n..(j + 1) * n]) {
                 *yi += l * ci;
@@ -204,6 +207,49 @@ impl MassSolve {
     }
 }
 
+/// `S = L D Lᵀ` in place (row-major `k × k`, lower triangle: `L` below the diagonal, `D` on
+/// it), without pivoting: `S` is symmetric positive semidefinite. `false` when a pivot is not
+/// above [`CONSTRAINT_PIVOT_RTOL`] times the largest diagonal entry: a row nearly in the span
+/// of the rows before it, or nearly zero.
+fn ldl_factor(s: &mut [f64], k: usize) -> bool {
+    let scale = (0..k).fold(0.0f64, |m, i| m.max(s[i * k + i]));
+    for j in 0..k {
+        let mut d = s[j * k + j];
+        for p in 0..j {
+            d -= s[j * k + p] * s[j * k + p] * s[p * k + p];
+        }
+        if d.is_nan() || d <= CONSTRAINT_PIVOT_RTOL * scale || !d.is_finite() {
+            return false;
+        }
+        s[j * k + j] = d;
+        for i in j + 1..k {
+            let mut v = s[i * k + j];
+            for p in 0..j {
+                v -= s[i * k + p] * s[j * k + p] * s[p * k + p];
+            }
+            s[i * k + j] = v / d;
+        }
+    }
+    true
+}
+
+/// Solves `L D Lᵀ x = b` in place with the factor of [`ldl_factor`].
+fn ldl_solve(s: &[f64], k: usize, b: &mut [f64]) {
+    for i in 0..k {
+        for p in 0..i {
+            b[i] -= s[i * k + p] * b[p];
+        }
+    }
+    for i in 0..k {
+        b[i] /= s[i * k + i];
+    }
+    for i in (0..k).rev() {
+        for p in i + 1..k {
+            b[i] -= s[p * k + i] * b[p];
+        }
+    }
+}
+
 fn kkt_dy(kkt: &mut Option<Kkt>) -> &mut Vec<f64> {
     &mut kkt.as_mut().expect("rows exist").dy
 }
@@ -211,30 +257,36 @@ fn kkt_dy(kkt: &mut Option<Kkt>) -> &mut Vec<f64> {
 /// `|A y|` at most this times `max(1, |y|∞)` counts as satisfied.
 const VELOCITY_RTOL: f64 = 1e-13;
 
-/// The rows of the row-major `k × n` matrix `a` that depend on the rows before them, by
-/// Gaussian elimination with a relative tolerance (rows are taken in order; each row is
-/// reduced by the independent rows kept so far).
-pub(crate) fn dependent_rows(a: &[f64], k: usize, n: usize) -> Vec<usize> {
-    let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(f64::MIN_POSITIVE);
-    let mut basis: Vec<(usize, Vec<f64>)> = Vec::new();
+/// The rows of the row-major `k × n` matrix `a` that depend on the rows before them: taken
+/// in order, each row is reduced by the independent rows kept so far (Gram–Schmidt), and it
+/// depends on them when what is left is at most `rtol` times the longest row (a row that is
+/// nearly zero depends on the others too).
+pub(crate) fn dependent_rows(a: &[f64], k: usize, n: usize, rtol: f64) -> Vec<usize> {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let longest = (0..k).fold(0.0f64, |m, i| m.max(norm(&a[i * n..(i + 1) * n])));
+    let mut basis: Vec<Vec<f64>> = Vec::new();
     let mut dependent = Vec::new();
     for i in 0..k {
-        let mut r = a[i * n..(i + 1) * n].to_vec();
-        for (p, b) in &basis {
-            let f = r[*p] / b[*p];
+        let row = &a[i * n..(i + 1) * n];
+        let mut r = row.to_vec();
+        for b in &basis {
+            let f: f64 = r.iter().zip(b).map(|(x, y)| x * y).sum();
             for (x, y) in r.iter_mut().zip(b) {
                 *x -= f * y;
             }
         }
-        let (p, v) = r
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |best, (j, x)| if x.abs() > best.1 { (j, x.abs()) } else { best });
-        if v <= 1e-9 * scale {
+        let left = norm(&r);
+        if left.is_nan() || left <= rtol * longest {
             dependent.push(i);
         } else {
-            basis.push((p, r));
+            r.iter_mut().for_each(|x| *x /= left);
+            basis.push(r);
         }
     }
     dependent
 }
+
+/// Rows whose part outside the span of the others is at most this fraction of their length
+/// depend on them: the square root of [`CONSTRAINT_PIVOT_RTOL`], the same measure on lengths
+/// rather than squared lengths (rounding level is 1e-16).
+pub(crate) const DEPENDENT_RTOL: f64 = 1e-5;

@@ -47,7 +47,7 @@ fn numeric(r: &[[Expr; 3]; 3]) -> Option<[[f64; 3]; 3]> {
 
 /// Why a numeric `R` is not a rotation, if it is not. Symbolic orientations are left to the
 /// user (they hold for the parameter values of a run, which are not known here).
-fn not_a_rotation(r: &[[Expr; 3]; 3]) -> Option<String> {
+pub(crate) fn not_a_rotation(r: &[[Expr; 3]; 3]) -> Option<String> {
     let r = numeric(r)?;
     let mut worst: f64 = 0.0;
     for i in 0..3 {

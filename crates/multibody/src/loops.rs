@@ -22,6 +22,7 @@ use poincare_cas::fixed::{Mat3, Vec3, mat3_identity, mat3_mul, mat3_transpose, m
 use poincare_cas::{Expr, Matrix};
 
 use crate::body::BodyKind;
+use crate::data_checks::not_a_rotation;
 use crate::error::MultibodyError;
 use crate::se3::Transform;
 use crate::simplify::simplify_small;
@@ -183,6 +184,9 @@ pub(crate) fn check_loop(sys: &MultibodySystem, l: &Loop) -> Result<(), Multibod
         ));
     }
     for (side, end) in [("a", &l.a), ("b", &l.b)] {
+        if let Some(why) = end.orientation.as_ref().and_then(not_a_rotation) {
+            return Err(bad(format!("end {side}: the orientation is not a rotation: {why}")));
+        }
         if end.body == 0 {
             continue;
         }

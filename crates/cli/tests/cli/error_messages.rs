@@ -41,6 +41,33 @@ full_f = ["x2", "a*x1^2 + b*sin(x3) + (2 + cos(x1))*u1 + x3*u2", "a*x2 + (3 + b*
 h = ["x1", "x3"]
 "#;
 
+/// A loop on a flexible body, which loops do not support.
+const LOOP_ON_A_FLEXIBLE_BODY: &str = r#"
+[[joints]]
+number = 1
+kind = "revolute"
+q = ["a"]
+p = ["w"]
+[[bodies]]
+number = 1
+type = "flexible"
+mass = "m"
+x = ["e"]
+v = ["ed"]
+Ccom = [[0, 0], [0, 0], [0, 0]]
+M = [["m", 0, 0, 0, 0, 0, 0], [0, "m", 0, 0, 0, 0, 0], [0, 0, "m", 0, 0, 0, 0], [0, 0, 0, "m", 0, 0, 0],
+     [0, 0, 0, 0, "m", 0, 0], [0, 0, 0, 0, 0, "m", 0], [0, 0, 0, 0, 0, 0, "m"]]
+B = [[0]]
+K = [["k"]]
+[tree]
+chains = [[[1, 1]]]
+[[loops]]
+name = "tip"
+kind = "point"
+a = { body = 0, location = [1, 0, 0] }
+b = { body = 1, location = [1, 0, 0] }
+"#;
+
 /// The files of the cases: copies of the repository's examples and small bad files.
 fn files() -> Vec<(&'static str, String)> {
     let repo = |relative: &str| {
@@ -48,7 +75,44 @@ fn files() -> Vec<(&'static str, String)> {
         std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     };
     let systems = "crates/nlcontrol/examples/systems";
+    let four_bar = repo("crates/multibody/models/loops/four_bar.toml");
+    let slider_crank = repo("crates/multibody/models/loops/slider_crank.toml");
+    let edit = |text: &str, old: &str, new: &str| {
+        assert!(text.contains(old), "{old}");
+        text.replace(old, new)
+    };
     vec![
+        ("four_bar.toml", four_bar.clone()),
+        ("loop_missing_body.toml", edit(&four_bar, "b = { body = 2, location", "b = { body = 9, location")),
+        ("loop_no_closure.toml", edit(&four_bar, "\nd = 1.0\n", "\nd = 3.0\n")),
+        ("loop_redundant.toml", edit(&four_bar, "kind = \"planar\"", "kind = \"point\"")),
+        ("loop_unknown_kind.toml", edit(&four_bar, "kind = \"planar\"", "kind = \"ball\"")),
+        (
+            "loop_not_rotation.toml",
+            edit(
+                &four_bar,
+                "a = { body = 3, location = [\"c\", 0, 0] }",
+                "a = { body = 3, location = [\"c\", 0, 0], orientation = [[2, 0, 0], [0, 1, 0], [0, 0, 1]] }",
+            ),
+        ),
+        (
+            "loop_dead_start.toml",
+            edit(
+                &edit(&slider_crank, "\nl = 1.0\n", "\nl = 0.3\n"),
+                "theta = 0.3\n",
+                "theta = 1.5707963267948966\n",
+            ),
+        ),
+        ("loop_flexible.toml", LOOP_ON_A_FLEXIBLE_BODY.into()),
+        ("four_bar.urdf", repo("crates/multibody/models/loops/urdf/four_bar.urdf")),
+        (
+            "bad.loops.toml",
+            edit(
+                &repo("crates/multibody/models/loops/urdf/four_bar.loops.toml"),
+                "link = \"rocker\"",
+                "link = \"nope\"",
+            ),
+        ),
         ("singular.toml", repo(&format!("{systems}/singular.toml"))),
         ("vanderpol.toml", repo(&format!("{systems}/vanderpol.toml"))),
         ("vehicle.toml", repo(&format!("{systems}/vehicle.toml"))),
@@ -202,6 +266,39 @@ const CASES: &[&[&str]] = &[
     &["simulate", "double_pendulum.toml", "--rtol", "abc"],
     &["simulate", "missing/model.toml"],
     &["simulate", "ode.toml", "--tf", "1", "--out", "ode.toml/traj.csv"],
+    // closed loops
+    &["simulate", "loop_missing_body.toml"],
+    &["simulate", "loop_no_closure.toml"],
+    &["simulate", "loop_redundant.toml"],
+    &["simulate", "loop_unknown_kind.toml"],
+    &["simulate", "loop_not_rotation.toml"],
+    &["simulate", "loop_dead_start.toml", "--tf", "1"],
+    &["simulate", "loop_flexible.toml"],
+    &["simulate", "four_bar.toml", "--loops", "bad.loops.toml"],
+    &["simulate", "four_bar.urdf", "--loops", "bad.loops.toml", "--tf", "1"],
+    &["dynamics", "four_bar.urdf", "--loops", "missing.loops.toml"],
+    &[
+        "dynamics",
+        "four_bar.toml",
+        "--at",
+        "theta1=0.5,theta2=0.1,theta3=1.5,w1=0,w2=0,w3=0",
+        "--set",
+        "a=0.3",
+        "--set",
+        "b=1",
+        "--set",
+        "c=0.8",
+        "--set",
+        "d=1",
+        "--set",
+        "m1=1",
+        "--set",
+        "m2=2",
+        "--set",
+        "m3=1.5",
+        "--set",
+        "g=9.81",
+    ],
 ];
 
 /// A scratch folder of this test process with the case files in it.

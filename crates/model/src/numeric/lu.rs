@@ -79,13 +79,9 @@ impl Lu {
         Ok(())
     }
 
-    /// The smallest magnitude of a pivot of the last factorization over the largest (0 for a
-    /// singular matrix): a cheap check of how close to singular the factored matrix is.
-    pub fn pivot_ratio(&self) -> f64 {
-        let n = self.n;
-        let d = (0..n).map(|i| self.a[i * n + i].abs());
-        let (lo, hi) = d.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        if hi > 0.0 { lo / hi } else { 0.0 }
+    /// The `i`-th pivot of the last factorization (the diagonal of `U`).
+    pub fn pivot(&self, i: usize) -> f64 {
+        self.a[i * self.n + i]
     }
 
     /// Solves `A x = b` in place with the last factorization (`b` has `n` entries; extra

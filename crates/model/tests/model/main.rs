@@ -1,5 +1,6 @@
 //! The integration tests of `model` in one binary: one link instead of one per file.
 
+mod constraints;
 mod events;
 mod model;
 mod numeric;

@@ -3,7 +3,9 @@
 //! are typed errors at their line; Cassie (example-robot-data's `cassie_v2.sdf`, 22 revolute
 //! tree joints and 4 ball joints closing its rods) is closed at q = 0, and its M(q), C p + F
 //! and loop rows agree with a Pinocchio model built from the same file by
-//! `tests/peers/pinocchio_sdf.py` (this pip Pinocchio cannot read SDF).
+//! `tests/peers/pinocchio_sdf.py` (this pip Pinocchio cannot read SDF), and so do its
+//! constrained dynamics (p' and the constraint forces `Aᵀλ`) at assembled states, against
+//! `constraintDynamics` and a KKT solve of Pinocchio's terms.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -461,5 +463,216 @@ fn cassie_sdf_closes_at_zero_and_agrees_with_pinocchio() {
         "Cassie: max relative errors against Pinocchio over {} states: M {worst_m:.1e}, C p + F {worst_bias:.1e}, \
          A {worst_a:.1e}",
         states.len()
+    );
+}
+
+/// `max |x|`.
+fn inf(v: impl IntoIterator<Item = f64>) -> f64 {
+    v.into_iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Cassie's constrained forward dynamics against Pinocchio's `constraintDynamics` at 5 random
+/// consistent states: the motor joints (`*-op`) at random angles within 0.3 rad of the file's
+/// pose (the feet's limits do not contain it) with random rates, but for the right foot's,
+/// which stays at the file's pose (see below); the other 12 coordinates and rates assembled by
+/// `equations_ode` (the held values do not move), random joint torques.
+///
+/// At the closed configurations each plantar loop (a planar four-bar closed by a ball joint)
+/// has a row that depends on the others: `equations_ode` drops the two, and our p' and λ
+/// solve the KKT system of the 10 kept rows (`at_point_constrained` with the multiplier form
+/// without them); the ODE's own right-hand side (the mass block solved at run time, its
+/// Baumgarte terms vanishing on the constraints) gives the same p'. Pinocchio keeps all 12
+/// rows. The left plantar loop of the file is planar to rounding (its out-of-plane row is
+/// 7e-15 long), and harmless to the proximal iterations; the right one is not quite: its
+/// crank-rod and foot joints' axes are 7.4e-8 rad off the tarsus-crank joint's. Its
+/// out-of-plane row is 2e-10 long and not in the span of the others, and its drift up to 1e-10.
+/// The iterations enforce it in part: with ProximalSettings(1e-14, 1e-12, 20) q̈ moves by
+/// about 1e-7 relative (1e-6 with 200 iterations, 1e-9 with mu = 1e-10, 1e-11 with
+/// mu = 1e-8). Away from the file's pose of the right foot the row's residual grows (8e-10 at
+/// 0.3 rad), beyond what the assembly (which closes every row before the dependent ones are
+/// dropped) accepts, and the proximal solution moves by 5 to 20 %: the right foot stays at its
+/// pose, its rate random.
+///
+/// Compared, within 1e-9 relative (2-norm): q̈ with a KKT solve of Pinocchio's crba, nle, rows
+/// J and drifts γ (J q̈ + γ = 0) on the 10 rows we keep, and with `constraintDynamics` at
+/// mu = 1e-8; with mu = 1e-12 within 1e-6 (printed). The constraint forces as generalized
+/// forces, `Aᵀλ = M p' + C p + F − Q` (ours) against `Jᵀλ`, with the same tolerances (λ itself
+/// is not determined on the dependent rows).
+#[test]
+fn cassie_constrained_dynamics_agree_with_pinocchio() {
+    use poincare_model::{InterpretedModel, NamedValue, OdeSystem, ValueSource};
+    use poincare_multibody::{MultiplierEquations, OdeSpec, equations_ode};
+
+    let Some(path) = robot_file("cassie_description/robots/cassie_v2.sdf") else { return };
+    let start = Instant::now();
+    let model: UrdfModel = load_sdf_model(&path, &UrdfOptions::default()).expect("load Cassie");
+    let sys = &model.system;
+    let eq = create_model_sim(sys).expect("derive");
+    let me = multiplier_form(sys, &eq).expect("constraint rows");
+    assert!(me.dropped.is_empty(), "generically independent rows: {:?}", me.dropped);
+    let n = eq.p.len();
+    let motors: Vec<_> = model.joints.iter().filter(|j| j.name.ends_with("-op")).collect();
+    assert_eq!(motors.len(), 10, "five motors a leg");
+    let index = |syms: &[Expr], s: Expr| syms.iter().position(|x| *x == s).expect("a coordinate");
+
+    let mut rng = rand::rngs::StdRng::seed_from_u64(20_250_301);
+    // Per state: our values at the state, Aᵀλ, the ODE's p' and the dropped rows.
+    let mut ours = Vec::new();
+    let mut requests = Vec::new();
+    for s in 0..5 {
+        let mut values = Vec::new();
+        for j in &motors {
+            let angle = rng.random_range(-0.3..0.3);
+            let angle = if j.name == "right-foot-op" { 0.0 } else { angle };
+            values.push(NamedValue::new(j.q[0].to_string(), angle, ValueSource::Initial));
+            values.push(NamedValue::new(
+                j.p[0].to_string(),
+                rng.random_range(-1.0..1.0),
+                ValueSource::Initial,
+            ));
+        }
+        let spec = OdeSpec { name: "cassie".into(), declared: vec![], inputs: vec![], values };
+        let ode = equations_ode(sys, &eq, &spec).unwrap_or_else(|e| panic!("Cassie state {s}: {e}"));
+        assert!(ode.moved.is_empty(), "Cassie state {s}: the given values moved: {:?}", ode.moved);
+        let mut dropped = ode.dropped.clone();
+        dropped.sort();
+        assert_eq!(
+            dropped,
+            ["left_plantar_foot_joint_z", "right_plantar_foot_joint_z"],
+            "Cassie state {s}: the out-of-plane row of each plantar loop"
+        );
+        // The kept rows, as `equations_ode` keeps them.
+        let keep: Vec<usize> = (0..me.names.len()).filter(|&i| !ode.dropped.contains(&me.names[i])).collect();
+        let cols: Vec<usize> = (0..n).collect();
+        let kept = MultiplierEquations {
+            a: me.a.select(&keep, &cols).expect("the kept rows"),
+            a_dot_p: keep.iter().map(|&i| me.a_dot_p[i]).collect(),
+            names: keep.iter().map(|&i| me.names[i].clone()).collect(),
+            lambda: keep.iter().map(|&i| me.lambda[i]).collect(),
+            phi: keep.iter().map(|&i| me.phi[i]).collect(),
+            dropped: ode.dropped.clone(),
+        };
+        // Random torques on every joint.
+        let torques: Vec<(Expr, f64)> =
+            model.inputs.iter().map(|u| (*u, rng.random_range(-5.0..5.0))).collect();
+        let mut point: Vec<(Expr, f64)> = ode.states.iter().copied().zip(ode.x0.iter().copied()).collect();
+        point.extend(&torques);
+        let at = eq.at_point_constrained(&kept, &point).unwrap_or_else(|e| panic!("Cassie state {s}: {e}"));
+        let at_lambda: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| at.M[i][j] * at.pdot[j]).sum::<f64>() + at.Cp[i] + at.F[i] - at.Q[i])
+            .collect();
+        // The ODE's right-hand side with the same torques (parameters of the ODE).
+        let theta: Vec<f64> = ode
+            .parameters
+            .iter()
+            .map(|(sym, v)| torques.iter().find(|(u, _)| u == sym).map_or(*v, |t| t.1))
+            .collect();
+        let mut bound = InterpretedModel::new(&ode.model, false)
+            .expect("compile the ODE")
+            .bind(&[], &theta)
+            .expect("bind the parameters");
+        let mut dx = vec![0.0; ode.states.len()];
+        bound.rhs(0.0, &ode.x0, &mut dx).expect("the ODE's right-hand side");
+        let value = |sym: Expr| point.iter().find(|(x, _)| *x == sym).map(|v| v.1).expect("a value");
+        let joints: serde_json::Map<String, Value> = model
+            .joints
+            .iter()
+            .map(|j| {
+                let u = value(j.input.expect("an actuated joint"));
+                (j.name.clone(), json!([value(j.q[0]), value(j.p[0]), u]))
+            })
+            .collect();
+        let dropped_rows: Vec<Value> = ode
+            .dropped
+            .iter()
+            .map(|r| {
+                let (stem, axis) = r.rsplit_once('_').expect("<loop>_<axis>");
+                let axis = ["x", "y", "z"].iter().position(|a| *a == axis).expect("a point row");
+                json!([stem, axis])
+            })
+            .collect();
+        requests.push(json!({ "joints": joints, "dropped": dropped_rows }));
+        ours.push((at, at_lambda, dx[n..].to_vec(), ode.dropped.clone()));
+    }
+    let ours_s = start.elapsed().as_secs_f64();
+    let answer = peer(&json!({"action": "constrained", "sdf": path, "states": requests}));
+    let mut perm = vec![usize::MAX; n];
+    for row in answer["joints"].as_array().expect("joints") {
+        let (name, iv) = (row[0].as_str().unwrap(), row[1].as_u64().unwrap() as usize);
+        let j = model.joint(name).unwrap_or_else(|| panic!("Pinocchio's joint {name} is not ours"));
+        perm[index(&eq.p, j.p[0])] = iv;
+    }
+    assert!(perm.iter().all(|&k| k < n), "every coordinate matched by name: {perm:?}");
+
+    // Pinocchio's solutions and the tolerance each is held to.
+    let solutions = [("kkt", 1e-9), ("prox(1e-8)", 1e-9), ("prox(1e-12)", 1e-6)];
+    let mut worst = [[0.0f64; 2]; 3];
+    let (mut worst_ode, mut worst_residual, mut worst_position, mut worst_velocity) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut iterations = 0;
+    for (s, ((at, at_lambda, ode_pdot, dropped), r)) in
+        ours.iter().zip(answer["results"].as_array().unwrap()).enumerate()
+    {
+        let e_ode = rel(ode_pdot, &at.pdot);
+        let (position, velocity) = (inf(numbers(&r["position_error"])), inf(numbers(&r["velocity_error"])));
+        let mut line = format!(
+            "Cassie state {s}: dropped {}; the ODE's p' against ours {e_ode:.1e}; Pinocchio |φ| {position:.1e}, \
+             |J v| {velocity:.1e}",
+            dropped.join(" ")
+        );
+        assert!(position < 1e-12 && velocity < 1e-10, "Cassie state {s}: off Pinocchio's loops: {line}");
+        assert!(
+            e_ode < 1e-9,
+            "Cassie state {s}: the ODE's p' differs from at_point_constrained's by {e_ode:e}"
+        );
+        worst_ode = worst_ode.max(e_ode);
+        worst_position = worst_position.max(position);
+        worst_velocity = worst_velocity.max(velocity);
+        for (k, (name, tol)) in solutions.iter().enumerate() {
+            let sol = &r["solutions"][name];
+            let ddq = numbers(&sol["ddq"]);
+            let pin_qdd: Vec<f64> = perm.iter().map(|&i| ddq[i]).collect();
+            let jtl = numbers(&sol["Jt_lambda"]);
+            let pin_force: Vec<f64> = perm.iter().map(|&i| jtl[i]).collect();
+            let (e_qdd, e_force) = (rel(&at.pdot, &pin_qdd), rel(at_lambda, &pin_force));
+            let residual = sol["dynamics_residual"].as_f64().unwrap();
+            if k == 0 {
+                line += &format!(
+                    "; |q̈| {:.3e}, |Aᵀλ| {:.3e}",
+                    inf(pin_qdd.iter().copied()),
+                    inf(pin_force.iter().copied())
+                );
+            }
+            line += &format!("; {name}: q̈ {e_qdd:.2e}, Aᵀλ {e_force:.2e} (residual {residual:.0e})");
+            if name.starts_with("prox") {
+                iterations = iterations.max(sol["iterations"].as_u64().unwrap());
+            }
+            assert!(
+                e_qdd < *tol,
+                "Cassie state {s}: q̈ differs from Pinocchio's {name} by {e_qdd:e}\nours {:?}\npin  {pin_qdd:?}",
+                at.pdot
+            );
+            assert!(
+                e_force < *tol,
+                "Cassie state {s}: Aᵀλ differs from Pinocchio's {name} Jᵀλ by {e_force:e}\nours {at_lambda:?}\n\
+                 pin  {pin_force:?}"
+            );
+            worst[k] = [worst[k][0].max(e_qdd), worst[k][1].max(e_force)];
+            worst_residual = worst_residual.max(residual);
+        }
+        println!("{line}");
+    }
+    let summary: Vec<String> = solutions
+        .iter()
+        .zip(&worst)
+        .map(|((name, _), [q, f])| format!("{name} q̈ {q:.2e}, Aᵀλ {f:.2e}"))
+        .collect();
+    println!(
+        "Cassie constrained: worst relative errors over {} states: {}; the ODE's p' against ours {worst_ode:.1e}; \
+         Pinocchio |φ| ≤ {worst_position:.1e}, |J v| ≤ {worst_velocity:.1e}, |M q̈ + nle − τ − Jᵀλ| ≤ \
+         {worst_residual:.1e}, ≤ {iterations} proximal iterations; ours {ours_s:.2} s, total {:.2} s",
+        ours.len(),
+        summary.join("; "),
+        start.elapsed().as_secs_f64()
     );
 }

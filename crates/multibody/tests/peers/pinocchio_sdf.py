@@ -26,6 +26,28 @@ Reads one JSON request on stdin and prints one JSON answer on stdout:
       M = crba (both triangles), bias = rnea(q, v, 0), J = getConstraintsJacobian (3 rows per
       loop, in the order of "loops"), all in Pinocchio's velocity order.
 
+  {"action": "constrained", "sdf": PATH,
+   "states": [{"joints": {name: [q, v, tau]}, "dropped": [[loop, axis], ...]}, ...]}
+      -> {"joints": [[name, idx_v], ...], "loops": [name, ...],
+          "results": [{"J": rows, "gamma": [...], "position_error": [...],
+                       "velocity_error": [...], "solutions": {NAME: SOLUTION, ...}}, ...]}
+      SOLUTION = {"ddq": [...], "lambda": [...], "Jt_lambda": [...], "dynamics_residual": x,
+                  "iterations": n}
+      Solutions: "prox(1e-12)" and "prox(1e-8)" = constraintDynamics(model, data, q, v, tau,
+      constraints, datas, ProximalSettings(1e-14, mu, 20)) after initConstraintDynamics (no
+      Baumgarte terms) with mu = 1e-12 and 1e-8; "kkt" = the KKT solve written here,
+      [M -Js^T; Js 0] [ddq; lambda_s] = [tau - nle; -gamma_s] on the rows of J not listed in
+      "dropped" (loop = the SDF joint name with every character but letters, digits and `_`
+      made `_`, axis 0, 1, 2 for x, y, z), lambda 0 on the dropped rows, iterations 0.
+      gamma = the loops' acceleration drift that constraintDynamics computes
+      (contact1_acceleration_drift - contact2_acceleration_drift, linear parts: the relative
+      classical acceleration of the two points at ddq = 0, in c1's axes), so that
+      J ddq + gamma = 0; Jt_lambda = J^T lambda; position_error = -c1Mc2.translation and
+      velocity_error = J v per loop; dynamics_residual = |M ddq + nle - tau - J^T lambda|_inf.
+      A row that depends on the others only nearly (the right plantar loop of Cassie's file is
+      not quite planar) is enforced by the proximal iterations in part, the more so the smaller
+      mu and the more iterations: the solutions then differ by that much.
+
 Errors are {"error": message}.
 """
 
@@ -172,12 +194,90 @@ def dynamics(req):
     return {"joints": joints, "loops": [c.name for c in constraints], "results": results}
 
 
+def constrained(req):
+    import re
+
+    import numpy as np
+    import pinocchio as pin
+
+    model, constraints = build(pin, np, req["sdf"])
+    cms = pin.StdVec_RigidConstraintModel()
+    cds = pin.StdVec_RigidConstraintData()
+    for c in constraints:
+        cms.append(c)
+        cds.append(c.createData())
+    data = model.createData()
+    # A second data set for crba, the Jacobians and the residuals, so that nothing
+    # constraintDynamics left in `data` is read back by mistake.
+    data2 = model.createData()
+    cds2 = [c.createData() for c in constraints]
+    pin.initConstraintDynamics(model, data, cms, cds)
+    joints = [[model.names[i], model.idx_vs[i]] for i in range(1, model.njoints)]
+    stems = [re.sub(r"[^A-Za-z0-9_]", "_", c.name) for c in constraints]
+    results = []
+    for st in req["states"]:
+        q = pin.neutral(model)
+        v = np.zeros(model.nv)
+        tau = np.zeros(model.nv)
+        for i in range(1, model.njoints):
+            angle, rate, torque = st["joints"][model.names[i]]
+            q[model.idx_qs[i]] = angle
+            v[model.idx_vs[i]] = rate
+            tau[model.idx_vs[i]] = torque
+        m = pin.crba(model, data2, q)
+        m = np.triu(m) + np.triu(m, 1).T
+        pin.computeJointJacobians(model, data2, q)
+        errors = []
+        for c, d in zip(constraints, cds2):
+            c.calc(model, data2, d)
+            errors.extend((-d.c1Mc2.translation).tolist())
+        jac = pin.getConstraintsJacobian(model, data2, constraints, cds2)
+        nle = pin.nonLinearEffects(model, data2, q, v)
+
+        def solution(ddq, lam, iterations):
+            return {
+                "ddq": ddq.tolist(),
+                "lambda": lam.tolist(),
+                "Jt_lambda": (jac.T @ lam).tolist(),
+                "dynamics_residual": float(np.abs(m @ ddq + nle - tau - jac.T @ lam).max()),
+                "iterations": iterations,
+            }
+
+        solutions = {}
+        for mu in (1e-12, 1e-8):
+            prox = pin.ProximalSettings(1e-14, mu, 20)
+            ddq = pin.constraintDynamics(model, data, q, v, tau, cms, cds, prox).copy()
+            solutions[f"prox({mu:.0e})".replace("e-0", "e-")] = solution(ddq, data.lambda_c.copy(), int(prox.iter))
+        gamma = np.concatenate([(d.contact1_acceleration_drift - d.contact2_acceleration_drift).linear for d in cds])
+        dropped = set()
+        for stem, axis in st["dropped"]:
+            if stem not in stems:
+                raise ValueError(f"dropped row of an unknown loop {stem}")
+            dropped.add(3 * stems.index(stem) + axis)
+        used = [r for r in range(jac.shape[0]) if r not in dropped]
+        js, nc = jac[used], len(used)
+        kkt = np.block([[m, -js.T], [js, np.zeros((nc, nc))]])
+        z = np.linalg.solve(kkt, np.concatenate([tau - nle, -gamma[used]]))
+        lam = np.zeros(jac.shape[0])
+        lam[used] = z[model.nv:]
+        solutions["kkt"] = solution(z[:model.nv], lam, 0)
+        results.append({
+            "J": jac.tolist(),
+            "gamma": gamma.tolist(),
+            "position_error": errors,
+            "velocity_error": (jac @ v).tolist(),
+            "solutions": solutions,
+        })
+    return {"joints": joints, "loops": [c.name for c in constraints], "results": results}
+
+
 def main():
     req = json.load(sys.stdin)
     try:
-        if req["action"] != "dynamics":
+        actions = {"dynamics": dynamics, "constrained": constrained}
+        if req["action"] not in actions:
             raise ValueError(f"unknown action {req['action']}")
-        text = json.dumps(dynamics(req), allow_nan=False)
+        text = json.dumps(actions[req["action"]](req), allow_nan=False)
     except Exception as e:  # reported to the test, which fails with it
         text = json.dumps({"error": f"{type(e).__name__}: {e}"})
     sys.stdout.write(text)
