@@ -248,8 +248,8 @@ fn io_linearizing(sys: &System, opts: &DesignOptions, yd: &[Expr], t: Expr) -> R
     let not_applicable = |reason: String| NlError::NotApplicable { method: LAW.into(), reason };
     if d.rank < d.r.len() {
         return Err(not_applicable(format!(
-            "the decoupling matrix has generic rank {} for {} outputs (try `poincare control design --method \
-             singh`)",
+            "the decoupling matrix has generic rank {} for {} outputs: no static feedback decouples them (try \
+             `poincare control design --method dynamic_extension` or `--method singh`)",
             d.rank,
             d.r.len()
         )));

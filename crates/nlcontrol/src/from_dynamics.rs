@@ -1,6 +1,8 @@
 //! Control systems from multibody equations of motion: with `x = (q, p)`,
 //! `q' = V(q) p` and `p' = M⁻¹(Q − C p − F)`, the named inputs split off by coefficient and the
-//! outputs given as expressions in `q`, `p` and the model's symbols.
+//! outputs given as expressions in `q`, `p` and the model's symbols. A model with constraints
+//! (closed loops, rolling) is reduced to its independent quasi-velocities first
+//! ([`system_from_constrained`]).
 //!
 //! The inverse of `M` is symbolic ([`poincare_cas::Matrix::inverse`], adjugate over determinant), which is
 //! only sensible for small inertia matrices: beyond [`DYNAMICS_INVERSE_LIMIT`] quasi-velocities
@@ -9,8 +11,10 @@
 
 use std::path::Path;
 
-use poincare_cas::{Expr, subs_all};
-use poincare_multibody::{Equations, MultibodySystem, create_model_sim, load_model};
+use poincare_cas::{Expr, Matrix, subs_all};
+use poincare_multibody::{
+    Equations, MultibodySystem, ReducedEquations, create_model_sim, load_model, reduce_constraints,
+};
 
 use crate::error::NlError;
 use crate::system::{System, make_system};
@@ -70,6 +74,47 @@ pub struct DynamicsSpec {
 /// assert_eq!((sys.n(), sys.m()), (2, 1));
 /// ```
 pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<System, NlError> {
+    let net: Vec<Expr> = eq.q_forces.iter().zip(&eq.cp).zip(&eq.f).map(|((q, c), f)| *q - *c - *f).collect();
+    system_from_parts(&Motion { q: &eq.q, p: &eq.p, v: &eq.v, m: &eq.m, net: &net }, spec)
+}
+
+/// The equations a control system is made of: `q' = V p`, `M p' = net` (net: the generalized
+/// forces less the velocity products and `F`).
+struct Motion<'a> {
+    q: &'a [Expr],
+    p: &'a [Expr],
+    v: &'a Matrix,
+    m: &'a Matrix,
+    net: &'a [Expr],
+}
+
+/// The control system of a model with constraints, from its equations reduced to independent
+/// quasi-velocities ([`reduce_constraints`]): `x = (q, p_ind)`, `q' = V S p_ind` and
+/// `(Sᵀ M S) p_ind' = Sᵀ (Q − M Ṡ p_ind − C p − F)`, the reduced inertia inverted symbolically
+/// (at most [`DYNAMICS_INVERSE_LIMIT`] independent quasi-velocities). The coordinates stay all
+/// of `q`: a holonomic constraint keeps them on its manifold, which the flow preserves.
+///
+/// # Errors
+/// [`NlError::Multibody`] when the constraints do not reduce (see [`reduce_constraints`]), and
+/// every error of [`system_from_dynamics`].
+pub fn system_from_constrained(
+    mb: &MultibodySystem,
+    eq: &Equations,
+    spec: &DynamicsSpec,
+) -> Result<System, NlError> {
+    system_from_reduced(eq, &reduce_constraints(mb, eq)?, spec)
+}
+
+fn system_from_reduced(
+    eq: &Equations,
+    red: &ReducedEquations,
+    spec: &DynamicsSpec,
+) -> Result<System, NlError> {
+    let net: Vec<Expr> = red.q_forces.iter().zip(&red.f).map(|(q, f)| *q - *f).collect();
+    system_from_parts(&Motion { q: &eq.q, p: &red.p_independent, v: &red.v, m: &red.m, net: &net }, spec)
+}
+
+fn system_from_parts(eq: &Motion<'_>, spec: &DynamicsSpec) -> Result<System, NlError> {
     let np = eq.p.len();
     if np > DYNAMICS_INVERSE_LIMIT {
         return Err(NlError::NotApplicable {
@@ -83,24 +128,19 @@ pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<Syste
     let subs = &spec.substitutions;
     let m = eq.m.subs(subs).simplify();
     let v = eq.v.subs(subs).simplify();
-    let forces: Vec<Expr> = subs_all(&eq.q_forces, subs)
-        .into_iter()
-        .zip(subs_all(&eq.cp, subs))
-        .zip(subs_all(&eq.f, subs))
-        .map(|((q, c), f)| q - c - f)
-        .collect();
+    let forces = subs_all(eq.net, subs);
     // Cancelling the determinant in M⁻¹ keeps every later derivative small.
     let pdot = m.inverse()?.simplify().mul_vec(&forces)?;
-    let qdot = v.mul_vec(&eq.p)?;
+    let qdot = v.mul_vec(eq.p)?;
     let mut states = Vec::new();
     let mut rhs = Vec::new();
-    for (&s, &d) in eq.q.iter().chain(&eq.p).zip(qdot.iter().chain(&pdot)) {
+    for (&s, &d) in eq.q.iter().chain(eq.p).zip(qdot.iter().chain(&pdot)) {
         if !spec.ignore.contains(&s) {
             states.push(s);
             rhs.push(d);
         }
     }
-    check_ignored(&eq.q, &spec.ignore, &rhs, &spec.outputs)?;
+    check_ignored(eq.q, &spec.ignore, &rhs, &spec.outputs)?;
     let constants = constants_of(&rhs, &spec.outputs, &states, spec);
     let mut b = make_system()
         .states(&states)
@@ -122,7 +162,11 @@ pub fn system_from_dynamics(eq: &Equations, spec: &DynamicsSpec) -> Result<Syste
 /// [`system_from_dynamics`].
 pub fn system_from_multibody(mb: &MultibodySystem, spec: &DynamicsSpec) -> Result<System, NlError> {
     let eq = create_model_sim(mb)?;
-    system_from_dynamics(&eq, spec)
+    if mb.constraints().is_empty() {
+        system_from_dynamics(&eq, spec)
+    } else {
+        system_from_constrained(mb, &eq, spec)
+    }
 }
 
 /// [`system_from_dynamics`] of the model in a multibody model file (`docs/model-format.md`).
@@ -137,7 +181,11 @@ pub fn system_from_model_file(path: &Path, spec: &DynamicsSpec) -> Result<System
     };
     let (mb, _) = load_model(path).map_err(located)?;
     let eq = create_model_sim(&mb).map_err(located)?;
-    system_from_dynamics(&eq, spec)
+    if mb.constraints().is_empty() {
+        return system_from_dynamics(&eq, spec);
+    }
+    let red = reduce_constraints(&mb, &eq).map_err(located)?;
+    system_from_reduced(&eq, &red, spec)
 }
 
 /// Ignored symbols must be coordinates that nothing kept depends on.

@@ -62,7 +62,8 @@ pub use design::{
 };
 pub use error::{JsonError, NlError};
 pub use from_dynamics::{
-    DYNAMICS_INVERSE_LIMIT, DynamicsSpec, system_from_dynamics, system_from_model_file, system_from_multibody,
+    DYNAMICS_INVERSE_LIMIT, DynamicsSpec, system_from_constrained, system_from_dynamics,
+    system_from_model_file, system_from_multibody,
 };
 pub use geometry::{
     ad, controllability_distribution, controllability_rank, controllable, feedback_linearizable, gradient,

@@ -55,8 +55,54 @@ pub struct FileLoop {
 pub fn loop_from_file(file: &SystemFile, request: &LoopRequest) -> Result<FileLoop, LoopError> {
     let system = file.system()?;
     let design = file.design_options(None)?;
-    let run = system_loop(&system, &design, request)?;
+    let mut run = system_loop(&system, &design, request)?;
+    let residuals = file.constraint_residuals()?;
+    if !residuals.is_empty() {
+        assemble_plant(&system, &mut run, &residuals, request)?;
+    }
     Ok(FileLoop { system, run })
+}
+
+/// Moves the plant's initial coordinates onto the position constraints of a system from a
+/// constrained model (the reduced velocities are independent, so only positions need it):
+/// the values a user gave are held where the constraints allow, as
+/// [`ModelSystem::assemble`](poincare_model::ModelSystem::assemble) does.
+fn assemble_plant(
+    sys: &System,
+    run: &mut SystemLoop,
+    residuals: &[(String, Expr)],
+    request: &LoopRequest,
+) -> Result<(), LoopError> {
+    let n = sys.x().len();
+    let (x0, parameters) = match run {
+        SystemLoop::Closed(r) => (&mut r.z0[..n], &r.design.spec.parameters),
+        SystemLoop::Open(r) => (&mut r.x0[..], &r.parameters),
+    };
+    let t = Expr::symbol("t");
+    let mut b = OdeModel::builder(t).states(sys.x(), &vec![Expr::zero(); n]);
+    for (name, phi) in residuals {
+        b = b.invariant(name, *phi);
+    }
+    for (p, v) in parameters {
+        b = b.parameter(*p, Some(*v));
+    }
+    let model = b.build()?;
+    let theta = model.parameter_values(&[])?;
+    let mut bound = poincare_model::InterpretedModel::new(&model, false)?.bind(&[], &theta)?;
+    let given: Vec<bool> = sys
+        .x()
+        .iter()
+        .map(|s| {
+            request
+                .values
+                .iter()
+                .rev()
+                .find(|v| v.source != ValueSource::Parameters && Some(v.name.as_str()) == s.as_symbol())
+                .is_some_and(|v| v.source.holds())
+        })
+        .collect();
+    bound.assemble(0.0, x0, &given)?;
+    Ok(())
 }
 
 /// The run of `sys` under `request`: the closed loop of [`closed_loop`] under the request's

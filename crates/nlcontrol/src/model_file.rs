@@ -248,13 +248,28 @@ impl SystemFile {
         b.build()
     }
 
-    fn dynamics_system(&self, model: &str) -> Result<System, NlError> {
-        if !self.states.is_empty() || self.f.is_some() || self.full_f.is_some() || self.g.is_some() {
-            return Err(NlError::ModelFile {
-                detail: "with `dynamics` the states and f come from the model; drop states, f, full_f and g"
-                    .into(),
-            });
+    /// For a `dynamics` file whose model has position constraints (closed loops, holonomic
+    /// rows), their residuals `φ(q)` by row name (with the file's substitutions): the
+    /// manifold the system's coordinates must start on. Empty otherwise.
+    ///
+    /// # Errors
+    /// [`NlError::DynamicsModel`] when the model cannot be read or derived.
+    pub fn constraint_residuals(&self) -> Result<Vec<(String, Expr)>, NlError> {
+        let Some(model) = &self.dynamics else { return Ok(Vec::new()) };
+        let path = self.model_path(model);
+        let located = |source| NlError::DynamicsModel { path: path.clone(), source };
+        let (mb, _) = poincare_multibody::load_model(&path).map_err(located)?;
+        if mb.constraints().is_empty() {
+            return Ok(Vec::new());
         }
+        let eq = poincare_multibody::create_model_sim(&mb).map_err(located)?;
+        let mult = poincare_multibody::multiplier_form(&mb, &eq).map_err(located)?;
+        let subs = self.substitution_pairs()?;
+        Ok(mult.names.into_iter().zip(mult.phi).filter_map(|(n, f)| f.map(|f| (n, f.subs(&subs)))).collect())
+    }
+
+    /// The `[substitutions]` table as pairs.
+    fn substitution_pairs(&self) -> Result<Vec<(Expr, Expr)>, NlError> {
         let mut substitutions = Vec::new();
         for (k, v) in &self.substitutions {
             let key = format!("substitutions.{k}");
@@ -273,6 +288,17 @@ impl SystemFile {
             };
             substitutions.push((Expr::symbol(k), value));
         }
+        Ok(substitutions)
+    }
+
+    fn dynamics_system(&self, model: &str) -> Result<System, NlError> {
+        if !self.states.is_empty() || self.f.is_some() || self.full_f.is_some() || self.g.is_some() {
+            return Err(NlError::ModelFile {
+                detail: "with `dynamics` the states and f come from the model; drop states, f, full_f and g"
+                    .into(),
+            });
+        }
+        let substitutions = self.substitution_pairs()?;
         let spec = DynamicsSpec {
             outputs: parse_list(&self.h, "h")?,
             output_names: self.outputs.clone(),
@@ -281,11 +307,15 @@ impl SystemFile {
             substitutions,
             ignore: parse_list(&self.ignore, "ignore")?,
         };
-        let path = match &self.base_dir {
+        system_from_model_file(&self.model_path(model), &spec)
+    }
+
+    /// The `dynamics` model's path: relative to the system file's folder when it was loaded.
+    fn model_path(&self, model: &str) -> PathBuf {
+        match &self.base_dir {
             Some(dir) => dir.join(model),
             None => PathBuf::from(model),
-        };
-        system_from_model_file(&path, &spec)
+        }
     }
 
     /// The method named by the `[design]` table, if any.

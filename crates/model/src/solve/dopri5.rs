@@ -113,6 +113,9 @@ pub(super) fn run(
                     out[i] = rcont[0][i]
                         + th * (rcont[1][i] + th1 * (rcont[2][i] + th * (rcont[3][i] + th1 * rcont[4][i])));
                 }
+                // Points between steps go onto the constraints too (a failure there leaves the
+                // interpolated point; the next step's projection reports it).
+                let _ = sys.project(t + th * h, out);
             };
             let stopped = rec.step(t, t_new, &ynew, &mut interp)?;
             rec.stats().steps += 1;

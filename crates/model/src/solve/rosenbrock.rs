@@ -128,6 +128,9 @@ pub(super) fn run(
                 for i in 0..out.len() {
                     out[i] = y[i] + h * (p1 * k1[i] + p2 * k2[i]);
                 }
+                // Points between steps go onto the constraints too (a failure there leaves the
+                // interpolated point; the next step's projection reports it).
+                let _ = sys.project(t + s * h, out);
             };
             let stopped = rec.step(t, t_new, &ynew, &mut interp)?;
             rec.stats().steps += 1;

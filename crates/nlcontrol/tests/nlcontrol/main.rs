@@ -8,6 +8,7 @@ mod adaptive_support;
 mod adaptive_tracking;
 mod build_sub_rules;
 mod closed_loop;
+mod constrained;
 mod designs;
 mod designs_dynamic_extension;
 mod designs_state_linearize;
