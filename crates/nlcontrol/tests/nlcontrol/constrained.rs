@@ -47,7 +47,6 @@ h = ["-d/2 + l1*cos(theta1) + l2*cos(theta1 + theta2)", "l1*sin(theta1) + l2*sin
     assert_eq!(sys.n(), 6);
     let d = sys.decoupling(&Generic::default()).unwrap();
     assert_eq!((d.r.as_slice(), d.rank), ([2, 2].as_slice(), 2));
-    let t = Expr::symbol("t");
     let refs = [parse("0.1*cos(2*t)").unwrap(), parse("0.45 + 0.1*sin(2*t)").unwrap()];
     let values = [("d", 0.4), ("l1", 0.3), ("l2", 0.4), ("m1", 0.5), ("m2", 0.4), ("g", 9.81)];
     let mut given: Vec<NamedValue> =
