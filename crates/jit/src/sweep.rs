@@ -6,7 +6,9 @@ use std::borrow::Cow;
 use rayon::prelude::*;
 
 use poincare_cas::Expr;
-use poincare_model::{Method, ModelError, OdeSystem, SolverOptions, StopNames, Trajectory, simulate};
+use poincare_model::{
+    Method, ModelError, OdeSystem, SolverOptions, StopNames, Trajectory, simulate, with_outputs,
+};
 
 use crate::backend::CompiledModel;
 
@@ -117,8 +119,14 @@ pub fn sweep_with(
             }
             let mut sys = model.bind(inputs, &case.parameters)?;
             let opts = case_options(model, case, opts)?;
+            // A constrained model's case starts on its constraints (dependent coordinates
+            // moved from the last back, as `ModelSystem::assemble` does for given values).
+            let mut x0 = case.initial.clone();
+            let given = vec![true; x0.len()];
+            sys.assemble(t0, &mut x0, &given)?;
             let mut run = Interruptible { inner: &mut sys, stop };
-            simulate(&mut run, method, t0, &case.initial, tf, &opts, None).map_err(interrupted)
+            let tr = simulate(&mut run, method, t0, &x0, tf, &opts, None).map_err(interrupted)?;
+            if sys.output_names().is_empty() { Ok(tr) } else { with_outputs(&mut sys, &tr) }
         })
         .collect()
 }
@@ -172,6 +180,18 @@ impl OdeSystem for Interruptible<'_> {
 
     fn state_names(&self) -> Vec<String> {
         self.inner.state_names()
+    }
+
+    fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, ModelError> {
+        self.inner.project(t, x)
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        self.inner.output_names()
+    }
+
+    fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+        self.inner.outputs(t, x, out)
     }
 }
 

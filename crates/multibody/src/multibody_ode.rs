@@ -65,6 +65,11 @@ pub struct MultibodyOde {
     /// The constraint rows left out because they depend on the others (with
     /// [`DependentRows::Drop`]; refused otherwise), generically or at the initial state.
     pub dropped: Vec<String>,
+    /// Why `x0` is not on the constraints, when no initial value was given and the zero state
+    /// did not assemble (`x0` is then zero): a front end that needs a consistent initial state
+    /// (a simulation, generated code's defaults) reports it; one that does not (a compiled
+    /// right-hand side) may go on.
+    pub unassembled: Option<ModelError>,
 }
 
 /// The name of the parameter `α` of Baumgarte's stabilization in the ODE of a constrained
@@ -269,7 +274,7 @@ pub fn equations_ode(
     };
     let mut b = builder(mult.as_ref());
     let mut x0 = values.x0.clone();
-    let (mut moved, mut dropped) = (Vec::new(), Vec::new());
+    let (mut moved, mut dropped, mut unassembled) = (Vec::new(), Vec::new(), None);
     if let Some(mult) = &mult {
         // The last value given for a state decides whether it is held (a guess is not).
         let given: Vec<bool> = states
@@ -284,21 +289,35 @@ pub fn equations_ode(
             .collect();
         let theta: Vec<f64> = values.parameters.iter().map(|p| p.1).collect();
         let mut bound = InterpretedModel::new(&b.clone().build()?, false)?.bind(&[], &theta)?;
-        let changed = bound.assemble(0.0, &mut x0, &given).map_err(OdeError::Assembly)?;
-        moved = changed.into_iter().map(|i| states[i].to_string()).collect();
-        dropped.clone_from(&mult.dropped);
-        // Rows can depend on the others only on the constrained configurations (a planar loop
-        // closed by a ball joint), which the test at a random point in `multiplier_form` does
-        // not see: they are judged again at the assembled state.
-        let dependent = bound.dependent_constraints(0.0, &x0).map_err(OdeError::Assembly)?;
-        if !dependent.is_empty() {
-            let rows: Vec<String> = dependent.iter().map(|&i| mult.names[i].clone()).collect();
-            if sys.dependent_rows() == DependentRows::Refuse {
-                return Err(OdeError::Assembly(ModelError::ConstraintRank { time: 0.0, rows }));
+        let named = spec.values.iter().any(|v| {
+            v.source != ValueSource::Parameters
+                && states.iter().any(|s| s.as_symbol() == Some(v.name.as_str()))
+        });
+        match bound.assemble(0.0, &mut x0, &given) {
+            Ok(changed) => {
+                moved = changed.into_iter().map(|i| states[i].to_string()).collect();
+                dropped.clone_from(&mult.dropped);
+                // Rows can depend on the others only on the constrained configurations (a planar
+                // loop closed by a ball joint), which the test at a random point in
+                // `multiplier_form` does not see: they are judged again at the assembled state.
+                let dependent = bound.dependent_constraints(0.0, &x0).map_err(OdeError::Assembly)?;
+                if !dependent.is_empty() {
+                    let rows: Vec<String> = dependent.iter().map(|&i| mult.names[i].clone()).collect();
+                    if sys.dependent_rows() == DependentRows::Refuse {
+                        return Err(OdeError::Assembly(ModelError::ConstraintRank { time: 0.0, rows }));
+                    }
+                    let kept = mult.without(&dependent);
+                    dropped.extend(rows);
+                    b = builder(Some(&kept));
+                }
             }
-            let kept = mult.without(&dependent);
-            dropped.extend(rows);
-            b = builder(Some(&kept));
+            // With no initial value given, the zero state was only a guess: the model stands,
+            // without a consistent initial state (a front end that needs one reports this).
+            Err(e) if !named => {
+                x0.fill(0.0);
+                unassembled = Some(e);
+            }
+            Err(e) => return Err(OdeError::Assembly(e)),
         }
     }
     // The model's initial state is the assembled one, so that generated code starts there.
@@ -306,7 +325,7 @@ pub fn equations_ode(
         b = b.initial(*s, *v);
     }
     let model = b.build()?;
-    Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved, dropped })
+    Ok(MultibodyOde { model, states, x0, parameters: values.parameters, inputs, moved, dropped, unassembled })
 }
 
 /// The constraint rows of the mass block: `A p' = −Ȧ p − 2α A p − α² φ` with `α` the parameter

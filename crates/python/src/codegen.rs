@@ -14,14 +14,14 @@ use poincare_codegen_matlab::{
     mex_driver_script, ode_function, simulink_closed_loop_files, simulink_files,
 };
 use poincare_jit::JitError;
-use poincare_model::{ClosedLoopSpec, OdeModel};
+use poincare_model::{ClosedLoopSpec, InterpretedModel, OdeModel};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{CodegenError, detached, jit};
 use crate::expr::to_values;
-use crate::model::{PyModel, ode_file_for_code, state_values};
+use crate::model::{PyModel, given_states, ode_file_for_code, state_values};
 use crate::sim::{LoopGiven, design_loop};
 use crate::system::PySystem;
 
@@ -276,8 +276,15 @@ pub fn codegen(
     } else {
         return Err(PyTypeError::new_err("codegen: expected a poincare.Model or poincare.System"));
     };
-    let x0 = state_values(x0, &states, "x0")?;
+    let given = given_states(x0, &states)?;
+    let mut x0 = state_values(x0, &states, "x0")?;
     detached(py, || {
+        // A constrained model's generated code starts on its constraints.
+        if ode.constraints().is_some() || !ode.invariants().is_empty() {
+            let theta = ode.parameter_values(&[]).map_err(jit)?;
+            let mut sys = InterpretedModel::new(&ode, false).map_err(jit)?.bind(&[], &theta).map_err(jit)?;
+            sys.assemble(0.0, &mut x0, &given).map_err(jit)?;
+        }
         let model = with_initial(&ode, name.as_deref(), &x0).map_err(jit)?;
         ode_code(&model, target, simulink, &opts, &out)
     })

@@ -7,7 +7,7 @@ use poincare_cas::Expr;
 use poincare_model::{NamedValue, OdeFile, OdeModel, ValueError, ValueSource};
 use poincare_multibody::{
     Equations, MultibodyError, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim,
-    equations_ode, parse_model, parse_urdf_model,
+    equations_ode, is_robot_file, parse_model, parse_sdf_model, parse_urdf_model,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -101,16 +101,32 @@ pub(crate) fn given_states(obj: Option<&Bound<'_, PyAny>>, names: &[Expr]) -> Py
     Ok(vec![true; names.len()])
 }
 
-/// A model read from a file: `poincare.load_model("robot.toml")` (a multibody model, or a
-/// `.urdf` file) or an ODE model file.
+/// A model read from a file: `poincare.load_model("robot.toml")` (a multibody model, a `.urdf`
+/// or `.sdf` robot, with the loops of a loops file) or an ODE model file.
 #[pyclass(name = "Model", module = "poincare", frozen)]
 pub struct PyModel {
-    /// The file's text and whether it is URDF, for pickling.
-    source: (String, bool),
+    /// The file's text, its format and the loops file's text, for pickling.
+    source: Source,
     kind: Kind,
     name: String,
     /// The file's `[simulate]` table.
     file: FileDefaults,
+}
+
+/// The text a model was read from: what pickling stores.
+#[derive(Clone)]
+struct Source {
+    text: String,
+    /// `toml`, `urdf` or `sdf`.
+    format: String,
+    /// The loops file's name and text, for a robot description.
+    loops: Option<(String, String)>,
+}
+
+impl Source {
+    fn robot(&self) -> bool {
+        self.format != "toml"
+    }
 }
 
 /// What a model file holds.
@@ -139,7 +155,7 @@ fn ode_model(text: String, file: &str) -> PyResult<PyModel> {
     let ode = OdeFile::parse(&text).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
     let defaults = FileDefaults::of_model_text(&text, false);
     Ok(PyModel {
-        source: (text, false),
+        source: Source { text, format: "toml".into(), loops: None },
         name: ode.model().name().to_string(),
         kind: Kind::Ode(Box::new(ode)),
         file: defaults,
@@ -266,53 +282,94 @@ fn ode_error(e: OdeError) -> PyErr {
     }
 }
 
-/// Reads a model file: TOML (docs/model-format.md), URDF (by the `.urdf` extension, fixed
-/// base) or an ODE model file (TOML with `[[state]]` entries, docs/simulate-format.md). The
-/// file is read once; its text is what is parsed (and pickled).
+/// Reads a model file: TOML (docs/model-format.md), a robot description (URDF or SDF by the
+/// `.urdf` or `.sdf` extension, fixed base; `loops` a loops file closing its loops) or an ODE
+/// model file (TOML with `[[state]]` entries, docs/simulate-format.md). The files are read
+/// once; their text is what is parsed (and pickled).
 #[pyfunction]
-pub fn load_model_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyModel> {
+#[pyo3(signature = (path, loops=None))]
+pub fn load_model_file(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    loops: Option<std::path::PathBuf>,
+) -> PyResult<PyModel> {
     detached(py, move || {
         let file = path.display().to_string();
-        let urdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        let text = std::fs::read_to_string(&path).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
+        let read = |p: &std::path::Path| {
+            std::fs::read_to_string(p).map_err(|e| ModelError::new_err(format!("{}: {e}", p.display())))
+        };
+        let text = read(&path)?;
+        let format = if is_robot_file(&path) {
+            path.extension().and_then(|e| e.to_str()).unwrap_or("urdf").to_ascii_lowercase()
+        } else {
+            "toml".to_string()
+        };
+        let loops_text = match &loops {
+            Some(l) if format == "toml" => {
+                return Err(PyValueError::new_err(format!(
+                    "loops: {} applies to robot descriptions (.urdf, .sdf); a model file states its [[loops]]",
+                    l.display()
+                )));
+            }
+            Some(l) => Some((l.display().to_string(), read(l)?)),
+            None => None,
+        };
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
-        model_of_text(text, urdf, stem, &file, &|e| ModelError::new_err(format!("{file}: {e}")))
+        let error = |e: MultibodyError| ModelError::new_err(format!("{file}: {e}"));
+        model_of_text(Source { text, format, loops: loops_text }, stem, &file, &error)
     })
 }
 
 /// A model from the text of a file (what pickling stores).
 #[pyfunction(name = "_model_from_text")]
-pub fn model_from_text(py: Python<'_>, text: String, urdf: bool, name: String) -> PyResult<PyModel> {
+#[pyo3(signature = (text, format, name, loops=None))]
+pub fn model_from_text(
+    py: Python<'_>,
+    text: String,
+    format: String,
+    name: String,
+    loops: Option<(String, String)>,
+) -> PyResult<PyModel> {
     detached(py, move || {
         let shown = name.clone();
-        model_of_text(text, urdf, name, &shown, &model)
+        model_of_text(Source { text, format, loops }, name, &shown, &model)
     })
 }
 
-/// The model of a file's `text`: URDF when `urdf`, else an ODE model file or a multibody
-/// model file. It is named `name` unless the file names it (a URDF robot's or an ODE file's
-/// `name`); an ODE file's errors name `shown`, a multibody reader's are worded by `error`.
+/// The model of a file's text: a robot description (with its loops) when the source says so,
+/// else an ODE model file or a multibody model file. It is named `name` unless the file names
+/// it (a robot's or an ODE file's `name`); an ODE file's errors name `shown`, a multibody
+/// reader's are worded by `error`.
 fn model_of_text(
-    text: String,
-    urdf: bool,
+    source: Source,
     name: String,
     shown: &str,
     error: &dyn Fn(MultibodyError) -> PyErr,
 ) -> PyResult<PyModel> {
-    if !urdf && is_ode_text(&text) {
-        return ode_model(text, shown);
+    if !source.robot() && is_ode_text(&source.text) {
+        return ode_model(source.text, shown);
     }
-    let (system, declared, name) = if urdf {
-        let m = parse_urdf_model(&text, &UrdfOptions::default()).map_err(error)?;
+    let (system, declared, name) = if source.robot() {
+        let options = UrdfOptions::default();
+        let mut m = if source.format == "sdf" {
+            parse_sdf_model(&source.text, &options)
+        } else {
+            parse_urdf_model(&source.text, &options)
+        }
+        .map_err(error)?;
+        if let Some((file, loops)) = &source.loops {
+            let located = |e| MultibodyError::LoopsFile { path: file.into(), source: Box::new(e) };
+            m = m.close_loops(loops).map_err(|e| error(located(e)))?;
+        }
         let name = if m.name.is_empty() { name } else { m.name };
         (m.system, m.parameters, name)
     } else {
-        let (s, d) = parse_model(&text).map_err(error)?;
+        let (s, d) = parse_model(&source.text).map_err(error)?;
         (s, d, name)
     };
-    let file = FileDefaults::of_model_text(&text, urdf);
+    let file = FileDefaults::of_model_text(&source.text, source.robot());
     let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
-    Ok(PyModel { source: (text, urdf), kind, name, file })
+    Ok(PyModel { source, kind, name, file })
 }
 
 #[pymethods]
@@ -451,8 +508,13 @@ impl PyModel {
     }
 
     /// Pickles as the file's text (read again on unpickling; compiled code is never sent).
-    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String, bool, String))> {
+    #[allow(clippy::type_complexity)]
+    fn __reduce__(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<(Py<PyAny>, (String, String, String, Option<(String, String)>))> {
         let f = py.import("poincare._core")?.getattr("_model_from_text")?.unbind();
-        Ok((f, (self.source.0.clone(), self.source.1, self.name.clone())))
+        let s = &self.source;
+        Ok((f, (s.text.clone(), s.format.clone(), self.name.clone(), s.loops.clone())))
     }
 }

@@ -98,7 +98,11 @@ pub(crate) fn dynamics_ode(
         inputs: inputs.iter().map(|(n, _, e)| (n.clone(), *e)).collect(),
         values: given_values(file, settings, set)?,
     };
-    let ode = multibody_ode(system, &spec).map_err(|e| ode_error(file, &inputs, e))?;
+    let mut ode = multibody_ode(system, &spec).map_err(|e| ode_error(file, &inputs, e))?;
+    // Simulations and generated code start from the initial state: it must be consistent.
+    if let Some(e) = ode.unassembled.take() {
+        return Err(ode_error(file, &inputs, OdeError::Assembly(e)));
+    }
     let input_columns = ode.inputs.iter().map(|(s, e)| (s.to_string(), *e)).collect();
     Ok(DynamicsOde {
         model: ode.model,

@@ -69,9 +69,16 @@ def parse(text):
     return _core.parse_expr(text)
 
 
-def load_model(path):
-    """Reads a model file: a multibody model (a TOML model file or a ``.urdf`` robot, fixed
-    base) or an ODE model file (``[[state]]`` tables, docs/simulate-format.md).
+def load_model(path, loops=None):
+    """Reads a model file: a multibody model (a TOML model file, or a ``.urdf`` or ``.sdf``
+    robot with a fixed base, whose loops a loops file ``loops`` may close: ``[[loops]]`` tables
+    naming links, docs/model-format.md) or an ODE model file (``[[state]]`` tables,
+    docs/simulate-format.md).
+
+    A model with constraints (loops, rolling) simulates in the multiplier form: ``simulate``
+    holds the ``x0`` values given (a dict holds its keys) where the constraints allow and solves
+    the others, and its result has the multipliers ``lambda_<row>`` and the residuals
+    ``phi_norm`` and ``Ap_norm`` after the states.
 
     An ODE model file gives a :class:`Model` whose states are its ``[[state]]`` names, with
     their ``initial`` values as the default ``x0`` (``Model.initial_state``); its ``[inputs]``
@@ -82,7 +89,7 @@ def load_model(path):
     """
     import os
 
-    return _core.load_model_file(os.fspath(path))
+    return _core.load_model_file(os.fspath(path), None if loops is None else os.fspath(loops))
 
 
 def simulate(
