@@ -74,7 +74,7 @@ pub use linear::{
     LinearModel, Lqr, NumericLinearModel, ackermann, care_residual, characteristic_polynomial,
     controllability_matrix, eigenvalues, linearize, lqr, observability_matrix, place, rank,
 };
-pub use loop_from_file::{FileLoop, loop_from_file, system_loop};
+pub use loop_from_file::{FileLoop, assemble_state, loop_from_file, system_loop};
 pub use loop_request::{ClosedLoopRun, LawOptions, LoopError, LoopRequest, OpenLoopRun, SystemLoop};
 pub use model_file::{AnalysisReport, DesignTable, SystemFile, analyze};
 pub use relative_degree::{Decoupling, RelativeDegrees, Structure, dependent_outputs};

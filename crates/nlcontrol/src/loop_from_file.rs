@@ -5,7 +5,7 @@
 //! estimate, and which value is missing.
 
 use poincare_cas::Expr;
-use poincare_model::{NamedValue, OdeModel, ValueError, ValueSource, resolve_values};
+use poincare_model::{ModelError, NamedValue, OdeModel, ValueError, ValueSource, resolve_values};
 
 use crate::closed_loop::{ControlLaw, closed_loop};
 use crate::design::DesignOptions;
@@ -64,9 +64,7 @@ pub fn loop_from_file(file: &SystemFile, request: &LoopRequest) -> Result<FileLo
 }
 
 /// Moves the plant's initial coordinates onto the position constraints of a system from a
-/// constrained model (the reduced velocities are independent, so only positions need it):
-/// the values a user gave are held where the constraints allow, as
-/// [`ModelSystem::assemble`](poincare_model::ModelSystem::assemble) does.
+/// constrained model (the reduced velocities are independent, so only positions need it).
 fn assemble_plant(
     sys: &System,
     run: &mut SystemLoop,
@@ -75,20 +73,9 @@ fn assemble_plant(
 ) -> Result<(), LoopError> {
     let n = sys.x().len();
     let (x0, parameters) = match run {
-        SystemLoop::Closed(r) => (&mut r.z0[..n], &r.design.spec.parameters),
-        SystemLoop::Open(r) => (&mut r.x0[..], &r.parameters),
+        SystemLoop::Closed(r) => (&mut r.z0[..n], r.design.spec.parameters.clone()),
+        SystemLoop::Open(r) => (&mut r.x0[..], r.parameters.clone()),
     };
-    let t = Expr::symbol("t");
-    let mut b = OdeModel::builder(t).states(sys.x(), &vec![Expr::zero(); n]);
-    for (name, phi) in residuals {
-        b = b.invariant(name, *phi);
-    }
-    for (p, v) in parameters {
-        b = b.parameter(*p, Some(*v));
-    }
-    let model = b.build()?;
-    let theta = model.parameter_values(&[])?;
-    let mut bound = poincare_model::InterpretedModel::new(&model, false)?.bind(&[], &theta)?;
     let given: Vec<bool> = sys
         .x()
         .iter()
@@ -101,8 +88,39 @@ fn assemble_plant(
                 .is_some_and(|v| v.source.holds())
         })
         .collect();
-    bound.assemble(0.0, x0, &given)?;
+    assemble_state(sys, x0, &parameters, residuals, &given)?;
     Ok(())
+}
+
+/// Moves the state `x0` of `sys` onto the position constraints `residuals` (`φ(x) = 0` by name,
+/// as [`SystemFile::constraint_residuals`] gives them for a system from a constrained model),
+/// with `parameters` the values of every symbol of them: the states marked `given` are held
+/// where the constraints allow, the others move (Newton steps of least norm, as
+/// [`ModelSystem::assemble`](poincare_model::ModelSystem::assemble) does); returns the given
+/// states that had to move.
+///
+/// # Errors
+/// [`ModelError::NotAssembled`] naming the constraint that does not close,
+/// [`ModelError::ConstraintRank`] at a singular configuration, and a model error for a symbol
+/// without a value.
+pub fn assemble_state(
+    sys: &System,
+    x0: &mut [f64],
+    parameters: &[(Expr, f64)],
+    residuals: &[(String, Expr)],
+    given: &[bool],
+) -> Result<Vec<usize>, ModelError> {
+    let n = sys.x().len();
+    let mut b = OdeModel::builder(Expr::symbol("t")).states(sys.x(), &vec![Expr::zero(); n]);
+    for (name, phi) in residuals {
+        b = b.invariant(name, *phi);
+    }
+    for (p, v) in parameters {
+        b = b.parameter(*p, Some(*v));
+    }
+    let model = b.build()?;
+    let theta = model.parameter_values(&[])?;
+    poincare_model::InterpretedModel::new(&model, false)?.bind(&[], &theta)?.assemble(0.0, x0, given)
 }
 
 /// The run of `sys` under `request`: the closed loop of [`closed_loop`] under the request's

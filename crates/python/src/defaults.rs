@@ -15,6 +15,10 @@ pub(crate) struct FileDefaults {
     pub design: DesignOptions,
     /// The `[design]` table's `method`.
     pub method: Option<String>,
+    /// For a system from a constrained model, its position constraints by name
+    /// ([`SystemFile::constraint_residuals`](poincare_nlcontrol::SystemFile::constraint_residuals)):
+    /// runs start on them.
+    pub constraints: Vec<(String, poincare_cas::Expr)>,
 }
 
 impl FileDefaults {
@@ -43,7 +47,9 @@ impl FileDefaults {
             None => None,
         };
         let design = file.design_options(None).map_err(|e| ControlError::new_err(format!("{name}: {e}")))?;
-        Ok(FileDefaults { simulate, design, method: file.design_method().map(str::to_string) })
+        let constraints =
+            file.constraint_residuals().map_err(|e| ControlError::new_err(format!("{name}: {e}")))?;
+        Ok(FileDefaults { simulate, design, method: file.design_method().map(str::to_string), constraints })
     }
 
     /// The `[simulate]` table as a Python dict (`None` without one).
@@ -56,14 +62,14 @@ impl FileDefaults {
 
     /// The design defaults as JSON (for pickling).
     pub(crate) fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string(&(&self.simulate, &self.design, &self.method))
+        serde_json::to_string(&(&self.simulate, &self.design, &self.method, &self.constraints))
             .map_err(|e| ControlError::new_err(format!("the system's file defaults: {e}")))
     }
 
     /// The defaults from [`FileDefaults::to_json`].
     pub(crate) fn from_json(text: &str) -> PyResult<FileDefaults> {
-        let (simulate, design, method) = serde_json::from_str(text)
+        let (simulate, design, method, constraints) = serde_json::from_str(text)
             .map_err(|e| ControlError::new_err(format!("the system's file defaults: {e}")))?;
-        Ok(FileDefaults { simulate, design, method })
+        Ok(FileDefaults { simulate, design, method, constraints })
     }
 }

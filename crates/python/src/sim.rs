@@ -11,7 +11,7 @@ use poincare_model::{
 };
 use poincare_model::{NamedValue, ValueSource};
 use poincare_nlcontrol::{
-    ClosedLoopRun, ControlLaw, DesignOptions, LoopRequest, System, SystemLoop, system_loop,
+    ClosedLoopRun, ControlLaw, DesignOptions, LoopRequest, System, SystemLoop, assemble_state, system_loop,
 };
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
@@ -340,6 +340,9 @@ pub fn simulate_model(
     let mut sys = bind(py, &ode, method)?;
     // A constrained model starts on its constraints: the given values are held where they can be.
     sys.assemble(t0, &mut x0, &given).map_err(jit)?;
+    if let Some(s) = system.as_ref().map(|s| s.get()).filter(|s| !s.file.constraints.is_empty()) {
+        assemble_state(&s.sys, &mut x0, &params, &s.file.constraints, &given).map_err(jit)?;
+    }
     let mut r = run(py, &mut sys, method, t0, &x0, tf, &opts)?;
     if let Some(s) = system {
         let sys = &s.get().sys;
@@ -385,11 +388,18 @@ pub(crate) fn design_loop(
     })?;
     let opts_design = crate::system::design_options(py, &s.file.design, given.options)?;
     let references = crate::system::references(s, given.reference)?;
+    let held = given_states(given.x0, s.sys.x())?;
     let x0 = state_values(given.x0, s.sys.x(), "x0")?;
     let estimates = to_values(given.estimates, "estimates")?;
     let request = crate::system::loop_request(&s.sys, law, &x0, &estimates, &references, values);
     let sys = &s.sys;
-    let run = detached(py, move || closed_run(sys, &opts_design, &request))?;
+    let mut run = detached(py, move || closed_run(sys, &opts_design, &request))?;
+    // A system from a constrained model starts on its loops.
+    if !s.file.constraints.is_empty() {
+        let n = s.sys.x().len();
+        assemble_state(&s.sys, &mut run.z0[..n], &run.design.spec.parameters, &s.file.constraints, &held)
+            .map_err(jit)?;
+    }
     Ok((run.design.spec, run.z0, references))
 }
 

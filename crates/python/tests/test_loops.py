@@ -64,3 +64,16 @@ def test_loop_mistakes_are_named(tmp_path):
     far.write_text(FOUR_BAR.read_text().replace("\nd = 1.0\n", "\nd = 3.0\n"))
     with pytest.raises(pc.SimulationError, match="coupler_x.*does not close"):
         pc.simulate(pc.load_model(far), tf=1.0)
+
+
+def test_a_system_from_a_constrained_model_starts_on_its_loop_and_tracks():
+    s = pc.load_system(ROOT / "docs/examples/five_bar_tracking.toml")
+    x0 = {"theta1": 2.0, "theta3": 1.1, "theta2": -1.2, "theta4": 1.2}
+    r = pc.simulate(s, x0=x0, rtol=1e-10, atol=1e-12, points=40)
+    th1, th2, th3, th4 = (r[n] for n in ("theta1", "theta2", "theta3", "theta4"))
+    d, l1, l2 = 0.4, 0.3, 0.4
+    gap_x = (-d / 2 + l1 * np.cos(th1) + l2 * np.cos(th1 + th2)) - (d / 2 + l1 * np.cos(th3) + l2 * np.cos(th3 + th4))
+    gap_y = (l1 * np.sin(th1) + l2 * np.sin(th1 + th2)) - (l1 * np.sin(th3) + l2 * np.sin(th3 + th4))
+    assert np.max(np.abs(gap_x)) < 1e-8 and np.max(np.abs(gap_y)) < 1e-8
+    late = r.t > 2.0
+    assert np.max(np.abs(r["y1"][late] - r["y1_ref"][late])) < 1e-6
