@@ -18,6 +18,10 @@
 //! call timed in C++ by `xtask/peers/pinocchio_bench.cpp`, built once per run against the pip
 //! `pin` package with g++ (cached under `target/`); and the ratios of the JIT and C forward
 //! dynamics to `aba`.
+//!
+//! A second table follows, "constrained forward dynamics" of closed-loop mechanisms against
+//! Pinocchio's `constraintDynamics` ([`crate::bench_constrained`]); `--constrained-only` prints
+//! that table alone.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -93,13 +97,17 @@ struct Row {
     pin: Result<Pin, String>,
 }
 
-/// Runs the benchmark and prints the table.
+/// Runs the benchmark and prints the table, then the constrained one (alone with
+/// `--constrained-only`).
 ///
 /// # Errors
 /// A message when a model fails to load, derive, compile or evaluate.
-pub fn run() -> Result<(), String> {
+pub fn run(args: &[String]) -> Result<(), String> {
     let load_before = load_average();
     let robots = locate_robots();
+    if args.iter().any(|a| a == "--constrained-only") {
+        return crate::bench_constrained::run(&robots);
+    }
     let harness = build_harness();
     // Measured rows, or the name and why not (a robot file is missing).
     let mut rows: Vec<Result<Row, (&str, String)>> = Vec::new();
@@ -163,7 +171,7 @@ pub fn run() -> Result<(), String> {
     );
     let measured: Vec<&Row> = rows.iter().filter_map(|r| r.as_ref().ok()).collect();
     println!("\n{}", targets(&measured));
-    Ok(())
+    crate::bench_constrained::run(&robots)
 }
 
 /// Derives, sizes, compiles and times one model.
@@ -392,6 +400,18 @@ fn eigen_include() -> String {
 /// Builds the C++ harness (once per run; reused while its source and command are unchanged)
 /// and returns its path, or a table cell saying why not.
 fn build_harness() -> Result<PathBuf, String> {
+    build_peer("pinocchio_bench.cpp", "pinocchio_bench", &[], PIN_HINT)
+}
+
+/// Builds the C++ peer `xtask/peers/<source>` against the pip `pin` package with g++ -O2 (and
+/// `extra` flags) into `target/xtask-peers/<exe>`, once: reused while its source and command
+/// are unchanged. Returns its path, or a table cell saying why not (`hint` when Pinocchio, its
+/// headers or g++ are missing).
+pub(crate) fn build_peer(source: &str, exe: &str, extra: &[&str], hint: &str) -> Result<PathBuf, String> {
+    build_peer_with_hint(source, exe, extra).map_err(|e| if e == PIN_HINT { hint.to_string() } else { e })
+}
+
+fn build_peer_with_hint(source: &str, exe_name: &str, extra: &[&str]) -> Result<PathBuf, String> {
     let prefix = pinocchio_prefix()?;
     let lib = prefix.join("lib");
     for l in ["libpinocchio_default.so", "libpinocchio_parsers.so"] {
@@ -399,13 +419,14 @@ fn build_harness() -> Result<PathBuf, String> {
             return Err(PIN_HINT.into());
         }
     }
-    let src = crate::peers::peers_dir().join("pinocchio_bench.cpp");
+    let src = crate::peers::peers_dir().join(source);
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap_or(Path::new("."));
     let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| workspace.join("target"), PathBuf::from);
     let dir = target.join("xtask-peers");
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let exe = dir.join("pinocchio_bench");
+    let exe = dir.join(exe_name);
     let mut args: Vec<String> = vec!["-std=c++17".into(), "-O2".into(), "-DNDEBUG".into()];
+    args.extend(extra.iter().map(|f| f.to_string()));
     args.extend(compile_definitions(&prefix)?.iter().map(|d| format!("-D{d}")));
     args.push(format!("-I{}", prefix.join("include").display()));
     args.push(format!("-I{}", eigen_include()));
@@ -415,7 +436,7 @@ fn build_harness() -> Result<PathBuf, String> {
     args.push(format!("-Wl,-rpath,{}", lib.display()));
     args.extend(["-lpinocchio_parsers".into(), "-lpinocchio_default".into()]);
     let command = format!("g++ {}", args.join(" "));
-    let stamp = dir.join("pinocchio_bench.cmd");
+    let stamp = dir.join(format!("{exe_name}.cmd"));
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     let fresh = std::fs::read_to_string(&stamp).is_ok_and(|s| s == command)
         && matches!((modified(&exe), modified(&src)), (Some(e), Some(s)) if e >= s);

@@ -4,12 +4,15 @@
 //! - `bench-dynamics [--derive-only]`: multibody derivations (tracked vehicle, pendulum and
 //!   rotated chains) against SymPy, and the tracked vehicle's 4 s run; `--derive-only` prints the
 //!   derivation tables alone.
-//! - `bench-robots`: example-robot-data URDFs and rotated chains, derivation to forward dynamics,
-//!   against Pinocchio in C++.
+//! - `bench-robots [--constrained-only]`: example-robot-data URDFs and rotated chains,
+//!   derivation to forward dynamics, against Pinocchio in C++; then closed-loop mechanisms
+//!   (four-bar, delta robot, Cassie, knee leg), constrained forward dynamics against
+//!   Pinocchio's `constraintDynamics` (`--constrained-only`: that table alone).
 //! - `bench-stiff`: stiff solvers on Robertson, HIRES and the tracked vehicle against SciPy's
 //!   BDF/Radau and FMPy's CVode.
 
 mod bench_cas;
+mod bench_constrained;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
@@ -30,7 +33,7 @@ fn main() -> ExitCode {
         Some("bench-dynamics") => bench_dynamics::run(&args[1..]),
         Some("bench-jit") => bench_jit::run(),
         Some("bench-magbear") => bench_magbear::run(),
-        Some("bench-robots") => bench_robots::run(),
+        Some("bench-robots") => bench_robots::run(&args[1..]),
         Some("bench-stiff") => bench_stiff::run(),
         Some(bench_cas::COLD_COMMAND) => bench_cas::run_cold(args.get(1).map(String::as_str)),
         _ => Err(format!(

@@ -8,6 +8,7 @@
 
 use poincare_cas::{Expr, Matrix, subs_all};
 
+use crate::body_motion::body_motions;
 use crate::equations::{Equations, time_derivative};
 use crate::error::MultibodyError;
 use crate::loops::{LoopKind, loop_rows};
@@ -84,6 +85,9 @@ struct Rows {
     names: Vec<String>,
     a: Matrix,
     phi: Vec<Option<Expr>>,
+    /// `Ȧ p` of the rows that have it from the recursion (loops); the others are
+    /// differentiated symbolically.
+    a_dot_p: Vec<Option<Expr>>,
     dropped: Vec<String>,
 }
 
@@ -95,7 +99,9 @@ fn constraint_rows(
 ) -> Result<Rows, MultibodyError> {
     let np = eq.p.len();
     let v = &eq.v;
-    let (mut names, mut phi, mut entries) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut names, mut phi, mut entries, mut adp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let qdot = eq.v.mul_vec(&eq.p)?;
+    let mut motions = None;
     let label =
         |i: usize, n: usize, j: usize| if n == 1 { format!("c{i}") } else { format!("c{i}_{}", j + 1) };
     let mut index = 0;
@@ -114,6 +120,7 @@ fn constraint_rows(
                 for j in 0..a.rows() {
                     names.push(label(index, a.rows(), j));
                     phi.push(None);
+                    adp.push(None);
                 }
                 entries.extend_from_slice(a.as_slice());
             }
@@ -123,6 +130,7 @@ fn constraint_rows(
                     let grad = Matrix::from_fn(1, np, |_, k| f.diff(eq.q[k]));
                     names.push(label(index, list.len(), j));
                     phi.push(Some(*f));
+                    adp.push(None);
                     entries.extend(grad.mul(v)?.into_vec().into_iter().map(simplify));
                 }
             }
@@ -131,14 +139,17 @@ fn constraint_rows(
                 let (_, jac) = kin.node_frame(sys, *node)?;
                 names.push(label(index, 1, 0));
                 phi.push(None);
+                adp.push(None);
                 entries.extend(
                     (0..np).map(|c| simplify(Expr::add_all((0..3).map(|i| axis[i] * jac[(3 + i, c)])))),
                 );
             }
             Constraint::Loop(l) => {
-                let rows = loop_rows(kin, l);
+                let motions = motions.get_or_insert_with(|| body_motions(sys, kin, &qdot));
+                let rows = loop_rows(kin, motions, l);
                 names.extend(rows.names);
                 phi.extend(rows.phi.into_iter().map(Some));
+                adp.extend(rows.a_dot_p.into_iter().map(Some));
                 entries.extend_from_slice(rows.a.as_slice());
             }
         }
@@ -149,7 +160,7 @@ fn constraint_rows(
     let a = Matrix::new(names.len(), np, entries)?;
     let dependent = dependent_rows(&a);
     if dependent.is_empty() {
-        return Ok(Rows { names, a, phi, dropped: Vec::new() });
+        return Ok(Rows { names, a, phi, a_dot_p: adp, dropped: Vec::new() });
     }
     let rows: Vec<&str> = dependent.iter().map(|&i| names[i].as_str()).collect();
     if sys.dependent_rows == DependentRows::Refuse {
@@ -169,7 +180,8 @@ fn constraint_rows(
     let a = a.select(&keep, &(0..np).collect::<Vec<_>>())?;
     let names = keep.iter().map(|&i| names[i].clone()).collect();
     let phi = keep.iter().map(|&i| phi[i]).collect();
-    Ok(Rows { names, a, phi, dropped })
+    let a_dot_p = keep.iter().map(|&i| adp[i]).collect();
+    Ok(Rows { names, a, phi, a_dot_p, dropped })
 }
 
 /// The rows of `a` that depend on the rows before them at a random point (all rows when it
@@ -301,9 +313,14 @@ pub fn reduce_constraints(sys: &MultibodySystem, eq: &Equations) -> Result<Reduc
 /// As [`reduce_constraints`] for missing or dependent constraints.
 pub fn multiplier_form(sys: &MultibodySystem, eq: &Equations) -> Result<MultiplierEquations, MultibodyError> {
     let kin = SystemKinematics::new(sys)?;
-    let Rows { names, a, phi, dropped } = constraint_rows(sys, &kin, eq)?;
+    let Rows { names, a, phi, a_dot_p, dropped } = constraint_rows(sys, &kin, eq)?;
     let qdot = eq.v.mul_vec(&eq.p)?;
-    let a_dot_p = a.mul_vec(&eq.p)?.iter().map(|e| simplify(time_derivative(*e, &eq.q, &qdot))).collect();
+    let ap = a.mul_vec(&eq.p)?;
+    let a_dot_p = a_dot_p
+        .into_iter()
+        .zip(ap)
+        .map(|(recursive, e)| recursive.unwrap_or_else(|| simplify(time_derivative(e, &eq.q, &qdot))))
+        .collect();
     let lambda = names.iter().map(|n| Expr::symbol(&format!("lambda_{n}"))).collect();
     Ok(MultiplierEquations { a, a_dot_p, names, lambda, phi, dropped })
 }

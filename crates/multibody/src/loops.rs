@@ -18,10 +18,13 @@
 //! of φ, so the flow keeps φ = 0; their multipliers are the force (and torque) on body `b`
 //! at frame `b`'s origin, along frame `a`'s axes (the opposite acts on body `a`).
 
-use poincare_cas::fixed::{Mat3, Vec3, mat3_identity, mat3_mul, mat3_transpose, mat3_vec};
+use std::collections::BTreeMap;
+
+use poincare_cas::fixed::{Mat3, Vec3, add3, cross, mat3_identity, mat3_mul, mat3_transpose, mat3_vec};
 use poincare_cas::{Expr, Matrix};
 
 use crate::body::BodyKind;
+use crate::body_motion::BodyMotion;
 use crate::data_checks::not_a_rotation;
 use crate::error::MultibodyError;
 use crate::se3::Transform;
@@ -155,11 +158,12 @@ impl Loop {
     }
 }
 
-/// The rows of one loop: position residuals and the velocity rows `A` over p.
+/// The rows of one loop: position residuals, the velocity rows `A` over p, and `Ȧ p`.
 pub(crate) struct LoopRows {
     pub names: Vec<String>,
     pub phi: Vec<Expr>,
     pub a: Matrix,
+    pub a_dot_p: Vec<Expr>,
 }
 
 /// Frame, and the 6×n Jacobian of its twist (in its own axes) over p, of one loop end.
@@ -207,8 +211,24 @@ pub(crate) fn check_loop(sys: &MultibodySystem, l: &Loop) -> Result<(), Multibod
     Ok(())
 }
 
-/// The rows of loop `l` (see the module docs).
-pub(crate) fn loop_rows(kin: &SystemKinematics, l: &Loop) -> LoopRows {
+/// The twist of a loop end's frame and its rate at `p' = 0`, both in the frame's own axes
+/// (zero on the base): the body's from the recursive forward pass, moved to the frame.
+fn end_motion(motions: &BTreeMap<u32, BodyMotion>, end: &LoopEnd) -> ([Expr; 6], [Expr; 6]) {
+    match motions.get(&end.body) {
+        Some(m) => {
+            let place = end.placement();
+            (place.ad_inv(&m.twist).map(simplify_small), place.ad_inv(&m.bias).map(simplify_small))
+        }
+        None => ([Expr::zero(); 6], [Expr::zero(); 6]),
+    }
+}
+
+/// The rows of loop `l` (see the module docs), `Ȧ p` from the bodies' bias accelerations
+/// `motions` (the derivative of the rows' velocity at p' = 0, so that no row of `A` is
+/// differentiated symbolically: with ρ = Rₐᵦ v_b − vₐ and σ = Rₐᵦ ω_b − ωₐ, the frames'
+/// velocities in their own axes, `ρ' = Rₐᵦ (ω_b × v_b + a_b) − ωₐ × Rₐᵦ v_b − aₐ` and
+/// `σ' = Rₐᵦ α_b − ωₐ × Rₐᵦ ω_b − αₐ`).
+pub(crate) fn loop_rows(kin: &SystemKinematics, motions: &BTreeMap<u32, BodyMotion>, l: &Loop) -> LoopRows {
     let (fa, ja) = end_frame(kin, &l.a);
     let (fb, jb) = end_frame(kin, &l.b);
     let rat = mat3_transpose(&fa.r);
@@ -252,5 +272,20 @@ pub(crate) fn loop_rows(kin: &SystemKinematics, l: &Loop) -> LoopRows {
         }
     }
     let a = Matrix::from_fn(rows.len(), np, |r, c| rows[r][c]);
-    LoopRows { names: l.row_names(), phi, a }
+    let (ua, ca) = end_motion(motions, &l.a);
+    let (ub, cb) = end_motion(motions, &l.b);
+    let v3 = |t: &[Expr; 6], o: usize| -> Vec3 { [t[o], t[o + 1], t[o + 2]] };
+    let (wa, alpha_a, acc_a) = (v3(&ua, 0), v3(&ca, 0), v3(&ca, 3));
+    let (wb, vb, alpha_b, acc_b) = (v3(&ub, 0), v3(&ub, 3), v3(&cb, 0), v3(&cb, 3));
+    let rv = |x: &Vec3| mat3_vec(&rab, x);
+    let minus = |x: Vec3, y: Vec3| -> Vec3 { std::array::from_fn(|i| x[i] - y[i]) };
+    let rho_dot = minus(minus(rv(&add3(&cross(&wb, &vb), &acc_b)), cross(&wa, &rv(&vb))), acc_a);
+    let sigma_dot = minus(minus(rv(&alpha_b), cross(&wa, &rv(&wb))), alpha_a);
+    let mut a_dot_p: Vec<Expr> = rho_dot[..if planar { 2 } else { 3 }].to_vec();
+    match l.kind {
+        LoopKind::Point | LoopKind::Planar => {}
+        LoopKind::Revolute => a_dot_p.extend_from_slice(&sigma_dot[..2]),
+        LoopKind::Weld => a_dot_p.extend_from_slice(&sigma_dot),
+    }
+    LoopRows { names: l.row_names(), phi, a, a_dot_p: a_dot_p.into_iter().map(simplify_small).collect() }
 }
