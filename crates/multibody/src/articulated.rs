@@ -234,7 +234,12 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
         let t = bodies.get_mut(b).expect("every body was traced");
         let k = t.s.len();
         let u_mat: Vec<V6> = t.s.iter().map(|s| m6_vec(&t.ia, s)).collect();
-        let d = Matrix::from_fn(k, k, |i, j| dot6(&t.s[i], &u_mat[j]));
+        // The joint's rotor inertias (armature) add to its articulated inertia Sᵀ Iᴬ S.
+        let armature = &sys.joints[&sys.parent[b].0].armature;
+        let d = Matrix::from_fn(k, k, |i, j| {
+            let e = dot6(&t.s[i], &u_mat[j]);
+            if i == j && i < armature.len() { e + armature[i] } else { e }
+        });
         let u: Vec<Expr> = (0..k).map(|i| tau[t.off + i] - dot6(&t.s[i], &t.pa)).collect();
         let ldl = Ldl::new(&d, positive);
         if t.parent != 0 {

@@ -129,6 +129,11 @@ pub(crate) fn mass_matrix(sys: &MultibodySystem, kin: &SystemKinematics) -> Resu
             }
             carry_up(kin, &mut acc, *b, *i, f);
         }
+        let (j, _) = sys.parent[b];
+        let off = kin.joint_offset[&j];
+        for (k, a) in sys.joints[&j].armature.iter().enumerate() {
+            acc.add(off + k, off + k, *a);
+        }
         if let BodyKind::Flexible { m, x, .. } = &sys.bodies[b].kind {
             let off = kin.body_offset[b];
             for k in 0..x.len() {

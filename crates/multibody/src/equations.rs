@@ -246,7 +246,13 @@ pub(crate) fn equations_from(
             -(body.mass * dot(&sys.gravity, &kin.frames[b].apply(&body.com())))
         })
         .collect();
-    let ke: Vec<Expr> = terms.values().map(|t| t.kinetic).collect();
+    let mut ke: Vec<Expr> = terms.values().map(|t| t.kinetic).collect();
+    // Rotor inertias (armature): ½ aᵢ pᵢ² on each quasi-velocity of their joint.
+    for (j, joint) in &sys.joints {
+        if let Some(&off) = kin.joint_offset.get(j) {
+            ke.extend(joint.armature.iter().enumerate().map(|(k, a)| *a * p[off + k].powi(2) / 2));
+        }
+    }
     // Potential and dissipation.
     let (mut strain, mut diss) = (Vec::new(), Vec::new());
     for &b in &sys.order {

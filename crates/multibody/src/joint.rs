@@ -16,6 +16,10 @@ pub struct Joint {
     pub(crate) h: Matrix,
     pub(crate) q: Vec<Expr>,
     pub(crate) p: Vec<Expr>,
+    /// Rotor inertia reflected through the joint, one per quasi-velocity (zero when empty):
+    /// it adds `½ Σ aᵢ pᵢ²` to the kinetic energy, `aᵢ` to the diagonal of M (MuJoCo's
+    /// joint `armature`).
+    pub(crate) armature: Vec<Expr>,
 }
 
 impl Joint {
@@ -76,6 +80,37 @@ impl Joint {
     /// Total degrees of freedom.
     pub fn dof(&self) -> usize {
         self.q.len()
+    }
+
+    /// The joint with rotor inertias (armature) `a`, one per quasi-velocity: they add
+    /// `½ Σ aᵢ pᵢ²` to the kinetic energy and `aᵢ` to the diagonal of the inertia matrix, as a
+    /// motor's rotor seen through its gear does (MuJoCo's joint `armature`).
+    ///
+    /// # Errors
+    /// [`MultibodyError::JointDimensions`] when `a` does not have one entry per quasi-velocity.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_multibody::Joint;
+    /// let j = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let j = j.with_armature(vec![Expr::float(0.01)]).unwrap();
+    /// assert_eq!(j.armature(), [Expr::float(0.01)]);
+    /// ```
+    pub fn with_armature(mut self, a: Vec<Expr>) -> Result<Joint, MultibodyError> {
+        if a.len() != self.dof() {
+            return Err(MultibodyError::JointDimensions {
+                joint: self.number,
+                detail: format!("armature has {} entries for {} quasi-velocities", a.len(), self.dof()),
+            });
+        }
+        self.armature = if a.iter().all(|e| e.is_zero()) { Vec::new() } else { a };
+        Ok(self)
+    }
+
+    /// The rotor inertias, one per quasi-velocity (empty: none).
+    pub fn armature(&self) -> &[Expr] {
+        &self.armature
     }
 
     /// `H = [H₁ … H_k]`, 6 × n.
@@ -234,7 +269,7 @@ impl JointBuilder {
             )));
         }
         check_names(&format!("joint {joint}"), &[&self.q, &self.p])?;
-        let jt = Joint { number: joint, kind: self.kind, r, h, q: self.q, p: self.p };
+        let jt = Joint { number: joint, kind: self.kind, r, h, q: self.q, p: self.p, armature: Vec::new() };
         let offs = jt.offsets();
         for (k, w) in offs.windows(2).enumerate() {
             let block = jt.h.columns(w[0], w[1] - w[0])?;

@@ -189,3 +189,34 @@ fn flexible_bodies_and_constraints_are_refused() {
         .unwrap();
     assert!(matches!(forward_dynamics(&sys), Err(MultibodyError::Constraint { .. })));
 }
+
+#[test]
+fn armature_adds_to_the_diagonal_of_m_and_to_the_articulated_inertias() {
+    // The rotated 3-link chain with rotor inertias on its joints.
+    let base = rotated_chain(3, 1).unwrap();
+    let armature = [0.02, 0.5, 0.003];
+    let mut b = MultibodySystem::builder().gravity(base.gravity());
+    for (&k, a) in base.body_order().iter().zip(armature) {
+        let j = base.joint(k).unwrap().clone().with_armature(vec![Expr::float(a)]).unwrap();
+        b = b.joint(j).body(base.body(k).unwrap().clone());
+    }
+    let chain: Vec<(u32, u32)> = base.body_order().iter().map(|&k| (k, k)).collect();
+    let sys = b.chain(&chain).build().unwrap();
+    // M gains exactly diag(a).
+    let (m0, m1) = (create_model_sim(&base).unwrap().m, create_model_sim(&sys).unwrap().m);
+    for i in 0..3 {
+        for j in 0..3 {
+            let d = m1[(i, j)] - m0[(i, j)];
+            let at: Vec<(Expr, f64)> = free_symbols_all(&[d]).into_iter().map(|s| (s, 0.37)).collect();
+            let want = if i == j { armature[i] } else { 0.0 };
+            let got = d.eval(&at).unwrap();
+            assert!((got - want).abs() < 1e-12, "M[{i}][{j}] changed by {got}");
+        }
+    }
+    // The articulated-body algorithm takes them too: it equals the M solve.
+    let worst = compare(&sys, &[], 5);
+    assert!(worst < 1e-12, "ABA vs M solve with armature: {worst}");
+    // A wrong count is refused naming the joint.
+    let j = base.joint(base.body_order()[0]).unwrap().clone();
+    assert!(matches!(j.with_armature(vec![]), Err(MultibodyError::JointDimensions { .. })));
+}

@@ -1,8 +1,9 @@
 //! Closed loops against Pinocchio: the mechanisms of `models/loops/urdf/` (a four-bar, a
 //! slider-crank, a five-bar, a spatial RSSR linkage, two arms welded together, the same arms
-//! hinged together, a delta robot), each a URDF file with a loops file, have the constrained
-//! forward dynamics (`p'`) and the multipliers (`λ`) of Pinocchio's `constraintDynamics` at 5
-//! random assembled states with random joint torques, and M agrees with `crba`.
+//! hinged together, a delta robot, a leg with a four-bar knee), each a URDF file with a loops
+//! file, have the constrained forward dynamics (`p'`) and the multipliers (`λ`) of Pinocchio's
+//! `constraintDynamics` at 5 random assembled states with random joint torques, and M agrees
+//! with `crba`.
 //!
 //! Our side: `close_loops`, `create_model_sim`, `multiplier_form`, the state assembled by
 //! `equations_ode` (the independent coordinates and velocities given, the others solved) and
@@ -453,5 +454,16 @@ fn a_delta_robot_agrees_with_pinocchio() {
         independent: &["platform_x", "platform_y", "platform_z"],
         q_range: 0.08,
         v_range: 0.5,
+    });
+}
+
+#[test]
+fn a_leg_with_a_four_bar_knee_agrees_with_pinocchio() {
+    check(&Mechanism {
+        name: "knee_leg",
+        urdf: "knee_leg",
+        independent: &["hip", "front", "ankle"],
+        q_range: 0.4,
+        v_range: 2.0,
     });
 }
