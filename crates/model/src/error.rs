@@ -115,6 +115,19 @@ pub enum ModelError {
         /// Newton steps taken.
         steps: usize,
     },
+    /// A stop condition that is NaN or infinite where its sign must be told (at the start, or
+    /// from some point of a step on, without a crossing before it).
+    #[error(
+        "the stop condition `{condition}` is not finite at t = {time} ({value}): its crossings cannot be told there"
+    )]
+    StopNotFinite {
+        /// The condition.
+        condition: String,
+        /// The time from which it is not finite.
+        time: f64,
+        /// Its value there.
+        value: f64,
+    },
     /// Invalid solver settings.
     #[error("invalid solver option {name}: {detail}")]
     InvalidOption {

@@ -193,3 +193,44 @@ fn resolving_names_the_unknown_symbol_and_lists_what_is_allowed() {
     let err: ModelError = stop("h - height").resolve(&names).unwrap_err().into();
     assert!(matches!(&err, ModelError::UnknownSymbol { name, .. } if name == "height"), "{err}");
 }
+
+/// `x' = −1` from `x(0) = 2`: x = 2 − t, zero at t = 2, negative after.
+fn falling_line() -> OdeModel {
+    let (t, x) = (sym("t"), sym("x"));
+    OdeModel::builder(t).state(x, Expr::int(-1)).build().unwrap()
+}
+
+#[test]
+fn a_condition_that_is_nan_at_a_step_end_is_still_located_before_it() {
+    // DOPRI5 takes one long step from well before t = 1 to past t = 2, where log(x) and
+    // sqrt(x) are NaN: the crossing at x = 1 (t = 1) must be found on the finite part.
+    for text in ["log(x)", "sqrt(x) - 1"] {
+        for method in METHODS {
+            let stop = StopWhen::new(parse(text).unwrap(), Crossing::Either);
+            let o = SolverOptions { stop_when: Some(stop), ..SolverOptions::default() };
+            let tr = simulate(&mut bind(&falling_line()), method, 0.0, &[2.0], 3.0, &o, None).unwrap();
+            let e = tr.event.as_ref().unwrap_or_else(|| panic!("{text}, {method:?}: no event"));
+            assert!((e.time - 1.0).abs() < 1e-8, "{text}, {method:?}: event at {}", e.time);
+        }
+    }
+}
+
+#[test]
+fn a_condition_that_stops_being_finite_without_crossing_or_is_not_finite_at_the_start_is_an_error() {
+    let o = |text: &str| SolverOptions {
+        stop_when: Some(StopWhen::new(parse(text).unwrap(), Crossing::Either)),
+        ..SolverOptions::default()
+    };
+    // sqrt(x) + 1 never crosses zero and is NaN from t = 2 on.
+    let err = simulate(&mut bind(&falling_line()), Method::Dopri5, 0.0, &[2.0], 3.0, &o("sqrt(x) + 1"), None)
+        .unwrap_err();
+    let ModelError::RhsFailed { source, partial, .. } = &err else { panic!("{err}") };
+    let ModelError::StopNotFinite { condition, time, .. } = source.as_ref() else { panic!("{source}") };
+    assert_eq!(condition, "sqrt(x) + 1");
+    assert!((time - 2.0).abs() < 1e-6, "not finite from {time}");
+    assert!(!partial.is_empty());
+    // log(x − 5) is NaN at the start.
+    let err = simulate(&mut bind(&falling_line()), Method::Dopri5, 0.0, &[2.0], 3.0, &o("log(x - 5)"), None)
+        .unwrap_err();
+    assert!(matches!(&err, ModelError::StopNotFinite { time, .. } if *time == 0.0), "{err}");
+}
