@@ -3,8 +3,11 @@
 //!
 //! Rows: the four-bar and the delta robot as URDF + loops files (`crates/multibody/models/loops/
 //! urdf/`), Cassie from example-robot-data's `cassie_v2.sdf` (fixed pelvis, the legs hanging,
-//! 22 coordinates, 4 ball-joint loops), and the knee leg (`models/loops/knee_leg.toml`, a TOML
-//! model with no Pinocchio counterpart).
+//! 22 coordinates, 4 ball-joint loops), and the leg with a four-bar knee twice: the TOML model
+//! `models/loops/knee_leg.toml` (symbolic parameters at its `[simulate]` values; no Pinocchio
+//! counterpart), and the same mechanism as `urdf/knee_leg.urdf` + `knee_leg.loops.toml`
+//! (numbers) against Pinocchio, which is the issue's "Cassie-like leg" and named so in the goal
+//! lines under the table.
 //!
 //! Ours: the constrained ODE of `multibody_ode` (states q then p; the mass block carries the
 //! constraint rows `A p' = b` with their multipliers), derived with loading the files (cold,
@@ -85,6 +88,8 @@ enum Source {
 /// zero), and which joints are held ([`Motors`]; without, every state is free).
 struct Case {
     name: &'static str,
+    /// The name of the goal lines, when not `name` (the issue's name of the mechanism).
+    goal_name: Option<&'static str>,
     source: Source,
     q_spread: f64,
     v_spread: f64,
@@ -106,9 +111,10 @@ struct Motors {
     pinned: &'static str,
 }
 
-const CASES: [Case; 4] = [
+const CASES: [Case; 5] = [
     Case {
         name: "four-bar",
+        goal_name: None,
         source: Source::UrdfLoops("four_bar"),
         q_spread: 0.5,
         v_spread: 2.0,
@@ -116,6 +122,7 @@ const CASES: [Case; 4] = [
     },
     Case {
         name: "delta robot",
+        goal_name: None,
         source: Source::UrdfLoops("delta"),
         q_spread: 0.05,
         v_spread: 0.5,
@@ -123,15 +130,25 @@ const CASES: [Case; 4] = [
     },
     Case {
         name: "Cassie (fixed pelvis)",
+        goal_name: None,
         source: Source::Sdf("cassie_description/robots/cassie_v2.sdf"),
         q_spread: 0.3,
         v_spread: 1.0,
         motors: Some(Motors { suffix: "-op", pinned: "right-foot-op" }),
     },
     Case {
-        name: "knee leg",
+        name: "knee leg (TOML model)",
+        goal_name: None,
         source: Source::Toml("knee_leg.toml"),
         q_spread: 0.1,
+        v_spread: 1.0,
+        motors: None,
+    },
+    Case {
+        name: "knee leg (URDF + loops)",
+        goal_name: Some("Cassie-like leg (knee leg, URDF + loops)"),
+        source: Source::UrdfLoops("knee_leg"),
+        q_spread: 0.3,
         v_spread: 1.0,
         motors: None,
     },
@@ -156,6 +173,8 @@ struct Pin {
 /// One measured row.
 struct Row {
     name: String,
+    /// The name in the goal lines.
+    goal_name: String,
     n: usize,
     rows: usize,
     dropped: usize,
@@ -431,6 +450,7 @@ fn measure(
     });
     Ok(Row {
         name: case.name.to_string(),
+        goal_name: case.goal_name.unwrap_or(case.name).to_string(),
         n: block.range().len(),
         rows: constraints.len(),
         dropped: ode.dropped.len(),
@@ -862,7 +882,8 @@ fn table(rows: &[Result<Row, (&str, String)>], version: Option<&str>) -> String 
     t
 }
 
-/// The goals of the issue: per call ≤ 0.5x `constraintDynamics`, derivation + JIT compile < 1 s.
+/// The goals of the issue: per call ≤ 0.5x `constraintDynamics`, derivation + JIT compile < 1 s
+/// (the issue states them for a Cassie-like leg: the URDF knee leg, named so; every row is shown).
 fn goals(rows: &[&Row]) -> String {
     let yes = |b: bool| if b { "yes" } else { "no" };
     let mut t = String::from("Goals (constrained):\n");
@@ -871,7 +892,7 @@ fn goals(rows: &[&Row]) -> String {
         let _ = writeln!(
             t,
             "- {} derivation + JIT compile < {GOAL_SETUP_S} s: cold {} ({}), warm {} ({})",
-            r.name,
+            r.goal_name,
             fmt_secs(cold),
             yes(cold < GOAL_SETUP_S),
             fmt_secs(warm),
@@ -885,7 +906,7 @@ fn goals(rows: &[&Row]) -> String {
         let _ = writeln!(
             t,
             "- {} rhs ≤ {GOAL_RATIO}x constraintDynamics: JIT {jit:.2} ({}), {c}",
-            r.name,
+            r.goal_name,
             yes(jit <= GOAL_RATIO)
         );
     }
