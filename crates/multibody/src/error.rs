@@ -237,6 +237,29 @@ pub enum MultibodyError {
         /// The XML parser's error.
         source: roxmltree::Error,
     },
+    /// An MJCF file that cannot be imported: the file (an included one, where the element
+    /// is), the line, the element and what is wrong.
+    #[error("{}:{line}: <{element}>: {detail}", file.display())]
+    Mjcf {
+        /// The file the element is in.
+        file: std::path::PathBuf,
+        /// 1-based line of the element.
+        line: usize,
+        /// The element's tag.
+        element: String,
+        /// What is wrong.
+        detail: String,
+    },
+    /// An MJCF file that is not well-formed XML (DTDs and entities are refused too).
+    #[error("{}:{line}: not XML: {source}", file.display())]
+    MjcfXml {
+        /// The file.
+        file: std::path::PathBuf,
+        /// 1-based line where the parser stopped.
+        line: usize,
+        /// The XML parser's error.
+        source: roxmltree::Error,
+    },
     /// Numeric evaluation needs a value for these symbols.
     #[error("no value for {}", names.join(", "))]
     MissingValues {
@@ -291,7 +314,9 @@ impl MultibodyError {
             | MultibodyError::Toml { line, .. }
             | MultibodyError::UrdfXml { line, .. }
             | MultibodyError::Expression { line, .. }
-            | MultibodyError::Urdf { line, .. } => Some(*line),
+            | MultibodyError::Urdf { line, .. }
+            | MultibodyError::Mjcf { line, .. }
+            | MultibodyError::MjcfXml { line, .. } => Some(*line),
             _ => None,
         }
     }

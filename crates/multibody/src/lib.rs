@@ -49,6 +49,7 @@ mod joint;
 mod joint_kind;
 mod joint_kinematics;
 mod loops;
+mod mjcf;
 mod model_file;
 pub mod models;
 mod multibody_ode;
@@ -75,6 +76,7 @@ pub use joint_kind::{
 };
 pub use joint_kinematics::{JointKinematics, joint_kinematics, joints};
 pub use loops::{Loop, LoopEnd, LoopKind};
+pub use mjcf::{is_mjcf_file, load_mjcf, parse_mjcf};
 pub use model_file::{LoadedModel, load_model, parse_model};
 pub use multibody_ode::{MultibodyOde, OdeError, OdeSpec, equations_ode, multibody_ode};
 pub use poincare_model::IoError;

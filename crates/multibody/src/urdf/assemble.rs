@@ -233,7 +233,15 @@ pub(super) fn assemble(
     let by_p: rustc_hash::FxHashMap<Expr, Expr> =
         infos.iter().filter_map(|j| Some((*j.p.first()?, j.input?))).collect();
     let inputs = system.p().iter().filter_map(|p| by_p.get(p).copied()).collect();
-    Ok(UrdfModel { name: robot.name.clone(), system, parameters: Vec::new(), joints: infos, links, inputs })
+    Ok(UrdfModel {
+        name: robot.name.clone(),
+        system,
+        parameters: Vec::new(),
+        joints: infos,
+        links,
+        inputs,
+        initial: Vec::new(),
+    })
 }
 
 /// The joint frame's axes as columns, `None` for the identity (axes parallel to the body's).

@@ -17,14 +17,24 @@ pub struct UrdfOptions {
     /// ([`UrdfErrorKind::Mimic`](super::UrdfErrorKind::Mimic)). The mimic relation is kept in
     /// [`UrdfJointInfo::mimic`] either way.
     pub mimic_as_independent: bool,
-    /// Gravity in the base frame (URDF does not give it): default `(0, 0, -9.81)`.
+    /// Gravity in the base frame (URDF does not give it): default `(0, 0, -9.81)`. MJCF
+    /// states its own (`<option gravity>`), which is used instead.
     pub gravity: [f64; 3],
+    /// MJCF: refuse a file that has elements read past (contacts, joint limits, sites,
+    /// tendon limits, control ranges, …), listing them, instead of importing its dynamics
+    /// without them.
+    pub strict: bool,
 }
 
 impl Default for UrdfOptions {
-    /// A fixed base, mimic joints refused, gravity `(0, 0, -9.81)`.
+    /// A fixed base, mimic joints refused, gravity `(0, 0, -9.81)`, not strict.
     fn default() -> Self {
-        UrdfOptions { floating_base: false, mimic_as_independent: false, gravity: [0.0, 0.0, -9.81] }
+        UrdfOptions {
+            floating_base: false,
+            mimic_as_independent: false,
+            gravity: [0.0, 0.0, -9.81],
+            strict: false,
+        }
     }
 }
 
@@ -41,6 +51,11 @@ pub enum UrdfJointKind {
     Fixed,
     /// The `free` joint of [`UrdfOptions::floating_base`], from the base to the root link.
     FloatingBase,
+    /// MJCF `ball`: three rotations about the joint's point (zyx Euler angles as q, the body's
+    /// angular velocity as p).
+    Ball,
+    /// MJCF `free` (or `<freejoint>`): six degrees of freedom of the body in the world.
+    Free,
 }
 
 /// A joint's `<limit>`: each attribute as given (URDF's defaults are not filled in).
@@ -89,9 +104,10 @@ pub struct UrdfJointInfo {
     pub input: Option<Expr>,
     /// `<limit>`, if given.
     pub limits: Option<UrdfLimits>,
-    /// `<dynamics damping>`, if given (not part of the equations).
+    /// `<dynamics damping>`, if given (not part of the equations); MJCF's `damping`, which
+    /// is (`−damping · p` in Q).
     pub damping: Option<f64>,
-    /// `<dynamics friction>`, if given (not part of the equations).
+    /// `<dynamics friction>` or MJCF's `frictionloss`, if given (not part of the equations).
     pub friction: Option<f64>,
     /// `<mimic>`, if given (only with [`UrdfOptions::mimic_as_independent`]).
     pub mimic: Option<UrdfMimic>,
@@ -130,9 +146,14 @@ pub struct UrdfModel {
     pub joints: Vec<UrdfJointInfo>,
     /// Every URDF link in file order.
     pub links: Vec<UrdfLinkInfo>,
-    /// The actuator inputs of Q, in the order of p (one per revolute, continuous or prismatic
-    /// joint).
+    /// The actuator inputs of Q: for URDF and SDF in the order of p (one per revolute,
+    /// continuous or prismatic joint), for MJCF one per actuator in the file's order (MuJoCo's
+    /// `ctrl`).
     pub inputs: Vec<Expr>,
+    /// The coordinates' values in the file's reference configuration where they are not zero
+    /// (MJCF's `qpos0`: a joint's `ref`, a free body's placement); empty for URDF and SDF,
+    /// whose reference configuration is q = 0.
+    pub initial: Vec<(Expr, f64)>,
 }
 
 impl UrdfModel {

@@ -43,9 +43,9 @@
 mod assemble;
 mod errors;
 mod info;
-mod names;
+pub(crate) mod names;
 mod sdf;
-mod spatial;
+pub(crate) mod spatial;
 mod tree;
 mod xml;
 

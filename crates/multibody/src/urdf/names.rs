@@ -21,7 +21,7 @@ pub const FLOATING_BASE_P: [&str; 6] = ["base_wz", "base_wy", "base_wx", "base_v
 
 /// Hands out the sanitized, distinct stems of joint names.
 #[derive(Default)]
-pub(super) struct Names {
+pub(crate) struct Names {
     used: BTreeSet<String>,
 }
 

@@ -109,7 +109,7 @@ pub fn parse_sdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, M
         .map(|(l, u)| LinkElem {
             name: l.name.clone(),
             line: l.line,
-            mass: l.mass.placed(&inverse(u).compose(&l.pose)),
+            mass: l.mass.placed(&u.inverse().compose(&l.pose)),
         })
         .collect();
     let mut joints = Vec::with_capacity(tree_joints.len());
@@ -141,7 +141,7 @@ pub fn parse_sdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, M
             kind,
             parent: j.parent.clone(),
             child: j.child.clone(),
-            origin: inverse(&frame[p]).compose(&frame[c]),
+            origin: frame[p].inverse().compose(&frame[c]),
             axis: joint_axis(&model.links[c], j),
             limits: j.limits,
             damping: j.damping,
@@ -156,7 +156,7 @@ pub fn parse_sdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, M
     for (info, (l, u)) in out.links.iter_mut().zip(model.links.iter().zip(&frame)) {
         let in_body =
             Pose { r: Matrix3::from_fn(|i, k| info.rotation[i][k]), d: Vector3::from(info.position) };
-        let p = in_body.compose(&inverse(u).compose(&l.pose));
+        let p = in_body.compose(&u.inverse().compose(&l.pose));
         info.position = p.d.into();
         info.rotation = std::array::from_fn(|i| std::array::from_fn(|k| p.r[(i, k)]));
     }
@@ -191,7 +191,7 @@ pub fn parse_sdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, M
             }
             _ => Pose::identity(),
         };
-        let on_parent = inverse(&model.links[p].pose).compose(&joint_in_model).compose(&turn);
+        let on_parent = model.links[p].pose.inverse().compose(&joint_in_model).compose(&turn);
         let on_child = j.pose.compose(&turn);
         let end = |link: usize, offset: &Pose| {
             let info = &out.links[link];
@@ -332,11 +332,6 @@ fn joint_axis(child: &SdfLink, j: &sdf_xml::SdfJoint) -> [f64; 3] {
 }
 
 /// `p⁻¹`.
-fn inverse(p: &Pose) -> Pose {
-    let rt = p.r.transpose();
-    Pose { r: rt, d: -(rt * p.d) }
-}
-
 /// A rotation whose z column is the unit vector `z` (the identity for `z = e_z`).
 fn z_along(z: &Vector3<f64>) -> Matrix3<f64> {
     if (z - Vector3::z()).norm() == 0.0 {

@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// A rigid placement `x ↦ R x + d` of a child frame in its parent frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Pose {
+pub(crate) struct Pose {
     pub r: Matrix3<f64>,
     pub d: Vector3<f64>,
 }
@@ -21,6 +21,12 @@ impl Pose {
         Pose { r: rpy_matrix(rpy), d: Vector3::from(xyz) }
     }
 
+    /// The inverse placement: the parent frame seen from this one.
+    pub fn inverse(&self) -> Pose {
+        let rt = self.r.transpose();
+        Pose { r: rt, d: -(rt * self.d) }
+    }
+
     /// `self · o`: `o` given in this frame, seen in the parent frame.
     pub fn compose(&self, o: &Pose) -> Pose {
         Pose { r: self.r * o.r, d: self.r * o.d + self.d }
@@ -29,7 +35,7 @@ impl Pose {
 
 /// URDF's `rpy`: fixed-axis roll about x, then pitch about y, then yaw about z,
 /// R = Rz(yaw)·Ry(pitch)·Rx(roll).
-pub(super) fn rpy_matrix([roll, pitch, yaw]: [f64; 3]) -> Matrix3<f64> {
+pub(crate) fn rpy_matrix([roll, pitch, yaw]: [f64; 3]) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
     let (sy, cy) = yaw.sin_cos();
@@ -41,7 +47,7 @@ pub(super) fn rpy_matrix([roll, pitch, yaw]: [f64; 3]) -> Matrix3<f64> {
 
 /// Mass, centre of mass and inertia about the centre of mass, in one frame's axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct MassProperties {
+pub(crate) struct MassProperties {
     pub mass: f64,
     pub com: Vector3<f64>,
     pub inertia: Matrix3<f64>,
@@ -80,13 +86,13 @@ impl MassProperties {
 }
 
 /// `(A + Aᵀ)/2`, so that rounding leaves no asymmetry for the body builder to refuse.
-pub(super) fn symmetric(a: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn symmetric(a: &Matrix3<f64>) -> Matrix3<f64> {
     (a + a.transpose()) * 0.5
 }
 
 /// Whether a symmetric 3×3 inertia is positive semi-definite up to rounding: no principal
 /// moment below `-1e-9` times the largest one.
-pub(super) fn is_positive_semidefinite(i: &Matrix3<f64>) -> bool {
+pub(crate) fn is_positive_semidefinite(i: &Matrix3<f64>) -> bool {
     let eig = SymmetricEigen::new(symmetric(i)).eigenvalues;
     let scale = eig.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     eig.iter().all(|&x| x >= -1e-9 * scale)
