@@ -51,12 +51,16 @@ pub struct CodegenArgs {
     #[arg(value_enum)]
     pub target: CodegenTarget,
     /// The file: an ODE model (docs/simulate-format.md), a multibody model
-    /// (docs/model-format.md, TOML, `.urdf` or `.sdf`) or a control system
+    /// (docs/model-format.md, TOML, `.urdf`, `.sdf` or MJCF `.xml`) or a control system
     /// (docs/system-format.md, with a control law).
     pub model: PathBuf,
     /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links).
     #[arg(long)]
     pub loops: Option<PathBuf>,
+    /// MJCF only: refuse a file with elements that are read past (contacts, joint limits, sites,
+    /// …), listing them.
+    #[arg(long)]
+    pub strict: bool,
     /// The output directory (created when missing).
     #[arg(short = 'o', long = "out")]
     pub out: PathBuf,
@@ -122,10 +126,13 @@ pub fn run(args: CodegenArgs) -> Result<String, CliError> {
     if poincare_multibody::is_robot_file(&args.model) {
         return crate::codegen_model::run(&args, None);
     }
+    if args.strict {
+        return Err(crate::simulate::settings::bad("--strict", "applies to MJCF files (.xml)"));
+    }
     if args.loops.is_some() {
         return Err(crate::simulate::settings::bad(
             "--loops",
-            "applies to robot descriptions (.urdf, .sdf); a model file states its [[loops]]",
+            "applies to robot descriptions (.urdf, .sdf, MJCF .xml); a model file states its [[loops]]",
         ));
     }
     let text =

@@ -54,7 +54,7 @@ pub(crate) fn run(args: &CodegenArgs, toml: Option<(&str, &toml::Table)>) -> Res
     }
     let source: DynamicsSource = match toml {
         Some((text, top)) => read_toml(&file, text, top)?,
-        None => read_robot(&args.model, args.loops.as_deref())?,
+        None => read_robot(&args.model, args.loops.as_deref(), args.strict)?,
     };
     let DynamicsOde { model, settings, .. } = dynamics_ode(&file, &source, &args.set, &[])?;
     if let Some(t0) = settings.t0.filter(|t0| *t0 != 0.0) {

@@ -17,11 +17,16 @@ use crate::simulate::settings::{set_values, split_binding};
 /// Arguments of `poincare dynamics`.
 #[derive(clap::Args)]
 pub struct DynamicsArgs {
-    /// The model file: TOML (see docs/model-format.md), URDF (`.urdf`) or SDF (`.sdf`).
+    /// The model file: TOML (see docs/model-format.md), URDF (`.urdf`), SDF (`.sdf`) or MJCF
+    /// (`.xml`).
     pub model: PathBuf,
     /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links).
     #[arg(long)]
     pub loops: Option<PathBuf>,
+    /// MJCF only: refuse a file with elements that are read past (contacts, joint limits, sites,
+    /// …), listing them.
+    #[arg(long)]
+    pub strict: bool,
     /// Output format: JSON (named shared intermediates, then the matrices), LaTeX, or text.
     #[arg(long, value_enum, default_value_t = EmitFormat::Text)]
     pub emit: EmitFormat,
@@ -60,17 +65,19 @@ pub(crate) fn load(
     loops: Option<&Path>,
 ) -> Result<(MultibodySystem, Vec<Expr>), CliError> {
     let robot = is_robot_file(path);
-    if !robot && (urdf.floating_base || urdf.mimic_as_independent || loops.is_some()) {
+    if !robot && (urdf.floating_base || urdf.mimic_as_independent || urdf.strict || loops.is_some()) {
         let arg = if urdf.floating_base {
             "--floating-base"
         } else if urdf.mimic_as_independent {
             "--mimic-independent"
+        } else if urdf.strict {
+            "--strict"
         } else {
             "--loops"
         };
         return Err(CliError::BadArgument {
             arg: arg.into(),
-            why: "applies to robot descriptions (.urdf, .sdf); a TOML model says its joints and loops itself"
+            why: "applies to robot descriptions (.urdf, .sdf, MJCF .xml); a TOML model says its joints and loops itself"
                 .into(),
         });
     }
@@ -93,6 +100,7 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
     let urdf = UrdfOptions {
         floating_base: args.floating_base,
         mimic_as_independent: args.mimic_independent,
+        strict: args.strict,
         ..UrdfOptions::default()
     };
     let (sys, params) = load(&args.model, &urdf, args.loops.as_deref())?;

@@ -19,12 +19,16 @@ use poincare_multibody::is_robot_file;
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
     /// The file: an ODE model, a dynamics model or a control system (TOML), or a robot (`.urdf`,
-    /// `.sdf`).
+    /// `.sdf`, MJCF `.xml`).
     pub model: PathBuf,
     /// A robot's loop closures: a loops file (TOML `[[loops]]` whose ends name links, see
     /// docs/model-format.md).
     #[arg(long)]
     pub loops: Option<PathBuf>,
+    /// MJCF only: refuse a file with elements that are read past (contacts, joint limits, sites,
+    /// …), listing them.
+    #[arg(long)]
+    pub strict: bool,
     /// Start time.
     #[arg(long, allow_negative_numbers = true)]
     pub t0: Option<f64>,
@@ -116,10 +120,13 @@ pub fn run(args: SimulateArgs) -> Result<String, CliError> {
         let plan = dynamics_file::plan(&args.model, "", None, &args)?;
         return run::execute(&file, plan, &args);
     }
+    if args.strict {
+        return Err(bad("--strict", "applies to MJCF files (.xml)"));
+    }
     if args.loops.is_some() {
         return Err(bad(
             "--loops",
-            "applies to robot descriptions (.urdf, .sdf); a model file states its [[loops]]",
+            "applies to robot descriptions (.urdf, .sdf, MJCF .xml); a model file states its [[loops]]",
         ));
     }
     let text =

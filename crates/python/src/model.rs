@@ -7,7 +7,7 @@ use poincare_cas::Expr;
 use poincare_model::{NamedValue, OdeFile, OdeModel, ValueError, ValueSource};
 use poincare_multibody::{
     Equations, MultibodyError, MultibodySystem, OdeError, OdeSpec, UrdfOptions, create_model_sim,
-    equations_ode, is_robot_file, parse_model, parse_sdf_model, parse_urdf_model,
+    equations_ode, is_robot_file, parse_mjcf, parse_model, parse_sdf_model, parse_urdf_model,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -117,10 +117,12 @@ pub struct PyModel {
 #[derive(Clone)]
 struct Source {
     text: String,
-    /// `toml`, `urdf` or `sdf`.
+    /// `toml`, `urdf`, `sdf` or `xml` (MJCF).
     format: String,
     /// The loops file's name and text, for a robot description.
     loops: Option<(String, String)>,
+    /// The file it was read from: MJCF's `<include>`s are found from it.
+    path: Option<String>,
 }
 
 impl Source {
@@ -155,7 +157,7 @@ fn ode_model(text: String, file: &str) -> PyResult<PyModel> {
     let ode = OdeFile::parse(&text).map_err(|e| ModelError::new_err(format!("{file}: {e}")))?;
     let defaults = FileDefaults::of_model_text(&text, false);
     Ok(PyModel {
-        source: Source { text, format: "toml".into(), loops: None },
+        source: Source { text, format: "toml".into(), loops: None, path: None },
         name: ode.model().name().to_string(),
         kind: Kind::Ode(Box::new(ode)),
         file: defaults,
@@ -282,10 +284,11 @@ fn ode_error(e: OdeError) -> PyErr {
     }
 }
 
-/// Reads a model file: TOML (docs/model-format.md), a robot description (URDF or SDF by the
-/// `.urdf` or `.sdf` extension, fixed base; `loops` a loops file closing its loops) or an ODE
-/// model file (TOML with `[[state]]` entries, docs/simulate-format.md). The files are read
-/// once; their text is what is parsed (and pickled).
+/// Reads a model file: TOML (docs/model-format.md), a robot description (URDF, SDF or MJCF by
+/// the `.urdf`, `.sdf` or `.xml` extension, fixed base; `loops` a loops file closing its loops)
+/// or an ODE model file (TOML with `[[state]]` entries, docs/simulate-format.md). The files are
+/// read once; their text is what is parsed (and pickled; an MJCF file's `<include>`s are read
+/// again from beside it when unpickled).
 #[pyfunction]
 #[pyo3(signature = (path, loops=None))]
 pub fn load_model_file(
@@ -316,23 +319,26 @@ pub fn load_model_file(
         };
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
         let error = |e: MultibodyError| ModelError::new_err(format!("{file}: {e}"));
-        model_of_text(Source { text, format, loops: loops_text }, stem, &file, &error)
+        let origin = std::path::absolute(&path).unwrap_or_else(|_| path.clone());
+        let source = Source { text, format, loops: loops_text, path: Some(origin.display().to_string()) };
+        model_of_text(source, stem, &file, &error)
     })
 }
 
 /// A model from the text of a file (what pickling stores).
 #[pyfunction(name = "_model_from_text")]
-#[pyo3(signature = (text, format, name, loops=None))]
+#[pyo3(signature = (text, format, name, loops=None, path=None))]
 pub fn model_from_text(
     py: Python<'_>,
     text: String,
     format: String,
     name: String,
     loops: Option<(String, String)>,
+    path: Option<String>,
 ) -> PyResult<PyModel> {
     detached(py, move || {
         let shown = name.clone();
-        model_of_text(Source { text, format, loops }, name, &shown, &model)
+        model_of_text(Source { text, format, loops, path }, name, &shown, &model)
     })
 }
 
@@ -349,12 +355,16 @@ fn model_of_text(
     if !source.robot() && is_ode_text(&source.text) {
         return ode_model(source.text, shown);
     }
+    let mut initial = Vec::new();
     let (system, declared, name) = if source.robot() {
         let options = UrdfOptions::default();
-        let mut m = if source.format == "sdf" {
-            parse_sdf_model(&source.text, &options)
-        } else {
-            parse_urdf_model(&source.text, &options)
+        let mut m = match source.format.as_str() {
+            "sdf" => parse_sdf_model(&source.text, &options),
+            "xml" => {
+                let path = std::path::PathBuf::from(source.path.as_deref().unwrap_or("model.xml"));
+                parse_mjcf(&source.text, &path, &options)
+            }
+            _ => parse_urdf_model(&source.text, &options),
         }
         .map_err(error)?;
         if let Some((file, loops)) = &source.loops {
@@ -362,12 +372,19 @@ fn model_of_text(
             m = m.close_loops(loops).map_err(|e| error(located(e)))?;
         }
         let name = if m.name.is_empty() { name } else { m.name };
+        initial = m.initial;
         (m.system, m.parameters, name)
     } else {
         let (s, d) = parse_model(&source.text).map_err(error)?;
         (s, d, name)
     };
-    let file = FileDefaults::of_model_text(&source.text, source.robot());
+    let mut file = FileDefaults::of_model_text(&source.text, source.robot());
+    if !initial.is_empty() {
+        // An MJCF model starts from its reference configuration (qpos0), which is on its loops.
+        let values: serde_json::Map<String, serde_json::Value> =
+            initial.iter().map(|(q, v)| (q.to_string(), serde_json::json!(v))).collect();
+        file.simulate = Some(serde_json::json!({ "initial": values }).to_string());
+    }
     let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
     Ok(PyModel { source, kind, name, file })
 }
@@ -512,9 +529,9 @@ impl PyModel {
     fn __reduce__(
         &self,
         py: Python<'_>,
-    ) -> PyResult<(Py<PyAny>, (String, String, String, Option<(String, String)>))> {
+    ) -> PyResult<(Py<PyAny>, (String, String, String, Option<(String, String)>, Option<String>))> {
         let f = py.import("poincare._core")?.getattr("_model_from_text")?.unbind();
         let s = &self.source;
-        Ok((f, (s.text.clone(), s.format.clone(), self.name.clone(), s.loops.clone())))
+        Ok((f, (s.text.clone(), s.format.clone(), self.name.clone(), s.loops.clone(), s.path.clone())))
     }
 }

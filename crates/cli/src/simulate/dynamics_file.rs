@@ -63,18 +63,30 @@ pub(crate) fn read_toml(file: &str, text: &str, top: &toml::Table) -> Result<Dyn
     Ok(DynamicsSource { system, declared, settings, name })
 }
 
-/// Reads a robot description, URDF or SDF (fixed base, as `poincare dynamics` reads it without
-/// options), with the loop closures of `loops`: no `[simulate]` table, so every value comes
-/// from the command line or its default.
-pub(crate) fn read_robot(path: &Path, loops: Option<&Path>) -> Result<DynamicsSource, CliError> {
+/// Reads a robot description, URDF, SDF or MJCF (fixed base, as `poincare dynamics` reads it
+/// without options; `strict` for MJCF), with the loop closures of `loops`: no `[simulate]`
+/// table, so every value comes from the command line or its default, except that an MJCF
+/// model starts from its reference configuration (`qpos0`: as initial values, or as the
+/// assembly's guesses when it has loops).
+pub(crate) fn read_robot(
+    path: &Path,
+    loops: Option<&Path>,
+    strict: bool,
+) -> Result<DynamicsSource, CliError> {
     let file = path.display().to_string();
-    let m = load_robot(path, &UrdfOptions::default(), loops).map_err(CliError::model(&file))?;
+    let options = UrdfOptions { strict, ..UrdfOptions::default() };
+    let m = load_robot(path, &options, loops).map_err(CliError::model(&file))?;
+    let mut settings = ModelSimulate::default();
+    let table = if m.system.constraints().is_empty() { &mut settings.initial } else { &mut settings.guess };
+    for (q, v) in &m.initial {
+        table.insert(q.to_string(), toml::Value::Float(*v));
+    }
     let name = if m.name.is_empty() {
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string()
     } else {
         m.name
     };
-    Ok(DynamicsSource { system: m.system, declared: m.parameters, settings: ModelSimulate::default(), name })
+    Ok(DynamicsSource { system: m.system, declared: m.parameters, settings, name })
 }
 
 /// Derives the equations of a dynamics model and forms the ODE with the given values
@@ -155,7 +167,7 @@ pub(crate) fn plan(
     }
     let source = match top {
         Some(top) => read_toml(file, text, top)?,
-        None => read_robot(path, args.loops.as_deref())?,
+        None => read_robot(path, args.loops.as_deref(), args.strict)?,
     };
     let DynamicsOde { model, states, x0, params, input_columns, settings: solver, notes } =
         dynamics_ode(file, &source, &args.set, &args.input)?;

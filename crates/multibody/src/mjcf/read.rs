@@ -147,7 +147,11 @@ pub(super) struct MjModel {
 
 impl MjModel {
     fn ignore(&mut self, what: &'static str, el: &El) {
-        let e = self.ignored.entry(what).or_insert_with(|| (0, format!("{}:{}", el.file.display(), el.line)));
+        let file = el
+            .file
+            .file_name()
+            .map_or_else(|| el.file.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let e = self.ignored.entry(what).or_insert_with(|| (0, format!("{file}:{}", el.line)));
         e.0 += 1;
     }
 

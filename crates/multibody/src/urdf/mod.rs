@@ -100,15 +100,15 @@ pub fn parse_urdf_model(text: &str, options: &UrdfOptions) -> Result<UrdfModel, 
     assemble::assemble(&robot, &tree, options)
 }
 
-/// Whether `path` names a robot description that [`load_robot`] reads: a `.urdf` or `.sdf`
-/// file (by its extension, in any case).
+/// Whether `path` names a robot description that [`load_robot`] reads: a `.urdf`, `.sdf` or
+/// (MJCF) `.xml` file (by its extension, in any case).
 pub fn is_robot_file(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("sdf"))
+    path.extension().is_some_and(|e| ["urdf", "sdf", "xml"].iter().any(|x| e.eq_ignore_ascii_case(x)))
 }
 
-/// Reads a robot description, URDF or SDF by the file's extension ([`load_urdf_model`],
-/// [`load_sdf_model`]), with the loop closures of a loops file when `loops` is given
-/// ([`UrdfModel::close_loops`]).
+/// Reads a robot description, URDF, SDF or MJCF by the file's extension ([`load_urdf_model`],
+/// [`load_sdf_model`], [`load_mjcf`](crate::load_mjcf) for `.xml`), with the loop closures of a
+/// loops file when `loops` is given ([`UrdfModel::close_loops`]; for MJCF its ends name bodies).
 ///
 /// # Errors
 /// The reader's errors; a loops file that cannot be read is [`MultibodyError::Io`], and one
@@ -118,8 +118,12 @@ pub fn load_robot(
     options: &UrdfOptions,
     loops: Option<&Path>,
 ) -> Result<UrdfModel, MultibodyError> {
-    let sdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("sdf"));
-    let robot = if sdf { load_sdf_model(path, options)? } else { load_urdf_model(path, options)? };
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let robot = match ext.as_deref() {
+        Some("sdf") => load_sdf_model(path, options)?,
+        Some("xml") => crate::mjcf::load_mjcf(path, options)?,
+        _ => load_urdf_model(path, options)?,
+    };
     let Some(file) = loops else { return Ok(robot) };
     let text = std::fs::read_to_string(file)
         .map_err(|e| MultibodyError::Io { path: file.to_path_buf(), source: e.into() })?;
