@@ -26,11 +26,15 @@ use values::{Source, Value, param_value};
 /// A model read from a file: the system and the declared parameter symbols.
 pub type LoadedModel = (MultibodySystem, Vec<Expr>);
 
-/// Reads and validates a model file.
+/// Reads and validates a model file: TOML, or a robot description (URDF, SDF, MJCF by the
+/// extension, see [`is_robot_file`](crate::is_robot_file)) read with the default options.
 ///
 /// # Errors
-/// [`MultibodyError::Io`], or any error of [`parse_model`].
+/// [`MultibodyError::Io`], or any error of [`parse_model`] or of the robot's reader.
 pub fn load_model(path: &std::path::Path) -> Result<LoadedModel, MultibodyError> {
+    if crate::urdf::is_robot_file(path) {
+        return crate::urdf::load_robot(path, &crate::urdf::UrdfOptions::default(), None).map(Into::into);
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| MultibodyError::Io { path: path.to_path_buf(), source: e.into() })?;
     parse_model(&text)
