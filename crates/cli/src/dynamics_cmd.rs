@@ -138,6 +138,12 @@ fn at_point(
             arg: format!("--at {item}"),
             why: format!("the value of `{name}` is not a number"),
         })?;
+        if !v.is_finite() {
+            return Err(CliError::BadArgument {
+                arg: format!("--at {item}"),
+                why: format!("the value of `{name}` is not finite"),
+            });
+        }
         let s = Expr::symbol(name);
         if !states.contains(&s) {
             let known: Vec<String> = states.iter().map(Expr::to_string).collect();
@@ -146,7 +152,12 @@ fn at_point(
                 why: format!("`{name}` is not a coordinate or quasi-velocity (known: {})", known.join(", ")),
             });
         }
-        values.retain(|(e, _)| *e != s);
+        if values.iter().any(|(e, _)| *e == s) {
+            return Err(CliError::BadArgument {
+                arg: format!("--at {item}"),
+                why: format!("`{name}` is given twice"),
+            });
+        }
         values.push((s, v));
     }
     let missing: Vec<String> =
@@ -174,7 +185,12 @@ fn at_point(
                 why: format!("`{name}` is not a symbol of the equations"),
             });
         }
-        values.retain(|(e, _)| *e != s);
+        if values.iter().any(|(e, _)| *e == s) {
+            return Err(CliError::BadArgument {
+                arg: format!("--set {name}={v}"),
+                why: format!("`{name}` is given twice"),
+            });
+        }
         values.push((s, v));
     }
     // Undeclared symbols of Q are inputs, zero unless set (as in `simulate`).

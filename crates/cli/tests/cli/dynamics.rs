@@ -251,8 +251,20 @@ fn at_evaluates_the_double_pendulum_as_its_lagrangian_says() {
     close("F", &got.F, &want.F);
     close("Q", &got.Q, &want.Q);
     close("pdot", &got.pdot, &want.pdot);
-    // A name given twice takes its later value.
+    // A name given twice, and a value that is not finite, are refused naming the item.
     args[3] = "theta1=0.7,theta2=-1.1,w2=5,w1=0.4,w2=-1.3";
-    let (code, again, _) = poincare(&args);
-    assert_eq!((code, again), (0, out));
+    let (code, _, err) = poincare(&args);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.trim(), "error: bad argument `--at w2=-1.3`: `w2` is given twice");
+    for bad in ["nan", "1e400", "-inf"] {
+        let at = format!("theta1={bad},theta2=-1.1,w1=0.4,w2=-1.3");
+        let mut bad_args = args.clone();
+        bad_args[3] = &at;
+        let (code, _, err) = poincare(&bad_args);
+        assert_eq!(code, 2, "{err}");
+        assert_eq!(
+            err.trim(),
+            format!("error: bad argument `--at theta1={bad}`: the value of `theta1` is not finite")
+        );
+    }
 }

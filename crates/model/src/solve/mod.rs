@@ -161,10 +161,11 @@ impl Default for SolverOptions {
 impl SolverOptions {
     fn check(&self, t0: f64, tf: f64) -> Result<(), ModelError> {
         let bad = |name, detail: String| Err(ModelError::InvalidOption { name, detail });
-        if self.rtol.is_nan() || self.rtol <= 0.0 || self.atol.is_nan() || self.atol < 0.0 {
+        // A relative tolerance of 1 or more accepts any step: nothing would be computed.
+        if !(self.rtol > 0.0 && self.rtol < 1.0) || !(self.atol >= 0.0 && self.atol.is_finite()) {
             return bad(
                 "tolerance",
-                format!("rtol = {}, atol = {} (need rtol > 0, atol ≥ 0)", self.rtol, self.atol),
+                format!("rtol = {}, atol = {} (need 0 < rtol < 1, finite atol ≥ 0)", self.rtol, self.atol),
             );
         }
         if tf <= t0 || !t0.is_finite() || !tf.is_finite() {

@@ -266,9 +266,14 @@ fn progress_is_reported_up_to_the_end_time() {
 #[test]
 fn bad_options_and_sizes_are_errors() {
     let mut sys = bind(&pendulum(), false);
-    let bad = SolverOptions { rtol: 0.0, ..SolverOptions::default() };
-    let err = simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 1.0, &bad, None).unwrap_err();
-    assert!(matches!(err, ModelError::InvalidOption { .. }));
+    // Tolerances outside 0 < rtol < 1, finite atol ≥ 0 (rtol = 10 would accept any step).
+    for (rtol, atol) in
+        [(0.0, 1e-9), (10.0, 1e-9), (1.0, 1e-9), (f64::NAN, 1e-9), (1e-6, -1.0), (1e-6, f64::INFINITY)]
+    {
+        let bad = SolverOptions { rtol, atol, ..SolverOptions::default() };
+        let err = simulate(&mut sys, Method::Dopri5, 0.0, &[0.5, 0.0], 1.0, &bad, None).unwrap_err();
+        assert!(matches!(err, ModelError::InvalidOption { name: "tolerance", .. }), "{rtol} {atol}: {err}");
+    }
     let err = simulate(&mut sys, Method::Dopri5, 1.0, &[0.5, 0.0], 1.0, &SolverOptions::default(), None)
         .unwrap_err();
     assert!(matches!(err, ModelError::InvalidOption { .. }));

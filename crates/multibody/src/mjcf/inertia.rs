@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use super::frames::{Compiler, fixed, numbers};
 use super::xml::El;
 use crate::error::MultibodyError;
-use crate::urdf::spatial::MassProperties;
+use crate::urdf::spatial::{MassProperties, check_inertia, symmetric};
 
 /// What a geom contributes.
 pub(super) enum GeomMass {
@@ -172,5 +172,6 @@ pub(super) fn inertial(el: &El, compiler: &Compiler) -> Result<MassProperties, M
     if mass < 0.0 {
         return Err(el.err(format!("negative mass {mass}")));
     }
-    Ok(MassProperties { mass, com: pos, inertia: (inertia + inertia.transpose()) * 0.5 })
+    check_inertia(&inertia, mass, &pos).map_err(|why| el.err(why))?;
+    Ok(MassProperties { mass, com: pos, inertia: symmetric(&inertia) })
 }

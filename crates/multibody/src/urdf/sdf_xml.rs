@@ -14,7 +14,7 @@ use roxmltree::{Document, Node};
 use crate::error::MultibodyError;
 use crate::urdf::errors::{Subject, UrdfErrorKind as K, urdf_error};
 use crate::urdf::info::UrdfLimits;
-use crate::urdf::spatial::{MassProperties, Pose, is_positive_semidefinite, symmetric};
+use crate::urdf::spatial::{MassProperties, Pose, check_inertia, symmetric};
 
 /// The SDF versions whose (legacy) pose semantics this reader implements.
 const VERSIONS: [&str; 3] = ["1.4", "1.5", "1.6"];
@@ -287,14 +287,7 @@ impl Reader<'_, '_> {
             }
         }
         let inertia = Matrix3::new(e[0], e[1], e[2], e[1], e[3], e[4], e[2], e[4], e[5]);
-        if !is_positive_semidefinite(&inertia) {
-            return Err(self.err(
-                K::Inertia,
-                i.unwrap_or(n),
-                s,
-                format!("the inertia {e:?} (ixx ixy ixz iyy iyz izz) is not positive semi-definite"),
-            ));
-        }
+        check_inertia(&inertia, mass, &pose.d).map_err(|why| self.err(K::Inertia, i.unwrap_or(n), s, why))?;
         Ok(MassProperties { mass, com: pose.d, inertia: symmetric(&(pose.r * inertia * pose.r.transpose())) })
     }
 

@@ -85,17 +85,36 @@ impl MassProperties {
     }
 }
 
-/// `(A + Aᵀ)/2`, so that rounding leaves no asymmetry for the body builder to refuse.
+/// `(A + Aᵀ)/2`, so that rounding leaves no asymmetry for the body builder to refuse (halved
+/// before the sum, so that entries near the largest float do not overflow).
 pub(crate) fn symmetric(a: &Matrix3<f64>) -> Matrix3<f64> {
-    (a + a.transpose()) * 0.5
+    a * 0.5 + a.transpose() * 0.5
 }
 
-/// Whether a symmetric 3×3 inertia is positive semi-definite up to rounding: no principal
-/// moment below `-1e-9` times the largest one.
-pub(crate) fn is_positive_semidefinite(i: &Matrix3<f64>) -> bool {
+/// Entries above this are refused: the dynamics multiply them with squared lengths and
+/// velocities, which would overflow.
+const LARGEST_INERTIA: f64 = 1e150;
+
+/// Checks an inertia (6 numbers `ixx ixy ixz iyy iyz izz`, in that order in messages) of a
+/// body of mass `mass` whose centre of mass is at `com` from its frame: finite and not too
+/// large, and positive semi-definite up to rounding, judged against the body's own scale (the
+/// largest principal moment, or m·(|c|² + (1 mm)²) when that is larger), so that a zero inertia
+/// with a rounding residue (1e-35) passes. The error is the reason, for the reader's message.
+pub(crate) fn check_inertia(i: &Matrix3<f64>, mass: f64, com: &Vector3<f64>) -> Result<(), String> {
+    let e = [i[(0, 0)], i[(0, 1)], i[(0, 2)], i[(1, 1)], i[(1, 2)], i[(2, 2)]];
+    if e.iter().any(|x| !x.is_finite() || x.abs() > LARGEST_INERTIA) {
+        return Err(format!(
+            "the inertia {e:?} (ixx ixy ixz iyy iyz izz) overflows: entries must be finite and at most {LARGEST_INERTIA:e}"
+        ));
+    }
     let eig = SymmetricEigen::new(symmetric(i)).eigenvalues;
-    let scale = eig.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    eig.iter().all(|&x| x >= -1e-9 * scale)
+    let largest = eig.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let scale = largest.max(mass.abs() * (com.norm_squared() + 1e-6));
+    if eig.iter().all(|&x| x >= -1e-9 * scale) {
+        Ok(())
+    } else {
+        Err(format!("the inertia {e:?} (ixx ixy ixz iyy iyz izz) is not positive semi-definite"))
+    }
 }
 
 #[cfg(test)]
@@ -128,7 +147,25 @@ mod tests {
 
     #[test]
     fn indefinite_inertia_is_refused() {
-        assert!(is_positive_semidefinite(&Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 0.0))));
-        assert!(!is_positive_semidefinite(&Matrix3::from_diagonal(&Vector3::new(1.0, -2.0, 3.0))));
+        let c = Vector3::new(0.1, 0.0, 0.0);
+        assert!(check_inertia(&Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 0.0)), 1.0, &c).is_ok());
+        let bad = check_inertia(&Matrix3::from_diagonal(&Vector3::new(1.0, -2.0, 3.0)), 1.0, &c);
+        assert!(bad.unwrap_err().contains("not positive semi-definite"));
+    }
+
+    #[test]
+    fn a_rounding_residue_on_a_zero_inertia_passes_and_overflow_is_named() {
+        // iCub's head: ixz = 2.4e-35, every other entry zero, mass 1.34 kg at 0.11 m.
+        let mut i = Matrix3::zeros();
+        i[(0, 2)] = 2.40741e-35;
+        i[(2, 0)] = 2.40741e-35;
+        assert!(check_inertia(&i, 1.33687, &Vector3::new(0.0185, -0.1108, 0.0)).is_ok());
+        // A real indefinite inertia of the body's own size is still refused.
+        i[(0, 2)] = 1e-3;
+        i[(2, 0)] = 1e-3;
+        assert!(check_inertia(&i, 1.33687, &Vector3::new(0.0185, -0.1108, 0.0)).is_err());
+        let huge = Matrix3::from_diagonal(&Vector3::new(1e308, 1e308, 1e308));
+        assert!(check_inertia(&huge, 1.0, &Vector3::zeros()).unwrap_err().contains("overflows"));
+        assert!(symmetric(&huge).iter().all(|x| x.is_finite()));
     }
 }

@@ -10,7 +10,7 @@ use roxmltree::{Document, Node};
 
 use super::errors::{Subject, UrdfErrorKind as K, urdf_error};
 use super::info::{UrdfJointKind, UrdfLimits, UrdfMimic, UrdfOptions};
-use super::spatial::{MassProperties, Pose, is_positive_semidefinite, symmetric};
+use super::spatial::{MassProperties, Pose, check_inertia, symmetric};
 use crate::error::MultibodyError;
 
 /// A `<link>`.
@@ -212,14 +212,7 @@ impl Reader<'_, '_> {
             e[k] = self.need_scalar(i, attr, s)?;
         }
         let inertia = Matrix3::new(e[0], e[1], e[2], e[1], e[3], e[4], e[2], e[4], e[5]);
-        if !is_positive_semidefinite(&inertia) {
-            return Err(self.err(
-                K::Inertia,
-                i,
-                s,
-                format!("the inertia {e:?} (ixx ixy ixz iyy iyz izz) is not positive semi-definite"),
-            ));
-        }
+        check_inertia(&inertia, mass, &pose.d).map_err(|why| self.err(K::Inertia, i, s, why))?;
         Ok(MassProperties { mass, com: pose.d, inertia: symmetric(&(pose.r * inertia * pose.r.transpose())) })
     }
 

@@ -223,6 +223,13 @@ fn anymal_c_agrees_with_pinocchio() {
     check_robot("anymal_c_simple_description/urdf/anymal.urdf", true);
 }
 
+/// iCub: its head link's inertia is zero but for a rounding residue (ixz = 2.4e-35), which the
+/// inertia check, judged against the link's own scale, lets through as Pinocchio does.
+#[test]
+fn icub_agrees_with_pinocchio() {
+    check_robot("icub_description/robots/icub.urdf", true);
+}
+
 #[test]
 fn talos_full_agrees_with_pinocchio() {
     check_robot("talos_data/robots/talos_full_v2.urdf", true);
