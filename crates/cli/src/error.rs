@@ -42,7 +42,7 @@ pub enum CliError {
         source: Box<poincare_nlcontrol::NlError>,
     },
     /// A multibody model file, or the state `--at` gives, that the multibody library refuses.
-    #[error("bad argument `{arg}`: {source}")]
+    #[error("{}", culprit("bad argument `", arg, "`: ", &source.to_string()))]
     ModelArgument {
         /// The argument as given: the model file or `--at`.
         arg: String,
@@ -100,7 +100,7 @@ pub enum CliError {
         source: Box<poincare_model::ModelError>,
     },
     /// A multibody model file that does not read or derive (the error names the line).
-    #[error("{file}: {source}")]
+    #[error("{}", culprit("", file, ": ", &source.to_string()))]
     Model {
         /// The model file.
         file: String,
@@ -209,6 +209,16 @@ impl CliError {
 /// A message that may span lines (the TOML reader's can) on one line.
 fn one_line(message: &str) -> String {
     message.trim().replace('\n', " ")
+}
+
+/// `{before}{file}{after}{message}`; where the message already starts with `{file}:` (an MJCF
+/// error says `file:line: <element>: ...`) the file is not named twice.
+fn culprit(before: &str, file: &str, after: &str, message: &str) -> String {
+    match message.strip_prefix(file) {
+        Some(rest) if rest.starts_with(':') && before.is_empty() => message.to_string(),
+        Some(rest) if rest.starts_with(':') => format!("{}: {message}", before.trim_end_matches(" `")),
+        _ => format!("{before}{file}{after}{message}"),
+    }
 }
 
 /// Why an output could not be written, without the path [`CliError::Output`] already names.

@@ -8,29 +8,15 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use common::{poincare, repo};
+use common::{Scratch, poincare, repo, rows, run};
 
 /// Largest deviation allowed, relative to the value where it exceeds 1 (absolute below).
 const TOL: f64 = 1e-6;
 
-/// A fresh directory, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("poincare-codegen-model-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
+/// [`common::compare`] at [`TOL`].
+fn compare(what: &str, header: &[String], got: &[Vec<f64>], want: &[Vec<f64>]) -> f64 {
+    common::compare(what, header, got, want, TOL)
 }
 
 /// A model to generate: its file name, its text and its state names.
@@ -116,53 +102,6 @@ fn codegen(target: &str, case: &Case, dir: &Path) -> PathBuf {
     assert_eq!(code, 0, "codegen {target}: {err}");
     assert!(stdout.starts_with("wrote "), "{stdout}");
     out
-}
-
-/// Numbers of a CSV text, one row per line (after the header when `header`).
-fn rows(text: &str, header: bool) -> Vec<Vec<f64>> {
-    text.lines()
-        .skip(usize::from(header))
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            l.split(',').map(|v| v.trim().parse().unwrap_or_else(|_| panic!("not a number: {v}"))).collect()
-        })
-        .collect()
-}
-
-/// The largest deviation of `got` from `want` (same times, then every state), relative where
-/// the value exceeds 1; panics beyond [`TOL`].
-fn compare(what: &str, header: &[String], got: &[Vec<f64>], want: &[Vec<f64>]) -> f64 {
-    assert_eq!(got.len(), want.len(), "{what}: {} rows, simulate has {}", got.len(), want.len());
-    let mut worst = (0.0f64, String::new());
-    for (g, w) in got.iter().zip(want) {
-        assert!((g[0] - w[0]).abs() < 1e-9, "{what}: time {} where simulate has {}", g[0], w[0]);
-        assert_eq!(g.len(), w.len(), "{what}: {} columns, simulate has {}", g.len(), w.len());
-        for k in 1..w.len() {
-            let dev = (g[k] - w[k]).abs() / w[k].abs().max(1.0);
-            if dev > worst.0 {
-                worst = (dev, format!("{} at t = {}", header[k], w[0]));
-            }
-        }
-    }
-    eprintln!("{what}: largest deviation from simulate {:.2e} ({})", worst.0, worst.1);
-    assert!(worst.0 < TOL, "{what}: deviation {:.3e} ({})", worst.0, worst.1);
-    worst.0
-}
-
-fn run(program: &str, args: &[&str], dir: &Path) -> String {
-    let out = Command::new(program)
-        .args(args)
-        .current_dir(dir)
-        .env("POINCARE_NO_PLOT", "1")
-        .output()
-        .unwrap_or_else(|e| panic!("{program}: {e}"));
-    assert!(
-        out.status.success(),
-        "{program} {args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn c(case: &Case) {

@@ -68,6 +68,97 @@ a = { body = 0, location = [1, 0, 0] }
 b = { body = 1, location = [1, 0, 0] }
 "#;
 
+/// An MJCF two-link arm (it imports) that the MJCF cases break one way each.
+const MJCF_ARM: &str = r#"<mujoco model="arm">
+  <compiler angle="radian"/>
+  <default>
+    <joint damping="0.1"/>
+    <default class="light"><geom density="500"/></default>
+  </default>
+  <option gravity="0 0 -9.81"/>
+  <worldbody>
+    <body name="upper" pos="0 0 1">
+      <joint name="shoulder" type="hinge" axis="0 1 0"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.05"/>
+      <body name="lower" pos="0 0 -0.5">
+        <joint name="elbow" type="hinge" axis="0 1 0"/>
+        <geom class="light" type="capsule" fromto="0 0 0 0 0 -0.4" size="0.04"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="shoulder_motor" joint="shoulder" gear="10"/>
+  </actuator>
+</mujoco>
+"#;
+
+/// The MJCF files of the cases: the arm broken one way each, and files that are not XML or
+/// whose `<include>`s fail.
+fn mjcf_files() -> Vec<(&'static str, String)> {
+    let edit = |old: &str, new: &str| {
+        assert!(MJCF_ARM.contains(old), "{old}");
+        MJCF_ARM.replace(old, new)
+    };
+    let actuator = "  <actuator>\n";
+    let end_actuator = "  </actuator>\n";
+    let coupling = "  <tendon>\n    <fixed name=\"coupling\"{}>\n      <joint joint=\"shoulder\" coef=\"1\"/>\n      \
+                    <joint joint=\"elbow\" coef=\"-1\"/>\n    </fixed>\n  </tendon>\n";
+    let tendon = |attrs: &str| coupling.replace("{}", attrs);
+    vec![
+        ("mjcf/arm.xml", MJCF_ARM.into()),
+        ("mjcf/malformed.xml", edit("      </body>\n    </body>\n", "      </body>\n")),
+        (
+            "mjcf/dtd.xml",
+            format!(
+                "<?xml version=\"1.0\"?>\n<!DOCTYPE mujoco [\n  <!ENTITY radius \"0.05\">\n]>\n{}",
+                edit("size=\"0.05\"", "size=\"&radius;\"")
+            ),
+        ),
+        ("mjcf/entity.xml", edit("size=\"0.05\"", "size=\"&radius;\"")),
+        ("mjcf/loop_a.xml", "<mujoco model=\"a\">\n  <include file=\"loop_b.xml\"/>\n</mujoco>\n".into()),
+        (
+            "mjcf/loop_b.xml",
+            "<mujoco model=\"b\">\n  <option gravity=\"0 0 -9.81\"/>\n  <include file=\"loop_a.xml\"/>\n</mujoco>\n"
+                .into(),
+        ),
+        ("mjcf/include_missing.xml", edit("  <worldbody>\n", "  <include file=\"parts/base.xml\"/>\n  <worldbody>\n")),
+        ("mjcf/joint_type.xml", edit("name=\"elbow\" type=\"hinge\"", "name=\"elbow\" type=\"universal\"")),
+        (
+            "mjcf/equality_joint.xml",
+            edit(
+                end_actuator,
+                "  </actuator>\n  <equality>\n    <joint joint1=\"shoulder\" joint2=\"elbow\" polycoef=\"0 1 0 0 0\"/>\n  \
+                 </equality>\n",
+            ),
+        ),
+        ("mjcf/tendon_stiffness.xml", edit(actuator, &format!("{}{actuator}", tendon(" stiffness=\"50\"")))),
+        (
+            "mjcf/tendon_actuator.xml",
+            edit(actuator, &format!("{}{actuator}    <motor name=\"coupling_motor\" tendon=\"coupling\"/>\n", tendon(""))),
+        ),
+        ("mjcf/unknown_class.xml", edit("class=\"light\" type", "class=\"heavy\" type")),
+        ("mjcf/actuator_missing_joint.xml", edit("joint=\"shoulder\" gear", "joint=\"wrist\" gear")),
+        ("mjcf/free_nested.xml", edit("<joint name=\"elbow\" type=\"hinge\" axis=\"0 1 0\"/>", "<freejoint name=\"loose\"/>")),
+        ("mjcf/global.xml", edit("<compiler angle=\"radian\"/>", "<compiler angle=\"radian\" coordinate=\"global\"/>")),
+        ("mjcf/density.xml", edit("<option gravity=\"0 0 -9.81\"/>", "<option gravity=\"0 0 -9.81\" density=\"1.2\"/>")),
+        (
+            "mjcf/mesh.xml",
+            edit(
+                "<geom class=\"light\" type=\"capsule\" fromto=\"0 0 0 0 0 -0.4\" size=\"0.04\"/>",
+                "<geom type=\"mesh\" mesh=\"forearm\"/>",
+            )
+            .replace("  <worldbody>\n", "  <asset>\n    <mesh name=\"forearm\" file=\"forearm.stl\"/>\n  </asset>\n  <worldbody>\n"),
+        ),
+        (
+            "mjcf/connect_unknown.xml",
+            edit(
+                end_actuator,
+                "  </actuator>\n  <equality>\n    <connect body1=\"lower\" body2=\"hand\" anchor=\"0 0 -0.4\"/>\n  </equality>\n",
+            ),
+        ),
+    ]
+}
+
 /// The files of the cases: copies of the repository's examples and small bad files.
 fn files() -> Vec<(&'static str, String)> {
     let repo = |relative: &str| {
@@ -299,6 +390,24 @@ const CASES: &[&[&str]] = &[
         "--set",
         "g=9.81",
     ],
+    // MJCF: malformed files, includes, and what would change the dynamics
+    &["simulate", "mjcf/malformed.xml"],
+    &["simulate", "mjcf/dtd.xml"],
+    &["simulate", "mjcf/entity.xml"],
+    &["simulate", "mjcf/loop_a.xml"],
+    &["simulate", "mjcf/include_missing.xml"],
+    &["simulate", "mjcf/joint_type.xml"],
+    &["simulate", "mjcf/equality_joint.xml"],
+    &["dynamics", "mjcf/tendon_stiffness.xml"],
+    &["simulate", "mjcf/tendon_actuator.xml"],
+    &["simulate", "mjcf/unknown_class.xml"],
+    &["simulate", "mjcf/actuator_missing_joint.xml"],
+    &["simulate", "mjcf/free_nested.xml"],
+    &["simulate", "mjcf/global.xml"],
+    &["simulate", "mjcf/density.xml"],
+    &["codegen", "c", "mjcf/mesh.xml", "-o", "gen"],
+    &["simulate", "mjcf/connect_unknown.xml"],
+    &["simulate", "mjcf/arm.xml", "--strict"],
 ];
 
 /// A scratch folder of this test process with the case files in it.
@@ -306,7 +415,8 @@ fn scratch() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("poincare-error-messages-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    for (name, text) in files() {
+    std::fs::create_dir_all(dir.join("mjcf")).unwrap();
+    for (name, text) in files().into_iter().chain(mjcf_files()) {
         std::fs::write(dir.join(name), text).unwrap();
     }
     dir

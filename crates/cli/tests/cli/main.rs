@@ -8,6 +8,7 @@ mod control;
 mod dynamics;
 mod error_messages;
 mod expr;
+mod mjcf;
 mod shared_json;
 mod simulate;
 mod simulate_adaptive;

@@ -162,7 +162,9 @@ impl SolverOptions {
     fn check(&self, t0: f64, tf: f64) -> Result<(), ModelError> {
         let bad = |name, detail: String| Err(ModelError::InvalidOption { name, detail });
         // A relative tolerance of 1 or more accepts any step: nothing would be computed.
-        if !(self.rtol > 0.0 && self.rtol < 1.0) || !(self.atol >= 0.0 && self.atol.is_finite()) {
+        let rtol_ok = self.rtol > 0.0 && self.rtol < 1.0;
+        let atol_ok = self.atol >= 0.0 && self.atol.is_finite();
+        if !rtol_ok || !atol_ok {
             return bad(
                 "tolerance",
                 format!("rtol = {}, atol = {} (need 0 < rtol < 1, finite atol ≥ 0)", self.rtol, self.atol),

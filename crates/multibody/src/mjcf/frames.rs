@@ -125,7 +125,10 @@ impl Compiler {
                 return Err(el.err("`balanceinertia` is not imported (it changes the bodies' inertias)"));
             }
             if el.own("coordinate").is_some_and(|v| v != "local") {
-                return Err(el.err("`coordinate=\"global\"` is not supported (frames must be local)"));
+                return Err(el.err(
+                    "`coordinate=\"global\"` is not supported: frames must be local (loading and saving the file in \
+                     MuJoCo 2.3.3 or older converts it)"
+                ));
             }
         }
         Ok(c)

@@ -411,7 +411,9 @@ impl BodyReader<'_> {
             "slide" => JointType::Slide,
             "ball" => JointType::Ball,
             "free" => JointType::Free,
-            other => return Err(el.err(format!("unknown joint type `{other}` (hinge, slide, ball or free)"))),
+            other => {
+                return Err(el.err(format!("unknown joint type `{other}` (known: hinge, slide, ball, free)")));
+            }
         };
         if get("springdamper")
             .is_some_and(|v| numbers(el, "springdamper", v).is_ok_and(|x| x.iter().any(|x| *x != 0.0)))
@@ -643,7 +645,10 @@ fn read_tendons(m: &mut MjModel, section: &El, defaults: &Defaults) -> Result<()
         for attr in ["stiffness", "damping"] {
             let v = defaults.get(el, class, attr).map(|v| numbers(el, attr, v)).transpose()?;
             if v.is_some_and(|v| v.iter().any(|x| *x != 0.0)) {
-                return Err(el.err(format!("a tendon with `{attr}` is not imported")));
+                return Err(el.err(format!(
+                    "a tendon with `{attr}` is not imported: tendon forces are not modelled (set `{attr}` to 0 \
+                     to import the model without them)"
+                )));
             }
         }
         m.ignore("tendons without stiffness or damping (their limits)", el);

@@ -90,7 +90,10 @@ fn convert(
             let target = file.parent().unwrap_or(Path::new(".")).join(name);
             let key = canonical(&target);
             if stack.contains(&key) {
-                return Err(inc.err(format!("`{name}` includes itself (through {})", describe(stack))));
+                return Err(inc.err(format!(
+                    "including `{name}` again closes a loop ({} → {name}); remove one of the <include>s",
+                    describe(stack)
+                )));
             }
             let text = std::fs::read_to_string(&target)
                 .map_err(|e| inc.err(format!("cannot read `{}`: {e}", target.display())))?;
