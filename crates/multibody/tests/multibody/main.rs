@@ -7,6 +7,7 @@ mod constraints;
 mod flexible_beam;
 mod kinematics;
 mod loops;
+mod mjcf_loops;
 mod mjcf_mujoco;
 mod model_errors;
 mod multibody_ode;
