@@ -21,6 +21,9 @@
 //!
 //! A second table follows, "constrained forward dynamics" of closed-loop mechanisms against
 //! Pinocchio's `constraintDynamics` ([`crate::bench_constrained`]); `--constrained-only` prints
+//! that table alone. A third, "MJCF models against MuJoCo" (dm_control's humanoid, Gymnasium's
+//! ant, walker2d and half_cheetah read by `load_mjcf`), times the forward dynamics against
+//! MuJoCo's `mj_forward` and `mj_fwdAcceleration` ([`crate::bench_mjcf`]); `--mjcf-only` prints
 //! that table alone.
 
 use std::fmt::Write as _;
@@ -98,7 +101,7 @@ struct Row {
 }
 
 /// Runs the benchmark and prints the table, then the constrained one (alone with
-/// `--constrained-only`).
+/// `--constrained-only`) and the MJCF one (alone with `--mjcf-only`).
 ///
 /// # Errors
 /// A message when a model fails to load, derive, compile or evaluate.
@@ -107,6 +110,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let robots = locate_robots();
     if args.iter().any(|a| a == "--constrained-only") {
         return crate::bench_constrained::run(&robots);
+    }
+    if args.iter().any(|a| a == "--mjcf-only") {
+        return crate::bench_mjcf::run();
     }
     let harness = build_harness();
     // Measured rows, or the name and why not (a robot file is missing).
@@ -171,7 +177,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     );
     let measured: Vec<&Row> = rows.iter().filter_map(|r| r.as_ref().ok()).collect();
     println!("\n{}", targets(&measured));
-    crate::bench_constrained::run(&robots)
+    crate::bench_constrained::run(&robots)?;
+    crate::bench_mjcf::run()
 }
 
 /// Derives, sizes, compiles and times one model.
@@ -256,7 +263,7 @@ fn measure(
 }
 
 /// ns per call of `sys`'s right-hand side cycling over `states`; `None` when a call fails.
-fn time_rhs(sys: &mut impl OdeSystem, states: &[Vec<f64>], nx: usize) -> Option<f64> {
+pub(crate) fn time_rhs(sys: &mut impl OdeSystem, states: &[Vec<f64>], nx: usize) -> Option<f64> {
     let mut dx = vec![0.0; nx];
     let (mut k, mut ok) = (0usize, true);
     let ns = ns_per_call(|| {
@@ -269,7 +276,7 @@ fn time_rhs(sys: &mut impl OdeSystem, states: &[Vec<f64>], nx: usize) -> Option<
 
 /// Cold and warm (median of [`REPEATS`]) times of `forward_dynamics`, building the system
 /// included.
-fn derive_aba(
+pub(crate) fn derive_aba(
     build: impl Fn() -> Result<MultibodySystem, MultibodyError>,
 ) -> Result<(f64, f64, ForwardDynamics), String> {
     let e = |x: MultibodyError| x.to_string();

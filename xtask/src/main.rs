@@ -4,10 +4,13 @@
 //! - `bench-dynamics [--derive-only]`: multibody derivations (tracked vehicle, pendulum and
 //!   rotated chains) against SymPy, and the tracked vehicle's 4 s run; `--derive-only` prints the
 //!   derivation tables alone.
-//! - `bench-robots [--constrained-only]`: example-robot-data URDFs and rotated chains,
-//!   derivation to forward dynamics, against Pinocchio in C++; then closed-loop mechanisms
-//!   (four-bar, delta robot, Cassie, knee leg), constrained forward dynamics against
-//!   Pinocchio's `constraintDynamics` (`--constrained-only`: that table alone).
+//! - `bench-robots [--constrained-only | --mjcf-only]`: example-robot-data URDFs and rotated
+//!   chains, derivation to forward dynamics, against Pinocchio in C++; then closed-loop
+//!   mechanisms (four-bar, delta robot, Cassie, knee leg), constrained forward dynamics against
+//!   Pinocchio's `constraintDynamics` (`--constrained-only`: that table alone); then MuJoCo
+//!   models (dm_control's humanoid, Gymnasium's ant, walker2d, half_cheetah) read by
+//!   `load_mjcf`, forward dynamics against MuJoCo's `mj_forward` and `mj_fwdAcceleration` in C
+//!   (`--mjcf-only`: that table alone).
 //! - `bench-stiff`: stiff solvers on Robertson, HIRES and the tracked vehicle against SciPy's
 //!   BDF/Radau and FMPy's CVode.
 
@@ -16,6 +19,7 @@ mod bench_constrained;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
+mod bench_mjcf;
 mod bench_robots;
 mod bench_stiff;
 mod c_timing;
