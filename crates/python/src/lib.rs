@@ -9,6 +9,7 @@ mod defaults;
 mod errors;
 mod expr;
 mod interrupt;
+mod linear;
 mod matrix;
 mod model;
 mod sim;
@@ -43,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::load_model_file, m)?)?;
     m.add_function(wrap_pyfunction!(system::load_system, m)?)?;
     m.add_function(wrap_pyfunction!(system::designs, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(model::model_from_text, m)?)?;
     m.add_function(wrap_pyfunction!(system::system_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(sim::sweep_cases, m)?)?;

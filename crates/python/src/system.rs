@@ -33,7 +33,7 @@ fn exprs(v: &[Expr]) -> Vec<PyExpr> {
 }
 
 /// A NumPy array of a dense matrix.
-fn numpy_of(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyAny>> {
+pub(crate) fn numpy_of(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Py<PyAny>> {
     let data: Vec<f64> = (0..m.nrows()).flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)])).collect();
     numpy_array(py, &data, &[m.nrows(), m.ncols()])
 }

@@ -49,6 +49,7 @@ __all__ = [
     "from_sympy",
     "load_model",
     "load_system",
+    "lqr",
     "parse",
     "pi",
     "E",
@@ -67,6 +68,33 @@ E = _core.e()
 def parse(text):
     """Reads an expression in the CAS syntax: ``parse("x^2*sin(y)")``."""
     return _core.parse_expr(text)
+
+
+def lqr(A, B, Q, R):
+    """The continuous-time linear-quadratic regulator of ``x' = A x + B u`` with the cost
+    ``∫ xᵀ Q x + uᵀ R u dt``, solved by ``poincare-nlcontrol`` (the stable invariant subspace
+    of the Hamiltonian matrix by the matrix sign function, checked by the Riccati residual).
+
+    Returns ``(K, P, E)`` as python-control's ``lqr`` does: the gain ``K = R⁻¹ Bᵀ P`` of the
+    law ``u = −K x`` (``m × n``), the stabilizing solution ``P`` of
+    ``Aᵀ P + P A − P B R⁻¹ Bᵀ P + Q = 0`` and the closed-loop eigenvalues ``E`` of ``A − B K``
+    (complex, sorted by real part). The matrices are anything NumPy reads as 2-D arrays of
+    floats (such as the ``A, B`` of ``System.linearize(numpy=True)``); a 1-D ``B`` is a
+    column (one input) and a number ``R`` a 1 × 1 matrix. Wrong shapes and values that are not
+    finite raise ``ValueError``; a singular ``R`` or a pair that is not stabilizable (or
+    ``(Q, A)`` not detectable) raises :class:`ControlError`.
+    """
+    import numpy as np
+
+    def rows(m, what, column=False):
+        a = np.asarray(m, dtype=float)
+        if a.ndim == 0 or (a.ndim == 1 and column):
+            a = a.reshape(-1, 1)
+        if a.ndim != 2:
+            raise ValueError(f"{what}: expected a 2-D matrix, got an array of shape {a.shape}")
+        return a.tolist()
+
+    return _core.lqr(rows(A, "A"), rows(B, "B", column=True), rows(Q, "Q"), rows(R, "R"))
 
 
 def load_model(path, loops=None):
