@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand, ValueEnum};
 use poincare_nlcontrol::adaptive::{AdaptiveOptions, parse_numbers, parse_pole_lists};
 use poincare_nlcontrol::{
-    Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names,
+    ControlLaw, Design, Exact, Generic, NlError, SystemFile, ZeroTest, analyze, design_by_name, design_names,
 };
 
 use crate::error::CliError;
@@ -83,6 +83,46 @@ impl AdaptiveArgs {
             o.step_gains = c;
         }
         Ok(())
+    }
+}
+
+impl AdaptiveArgs {
+    /// The options these flags give, by their option names (`poles`, `gain`, …).
+    fn given(&self) -> Vec<&'static str> {
+        [
+            ("poles", self.poles.is_some()),
+            ("observer_poles", self.observer_poles.is_some()),
+            ("gain", self.gain.is_some()),
+            ("step_gains", self.step_gains.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(name, given)| given.then_some(name))
+        .collect()
+    }
+}
+
+/// Refuses a flag (`given`: option names) that `design` declares it does not read, rather than
+/// ignore it.
+fn refuse_unread(design: &dyn Design, given: &[&str]) -> Result<(), CliError> {
+    let Some(reads) = design.reads() else { return Ok(()) };
+    match given.iter().find(|o| !reads.contains(o)) {
+        None => Ok(()),
+        Some(option) => {
+            let read = if reads.is_empty() {
+                "none of the design options".to_string()
+            } else {
+                reads.iter().map(|r| format!("--{}", r.replace('_', "-"))).collect::<Vec<_>>().join(", ")
+            };
+            // The law of the same name may read it where the symbolic design does not.
+            let law = ControlLaw::from_name(design.name()).filter(|l| l.reads().contains(option));
+            let hint = law.map_or_else(String::new, |l| {
+                format!("; the closed loop of `poincare simulate --law {l}` reads it")
+            });
+            Err(CliError::BadArgument {
+                arg: format!("--{}", option.replace('_', "-")),
+                why: format!("`{}` does not read it (it reads {read}){hint}", design.name()),
+            })
+        }
     }
 }
 
@@ -177,6 +217,11 @@ pub fn run(cmd: ControlCommand) -> Result<String, CliError> {
             adaptive.apply_to(&mut opts.adaptive)?;
             let design = design_by_name(&method).map_err(CliError::system_argument(method.as_str()))?;
             opts.check_own_options(Some(design)).map_err(control_error(&file))?;
+            let mut given = adaptive.given();
+            if order.is_some() {
+                given.push("order");
+            }
+            refuse_unread(design, &given)?;
             let result = design.run(&sys, &opts, zero_test(zt).as_ref()).map_err(design_error(&file))?;
             result.to_design_json(&method).map_err(control_error(&file))
         }

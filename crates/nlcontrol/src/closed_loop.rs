@@ -78,6 +78,19 @@ impl ControlLaw {
         ControlLaw::ALL.into_iter().find(|l| l.name() == name)
     }
 
+    /// The options of [`crate::LawOptions`] the law reads (`poles`, `observer_poles`, `gain`,
+    /// `step_gains`); a run refuses the others rather than ignore them.
+    pub fn reads(self) -> &'static [&'static str] {
+        match self {
+            ControlLaw::IoLinearize => &["poles"],
+            ControlLaw::AdaptiveTracking => &["poles", "gain"],
+            ControlLaw::ApproximateAdaptiveTracking | ControlLaw::ApproximateAdaptiveRegulation => {
+                &["poles", "observer_poles", "gain"]
+            }
+            ControlLaw::AdaptiveBackstepping => &["step_gains", "gain"],
+        }
+    }
+
     /// The names of all laws.
     pub fn names() -> Vec<&'static str> {
         ControlLaw::ALL.iter().map(|l| l.name()).collect()

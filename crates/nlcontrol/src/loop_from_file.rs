@@ -283,6 +283,9 @@ fn closed(
     if let Some(name) = input.or_else(|| values.held.first().map(|h| h.0.to_string())) {
         return Err(LoopError::InputWithLaw { name });
     }
+    if let Some(option) = request.options.given().into_iter().find(|o| !law.reads().contains(o)) {
+        return Err(LoopError::OptionNotRead { option, law, reads: law.reads() });
+    }
     let references = references(sys, &request.references)?;
     let yd: Vec<Expr> = references.iter().map(|r| r.unwrap_or_else(Expr::zero)).collect();
     let opts = request.options.over(design);

@@ -29,6 +29,11 @@ pub struct LawOptions {
 impl LawOptions {
     /// The name of the first option given (`poles`, `observer_poles`, `gain`, `step_gains`).
     pub fn first_given(&self) -> Option<&'static str> {
+        self.given().first().copied()
+    }
+
+    /// The names of the options given, in the order of [`LawOptions::first_given`].
+    pub fn given(&self) -> Vec<&'static str> {
         [
             ("poles", self.poles.is_some()),
             ("observer_poles", self.observer_poles.is_some()),
@@ -36,7 +41,8 @@ impl LawOptions {
             ("step_gains", self.step_gains.is_some()),
         ]
         .into_iter()
-        .find_map(|(name, given)| given.then_some(name))
+        .filter_map(|(name, given)| given.then_some(name))
+        .collect()
     }
 
     /// `design` with the options given here in place of its own.
@@ -174,6 +180,16 @@ pub enum LoopError {
         /// The option (`poles`, `observer_poles`, `gain`, `step_gains`).
         option: &'static str,
     },
+    /// A law option the chosen law does not read.
+    #[error("the option `{option}` is not read by `{law}` (it reads {})", list_or_none(reads))]
+    OptionNotRead {
+        /// The option (`poles`, `observer_poles`, `gain`, `step_gains`).
+        option: &'static str,
+        /// The law.
+        law: crate::ControlLaw,
+        /// The options it reads.
+        reads: &'static [&'static str],
+    },
     /// A reference for the open loop.
     #[error("the reference of `{output}` needs a control law")]
     ReferenceWithoutLaw {
@@ -216,4 +232,9 @@ pub enum LoopError {
 
 fn names(list: &[String]) -> String {
     if list.is_empty() { "none".into() } else { list.join(", ") }
+}
+
+/// `a, b` or `none`.
+fn list_or_none(names: &[&str]) -> String {
+    if names.is_empty() { "none".into() } else { names.join(", ") }
 }

@@ -427,6 +427,31 @@ pub struct AnalysisReport {
     /// Why the zero dynamics are absent: the error of [`crate::zero_dynamics`].
     #[serde(serialize_with = "message")]
     pub zero_dynamics_error: Option<NlError>,
+    /// What looks like a mistake in the system rather than a property of it: no inputs, an
+    /// output that depends on no state (a misspelled name becomes a new constant).
+    pub notes: Vec<String>,
+}
+
+/// The notes of [`AnalysisReport::notes`] for `sys`.
+fn notes(sys: &System) -> Vec<String> {
+    let mut notes = Vec::new();
+    if sys.u().is_empty() {
+        notes.push(
+            "the system has no inputs (`inputs` names none): every symbol that is not a state is held \
+             constant, so nothing is controllable"
+                .to_string(),
+        );
+    }
+    for (i, (label, h)) in sys.y().iter().zip(sys.h()).enumerate() {
+        let free = h.free_symbols();
+        if !free.iter().any(|s| sys.x().contains(s)) {
+            let what = if free.is_empty() { "a number" } else { "held constant" };
+            notes.push(format!(
+                "output {label} (h[{i}] = {h}) depends on no state: it is {what}; is a state's name misspelled?"
+            ));
+        }
+    }
+    notes
 }
 
 /// An error as its message (what the report's JSON holds).
@@ -460,6 +485,7 @@ pub fn analyze(sys: &mut System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Ana
         structure,
         zero_dynamics,
         zero_dynamics_error,
+        notes: notes(sys),
     }
 }
 
@@ -506,6 +532,7 @@ impl AnalysisReport {
             (None, Some(err)) => lines.push(format!("zero dynamics: not computed ({err})")),
             (None, None) => lines.push("zero dynamics: not computed".into()),
         }
+        lines.extend(self.notes.iter().map(|n| format!("note: {n}")));
         lines.join("\n")
     }
 }

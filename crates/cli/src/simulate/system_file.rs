@@ -136,6 +136,15 @@ fn loop_error(file: &str, origins: &Origins, e: LoopError) -> CliError {
             let flag = format!("--{}", option.replace('_', "-"));
             bad(&flag, format!("{} need a control law (--law {})", &flag[2..], law_names()))
         }
+        LoopError::OptionNotRead { option, law, reads } => {
+            let flags = |o: &str| format!("--{}", o.replace('_', "-"));
+            let read = if reads.is_empty() {
+                "none".to_string()
+            } else {
+                reads.iter().map(|o| flags(o)).collect::<Vec<_>>().join(", ")
+            };
+            bad(flags(option), format!("`{law}` does not read it (it reads {read})"))
+        }
         LoopError::ReferenceWithoutLaw { .. } => {
             bad("--reference", format!("a reference needs a control law (--law {})", law_names()))
         }

@@ -614,3 +614,19 @@ fn analyze_the_bearing_file() {
         assert!(out.contains(line), "`{line}` missing from\n{out}");
     }
 }
+
+#[test]
+fn analyze_notes_a_forgotten_input_and_a_misspelled_output() {
+    // The double pendulum as a system without `inputs`, its output a name that is no state.
+    let model = std::fs::read_to_string(common::repo("docs/examples/double_pendulum.toml")).unwrap();
+    temp_file("notes_pendulum.toml", &model);
+    let file = temp_file("notes_system.toml", "dynamics = \"notes_pendulum.toml\"\nh = [\"thta\"]\n");
+    let (code, out, err) = poincare(&["control", "analyze", &file]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("note: the system has no inputs (`inputs` names none)"), "{out}");
+    assert!(out.contains("note: output y1 (h[0] = thta) depends on no state"), "{out}");
+    // A well-formed system has no notes.
+    let (code, out, err) = poincare(&["control", "analyze", &system_file("vanderpol.toml")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("note:"), "{out}");
+}

@@ -26,6 +26,9 @@ impl Design for Tracking {
     fn name(&self) -> &'static str {
         TRACKING
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["poles", "gain"])
+    }
     fn description(&self) -> &'static str {
         "Ghanadan-Blankenship adaptive tracking: certainty-equivalence law and Lyapunov update (poles, gain)"
     }
@@ -40,6 +43,9 @@ impl Design for Tracking {
 impl Design for Approximate {
     fn name(&self) -> &'static str {
         APPROXIMATE
+    }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["poles", "observer_poles", "gain", "point"])
     }
     fn description(&self) -> &'static str {
         "adaptive tracking on a robust relative degree with an error observer (poles, observer poles, gain, point)"
@@ -59,6 +65,9 @@ impl Design for Regulation {
     fn name(&self) -> &'static str {
         REGULATION
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["poles", "observer_poles", "gain", "point"])
+    }
     fn description(&self) -> &'static str {
         "approximate adaptive regulation to y = 0, parameters entering in any smooth way (poles, observer poles, gain, point)"
     }
@@ -76,6 +85,9 @@ impl Design for Regulation {
 impl Design for Backstepping {
     fn name(&self) -> &'static str {
         BACKSTEPPING
+    }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["step_gains", "gain"])
     }
     fn description(&self) -> &'static str {
         "Kanellakopoulos-Kokotovic-Morse adaptive backstepping for parametric strict feedback (step gains, gain)"

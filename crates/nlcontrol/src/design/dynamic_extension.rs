@@ -231,6 +231,9 @@ impl Design for DynExt {
     fn name(&self) -> &'static str {
         "dynamic_extension"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
     fn description(&self) -> &'static str {
         "dynamic extension: input transformation and integrators until the decoupling matrix has full rank"
     }

@@ -235,6 +235,9 @@ impl Design for Singh {
     fn name(&self) -> &'static str {
         "singh"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
     fn description(&self) -> &'static str {
         "Singh's right inverse: row-reduces a singular decoupling matrix and differentiates further"
     }
@@ -246,6 +249,9 @@ impl Design for Singh {
 impl Design for Hirschorn {
     fn name(&self) -> &'static str {
         "hirschorn"
+    }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&[])
     }
     fn description(&self) -> &'static str {
         "Hirschorn's right inverse (decoupling matrix of full row rank at the relative degrees)"

@@ -100,6 +100,9 @@ impl Design for IoLinearize {
     fn name(&self) -> &'static str {
         "io_linearize"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
     fn description(&self) -> &'static str {
         "input-output linearization u = D^-1 (v - c) (least-norm right inverse when D is wide)"
     }

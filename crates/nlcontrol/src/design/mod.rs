@@ -142,6 +142,13 @@ pub trait Design: Send + Sync {
     fn own_options(&self) -> &'static [&'static str] {
         &[]
     }
+    /// The shared options of [`SHARED_DESIGN_KEYS`] (besides `method`) that this design reads:
+    /// `order`, `point`, `eta`, `poles`, `observer_poles`, `gain`, `step_gains`. A front end
+    /// refuses one given for a design that does not read it (`--gain` to `io_linearize`)
+    /// rather than ignore it. By default `None`: not declared, nothing is refused.
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        None
+    }
     /// Reads back a [`PluginResult`] this design made, from the JSON of its result (usually
     /// [`read_result::<MyResult>`](read_result)). By default: refused.
     ///

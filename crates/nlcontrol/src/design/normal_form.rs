@@ -115,6 +115,9 @@ impl Design for Normal {
     fn name(&self) -> &'static str {
         "normal_coordinates"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["point", "eta"])
+    }
     fn description(&self) -> &'static str {
         "normal coordinates: output derivatives plus complementary coordinates eta(x) (local diffeomorphism checked)"
     }

@@ -176,6 +176,9 @@ impl Design for StateLin {
     fn name(&self) -> &'static str {
         "state_linearize"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["order"])
+    }
     fn description(&self) -> &'static str {
         "exact state linearization of a single-input system via the controllability distribution"
     }

@@ -269,6 +269,9 @@ impl Design for Zero {
     fn name(&self) -> &'static str {
         "zero_dynamics"
     }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["point", "eta"])
+    }
     fn description(&self) -> &'static str {
         "zero dynamics: eta' under u* = -D^-1 c on the zero-output manifold"
     }
@@ -282,6 +285,9 @@ struct LocalZero;
 impl Design for LocalZero {
     fn name(&self) -> &'static str {
         "local_zero_dynamics"
+    }
+    fn reads(&self) -> Option<&'static [&'static str]> {
+        Some(&["order", "point", "eta"])
     }
     fn description(&self) -> &'static str {
         "local zero dynamics as a Taylor series of the requested order around the operating point"
