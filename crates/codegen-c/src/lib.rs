@@ -16,6 +16,11 @@
 //! law, least-norm solve and rank test in Fortran 90 with its driver
 //! ([`simulate_closed_loop_fortran`]).
 //!
+//! File names, MEX and Simulink function names and FMU identifiers are made valid for the tool
+//! that reads them by one [`NameMap`] (shared with `poincare-codegen-matlab`): a model named
+//! `2link` is written as `v_2link.c`, `v_2link_mex.c` and `v_2link.fmu`, and each file says so
+//! in a comment.
+//!
 //! Every expression is printed from the common-subexpression-eliminated tape of
 //! `poincare-cas` (one statement per operation, integer powers as products, large tapes
 //! split into several functions), so generated code computes exactly what the tape
@@ -44,6 +49,7 @@ mod f90_tape;
 mod fmu;
 mod lower;
 mod mex;
+mod names;
 mod options;
 mod prepare;
 mod run;
@@ -57,6 +63,7 @@ pub use error::CodegenError;
 pub use f90_source::{FortranSource, emit_fortran, fortran_available, simulate_fortran};
 pub use fmu::{FmuSources, build_fmu, emit_fmu_sources};
 pub use mex::{emit_closed_loop_mex, emit_mex};
+pub use names::NameMap;
 pub use options::CodegenOptions;
 pub use run::read_trajectory;
 pub use simulate::simulate_c;

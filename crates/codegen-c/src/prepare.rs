@@ -6,6 +6,7 @@ use poincare_model::OdeModel;
 
 use crate::error::CodegenError;
 use crate::lower::{Lowered, lower};
+use crate::names::NameMap;
 use crate::options::CodegenOptions;
 
 /// The mass block `M x'[start..start+size] = rhs[start..start+size]`, with `rows` constraint
@@ -57,7 +58,8 @@ impl LtlPattern {
 /// [`MassShape`]).
 pub(crate) struct Prepared<'m> {
     pub model: &'m OdeModel,
-    /// A C identifier derived from the model name (file names, FMU model identifier).
+    /// A C identifier derived from the model name ([`NameMap::c`]: file names, FMU model
+    /// identifier).
     pub ident: String,
     pub states: Vec<String>,
     pub inputs: Vec<String>,
@@ -95,7 +97,7 @@ impl<'m> Prepared<'m> {
         let lowered = lower(&tape, opts.max_ops_per_function);
         Ok(Prepared {
             model,
-            ident: c_identifier(model.name()),
+            ident: NameMap::c().get(model.name()),
             states: names(model.states()),
             inputs: names(model.inputs()),
             params: names(model.parameters()),
@@ -145,17 +147,6 @@ fn names(symbols: &[Expr]) -> Vec<String> {
     symbols.iter().map(|s| s.as_symbol().map_or_else(|| s.to_string(), str::to_string)).collect()
 }
 
-/// `name` with every character outside `[A-Za-z0-9_]` replaced by `_`, and a leading `_`
-/// when it would start with a digit (or be empty).
-pub(crate) fn c_identifier(name: &str) -> String {
-    let mut s: String =
-        name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert(0, '_');
-    }
-    s
-}
-
 /// `s` as text inside a C comment: `*/` would end the comment and a line break would leave
 /// it, so both are broken up.
 pub(crate) fn c_comment(s: &str) -> String {
@@ -186,9 +177,11 @@ mod tests {
 
     #[test]
     fn identifiers_are_valid_c() {
-        assert_eq!(c_identifier("double pendulum"), "double_pendulum");
-        assert_eq!(c_identifier("2link"), "_2link");
-        assert_eq!(c_identifier(""), "_");
+        let c = |name: &str| NameMap::c().get(name);
+        assert_eq!(c("double pendulum"), "double_pendulum");
+        assert_eq!(c("2link"), "v_2link");
+        assert_eq!(c(""), "v_");
+        assert_eq!(c("int"), "v_int");
         assert_eq!(c_string("a\"b\\"), "\"a\\\"b\\\\\"");
     }
 }

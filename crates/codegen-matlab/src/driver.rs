@@ -3,10 +3,11 @@
 
 use std::fmt::Write;
 
+use poincare_codegen_c::NameMap;
 use poincare_model::OdeModel;
 
 use crate::error::MatlabError;
-use crate::names::{NameMap, comment, quoted};
+use crate::names::{comment, quoted};
 use crate::ode_function::RESERVED;
 
 /// The settings a driver script runs with.
@@ -115,7 +116,7 @@ pub fn mex_driver_script(
     let _ = writeln!(s, "if exist('{gateway}') ~= 3\n  mex {gateway}.c\nend");
     let _ = writeln!(s, "% Parameters, in order:");
     for sym in model.parameters() {
-        let _ = writeln!(s, "%   {sym}");
+        let _ = writeln!(s, "%   {}", comment(&sym.to_string()));
     }
     let _ = writeln!(s, "p = [{}];", list(&p));
     let _ = writeln!(s, "u = zeros({}, 1);  % inputs, held at zero", model.n_inputs());
@@ -131,7 +132,8 @@ pub fn mex_driver_script(
 /// The plot of the states against time, saved as `<file>_traj.png`, unless `POINCARE_NO_PLOT`
 /// is set.
 fn plot_states(s: &mut String, model: &OdeModel, file: &str) {
-    let labels: Vec<String> = model.states().iter().map(|x| format!("'{x}'")).collect();
+    let labels: Vec<String> =
+        model.states().iter().map(|x| format!("'{}'", quoted(&x.to_string()))).collect();
     let _ = writeln!(s, "if isempty(getenv('POINCARE_NO_PLOT'))");
     let _ = writeln!(
         s,

@@ -3,11 +3,12 @@
 use std::fmt::Write;
 
 use poincare_cas::{Expr, Tape, subs_all};
+use poincare_codegen_c::NameMap;
 use poincare_model::OdeModel;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
-use crate::names::{NameMap, comment};
+use crate::names::comment;
 use crate::statements::tape_code;
 
 /// How parameters reach the generated function.

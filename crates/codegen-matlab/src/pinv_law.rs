@@ -4,12 +4,12 @@
 use std::fmt::Write;
 
 use poincare_cas::{Expr, Tape};
-use poincare_codegen_c::CodegenError;
+use poincare_codegen_c::{CodegenError, NameMap};
 use poincare_model::ClosedLoopSpec;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
-use crate::names::{NameMap, comment, quoted};
+use crate::names::{comment, quoted};
 use crate::ode_function::RESERVED;
 use crate::statements::tape_code;
 

@@ -19,6 +19,7 @@ use poincare_model::ClosedLoopSpec;
 
 use crate::error::MatlabError;
 use crate::files::MatlabFiles;
+use crate::names::comment;
 use crate::simulink::{SFUNCTION_TAIL, sample_times_and_initial_conditions, sfunction_head};
 
 /// The files of a Simulink block for the closed loop `spec`: `closed_loop_sfun.c`,
@@ -115,7 +116,7 @@ fn build_script(spec: &ClosedLoopSpec, id: &str, z0: &[f64], tf: f64, rtol: f64)
     let list = |s: &mut String, title: &str, names: &mut dyn Iterator<Item = String>| {
         let _ = writeln!(s, "% {title}:");
         for (i, n) in names.enumerate() {
-            let _ = writeln!(s, "%   {}: {n}", i + 1);
+            let _ = writeln!(s, "%   {}: {}", i + 1, comment(&n));
         }
     };
     list(&mut s, "z", &mut spec.states.iter().chain(&spec.estimates).map(|e| e.to_string()));

@@ -215,3 +215,55 @@ except Exception as e:
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// FMU identifiers and variable names made valid: a model named `2link` (a C identifier
+/// cannot start with a digit) is `v_2link`, `my-robot` is `my_robot`, `int` (a C keyword)
+/// `v_int`; `sin` stays (a model identifier is no function); a state whose name holds a tab is
+/// renamed (the flat naming convention forbids tabs and line breaks), and a parameter named
+/// like a derivative gets a name of its own. FMPy validates each FMU and simulates it:
+/// q'' = -k q from q = 1 is cos(2 t) at k = 4.
+#[test]
+fn fmu_names_are_valid_and_fmpy_validates_and_simulates_them() {
+    let [t, q, w, k] = ["t", "q-1", "w\tz", "der(q-1)"].map(Expr::symbol);
+    let model = |name: &str| {
+        OdeModel::builder(t)
+            .name(name)
+            .state(q, w)
+            .state(w, -k * q)
+            .parameter(k, Some(1.0))
+            .initial(q, 1.0)
+            .initial(w, 0.0)
+            .build()
+            .unwrap()
+    };
+    let cases = [("2link", "v_2link"), ("my-robot", "my_robot"), ("int", "v_int"), ("sin", "sin")];
+    for (name, id) in cases {
+        let src = emit_fmu_sources(&model(name), &CodegenOptions::new()).unwrap();
+        assert_eq!(src.model_identifier, id);
+        let d = &src.model_description;
+        assert!(d.contains(&format!("modelIdentifier=\"{id}\"")), "{d}");
+        assert!(d.contains(&format!("modelName=\"{name}\"")), "{d}");
+        for v in ["q-1", "w_z", "der(q-1)", "der(w_z)", "der(q-1)_2"] {
+            assert!(d.contains(&format!("<ScalarVariable name=\"{v}\"")), "{v} in\n{d}");
+        }
+        assert!(!d.contains('\t'));
+        // The comment says what was renamed, in both files.
+        assert!(d.contains(r"w\tz -> w_z") && d.contains("der(q-1) -> der(q-1)_2"), "{d}");
+        assert!(src.source.code.contains(r"w\tz -> w_z"));
+        assert_eq!(d.contains(&format!("The model `{name}` has the identifier {id}")), name != id, "{d}");
+    }
+    if !fmpy_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for (name, id) in cases {
+        let fmu = build_fmu(&model(name), &CodegenOptions::new(), dir.path()).unwrap();
+        assert!(fmu.ends_with(format!("{id}.fmu")), "{}", fmu.display());
+        let rows = fmpy_simulate(&fmu, "'der(q-1)_2': 4.0", &["q-1", "w_z"], 2.0, 0.25);
+        assert_eq!(rows.len(), 9, "{name}");
+        for r in &rows {
+            assert!((r[1] - (2.0 * r[0]).cos()).abs() < 1e-6, "{name}, t={}: {} vs cos(2t)", r[0], r[1]);
+            assert!((r[2] + 2.0 * (2.0 * r[0]).sin()).abs() < 1e-6, "{name}, t={}: {}", r[0], r[2]);
+        }
+    }
+}

@@ -89,12 +89,12 @@ int main(void)
 }
 "#;
 
-#[test]
-fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
+/// The torque pendulum q' = w, w' = -(g/l) sin q - c w + u, named `name`.
+fn torque_pendulum(name: &str) -> OdeModel {
     let s = Expr::symbol;
     let (t, q, w, u, g, l, c) = (s("t"), s("q"), s("w"), s("u"), s("g"), s("l"), s("c"));
-    let model = OdeModel::builder(t)
-        .name("torque pendulum")
+    OdeModel::builder(t)
+        .name(name)
         .state(q, w)
         .state(w, -g / l * q.sin() - c * w + u)
         .input(u)
@@ -104,7 +104,51 @@ fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
         .initial(q, 0.4)
         .initial(w, 0.0)
         .build()
-        .unwrap();
+        .unwrap()
+}
+
+/// Compiles the S-function `files` of [`torque_pendulum`] against the stand-ins, runs the
+/// stand-in engine over 2 s and compares with poincare's simulation.
+fn sfunction_integrates_like_poincare(
+    files: &poincare_codegen_matlab::MatlabFiles,
+    model: &OdeModel,
+    tag: &str,
+) {
+    let dir = std::env::temp_dir().join(format!("poincare-sfun-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    files.write_to(&dir).unwrap();
+    std::fs::write(dir.join("simstruc.h"), SIMSTRUC_H).unwrap();
+    std::fs::write(dir.join("simulink.c"), SIMULINK_C).unwrap();
+    let exe = dir.join("sfun_test");
+    let out = Command::new("cc")
+        .args(["-std=c99", "-O2", "-Wall", "-Werror", "-DMATLAB_MEX_FILE", "-I"])
+        .arg(&dir)
+        .arg(dir.join(&files.files()[0].name))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm")
+        .output()
+        .expect("cc");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = Command::new(&exe).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stdout));
+    let text = String::from_utf8_lossy(&run.stdout);
+    let got: Vec<f64> = text.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let compiled = InterpretedModel::new(model, false).unwrap();
+    let mut sys = compiled.bind(&[0.3], &[9.81, 0.8, 0.25]).unwrap();
+    let opts = SolverOptions { rtol: 1e-11, atol: 1e-13, ..Default::default() };
+    let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.4, 0.0], 2.0, &opts, None).unwrap();
+    let (_, last) = ours.last().unwrap();
+    for i in 0..2 {
+        approx::assert_abs_diff_eq!(got[i], last[i], epsilon = 1e-9);
+    }
+}
+
+#[test]
+fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
+    let model = torque_pendulum("torque pendulum");
     let files = simulink_files(&model, 2.0, 1e-7).unwrap();
     let names: Vec<&str> = files.files().iter().map(|f| f.name.as_str()).collect();
     assert_eq!(names, ["torque_pendulum_sfun.c", "torque_pendulum_build_model.m", "torque_pendulum.c"]);
@@ -116,35 +160,93 @@ fn sfunction_compiles_against_stand_in_and_integrates_like_poincare() {
     ] {
         assert!(script.contains(needle), "{needle} in\n{script}");
     }
+    sfunction_integrates_like_poincare(&files, &model, "torque");
+}
 
-    let dir = std::env::temp_dir().join(format!("poincare-sfun-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    files.write_to(&dir).unwrap();
-    std::fs::write(dir.join("simstruc.h"), SIMSTRUC_H).unwrap();
-    std::fs::write(dir.join("simulink.c"), SIMULINK_C).unwrap();
-    let exe = dir.join("sfun_test");
-    let out = Command::new("cc")
-        .args(["-std=c99", "-O2", "-Wall", "-Werror", "-DMATLAB_MEX_FILE", "-I"])
-        .arg(&dir)
-        .arg(dir.join("torque_pendulum_sfun.c"))
-        .arg("-o")
-        .arg(&exe)
-        .arg("-lm")
-        .output()
-        .expect("cc");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let run = Command::new(&exe).output().unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stdout));
-    let text = String::from_utf8_lossy(&run.stdout);
-    let got: Vec<f64> = text.split_whitespace().map(|v| v.parse().unwrap()).collect();
+/// Octave stand-ins for the Simulink functions a build script calls: each checks that the
+/// names it is given are names MATLAB accepts (a letter first: Octave itself also takes a
+/// leading `_`) and logs its call to `calls.txt`; `mex` checks that the file exists.
+const SIMULINK_STUBS: &[(&str, &str)] = &[
+    (
+        "valid_name.m",
+        "function valid_name(what, s)\n  if isempty(regexp(s, '^[A-Za-z][A-Za-z0-9_]{0,62}$', 'once'))\n    error('stub:name', '%s `%s` is not a valid MATLAB name', what, s);\n  end\nend\n",
+    ),
+    (
+        "log_call.m",
+        "function log_call(varargin)\n  f = fopen('calls.txt', 'a');\n  fprintf(f, '%s|', varargin{:});\n  fprintf(f, '\\n');\n  fclose(f);\nend\n",
+    ),
+    (
+        "mex.m",
+        "function mex(file)\n  if exist(file, 'file') ~= 2, error('stub:mex', 'no file %s', file); end\n  [~, stem] = fileparts(file);\n  valid_name('mex function', stem);\n  log_call('mex', file);\nend\n",
+    ),
+    (
+        "new_system.m",
+        "function new_system(m)\n  valid_name('model', m);\n  log_call('new_system', m);\nend\n",
+    ),
+    ("open_system.m", "function open_system(m)\n  log_call('open_system', m);\nend\n"),
+    (
+        "add_block.m",
+        "function add_block(src, dst, varargin)\n  for i = 1:2:numel(varargin)\n    if strcmp(varargin{i}, 'FunctionName'), valid_name('S-function', varargin{i + 1}); end\n  end\n  log_call('add_block', src, dst, varargin{:});\nend\n",
+    ),
+    ("add_line.m", "function add_line(m, a, b)\n  log_call('add_line', m, a, b);\nend\n"),
+    ("set_param.m", "function set_param(m, varargin)\n  log_call('set_param', m, varargin{:});\nend\n"),
+    ("save_system.m", "function save_system(m)\n  log_call('save_system', m);\nend\n"),
+];
 
-    let compiled = InterpretedModel::new(&model, false).unwrap();
-    let mut sys = compiled.bind(&[0.3], &[9.81, 0.8, 0.25]).unwrap();
-    let opts = SolverOptions { rtol: 1e-11, atol: 1e-13, ..Default::default() };
-    let ours = simulate(&mut sys, Method::Dopri5, 0.0, &[0.4, 0.0], 2.0, &opts, None).unwrap();
-    let (_, last) = ours.last().unwrap();
-    for i in 0..2 {
-        approx::assert_abs_diff_eq!(got[i], last[i], epsilon = 1e-9);
+/// Models named as MATLAB cannot name a function (a leading digit, a `-`, a builtin, a name
+/// too long) get S-functions, scripts and Simulink models with valid names: the S-function
+/// compiles and integrates like poincare, and the build script, run by its name in Octave
+/// with stand-ins for Simulink's functions, builds the model from valid names.
+#[test]
+fn sfunctions_of_names_matlab_cannot_take_are_renamed_and_their_scripts_run() {
+    let long = "b".repeat(90);
+    let cases = [
+        ("2link", "v_2link"),
+        ("1abc", "v_1abc"),
+        ("my-robot", "my_robot"),
+        ("sin", "v_sin"),
+        ("ode45", "v_ode45"),
+        (long.as_str(), ""),
+    ];
+    let octave = poincare_testkit::tool("octave-cli", "apt-get install octave");
+    for (k, (name, want)) in cases.into_iter().enumerate() {
+        let model = torque_pendulum(name);
+        let files = simulink_files(&model, 2.0, 1e-7).unwrap();
+        let sfun = files.files()[0].name.strip_suffix("_sfun.c").unwrap().to_string();
+        if !want.is_empty() {
+            assert_eq!(sfun, want, "{name}");
+        }
+        assert_eq!(files.files()[1].name, format!("{sfun}_build_model.m"));
+        assert!(format!("{sfun}_build_model").len() <= 63, "{sfun}");
+        let script = &files.files()[1].contents;
+        assert_eq!(script.contains(&format!("%   {name} -> {sfun}")), name != sfun, "{script}");
+        sfunction_integrates_like_poincare(&files, &model, &format!("name{k}"));
+        if !octave {
+            continue;
+        }
+        let dir = std::env::temp_dir().join(format!("poincare-sfun-octave{k}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        files.write_to(&dir).unwrap();
+        for (file, text) in SIMULINK_STUBS {
+            std::fs::write(dir.join(file), text).unwrap();
+        }
+        let out = Command::new("octave-cli")
+            .args(["-q", "--no-gui", "--norc", "--eval", &format!("{sfun}_build_model")])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let calls = std::fs::read_to_string(dir.join("calls.txt")).unwrap();
+        for needle in [
+            format!("mex|{sfun}_sfun.c|"),
+            format!("new_system|{sfun}_model|"),
+            format!("FunctionName|{sfun}_sfun|"),
+            format!("add_line|{sfun}_model|u/1|{sfun}/1|"),
+            format!("save_system|{sfun}_model|"),
+        ] {
+            assert!(calls.contains(&needle), "{needle} in\n{calls}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
 
