@@ -68,8 +68,20 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     Ok(out)
 }
 
-/// A state vector: a sequence of `n` floats, or a dict by name (missing names are 0).
+/// A state vector: a sequence of `n` floats (a list, a tuple or a 1-D NumPy array, in the
+/// order of `names`), or a dict by name (missing names are 0). A sequence of the wrong length
+/// is refused naming the states in order.
 pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what: &str) -> PyResult<Vec<f64>> {
+    vector_values(obj, names, what, "state")
+}
+
+/// [`state_values`] for any vector whose entries are `names` (`noun`s: states, inputs).
+pub(crate) fn vector_values(
+    obj: Option<&Bound<'_, PyAny>>,
+    names: &[Expr],
+    what: &str,
+    noun: &str,
+) -> PyResult<Vec<f64>> {
     let n = names.len();
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(vec![0.0; n]) };
     if obj.cast::<PyDict>().is_ok() {
@@ -86,8 +98,27 @@ pub(crate) fn state_values(obj: Option<&Bound<'_, PyAny>>, names: &[Expr], what:
         return Ok(x);
     }
     let x = floats(obj, what)?;
+    if x.len() != n {
+        return Err(wrong_length(what, names, x.len(), noun));
+    }
     check_len(&x, n, what)?;
     Ok(x)
+}
+
+/// A vector of `got` values where one per `noun` of `names` is expected, as a `ValueError`
+/// naming them in order (the first 20 of a long list).
+pub(crate) fn wrong_length(what: &str, names: &[Expr], got: usize, noun: &str) -> PyErr {
+    let n = names.len();
+    let mut shown: Vec<String> = names.iter().take(20).map(|s| s.to_string()).collect();
+    if n > 20 {
+        shown.push(format!("… ({} more)", n - 20));
+    }
+    let order = if n == 0 {
+        format!("no {noun}s")
+    } else {
+        format!("one per {noun}, in the order {}", shown.join(", "))
+    };
+    PyValueError::new_err(format!("{what}: expected {n} values, got {got} ({order})"))
 }
 
 /// Which of `names` an `x0` argument gives a value: the keys of a dict, every state for a

@@ -386,7 +386,7 @@ pub(crate) fn design_loop(
             ControlLaw::names().join(", ")
         ))
     })?;
-    let opts_design = crate::system::design_options(py, &s.file.design, given.options)?;
+    let opts_design = crate::system::design_options(py, s.sys.x(), &s.file.design, given.options)?;
     let references = crate::system::references(s, given.reference)?;
     let held = given_states(given.x0, s.sys.x())?;
     let x0 = state_values(given.x0, s.sys.x(), "x0")?;
@@ -717,7 +717,7 @@ fn closed_loop_sweep(
     let law = ControlLaw::from_name(law).ok_or_else(|| {
         PyValueError::new_err(format!("law: `{law}` is not one of {}", ControlLaw::names().join(", ")))
     })?;
-    let design_opts = crate::system::design_options(py, &s.file.design, options)?;
+    let design_opts = crate::system::design_options(py, s.sys.x(), &s.file.design, options)?;
     let references = crate::system::references(s, reference)?;
     let x_base = state_values(x0, s.sys.x(), "x0")?;
     let est_base = to_values(estimates, "estimates")?;

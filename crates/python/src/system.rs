@@ -8,14 +8,16 @@ use poincare_nlcontrol::{
     ControlLaw, DesignOptions, Generic, LoopError, LoopRequest, System, SystemFile, SystemLoop,
     design_by_name, design_names, linearize, make_system, system_loop, zero_dynamics,
 };
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::defaults::FileDefaults;
 use crate::errors::{ControlError, control, detached};
 use crate::expr::{PyExpr, to_exprs, to_pairs, to_symbols, to_values};
 use crate::matrix::{PyMatrix, numpy_array};
 use crate::model::Ode;
+use crate::model::{state_values, vector_values};
 use crate::to_python::{to_py, to_value};
 
 /// A control system. `System(states, inputs, f, g, h, params=())` with `g` an `n × m`
@@ -243,21 +245,40 @@ impl PySystem {
         Ok(out)
     }
 
-    /// The linearization at `point` (a dict of state and input values; others 0) with the
-    /// parameters' values `params`: a `control.StateSpace` when python-control is installed
-    /// (and `numpy` is false), else the NumPy arrays `(A, B, C, D)`.
-    #[pyo3(signature = (point = None, params = None, numpy = false))]
+    /// The linearization at `point` with the parameters' values `params`: a
+    /// `control.StateSpace` when python-control is installed (and `numpy` is false), else the
+    /// NumPy arrays `(A, B, C, D)`. `point` is one value per state in state order (a NumPy
+    /// array, a list or a tuple: python-control's `xeq`) or a dict of state and input values
+    /// (by symbol or name; others 0); `u` the inputs in input order (`ueq`; 0 by default).
+    #[pyo3(signature = (point = None, params = None, numpy = false, *, u = None))]
     fn linearize(
         &self,
         py: Python<'_>,
         point: Option<&Bound<'_, PyAny>>,
         params: Option<&Bound<'_, PyAny>>,
         numpy: bool,
+        u: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
-        let point = match point {
-            Some(p) if !p.is_none() => to_pairs(p, "point")?,
+        let mut point = match point {
+            Some(p) if !p.is_none() => state_point(p, self.sys.x(), "point")?,
             _ => Vec::new(),
         };
+        let (states, inputs) = (self.sys.x(), self.sys.u());
+        if let Some((k, _)) = point.iter().find(|(k, _)| !states.contains(k) && !inputs.contains(k)) {
+            let list = |v: &[Expr]| v.iter().map(|e| e.to_string()).collect::<Vec<_>>().join(", ");
+            return Err(PyValueError::new_err(format!(
+                "point: `{k}` is neither a state ({}) nor an input ({}); parameters go in params",
+                list(states),
+                list(inputs)
+            )));
+        }
+        if let Some(u) = u.filter(|u| !u.is_none()) {
+            let values = vector_values(Some(u), inputs, "u", "input")?;
+            if let Some((k, _)) = point.iter().find(|(k, _)| inputs.contains(k)) {
+                return Err(PyValueError::new_err(format!("u: the input `{k}` is given in point too")));
+            }
+            point.extend(inputs.iter().copied().zip(values.into_iter().map(Expr::float)));
+        }
         let values = to_values(params, "params")?;
         let sys = &self.sys;
         let lin = detached(py, move || linearize(sys, &point).numeric(&values).map_err(control))?;
@@ -270,7 +291,8 @@ impl PySystem {
     }
 
     /// Runs the registered design `method` (see `poincare.designs()`) and returns its result
-    /// as a dict (expressions as `Expr`). Options: `order`, `point` (a dict of state values),
+    /// as a dict (expressions as `Expr`). Options: `order`, `point` (a dict of state values,
+    /// or one number per state in state order),
     /// `eta` (complementary coordinates) and, for the adaptive designs, `poles` (one list, or
     /// one list per output; complex poles as Python complex numbers), `observer_poles`,
     /// `gain` (a number or one per unknown) and `step_gains`. A system read from a file takes
@@ -283,7 +305,7 @@ impl PySystem {
         method: Option<&str>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Py<PyAny>> {
-        let opts = design_options(py, &self.file.design, options)?;
+        let opts = design_options(py, self.sys.x(), &self.file.design, options)?;
         let sys = &self.sys;
         let name = match method.map(str::to_string).or_else(|| self.file.method.clone()) {
             Some(name) => name,
@@ -349,11 +371,29 @@ pub fn designs(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// A point in state space: one number per state in state order (a list, a tuple or a 1-D
+/// NumPy array: python-control's `xeq`, refused naming the states when its length is wrong),
+/// or a dict `{state or input (or its name): value}` or a sequence of such pairs.
+pub(crate) fn state_point(
+    obj: &Bound<'_, PyAny>,
+    states: &[Expr],
+    what: &str,
+) -> PyResult<Vec<(Expr, Expr)>> {
+    let first_is_pair = (obj.cast::<PyList>().is_ok() || obj.cast::<PyTuple>().is_ok())
+        && obj.get_item(0).is_ok_and(|first| first.cast::<PyTuple>().is_ok());
+    if obj.cast::<PyDict>().is_ok() || first_is_pair {
+        return to_pairs(obj, what);
+    }
+    let x = state_values(Some(obj), states, what)?;
+    Ok(states.iter().copied().zip(x.into_iter().map(Expr::float)).collect())
+}
+
 /// Design options from keyword arguments over `base` (a file's `[design]` options), key by
 /// key: `order`, `point`, `eta`, and the adaptive options `poles`, `observer_poles`, `gain`,
 /// `step_gains` (read as the library's `AdaptiveOptions`).
 pub(crate) fn design_options(
     py: Python<'_>,
+    s_states: &[Expr],
     base: &DesignOptions,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<DesignOptions> {
@@ -364,7 +404,7 @@ pub(crate) fn design_options(
         let key: String = k.extract()?;
         match key.as_str() {
             "order" => opts.order = Some(v.extract()?),
-            "point" => opts.point = to_pairs(&v, "point")?,
+            "point" => opts.point = state_point(&v, s_states, "point")?,
             "eta" => opts.eta = to_exprs(&v, "eta")?,
             _ => adaptive.set_item(key, v)?,
         }

@@ -193,6 +193,8 @@ def test_bad_codegen_calls_raise_clear_exceptions(tmp_path):
         pc.codegen("c", m, tmp_path, params=PARAMS, simulink=True)
     with pytest.raises(ValueError, match="`nope` is not a parameter of the model"):
         pc.codegen("c", m, tmp_path, params={"nope": 1.0})
+    with pytest.raises(ValueError, match=r"x0: expected 4 values, got 3 \(one per state, in the order theta1, theta2, w1, w2\)"):
+        pc.codegen("c", m, tmp_path, x0=np.zeros(3), params=PARAMS)
     with pytest.raises(TypeError, match="expected a poincare.Model or poincare.System"):
         pc.codegen("c", "model.toml", tmp_path)
     s = pc.load_system(VDP)
@@ -200,3 +202,13 @@ def test_bad_codegen_calls_raise_clear_exceptions(tmp_path):
         pc.codegen("c", s, tmp_path, params=VDP_VALUES, law="adaptive_tracking")
     with pytest.raises(pc.CodegenError, match="rtol"):
         pc.codegen("c", m, tmp_path, params=PARAMS, rtol=-1.0)
+
+
+def test_generated_names_are_valid_for_their_tool(tmp_path):
+    m = pc.load_model(PENDULUM)
+    mex = {f.name for f in pc.codegen("mex", m, tmp_path / "mex", x0=np.array(list(X0.values())), params=PARAMS, name="2link")}
+    assert mex == {"v_2link_mex.c", "v_2link_mex_run.m"}
+    (fmu,) = pc.codegen("fmu", m, tmp_path / "fmu", x0=X0, params=PARAMS, name="my-robot")
+    assert fmu.name == "my_robot.fmu"
+    sl = {f.name for f in pc.codegen("matlab", m, tmp_path / "sl", x0=X0, params=PARAMS, name="ode45", simulink=True)}
+    assert {"v_ode45.m", "v_ode45_run.m", "v_ode45_sfun.c", "v_ode45_build_model.m"} <= sl

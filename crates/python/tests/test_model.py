@@ -74,7 +74,7 @@ def test_compiled_right_hand_side_is_the_forward_dynamics():
 
 def test_bad_input_to_models():
     m = pc.load_model(PENDULUM)
-    with pytest.raises(ValueError, match="expected 2 values, got 3"):
+    with pytest.raises(ValueError, match=r"q: expected 2 values, got 3 \(one per state, in the order theta1, theta2\)"):
         m.evaluate([0.1, 0.2, 0.3], [0, 0], PARAMS)
     with pytest.raises(ValueError, match="1-D"):
         m.evaluate(np.zeros((2, 1)), [0, 0], PARAMS)

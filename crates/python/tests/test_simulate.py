@@ -89,7 +89,7 @@ def test_plot(tmp_path):
 def test_bad_runs():
     m = pc.load_model(PENDULUM)
     params = {"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81}
-    with pytest.raises(ValueError, match="expected 4 values"):
+    with pytest.raises(ValueError, match=r"x0: expected 4 values, got 2 \(one per state, in the order theta1, theta2, w1, w2\)"):
         pc.simulate(m, 1.0, x0=[0.1, 0.2], params=params)
     with pytest.raises(ValueError, match="not a finite number"):
         pc.simulate(m, 1.0, x0=[float("nan"), 0, 0, 0], params=params)

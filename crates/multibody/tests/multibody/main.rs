@@ -4,6 +4,7 @@ mod articulated;
 mod articulated_pinocchio;
 mod common;
 mod constraints;
+mod derivatives_pinocchio;
 mod flexible_beam;
 mod kinematics;
 mod loops;
