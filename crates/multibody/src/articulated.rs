@@ -133,25 +133,7 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
     let q_dot: Vec<Expr> =
         (0..kin.q.len()).map(|r| Expr::add_all((0..np).map(|c| vmat[(r, c)] * kin.p[c]))).collect();
 
-    // Generalized forces on the quasi-velocities: actuators, minus the user potential's
-    // gradient F = Vᵀ ∂U/∂q (gravity enters as the base acceleration), as the terms of each
-    // quasi-velocity's sum (as many as there are sources), added once.
-    let mut tau: Vec<Vec<Expr>> = vec![Vec::new(); np];
-    if !sys.potential.is_zero() {
-        let grad: Vec<Expr> = kin.q.iter().map(|qi| sys.potential.diff(*qi)).collect();
-        for (c, t) in tau.iter_mut().enumerate() {
-            t.push(-Expr::add_all((0..kin.q.len()).map(|r| vmat[(r, c)] * grad[r])));
-        }
-    }
-    for f in &sys.forces {
-        if let Force::Joint { joint, values } = f {
-            let off = *kin.joint_offset.get(joint).ok_or(MultibodyError::UnknownJoint { joint: *joint })?;
-            for (i, v) in values.iter().enumerate().take(np.saturating_sub(off)) {
-                tau[off + i].push(*v);
-            }
-        }
-    }
-    let tau: Vec<Expr> = tau.into_iter().map(Expr::add_all).collect();
+    let tau = joint_forces(sys, &kin, &vmat)?;
 
     let positive = sys.order.iter().all(|b| numerically_psd(&sys.bodies[b]));
     let zero6: V6 = [Expr::zero(); 6];
@@ -302,6 +284,33 @@ pub fn forward_dynamics(sys: &MultibodySystem) -> Result<ForwardDynamics, Multib
     Ok(ForwardDynamics { q: kin.q.clone(), p: kin.p.clone(), q_dot, p_dot })
 }
 
+/// The generalized forces on the quasi-velocities: actuators, minus the user potential's
+/// gradient `F = Vᵀ ∂U/∂q` (gravity enters the recursions as the base acceleration), each
+/// quasi-velocity's terms (as many as there are sources) added once.
+pub(crate) fn joint_forces(
+    sys: &MultibodySystem,
+    kin: &SystemKinematics,
+    vmat: &Matrix,
+) -> Result<Vec<Expr>, MultibodyError> {
+    let np = kin.p.len();
+    let mut tau: Vec<Vec<Expr>> = vec![Vec::new(); np];
+    if !sys.potential.is_zero() {
+        let grad: Vec<Expr> = kin.q.iter().map(|qi| sys.potential.diff(*qi)).collect();
+        for (c, t) in tau.iter_mut().enumerate() {
+            t.push(-Expr::add_all((0..kin.q.len()).map(|r| vmat[(r, c)] * grad[r])));
+        }
+    }
+    for f in &sys.forces {
+        if let Force::Joint { joint, values } = f {
+            let off = *kin.joint_offset.get(joint).ok_or(MultibodyError::UnknownJoint { joint: *joint })?;
+            for (i, v) in values.iter().enumerate().take(np.saturating_sub(off)) {
+                tau[off + i].push(*v);
+            }
+        }
+    }
+    Ok(tau.into_iter().map(Expr::add_all).collect())
+}
+
 /// Whether the body's mass and inertia are numbers making a positive semidefinite spatial
 /// inertia (mass ≥ 0, every principal minor of the inertia about the com ≥ 0). When every body's
 /// is, the articulated inertias are too, and the pivots `Sᵀ Iᴬ S` are nonnegative.
@@ -356,7 +365,7 @@ const SNAP: f64 = 1e-10;
 /// write right angles as rounded radians, so their rotations carry entries such as
 /// `4.9e-12` where the exact value is 0; clearing them changes the data by less than their own
 /// rounding and lets the zeros fold, which halves the work on such robots.
-fn snap<const N: usize>(v: [Expr; N]) -> [Expr; N] {
+pub(crate) fn snap<const N: usize>(v: [Expr; N]) -> [Expr; N] {
     let mag = |e: &Expr| e.as_number().map_or(0.0, |n| n.to_f64().abs());
     let scale = v.iter().map(mag).fold(0.0, f64::max);
     v.map(|e| match e.as_number() {
@@ -366,31 +375,31 @@ fn snap<const N: usize>(v: [Expr; N]) -> [Expr; N] {
 }
 
 /// [`snap`] over a 3×3 matrix as a whole.
-fn snap_rows(m: &Mat3) -> Mat3 {
+pub(crate) fn snap_rows(m: &Mat3) -> Mat3 {
     let flat = snap([m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]]);
     std::array::from_fn(|r| std::array::from_fn(|c| flat[3 * r + c]))
 }
 
 /// [`snap`] over the rotation and the translation of a placement.
-fn snap_transform(t: &Transform) -> Transform {
+pub(crate) fn snap_transform(t: &Transform) -> Transform {
     Transform { r: snap_rows(&t.r), d: snap(t.d) }
 }
 
 /// A twist of the parent frame seen in the body frame `L·X`: `Ad_{X⁻¹} Ad_{L⁻¹}`.
-fn to_child(place: &Transform, x: &Transform, tw: &V6) -> V6 {
+pub(crate) fn to_child(place: &Transform, x: &Transform, tw: &V6) -> V6 {
     x.ad_inv(&place.ad_inv(tw))
 }
 
-fn dot6(a: &V6, b: &V6) -> Expr {
+pub(crate) fn dot6(a: &V6, b: &V6) -> Expr {
     Expr::add_all((0..6).map(|i| a[i] * b[i]))
 }
 
-fn m6_vec(m: &M6, v: &V6) -> V6 {
+pub(crate) fn m6_vec(m: &M6, v: &V6) -> V6 {
     std::array::from_fn(|r| Expr::add_all((0..6).map(|c| m[r][c] * v[c])))
 }
 
 /// `v ×* h = (ω × h_ω + v × h_v; ω × h_v)` for a twist `v = (ω; v)`.
-fn force_cross(v: &V6, h: &V6) -> V6 {
+pub(crate) fn force_cross(v: &V6, h: &V6) -> V6 {
     let (w, lin) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
     let (hw, hv) = ([h[0], h[1], h[2]], [h[3], h[4], h[5]]);
     let t = add3(&cross(&w, &hw), &cross(&lin, &hv));
@@ -400,7 +409,7 @@ fn force_cross(v: &V6, h: &V6) -> V6 {
 
 /// The momentum `I v` of a rigid body (mass m, com c, inertia Ic about the com) for the frame
 /// twist `v = (ω; v)`: `h_v = m (v + ω × c)`, `h_ω = Ic ω + c × h_v`.
-fn rigid_momentum(m: Expr, c: &Vec3, ic: &Mat3, v: &V6) -> V6 {
+pub(crate) fn rigid_momentum(m: Expr, c: &Vec3, ic: &Mat3, v: &V6) -> V6 {
     let w = [v[0], v[1], v[2]];
     let vc = add3(&[v[3], v[4], v[5]], &cross(&w, c));
     let hv = scale3(&vc, m);
@@ -410,7 +419,7 @@ fn rigid_momentum(m: Expr, c: &Vec3, ic: &Mat3, v: &V6) -> V6 {
 
 /// The 6×6 inertia of a rigid body over its frame twist:
 /// `[Ic − m ĉĉ, m ĉ; −m ĉ, m 1]`.
-fn rigid_inertia(m: Expr, c: &Vec3, ic: &Mat3) -> M6 {
+pub(crate) fn rigid_inertia(m: Expr, c: &Vec3, ic: &Mat3) -> M6 {
     let cx = skew(c);
     let cc = mat3_mul(&cx, &cx);
     let mut out = [[Expr::zero(); 6]; 6];

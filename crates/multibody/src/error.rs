@@ -279,6 +279,40 @@ pub enum MultibodyError {
     /// The inertia matrix is singular (or not finite) at the state, so `p'` is undefined.
     #[error("the inertia matrix is singular at this state: the forward dynamics are undefined")]
     SingularMass,
+    /// A vector of values of the wrong length, where numbers are asked for.
+    #[error("{what}: expected {expected} values, got {got}")]
+    ValueLength {
+        /// What the values are (`q`, `p`, `tau`, …).
+        what: String,
+        /// The length expected.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A value that is NaN or infinite, where numbers are asked for.
+    #[error("{what}[{index}] is {value}: the values must be finite")]
+    NonFiniteValue {
+        /// What the values are (`q`, `p`, `tau`, …).
+        what: String,
+        /// The 0-based index of the value.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A result that is NaN or infinite at a state where the inertia matrix is not singular
+    /// (an overflow, or a coordinate singularity of the derivative asked for).
+    #[error("{what} is not finite at this state (row {row}, column {col})")]
+    NonFiniteResult {
+        /// The result (`∂p'/∂q`, …).
+        what: String,
+        /// Its 0-based row.
+        row: usize,
+        /// Its 0-based column.
+        col: usize,
+    },
+    /// A compiled evaluation failed.
+    #[error(transparent)]
+    Numeric(#[from] poincare_model::ModelError),
     /// A loops file (the loop closures of a robot description) that does not fit the robot.
     #[error("{}: {source}", path.display())]
     LoopsFile {

@@ -43,10 +43,13 @@ mod constraints;
 mod data_checks;
 mod derivatives;
 mod derivatives_eval;
+mod derivatives;
+mod derivatives_eval;
 mod equations;
 mod error;
 mod evaluate;
 mod first_order;
+mod inverse_dynamics;
 mod inverse_dynamics;
 mod joint;
 mod joint_kind;
@@ -74,10 +77,16 @@ pub use derivatives::{
     inverse_dynamics_derivatives,
 };
 pub use derivatives_eval::{CompiledDerivatives, CompiledInverseDynamics, DerivativeValues};
+pub use derivatives::{
+    DynamicsDerivatives, InverseDynamicsDerivatives, forward_dynamics_derivatives,
+    inverse_dynamics_derivatives,
+};
+pub use derivatives_eval::{CompiledDerivatives, CompiledInverseDynamics, DerivativeValues};
 pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
 pub use evaluate::{AT_POINT_RESIDUAL, PointValues};
 pub use first_order::{FirstOrder, replace_function_all};
+pub use inverse_dynamics::{InverseDynamics, inverse_dynamics};
 pub use inverse_dynamics::{InverseDynamics, inverse_dynamics};
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{

@@ -6,6 +6,7 @@
 mod codegen;
 mod columns;
 mod defaults;
+mod derivatives;
 mod errors;
 mod expr;
 mod interrupt;
@@ -51,6 +52,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::result_from, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_model, m)?)?;
     m.add_function(wrap_pyfunction!(codegen::codegen, m)?)?;
+    m.add_function(wrap_pyfunction!(derivatives::model_derivatives, m)?)?;
+    m.add_function(wrap_pyfunction!(derivatives::model_inverse_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
     Ok(())
 }

@@ -175,6 +175,8 @@ struct Multibody {
     system: MultibodySystem,
     declared: Vec<Expr>,
     equations: OnceLock<Equations>,
+    /// The compiled derivatives and inverse dynamics, made on first use.
+    derivatives: crate::derivatives::Cache,
 }
 
 /// Whether a text is an ODE model file ([`OdeFile::is_ode_table`], as `poincare simulate`
@@ -219,6 +221,18 @@ impl PyModel {
         let eq = detached(py, || create_model_sim(&m.system).map_err(model))?;
         let _ = m.equations.set(eq);
         Ok(m.equations.get().expect("set above"))
+    }
+
+    /// The multibody system, its declared parameters and its compiled derivatives; an ODE
+    /// model file has none.
+    pub(crate) fn multibody(&self) -> PyResult<(&MultibodySystem, &[Expr], &crate::derivatives::Cache)> {
+        match &self.kind {
+            Kind::Multibody(m) => Ok((&m.system, &m.declared, &m.derivatives)),
+            Kind::Ode(_) => Err(PyTypeError::new_err(format!(
+                "model {:?} is an ODE model file: it has no multibody dynamics to differentiate",
+                self.name
+            ))),
+        }
     }
 
     /// The ODE model file this model was read from, if it was one.
@@ -416,7 +430,12 @@ fn model_of_text(
             initial.iter().map(|(q, v)| (q.to_string(), serde_json::json!(v))).collect();
         file.simulate = Some(serde_json::json!({ "initial": values }).to_string());
     }
-    let kind = Kind::Multibody(Box::new(Multibody { system, declared, equations: OnceLock::new() }));
+    let kind = Kind::Multibody(Box::new(Multibody {
+        system,
+        declared,
+        equations: OnceLock::new(),
+        derivatives: crate::derivatives::Cache::default(),
+    }));
     Ok(PyModel { source, kind, name, file })
 }
 

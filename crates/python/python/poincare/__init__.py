@@ -329,3 +329,35 @@ for _name in _core.functions():
         globals()[_name] = _function(_name)
         __all__.append(_name)
 del _name
+
+
+def _derivatives(self, q, v, tau, params=None, tangent=False):
+    """The derivatives of the articulated-body forward dynamics ``p' = f(q, p, τ)`` at
+    ``(q, v, tau)``: ``(dpdot_dq, dpdot_dv, dpdot_dtau)`` as 2-D NumPy arrays (Fortran order),
+    ``∂p'/∂q`` (``n × n_q``), ``∂p'/∂p`` (``n × n``) and ``∂p'/∂τ = M⁻¹`` (``n × n``).
+
+    ``q`` and ``v`` are the model's coordinates and quasi-velocities (``Model.q``,
+    ``Model.p``), ``tau`` generalized forces on the quasi-velocities added to the model's own
+    (sequences in that order, or dicts by name); the model's inputs are 0 unless ``params``
+    gives them, its declared parameters must be given. ``∂/∂q`` is taken in the coordinates
+    (for a free joint its Euler angles and position); with ``tangent=True`` it is
+    ``∂p'/∂q · V(q)`` (``n × n``), the tangent space of Pinocchio's ``computeABADerivatives``
+    (a free joint displaced by a twist in its own frame). Derived and compiled to native code
+    on the first call, then kept with the model. Values of the wrong length or not finite
+    raise ``ValueError``; a state where the inertia matrix is singular (a massless subtree)
+    raises :class:`ModelError`.
+    """
+    return _core._model_derivatives(self, q, v, tau, params, tangent)
+
+
+def _inverse_dynamics(self, q, v, a, params=None):
+    """The recursive Newton–Euler inverse dynamics at ``(q, v, a)``: the generalized forces
+    ``τ = M a + C p + F − Q`` (a 1-D NumPy array) that, added to the model's own forces (its
+    inputs 0 unless ``params`` gives them), make ``p' = a``. Arguments and errors as
+    ``Model.derivatives``.
+    """
+    return _core._model_inverse_dynamics(self, q, v, a, params)
+
+
+Model.derivatives = _derivatives
+Model.inverse_dynamics = _inverse_dynamics

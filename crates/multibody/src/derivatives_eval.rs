@@ -1,0 +1,267 @@
+//! The derivatives of the dynamics compiled by a [`Backend`] (the tape interpreter, or native
+//! code with `poincare_jit::Jit`) and evaluated at numbers, with their input checked and their
+//! output refused when it is not finite.
+
+use poincare_cas::{Expr, Matrix};
+use poincare_model::{Backend, Evaluate};
+
+use crate::derivatives::DynamicsDerivatives;
+use crate::error::MultibodyError;
+use crate::inverse_dynamics::InverseDynamics;
+
+/// The numbers of the forward dynamics' derivatives at one state; the matrices are
+/// column-major (the layout of NumPy's Fortran order, Eigen and MATLAB): entry `(r, c)` of an
+/// `n`-row matrix is at `r + n c`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DerivativeValues {
+    /// `p'` (`n`).
+    pub p_dot: Vec<f64>,
+    /// `∂p'/∂q` (`n × n_q`, or `n × n` in the tangent space).
+    pub dpdot_dq: Vec<f64>,
+    /// `∂p'/∂p` (`n × n`).
+    pub dpdot_dp: Vec<f64>,
+    /// `∂p'/∂τ = M⁻¹` (`n × n`).
+    pub dpdot_dtau: Vec<f64>,
+}
+
+/// Symbols of `exprs` that are none of `known`, sorted by name.
+fn other_symbols(exprs: &[Expr], known: &[Expr]) -> Vec<Expr> {
+    let mut out: Vec<Expr> =
+        poincare_cas::free_symbols_all(exprs).into_iter().filter(|s| !known.contains(s)).collect();
+    out.sort_by_key(|s| s.to_string());
+    out
+}
+
+/// Column-major entries of `m`.
+fn columns(m: &Matrix) -> impl Iterator<Item = Expr> + '_ {
+    (0..m.cols()).flat_map(move |c| (0..m.rows()).map(move |r| m[(r, c)]))
+}
+
+/// Checks the length and finiteness of `values` (called `what`).
+fn check(what: &str, values: &[f64], expected: usize) -> Result<(), MultibodyError> {
+    if values.len() != expected {
+        return Err(MultibodyError::ValueLength { what: what.into(), expected, got: values.len() });
+    }
+    if let Some((index, value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(MultibodyError::NonFiniteValue { what: what.into(), index, value: *value });
+    }
+    Ok(())
+}
+
+/// The first entry of a column-major `rows`-row block that is not finite, as `(row, col)`.
+fn non_finite(block: &[f64], rows: usize) -> Option<(usize, usize)> {
+    block.iter().position(|v| !v.is_finite()).map(|i| (i % rows.max(1), i / rows.max(1)))
+}
+
+/// [`DynamicsDerivatives`] compiled once by the backend `B`: `p'`, `∂p'/∂q`, `∂p'/∂p` and
+/// `∂p'/∂τ` at `(q, p, τ)` and the values of the model's other symbols
+/// ([`parameters`](Self::parameters): inputs and parameters).
+#[derive(Clone, Debug)]
+pub struct CompiledDerivatives<B: Backend> {
+    n: usize,
+    nq: usize,
+    dq_cols: usize,
+    parameters: Vec<Expr>,
+    eval: B::Evaluator,
+    args: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl<B: Backend> CompiledDerivatives<B> {
+    /// Compiles `d`; with `tangent`, `∂p'/∂q` is the tangent-space `∂p'/∂q · V(q)`
+    /// ([`DynamicsDerivatives::dpdot_dq_tangent`], `n × n`) instead of the coordinates'
+    /// (`n × n_q`).
+    ///
+    /// # Errors
+    /// The backend's compilation errors.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_model::Interpreter;
+    /// # use poincare_multibody::{Body, CompiledDerivatives, DerivativeValues, Joint, MultibodySystem, forward_dynamics_derivatives};
+    /// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let body = Body::rigid(1).mass(Expr::int(2)).com([Expr::int(1), 0.into(), 0.into()]).build().unwrap();
+    /// let sys = MultibodySystem::builder().joint(joint).body(body).chain(&[(1, 1)]).build().unwrap();
+    /// let d = forward_dynamics_derivatives(&sys).unwrap();
+    /// let mut f = CompiledDerivatives::<Interpreter>::new(&d, false).unwrap();
+    /// let mut out = f.values();
+    /// f.eval(&[0.1], &[0.5], &[4.0], &[], &mut out).unwrap();
+    /// assert_eq!(out.p_dot, vec![2.0]);
+    /// assert_eq!(out.dpdot_dtau, vec![0.5]);
+    /// assert!(f.eval(&[f64::NAN], &[0.5], &[4.0], &[], &mut out).is_err());
+    /// ```
+    pub fn new(d: &DynamicsDerivatives, tangent: bool) -> Result<Self, B::Error> {
+        let (n, nq) = (d.p.len(), d.q.len());
+        let dq = if tangent { d.dpdot_dq_tangent() } else { d.dpdot_dq.clone() };
+        let mut outputs = d.p_dot.clone();
+        outputs.extend(columns(&dq));
+        outputs.extend(columns(&d.dpdot_dp));
+        outputs.extend(columns(&d.dpdot_dtau));
+        let known: Vec<Expr> = d.q.iter().chain(&d.p).chain(&d.tau).copied().collect();
+        let parameters = other_symbols(&outputs, &known);
+        let layout: Vec<Expr> = known.iter().chain(&parameters).copied().collect();
+        let eval = B::compile(&outputs, &layout)?;
+        let len = outputs.len();
+        Ok(CompiledDerivatives {
+            n,
+            nq,
+            dq_cols: dq.cols(),
+            args: vec![0.0; layout.len()],
+            parameters,
+            eval,
+            out: vec![0.0; len],
+        })
+    }
+
+    /// The symbols besides `q`, `p` and `τ` whose values [`eval`](Self::eval) takes, in its
+    /// order (sorted by name): the model's inputs and parameters.
+    pub fn parameters(&self) -> &[Expr] {
+        &self.parameters
+    }
+
+    /// Buffers of the right sizes for [`eval`](Self::eval).
+    pub fn values(&self) -> DerivativeValues {
+        let n = self.n;
+        DerivativeValues {
+            p_dot: vec![0.0; n],
+            dpdot_dq: vec![0.0; n * self.dq_cols],
+            dpdot_dp: vec![0.0; n * n],
+            dpdot_dtau: vec![0.0; n * n],
+        }
+    }
+
+    /// Evaluates at `(q, p, τ)` with `parameters` (in the order of
+    /// [`parameters`](Self::parameters)) into `out` (from [`values`](Self::values)).
+    ///
+    /// # Errors
+    /// [`MultibodyError::ValueLength`] for a vector of the wrong length,
+    /// [`MultibodyError::NonFiniteValue`] for a NaN or infinite value,
+    /// [`MultibodyError::SingularMass`] when `p'` or `M⁻¹` is not finite (a singular inertia
+    /// matrix), [`MultibodyError::NonFiniteResult`] for a derivative that is not finite.
+    pub fn eval(
+        &mut self,
+        q: &[f64],
+        p: &[f64],
+        tau: &[f64],
+        parameters: &[f64],
+        out: &mut DerivativeValues,
+    ) -> Result<(), MultibodyError> {
+        let (n, nq) = (self.n, self.nq);
+        check("q", q, nq)?;
+        check("p", p, n)?;
+        check("tau", tau, n)?;
+        check("parameters", parameters, self.parameters.len())?;
+        for (dst, src) in self.args.iter_mut().zip(q.iter().chain(p).chain(tau).chain(parameters)) {
+            *dst = *src;
+        }
+        self.eval.eval(&self.args, &mut self.out)?;
+        let (pd, rest) = self.out.split_at(n);
+        let (dq, rest) = rest.split_at(n * self.dq_cols);
+        let (dp, dtau) = rest.split_at(n * n);
+        if non_finite(pd, n).is_some() || non_finite(dtau, n).is_some() {
+            return Err(MultibodyError::SingularMass);
+        }
+        for (what, block) in [("∂p'/∂q", dq), ("∂p'/∂p", dp)] {
+            if let Some((row, col)) = non_finite(block, n) {
+                return Err(MultibodyError::NonFiniteResult { what: what.into(), row, col });
+            }
+        }
+        let sizes = [
+            (out.p_dot.len(), n, "p_dot"),
+            (out.dpdot_dq.len(), dq.len(), "dpdot_dq"),
+            (out.dpdot_dp.len(), n * n, "dpdot_dp"),
+            (out.dpdot_dtau.len(), n * n, "dpdot_dtau"),
+        ];
+        if let Some((got, expected, what)) = sizes.into_iter().find(|(g, e, _)| g != e) {
+            return Err(MultibodyError::ValueLength { what: what.into(), expected, got });
+        }
+        out.p_dot.copy_from_slice(pd);
+        out.dpdot_dq.copy_from_slice(dq);
+        out.dpdot_dp.copy_from_slice(dp);
+        out.dpdot_dtau.copy_from_slice(dtau);
+        Ok(())
+    }
+}
+
+/// [`InverseDynamics`] compiled once by the backend `B`: `τ` at `(q, p, a)` and the values of
+/// the model's other symbols.
+#[derive(Clone, Debug)]
+pub struct CompiledInverseDynamics<B: Backend> {
+    n: usize,
+    nq: usize,
+    parameters: Vec<Expr>,
+    eval: B::Evaluator,
+    args: Vec<f64>,
+}
+
+impl<B: Backend> CompiledInverseDynamics<B> {
+    /// Compiles `id`.
+    ///
+    /// # Errors
+    /// The backend's compilation errors.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_model::Interpreter;
+    /// # use poincare_multibody::{Body, CompiledInverseDynamics, Joint, MultibodySystem, inverse_dynamics};
+    /// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let body = Body::rigid(1).mass(Expr::int(2)).com([Expr::int(1), 0.into(), 0.into()]).build().unwrap();
+    /// let sys = MultibodySystem::builder().joint(joint).body(body).chain(&[(1, 1)]).build().unwrap();
+    /// let mut f = CompiledInverseDynamics::<Interpreter>::new(&inverse_dynamics(&sys).unwrap()).unwrap();
+    /// let mut tau = [0.0];
+    /// f.eval(&[0.1], &[0.5], &[3.0], &[], &mut tau).unwrap();
+    /// assert_eq!(tau, [6.0]);
+    /// ```
+    pub fn new(id: &InverseDynamics) -> Result<Self, B::Error> {
+        let known: Vec<Expr> = id.q.iter().chain(&id.p).chain(&id.a).copied().collect();
+        let parameters = other_symbols(&id.tau, &known);
+        let layout: Vec<Expr> = known.iter().chain(&parameters).copied().collect();
+        let eval = B::compile(&id.tau, &layout)?;
+        Ok(CompiledInverseDynamics {
+            n: id.p.len(),
+            nq: id.q.len(),
+            args: vec![0.0; layout.len()],
+            parameters,
+            eval,
+        })
+    }
+
+    /// The symbols besides `q`, `p` and `a` whose values [`eval`](Self::eval) takes, sorted by
+    /// name.
+    pub fn parameters(&self) -> &[Expr] {
+        &self.parameters
+    }
+
+    /// `τ` at `(q, p, a)` with `parameters` into `tau`.
+    ///
+    /// # Errors
+    /// [`MultibodyError::ValueLength`] for a vector of the wrong length,
+    /// [`MultibodyError::NonFiniteValue`] for a NaN or infinite value,
+    /// [`MultibodyError::NonFiniteResult`] when `τ` is not finite.
+    pub fn eval(
+        &mut self,
+        q: &[f64],
+        p: &[f64],
+        a: &[f64],
+        parameters: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), MultibodyError> {
+        check("q", q, self.nq)?;
+        check("p", p, self.n)?;
+        check("a", a, self.n)?;
+        check("parameters", parameters, self.parameters.len())?;
+        if tau.len() != self.n {
+            return Err(MultibodyError::ValueLength { what: "tau".into(), expected: self.n, got: tau.len() });
+        }
+        for (dst, src) in self.args.iter_mut().zip(q.iter().chain(p).chain(a).chain(parameters)) {
+            *dst = *src;
+        }
+        self.eval.eval(&self.args, tau)?;
+        if let Some((row, _)) = non_finite(tau, self.n) {
+            return Err(MultibodyError::NonFiniteResult { what: "τ".into(), row, col: 0 });
+        }
+        Ok(())
+    }
+}
