@@ -24,7 +24,9 @@
 //! that table alone. A third, "MJCF models against MuJoCo" (dm_control's humanoid, Gymnasium's
 //! ant, walker2d and half_cheetah read by `load_mjcf`), times the forward dynamics against
 //! MuJoCo's `mj_forward` and `mj_fwdAcceleration` ([`crate::bench_mjcf`]); `--mjcf-only` prints
-//! that table alone.
+//! that table alone. A fourth, "derivatives of the forward dynamics", times the JIT-compiled
+//! `∂p'/∂(q, p, τ)` against Pinocchio's `computeABADerivatives` ([`crate::bench_derivatives`]);
+//! `--derivatives-only` prints that table alone.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -114,6 +116,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
     if args.iter().any(|a| a == "--mjcf-only") {
         return crate::bench_mjcf::run();
     }
+    if args.iter().any(|a| a == "--derivatives-only") {
+        return crate::bench_derivatives::run(&robots);
+    }
     let harness = build_harness();
     // Measured rows, or the name and why not (a robot file is missing).
     let mut rows: Vec<Result<Row, (&str, String)>> = Vec::new();
@@ -177,6 +182,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     );
     let measured: Vec<&Row> = rows.iter().filter_map(|r| r.as_ref().ok()).collect();
     println!("\n{}", targets(&measured));
+    crate::bench_derivatives::run(&robots)?;
     crate::bench_constrained::run(&robots)?;
     crate::bench_mjcf::run()
 }

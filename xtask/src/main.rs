@@ -4,8 +4,10 @@
 //! - `bench-dynamics [--derive-only]`: multibody derivations (tracked vehicle, pendulum and
 //!   rotated chains) against SymPy, and the tracked vehicle's 4 s run; `--derive-only` prints the
 //!   derivation tables alone.
-//! - `bench-robots [--constrained-only | --mjcf-only]`: example-robot-data URDFs and rotated
-//!   chains, derivation to forward dynamics, against Pinocchio in C++; then closed-loop
+//! - `bench-robots [--constrained-only | --mjcf-only | --derivatives-only]`: example-robot-data
+//!   URDFs and rotated chains, derivation to forward dynamics, against Pinocchio in C++; then
+//!   the JIT-compiled derivatives of the forward dynamics against Pinocchio's
+//!   `computeABADerivatives` (`--derivatives-only`: that table alone); then closed-loop
 //!   mechanisms (four-bar, delta robot, Cassie, knee leg), constrained forward dynamics against
 //!   Pinocchio's `constraintDynamics` (`--constrained-only`: that table alone); then MuJoCo
 //!   models (dm_control's humanoid, Gymnasium's ant, walker2d, half_cheetah) read by
@@ -16,6 +18,7 @@
 
 mod bench_cas;
 mod bench_constrained;
+mod bench_derivatives;
 mod bench_dynamics;
 mod bench_jit;
 mod bench_magbear;
