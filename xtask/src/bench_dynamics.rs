@@ -11,8 +11,13 @@
 //! (`models::rotated_chain`, as real robot descriptions are) and reports the JSON document
 //! `poincare dynamics --emit json` writes: its bytes, with the DAG kept shared.
 //!
+//! A third table (`long_chains`) reads URDF chains of 50 to 1000 links and a 2000-joint star
+//! as `poincare dynamics` does, each in a child process: DAG nodes, JSON bytes, time and peak
+//! memory of the whole document and of `--only M,Cp,F,Q`, and the exponents fitted to them.
+//!
 //! `cargo xtask bench-dynamics --derive-only` prints the two derivation tables alone, without
-//! SymPy and the simulation: a quick check of derivation times and DAG sizes after a change.
+//! SymPy, the long chains and the simulation: a quick check of derivation times and DAG sizes
+//! after a change; `--long-chains` prints the long-chain table alone.
 //! Every derivation of a table runs in the one process, so the warm figures are repeats in an
 //! expression store that already holds the models derived before. Wall times grow with the
 //! machine's load (printed below the tables); to compare two versions of the code, compare
@@ -33,12 +38,15 @@ use serde_json::Value;
 use crate::peers::peers_dir;
 use crate::timing::{fmt_secs, load_average, machine_line, median};
 
+#[path = "long_chains.rs"]
+mod long_chains;
+
 #[path = "../../crates/multibody/examples/tracked_vehicle_run.rs"]
 #[allow(dead_code, missing_docs)]
 pub(crate) mod tracked_run;
 
 /// One-line description for the usage text.
-pub const ABOUT: &str = "[--derive-only] multibody derivations against SymPy and the tracked vehicle's 4 s run; --derive-only: the derivation tables alone";
+pub const ABOUT: &str = "[--derive-only | --long-chains] multibody derivations against SymPy, long URDF chains (nodes, JSON bytes, time, peak memory, fitted exponents) and the tracked vehicle's 4 s run; --derive-only: the derivation tables alone; --long-chains: the long-chain table alone";
 const SYMPY_HINT: &str = "peer not installed (pip install sympy)";
 /// Time limit of one SymPy derivation.
 const PEER_LIMIT: Duration = Duration::from_secs(120);
@@ -146,10 +154,23 @@ fn sympy_chain(n: usize) -> Result<(f64, String), String> {
 /// equilibrium or the simulation fails.
 pub fn run(args: &[String]) -> Result<(), String> {
     let mut derive_only = false;
+    if args.first().is_some_and(|a| a == "--child") {
+        return long_chains::child(&args[1..]);
+    }
     for a in args {
         match a.as_str() {
             "--derive-only" => derive_only = true,
-            other => return Err(format!("bench-dynamics: unknown option {other} (known: --derive-only)")),
+            "--long-chains" => {
+                let load_before = load_average();
+                print!("{}", long_chains::table());
+                println!("\n{}", machine_line(&load_before));
+                return Ok(());
+            }
+            other => {
+                return Err(format!(
+                    "bench-dynamics: unknown option {other} (known: --derive-only, --long-chains)"
+                ));
+            }
         }
     }
     let load_before = load_average();
@@ -224,8 +245,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         Some((median(&mut times), steps))
     };
     let rotated = rotated_table()?;
+    let long = if derive_only { None } else { Some(long_chains::table()) };
     print!("{}", table(&rows, version.as_deref()));
     print!("\n{rotated}");
+    if let Some(long) = long {
+        print!("\n{long}");
+    }
     if let Some((sim, steps)) = crossing {
         println!(
             "\ntracked vehicle 4 s bump crossing (DOPRI5, rtol 1e-6, atol 1e-9): {} (median of 3, {steps} outputs; compile and equilibrium excluded)",

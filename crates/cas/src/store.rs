@@ -163,7 +163,7 @@ fn structural_hash(node: &Node) -> u64 {
             orders.hash(&mut h);
         }
     }
-    // Finalize (FxHash has weak high bits, which pick the shard).
+    // Finalize (FxHash has weak high bits, which tag the table's entries).
     let x = h.finish();
     x ^ (x >> 29).wrapping_mul(0xbf58_476d_1ce4_e5b9)
 }
@@ -172,7 +172,10 @@ fn structural_hash(node: &Node) -> u64 {
 pub(crate) fn intern(node: Node) -> Expr {
     let store = &*STORE;
     let hash = structural_hash(&node);
-    let shard = &store.shards[(hash >> 58) as usize % SHARDS];
+    // The shard is picked by middle bits: a table finds its buckets by the low bits and tags
+    // them with the top seven, so shards of equal top bits would leave the tags useless (every
+    // probe comparing nodes).
+    let shard = &store.shards[(hash >> 32) as usize % SHARDS];
     let mut table = shard.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     let eq = |id: &u32| store.nodes[*id as usize].node == node;
     if let Some(id) = table.find(hash, eq) {

@@ -1,4 +1,4 @@
-//! `poincare dynamics MODEL [--emit json|latex|text] [--at q1=…,p1=… --set name=value]`: the
+//! `poincare dynamics MODEL [--emit json|latex|text] [--only M,Cp,F,Q] [--at q1=…,p1=… --set name=value]`: the
 //! equations of motion of a multibody model file (TOML or URDF),
 //! `q' = V(q) p`, `M(q) p' + C(q,p) p + F(q,p) = Q`, symbolically or at one numeric state.
 
@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use poincare_cas::{Expr, Tape, free_symbols_all};
 use poincare_multibody::{
-    Emit, Equations, EquationsReport, MultibodySystem, UrdfModel, UrdfOptions, create_model_sim,
-    forward_dynamics, is_robot_file, load_model, load_robot, multiplier_form,
+    Emit, Equations, EquationsOptions, EquationsReport, MultibodySystem, Part, UrdfModel, UrdfOptions,
+    create_model_sim_with, forward_dynamics, is_robot_file, load_model, load_robot, multiplier_form,
 };
 
 use crate::error::CliError;
@@ -30,6 +30,11 @@ pub struct DynamicsArgs {
     /// Output format: JSON (named shared intermediates, then the matrices), LaTeX, or text.
     #[arg(long, value_enum, default_value_t = EmitFormat::Text)]
     pub emit: EmitFormat,
+    /// Emit only these parts, comma separated, by their JSON names: q, p, V, V_blocks, X, H, M,
+    /// C, Cp, F, Q (`--only M,Cp,F,Q` is what a simulation needs, and leaves out C, most of a
+    /// long chain's document, which is then not derived). JSON and text.
+    #[arg(long)]
+    pub only: Option<String>,
     /// Evaluate at a state instead: every coordinate and quasi-velocity as `name=value`, comma
     /// separated (`--at q1=0.1,q2=0.2,w1=0,w2=0`). Prints M, Cp, F, Q and pdot as JSON numbers.
     #[arg(long, allow_hyphen_values = true)]
@@ -103,8 +108,26 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
         strict: args.strict,
         ..UrdfOptions::default()
     };
+    let parts = match &args.only {
+        Some(list) => {
+            let why = if args.at.is_some() {
+                Some("is used with --emit, not with --at")
+            } else if matches!(args.emit, EmitFormat::Latex) {
+                Some("applies to --emit json and text (LaTeX writes the whole equation)")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(CliError::BadArgument { arg: "--only".into(), why: why.into() });
+            }
+            only_parts(list)?
+        }
+        None => Part::ALL.to_vec(),
+    };
     let (sys, params) = load(&args.model, &urdf, args.loops.as_deref())?;
-    let eq = create_model_sim(&sys).map_err(CliError::model_argument(args.model.display().to_string()))?;
+    let options = EquationsOptions { matrix_c: parts.contains(&Part::C) || args.at.is_some() };
+    let eq = create_model_sim_with(&sys, options)
+        .map_err(CliError::model_argument(args.model.display().to_string()))?;
     if let Some(at) = &args.at {
         return at_point(&sys, &eq, &params, at, &args.set);
     }
@@ -116,7 +139,24 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
         EmitFormat::Latex => Emit::Latex,
         EmitFormat::Text => Emit::Text,
     };
-    Ok(EquationsReport::new(&eq, &params).render(emit))
+    Ok(EquationsReport::with_parts(&eq, &params, &parts).render(emit))
+}
+
+/// The parts named in `--only`, refusing an unknown or repeated name.
+fn only_parts(list: &str) -> Result<Vec<Part>, CliError> {
+    let mut parts = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let bad = |why: String| CliError::BadArgument { arg: format!("--only {list}"), why };
+        let part = Part::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = Part::ALL.iter().map(|p| p.name()).collect();
+            bad(format!("`{name}` is not a part of the equations (known: {})", known.join(", ")))
+        })?;
+        if parts.contains(&part) {
+            return Err(bad(format!("`{name}` is given twice")));
+        }
+        parts.push(part);
+    }
+    Ok(parts)
 }
 
 /// `--at` and `--set`: the state and parameters by name, checked, then evaluated. `pdot` comes

@@ -10,6 +10,7 @@
 use std::collections::BTreeMap;
 
 use poincare_cas::{Expr, Matrix};
+use rustc_hash::FxHashMap;
 
 use crate::body::BodyKind;
 use crate::error::MultibodyError;
@@ -19,19 +20,21 @@ use crate::system::MultibodySystem;
 use crate::system_kinematics::SystemKinematics;
 
 /// Sums collected per entry, added once at the end (repeated `+` would intern every partial sum).
+/// Only the entries that get terms are stored: M of a tree is sparse (an entry is nonzero only
+/// for two joints of which one is at or above the other).
 struct Accumulator {
     n: usize,
-    terms: Vec<Vec<Expr>>,
+    terms: FxHashMap<(usize, usize), Vec<Expr>>,
 }
 
 impl Accumulator {
     fn new(n: usize) -> Accumulator {
-        Accumulator { n, terms: vec![Vec::new(); n * n] }
+        Accumulator { n, terms: FxHashMap::default() }
     }
 
     fn add(&mut self, i: usize, j: usize, e: Expr) {
         if !e.is_zero() {
-            self.terms[i * self.n + j].push(e);
+            self.terms.entry((i, j)).or_default().push(e);
         }
     }
 
@@ -42,9 +45,11 @@ impl Accumulator {
     }
 
     fn finish(self) -> Matrix {
-        let n = self.n;
-        let mut it = self.terms.into_iter();
-        Matrix::from_fn(n, n, |_, _| Expr::add_all(it.next().unwrap_or_default()))
+        let mut m = Matrix::zeros(self.n, self.n);
+        for ((i, j), t) in self.terms {
+            m[(i, j)] = Expr::add_all(t);
+        }
+        m
     }
 }
 

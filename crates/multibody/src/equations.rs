@@ -15,8 +15,9 @@
 
 use std::collections::BTreeMap;
 
-use poincare_cas::fixed::{Vec3, add3, cross, dot, mat3_vec, scale3};
+use poincare_cas::fixed::{Vec3, add3, cross, dot, mat3_transpose, mat3_vec, scale3};
 use poincare_cas::{Differentiator, Expr, Matrix, subs_all};
+use rustc_hash::FxHashSet;
 
 use crate::body::BodyKind;
 use crate::body_motion::{BodyMotion, body_motions};
@@ -105,8 +106,42 @@ pub fn create_model(sys: &MultibodySystem) -> Result<Model, MultibodyError> {
 /// assert_eq!(eq.f[0], g * l * m * Expr::symbol("a").cos());
 /// ```
 pub fn create_model_sim(sys: &MultibodySystem) -> Result<Equations, MultibodyError> {
+    create_model_sim_with(sys, EquationsOptions::default())
+}
+
+/// What [`create_model_sim_with`] derives besides `q' = V p`, M, C p, F and Q.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EquationsOptions {
+    /// Form the matrix C(q, p) (true by default). Simulation needs only C p; without C,
+    /// [`Equations::c`] is the 0×0 matrix, and a long chain derives and prints much faster.
+    pub matrix_c: bool,
+}
+
+impl Default for EquationsOptions {
+    fn default() -> EquationsOptions {
+        EquationsOptions { matrix_c: true }
+    }
+}
+
+/// [`create_model_sim`] with a choice of what to derive.
+///
+/// # Errors
+/// As [`create_model_sim`].
+///
+/// # Example
+/// ```
+/// # use poincare_multibody::{EquationsOptions, create_model_sim, create_model_sim_with, models};
+/// let sys = models::pendulum_chain(3).unwrap();
+/// let eq = create_model_sim_with(&sys, EquationsOptions { matrix_c: false }).unwrap();
+/// assert_eq!((eq.c.rows(), eq.c.cols()), (0, 0));
+/// assert_eq!(eq.cp, create_model_sim(&sys).unwrap().cp);
+/// ```
+pub fn create_model_sim_with(
+    sys: &MultibodySystem,
+    options: EquationsOptions,
+) -> Result<Equations, MultibodyError> {
     let kin = SystemKinematics::new(sys)?;
-    equations_from(sys, &kin)
+    equations_with(sys, &kin, options)
 }
 
 /// The velocity-product part of body `b`'s own equations, `Ĵᵦᵀ(Mᵦ J̇ᵦ p + Ṁᵦ uᵦ + bias)`, split
@@ -207,9 +242,63 @@ fn velocity_products(
     parts.into_iter().map(Expr::add_all).collect()
 }
 
-pub(crate) fn equations_from(
+/// C = ½ ∂(C p)/∂p (Euler's theorem: C p is homogeneous quadratic in p), one memoized
+/// differentiator per p_j over all rows; a row is differentiated only by the p_j it holds (in
+/// a tree most rows hold few of them).
+fn matrix_c(p: &[Expr], cp: &[Expr]) -> Matrix {
+    let np = p.len();
+    let all: FxHashSet<Expr> = p.iter().copied().collect();
+    let held: Vec<FxHashSet<Expr>> =
+        cp.iter().map(|e| Expr::postorder(&[*e]).into_iter().filter(|n| all.contains(n)).collect()).collect();
+    let mut c = Matrix::zeros(cp.len(), np);
+    for (j, pj) in p.iter().enumerate() {
+        let mut d = Differentiator::new(*pj);
+        for (i, cpi) in cp.iter().enumerate() {
+            if held[i].contains(pj) {
+                c[(i, j)] = simplify(d.diff(*cpi) / 2);
+            }
+        }
+    }
+    c
+}
+
+/// The gravity part of F of a tree of rigid bodies, `Σ_b J_bᵀ w_b` with `w_b` the wrench that
+/// body b's weight `m g` exerts against the motion at its frame origin, `(−c × m g_b, −m g_b)`
+/// in its axes (`g_b = R_bᵀ g`, carried down the tree link by link): the wrenches are summed up
+/// the tree as in the backward pass of Newton–Euler and projected on each link's columns.
+fn gravity_forces(sys: &MultibodySystem, kin: &SystemKinematics) -> Vec<Expr> {
+    let mut down: BTreeMap<u32, Vec3> = BTreeMap::new();
+    let mut total: BTreeMap<u32, [Expr; 6]> = BTreeMap::new();
+    for b in &sys.order {
+        let link = &kin.links[b];
+        let g_parent = down.get(&link.parent).copied().unwrap_or(sys.gravity);
+        let gb = mat3_vec(&mat3_transpose(&link.g.r), &g_parent).map(simplify_small);
+        let body = &sys.bodies[b];
+        let f = scale3(&gb, -body.mass);
+        let tau = cross(&body.com(), &f);
+        total.insert(*b, [tau[0], tau[1], tau[2], f[0], f[1], f[2]]);
+        down.insert(*b, gb);
+    }
+    let mut parts: Vec<Vec<Expr>> = vec![Vec::new(); kin.p.len()];
+    for b in sys.order.iter().rev() {
+        let link = &kin.links[b];
+        let wr = total[b];
+        for (i, e) in &link.local {
+            parts[*i].push(dot6(e, &wr));
+        }
+        if link.parent != 0 {
+            let up = link.g.wrench_to_parent(&wr).map(simplify_small);
+            let p = total.get_mut(&link.parent).expect("parent precedes child in the body order");
+            *p = add6(p, &up);
+        }
+    }
+    parts.into_iter().map(Expr::add_all).collect()
+}
+
+fn equations_with(
     sys: &MultibodySystem,
     kin: &SystemKinematics,
+    options: EquationsOptions,
 ) -> Result<Equations, MultibodyError> {
     let (q, p) = (kin.q.clone(), kin.p.clone());
     let np = p.len();
@@ -221,23 +310,18 @@ pub(crate) fn equations_from(
         .iter()
         .map(|b| Ok((*b, body_terms(sys, kin, *b, &motions[b], &qdot)?)))
         .collect::<Result<_, MultibodyError>>()?;
-    let mut m = mass_matrix(sys, kin)?.map(simplify);
+    let raw = mass_matrix(sys, kin)?;
     // M is symmetric; with float data its two triangles can differ by rounding (the sums are
     // accumulated in different orders), so the upper one is the lower one's mirror.
+    let mut m = Matrix::zeros(np, np);
     for i in 0..np {
-        for j in 0..i {
+        for j in 0..=i {
+            m[(i, j)] = simplify(raw[(i, j)]);
             m[(j, i)] = m[(i, j)];
         }
     }
     let cp: Vec<Expr> = velocity_products(sys, kin, &terms).into_iter().map(simplify).collect();
-    // C = ½ ∂(C p)/∂p, one memoized differentiator per p_j over all rows.
-    let mut c = Matrix::zeros(np, np);
-    for (j, pj) in p.iter().enumerate() {
-        let mut d = Differentiator::new(*pj);
-        for (i, cpi) in cp.iter().enumerate() {
-            c[(i, j)] = simplify(d.diff(*cpi) / 2);
-        }
-    }
+    let c = if options.matrix_c { matrix_c(&p, &cp) } else { Matrix::zeros(0, 0) };
     let u_grav: Vec<Expr> = sys
         .order
         .iter()
@@ -263,13 +347,23 @@ pub(crate) fn equations_from(
     }
     let pot = simplify(Expr::add_all(u_grav.into_iter().chain([sys.potential]).chain(strain)));
     let dissipation = Expr::add_all(diss);
-    let grad: Vec<Expr> = q.iter().map(|qi| pot.diff(*qi)).collect();
+    let rigid = sys.bodies.values().all(|b| matches!(b.kind, BodyKind::Rigid { .. }));
+    // Vᵀ ∂U/∂q: for rigid bodies the gravity part by the backward pass (O(n) along a chain,
+    // where the gradient of U would hold every body's height in every row), the user's
+    // potential by its gradient; with flexible bodies the gradient of all of U.
+    let (grad, gravity): (Vec<Expr>, Vec<Expr>) = if rigid {
+        let grad = q.iter().map(|qi| simplify(sys.potential).diff(*qi)).collect();
+        (grad, gravity_forces(sys, kin))
+    } else {
+        (q.iter().map(|qi| pot.diff(*qi)).collect(), vec![Expr::zero(); np])
+    };
     let f: Vec<Expr> = vmat
         .transpose()
         .mul_vec(&grad)?
         .iter()
+        .zip(&gravity)
         .zip(&p)
-        .map(|(g, pi)| simplify(*g + dissipation.diff(*pi)))
+        .map(|((g, w), pi)| simplify(*w + *g + dissipation.diff(*pi)))
         .collect();
     let q_forces = generalized_forces(sys, kin)?;
     let kinetic_energy = simplify(Expr::add_all(ke));

@@ -43,13 +43,10 @@ mod constraints;
 mod data_checks;
 mod derivatives;
 mod derivatives_eval;
-mod derivatives;
-mod derivatives_eval;
 mod equations;
 mod error;
 mod evaluate;
 mod first_order;
-mod inverse_dynamics;
 mod inverse_dynamics;
 mod joint;
 mod joint_kind;
@@ -77,16 +74,13 @@ pub use derivatives::{
     inverse_dynamics_derivatives,
 };
 pub use derivatives_eval::{CompiledDerivatives, CompiledInverseDynamics, DerivativeValues};
-pub use derivatives::{
-    DynamicsDerivatives, InverseDynamicsDerivatives, forward_dynamics_derivatives,
-    inverse_dynamics_derivatives,
+pub use equations::{
+    Equations, EquationsOptions, Model, create_model, create_model_sim, create_model_sim_with,
+    generalized_force,
 };
-pub use derivatives_eval::{CompiledDerivatives, CompiledInverseDynamics, DerivativeValues};
-pub use equations::{Equations, Model, create_model, create_model_sim, generalized_force};
 pub use error::MultibodyError;
 pub use evaluate::{AT_POINT_RESIDUAL, PointValues};
 pub use first_order::{FirstOrder, replace_function_all};
-pub use inverse_dynamics::{InverseDynamics, inverse_dynamics};
 pub use inverse_dynamics::{InverseDynamics, inverse_dynamics};
 pub use joint::{Joint, JointBuilder};
 pub use joint_kind::{
@@ -99,7 +93,7 @@ pub use model_file::{LoadedModel, load_model, parse_model};
 pub use multibody_ode::{MultibodyOde, OdeError, OdeSpec, equations_ode, multibody_ode};
 pub use poincare_model::IoError;
 pub use printed_size::printed_len_all;
-pub use report::{Emit, EquationsReport};
+pub use report::{Emit, EquationsReport, Part};
 pub use simplify::simplify;
 pub use system::{Constraint, DependentRows, Force, MultibodySystem, SystemBuilder};
 pub use system_kinematics::SystemKinematics;

@@ -174,7 +174,7 @@ fn end_frame(kin: &SystemKinematics, end: &LoopEnd) -> (Transform, Matrix) {
         return (place, Matrix::zeros(6, np));
     }
     let frame = kin.frames[&end.body].compose(&place).map_entries(simplify_small);
-    let jac = place.ad_inv_mat(&kin.jac[&end.body]).map(simplify_small);
+    let jac = place.ad_inv_mat(&kin.jacobians()[&end.body]).map(simplify_small);
     (frame, jac)
 }
 

@@ -21,8 +21,83 @@ pub enum Emit {
     Latex,
 }
 
+/// A part of the equations that a document holds, named as its JSON key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Part {
+    /// Coordinates `q`.
+    Coordinates,
+    /// Quasi-velocities `p`.
+    Velocities,
+    /// `V` (q' = V p).
+    V,
+    /// `V_blocks`, V per joint.
+    VBlocks,
+    /// `X`, the joint motions.
+    X,
+    /// `H`, the joint maps.
+    H,
+    /// `M`, the inertia matrix.
+    M,
+    /// `C`, the matrix of velocity products.
+    C,
+    /// `Cp`, the velocity products C p.
+    Cp,
+    /// `F`.
+    F,
+    /// `Q`, the generalized forces.
+    Q,
+}
+
+impl Part {
+    /// Every part, in the order of the document.
+    pub const ALL: [Part; 11] = [
+        Part::Coordinates,
+        Part::Velocities,
+        Part::V,
+        Part::VBlocks,
+        Part::X,
+        Part::H,
+        Part::M,
+        Part::C,
+        Part::Cp,
+        Part::F,
+        Part::Q,
+    ];
+
+    /// The part's name: its key in the JSON document (`q`, `p`, `V`, `V_blocks`, `X`, `H`,
+    /// `M`, `C`, `Cp`, `F`, `Q`; case matters, `q` and `Q` differ).
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Coordinates => "q",
+            Part::Velocities => "p",
+            Part::V => "V",
+            Part::VBlocks => "V_blocks",
+            Part::X => "X",
+            Part::H => "H",
+            Part::M => "M",
+            Part::C => "C",
+            Part::Cp => "Cp",
+            Part::F => "F",
+            Part::Q => "Q",
+        }
+    }
+
+    /// The part named `name`, `None` for any other name.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_multibody::Part;
+    /// assert_eq!(Part::from_name("Cp"), Some(Part::Cp));
+    /// assert_eq!(Part::from_name("cp"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Part> {
+        Part::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
 /// The equations and their ingredients, with expressions in plain syntax (matrices as rows).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// A part left out (see [`EquationsReport::with_parts`]) is empty and absent from the JSON.
+#[derive(Clone, Debug, PartialEq)]
 #[allow(non_snake_case)]
 pub struct EquationsReport {
     /// Shared subexpressions `[name, definition]`, each definition over earlier names only.
@@ -51,6 +126,34 @@ pub struct EquationsReport {
     pub F: Vec<String>,
     /// Generalized forces.
     pub Q: Vec<String>,
+    /// The parts the report holds.
+    pub parts: Vec<Part>,
+}
+
+impl Serialize for EquationsReport {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap as _;
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("intermediates", &self.intermediates)?;
+        m.serialize_entry("parameters", &self.parameters)?;
+        for part in self.parts.iter().copied() {
+            let key = part.name();
+            match part {
+                Part::Coordinates => m.serialize_entry(key, &self.q)?,
+                Part::Velocities => m.serialize_entry(key, &self.p)?,
+                Part::V => m.serialize_entry(key, &self.V)?,
+                Part::VBlocks => m.serialize_entry(key, &self.V_blocks)?,
+                Part::X => m.serialize_entry(key, &self.X)?,
+                Part::H => m.serialize_entry(key, &self.H)?,
+                Part::M => m.serialize_entry(key, &self.M)?,
+                Part::C => m.serialize_entry(key, &self.C)?,
+                Part::Cp => m.serialize_entry(key, &self.Cp)?,
+                Part::F => m.serialize_entry(key, &self.F)?,
+                Part::Q => m.serialize_entry(key, &self.Q)?,
+            }
+        }
+        m.end()
+    }
 }
 
 fn strings(v: &[Expr]) -> Vec<String> {
@@ -62,19 +165,23 @@ fn entries(m: &Matrix) -> impl Iterator<Item = Expr> + '_ {
     (0..m.rows()).flat_map(move |i| (0..m.cols()).map(move |j| m[(i, j)]))
 }
 
-/// Hands out the shared outputs in the order they were collected.
+/// Hands out the shared outputs in the order they were collected; exact zeros (most entries
+/// of V, M and C of a large tree) are not collected and print as `0`.
 struct Outputs<I: Iterator<Item = Expr>>(I);
 
 impl<I: Iterator<Item = Expr>> Outputs<I> {
     fn rows(&mut self, m: &Matrix) -> Vec<Vec<String>> {
-        (0..m.rows()).map(|_| (0..m.cols()).map(|_| self.next()).collect()).collect()
+        (0..m.rows()).map(|i| (0..m.cols()).map(|j| self.next(m[(i, j)])).collect()).collect()
     }
 
     fn list(&mut self, v: &[Expr]) -> Vec<String> {
-        v.iter().map(|_| self.next()).collect()
+        v.iter().map(|e| self.next(*e)).collect()
     }
 
-    fn next(&mut self) -> String {
+    fn next(&mut self, e: Expr) -> String {
+        if e.is_zero() {
+            return "0".into();
+        }
         self.0.next().map(|e| e.to_string()).unwrap_or_default()
     }
 }
@@ -90,29 +197,83 @@ impl EquationsReport {
     /// assert!(r.render(Emit::Json).contains("\"M\""));
     /// ```
     pub fn new(eq: &Equations, parameters: &[Expr]) -> EquationsReport {
-        let mut roots: Vec<Expr> = entries(&eq.v).collect();
-        eq.v_blocks.iter().for_each(|m| roots.extend(entries(m)));
-        eq.x.values().for_each(|m| roots.extend(entries(m)));
-        eq.h.values().for_each(|m| roots.extend(entries(m)));
-        roots.extend(entries(&eq.m));
-        roots.extend(entries(&eq.c));
-        roots.extend(eq.cp.iter().chain(&eq.f).chain(&eq.q_forces).copied());
+        EquationsReport::with_parts(eq, parameters, &Part::ALL)
+    }
+
+    /// The report of `eq` holding only `parts` (in the document's order whatever their order
+    /// here); the intermediates are those the parts need. `M`, `Cp`, `F` and `Q` are what a
+    /// simulation needs; on a long chain `C` is most of the document.
+    ///
+    /// Text shows the parts it shows anyway (q, p, V, M, C p, F, Q) that are held; LaTeX
+    /// writes the whole equation, with empty matrices for parts left out.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_multibody::{EquationsReport, Emit, Part, create_model_sim, models};
+    /// let eq = create_model_sim(&models::pendulum_chain(2).unwrap()).unwrap();
+    /// let r = EquationsReport::with_parts(&eq, &[], &[Part::M, Part::Cp, Part::F, Part::Q]);
+    /// let json = r.render(Emit::Json);
+    /// assert!(json.contains("\"Cp\"") && !json.contains("\"C\""));
+    /// ```
+    pub fn with_parts(eq: &Equations, parameters: &[Expr], parts: &[Part]) -> EquationsReport {
+        let has = |p: Part| parts.contains(&p);
+        let mut roots: Vec<Expr> = Vec::new();
+        let push = |roots: &mut Vec<Expr>, m: &Matrix| roots.extend(entries(m).filter(|e| !e.is_zero()));
+        if has(Part::V) {
+            push(&mut roots, &eq.v);
+        }
+        if has(Part::VBlocks) {
+            eq.v_blocks.iter().for_each(|m| push(&mut roots, m));
+        }
+        if has(Part::X) {
+            eq.x.values().for_each(|m| push(&mut roots, m));
+        }
+        if has(Part::H) {
+            eq.h.values().for_each(|m| push(&mut roots, m));
+        }
+        if has(Part::M) {
+            push(&mut roots, &eq.m);
+        }
+        if has(Part::C) {
+            push(&mut roots, &eq.c);
+        }
+        for (part, list) in [(Part::Cp, &eq.cp), (Part::F, &eq.f), (Part::Q, &eq.q_forces)] {
+            if has(part) {
+                roots.extend(list.iter().copied().filter(|e| !e.is_zero()));
+            }
+        }
         let shared = Shared::new(&roots);
         let mut out = Outputs(shared.outputs.into_iter());
+        let empty = Matrix::zeros(0, 0);
+        let or_empty = |p: Part, m| if has(p) { m } else { &empty };
+        let keep: Vec<Part> = Part::ALL.into_iter().filter(|p| has(*p)).collect();
         EquationsReport {
             intermediates: shared.intermediates.iter().map(|(n, d)| [n.to_string(), d.to_string()]).collect(),
             parameters: strings(parameters),
-            q: strings(&eq.q),
-            p: strings(&eq.p),
-            V: out.rows(&eq.v),
-            V_blocks: eq.v_blocks.iter().map(|m| out.rows(m)).collect(),
-            X: eq.x.iter().map(|(k, m)| (*k, out.rows(m))).collect(),
-            H: eq.h.iter().map(|(k, m)| (*k, out.rows(m))).collect(),
-            M: out.rows(&eq.m),
-            C: out.rows(&eq.c),
-            Cp: out.list(&eq.cp),
-            F: out.list(&eq.f),
-            Q: out.list(&eq.q_forces),
+            q: if has(Part::Coordinates) { strings(&eq.q) } else { Vec::new() },
+            p: if has(Part::Velocities) { strings(&eq.p) } else { Vec::new() },
+            V: out.rows(or_empty(Part::V, &eq.v)),
+            V_blocks: if has(Part::VBlocks) {
+                eq.v_blocks.iter().map(|m| out.rows(m)).collect()
+            } else {
+                Vec::new()
+            },
+            X: if has(Part::X) {
+                eq.x.iter().map(|(k, m)| (*k, out.rows(m))).collect()
+            } else {
+                BTreeMap::new()
+            },
+            H: if has(Part::H) {
+                eq.h.iter().map(|(k, m)| (*k, out.rows(m))).collect()
+            } else {
+                BTreeMap::new()
+            },
+            M: out.rows(or_empty(Part::M, &eq.m)),
+            C: out.rows(or_empty(Part::C, &eq.c)),
+            Cp: if has(Part::Cp) { out.list(&eq.cp) } else { Vec::new() },
+            F: if has(Part::F) { out.list(&eq.f) } else { Vec::new() },
+            Q: if has(Part::Q) { out.list(&eq.q_forces) } else { Vec::new() },
+            parts: keep,
         }
     }
 
@@ -140,13 +301,27 @@ impl EquationsReport {
                 let _ = writeln!(s, "  {name} = {def}");
             }
         }
-        let _ = writeln!(s, "q = [{}]", self.q.join(", "));
-        let _ = writeln!(s, "p = [{}]", self.p.join(", "));
-        mat(&mut s, "V", &self.V);
-        mat(&mut s, "M", &self.M);
-        let _ = writeln!(s, "C p = [{}]", self.Cp.join(", "));
-        let _ = writeln!(s, "F = [{}]", self.F.join(", "));
-        let _ = write!(s, "Q = [{}]", self.Q.join(", "));
+        let has = |p: Part| self.parts.contains(&p);
+        let mut lines = String::new();
+        if has(Part::Coordinates) {
+            let _ = writeln!(lines, "q = [{}]", self.q.join(", "));
+        }
+        if has(Part::Velocities) {
+            let _ = writeln!(lines, "p = [{}]", self.p.join(", "));
+        }
+        if has(Part::V) {
+            mat(&mut lines, "V", &self.V);
+        }
+        if has(Part::M) {
+            mat(&mut lines, "M", &self.M);
+        }
+        for (part, name, v) in [(Part::Cp, "C p", &self.Cp), (Part::F, "F", &self.F), (Part::Q, "Q", &self.Q)]
+        {
+            if has(part) {
+                let _ = writeln!(lines, "{name} = [{}]", v.join(", "));
+            }
+        }
+        s.push_str(lines.trim_end_matches('\n'));
         s
     }
 

@@ -65,10 +65,14 @@ impl Transform {
         [t[0], t[1], t[2], f[0], f[1], f[2]]
     }
 
-    /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix (read as [`twist_columns`]).
+    /// `Ad_{self⁻¹}` applied to every column of a 6×n matrix (read as [`twist_columns`]); zero
+    /// columns (those of the joints below or beside a body) are skipped, they stay zero.
     pub fn ad_inv_mat(&self, m: &Matrix) -> Matrix {
         let mut out = Matrix::zeros(6, m.cols());
         for (j, col) in twist_columns(m).iter().enumerate() {
+            if col.iter().all(|e| e.is_zero()) {
+                continue;
+            }
             for (i, e) in self.ad_inv(col).into_iter().enumerate() {
                 out[(i, j)] = e;
             }

@@ -2,6 +2,7 @@
 //! and their Jacobians with respect to the quasi-velocities p, and q' = V(q) p for the system.
 
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 use poincare_cas::fixed::{
     Vec3, add3, cross, mat3_add, mat3_identity, mat3_mul, mat3_transpose, mat3_vec, skew,
@@ -36,8 +37,9 @@ pub struct SystemKinematics {
     pub(crate) joints: BTreeMap<u32, JointKinematics>,
     /// Body frame in the base frame.
     pub(crate) frames: BTreeMap<u32, Transform>,
-    /// Body twist (body frame, at its origin) = jac · p.
-    pub(crate) jac: BTreeMap<u32, Matrix>,
+    /// Body twist (body frame, at its origin) = jac · p, formed on first use (see
+    /// [`SystemKinematics::jacobians`]).
+    jac: OnceLock<BTreeMap<u32, Matrix>>,
     /// First index in p of each joint's quasi-velocities.
     pub(crate) joint_offset: BTreeMap<u32, usize>,
     /// First index in p of each body's deformation rates.
@@ -46,6 +48,8 @@ pub struct SystemKinematics {
     pub(crate) v_blocks: Vec<Matrix>,
     /// Every body's link to its parent.
     pub(crate) links: BTreeMap<u32, Link>,
+    /// The bodies, parents first.
+    order: Vec<u32>,
 }
 
 impl SystemKinematics {
@@ -91,24 +95,25 @@ impl SystemKinematics {
             p,
             joints,
             frames: BTreeMap::new(),
-            jac: BTreeMap::new(),
+            jac: OnceLock::new(),
             joint_offset,
             body_offset,
             v_blocks,
             links: BTreeMap::new(),
+            order: Vec::new(),
         };
         for b in &sys.order {
             let (j, parent) = sys.parent[b];
             let jk = &kin.joints[&j];
-            let (g_parent, j_parent, place) = if parent == 0 {
+            let (g_parent, place) = if parent == 0 {
                 let place = sys.base_outboard.iter().find(|o| o.number == j);
                 let l = place.map_or_else(|| Ok(Transform::identity()), |o| placement(o, &[Expr::one()]))?;
-                (Transform::identity(), Matrix::zeros(6, np), (l, Matrix::zeros(6, np)))
+                (Transform::identity(), (l, Matrix::zeros(6, np)))
             } else {
                 let pb = &sys.bodies[&parent];
                 let o =
                     pb.find_outboard(j).ok_or(MultibodyError::JointNotOnBody { joint: j, body: parent })?;
-                (kin.frames[&parent].clone(), kin.jac[&parent].clone(), kin.placement_with_rate(pb, o, np)?)
+                (kin.frames[&parent].clone(), kin.placement_with_rate(pb, o, np)?)
             };
             let (l, l_rate) = place;
             let lx = l.compose(&jk.x).map_entries(simplify_small);
@@ -128,12 +133,35 @@ impl SystemKinematics {
                 .filter(|&c| (0..6).any(|r| !rel[(r, c)].is_zero()))
                 .map(|c| (c, std::array::from_fn(|r| rel[(r, c)])))
                 .collect();
-            let jac = lx.ad_inv_mat(&j_parent).map(simplify_small).add(&rel)?;
             kin.frames.insert(*b, frame);
-            kin.jac.insert(*b, jac);
             kin.links.insert(*b, Link { parent, g: lx, local });
         }
+        kin.order.clone_from(&sys.order);
         Ok(kin)
+    }
+
+    /// The 6×n Jacobian of every body's twist (body frame, at its origin) in p: the parent's
+    /// columns carried down by the link, plus the link's own. Formed on first use: the
+    /// equations of motion do not need them (they are O(n·d) entries along a chain).
+    pub(crate) fn jacobians(&self) -> &BTreeMap<u32, Matrix> {
+        self.jac.get_or_init(|| {
+            let np = self.p.len();
+            let mut out: BTreeMap<u32, Matrix> = BTreeMap::new();
+            for b in &self.order {
+                let link = &self.links[b];
+                let mut jac = match out.get(&link.parent) {
+                    Some(parent) => link.g.ad_inv_mat(parent).map(simplify_small),
+                    None => Matrix::zeros(6, np),
+                };
+                for (c, e) in &link.local {
+                    for (r, x) in e.iter().enumerate() {
+                        jac[(r, *c)] = jac[(r, *c)] + *x;
+                    }
+                }
+                out.insert(*b, jac);
+            }
+            out
+        })
     }
 
     /// The frame of outboard entry `o` of body `b` in the body frame, and the Jacobian of its
@@ -202,7 +230,7 @@ impl SystemKinematics {
 
     /// The 6×n Jacobian of body `body`'s twist (body frame, at the body origin) in p.
     pub fn body_jacobian(&self, body: u32) -> Option<Matrix> {
-        self.jac.get(&body).map(|j| j.map(simplify))
+        self.jacobians().get(&body).map(|j| j.map(simplify))
     }
 
     /// Position in the base frame of the point `point` (body coordinates) of `body`.
@@ -213,7 +241,7 @@ impl SystemKinematics {
     /// Velocity in the base frame of the point `point` (body coordinates) of `body`.
     pub fn point_velocity(&self, body: u32, point: [Expr; 3]) -> Option<[Expr; 3]> {
         let g = self.frames.get(&body)?;
-        let tw = self.jac[&body].mul_vec(&self.p).ok()?;
+        let tw = self.jacobians()[&body].mul_vec(&self.p).ok()?;
         let (w, v) = ([tw[0], tw[1], tw[2]], [tw[3], tw[4], tw[5]]);
         Some(mat3_vec(&g.r, &add3(&v, &cross(&w, &point))).map(simplify))
     }
@@ -222,7 +250,7 @@ impl SystemKinematics {
     /// coordinates) of `body`: velocity = J p.
     pub fn point_jacobian(&self, body: u32, point: [Expr; 3]) -> Option<Matrix> {
         let g = self.frames.get(&body)?;
-        let jac = &self.jac[&body];
+        let jac = &self.jacobians()[&body];
         let cols: Vec<[Expr; 3]> = (0..jac.cols())
             .map(|c| {
                 let (w, v) =
@@ -248,7 +276,7 @@ impl SystemKinematics {
         let bd = &sys.bodies[&b];
         let (l, rate) = self.placement_with_rate(bd, o, np)?;
         let g = self.frames[&b].compose(&l).simplified();
-        let jac = l.ad_inv_mat(&self.jac[&b]).add(&rate)?.map(simplify);
+        let jac = l.ad_inv_mat(&self.jacobians()[&b]).add(&rate)?.map(simplify);
         Ok((g, jac))
     }
 

@@ -268,3 +268,62 @@ fn at_evaluates_the_double_pendulum_as_its_lagrangian_says() {
         );
     }
 }
+
+/// What a simulation reads from `--only M,Cp,F,Q`.
+#[derive(Deserialize)]
+#[allow(non_snake_case)]
+struct SimulationParts {
+    M: Vec<Vec<Expr>>,
+    Cp: Vec<Expr>,
+    F: Vec<Expr>,
+    Q: Vec<Expr>,
+}
+
+#[test]
+fn only_writes_the_named_parts_with_the_same_expressions() {
+    for model in [vehicle(), pendulum()] {
+        let (code, whole, err) = poincare(&["dynamics", &model, "--emit", "json"]);
+        assert_eq!(code, 0, "{err}");
+        let (code, some, err) = poincare(&["dynamics", &model, "--emit", "json", "--only", "Q,M,Cp,F"]);
+        assert_eq!(code, 0, "{err}");
+        // The named parts in the document's order, the others absent.
+        let at = |k: &str| some.find(&format!("\"{k}\":"));
+        let positions: Vec<Option<usize>> = KEYS.iter().map(|k| at(k)).collect();
+        let held: Vec<&str> =
+            KEYS.iter().zip(&positions).filter(|(_, p)| p.is_some()).map(|(k, _)| *k).collect();
+        assert_eq!(held, ["intermediates", "parameters", "M", "Cp", "F", "Q"], "{model}");
+        let order: Vec<usize> = positions.into_iter().flatten().collect();
+        assert!(order.windows(2).all(|w| w[0] < w[1]), "{model}: {order:?}");
+        let (a, b): (Resolved, SimulationParts) =
+            (from_shared_json(&whole).unwrap(), from_shared_json(&some).unwrap());
+        assert_eq!((a.M, a.Cp, a.F, a.Q), (b.M, b.Cp, b.F, b.Q), "{model}");
+        assert!(some.len() < whole.len(), "{model}");
+    }
+    let (code, text, err) = poincare(&["dynamics", &pendulum(), "--only", "M,F"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("M =") && text.contains("F = [") && !text.contains("C p =") && !text.contains("q ="),
+        "{text}"
+    );
+}
+
+#[test]
+fn only_refuses_unknown_and_repeated_parts_and_other_outputs() {
+    for (args, says) in [
+        (
+            vec!["--emit", "json", "--only", "M,Cq"],
+            "`Cq` is not a part of the equations (known: q, p, V, V_blocks, X, H, M, C, Cp, F, Q)",
+        ),
+        (vec!["--emit", "json", "--only", "M,M"], "`M` is given twice"),
+        (vec!["--emit", "latex", "--only", "M"], "applies to --emit json and text"),
+        (vec!["--only", "M", "--at", "th1=0,th2=0,w1=0,w2=0"], "is used with --emit, not with --at"),
+    ] {
+        let model = pendulum();
+        let mut all = vec!["dynamics", model.as_str()];
+        all.extend(args.iter().copied());
+        let (code, _, err) = poincare(&all);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("--only") && err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

@@ -5,7 +5,7 @@ mod articulated_pinocchio;
 mod common;
 mod constraints;
 mod derivatives_pinocchio;
-mod derivatives_pinocchio;
+mod equations_size;
 mod flexible_beam;
 mod kinematics;
 mod loops;
