@@ -48,15 +48,18 @@ impl Trajectory {
         v.to_string()
     }
 
-    /// Writes CSV (`.csv`) or JSON (`.json`), chosen by the extension of `path`.
+    /// Writes CSV (`.csv`) or JSON (`.json`), chosen by the extension of `path`; CSV to a path
+    /// that exists and is not a regular file (`/dev/null`, `/dev/stdout`, a pipe).
     ///
     /// # Errors
     /// [`ModelError::OutputRefused`] for another extension, [`ModelError::Output`] (with the
     /// system's error as its source) for an I/O failure.
     pub fn write(&self, path: &Path) -> Result<(), ModelError> {
+        let special = || std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
         let text = match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => self.to_csv(),
             Some("json") => self.to_json(),
+            _ if special() => self.to_csv(),
             _ => return Err(refused(path, "unknown extension (use .csv or .json)")),
         };
         std::fs::write(path, text)

@@ -202,10 +202,11 @@ pub enum NlError {
         source: poincare_multibody::IoError,
     },
     /// A system file that is not valid TOML or does not have the fields of a system.
-    #[error("model file: {}", one_line(source))]
+    #[error("system file: {}{}", poincare_model::position_prefix(*position), one_line(&source.message()))]
     Toml {
+        /// The line and column (from 1) where the reader stopped, when it says.
+        position: Option<(usize, usize)>,
         /// The TOML reader's error.
-        #[from]
         source: toml::de::Error,
     },
     /// A multibody model file, named by a system file's `dynamics`, that does not read or derive.

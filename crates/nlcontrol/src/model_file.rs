@@ -188,7 +188,10 @@ impl SystemFile {
     /// assert_eq!(file.system().unwrap().n(), 1);
     /// ```
     pub fn from_toml(text: &str) -> Result<SystemFile, NlError> {
-        let mut file: SystemFile = toml::from_str(text)?;
+        let mut file: SystemFile = toml::from_str(text).map_err(|source| NlError::Toml {
+            position: poincare_model::toml_position(text, &source),
+            source,
+        })?;
         if let Some(design) = file.design.as_mut() {
             design.lines = table_key_lines(text, "design");
         }

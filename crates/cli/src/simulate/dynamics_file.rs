@@ -54,7 +54,7 @@ pub(crate) struct DynamicsSource {
 /// Reads a TOML model file (already parsed as `top`) with its `[simulate]` table; a control
 /// law in that table is refused (it needs a control-system file).
 pub(crate) fn read_toml(file: &str, text: &str, top: &toml::Table) -> Result<DynamicsSource, CliError> {
-    let settings = ModelSimulate::from_table(file, top)?;
+    let settings = ModelSimulate::from_table(file, text, top)?;
     if settings.law.is_some() || !settings.poles.is_empty() || !settings.reference.is_empty() {
         return Err(law_needs_system(file));
     }

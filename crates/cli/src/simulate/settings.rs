@@ -90,14 +90,24 @@ pub(crate) struct ModelSimulate {
 }
 
 impl ModelSimulate {
-    /// Reads the `simulate` entry of a parsed file (absent: all defaults).
-    pub(crate) fn from_table(file: &str, top: &toml::Table) -> Result<ModelSimulate, CliError> {
+    /// Reads the `simulate` entry of a file (`text`, parsed as `top`; absent: all defaults).
+    pub(crate) fn from_table(file: &str, text: &str, top: &toml::Table) -> Result<ModelSimulate, CliError> {
+        /// The file seen through its `[simulate]` table only, so that the reader's error
+        /// carries the position in the text.
+        #[derive(Deserialize)]
+        struct Only {
+            #[allow(dead_code, reason = "read for the error alone")]
+            simulate: ModelSimulate,
+        }
         match top.get("simulate") {
             None => Ok(ModelSimulate::default()),
-            Some(v) => v.clone().try_into().map_err(|source: toml::de::Error| CliError::Toml {
-                arg: format!("{file} [simulate]"),
-                position: None,
-                source: Box::new(source),
+            Some(v) => v.clone().try_into().map_err(|source: toml::de::Error| {
+                let source = toml::from_str::<Only>(text).err().unwrap_or(source);
+                CliError::Toml {
+                    arg: format!("{file} [simulate]"),
+                    position: poincare_model::toml_position(text, &source),
+                    source: Box::new(source),
+                }
             }),
         }
     }

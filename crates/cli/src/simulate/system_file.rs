@@ -78,7 +78,7 @@ fn build(
     top: &toml::Table,
     opts: &LoopOptions<'_>,
 ) -> Result<Built, CliError> {
-    let settings = ModelSimulate::from_table(file, top)?;
+    let settings = ModelSimulate::from_table(file, text, top)?;
     let mut sf = SystemFile::from_toml(text).map_err(CliError::system(file))?;
     sf.base_dir = path.parent().map(Path::to_path_buf);
     let law = match opts.control.law.as_deref().or(settings.law.as_deref()) {
@@ -234,7 +234,7 @@ pub(crate) fn closed_loop_spec(
             ),
         )
     };
-    let settings = ModelSimulate::from_table(file, top)?;
+    let settings = ModelSimulate::from_table(file, text, top)?;
     if opts.control.law.is_none() && settings.law.is_none() {
         return Err(no_law());
     }

@@ -21,12 +21,26 @@ fn compare(what: &str, header: &[String], got: &[Vec<f64>], want: &[Vec<f64>]) -
 
 /// A model to generate: its file name, its text and its state names.
 struct Case {
-    /// The generated identifier (the model's `name`).
+    /// The model's `name` (and its file's stem).
     id: &'static str,
     text: String,
     /// End time and number of output intervals of its `[simulate]` table.
     tf: f64,
     points: usize,
+    /// For a name MATLAB or C does not take: the generated MATLAB and C identifiers.
+    renamed: Option<(&'static str, &'static str)>,
+}
+
+impl Case {
+    /// The stem of the MATLAB files (the MEX gateway's is `<stem>_mex`).
+    fn matlab_stem(&self) -> &str {
+        self.renamed.map_or(self.id, |r| r.0)
+    }
+
+    /// The stem of the C files and the FMU's model identifier.
+    fn c_stem(&self) -> &str {
+        self.renamed.map_or(self.id, |r| r.1)
+    }
 }
 
 /// The double pendulum with tight tolerances over 3 s.
@@ -35,14 +49,14 @@ fn pendulum() -> Case {
     let old = "tf = 10.0\nrtol = 1e-8\natol = 1e-10\npoints = 500";
     assert!(text.contains(old));
     let text = text.replace(old, "tf = 3.0\nrtol = 1e-11\natol = 1e-13\npoints = 30");
-    Case { id: "double_pendulum", text, tf: 3.0, points: 30 }
+    Case { id: "double_pendulum", text, tf: 3.0, points: 30, renamed: None }
 }
 
 /// The tracked vehicle as shipped: a 1 s bump crossing at rtol 1e-10.
 fn vehicle() -> Case {
     let text = std::fs::read_to_string(repo("crates/multibody/models/tracked_vehicle.toml")).unwrap();
     assert!(text.contains("tf = 1.0\nrtol = 1e-10\natol = 1e-12\npoints = 100"));
-    Case { id: "tracked_vehicle", text, tf: 1.0, points: 100 }
+    Case { id: "tracked_vehicle", text, tf: 1.0, points: 100, renamed: None }
 }
 
 /// The tracked vehicle for the interpreted MATLAB function (a 5000-line tape per call in
@@ -56,7 +70,7 @@ fn vehicle_short() -> Case {
             "tf = 0.1\nrtol = 1e-9\natol = 1e-11\npoints = 10",
         )
         .replace(&format!("X0 = {x0:?}"), &format!("X0 = {:?}", x0 + 0.6));
-    Case { id: "tracked_vehicle", text, tf: 0.1, points: 10 }
+    Case { id: "tracked_vehicle", text, tf: 0.1, points: 10, renamed: None }
 }
 
 /// The four-bar linkage over 2 s: generated code holds its closure by Baumgarte's terms, the
@@ -66,7 +80,7 @@ fn four_bar() -> Case {
     let old = "tf = 10.0\nrtol = 1e-10\natol = 1e-12\npoints = 500";
     assert!(text.contains(old));
     let text = text.replace(old, "tf = 2.0\nrtol = 1e-11\natol = 1e-13\npoints = 20");
-    Case { id: "four_bar", text, tf: 2.0, points: 20 }
+    Case { id: "four_bar", text, tf: 2.0, points: 20, renamed: None }
 }
 
 /// Columns of `poincare simulate` that generated drivers do not write: a constrained model's
@@ -141,7 +155,7 @@ fn fmu(case: &Case) {
     let dir = Scratch::new(&format!("fmu-{}", case.id));
     let (header, want) = simulate(case, &dir.0);
     let out = codegen("fmu", case, &dir.0);
-    let fmu = out.join(format!("{}.fmu", case.id));
+    let fmu = out.join(format!("{}.fmu", case.c_stem()));
     let script = format!(
         r#"
 import sys
@@ -185,11 +199,77 @@ fn mex(case: &Case) {
     let dir = Scratch::new(&format!("mex-{}", case.id));
     let (header, want) = simulate(case, &dir.0);
     let out = codegen("mex", case, &dir.0);
-    let gateway = format!("{}_mex", case.id);
+    let gateway = format!("{}_mex", case.matlab_stem());
     run("mkoctfile", &["--mex", &format!("{gateway}.c")], &out);
     run("octave-cli", &["-q", "--no-gui", "--norc", "--eval", &format!("{gateway}_run")], &out);
     let text = std::fs::read_to_string(out.join(format!("{gateway}_traj.csv"))).unwrap();
     compare(&format!("MEX gateway in Octave ode45, {}", case.id), &header, &rows(&text, false), &want);
+}
+
+/// The double pendulum under a `name` that MATLAB or C does not take as it is.
+fn renamed_pendulum(name: &'static str, matlab: &'static str, c: &'static str) -> Case {
+    let Case { text, tf, points, .. } = pendulum();
+    let text = text.replace("name = \"double_pendulum\"", &format!("name = \"{name}\""));
+    Case { id: name, text, tf, points, renamed: Some((matlab, c)) }
+}
+
+/// Names starting with a digit, holding a `-`, naming a builtin: the MEX gateway (built by
+/// mkoctfile, run by its driver in Octave's ode45) and the FMU (validated and simulated by
+/// FMPy) are written under valid names and agree with `poincare simulate`.
+#[test]
+fn mex_and_fmu_of_names_matlab_and_c_do_not_take() {
+    for case in [
+        renamed_pendulum("1abc", "v_1abc", "v_1abc"),
+        renamed_pendulum("my-robot", "my_robot", "my_robot"),
+        renamed_pendulum("ode45", "v_ode45", "ode45"),
+    ] {
+        mex(&case);
+        fmu(&case);
+    }
+}
+
+/// A URDF robot named `2link`: every target writes files its tool accepts, and the MEX
+/// gateway's driver runs in Octave from the initial state given by `--set`.
+#[test]
+fn a_urdf_robot_named_2link_gets_valid_file_names() {
+    let dir = Scratch::new("urdf-2link");
+    let urdf = dir.0.join("2link.urdf");
+    std::fs::write(&urdf, ARM.replace("<robot name=\"arm\">", "<robot name=\"2link\">")).unwrap();
+    let generate = |target: &str, extra: &[&str]| {
+        let out = dir.0.join(target);
+        let mut args = vec!["codegen", target, urdf.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--set", "q_shoulder=0.8"]);
+        let (code, stdout, err) = poincare(&args);
+        assert_eq!(code, 0, "codegen {target}: {err}");
+        let mut names: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        (out, names, stdout)
+    };
+    let (mex_dir, names, _) = generate("mex", &[]);
+    assert_eq!(names, ["v_2link_mex.c", "v_2link_mex_run.m"]);
+    let (_, names, _) = generate("fmu", &[]);
+    assert_eq!(names, ["v_2link.fmu"]);
+    let (_, names, _) = generate("c", &[]);
+    assert_eq!(names, ["v_2link.c"]);
+    let (_, names, _) = generate("matlab", &["--simulink"]);
+    assert_eq!(names, ["v_2link.c", "v_2link.m", "v_2link_build_model.m", "v_2link_run.m", "v_2link_sfun.c"]);
+    if !poincare_testkit::tool("octave-cli", "apt-get install octave")
+        || !poincare_testkit::tool("mkoctfile", "apt-get install liboctave-dev")
+    {
+        return;
+    }
+    run("mkoctfile", &["--mex", "v_2link_mex.c"], &mex_dir);
+    run("octave-cli", &["-q", "--no-gui", "--norc", "--eval", "v_2link_mex_run"], &mex_dir);
+    let text = std::fs::read_to_string(mex_dir.join("v_2link_mex_traj.csv")).unwrap();
+    let rows = rows(&text, false);
+    assert_eq!(rows[0], [0.0, 0.8, 0.0, 0.0, 0.0]);
+    // The arm swings from 0.8 rad: the shoulder angle moves, and stays finite.
+    assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
+    assert!(rows.iter().any(|r| (r[1] - 0.8).abs() > 0.1), "the shoulder never moved");
 }
 
 #[test]

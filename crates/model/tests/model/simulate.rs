@@ -281,3 +281,20 @@ fn bad_options_and_sizes_are_errors() {
         simulate(&mut sys, Method::Dopri5, 0.0, &[0.5], 1.0, &SolverOptions::default(), None).unwrap_err();
     assert!(matches!(err, ModelError::Dimension { expected: 2, got: 1, .. }));
 }
+
+#[test]
+fn trajectories_go_to_csv_json_or_a_device_and_nowhere_else() {
+    let mut sys = bind(&pendulum(), false);
+    let tr = simulate(&mut sys, Method::Dopri5, 0.0, &[0.1, 0.0], 0.1, &tight(), None).unwrap();
+    let dir = std::env::temp_dir().join(format!("poincare-output-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    tr.write(&dir.join("t.csv")).unwrap();
+    assert!(std::fs::read_to_string(dir.join("t.csv")).unwrap().starts_with("t,"));
+    tr.write(&dir.join("t.json")).unwrap();
+    // A device takes CSV; a regular file without a known extension is refused, not written.
+    tr.write(std::path::Path::new("/dev/null")).unwrap();
+    let e = tr.write(&dir.join("t.txt")).unwrap_err();
+    assert!(matches!(e, ModelError::OutputRefused { .. }), "{e}");
+    assert!(!dir.join("t.txt").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -187,18 +187,25 @@ pub fn parse_numbers(text: &str, option: &str) -> Result<Vec<f64>, NlError> {
         .collect()
 }
 
-/// A number or a list of numbers, read as a list.
+/// The adaptation gain: a number, a list of numbers or the text of `--gain` (`"1,10"`), read
+/// as a list.
 pub(crate) fn one_or_many<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
     #[derive(Deserialize)]
     #[serde(untagged)]
     enum Repr {
         One(f64),
         Many(Vec<f64>),
+        Text(String),
     }
-    Ok(match Repr::deserialize(d)? {
-        Repr::One(x) => vec![x],
-        Repr::Many(v) => v,
-    })
+    // Serde's own message for an untagged enum names none of its forms.
+    let repr = Repr::deserialize(d).map_err(|_| {
+        serde::de::Error::custom("expected a number, a list of numbers or their text (\"1,10\")")
+    })?;
+    match repr {
+        Repr::One(x) => Ok(vec![x]),
+        Repr::Many(v) => Ok(v),
+        Repr::Text(t) => parse_numbers(&t, "gain").map_err(serde::de::Error::custom),
+    }
 }
 
 /// A pole as written: a plain number when real, else text `a+bi`.
@@ -243,7 +250,7 @@ pub(crate) mod pole_lists {
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<Complex<f64>>>, D::Error> {
         let repr = match PoleListsRepr::deserialize(d)? {
-            PoleListsRepr::Text(t) => return parse_pole_lists(&t, "pole").map_err(serde::de::Error::custom),
+            PoleListsRepr::Text(t) => return parse_pole_lists(&t, "poles").map_err(serde::de::Error::custom),
             PoleListsRepr::Flat(row) if row.is_empty() => Vec::new(),
             PoleListsRepr::Flat(row) => vec![row],
             PoleListsRepr::Grouped(rows) => rows,
