@@ -1,5 +1,6 @@
 //! The integration tests of `cli` in one binary: one link instead of one per file.
 
+mod cart_pole;
 mod closed_loops;
 mod codegen;
 mod codegen_model;
