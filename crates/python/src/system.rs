@@ -279,6 +279,14 @@ impl PySystem {
             }
             point.extend(inputs.iter().copied().zip(values.into_iter().map(Expr::float)));
         }
+        // python-control's `linearize(sys, xeq, ueq)` passes the inputs second: here that is
+        // `params`, a dict.
+        if let Some(p) = params.filter(|p| !p.is_none() && p.cast::<PyDict>().is_err()) {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "params: expected a dict of parameter values, got {}; the inputs in order go in u=",
+                p.get_type().name()?
+            )));
+        }
         let values = to_values(params, "params")?;
         let sys = &self.sys;
         let lin = detached(py, move || linearize(sys, &point).numeric(&values).map_err(control))?;

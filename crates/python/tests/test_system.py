@@ -118,6 +118,9 @@ def test_linearize_refuses_a_point_it_cannot_read():
         s.linearize({"x1": 0.0, "u": 1.0}, k, u=[1.0])
     with pytest.raises(ValueError, match=r"`k` is neither a state \(x1, x2\) nor an input \(u\); parameters go in params"):
         s.linearize({"k": 9.0})
+    # python-control's positional ueq lands on params: said so.
+    with pytest.raises(TypeError, match=r"params: expected a dict of parameter values, got ndarray; the inputs in order go in u="):
+        s.linearize(np.zeros(2), np.zeros(1))
 
 
 def test_design_points_take_a_state_vector():
