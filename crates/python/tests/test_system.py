@@ -135,3 +135,15 @@ def test_design_points_take_a_state_vector():
     assert str(by_array.value) == str(by_dict.value)
     with pytest.raises(ValueError, match=r"point: expected 2 values, got 3 \(one per state, in the order x1, x2\)"):
         s.design("local_zero_dynamics", point=[0.0, 0.0, 0.0])
+
+
+def test_x0_of_a_system_takes_an_array_and_names_the_states_when_it_is_wrong():
+    vdp = pc.load_system(VDP)
+    params = {"omega": 1.0, "xi": -0.5, "mu": 1.0, "u": 0.2}
+    by_array = pc.simulate(vdp, 1.0, x0=np.array([1.0, 0.0]), params=params, points=4)
+    by_dict = pc.simulate(vdp, 1.0, x0={"x1": 1.0, "x2": 0.0}, params=params, points=4)
+    np.testing.assert_array_equal(by_array.x, by_dict.x)
+    with pytest.raises(ValueError, match=r"x0: expected 2 values, got 3 \(one per state, in the order x1, x2\)"):
+        pc.simulate(vdp, 1.0, x0=np.zeros(3), params=params)
+    with pytest.raises(ValueError, match=r"x0: expected 2 values, got 1 \(one per state, in the order x1, x2\)"):
+        pc.sweep(vdp, [{"mu": 1.0}], 1.0, x0=[1.0], params=params)
