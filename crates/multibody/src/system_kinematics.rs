@@ -120,18 +120,30 @@ impl SystemKinematics {
             // Intermediate frames and twists stay in shared recursive form: normalizing them
             // would expand products of rotations (see `simplify_small`).
             let frame = g_parent.compose(&lx).map_entries(simplify_small);
-            // Relative twist: L's own rate through X, then the joint's H(q) p.
-            let mut rel = jk.x.ad_inv_mat(&l_rate);
+            // Relative twist: L's own rate through X, then the joint's H(q) p. Only the joint's
+            // columns and a flexible parent's deformation rates can be nonzero.
             let off = kin.joint_offset[&j];
-            for c in 0..jk.h.cols() {
-                for r in 0..6 {
-                    rel[(r, off + c)] = rel[(r, off + c)] + jk.h[(r, c)];
-                }
+            let mut columns: Vec<usize> = (off..off + jk.h.cols()).collect();
+            if parent != 0 {
+                let n = sys.bodies[&parent].deformation_dof();
+                let at = kin.body_offset[&parent];
+                columns.extend(at..at + n);
             }
-            let rel = rel.map(simplify_small);
-            let local: Vec<(usize, [Expr; 6])> = (0..np)
-                .filter(|&c| (0..6).any(|r| !rel[(r, c)].is_zero()))
-                .map(|c| (c, std::array::from_fn(|r| rel[(r, c)])))
+            columns.sort_unstable();
+            columns.dedup();
+            let local: Vec<(usize, [Expr; 6])> = columns
+                .into_iter()
+                .filter_map(|c| {
+                    let rate: [Expr; 6] = std::array::from_fn(|r| l_rate[(r, c)]);
+                    let mut e = if rate.iter().all(|x| x.is_zero()) { rate } else { jk.x.ad_inv(&rate) };
+                    if (off..off + jk.h.cols()).contains(&c) {
+                        for (r, x) in e.iter_mut().enumerate() {
+                            *x = *x + jk.h[(r, c - off)];
+                        }
+                    }
+                    let e = e.map(simplify_small);
+                    e.iter().any(|x| !x.is_zero()).then_some((c, e))
+                })
                 .collect();
             kin.frames.insert(*b, frame);
             kin.links.insert(*b, Link { parent, g: lx, local });
