@@ -74,3 +74,30 @@ fn the_cart_pole_tracks_its_reference_with_the_placed_error_dynamics() {
     // The cart drifts along its zero dynamics while the angle is held to the reference.
     assert!(table.last().unwrap()[1].abs() > 1.0, "{:?}", table.last());
 }
+
+#[test]
+fn the_generated_closed_loop_answers_help_with_its_names() {
+    if !poincare_testkit::tool("cc", "apt-get install gcc") {
+        return;
+    }
+    let dir = Scratch::new("cart-pole-help");
+    let out = dir.0.join("gen");
+    let file = repo("docs/examples/cart_pole_tracking.toml");
+    let (code, _, err) = poincare(&["codegen", "c", file.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    crate::common::run(
+        "cc",
+        &["-O2", "-std=c99", "-Wall", "-Werror", "closed_loop.c", "-o", "cl", "-lm"],
+        &out,
+    );
+    for flag in ["--help", "-h"] {
+        let help = crate::common::run("./cl", &[flag], &out);
+        assert!(help.starts_with("usage: ./cl [key=value ...]"), "{help}");
+        assert!(help.contains("states: x ") && help.contains(" theta ") && help.contains(" w"), "{help}");
+        assert!(help.contains("parameters: g=9.81 l=0.5 mc=1 mp=0.1"), "{help}");
+    }
+    // Anything else that is not key=value is still refused.
+    let status = std::process::Command::new("./cl").arg("--frobnicate").current_dir(&out).output().unwrap();
+    assert_eq!(status.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&status.stderr).contains("expected key=value: --frobnicate"));
+}

@@ -1,6 +1,7 @@
 /* ---- Driver: adaptive Dormand-Prince 5(4) integration, CSV output ----------------------
  *
- * Usage: ./model [key=value ...]   (also read, one per line, from file=PATH; '#' comments)
+ * Usage: ./model [key=value ...]   (also read, one per line, from file=PATH; '#' comments);
+ * ./model --help lists the keys and the names of the states, parameters and inputs.
  *   t0=, tf=             start and end time
  *   n=                   number of equal output intervals on [t0, tf] (n+1 rows)
  *   times=a,b,...        explicit output times instead of n (repeatable; nondecreasing)
@@ -325,6 +326,39 @@ static int poincare_write_row(FILE *out, double t, const double *x)
     return fputc('\n', out) == EOF ? -1 : 0;
 }
 
+/* What --help prints: the keys, and the names of the states, parameters and inputs with their
+ * defaults ("required" where the file has none). */
+static void poincare_help(const char *program)
+{
+    int i;
+    printf("usage: %s [key=value ...]   (also read, one per line, from file=PATH)\n"
+           "  t0=, tf=         start and end time (defaults 0, %.10g)\n"
+           "  n=               number of equal output intervals (default %ld)\n"
+           "  times=a,b,...    explicit output times instead of n\n"
+           "  rtol=, atol=     error tolerances (defaults %g, %g)\n"
+           "  max_steps=       step budget\n"
+           "  x0=a,b,... or x.NAME=   initial state\n"
+           "  p=a,b,... or p.NAME=    parameters\n"
+           "  u=a,b,... or u.NAME=    constant inputs\n"
+           "  out=PATH         CSV file (standard output when absent)\n"
+           "exit status: 0 success, 2 bad arguments, 3 integration failure, 4 output error\n",
+           program, (double)POINCARE_DEFAULT_TF, (long)POINCARE_DEFAULT_N, (double)POINCARE_DEFAULT_RTOL,
+           (double)POINCARE_DEFAULT_ATOL);
+    printf("states:");
+    for (i = 0; i < POINCARE_NX; ++i) {
+        if (poincare_x0_given[i]) printf(" %s=%.10g", poincare_state_names[i], poincare_x0_default[i]);
+        else printf(" %s (required)", poincare_state_names[i]);
+    }
+    printf("\nparameters:");
+    for (i = 0; i < POINCARE_NP; ++i) {
+        if (poincare_p_given[i]) printf(" %s=%.10g", poincare_param_names[i], poincare_p_default[i]);
+        else printf(" %s (required)", poincare_param_names[i]);
+    }
+    printf("\ninputs:");
+    for (i = 0; i < POINCARE_NU; ++i) printf(" %s=%.10g", poincare_input_names[i], poincare_u_default[i]);
+    printf("\n");
+}
+
 int main(int argc, char **argv)
 {
     poincare_config c;
@@ -349,6 +383,11 @@ int main(int argc, char **argv)
         c.p_set[i] = poincare_p_given[i];
     }
     for (i = 0; i < POINCARE_NU; ++i) c.u[i] = poincare_u_default[i];
+    for (i = 1; i < argc; ++i)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "help") == 0) {
+            poincare_help(argv[0]);
+            return 0;
+        }
     for (i = 1; i < argc; ++i) poincare_arg(&c, argv[i]);
     for (i = 0; i < POINCARE_NX; ++i)
         if (!c.x0_set[i]) poincare_fail(2, "no initial value for state", poincare_state_names[i]);
