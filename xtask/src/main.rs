@@ -1,9 +1,10 @@
 //! Developer commands: `cargo xtask <command>`.
 //!
 //! - `bench-cas`: the CAS benchmarks (W1–W4) against SymPy and SymEngine, as one table.
-//! - `bench-dynamics [--derive-only]`: multibody derivations (tracked vehicle, pendulum and
-//!   rotated chains) against SymPy, and the tracked vehicle's 4 s run; `--derive-only` prints the
-//!   derivation tables alone.
+//! - `bench-dynamics [--derive-only | --long-chains]`: multibody derivations (tracked vehicle,
+//!   pendulum and rotated chains) against SymPy, long URDF chains and a 2000-joint star (DAG
+//!   nodes, JSON bytes, time, peak memory, fitted exponents), and the tracked vehicle's 4 s run;
+//!   `--derive-only` prints the derivation tables alone, `--long-chains` the long-chain table.
 //! - `bench-robots [--constrained-only | --mjcf-only | --derivatives-only]`: example-robot-data
 //!   URDFs and rotated chains, derivation to forward dynamics, against Pinocchio in C++; then
 //!   the JIT-compiled derivatives of the forward dynamics against Pinocchio's
