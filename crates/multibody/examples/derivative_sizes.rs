@@ -1,9 +1,17 @@
-//! DAG nodes and tape operations of the plain derivative of the forward dynamics (the
-//! measurement behind the choice in `derivatives.rs`), on the robots of example-robot-data:
+//! DAG nodes and tape operations of two constructions of the derivatives of the forward
+//! dynamics `p'`, with `∂p'/∂q`, `∂p'/∂p` and `M⁻¹` (the measurement behind the choice in
+//! `derivatives.rs`), on the robots of example-robot-data:
 //! `cargo run --release -p poincare-multibody --example derivative_sizes -- ROBOTS_DIR`
 //! with `ROBOTS_DIR` example-robot-data's `robots` folder.
-use poincare_cas::{Differentiator, Expr, Tape};
-use poincare_multibody::{UrdfOptions, forward_dynamics, load_urdf_model};
+//!
+//! - plain: one memoized differentiator per variable over the articulated-body DAG;
+//! - structured: `∂p'/∂x = −M⁻¹ ∂τ/∂x` at `a = p'` (`x` = q, p), `τ` the recursive
+//!   Newton–Euler inverse dynamics differentiated the same way, `M⁻¹ = ∂p'/∂τ`;
+//! - hybrid: `p'`, `M⁻¹` and `∂τ/∂x` at `a = p'` as tapes, the products left to numbers.
+use poincare_cas::{Expr, Matrix, Tape, subs_all};
+use poincare_multibody::{
+    UrdfOptions, forward_dynamics_derivatives, inverse_dynamics_derivatives, load_urdf_model,
+};
 
 fn main() {
     let Some(dir) = std::env::args().nth(1) else {
@@ -21,29 +29,57 @@ fn main() {
         let options =
             UrdfOptions { floating_base: floating, mimic_as_independent: true, ..UrdfOptions::default() };
         let model = load_urdf_model(&path, &options).unwrap();
-        let fd = forward_dynamics(&model.system).unwrap();
-        let n = fd.p.len();
-        let fd_nodes = Expr::dag_size_all(&fd.p_dot);
-        let layout: Vec<Expr> = fd.q.iter().chain(&fd.p).chain(&model.inputs).copied().collect();
-        let fd_ops = Tape::compile(&fd.p_dot, &layout).unwrap().op_count();
         let t = std::time::Instant::now();
-        let mut all = Vec::new();
-        for x in fd.q.iter().chain(&fd.p) {
-            let mut d = Differentiator::new(*x);
-            all.extend(fd.p_dot.iter().map(|e| d.diff(*e)));
+        let d = forward_dynamics_derivatives(&model.system).unwrap();
+        let plain_s = t.elapsed().as_secs_f64();
+        let n = d.p.len();
+        let layout: Vec<Expr> = d.q.iter().chain(&d.p).chain(&d.tau).chain(&model.inputs).copied().collect();
+        let ops = |roots: &[Expr]| Tape::compile(roots, &layout).unwrap().op_count();
+        let fd_nodes = Expr::dag_size_all(&d.p_dot);
+        let fd_ops = ops(&d.p_dot);
+        let mut plain = d.p_dot.clone();
+        for m in [&d.dpdot_dq, &d.dpdot_dp, &d.dpdot_dtau] {
+            plain.extend_from_slice(m.as_slice());
         }
-        let dt = t.elapsed().as_secs_f64();
-        let mut roots = fd.p_dot.clone();
-        roots.extend(&all);
-        let nodes = Expr::dag_size_all(&roots);
         let t = std::time::Instant::now();
-        let ops = Tape::compile(&roots, &layout).unwrap().op_count();
-        let tt = t.elapsed().as_secs_f64();
+        let id = inverse_dynamics_derivatives(&model.system).unwrap();
+        let at: Vec<(Expr, Expr)> = id.id.a.iter().copied().zip(d.p_dot.iter().copied()).collect();
+        let minv = &d.dpdot_dtau;
+        let product = |b: &Matrix| -> Vec<Expr> {
+            let b = subs_all(b.as_slice(), &at);
+            let cols = b.len() / n;
+            let mut out = Vec::with_capacity(n * cols);
+            for r in 0..n {
+                for c in 0..cols {
+                    out.push(-Expr::add_all((0..n).map(|k| minv[(r, k)] * b[k * cols + c])));
+                }
+            }
+            out
+        };
+        let mut structured = d.p_dot.clone();
+        structured.extend(product(&id.dtau_dq));
+        structured.extend(product(&id.dtau_dp));
+        structured.extend_from_slice(minv.as_slice());
+        let structured_s = t.elapsed().as_secs_f64();
+        let mut hybrid = d.p_dot.clone();
+        hybrid.extend_from_slice(minv.as_slice());
+        hybrid.extend(subs_all(id.dtau_dq.as_slice(), &at));
+        hybrid.extend(subs_all(id.dtau_dp.as_slice(), &at));
+        let nonzero = hybrid[n + n * n..].iter().filter(|e| !e.is_zero()).count();
         println!(
-            "{f}: n={n} nq={} FD nodes {fd_nodes} ops {fd_ops}; FD+dq+dp nodes {nodes} ({:.2}x FD*2n) ops {ops} ({:.2}x FDops*2n); diff {dt:.2}s tape {tt:.2}s",
-            fd.q.len(),
-            nodes as f64 / (fd_nodes * 2 * n) as f64,
-            ops as f64 / (fd_ops * 2 * n) as f64
+            "{f}: n = {n}; p' {fd_nodes} nodes, {fd_ops} ops; plain {} nodes, {} ops ({plain_s:.2} s); \
+             structured {} nodes, {} ops (+{structured_s:.2} s)",
+            Expr::dag_size_all(&plain),
+            ops(&plain),
+            Expr::dag_size_all(&structured),
+            ops(&structured),
+        );
+        println!(
+            "  hybrid (p', M⁻¹, ∂τ/∂q, ∂τ/∂p at a = p'; product numeric): {} ops, {} of {} entries of ∂τ/∂(q, p) nonzero; M⁻¹ with p' alone {} ops",
+            ops(&hybrid),
+            nonzero,
+            hybrid.len() - n - n * n,
+            ops(&hybrid[..n + n * n])
         );
     }
 }

@@ -7,14 +7,20 @@
 //! that what the outputs share their derivatives share too.
 //!
 //! **Why plain differentiation.** Measured on the robots of example-robot-data (URDF, data
-//! folded in), the DAG of `p'` with its `∂/∂q` and `∂/∂p` has 0.25–0.6 times the nodes of
-//! `2n` copies of the forward dynamics: UR5 4 900 nodes (forward dynamics 736, n = 6), Panda
-//! 13 718 (1 312, n = 9), Solo12 22 741 (2 282, n = 18), ANYmal C 25 879 (2 668, n = 18),
-//! Talos 216 837 (8 679, n = 50). The structured alternative, `∂p'/∂x = −M⁻¹ ∂τ/∂x` at `a = p'`
-//! (Carpentier and Mansard), multiplies an `n × n` inverse into two `n × n` matrices, which is
-//! `2n³` operations before any saving (250 000 on Talos) on top of the derivatives of the
-//! inverse dynamics and of `M⁻¹`, against 0.54 million tape operations for the whole of the
-//! plain derivative on Talos: no fewer, so the simpler construction is kept.
+//! folded in; `examples/derivative_sizes.rs`), the DAG of `p'` with `∂p'/∂q`, `∂p'/∂p` and
+//! `M⁻¹` has 0.25–0.6 times the nodes of `2n` copies of the forward dynamics: UR5 5 426 nodes
+//! (`p'` alone 742, n = 6), Panda 15 223 (1 321, n = 9), Solo12 27 525 (2 300, n = 18),
+//! ANYmal C 31 597 (2 686, n = 18), Talos full 263 929 (8 729, n = 50); as tapes 12 358,
+//! 36 777, 69 189, 94 713 and 630 072 operations. The structured alternative,
+//! `∂p'/∂x = −M⁻¹ ∂τ/∂x` at `a = p'` (Carpentier and Mansard's identity, with `∂τ/∂x` the
+//! differentiated inverse dynamics and the product formed symbolically), takes 8 364,
+//! 29 613, 55 935, 71 659 and 634 213 operations: 19–32 % fewer on the arms and quadrupeds,
+//! none on Talos, where the `n × n` products dominate; it also needs the inverse dynamics and
+//! its derivatives derived (0.6 s more on Talos). Leaving the products to numbers (`p'`,
+//! `M⁻¹` and `∂τ/∂(q, p)` at `a = p'` as one tape, 383 093 operations on Talos, then
+//! `2n³` = 250 000 multiply-adds) would save at most a third there. The simpler construction is kept; a faster
+//! one needs the derivatives recursed at the level of the spatial algebra, not of the scalar
+//! DAG.
 //!
 //! **The tangent space of a free joint.** The derivatives are taken in the coordinates `q`,
 //! for a free joint its three Euler angles and its position. A perturbation of the body by a

@@ -7,6 +7,7 @@ mod constraints;
 mod derivatives_pinocchio;
 mod equations_size;
 mod flexible_beam;
+mod inverse_dynamics;
 mod kinematics;
 mod loops;
 mod mjcf_loops;
