@@ -613,6 +613,15 @@ fn analyze_the_bearing_file() {
     ] {
         assert!(out.contains(line), "`{line}` missing from\n{out}");
     }
+    // The origin (zero fluxes) is singular for ξ, whose magnetic forces are quadratic in the
+    // fluxes: the complementary coordinates are completed at a generic state.
+    let (code, out, err) =
+        poincare(&["control", "design", file.to_str().unwrap(), "--method", "normal_coordinates"]);
+    assert_eq!(code, 0, "{err}");
+    let compact: String = out.split_whitespace().collect();
+    for field in [r#""eta":["x11","x13","x15"]"#, r#""jacobian_rank":18"#, r#""local_diffeomorphism":true"#] {
+        assert!(compact.contains(field), "`{field}` missing from\n{out}");
+    }
 }
 
 #[test]

@@ -23,7 +23,8 @@ pub struct NormalCoordinates {
     pub xi: Vec<Expr>,
     /// Complementary coordinates.
     pub eta: Vec<Expr>,
-    /// Operating point at which the Jacobian rank was checked (states not listed: 0).
+    /// Operating point at which the Jacobian rank was checked (states not listed: 0); empty
+    /// when it was checked at a generic state.
     pub point: Vec<(Expr, Expr)>,
     /// Rank of `∂(ξ, η)/∂x` there (generic in the remaining symbols).
     pub jacobian_rank: usize,
@@ -56,7 +57,9 @@ fn check_eta(sys: &System, eta: &[Expr]) -> Result<(), NlError> {
 }
 
 /// Normal coordinates with `η` from `opts.eta` or, when empty, the first state coordinates
-/// (in order) that keep the Jacobian at the operating point of full rank.
+/// (in order) that keep the Jacobian at the operating point of full rank (without a given
+/// point: at the origin, or at a generic state where the origin admits no completion; the
+/// result's `point` is then empty).
 ///
 /// # Errors
 /// [`NlError::NoRelativeDegree`]; [`NlError::UnknownSymbol`] when a given `η_i` contains a
@@ -81,22 +84,35 @@ pub fn normal_coordinates(
     if xi.len() > n {
         return Err(na(format!("the relative degrees add up to {} > n = {n}", xi.len())));
     }
-    let at = point_subs(sys, &opts.point);
+    let mut at = point_subs(sys, &opts.point);
     let eta = if opts.eta.is_empty() {
-        let mut chosen: Vec<Expr> = Vec::new();
-        let mut map = xi.clone();
-        for &s in sys.x() {
-            if chosen.len() == n - xi.len() {
-                break;
+        let complete = |at: &[(Expr, Expr)]| {
+            let mut chosen: Vec<Expr> = Vec::new();
+            let mut map = xi.clone();
+            for &s in sys.x() {
+                if chosen.len() == n - xi.len() {
+                    break;
+                }
+                map.push(s);
+                if rank_at(&map, sys, at) == map.len() {
+                    chosen.push(s);
+                } else {
+                    map.pop();
+                }
             }
-            map.push(s);
-            if rank_at(&map, sys, &at) == map.len() {
-                chosen.push(s);
-            } else {
-                map.pop();
-            }
+            chosen
+        };
+        let chosen = complete(&at);
+        if chosen.len() == n - xi.len() || !opts.point.is_empty() {
+            chosen
+        } else {
+            // No point was given and the origin is singular for ξ (the bearing's magnetic
+            // forces are quadratic in its currents, so their derivatives vanish at zero
+            // current): complete at a generic state instead, the coordinates then valid
+            // wherever the Jacobian keeps its generic rank.
+            at.clear();
+            complete(&at)
         }
-        chosen
     } else {
         check_eta(sys, &opts.eta)?;
         opts.eta.clone()
