@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use poincare_cas::{Expr, Tape, free_symbols_all};
 use poincare_multibody::{
-    Emit, Equations, EquationsOptions, EquationsReport, MultibodySystem, Part, UrdfModel, UrdfOptions,
-    create_model_sim_with, forward_dynamics, is_robot_file, load_model, load_robot, multiplier_form,
+    Emit, Equations, EquationsOptions, EquationsReport, MultibodyError, MultibodySystem, Part, UrdfModel,
+    UrdfOptions, create_model_sim_with, forward_dynamics, is_robot_file, load_model, load_robot,
+    multiplier_form,
 };
 
 use crate::error::CliError;
@@ -239,12 +240,20 @@ fn at_point(
             values.push((s, 0.0));
         }
     }
+    // A parameter without a value is one `--set` did not give, not a fault of `--at`.
+    let at_error = |e: MultibodyError| match e {
+        MultibodyError::MissingValues { names } => CliError::BadArgument {
+            arg: "--set".into(),
+            why: format!("no value for parameter {} (give --set NAME=VALUE)", names.join(", ")),
+        },
+        other => CliError::model_argument("--at")(other),
+    };
     if !sys.constraints().is_empty() {
         let mult = multiplier_form(sys, eq).map_err(CliError::model_argument("--at"))?;
-        let point = eq.at_point_constrained(&mult, &values).map_err(CliError::model_argument("--at"))?;
+        let point = eq.at_point_constrained(&mult, &values).map_err(at_error)?;
         return Ok(point.to_json());
     }
-    let mut point = eq.at_point(&values).map_err(CliError::model_argument("--at"))?;
+    let mut point = eq.at_point(&values).map_err(at_error)?;
     if let Some(pdot) = articulated_pdot(sys, &values) {
         point.pdot = pdot;
     }

@@ -185,7 +185,7 @@ fn at_names_what_is_missing_unknown_or_not_a_number() {
     let err = pendulum_at_err(AT, &[&SET[..], &["theta1=2"]].concat());
     assert!(err.contains("give states with --at"), "{err}");
     let err = pendulum_at_err(AT, &SET[..3]);
-    assert!(err.contains("no value for g, l2"), "{err}");
+    assert!(err.contains("bad argument `--set`: no value for parameter g, l2"), "{err}");
     let (code, _, err) = poincare(&["dynamics", &pendulum(), "--set", "m1=1"]);
     assert_eq!(code, 2);
     assert!(err.contains("--set") && err.contains("--at"), "{err}");
