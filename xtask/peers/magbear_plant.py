@@ -1,4 +1,4 @@
-"""The conical magnetic bearing of shared/benchmarks/magbear.md, written once for the Python
+"""The conical magnetic bearing of docs/benchmarks/magbear.md, written once for the Python
 peers: the drift f(x; p) + the input channels, for any symbolic type with arithmetic (SymPy
 symbols, CasADi SX entries)."""
 import numpy as np

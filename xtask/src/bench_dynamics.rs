@@ -1,5 +1,5 @@
 //! `cargo xtask bench-dynamics`: symbolic multibody derivation in one table — derivation time,
-//! DAG nodes and printed bytes of the tracked vehicle of `shared/benchmarks/tracked-vehicle.md`
+//! DAG nodes and printed bytes of the tracked vehicle of `docs/benchmarks/tracked-vehicle.md`
 //! and of n-link pendulum chains, the 4 s tracked-vehicle simulation, and SymPy mechanics
 //! (Kane's method) deriving the same chains (peer script `xtask/peers/dynamics_sympy.py`).
 //! Printed bytes are those of the plain printing of every expression as a tree, counted over

@@ -1,4 +1,4 @@
-//! `cargo xtask bench-magbear`: the conical magnetic bearing of `shared/benchmarks/magbear.md`
+//! `cargo xtask bench-magbear`: the conical magnetic bearing of `docs/benchmarks/magbear.md`
 //! in one table: symbolic derivation, size of the law, JIT compile time, closed-loop RHS per
 //! call (interpreted tape, JIT, generated C), the 1 s run and the sweep of `p`, against SymPy +
 //! SciPy and CasADi (peer scripts in `xtask/peers/`).

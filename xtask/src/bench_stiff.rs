@@ -1,6 +1,6 @@
 //! `cargo xtask bench-stiff`: stiff integration in one run — Robertson (to t = 40) and HIRES
 //! (to t = 321.8122) against the test-set reference values, and the 4 s bump crossing of the
-//! tracked vehicle of `shared/benchmarks/tracked-vehicle.md` (contact stiffness 1.5e6 N/m)
+//! tracked vehicle of `docs/benchmarks/tracked-vehicle.md` (contact stiffness 1.5e6 N/m)
 //! against a tight-tolerance DOPRI5 reference.
 //!
 //! Ours: diffsol's BDF and ESDIRK3(4), the Rosenbrock 2(3) pair and DOPRI5, on the Cranelift

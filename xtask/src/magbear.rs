@@ -1,4 +1,4 @@
-//! The conical magnetic bearing of `shared/benchmarks/magbear.md`: 18 states, 8 inputs,
+//! The conical magnetic bearing of `docs/benchmarks/magbear.md`: 18 states, 8 inputs,
 //! 5 outputs, every physical parameter a symbol.
 //!
 //! This file depends only on `poincare_cas`, so the criterion benches of `poincare-cas`

@@ -2,7 +2,7 @@
 //! `cargo bench -p poincare-jit --bench rhs`.
 //!
 //! The pendulum (a handful of operations, so call overhead dominates) and the open-loop
-//! magnetic-bearing plant of `shared/benchmarks/magbear.md` (18 states, 8 inputs) at its
+//! magnetic-bearing plant of `docs/benchmarks/magbear.md` (18 states, 8 inputs) at its
 //! equilibrium; `cargo xtask bench-jit` has the full table with the generated C.
 
 use std::hint::black_box;

@@ -1,4 +1,4 @@
-//! Derives the 13-DOF tracked vehicle of `shared/benchmarks/tracked-vehicle.md` and reports the
+//! Derives the 13-DOF tracked vehicle of `docs/benchmarks/tracked-vehicle.md` and reports the
 //! derivation time and the size of the model (DAG nodes, printed bytes).
 //!
 //! `cargo run --release -p poincare-multibody --example tracked_vehicle`

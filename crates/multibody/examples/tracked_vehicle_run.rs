@@ -1,4 +1,4 @@
-//! The run of `shared/benchmarks/tracked-vehicle.md`: the 13-DOF tracked vehicle settles to its
+//! The run of `docs/benchmarks/tracked-vehicle.md`: the 13-DOF tracked vehicle settles to its
 //! static equilibrium on flat ground (found by Newton's method on the momentum equations with
 //! p = 0), then crosses the bump at 5 m/s for 4 s (DOPRI5). Plots hull bounce, pitch, roll and
 //! the ten arm angles into `target/tracked_vehicle/`, reports the peak pitch rate, and checks

@@ -1,4 +1,4 @@
-//! The conical magnetic bearing of `shared/benchmarks/magbear.md` under the adaptive tracking
+//! The conical magnetic bearing of `docs/benchmarks/magbear.md` under the adaptive tracking
 //! law of [`poincare_nlcontrol::adaptive`]: the design (poles all −1000, adaptation gain 1e4,
 //! `θ = (p, p²)`), the closed-loop run of the benchmark, its assessment, the paper's Figs. 10
 //! and 11 (gap deviations; parameter estimate) at the spins of [`FIGURE_SPINS`] from gaps up to

@@ -377,7 +377,7 @@ fn adaptive_bad_input_is_one_line_with_exit_code_2() {
     assert!(err.contains("--poles") && err.contains("`fast`"), "{err}");
 }
 
-/// The conical magnetic bearing of `shared/benchmarks/magbear.md` written as a system file
+/// The conical magnetic bearing of `docs/benchmarks/magbear.md` written as a system file
 /// (`full_f` printed from the model), designed as in the paper: 15 poles at −1000, gain 1e4.
 #[test]
 fn magnetic_bearing_adaptive_tracking_from_a_system_file() {

@@ -1,4 +1,4 @@
-//! The 13-DOF tracked vehicle of `shared/benchmarks/tracked-vehicle.md`: a hull that bounces,
+//! The 13-DOF tracked vehicle of `docs/benchmarks/tracked-vehicle.md`: a hull that bounces,
 //! pitches and rolls, and ten trailing road-wheel arms on torsion bars.
 
 use poincare_cas::{Expr, Matrix};

@@ -1,4 +1,4 @@
-//! The conical magnetic bearing of `shared/benchmarks/magbear.md` (the paper's "Application:
+//! The conical magnetic bearing of `docs/benchmarks/magbear.md` (the paper's "Application:
 //! Adaptive Control of a Conical Magnetic Bearing"): 18 states, 8 inputs, 5 outputs, rotor spin
 //! `p` as the uncertain parameter, every other value numeric as in the benchmark table.
 
