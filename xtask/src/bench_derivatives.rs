@@ -3,8 +3,9 @@
 //! the derivation of `p'` with `∂p'/∂q`, `∂p'/∂p` and `∂p'/∂τ = M⁻¹`
 //! (`forward_dynamics_derivatives`, loading the URDF included), its DAG nodes, the JIT compile
 //! of all four (`CompiledDerivatives::<Jit>::new`, tangent space as Pinocchio's) and the JIT
-//! per call cycling over random states, against Pinocchio's `computeABADerivatives` (and
-//! `computeRNEADerivatives` and `aba` for reference) timed in C++ by
+//! per call cycling over random states, against Pinocchio's `computeABADerivatives`; the
+//! inverse dynamics with `∂τ/∂q`, `∂τ/∂p` and `M` (`CompiledInverseDerivatives`) against
+//! `computeRNEADerivatives`; and `aba` for reference. Pinocchio is timed in C++ by
 //! `xtask/peers/pinocchio_derivatives_bench.cpp` in the same run, robot by robot.
 
 use std::fmt::Write as _;
@@ -15,7 +16,10 @@ use std::time::Instant;
 
 use poincare_cas::Expr;
 use poincare_jit::Jit;
-use poincare_multibody::{CompiledDerivatives, UrdfOptions, forward_dynamics_derivatives, load_urdf};
+use poincare_multibody::{
+    CompiledDerivatives, CompiledInverseDerivatives, UrdfOptions, forward_dynamics_derivatives,
+    inverse_dynamics_derivatives, load_urdf,
+};
 use serde_json::Value;
 
 use crate::bench_jit::ns_per_call;
@@ -51,6 +55,8 @@ struct Row {
     fd_nodes: usize,
     compile_s: f64,
     jit_ns: f64,
+    id_compile_s: f64,
+    id_ns: f64,
     pin: Result<Pin, String>,
 }
 
@@ -106,10 +112,22 @@ fn measure(name: &'static str, path: &Path, floating: bool, pin: Result<Pin, Str
         ok &= f.eval(&x[..nq], &x[nq..nq + n], &x[nq + n..], &theta, &mut out).is_ok();
         black_box(&out);
     });
+    let idd = inverse_dynamics_derivatives(&sys).map_err(|e| err(&e))?;
+    let t = Instant::now();
+    let mut g = CompiledInverseDerivatives::<Jit>::new(&idd, true).map_err(|e| err(&e))?;
+    let id_compile_s = t.elapsed().as_secs_f64();
+    let theta = vec![0.0; g.parameters().len()];
+    let mut id_out = g.values();
+    let id_ns = ns_per_call(|| {
+        k = (k + 1) % STATES;
+        let x = black_box(&states[k]);
+        ok &= g.eval(&x[..nq], &x[nq..nq + n], &x[nq + n..], &theta, &mut id_out).is_ok();
+        black_box(&id_out);
+    });
     if !ok {
         return Err(format!("{name}: the compiled derivatives failed at a random state"));
     }
-    Ok(Row { name, dof: n, derive_s, nodes, fd_nodes, compile_s, jit_ns, pin })
+    Ok(Row { name, dof: n, derive_s, nodes, fd_nodes, compile_s, jit_ns, id_compile_s, id_ns, pin })
 }
 
 fn ns(x: f64) -> String {
@@ -162,26 +180,28 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
     let _ = writeln!(
         s,
         "| model | DOF | derivation | DAG nodes (p' and ∂p'/∂(q, p, τ)) | p' alone | JIT compile | JIT ∇FD | {} \
-         computeABADerivatives | computeRNEADerivatives | aba | nv | JIT / computeABADerivatives |",
+         computeABADerivatives | JIT ∇FD / computeABADerivatives | JIT compile ∇ID | JIT ∇ID | \
+         computeRNEADerivatives | JIT ∇ID / computeRNEADerivatives | aba | nv |",
         pin.trim()
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         match r {
             Ok(r) => {
-                let (pa, pr, pb, nv, ratio) = match &r.pin {
+                let (pa, pr, pb, nv, ratio, id_ratio) = match &r.pin {
                     Ok(p) => (
                         ns(p.aba_d_ns),
                         ns(p.rnea_d_ns),
                         ns(p.aba_ns),
                         p.nv.to_string(),
                         format!("{:.2}", r.jit_ns / p.aba_d_ns),
+                        format!("{:.2}", r.id_ns / p.rnea_d_ns),
                     ),
-                    Err(e) => (e.clone(), "-".into(), "-".into(), "-".into(), "-".into()),
+                    Err(e) => (e.clone(), "-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
                 };
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {} | {} | {} | {} | {} | {pa} | {pr} | {pb} | {nv} | {ratio} |",
+                    "| {} | {} | {} | {} | {} | {} | {} | {pa} | {ratio} | {} | {} | {pr} | {id_ratio} | {pb} | {nv} |",
                     r.name,
                     r.dof,
                     fmt_secs(r.derive_s),
@@ -189,10 +209,12 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
                     r.fd_nodes,
                     fmt_secs(r.compile_s),
                     ns(r.jit_ns),
+                    fmt_secs(r.id_compile_s),
+                    ns(r.id_ns),
                 );
             }
             Err((name, why)) => {
-                let _ = writeln!(s, "| {name} | - | {why} | | | | | | | | | |");
+                let _ = writeln!(s, "| {name} | - | {why} | | | | | | | | | | | | |");
             }
         }
     }
@@ -202,7 +224,9 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
          articulated-body DAG, one memoized differentiator per variable), once. JIT compile: \
          `CompiledDerivatives::<Jit>::new` of p', ∂p'/∂q·V (Pinocchio's tangent space), ∂p'/∂p and M⁻¹. JIT ∇FD: \
          ns per call of its `eval` (all four, column-major, inputs checked and outputs checked finite) cycling \
-         over {STATES} random states, median of 5 batches of about 0.1 s. Pinocchio: `computeABADerivatives(q, v, \
+         over {STATES} random states, median of 5 batches of about 0.1 s. JIT ∇ID: the same for \
+         `CompiledInverseDerivatives` (τ, ∂τ/∂q·V, ∂τ/∂p and M of the recursive Newton–Euler inverse dynamics, \
+         its derivation not included in the derivation column). Pinocchio: `computeABADerivatives(q, v, \
          tau)` (∂q̈/∂q, ∂q̈/∂v, M⁻¹), `computeRNEADerivatives` and `aba` in C++ (harness built with g++ -O2), \
          cycling over {STATES} random states, median of 5 batches, run just before poincare's row. Ratios below 1: \
          poincare is faster."

@@ -5,7 +5,7 @@
 use poincare_cas::{Expr, Matrix};
 use poincare_model::{Backend, Evaluate};
 
-use crate::derivatives::DynamicsDerivatives;
+use crate::derivatives::{DynamicsDerivatives, InverseDynamicsDerivatives};
 use crate::error::MultibodyError;
 use crate::inverse_dynamics::InverseDynamics;
 
@@ -262,6 +262,141 @@ impl<B: Backend> CompiledInverseDynamics<B> {
         if let Some((row, _)) = non_finite(tau, self.n) {
             return Err(MultibodyError::NonFiniteResult { what: "τ".into(), row, col: 0 });
         }
+        Ok(())
+    }
+}
+
+/// The numbers of the inverse dynamics' derivatives at one state, column-major as
+/// [`DerivativeValues`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct InverseDerivativeValues {
+    /// `τ` (`n`).
+    pub tau: Vec<f64>,
+    /// `∂τ/∂q` (`n × n_q`, or `n × n` in the tangent space).
+    pub dtau_dq: Vec<f64>,
+    /// `∂τ/∂p` (`n × n`).
+    pub dtau_dp: Vec<f64>,
+    /// `∂τ/∂a = M` (`n × n`).
+    pub dtau_da: Vec<f64>,
+}
+
+/// [`InverseDynamicsDerivatives`] compiled once by the backend `B`: `τ`, `∂τ/∂q`, `∂τ/∂p` and
+/// `∂τ/∂a = M` at `(q, p, a)` and the values of the model's other symbols.
+#[derive(Clone, Debug)]
+pub struct CompiledInverseDerivatives<B: Backend> {
+    n: usize,
+    nq: usize,
+    dq_cols: usize,
+    parameters: Vec<Expr>,
+    eval: B::Evaluator,
+    args: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl<B: Backend> CompiledInverseDerivatives<B> {
+    /// Compiles `d`; with `tangent`, `∂τ/∂q` is the tangent-space `∂τ/∂q · V(q)`
+    /// ([`InverseDynamicsDerivatives::dtau_dq_tangent`], `n × n`).
+    ///
+    /// # Errors
+    /// The backend's compilation errors.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_model::Interpreter;
+    /// # use poincare_multibody::{Body, CompiledInverseDerivatives, Joint, MultibodySystem, inverse_dynamics_derivatives};
+    /// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let body = Body::rigid(1).mass(Expr::int(2)).com([Expr::int(1), 0.into(), 0.into()]).build().unwrap();
+    /// let sys = MultibodySystem::builder().joint(joint).body(body).chain(&[(1, 1)]).build().unwrap();
+    /// let d = inverse_dynamics_derivatives(&sys).unwrap();
+    /// let mut f = CompiledInverseDerivatives::<Interpreter>::new(&d, false).unwrap();
+    /// let mut out = f.values();
+    /// f.eval(&[0.1], &[0.5], &[3.0], &[], &mut out).unwrap();
+    /// assert_eq!((out.tau[0], out.dtau_da[0]), (6.0, 2.0));
+    /// ```
+    pub fn new(d: &InverseDynamicsDerivatives, tangent: bool) -> Result<Self, B::Error> {
+        let id = &d.id;
+        let dq = if tangent { d.dtau_dq_tangent() } else { d.dtau_dq.clone() };
+        let mut outputs = id.tau.clone();
+        outputs.extend(columns(&dq));
+        outputs.extend(columns(&d.dtau_dp));
+        outputs.extend(columns(&d.dtau_da));
+        let known: Vec<Expr> = id.q.iter().chain(&id.p).chain(&id.a).copied().collect();
+        let parameters = other_symbols(&outputs, &known);
+        let layout: Vec<Expr> = known.iter().chain(&parameters).copied().collect();
+        let eval = B::compile(&outputs, &layout)?;
+        Ok(CompiledInverseDerivatives {
+            n: id.p.len(),
+            nq: id.q.len(),
+            dq_cols: dq.cols(),
+            args: vec![0.0; layout.len()],
+            parameters,
+            eval,
+            out: vec![0.0; outputs.len()],
+        })
+    }
+
+    /// The symbols besides `q`, `p` and `a` whose values [`eval`](Self::eval) takes, sorted by
+    /// name.
+    pub fn parameters(&self) -> &[Expr] {
+        &self.parameters
+    }
+
+    /// Buffers of the right sizes for [`eval`](Self::eval).
+    pub fn values(&self) -> InverseDerivativeValues {
+        let n = self.n;
+        InverseDerivativeValues {
+            tau: vec![0.0; n],
+            dtau_dq: vec![0.0; n * self.dq_cols],
+            dtau_dp: vec![0.0; n * n],
+            dtau_da: vec![0.0; n * n],
+        }
+    }
+
+    /// Evaluates at `(q, p, a)` with `parameters` into `out` (from [`values`](Self::values)).
+    ///
+    /// # Errors
+    /// [`MultibodyError::ValueLength`] for a vector of the wrong length,
+    /// [`MultibodyError::NonFiniteValue`] for a NaN or infinite value,
+    /// [`MultibodyError::NonFiniteResult`] for a result that is not finite.
+    pub fn eval(
+        &mut self,
+        q: &[f64],
+        p: &[f64],
+        a: &[f64],
+        parameters: &[f64],
+        out: &mut InverseDerivativeValues,
+    ) -> Result<(), MultibodyError> {
+        let n = self.n;
+        check("q", q, self.nq)?;
+        check("p", p, n)?;
+        check("a", a, n)?;
+        check("parameters", parameters, self.parameters.len())?;
+        for (dst, src) in self.args.iter_mut().zip(q.iter().chain(p).chain(a).chain(parameters)) {
+            *dst = *src;
+        }
+        self.eval.eval(&self.args, &mut self.out)?;
+        let (tau, rest) = self.out.split_at(n);
+        let (dq, rest) = rest.split_at(n * self.dq_cols);
+        let (dp, da) = rest.split_at(n * n);
+        for (what, block) in [("τ", tau), ("∂τ/∂q", dq), ("∂τ/∂p", dp), ("∂τ/∂a", da)] {
+            if let Some((row, col)) = non_finite(block, n) {
+                return Err(MultibodyError::NonFiniteResult { what: what.into(), row, col });
+            }
+        }
+        let sizes = [
+            (out.tau.len(), n, "tau"),
+            (out.dtau_dq.len(), dq.len(), "dtau_dq"),
+            (out.dtau_dp.len(), n * n, "dtau_dp"),
+            (out.dtau_da.len(), n * n, "dtau_da"),
+        ];
+        if let Some((got, expected, what)) = sizes.into_iter().find(|(g, e, _)| g != e) {
+            return Err(MultibodyError::ValueLength { what: what.into(), expected, got });
+        }
+        out.tau.copy_from_slice(tau);
+        out.dtau_dq.copy_from_slice(dq);
+        out.dtau_dp.copy_from_slice(dp);
+        out.dtau_da.copy_from_slice(da);
         Ok(())
     }
 }

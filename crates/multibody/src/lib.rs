@@ -73,7 +73,10 @@ pub use derivatives::{
     DynamicsDerivatives, InverseDynamicsDerivatives, forward_dynamics_derivatives,
     inverse_dynamics_derivatives,
 };
-pub use derivatives_eval::{CompiledDerivatives, CompiledInverseDynamics, DerivativeValues};
+pub use derivatives_eval::{
+    CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, DerivativeValues,
+    InverseDerivativeValues,
+};
 pub use equations::{
     Equations, EquationsOptions, Model, create_model, create_model_sim, create_model_sim_with,
     generalized_force,

@@ -1,14 +1,15 @@
-//! `Model.derivatives` and `Model.inverse_dynamics`: the derivatives of a multibody model's
-//! forward dynamics and its recursive Newton–Euler inverse dynamics, derived and compiled to
-//! native code on first use and kept with the model.
+//! `Model.derivatives`, `Model.inverse_dynamics` and `Model.inverse_dynamics_derivatives`: the
+//! derivatives of a multibody model's forward dynamics and its recursive Newton–Euler inverse
+//! dynamics with their derivatives, derived and compiled to native code on first use and kept
+//! with the model.
 
 use std::sync::{Mutex, OnceLock};
 
 use poincare_cas::Expr;
 use poincare_jit::Jit;
 use poincare_multibody::{
-    CompiledDerivatives, CompiledInverseDynamics, MultibodyError, forward_dynamics_derivatives,
-    inverse_dynamics,
+    CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, MultibodyError,
+    forward_dynamics_derivatives, inverse_dynamics, inverse_dynamics_derivatives,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -24,6 +25,7 @@ use crate::model::{PyModel, state_values};
 pub(crate) struct Cache {
     derivatives: [OnceLock<Mutex<CompiledDerivatives<Jit>>>; 2],
     inverse: OnceLock<Mutex<CompiledInverseDynamics<Jit>>>,
+    inverse_derivatives: [OnceLock<Mutex<CompiledInverseDerivatives<Jit>>>; 2],
 }
 
 /// `f` of the cell's value, made by `make` (without the GIL) if it is not yet there.
@@ -140,4 +142,43 @@ pub fn model_inverse_dynamics<'py>(
     })?;
     let n = tau.len();
     numpy_array(py, &tau, &[n])
+}
+
+/// `(dtau_dq, dtau_dv, dtau_da)` of the model's recursive Newton–Euler inverse dynamics at
+/// `(q, v, a)`.
+#[pyfunction(name = "_model_inverse_dynamics_derivatives")]
+#[pyo3(signature = (m, q, v, a, params = None, tangent = false))]
+pub fn model_inverse_dynamics_derivatives<'py>(
+    py: Python<'py>,
+    m: PyRef<'py, PyModel>,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    a: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyAny>>,
+    tangent: bool,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (system, declared, cache) = m.multibody()?;
+    let given = to_values(params, "params")?;
+    let make = || -> PyResult<CompiledInverseDerivatives<Jit>> {
+        let d = inverse_dynamics_derivatives(system).map_err(model)?;
+        CompiledInverseDerivatives::<Jit>::new(&d, tangent).map_err(jit)
+    };
+    let (qn, pn) = (system.q(), system.p());
+    let qv = state_values(Some(q), &qn, "q")?;
+    let pv = state_values(Some(v), &pn, "v")?;
+    let av = state_values(Some(a), &pn, "a")?;
+    let (n, nq) = (pn.len(), qn.len());
+    let out = with_cell(py, &cache.inverse_derivatives[usize::from(tangent)], make, |f| {
+        let theta = parameter_values(f.parameters(), &given, declared)?;
+        let mut out = f.values();
+        f.eval(&qv, &pv, &av, &theta, &mut out).map_err(model)?;
+        Ok(out)
+    })?;
+    let cols = if tangent { n } else { nq };
+    let items = [
+        fortran(py, &out.dtau_dq, n, cols)?,
+        fortran(py, &out.dtau_dp, n, n)?,
+        fortran(py, &out.dtau_da, n, n)?,
+    ];
+    PyTuple::new(py, items)
 }

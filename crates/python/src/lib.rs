@@ -54,6 +54,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(codegen::codegen, m)?)?;
     m.add_function(wrap_pyfunction!(derivatives::model_derivatives, m)?)?;
     m.add_function(wrap_pyfunction!(derivatives::model_inverse_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(derivatives::model_inverse_dynamics_derivatives, m)?)?;
     m.add_function(wrap_pyfunction!(_check_panic_guard, m)?)?;
     Ok(())
 }

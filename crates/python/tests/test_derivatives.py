@@ -1,5 +1,5 @@
-"""Model.derivatives and Model.inverse_dynamics: against Pinocchio's computeABADerivatives and
-rnea on the UR5 and Solo12 (fixed base) of example-robot-data, against finite differences, and bad input
+"""Model.derivatives, Model.inverse_dynamics and Model.inverse_dynamics_derivatives: against
+Pinocchio's computeABADerivatives, rnea and computeRNEADerivatives on the UR5 and Solo12 (fixed base) of example-robot-data, against finite differences, and bad input
 refused with errors naming it."""
 
 import math
@@ -78,6 +78,12 @@ def test_derivatives_agree_with_pinocchio(relative):
         assert rel(tq, dq) < 1e-14
         tau_id = model.inverse_dynamics(q, v, a)
         assert rel(tau_id, pin.rnea(robot, data, qp, vp, ap)[perm]) < 1e-8
+        dtq, dtv, dta = model.inverse_dynamics_derivatives(q, v, a)
+        dtau_dq, dtau_dv, dtau_da = pin.computeRNEADerivatives(robot, data, qp, vp, ap)
+        assert rel(dtq, dtau_dq[ix]) < 1e-8
+        assert rel(dtv, dtau_dv[ix]) < 1e-8
+        m = np.triu(dtau_da) + np.triu(dtau_da, 1).T
+        assert rel(dta, m[ix]) < 1e-8
 
 
 def test_derivatives_agree_with_finite_differences_and_inverse_dynamics():

@@ -1,5 +1,5 @@
-//! The derivatives of the forward dynamics (`forward_dynamics_derivatives`, compiled by the
-//! JIT) and the inverse dynamics with their derivatives (`inverse_dynamics_derivatives`) of
+//! The derivatives of the forward dynamics (`forward_dynamics_derivatives`) and the inverse
+//! dynamics with their derivatives (`inverse_dynamics_derivatives`), all compiled by the JIT, of
 //! the robots of example-robot-data (UR5, Panda, Solo12, ANYmal C, Talos full) agree with
 //! Pinocchio's `computeABADerivatives`, `aba`, `computeRNEADerivatives` and `rnea` at random
 //! states, and `∂p'/∂q`, `∂p'/∂p`, `∂p'/∂τ` with fourth-order finite differences of `p'`;
@@ -16,8 +16,9 @@ use std::process::{Command, Stdio};
 use poincare_cas::{Expr, Tape};
 use poincare_jit::Jit;
 use poincare_multibody::{
-    CompiledDerivatives, CompiledInverseDynamics, FLOATING_BASE_P, FLOATING_BASE_Q, UrdfJointKind, UrdfModel,
-    UrdfOptions, forward_dynamics_derivatives, inverse_dynamics_derivatives, load_urdf_model,
+    CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, FLOATING_BASE_P,
+    FLOATING_BASE_Q, UrdfJointKind, UrdfModel, UrdfOptions, forward_dynamics_derivatives,
+    inverse_dynamics_derivatives, load_urdf_model,
 };
 use rand::{Rng, SeedableRng};
 use serde_json::{Value, json};
@@ -86,17 +87,7 @@ fn check(relative: &str, floating: bool, states: usize) {
     let compile = t0.elapsed().as_secs_f64();
     let mut jit_coords = CompiledDerivatives::<Jit>::new(&d, false).unwrap();
     let mut id = CompiledInverseDynamics::<Jit>::new(&idd.id).unwrap();
-    // τ, ∂τ/∂q·V, ∂τ/∂p, ∂τ/∂a on one tape (column-major blocks).
-    let id_layout: Vec<Expr> =
-        idd.id.q.iter().chain(&idd.id.p).chain(&idd.id.a).chain(&model.inputs).copied().collect();
-    let columns = |m: &poincare_cas::Matrix| -> Vec<Expr> {
-        (0..m.cols()).flat_map(|c| (0..m.rows()).map(move |r| m[(r, c)])).collect()
-    };
-    let mut id_out = idd.id.tau.clone();
-    id_out.extend(columns(&idd.dtau_dq_tangent()));
-    id_out.extend(columns(&idd.dtau_dp));
-    id_out.extend(columns(&idd.dtau_da));
-    let id_tape = Tape::compile(&id_out, &id_layout).expect("τ depends on q, p, a and the inputs");
+    let mut id_jit = CompiledInverseDerivatives::<Jit>::new(&idd, true).unwrap();
     let fd_layout: Vec<Expr> = d.q.iter().chain(&d.p).chain(&d.tau).chain(&model.inputs).copied().collect();
     let pdot_tape = Tape::compile(&d.p_dot, &fd_layout).expect("p' depends on q, p, τ and the inputs");
     assert!(jit.parameters().iter().all(|s| model.inputs.contains(s)), "only the inputs remain");
@@ -172,10 +163,9 @@ fn check(relative: &str, floating: bool, states: usize) {
         };
         let mut tau = vec![0.0; n];
         id.eval(qv, pv, av, &zeros, &mut tau).unwrap();
-        let x: Vec<f64> = qv.iter().chain(pv).chain(av).chain(&zeros).copied().collect();
-        let mut idv = vec![0.0; id_tape.n_outputs()];
-        id_tape.eval(&x, &mut vec![0.0; id_tape.scratch_len()], &mut idv).unwrap();
-        assert_eq!(&idv[..n], &tau[..], "the JIT gives the tape's τ");
+        let mut idv = id_jit.values();
+        id_jit.eval(qv, pv, av, &zeros, &mut idv).unwrap();
+        assert_eq!(idv.tau, tau, "both compiled inverse dynamics give the same τ");
         let nn = n * n;
         let pairs: [(&str, &[f64], Vec<f64>); 8] = [
             ("aba", &out.p_dot, vector("aba")),
@@ -183,9 +173,9 @@ fn check(relative: &str, floating: bool, states: usize) {
             ("ddq_dv", &out.dpdot_dp, ours_from_rows(&r["ddq_dv"], &perm)),
             ("ddq_dtau", &out.dpdot_dtau, ours_from_rows(&r["ddq_dtau"], &perm)),
             ("rnea", &tau, vector("rnea")),
-            ("dtau_dq", &idv[n..n + nn], ours_from_rows(&r["dtau_dq"], &perm)),
-            ("dtau_dv", &idv[n + nn..n + 2 * nn], ours_from_rows(&r["dtau_dv"], &perm)),
-            ("dtau_da", &idv[n + 2 * nn..], ours_from_rows(&r["dtau_da"], &perm)),
+            ("dtau_dq", &idv.dtau_dq, ours_from_rows(&r["dtau_dq"], &perm)),
+            ("dtau_dv", &idv.dtau_dp, ours_from_rows(&r["dtau_dv"], &perm)),
+            ("dtau_da", &idv.dtau_da, ours_from_rows(&r["dtau_da"], &perm)),
         ];
         for (i, (what, ours, theirs)) in pairs.iter().enumerate() {
             let e = rel(ours, theirs);

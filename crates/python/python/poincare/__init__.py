@@ -359,5 +359,16 @@ def _inverse_dynamics(self, q, v, a, params=None):
     return _core._model_inverse_dynamics(self, q, v, a, params)
 
 
+def _inverse_dynamics_derivatives(self, q, v, a, params=None, tangent=False):
+    """The derivatives of the recursive Newton–Euler inverse dynamics at ``(q, v, a)``:
+    ``(dtau_dq, dtau_dv, dtau_da)`` as 2-D NumPy arrays (Fortran order), ``∂τ/∂q``
+    (``n × n_q``; ``n × n`` as ``∂τ/∂q · V(q)`` with ``tangent=True``, the tangent space of
+    Pinocchio's ``computeRNEADerivatives``), ``∂τ/∂p`` and ``∂τ/∂a = M`` (``n × n``). Arguments
+    and errors as ``Model.derivatives``.
+    """
+    return _core._model_inverse_dynamics_derivatives(self, q, v, a, params, tangent)
+
+
 Model.derivatives = _derivatives
 Model.inverse_dynamics = _inverse_dynamics
+Model.inverse_dynamics_derivatives = _inverse_dynamics_derivatives
