@@ -39,8 +39,8 @@ fn the_cart_pole_has_the_equations_of_its_lagrangian() {
         let cp = [mp * l * s * w * w, 0.0];
         let f = [0.0, -mp * g * l * s];
         for i in 0..2 {
-            for j in 0..2 {
-                assert!((got.M[i][j] - m[i][j]).abs() < 1e-14, "M[{i}][{j}] {} vs {}", got.M[i][j], m[i][j]);
+            for (j, want) in m[i].iter().enumerate() {
+                assert!((got.M[i][j] - want).abs() < 1e-14, "M[{i}][{j}] {} vs {want}", got.M[i][j]);
             }
             assert!((got.Cp[i] - cp[i]).abs() < 1e-14, "Cp[{i}] {} vs {}", got.Cp[i], cp[i]);
             assert!((got.F[i] - f[i]).abs() < 1e-13, "F[{i}] {} vs {}", got.F[i], f[i]);

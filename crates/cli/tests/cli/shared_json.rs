@@ -202,12 +202,13 @@ struct ReaderAnswer {
 
 /// Largest |a − b| over the largest |b| of one output (a matrix's entries compared at the
 /// scale of that matrix, so that entries that cancel to rounding noise do not count as
-/// large relative errors); 0 when both are zero.
+/// large relative errors); absolute for an output that is rounding noise as a whole (the
+/// steering vehicle's F, zero up to 1e-16 since gravity does no work on the plane).
 fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    if scale == 0.0 { diff } else { diff / scale }
+    if scale <= 1e-12 { diff } else { diff / scale }
 }
 
 /// The errors of `got` against `want`, per output.
