@@ -528,6 +528,13 @@ impl AnalysisReport {
             (Some(z), _) => {
                 let eta: Vec<String> = z.eta.iter().map(Expr::to_string).collect();
                 lines.push(format!("zero dynamics: {} states (eta = {})", z.eta.len(), eta.join(", ")));
+                if z.u_star_numeric {
+                    let u: Vec<String> = z.u_star.iter().map(Expr::to_string).collect();
+                    lines.push(format!(
+                        "  ({}) = u*: the least-norm solution of D(x) u* = -c(x), solved numerically at each state",
+                        u.join(", ")
+                    ));
+                }
                 for (e, d) in z.eta.iter().zip(&z.eta_dot) {
                     lines.push(format!("  {e}' = {d}"));
                 }

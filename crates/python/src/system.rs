@@ -242,6 +242,9 @@ impl PySystem {
         out.set_item("eta", exprs(&z.eta))?;
         out.set_item("u_star", exprs(&z.u_star))?;
         out.set_item("eta_dot", exprs(&z.eta_dot))?;
+        // True where `u_star` holds symbols for the least-norm solution of D u* = -c, solved
+        // numerically state by state (a decoupling matrix too large to invert symbolically).
+        out.set_item("u_star_numeric", z.u_star_numeric)?;
         Ok(out)
     }
 

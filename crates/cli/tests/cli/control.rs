@@ -610,6 +610,9 @@ fn analyze_the_bearing_file() {
         "decoupling matrix: rank 5 for 5 outputs",
         "controllable: yes (distribution rank 18)",
         "observable: yes (codistribution rank 18)",
+        "zero dynamics: 3 states (eta = x11, x13, x15)",
+        "(ustar1, ustar2, ustar3, ustar4, ustar5, ustar6, ustar7, ustar8) = u*: the least-norm solution of D(x) u* = -c(x)",
+        "x11' = 0.005*ustar1 - 0.005*x11*(",
     ] {
         assert!(out.contains(line), "`{line}` missing from\n{out}");
     }

@@ -28,10 +28,17 @@ pub struct ZeroDynamics {
     pub constraints: Vec<Expr>,
     /// Complementary coordinates.
     pub eta: Vec<Expr>,
-    /// The input holding the outputs at zero.
+    /// The input holding the outputs at zero: expressions of `x`, or, when
+    /// [`ZeroDynamics::u_star_numeric`], one symbol per input (`ustar1`, …) standing for it.
     pub u_star: Vec<Expr>,
-    /// `η'` as functions of `x`, valid on the manifold.
+    /// `η'` as functions of `x` (and of the symbols of `u_star` when it is numeric), valid on
+    /// the manifold.
     pub eta_dot: Vec<Expr>,
+    /// Whether `u*` is left to be solved numerically, state by state: the least-norm solution
+    /// of `D(x) u* = −c(x)` (`D` and `c` as [`crate::io_linearize`] gives them), where `D` is
+    /// too large for a symbolic inverse (the magnetic bearing's 5 × 8).
+    #[serde(default)]
+    pub u_star_numeric: bool,
 }
 
 /// The zero dynamics as a series around an operating point.
@@ -61,6 +68,10 @@ pub const MAX_ZERO_DYNAMICS_ORDER: usize = 12;
 
 /// The zero dynamics (exact, on the manifold), with `η` as in [`normal_coordinates`].
 ///
+/// `u*` is symbolic where [`io_linearize`] inverts `D` symbolically; otherwise
+/// ([`ZeroDynamics::u_star_numeric`]) `η'` is written in symbols `ustar1, …` that stand for the
+/// least-norm solution of `D u* = −c`, to be solved numerically at each state.
+///
 /// The decoupling matrix must keep full row rank on the zero-output manifold `{ξ(x) = 0}`,
 /// not only somewhere in the state space: for `x1' = x2 + x1 u`, `x2' = u`, `y = x1` it is
 /// `x1`, of relative degree 1, yet zero on `{x1 = 0}`, where `u* = −x2/x1` is not defined. The
@@ -83,25 +94,27 @@ pub const MAX_ZERO_DYNAMICS_ORDER: usize = 12;
 /// assert!(matches!(e, NlError::SingularOnManifold { rank: 0, .. }), "{e}");
 /// ```
 pub fn zero_dynamics(sys: &System, opts: &DesignOptions, zt: &dyn ZeroTest) -> Result<ZeroDynamics, NlError> {
-    zero_dynamics_and_decoupling(sys, opts, zt).map(|(zd, _)| zd)
+    zero_dynamics_and_decoupling(sys, opts, zt, true).map(|(zd, _)| zd)
 }
 
-/// [`zero_dynamics`] with the decoupling matrix.
+/// [`zero_dynamics`] with the decoupling matrix; `numeric_u_star`: whether a decoupling
+/// matrix too large for a symbolic inverse leaves `u*` to a numeric solve (else an error).
 fn zero_dynamics_and_decoupling(
     sys: &System,
     opts: &DesignOptions,
     zt: &dyn ZeroTest,
+    numeric_u_star: bool,
 ) -> Result<(ZeroDynamics, Matrix), NlError> {
     let nc = normal_coordinates(sys, opts, zt)?;
     let io = io_linearize(sys, zt)?;
-    let Some(law) = io.law else {
-        return Err(NlError::NotApplicable {
-            method: "zero_dynamics".into(),
-            reason: format!(
-                "the decoupling matrix has {} rows, too many for a symbolic inverse",
-                io.D.rows()
-            ),
-        });
+    let too_large = || NlError::NotApplicable {
+        method: "zero_dynamics".into(),
+        reason: format!("the decoupling matrix has {} rows, too many for a symbolic inverse", io.D.rows()),
+    };
+    let (law, u_star_numeric) = match io.law.clone() {
+        Some(law) => (law, false),
+        None if numeric_u_star => (fresh_symbols(sys, "ustar", sys.u().len()), true),
+        None => return Err(too_large()),
     };
     if let Some(drop) = singular_on_manifold(sys, &nc.xi, &io.D) {
         return Err(NlError::SingularOnManifold {
@@ -117,7 +130,7 @@ fn zero_dynamics_and_decoupling(
     let g_u = sys.g().mul_vec(&u_star)?;
     let closed: Vec<Expr> = sys.f().iter().zip(g_u).map(|(&fi, gu)| fi + gu).collect();
     let eta_dot = Matrix::jacobian(&nc.eta, sys.x()).mul_vec(&closed)?;
-    Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot }, io.D))
+    Ok((ZeroDynamics { constraints: nc.xi, eta: nc.eta, u_star, eta_dot, u_star_numeric }, io.D))
 }
 
 /// The local zero dynamics through total degree `order` (default 3) around `opts.point`,
@@ -159,7 +172,7 @@ pub fn local_zero_dynamics(
             ),
         });
     }
-    let (zd, d) = zero_dynamics_and_decoupling(sys, opts, zt)?;
+    let (zd, d) = zero_dynamics_and_decoupling(sys, opts, zt, false)?;
     let na = |reason: String| NlError::NotApplicable { method: "local_zero_dynamics".into(), reason };
     let at = point_subs(sys, &opts.point);
     for (i, c) in zd.constraints.iter().enumerate() {

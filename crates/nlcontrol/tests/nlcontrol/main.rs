@@ -19,6 +19,7 @@ mod independent;
 mod linear;
 mod loop_from_file;
 mod magbear;
+mod magbear_zero_dynamics;
 mod model_file;
 mod properties;
 mod vanderpol;
