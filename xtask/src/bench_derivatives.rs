@@ -17,8 +17,8 @@ use std::time::Instant;
 use poincare_cas::Expr;
 use poincare_jit::Jit;
 use poincare_multibody::{
-    CompiledDerivatives, CompiledInverseDerivatives, UrdfOptions, forward_dynamics_derivatives,
-    inverse_dynamics_derivatives, load_urdf,
+    CompiledDerivatives, CompiledInverseDerivatives, UrdfOptions, derivative_factors,
+    forward_dynamics_derivatives, inverse_dynamics_derivatives, load_urdf,
 };
 use serde_json::Value;
 
@@ -57,6 +57,8 @@ struct Row {
     jit_ns: f64,
     id_compile_s: f64,
     id_ns: f64,
+    factors_s: f64,
+    factors_ns: f64,
     pin: Result<Pin, String>,
 }
 
@@ -124,10 +126,34 @@ fn measure(name: &'static str, path: &Path, floating: bool, pin: Result<Pin, Str
         ok &= g.eval(&x[..nq], &x[nq..nq + n], &x[nq + n..], &theta, &mut id_out).is_ok();
         black_box(&id_out);
     });
+    let t = Instant::now();
+    let factors = derivative_factors(&sys).map_err(|e| err(&e))?;
+    let mut h = CompiledDerivatives::<Jit>::from_factors(&factors, true).map_err(|e| err(&e))?;
+    let factors_s = t.elapsed().as_secs_f64();
+    let theta = vec![0.0; h.parameters().len()];
+    let factors_ns = ns_per_call(|| {
+        k = (k + 1) % STATES;
+        let x = black_box(&states[k]);
+        ok &= h.eval(&x[..nq], &x[nq..nq + n], &x[nq + n..], &theta, &mut out).is_ok();
+        black_box(&out);
+    });
     if !ok {
         return Err(format!("{name}: the compiled derivatives failed at a random state"));
     }
-    Ok(Row { name, dof: n, derive_s, nodes, fd_nodes, compile_s, jit_ns, id_compile_s, id_ns, pin })
+    Ok(Row {
+        name,
+        dof: n,
+        derive_s,
+        nodes,
+        fd_nodes,
+        compile_s,
+        jit_ns,
+        id_compile_s,
+        id_ns,
+        factors_s,
+        factors_ns,
+        pin,
+    })
 }
 
 fn ns(x: f64) -> String {
@@ -180,15 +206,16 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
     let _ = writeln!(
         s,
         "| model | DOF | derivation | DAG nodes (p' and ∂p'/∂(q, p, τ)) | p' alone | JIT compile | JIT ∇FD | {} \
-         computeABADerivatives | JIT ∇FD / computeABADerivatives | JIT compile ∇ID | JIT ∇ID | \
+         computeABADerivatives | JIT ∇FD / computeABADerivatives | factors: derivation and JIT compile | \
+         factors: JIT ∇FD | factors: JIT ∇FD / computeABADerivatives | JIT compile ∇ID | JIT ∇ID | \
          computeRNEADerivatives | JIT ∇ID / computeRNEADerivatives | aba | nv |",
         pin.trim()
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         match r {
             Ok(r) => {
-                let (pa, pr, pb, nv, ratio, id_ratio) = match &r.pin {
+                let (pa, pr, pb, nv, ratio, id_ratio, f_ratio) = match &r.pin {
                     Ok(p) => (
                         ns(p.aba_d_ns),
                         ns(p.rnea_d_ns),
@@ -196,12 +223,15 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
                         p.nv.to_string(),
                         format!("{:.2}", r.jit_ns / p.aba_d_ns),
                         format!("{:.2}", r.id_ns / p.rnea_d_ns),
+                        format!("{:.2}", r.factors_ns / p.aba_d_ns),
                     ),
-                    Err(e) => (e.clone(), "-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
+                    Err(e) => {
+                        (e.clone(), "-".into(), "-".into(), "-".into(), "-".into(), "-".into(), "-".into())
+                    }
                 };
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {} | {} | {} | {} | {} | {pa} | {ratio} | {} | {} | {pr} | {id_ratio} | {pb} | {nv} |",
+                    "| {} | {} | {} | {} | {} | {} | {} | {pa} | {ratio} | {} | {} | {f_ratio} | {} | {} | {pr} | {id_ratio} | {pb} | {nv} |",
                     r.name,
                     r.dof,
                     fmt_secs(r.derive_s),
@@ -209,12 +239,14 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
                     r.fd_nodes,
                     fmt_secs(r.compile_s),
                     ns(r.jit_ns),
+                    fmt_secs(r.factors_s),
+                    ns(r.factors_ns),
                     fmt_secs(r.id_compile_s),
                     ns(r.id_ns),
                 );
             }
             Err((name, why)) => {
-                let _ = writeln!(s, "| {name} | - | {why} | | | | | | | | | | | | |");
+                let _ = writeln!(s, "| {name} | - | {why} | | | | | | | | | | | | | | | |");
             }
         }
     }
@@ -224,7 +256,9 @@ pub fn run(robots: &Result<PathBuf, String>) -> Result<(), String> {
          articulated-body DAG, one memoized differentiator per variable), once. JIT compile: \
          `CompiledDerivatives::<Jit>::new` of p', ∂p'/∂q·V (Pinocchio's tangent space), ∂p'/∂p and M⁻¹. JIT ∇FD: \
          ns per call of its `eval` (all four, column-major, inputs checked and outputs checked finite) cycling \
-         over {STATES} random states, median of 5 batches of about 0.1 s. JIT ∇ID: the same for \
+         over {STATES} random states, median of 5 batches of about 0.1 s. Factors: `derivative_factors` (p', M⁻¹ and the inverse \
+         dynamics' ∂τ/∂q·V, ∂τ/∂p at a = p') and `CompiledDerivatives::<Jit>::from_factors`, the products \
+         −M⁻¹ ∂τ/∂x formed in numbers at each call; the same four results. JIT ∇ID: the same for \
          `CompiledInverseDerivatives` (τ, ∂τ/∂q·V, ∂τ/∂p and M of the recursive Newton–Euler inverse dynamics, \
          its derivation not included in the derivation column). Pinocchio: `computeABADerivatives(q, v, \
          tau)` (∂q̈/∂q, ∂q̈/∂v, M⁻¹), `computeRNEADerivatives` and `aba` in C++ (harness built with g++ -O2), \

@@ -5,7 +5,7 @@
 use poincare_cas::{Expr, Matrix};
 use poincare_model::{Backend, Evaluate};
 
-use crate::derivatives::{DynamicsDerivatives, InverseDynamicsDerivatives};
+use crate::derivatives::{DerivativeFactors, DynamicsDerivatives, InverseDynamicsDerivatives};
 use crate::error::MultibodyError;
 use crate::inverse_dynamics::InverseDynamics;
 
@@ -65,9 +65,63 @@ pub struct CompiledDerivatives<B: Backend> {
     eval: B::Evaluator,
     args: Vec<f64>,
     out: Vec<f64>,
+    /// Compiled from [`DerivativeFactors`]: the tape gives `p'`, `M⁻¹`, `∂τ/∂q` and `∂τ/∂p`,
+    /// and the products are formed in numbers.
+    factors: bool,
+    /// `∂p'/∂q` and `∂p'/∂p` as the products write them.
+    products: Vec<f64>,
 }
 
 impl<B: Backend> CompiledDerivatives<B> {
+    /// Compiles the factors `f` of `∂p'/∂x = −M⁻¹ ∂τ/∂x`: `p'`, `M⁻¹` and the inverse
+    /// dynamics' `∂τ/∂q` (with `tangent`, `∂τ/∂q · V(q)`) and `∂τ/∂p` as one function, and
+    /// the two products formed in numbers at each [`eval`](Self::eval). The same results as
+    /// [`new`](Self::new) up to rounding, from a smaller function (see
+    /// [`DerivativeFactors`]).
+    ///
+    /// # Errors
+    /// The backend's compilation errors.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// # use poincare_model::Interpreter;
+    /// # use poincare_multibody::{Body, CompiledDerivatives, Joint, MultibodySystem, derivative_factors};
+    /// let joint = Joint::revolute(1, [0, 0, 1].map(Expr::int), "a", "w").unwrap();
+    /// let body = Body::rigid(1).mass(Expr::int(2)).com([Expr::int(1), 0.into(), 0.into()]).build().unwrap();
+    /// let g = [0.into(), Expr::float(-9.81), 0.into()];
+    /// let sys = MultibodySystem::builder().joint(joint).body(body).chain(&[(1, 1)]).gravity(g).build().unwrap();
+    /// let mut f = CompiledDerivatives::<Interpreter>::from_factors(&derivative_factors(&sys).unwrap(), false).unwrap();
+    /// let mut out = f.values();
+    /// f.eval(&[0.1], &[0.5], &[4.0], &[], &mut out).unwrap();
+    /// // p' = (τ − 2 g cos a) / 2, ∂p'/∂a = g sin a
+    /// assert!((out.dpdot_dq[0] - 9.81 * 0.1f64.sin()).abs() < 1e-14);
+    /// assert_eq!(out.dpdot_dtau, vec![0.5]);
+    /// ```
+    pub fn from_factors(f: &DerivativeFactors, tangent: bool) -> Result<Self, B::Error> {
+        let n = f.p.len();
+        let dq = if tangent { f.dtau_dq_tangent() } else { f.dtau_dq.clone() };
+        let mut outputs = f.p_dot.clone();
+        outputs.extend(columns(&dq));
+        outputs.extend(columns(&f.dtau_dp));
+        outputs.extend(columns(&f.minv));
+        let known: Vec<Expr> = f.q.iter().chain(&f.p).chain(&f.tau).copied().collect();
+        let parameters = other_symbols(&outputs, &known);
+        let layout: Vec<Expr> = known.iter().chain(&parameters).copied().collect();
+        let eval = B::compile(&outputs, &layout)?;
+        Ok(CompiledDerivatives {
+            n,
+            nq: f.q.len(),
+            dq_cols: dq.cols(),
+            args: vec![0.0; layout.len()],
+            parameters,
+            eval,
+            out: vec![0.0; outputs.len()],
+            factors: true,
+            products: vec![0.0; n * (dq.cols() + n)],
+        })
+    }
+
     /// Compiles `d`; with `tangent`, `∂p'/∂q` is the tangent-space `∂p'/∂q · V(q)`
     /// ([`DynamicsDerivatives::dpdot_dq_tangent`], `n × n`) instead of the coordinates'
     /// (`n × n_q`).
@@ -111,6 +165,8 @@ impl<B: Backend> CompiledDerivatives<B> {
             parameters,
             eval,
             out: vec![0.0; len],
+            factors: false,
+            products: Vec::new(),
         })
     }
 
@@ -157,10 +213,25 @@ impl<B: Backend> CompiledDerivatives<B> {
         }
         self.eval.eval(&self.args, &mut self.out)?;
         let (pd, rest) = self.out.split_at(n);
-        let (dq, rest) = rest.split_at(n * self.dq_cols);
-        let (dp, dtau) = rest.split_at(n * n);
+        let (mut dq, rest) = rest.split_at(n * self.dq_cols);
+        let (mut dp, dtau) = rest.split_at(n * n);
         if non_finite(pd, n).is_some() || non_finite(dtau, n).is_some() {
             return Err(MultibodyError::SingularMass);
+        }
+        if self.factors {
+            // −M⁻¹ [∂τ/∂q ∂τ/∂p], column by column (both column-major and adjacent).
+            let b = &self.out[n..n + n * (self.dq_cols + n)];
+            for (col, dst) in b.chunks_exact(n).zip(self.products.chunks_exact_mut(n)) {
+                dst.fill(0.0);
+                for (k, &bk) in col.iter().enumerate() {
+                    if bk != 0.0 {
+                        for (d, m) in dst.iter_mut().zip(&dtau[k * n..(k + 1) * n]) {
+                            *d -= m * bk;
+                        }
+                    }
+                }
+            }
+            (dq, dp) = self.products.split_at(n * self.dq_cols);
         }
         for (what, block) in [("∂p'/∂q", dq), ("∂p'/∂p", dp)] {
             if let Some((row, col)) = non_finite(block, n) {

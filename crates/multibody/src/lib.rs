@@ -70,8 +70,8 @@ pub use constraints::{
     MultiplierEquations, REDUCE_LIMIT, ReducedEquations, multiplier_form, reduce_constraints,
 };
 pub use derivatives::{
-    DynamicsDerivatives, InverseDynamicsDerivatives, forward_dynamics_derivatives,
-    inverse_dynamics_derivatives,
+    DerivativeFactors, DynamicsDerivatives, InverseDynamicsDerivatives, derivative_factors,
+    forward_dynamics_derivatives, inverse_dynamics_derivatives,
 };
 pub use derivatives_eval::{
     CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, DerivativeValues,

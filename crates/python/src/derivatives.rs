@@ -9,7 +9,7 @@ use poincare_cas::Expr;
 use poincare_jit::Jit;
 use poincare_multibody::{
     CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, MultibodyError,
-    forward_dynamics_derivatives, inverse_dynamics, inverse_dynamics_derivatives,
+    derivative_factors, inverse_dynamics, inverse_dynamics_derivatives,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -74,7 +74,8 @@ fn fortran(py: Python<'_>, data: &[f64], rows: usize, cols: usize) -> PyResult<P
 }
 
 /// `(dpdot_dq, dpdot_dv, dpdot_dtau)` of the model's articulated-body forward dynamics at
-/// `(q, v, tau)` (`tau` added to the model's forces, its inputs 0 unless `params` gives them).
+/// `(q, v, tau)` (`tau` added to the model's forces, its inputs 0 unless `params` gives them),
+/// compiled from [`derivative_factors`]: `∂p'/∂x = −M⁻¹ ∂τ/∂x` with the products in numbers.
 #[pyfunction(name = "_model_derivatives")]
 #[pyo3(signature = (m, q, v, tau, params = None, tangent = false))]
 pub fn model_derivatives<'py>(
@@ -89,8 +90,8 @@ pub fn model_derivatives<'py>(
     let (system, declared, cache) = m.multibody()?;
     let given = to_values(params, "params")?;
     let make = || -> PyResult<CompiledDerivatives<Jit>> {
-        let d = forward_dynamics_derivatives(system).map_err(model)?;
-        CompiledDerivatives::<Jit>::new(&d, tangent).map_err(jit)
+        let f = derivative_factors(system).map_err(model)?;
+        CompiledDerivatives::<Jit>::from_factors(&f, tangent).map_err(jit)
     };
     let (qn, pn) = (system.q(), system.p());
     let qv = state_values(Some(q), &qn, "q")?;

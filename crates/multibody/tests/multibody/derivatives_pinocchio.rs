@@ -17,7 +17,7 @@ use poincare_cas::{Expr, Tape};
 use poincare_jit::Jit;
 use poincare_multibody::{
     CompiledDerivatives, CompiledInverseDerivatives, CompiledInverseDynamics, FLOATING_BASE_P,
-    FLOATING_BASE_Q, UrdfJointKind, UrdfModel, UrdfOptions, forward_dynamics_derivatives,
+    FLOATING_BASE_Q, UrdfJointKind, UrdfModel, UrdfOptions, derivative_factors, forward_dynamics_derivatives,
     inverse_dynamics_derivatives, load_urdf_model,
 };
 use rand::{Rng, SeedableRng};
@@ -86,6 +86,10 @@ fn check(relative: &str, floating: bool, states: usize) {
     let mut jit = CompiledDerivatives::<Jit>::new(&d, true).unwrap();
     let compile = t0.elapsed().as_secs_f64();
     let mut jit_coords = CompiledDerivatives::<Jit>::new(&d, false).unwrap();
+    let t0 = std::time::Instant::now();
+    let factors = derivative_factors(&model.system).unwrap();
+    let mut jit_factors = CompiledDerivatives::<Jit>::from_factors(&factors, true).unwrap();
+    let factors_s = t0.elapsed().as_secs_f64();
     let mut id = CompiledInverseDynamics::<Jit>::new(&idd.id).unwrap();
     let mut id_jit = CompiledInverseDerivatives::<Jit>::new(&idd, true).unwrap();
     let fd_layout: Vec<Expr> = d.q.iter().chain(&d.p).chain(&d.tau).chain(&model.inputs).copied().collect();
@@ -154,6 +158,7 @@ fn check(relative: &str, floating: bool, states: usize) {
     let zeros = vec![0.0; model.inputs.len()];
     let mut worst = [0.0f64; 8];
     let mut worst_fd = 0.0f64;
+    let mut worst_factors = 0.0f64;
     for (k, ((qv, pv, tv, av), r)) in points.iter().zip(answer["results"].as_array().unwrap()).enumerate() {
         let mut out = jit.values();
         jit.eval(qv, pv, tv, &zeros, &mut out).unwrap();
@@ -167,6 +172,19 @@ fn check(relative: &str, floating: bool, states: usize) {
         id_jit.eval(qv, pv, av, &zeros, &mut idv).unwrap();
         assert_eq!(idv.tau, tau, "both compiled inverse dynamics give the same τ");
         let nn = n * n;
+        // The factors' construction gives the same numbers up to rounding.
+        let mut viaf = jit_factors.values();
+        jit_factors.eval(qv, pv, tv, &zeros, &mut viaf).unwrap();
+        for (what, a, b) in [
+            ("p'", &viaf.p_dot, &out.p_dot),
+            ("∂p'/∂q", &viaf.dpdot_dq, &out.dpdot_dq),
+            ("∂p'/∂p", &viaf.dpdot_dp, &out.dpdot_dp),
+            ("M⁻¹", &viaf.dpdot_dtau, &out.dpdot_dtau),
+        ] {
+            let e = rel(a, b);
+            worst_factors = worst_factors.max(e);
+            assert!(e < 1e-10, "{relative}, state {k}: {what} from the factors differs by {e:e}");
+        }
         let pairs: [(&str, &[f64], Vec<f64>); 8] = [
             ("aba", &out.p_dot, vector("aba")),
             ("ddq_dq", &out.dpdot_dq, ours_from_rows(&r["ddq_dq"], &perm)),
@@ -223,7 +241,8 @@ fn check(relative: &str, floating: bool, states: usize) {
     println!(
         "{relative}: n = {n}; derivation {derive:.2} s, JIT compile {compile:.2} s; DAG nodes: p' {}, with \
          ∂/∂(q, p, τ) {}; max relative error vs Pinocchio: aba {:.1e}, ddq_dq {:.1e}, ddq_dv {:.1e}, \
-         ddq_dtau {:.1e}, rnea {:.1e}, dtau_dq {:.1e}, dtau_dv {:.1e}, dtau_da {:.1e}; vs finite differences {:.1e}",
+         ddq_dtau {:.1e}, rnea {:.1e}, dtau_dq {:.1e}, dtau_dv {:.1e}, dtau_da {:.1e}; vs finite differences {:.1e}; \
+         the factors' construction ({factors_s:.2} s to derive and compile) within {worst_factors:.1e}",
         Expr::dag_size_all(&d.p_dot),
         Expr::dag_size_all(
             &d.p_dot
