@@ -36,6 +36,14 @@ pub struct DynamicsArgs {
     /// long chain's document, which is then not derived). JSON and text.
     #[arg(long)]
     pub only: Option<String>,
+    /// Substitute parameters symbolically before printing, comma separated, values or
+    /// expressions: `--subs m2=0,s=0` (the paper's special cases), `--subs "l2=2*l1"`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub subs: Option<String>,
+    /// Simplify the printed equations: every shared intermediate and entry once, bottom up
+    /// (rational functions in lowest terms, sin² + cos² = 1), size-limited.
+    #[arg(long)]
+    pub simplify: bool,
     /// Evaluate at a state instead: every coordinate and quasi-velocity as `name=value`, comma
     /// separated (`--at q1=0.1,q2=0.2,w1=0,w2=0`). Prints M, Cp, F, Q and pdot as JSON numbers.
     #[arg(long, allow_hyphen_values = true)]
@@ -135,12 +143,45 @@ pub fn run(args: DynamicsArgs) -> Result<String, CliError> {
     if !args.set.is_empty() {
         return Err(CliError::BadArgument { arg: "--set".into(), why: "is used with --at".into() });
     }
+    let mut eq = eq;
+    if let Some(list) = &args.subs {
+        eq = eq.substituted(&substitutions(list, &eq, &params)?);
+    }
+    if args.simplify {
+        eq = eq.simplified();
+    }
     let emit = match args.emit {
         EmitFormat::Json => Emit::Json,
         EmitFormat::Latex => Emit::Latex,
         EmitFormat::Text => Emit::Text,
     };
     Ok(EquationsReport::with_parts(&eq, &params, &parts).render(emit))
+}
+
+/// The pairs of `--subs name=value,…`: each name a symbol of the equations other than a
+/// coordinate or quasi-velocity, each value an expression, no name twice.
+fn substitutions(list: &str, eq: &Equations, declared: &[Expr]) -> Result<Vec<(Expr, Expr)>, CliError> {
+    let mut roots: Vec<Expr> = eq.m.as_slice().to_vec();
+    roots.extend(eq.v.as_slice().iter().chain(&eq.cp).chain(&eq.f).chain(&eq.q_forces));
+    let symbols = free_symbols_all(&roots);
+    let mut pairs: Vec<(Expr, Expr)> = Vec::new();
+    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = split_binding(item)?;
+        let bad = |why: String| CliError::BadArgument { arg: format!("--subs {item}"), why };
+        let s = Expr::symbol(name);
+        if eq.q.contains(&s) || eq.p.contains(&s) {
+            return Err(bad(format!("`{name}` is a coordinate or quasi-velocity; substitute parameters")));
+        }
+        if !symbols.contains(&s) && !declared.contains(&s) {
+            return Err(bad(format!("`{name}` is not a symbol of the equations")));
+        }
+        if pairs.iter().any(|(k, _)| *k == s) {
+            return Err(bad(format!("`{name}` is given twice")));
+        }
+        let e = poincare_cas::parse(value).map_err(CliError::cas(format!("--subs {item}")))?;
+        pairs.push((s, e));
+    }
+    Ok(pairs)
 }
 
 /// The parts named in `--only`, refusing an unknown or repeated name.

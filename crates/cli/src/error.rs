@@ -305,17 +305,22 @@ mod tests {
         let toml: &toml::de::Error = source_of(&e);
         assert_eq!(e.to_string(), format!("bad argument `{shown}`: line 3, column 7: {}", toml.message()));
 
-        // A [simulate] table read from the parsed file has no position.
+        // A typo in the [simulate] table is located in the file too.
         let model = dir.join("model.toml");
         let pendulum = std::fs::read_to_string(repo("docs/examples/double_pendulum.toml")).unwrap();
-        std::fs::write(&model, pendulum.replace("[simulate]", "[simulate]\npionts = 60")).unwrap();
+        let text = pendulum.replace("[simulate]", "[simulate]\npionts = 60");
+        let line = 1 + text.lines().position(|l| l.starts_with("pionts")).unwrap();
+        std::fs::write(&model, text).unwrap();
         let shown = model.display().to_string();
         let e = error_of(&["simulate", &shown, "--tf", "1"]);
-        let CliError::Toml { arg, position: None, .. } = &e else { panic!("{e:?}") };
-        assert_eq!(*arg, format!("{shown} [simulate]"));
+        let CliError::Toml { arg, position, .. } = &e else { panic!("{e:?}") };
+        assert_eq!((arg.clone(), *position), (format!("{shown} [simulate]"), Some((line, 1))));
         let toml: &toml::de::Error = source_of(&e);
         assert!(toml.message().starts_with("unknown field `pionts`"), "{toml}");
-        assert_eq!(e.to_string(), format!("bad argument `{shown} [simulate]`: {}", toml.message()));
+        assert_eq!(
+            e.to_string(),
+            format!("bad argument `{shown} [simulate]`: line {line}, column 1: {}", toml.message())
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -58,6 +58,7 @@ pub mod models;
 mod multibody_ode;
 mod printed_size;
 mod report;
+mod rewrite;
 mod se3;
 mod simplify;
 mod system;

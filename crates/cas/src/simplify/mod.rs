@@ -56,6 +56,59 @@ impl Expr {
         best
     }
 
+    /// [`Expr::simplify`] over a shared DAG: every node used more than once (an intermediate of
+    /// the printed document) and every root is simplified once, bottom up, after its children,
+    /// so that an intermediate that simplifies to a small form (`cos(δ)`) is replaced wherever
+    /// it is used and the roots are simplified over the smaller forms. Each simplification keeps
+    /// the size guard of [`Expr::simplify`]; a simplified form, which shares nothing with the
+    /// rest of the DAG, replaces a node only when it has at most 8 nodes or half the node's
+    /// size, so that the whole does not grow by losing what was shared, and only when it has
+    /// the node's values at three points. Should the result still have more DAG nodes than the
+    /// input, the input is returned.
+    ///
+    /// # Example
+    /// ```
+    /// # use poincare_cas::Expr;
+    /// let [d, s, m, x] = ["d", "s", "m", "x"].map(Expr::symbol);
+    /// // The steering vehicle's intermediate that is cos(d), used by two roots.
+    /// let q = Expr::one() / (s.powi(2) + 1);
+    /// let b = -q + q * d.cos() - s.powi(2) * q + s.powi(2) * q * d.cos() + 1;
+    /// assert_eq!(Expr::simplify_shared(&[m * b, x * b]), vec![m * d.cos(), x * d.cos()]);
+    /// ```
+    pub fn simplify_shared(roots: &[Expr]) -> Vec<Expr> {
+        /// A simplified form of at most this many DAG nodes is always taken.
+        const SMALL_FORM: usize = 8;
+        let order = Expr::postorder(roots);
+        let mut uses: rustc_hash::FxHashMap<Expr, u32> = rustc_hash::FxHashMap::default();
+        for &e in &order {
+            e.node().for_each_child(|c| *uses.entry(c).or_default() += 1);
+        }
+        for &r in roots {
+            *uses.entry(r).or_default() += 2;
+        }
+        let mut done: rustc_hash::FxHashMap<Expr, Expr> = rustc_hash::FxHashMap::default();
+        for &e in &order {
+            // A rebuild that would divide by an exact zero keeps the node as it is.
+            let rebuilt = e.map_children(|c| done.get(&c).copied().unwrap_or(c)).unwrap_or(e);
+            let compound = !matches!(e.node(), Node::Num(_) | Node::Const(_) | Node::Sym(_));
+            let mut out = rebuilt;
+            if compound && uses.get(&e).copied().unwrap_or(0) > 1 {
+                // A simplified form shares nothing with the rest of the DAG, so it is taken only
+                // when it is small or at most half the size: a slightly smaller expansion of a
+                // node whose parts are shared would make the whole larger.
+                let (before, s) = (rebuilt.dag_size(), rebuilt.simplify());
+                let after = s.dag_size();
+                if (after <= SMALL_FORM || 2 * after <= before) && same_values(rebuilt, s) {
+                    out = s;
+                }
+            }
+            done.insert(e, out);
+        }
+        let out: Vec<Expr> = roots.iter().map(|r| done[r]).collect();
+        // Forms that share less can still add up to more nodes: then nothing is gained.
+        if Expr::postorder(&out).len() > order.len() { roots.to_vec() } else { out }
+    }
+
     /// Length in bytes of the plain printed form, a size measure that counts repeated
     /// subexpressions each time they occur (unlike [`Expr::dag_size`]).
     ///
@@ -67,6 +120,29 @@ impl Expr {
     pub fn printed_size(self) -> usize {
         self.to_string().len()
     }
+}
+
+/// Whether `a` and `b` agree at three points of their symbols (values in [0.3, 1.7], the same
+/// for every call): a guard of [`Expr::simplify_shared`] against a rewrite that changes the
+/// value (the rational passes are not exact with square roots of sums, such as the steering
+/// vehicle's `sqrt(s^2 + 1)`). An expression that does not evaluate (an undefined function)
+/// counts as changed.
+fn same_values(a: Expr, b: Expr) -> bool {
+    let symbols = a.free_symbols();
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    (0..3).all(|_| {
+        let at: Vec<(Expr, f64)> = symbols
+            .iter()
+            .map(|s| {
+                seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                (*s, 0.3 + 1.4 * ((seed >> 11) as f64 / (1u64 << 53) as f64))
+            })
+            .collect();
+        match (a.eval(&at), b.eval(&at)) {
+            (Ok(x), Ok(y)) => x.is_finite() && (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+            _ => false,
+        }
+    })
 }
 
 /// Rewrites `tan(u)` as `sin(u)/cos(u)` so that tangents take part in the trigonometric and

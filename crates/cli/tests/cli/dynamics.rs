@@ -327,3 +327,37 @@ fn only_refuses_unknown_and_repeated_parts_and_other_outputs() {
         assert_eq!(err.lines().count(), 1, "{err}");
     }
 }
+
+#[test]
+fn the_steering_vehicle_prints_the_papers_matrices_with_subs_and_simplify() {
+    let model = repo("crates/multibody/models/steering_vehicle.toml");
+    let model = model.to_str().unwrap();
+    let (code, out, err) =
+        poincare(&["dynamics", model, "--subs", "m2=0,s=0", "--simplify", "--emit", "text"]);
+    assert_eq!(code, 0, "{err}");
+    for block in [
+        "V =\n  [1, 0, 0, 0]\n  [0, _2, -_1, 0]\n  [0, _1, _2, 0]\n  [0, 0, 0, 1]",
+        "M =\n  [Izz + Jzz, 0, 0, Izz]\n  [0, m1, 0, 0]\n  [0, 0, m1, 0]\n  [Izz, 0, 0, Izz]",
+        // The paper prints the opposite sign (docs/benchmarks/paper-misprints.md).
+        "C p = [0, -m1*vy*wth, m1*vx*wth, 0]",
+        "F = [0, 0, 0, 0]",
+    ] {
+        assert!(out.contains(block), "`{block}` missing from\n{out}");
+    }
+    assert!(out.contains("_1 = sin(theta)") && out.contains("_2 = cos(theta)"), "{out}");
+    // With m2 and s kept, --simplify finds M[1][1] = m1 + m2 and prints less.
+    let (_, full, _) = poincare(&["dynamics", model, "--emit", "text"]);
+    let (code, simple, err) = poincare(&["dynamics", model, "--simplify", "--emit", "text"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(simple.contains("  [0, m1 + m2, 0, 0]"), "{simple}");
+    assert!(simple.len() < full.len(), "{} bytes simplified, {} derived", simple.len(), full.len());
+    for (subs, why) in [
+        ("mass=0", "`mass` is not a symbol of the equations"),
+        ("delta=0", "`delta` is a coordinate or quasi-velocity"),
+        ("m2=0,m2=1", "`m2` is given twice"),
+    ] {
+        let (code, _, err) = poincare(&["dynamics", model, "--subs", subs]);
+        assert_eq!(code, 2, "{subs}: {err}");
+        assert!(err.contains(why) && err.lines().count() == 1, "{subs}: {err}");
+    }
+}

@@ -17,6 +17,7 @@ mod multibody_ode;
 mod newton_euler;
 mod pinocchio;
 mod pinocchio_loops;
+mod rewrite;
 // The tracked vehicle's run, shared with the example of the same name.
 #[path = "../../examples/tracked_vehicle_run.rs"]
 mod run;
