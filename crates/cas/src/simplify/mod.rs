@@ -63,8 +63,8 @@ impl Expr {
     /// the size guard of [`Expr::simplify`]; a simplified form, which shares nothing with the
     /// rest of the DAG, replaces a node only when it has at most 8 nodes or half the node's
     /// size, so that the whole does not grow by losing what was shared, and only when it has
-    /// the node's values at three points. Should the result still have more DAG nodes than the
-    /// input, the input is returned.
+    /// the node's values at three points. Nodes of more than 200 DAG nodes are only rebuilt.
+    /// Should the result still have more DAG nodes than the input, the input is returned.
     ///
     /// # Example
     /// ```
@@ -78,6 +78,10 @@ impl Expr {
     pub fn simplify_shared(roots: &[Expr]) -> Vec<Expr> {
         /// A simplified form of at most this many DAG nodes is always taken.
         const SMALL_FORM: usize = 8;
+        /// Nodes larger than this are left as they are (rebuilt over simplified children): the
+        /// passes cost more than linear time in a node's size, and a large robot has thousands
+        /// of shared nodes.
+        const NODE_LIMIT: usize = 200;
         let order = Expr::postorder(roots);
         let mut uses: rustc_hash::FxHashMap<Expr, u32> = rustc_hash::FxHashMap::default();
         for &e in &order {
@@ -92,7 +96,7 @@ impl Expr {
             let rebuilt = e.map_children(|c| done.get(&c).copied().unwrap_or(c)).unwrap_or(e);
             let compound = !matches!(e.node(), Node::Num(_) | Node::Const(_) | Node::Sym(_));
             let mut out = rebuilt;
-            if compound && uses.get(&e).copied().unwrap_or(0) > 1 {
+            if compound && uses.get(&e).copied().unwrap_or(0) > 1 && rebuilt.dag_size() <= NODE_LIMIT {
                 // A simplified form shares nothing with the rest of the DAG, so it is taken only
                 // when it is small or at most half the size: a slightly smaller expansion of a
                 // node whose parts are shared would make the whole larger.
