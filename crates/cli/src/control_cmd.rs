@@ -10,6 +10,7 @@ use poincare_nlcontrol::{
 };
 
 use crate::error::CliError;
+use crate::law_args::flag_of;
 
 /// Analyses and designs on a control-affine system.
 #[derive(Subcommand)]
@@ -111,7 +112,7 @@ fn refuse_unread(design: &dyn Design, given: &[&str]) -> Result<(), CliError> {
             let read = if reads.is_empty() {
                 "none of the design options".to_string()
             } else {
-                reads.iter().map(|r| format!("--{}", r.replace('_', "-"))).collect::<Vec<_>>().join(", ")
+                reads.iter().map(|r| flag_of(r)).collect::<Vec<_>>().join(", ")
             };
             // The law of the same name may read it where the symbolic design does not.
             let law = ControlLaw::from_name(design.name()).filter(|l| l.reads().contains(option));
@@ -119,7 +120,7 @@ fn refuse_unread(design: &dyn Design, given: &[&str]) -> Result<(), CliError> {
                 format!("; the closed loop of `poincare simulate --law {l}` reads it")
             });
             Err(CliError::BadArgument {
-                arg: format!("--{}", option.replace('_', "-")),
+                arg: flag_of(option),
                 why: format!("`{}` does not read it (it reads {read}){hint}", design.name()),
             })
         }
@@ -138,9 +139,7 @@ fn parsed<T>(
 /// A design's error; a missing option (in neither the flags nor `[design]`) is charged to its flag.
 fn design_error(file: &Path) -> impl Fn(NlError) -> CliError + '_ {
     move |e| match &e {
-        NlError::MissingOption { option, .. } => {
-            CliError::system_argument(format!("--{}", option.replace('_', "-")))(e)
-        }
+        NlError::MissingOption { option, .. } => CliError::system_argument(flag_of(option))(e),
         _ => control_error(file)(e),
     }
 }

@@ -45,3 +45,8 @@ impl LawArgs {
         .find_map(|(flag, given)| given.then_some(flag))
     }
 }
+
+/// The command-line flag of a law or design option: `step_gains` → `--step-gains`.
+pub(crate) fn flag_of(option: &str) -> String {
+    format!("--{}", option.replace('_', "-"))
+}

@@ -20,7 +20,7 @@ use super::run::{Columns, Plan, method, unique_name};
 use super::settings::{ModelSimulate, SimulateEntry, bad, expressions};
 use super::values::{given_values, value_error};
 use crate::error::CliError;
-use crate::law_args::LawArgs;
+use crate::law_args::{LawArgs, flag_of};
 use crate::simulate_cmd::SimulateArgs;
 
 /// The command-line options that choose and shape the loop (the file's `[simulate]` table
@@ -133,17 +133,16 @@ fn loop_error(file: &str, origins: &Origins, e: LoopError) -> CliError {
             bad(reference(&output), format!("unknown symbol `{symbol}` (allowed: t and the parameters)"))
         }
         LoopError::OptionWithoutLaw { option } => {
-            let flag = format!("--{}", option.replace('_', "-"));
+            let flag = flag_of(option);
             bad(&flag, format!("{} need a control law (--law {})", &flag[2..], law_names()))
         }
         LoopError::OptionNotRead { option, law, reads } => {
-            let flags = |o: &str| format!("--{}", o.replace('_', "-"));
             let read = if reads.is_empty() {
                 "none".to_string()
             } else {
-                reads.iter().map(|o| flags(o)).collect::<Vec<_>>().join(", ")
+                reads.iter().map(|o| flag_of(o)).collect::<Vec<_>>().join(", ")
             };
-            bad(flags(option), format!("`{law}` does not read it (it reads {read})"))
+            bad(flag_of(option), format!("`{law}` does not read it (it reads {read})"))
         }
         LoopError::ReferenceWithoutLaw { .. } => {
             bad("--reference", format!("a reference needs a control law (--law {})", law_names()))
@@ -165,9 +164,7 @@ fn loop_error(file: &str, origins: &Origins, e: LoopError) -> CliError {
             )
         }
         LoopError::Design { law, source } => match source {
-            NlError::MissingOption { ref option, .. } => {
-                CliError::system_argument(format!("--{}", option.replace('_', "-")))(source)
-            }
+            NlError::MissingOption { ref option, .. } => CliError::system_argument(flag_of(option))(source),
             NlError::InvalidOption { option, value, .. } if option == "poles" => {
                 CliError::Pole { pole: value }
             }
